@@ -1,0 +1,348 @@
+"""The value (time to escape) and the optimal play from every reduced state.
+
+This inverts the retro-time construction of :mod:`ddr_escape.construction`. By
+the game's two mirror symmetries, V(x, y) = V(|x|, |y|), so every state is
+folded into the quadrant x >= 0, y >= 0, whose optimal trajectories end at
+s in (0, arccos ρ_v) with the evader driving backward.
+
+* **Primary region.** The state lies on the primary line of eq. (18) for the
+  positive root τ of (V_r² - V_d²) τ² + 2 (y V_r - r_d V_d) τ + (x² + y² - r_d²) = 0,
+  with sin s = x / (r_d + τ V_d); it is primary when τ <= τ_s(s) (eq. 20).
+* **Rotation region.** Write the state as r (sin β, cos β). Along the rotation
+  phase (eq. 22 corrected) z e^{iφ} = w_s + i V_d T, which gives
+  r sin(β - φ) = b cos s and r cos(β - φ) = R(s) + V_d T with
+  R(s) = r_d - τ_s (V_r cos s - V_d) and φ = s + (V_r/b) T. Eliminating φ and T
+  leaves one equation G(s) = 0, monotone in s, solved by a vectorised bracketing
+  method (Chandrupatla) to machine precision; then V = τ_s(s) + T.
+
+No grid or interpolation is involved: the result is exact to rounding.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.optimize import brentq
+from scipy.optimize.elementwise import find_root
+
+from ._validation import as_real_array, broadcast
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .game import Game
+
+__all__ = [
+    "Region",
+    "Solution",
+    "region",
+    "rotation_range",
+    "solve",
+    "value",
+    "value_and_gradient",
+]
+
+
+class Region(enum.IntEnum):
+    """Labels of :func:`region`: where a reduced state lies in the solution."""
+
+    INVALID = -1
+    """A non-finite input."""
+    ESCAPED = 0
+    """Outside the disk, or on the usable part: the game is over (V = 0)."""
+    PRIMARY = 1
+    """Blue in the paper: both players translate at full speed until the end."""
+    ROTATION = 2
+    """Golden: the evader first rotates in place, then translates."""
+    TRANSITION = 3
+    """On the transition surface (red): the evader switches from rotation to translation."""
+    DISPERSAL = 4
+    """On the x-axis (green): two optimal plays of equal time."""
+
+
+@lru_cache(maxsize=256)
+def rotation_range(game: Game) -> tuple[float, float]:
+    """The terminal angles (rad) in (0, π/2) whose trajectories reach the rotation phase.
+
+    Returns ``(s_c, s_d)``: for s in (s_c, s_d) the switch time τ_s (eq. 20) comes
+    before both the x-axis (τ_i, eq. 19) and the exit from the disk. At s_c the
+    transition surface meets the x-axis; at s_d it meets the circle. For
+    s in (s_d, arccos ρ_v) the primary line leaves the disk before switching
+    (something the paper does not mention). ``s_c == s_d`` would mean no rotation.
+    """
+    from .construction import exit_time_primary, intersection_time, switch_time
+
+    a = float(np.arccos(game.rho_v))
+
+    def f_axis(s: float) -> float:
+        return float(switch_time(game, s) - intersection_time(game, s))
+
+    def f_exit(s: float) -> float:
+        return float(switch_time(game, s) - exit_time_primary(game, s))
+
+    hi = a
+    while np.abs(np.cos(hi)) <= game.rho_v:  # a few ulps inside the usable part
+        hi = np.nextafter(hi, 0.0)
+    lo = min(a * 1e-12, hi / 2)
+    s_c = brentq(f_axis, lo, hi, xtol=1e-16, rtol=1e-15) if f_axis(hi) < 0 else hi
+    if game.pursuer_speed == 0:
+        s_d = np.pi / 2
+    elif s_c < hi and f_exit(s_c) < 0 and f_exit(hi) > 0:
+        # τ_s - τ_exit is > 0 near s = 0 and near the boundary of the usable part.
+        s_d = brentq(f_exit, s_c, hi, xtol=1e-16, rtol=1e-15)
+    else:
+        s_d = s_c
+    return float(s_c), float(max(s_c, s_d))
+
+
+def _rotation_residual(s, r, beta, game: Game):
+    """G(s) for a folded state r (sin β, cos β); zero where the rotation trajectory of s passes."""
+    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
+    cs, sn = np.cos(s), np.sin(s)
+    q = np.minimum(b * cs / r, 1.0)
+    tau_s = b * cs / (vr * sn)
+    big_r = game.detection_radius - tau_s * (vr * cs - vd)
+    rot_time = (beta - np.arcsin(q) - s) / k
+    return r * np.sqrt(1.0 - q * q) - big_r - vd * rot_time
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Optimal play from reduced states (all arrays of the broadcast input shape).
+
+    Attributes
+    ----------
+    value : ndarray
+        V, the time to escape under optimal play, s.
+    region : ndarray of int8
+        :class:`Region` codes.
+    terminal_angle : ndarray
+        s, rad in [0, 2π): where the optimal play meets the usable part. NaN
+        where the game is over or the input is not finite.
+    rotation_time : ndarray
+        Remaining time of the rotation in place, s (0 in the primary region).
+    translation_time : ndarray
+        Remaining time of the final full-speed translation, s.
+    costate_angle : ndarray
+        φ, rad: the gradient of V is -μ (sin φ, cos φ).
+    gradient_x, gradient_y : ndarray
+        ∂V/∂x and ∂V/∂y, s/m: the costate of eqs. (14)-(16), scaled so that H = 0.
+    rotation_rate : ndarray
+        The evader's turn rate during the rotation, rad/s (±V_r/b, or 0).
+    """
+
+    value: np.ndarray
+    region: np.ndarray
+    terminal_angle: np.ndarray
+    rotation_time: np.ndarray
+    translation_time: np.ndarray
+    costate_angle: np.ndarray
+    gradient_x: np.ndarray
+    gradient_y: np.ndarray
+    rotation_rate: np.ndarray
+
+
+def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
+    """Solve 1-D arrays of folded states X, Y >= 0 strictly inside the disk."""
+    vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
+    k = game.turn_rate
+    n = X.size
+    r = np.hypot(X, Y)
+    # ---- primary candidate: the positive root of the quadratic in τ.
+    A = vr * vr - vd * vd
+    half_b = Y * vr - rd * vd
+    c = (r - rd) * (r + rd)  # <= 0, without cancellation
+    disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau_p = np.where(half_b > 0, -c / (half_b + disc), (disc - half_b) / A)
+    # On the circle at the boundary of the usable part both c and half_b vanish.
+    tau_p = np.where((c == 0) & (half_b >= 0), 0.0, tau_p)
+    reach = rd + tau_p * vd
+    sin_p = X / reach
+    cos_p = (Y + tau_p * vr) / reach
+    # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
+    slack = b * cos_p - tau_p * vr * sin_p
+    primary = (cos_p > game.rho_v) & (slack >= 0)
+    s = np.arctan2(sin_p, cos_p)
+    rot_t = np.zeros(n)
+    trans_t = tau_p.copy()
+    phi = s.copy()
+    transition = primary & (slack <= 1e-13 * (b + rd))
+    # ---- rotation region: solve G(s) = 0 on the rotation range.
+    todo = np.nonzero(~primary)[0]
+    if todo.size:
+        s_c, s_d = rotation_range(game)
+        r = r[todo]
+        beta = np.arctan2(X[todo], Y[todo])
+        lo = np.full(todo.size, s_c)
+        # the residual needs b cos s <= r
+        lo = np.maximum(lo, np.arccos(np.minimum(r / b, 1.0)))
+        hi = np.full(todo.size, s_d)
+        lo = np.minimum(lo, hi)
+        res = find_root(
+            lambda s_, r_, b_: _rotation_residual(s_, r_, b_, game),
+            (lo, hi),
+            args=(r, beta),
+            tolerances={"xatol": 0.0, "xrtol": 4 * np.finfo(float).eps, "fatol": 0.0, "frtol": 0.0},
+        )
+        sr = res.x
+        cs, sn = np.cos(sr), np.sin(sr)
+        q = np.minimum(b * cs / r, 1.0)
+        T = np.maximum((beta - np.arcsin(q) - sr) / k, 0.0)
+        tau_s = b * cs / (vr * sn)
+        s[todo] = sr
+        rot_t[todo] = T
+        trans_t[todo] = tau_s
+        phi[todo] = sr + k * T
+    value = trans_t + rot_t
+    mu = 1.0 / (vr * np.cos(s) - vd)
+    return value, s, rot_t, trans_t, phi, mu, primary, transition
+
+
+def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -> Solution:
+    """Optimal play from reduced states (x, y): value, region, phases, gradient.
+
+    Parameters
+    ----------
+    game : Game
+    x, y : array_like
+        Reduced state, m (the pursuer in the evader's body frame); broadcast.
+    dispersal : {"upper", "lower"}
+        On the dispersal surface (y = 0) two plays are optimal: toward the usable
+        arc at y > 0 (``"upper"``, the default) or at y < 0 (``"lower"``). The
+        choice sets ``terminal_angle``, ``costate_angle``, the gradient and the
+        rotation direction there; the value is the same. Likewise x = 0 counts as
+        x > 0.
+
+    Returns
+    -------
+    Solution
+        Non-finite inputs give NaN (and region INVALID).
+
+    Raises
+    ------
+    ValueError
+        If x or y is not real-valued or they do not broadcast, or ``dispersal``
+        is unknown.
+    """
+    if dispersal not in ("upper", "lower"):
+        raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
+    x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
+    shape = x.shape
+    x = x.ravel()
+    y = y.ravel()
+    n = x.size
+    rd = game.detection_radius
+    finite = np.isfinite(x) & np.isfinite(y)
+    X = np.abs(x)
+    Y = np.abs(y)
+    with np.errstate(invalid="ignore"):
+        r2 = X * X + Y * Y
+        inside = finite & (r2 < rd * rd)
+        on_circle = finite & (r2 == rd * rd)
+    # Points on the circle are solved like inside ones: 0 on the usable part,
+    # the limit from inside elsewhere.
+    todo = inside | on_circle
+    value = np.where(finite, 0.0, np.nan)
+    s = np.full(n, np.nan)
+    rot_t = np.where(finite, 0.0, np.nan)
+    trans_t = rot_t.copy()
+    phi = np.full(n, np.nan)
+    mu = np.full(n, np.nan)
+    reg = np.where(finite, Region.ESCAPED, Region.INVALID).astype(np.int8)
+    idx = np.nonzero(todo)[0]
+    if idx.size:
+        v, sf, rt, tt, ph, m, prim, trans = _solve_folded(game, X[idx], Y[idx])
+        escaped = v <= 0
+        value[idx] = v
+        rot_t[idx] = rt
+        trans_t[idx] = tt
+        sx = np.where(x[idx] < 0, -1.0, 1.0)
+        if dispersal == "upper":
+            sy = np.where(y[idx] < 0, -1.0, 1.0)
+        else:
+            sy = np.where(y[idx] > 0, 1.0, -1.0)
+        s_un = np.mod(np.arctan2(sx * np.sin(sf), sy * np.cos(sf)), 2 * np.pi)
+        phi_un = np.arctan2(sx * np.sin(ph), sy * np.cos(ph))
+        s[idx] = np.where(escaped, np.nan, s_un)
+        phi[idx] = np.where(escaped, np.nan, phi_un)
+        mu[idx] = np.where(escaped, np.nan, m)
+        lab = np.where(prim, Region.PRIMARY, Region.ROTATION)
+        lab = np.where(trans, Region.TRANSITION, lab)
+        lab = np.where(y[idx] == 0, Region.DISPERSAL, lab)
+        lab = np.where(escaped, Region.ESCAPED, lab)
+        reg[idx] = lab
+    # Rotation direction (eqs. 21-24): -V_r/b sgn(sin 2s) for a rotation to come.
+    with np.errstate(invalid="ignore"):
+        w = np.where(rot_t > 0, -game.turn_rate * np.sign(np.sin(2 * s)), 0.0)
+    w = np.where(finite, np.nan_to_num(w), np.nan)
+    gx = -mu * np.sin(phi)
+    gy = -mu * np.cos(phi)
+    # Where the game is over the gradient is not defined; report 0 outside, NaN for bad input.
+    gx = np.where(finite & np.isnan(gx), 0.0, gx)
+    gy = np.where(finite & np.isnan(gy), 0.0, gy)
+
+    def shaped(a):
+        return a.reshape(shape)
+
+    return Solution(
+        value=shaped(value),
+        region=shaped(reg),
+        terminal_angle=shaped(s),
+        rotation_time=shaped(rot_t),
+        translation_time=shaped(trans_t),
+        costate_angle=shaped(phi),
+        gradient_x=shaped(gx),
+        gradient_y=shaped(gy),
+        rotation_rate=shaped(w),
+    )
+
+
+def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+    """Time to escape under optimal play from reduced states (x, y), in s.
+
+    Exact (absolute error about 1e-15 s times the scale of the game): closed form
+    in the primary region, a bracketed 1-D solve in the rotation region; see the
+    module docstring. 0 outside the disk x² + y² > r_d² and on the usable part of
+    the circle; on the rest of the circle, the limit from inside.
+
+    Parameters
+    ----------
+    game : Game
+    x, y : array_like
+        Reduced state, m; they broadcast. Non-finite entries give NaN.
+
+    Returns
+    -------
+    ndarray
+        V(x, y), s, with the broadcast shape.
+
+    Raises
+    ------
+    ValueError
+        If x or y is not real-valued or the shapes do not broadcast.
+    """
+    return solve(game, x, y).value
+
+
+def value_and_gradient(
+    game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """V and its gradient (∂V/∂x, ∂V/∂y), in s and s/m.
+
+    The gradient is the costate λ of the construction scaled so that
+    min_u max_v H = 0 (eqs. 11, 14-16). On the dispersal surface and the y-axis,
+    where V has a kink, it is the one-sided gradient chosen by ``dispersal``
+    (see :func:`solve`). Outside the disk it is 0.
+    """
+    sol = solve(game, x, y, dispersal=dispersal)
+    return sol.value, sol.gradient_x, sol.gradient_y
+
+
+def region(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+    """:class:`Region` codes (int8) of reduced states (x, y) in m."""
+    return solve(game, x, y).region
