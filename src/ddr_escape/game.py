@@ -241,3 +241,10 @@ class Game:
         from .feedback import pursuer_control
 
         return pursuer_control(self, x, y, **kwargs)
+
+    # ------------------------------------------------------------------ characterization (Sec. VI)
+    def region_fractions(self) -> dict[str, float]:
+        """Area fractions of the disk by region. See :func:`ddr_escape.characterization.region_fractions`."""
+        from .characterization import region_fractions
+
+        return region_fractions(self)

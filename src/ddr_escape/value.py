@@ -166,7 +166,7 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
     cos_p = (Y + tau_p * vr) / reach
     # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
     slack = b * cos_p - tau_p * vr * sin_p
-    primary = (cos_p > game.rho_v) & (slack >= 0)
+    primary = ((cos_p > game.rho_v) & (slack >= 0)) | (tau_p == 0)
     s = np.arctan2(sin_p, cos_p)
     rot_t = np.zeros(n)
     trans_t = tau_p.copy()
@@ -199,7 +199,8 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
         trans_t[todo] = tau_s
         phi[todo] = sr + k * T
     value = trans_t + rot_t
-    mu = 1.0 / (vr * np.cos(s) - vd)
+    with np.errstate(divide="ignore"):
+        mu = 1.0 / (vr * np.cos(s) - vd)
     return value, s, rot_t, trans_t, phi, mu, primary, transition
 
 
