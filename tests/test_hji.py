@@ -131,6 +131,16 @@ def test_converges_to_exact_value():
         errors[n] = np.abs(v[inside] - value(x[inside], y[inside])).mean()
     assert errors[201] < errors[101]
     assert errors[201] < 1e-3
+    # The error left is mostly the x axis's ridge smeared by the full-square
+    # scheme; the symmetric mode removes it.  Within a few cells of the circle the
+    # exact value jumps on the non-usable part; away from there the symmetric
+    # solution is within 4e-3 s everywhere at 101 x 101.
+    xs, ys, v = solve(101, symmetric=True)
+    x, y, inside = inside_disk(xs, ys)
+    err = np.abs(v[inside] - value(x[inside], y[inside]))
+    assert err.mean() < errors[101] / 3
+    core = np.hypot(x[inside], y[inside]) < RD - 2.5 * (xs[1] - xs[0])
+    assert err[core].max() < 4e-3
 
 
 # ---------------------------------------------------------------- validation (fast)

@@ -383,10 +383,11 @@ def hji_time_to_escape(
 
     Notes
     -----
-    Where the value is smooth the error is tiny (below 1e-6 s at 101 x 101 in the
-    primary region).  It is first order, about 1.2 grid spacings / (V_r - V_d) in
-    s, on the value's ridge along the x axis (the dispersal surface, smeared by
-    the scheme's dissipation unless ``symmetric=True``), of the order of the grid
+    Where the value is smooth the error is tiny (~1e-6 s at 101 x 101 near the y
+    axis).  It is first order on the value's ridge along the x axis (the
+    dispersal surface, smeared by the scheme's dissipation unless
+    ``symmetric=True``): 0.026 s at the origin on the default 201 x 201 grid with
+    the paper's parameters, halving with the spacing.  It is of the order of the grid
     spacing where the transition surface meets the x axis, and up to ~1e-2 s at
     nodes within a cell of the circle on its non-usable part, where the exact
     value jumps from 0 to a positive time.  The mean error over the disc

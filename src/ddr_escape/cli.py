@@ -1,0 +1,1065 @@
+"""The ``ddr-escape`` command line.
+
+Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for each):
+
+``demo``
+    Solve the game of the paper's Section VII, print a summary (parameters, ratios,
+    usable part, switch time, escape time of the Section VII play against the
+    paper's 3.84 s, its phases) and write every paper figure and an animation.
+``value X Y``
+    The value (time to escape), the region and both players' optimal controls at a
+    reduced state, or at a realistic one with ``--realistic XP YP XE YE THETA``.
+``simulate``
+    Play a game from a realistic or reduced state with chosen strategies; write the
+    trajectory (CSV/JSON), a figure and a GIF.
+``figures``
+    Write the paper's figures 1-6.
+``partition``
+    Draw the partition of the reduced space into regions.
+``sweep``
+    Characterize the solution over a grid of (rho_v, rho_l).
+``benchmark``
+    Time the solver and print the table.
+
+Every subcommand that takes a game has the flags ``--evader-speed``,
+``--pursuer-speed``, ``--half-axle`` and ``--detection-radius`` (defaults: the
+paper's Section VII values 1 m/s, 0.6 m/s, 1 m, 2 m) and the shortcuts ``--rho-v``
+(pursuer speed = rho_v x evader speed) and ``--rho-l`` (detection radius =
+rho_l x half-axle).
+
+Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parameter
+and the rule, and exits with status 2. An unexpected failure prints one line and
+exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+if TYPE_CHECKING:
+    from .game import Game
+
+__all__ = ["CLIError", "build_parser", "main"]
+
+PROG = "ddr-escape"
+PAPER_ESCAPE_TIME = 3.84
+"""The escape time of the Section VII play reported by the paper (Fig. 6), s."""
+PAPER_SWITCH_S = 0.3
+"""The terminal angle s of the Section VII play, rad."""
+
+DEFAULTS = {
+    "evader_speed": 1.0,
+    "pursuer_speed": 0.6,
+    "half_axle": 1.0,
+    "detection_radius": 2.0,
+}
+EVADER_STRATEGIES = ("optimal", "flee", "straight")
+PURSUER_STRATEGIES = ("optimal", "chase", "stationary")
+FIGURE_FORMATS = ("png", "svg", "pdf")
+MAX_SWEEP_VALUES = 1000
+
+_GAME_FLAGS = {
+    "evader_speed": "--evader-speed",
+    "pursuer_speed": "--pursuer-speed",
+    "half_axle": "--half-axle",
+    "detection_radius": "--detection-radius",
+    "rho_v": "--rho-v",
+    "rho_l": "--rho-l",
+}
+
+# Accept "-1", "-.5", "-1e-3", "-2.5E+2" as negative numbers, not options.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+class CLIError(Exception):
+    """Bad input found after parsing; the message names the parameter and the rule."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line on stderr and exit status 2."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str) -> NoReturn:
+        hint = f" (see '{self.prog} --help')"
+        _error_line(message + hint)
+        raise SystemExit(2)
+
+
+def _error_line(message: str) -> None:
+    """Print ``ddr-escape: error: MESSAGE`` on stderr as exactly one line."""
+    text = " ".join(str(message).split())
+    print(f"{PROG}: error: {text}", file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------------- argument types
+def _parse_float(text: str) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def _finite(text: str) -> float:
+    """argparse type: a finite float (rejects 'nan', 'inf', '1e999', 'abc')."""
+    return _parse_float(text)
+
+
+_finite.__name__ = "number"
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return value
+
+
+def _nonnegative_int(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except (TypeError, ValueError):
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}")
+    return value
+
+
+def _sweep_states(text: str) -> int:
+    """argparse type: an integer >= 2 (states per game in a sweep)."""
+    value = _positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 2, got {text!r}")
+    return value
+
+
+def _positive_finite(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    value = _parse_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def _number_list(text: str) -> list[float]:
+    """argparse type: ``A,B,C`` (a list) or ``START:STOP:COUNT`` (COUNT evenly spaced values)."""
+    text = text.strip()
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(
+                f"a range must be START:STOP:COUNT, got {text!r}"
+            )
+        start, stop = _parse_float(parts[0]), _parse_float(parts[1])
+        try:
+            count = int(parts[2])
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"the COUNT of START:STOP:COUNT must be a whole number, got {parts[2]!r}"
+            ) from None
+        if not 1 <= count <= MAX_SWEEP_VALUES:
+            raise argparse.ArgumentTypeError(
+                f"the COUNT of START:STOP:COUNT must be in 1..{MAX_SWEEP_VALUES}, got {count}"
+            )
+        if count == 1:
+            return [start]
+        step = (stop - start) / (count - 1)
+        return [start + i * step for i in range(count - 1)] + [stop]
+    items = [item for item in text.split(",") if item.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError(f"must be a comma-separated list of numbers, got {text!r}")
+    if len(items) > MAX_SWEEP_VALUES:
+        raise argparse.ArgumentTypeError(f"at most {MAX_SWEEP_VALUES} values, got {len(items)}")
+    return [_parse_float(item.strip()) for item in items]
+
+
+_number_list.__name__ = "list"
+
+
+# ---------------------------------------------------------------------- the game
+def _game_parent() -> argparse.ArgumentParser:
+    parent = argparse.ArgumentParser(add_help=False)
+    group = parent.add_argument_group(
+        "game parameters",
+        "Defaults: the paper's Section VII game (1 m/s, 0.6 m/s, 1 m, 2 m).",
+    )
+    group.add_argument(
+        "--evader-speed",
+        type=_finite,
+        metavar="M_PER_S",
+        help="V_r^max, the robot's largest wheel speed, m/s; > 0 (default 1)",
+    )
+    group.add_argument(
+        "--pursuer-speed",
+        type=_finite,
+        metavar="M_PER_S",
+        help="V_d^max, the detection region's largest speed, m/s; "
+        "0 <= it < evader speed (default 0.6)",
+    )
+    group.add_argument(
+        "--half-axle",
+        type=_finite,
+        metavar="M",
+        help="b, distance from the robot's centre to a wheel, m; > 0 (default 1)",
+    )
+    group.add_argument(
+        "--detection-radius",
+        type=_finite,
+        metavar="M",
+        help="r_d, radius of the detection region, m; > half-axle (default 2)",
+    )
+    group.add_argument(
+        "--rho-v",
+        type=_finite,
+        metavar="RATIO",
+        help="shortcut: pursuer speed = RATIO x evader speed; 0 <= RATIO < 1 (dimensionless)",
+    )
+    group.add_argument(
+        "--rho-l",
+        type=_finite,
+        metavar="RATIO",
+        help="shortcut: detection radius = RATIO x half-axle; RATIO > 1 (dimensionless)",
+    )
+    return parent
+
+
+def game_from_args(args: argparse.Namespace) -> Game:
+    """Build the :class:`~ddr_escape.game.Game` of the common game flags.
+
+    Raises
+    ------
+    CLIError
+        If a ratio breaks its rule, a ratio conflicts with an explicit speed or
+        radius, or the game's own validation fails (the message names the flag).
+    """
+    from .game import Game
+
+    evader_speed = _or_default(args.evader_speed, "evader_speed")
+    half_axle = _or_default(args.half_axle, "half_axle")
+    pursuer_speed = args.pursuer_speed
+    detection_radius = args.detection_radius
+    if args.rho_v is not None:
+        if not 0 <= args.rho_v < 1:
+            raise CLIError(f"--rho-v must be in [0, 1) (the region slower than the robot), "
+                           f"got {args.rho_v!r}")
+        derived = args.rho_v * evader_speed
+        if pursuer_speed is not None and not math.isclose(pursuer_speed, derived, rel_tol=1e-12):
+            raise CLIError(
+                f"--rho-v conflicts with --pursuer-speed: rho_v x evader speed = {derived!r} "
+                f"!= {pursuer_speed!r}; give only one of them"
+            )
+        pursuer_speed = derived
+    if args.rho_l is not None:
+        if not args.rho_l > 1:
+            raise CLIError(f"--rho-l must be > 1 (radius larger than the half-axle), "
+                           f"got {args.rho_l!r}")
+        derived = args.rho_l * half_axle
+        if detection_radius is not None and not math.isclose(
+            detection_radius, derived, rel_tol=1e-12
+        ):
+            raise CLIError(
+                f"--rho-l conflicts with --detection-radius: rho_l x half-axle = {derived!r} "
+                f"!= {detection_radius!r}; give only one of them"
+            )
+        detection_radius = derived
+    if pursuer_speed is None:
+        pursuer_speed = DEFAULTS["pursuer_speed"]
+    if detection_radius is None:
+        detection_radius = DEFAULTS["detection_radius"]
+    try:
+        return Game(evader_speed, pursuer_speed, half_axle, detection_radius)
+    except ValueError as exc:
+        message = str(exc)
+        for name, flag in _GAME_FLAGS.items():
+            if message.startswith(name):
+                raise CLIError(f"{flag}: {message}") from None
+        raise CLIError(message) from None
+
+
+def _or_default(value: float | None, name: str) -> float:
+    return DEFAULTS[name] if value is None else value
+
+
+# ---------------------------------------------------------------------- small helpers
+def _fmt(value: float, digits: int = 6) -> str:
+    """A float for people: NaN as 'n/a', otherwise ``digits`` significant digits."""
+    value = float(value)
+    if math.isnan(value):
+        return "n/a"
+    if value == 0:
+        return "0"
+    return f"{value:.{digits}g}"
+
+
+def _json_number(value: Any) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _table(rows: Sequence[tuple[str, str]], indent: str = "  ") -> str:
+    width = max(len(key) for key, _ in rows)
+    return "\n".join(f"{indent}{key.ljust(width)}  {val}" for key, val in rows)
+
+
+def _prepare_dir(path: str | os.PathLike[str], flag: str) -> Path:
+    """Create directory ``path`` (and parents) or raise CLIError naming ``flag``."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise CLIError(f"{flag}: '{out}' exists and is not a directory") from None
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise CLIError(f"{flag}: cannot create directory '{out}': {reason}") from None
+    if not out.is_dir():
+        raise CLIError(f"{flag}: '{out}' is not a directory")
+    return out
+
+
+def _prepare_file(
+    path: str | os.PathLike[str], flag: str, suffixes: Sequence[str] | None = None
+) -> Path:
+    """Check an output file's suffix and create its parent directory, or raise CLIError."""
+    out = Path(path)
+    if suffixes is not None and out.suffix.lower() not in suffixes:
+        allowed = ", ".join(suffixes)
+        raise CLIError(f"{flag}: the file name must end in one of {allowed}, got '{out}'")
+    if out.name in ("", ".", ".."):
+        raise CLIError(f"{flag}: '{out}' is not a file name")
+    if out.is_dir():
+        raise CLIError(f"{flag}: '{out}' is a directory, not a file")
+    parent = out.parent
+    if str(parent) not in ("", "."):
+        _prepare_dir(parent, flag)
+    return out
+
+
+class _Progress:
+    """Progress lines ``[k/N] message`` on stderr (silent with ``--quiet``)."""
+
+    def __init__(self, total: int, enabled: bool = True) -> None:
+        self.total = total
+        self.count = 0
+        self.enabled = enabled
+        self.start = time.perf_counter()
+
+    def step(self, message: str) -> None:
+        self.count += 1
+        self.total = max(self.total, self.count)
+        if self.enabled:
+            elapsed = time.perf_counter() - self.start
+            print(f"[{self.count}/{self.total}] {message} ({elapsed:.1f} s)",
+                  file=sys.stderr, flush=True)
+
+    def note(self, message: str) -> None:
+        if self.enabled:
+            print(f"      {message}", file=sys.stderr, flush=True)
+
+
+def _use_agg() -> None:
+    """Draw off-screen: the CLI only writes files."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+
+def _save_figure(fig: Any, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=150, bbox_inches="tight")
+    plt.close(fig)
+
+
+def _optional_module(name: str) -> Any | None:
+    """Import ``ddr_escape.NAME`` if it exists, else None (for demo's graceful degradation)."""
+    import importlib
+
+    try:
+        return importlib.import_module(f"ddr_escape.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name in (f"ddr_escape.{name}",):
+            return None
+        raise
+
+
+def _require_module(name: str, what: str) -> Any:
+    module = _optional_module(name)
+    if module is None:
+        raise RuntimeError(f"{what} needs the module ddr_escape.{name}, which is not installed")
+    return module
+
+
+def _game_rows(game: Game) -> list[tuple[str, str]]:
+    return [
+        ("evader speed V_r^max", f"{_fmt(game.evader_speed)} m/s"),
+        ("pursuer speed V_d^max", f"{_fmt(game.pursuer_speed)} m/s"),
+        ("half-axle b", f"{_fmt(game.half_axle)} m"),
+        ("detection radius r_d", f"{_fmt(game.detection_radius)} m"),
+        ("rho_v = V_d^max / V_r^max", _fmt(game.rho_v)),
+        ("rho_l = r_d / b", _fmt(game.rho_l)),
+    ]
+
+
+def _usable_part_text(game: Game) -> str:
+    return " U ".join(f"[{a:.6f}, {b:.6f}]" for a, b in game.usable_part()) + " rad"
+
+
+# ---------------------------------------------------------------------- value
+def _cmd_value(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .feedback import feedback, realistic_feedback
+    from .frames import realistic_to_reduced
+    from .value import Region, solve
+
+    game = game_from_args(args)
+    world = None
+    if args.realistic is not None:
+        if args.x is not None or args.y is not None:
+            raise CLIError("give either X Y (a reduced state) or --realistic, not both")
+        xp, yp, xe, ye, theta = args.realistic
+        x, y = (float(v) for v in realistic_to_reduced(xp, yp, xe, ye, theta))
+        world = realistic_feedback(game, xp, yp, xe, ye, theta, dispersal=args.dispersal)
+    else:
+        if args.x is None:
+            raise CLIError("X and Y are required (the reduced state, m), or use --realistic")
+        if args.y is None:
+            raise CLIError("argument Y is required (the reduced y, m)")
+        x, y = args.x, args.y
+    sol = solve(game, x, y, dispersal=args.dispersal)
+    u1, u2, v1, v2 = (float(np.asarray(c)) for c in feedback(game, x, y, dispersal=args.dispersal))
+    region = Region(int(np.asarray(sol.region))).name
+    value = float(np.asarray(sol.value))
+    extras = {
+        "terminal_angle": float(np.asarray(sol.terminal_angle)),
+        "rotation_time": float(np.asarray(sol.rotation_time)),
+        "translation_time": float(np.asarray(sol.translation_time)),
+        "rotation_rate": float(np.asarray(sol.rotation_rate)),
+    }
+    if args.json:
+        out: dict[str, Any] = {
+            "x": x,
+            "y": y,
+            "value": _json_number(value),
+            "region": region,
+            "evader_control": [_json_number(u1), _json_number(u2)],
+            "pursuer_control": [_json_number(v1), _json_number(v2)],
+        }
+        out.update({k: _json_number(v) for k, v in extras.items()})
+        if world is not None:
+            out["realistic_state"] = list(args.realistic)
+            out["pursuer_heading_world"] = _json_number(np.asarray(world[3]))
+        out["game"] = {
+            "evader_speed": game.evader_speed,
+            "pursuer_speed": game.pursuer_speed,
+            "half_axle": game.half_axle,
+            "detection_radius": game.detection_radius,
+        }
+        print(json.dumps(out, indent=2))
+        return 0
+    rows = []
+    if world is not None:
+        xp, yp, xe, ye, theta = args.realistic
+        rows.append(("realistic state", f"pursuer ({_fmt(xp)}, {_fmt(yp)}) m, evader "
+                                        f"({_fmt(xe)}, {_fmt(ye)}) m heading {_fmt(theta)} rad"))
+    rows += [
+        ("reduced state (x, y)", f"({_fmt(x)}, {_fmt(y)}) m"),
+        ("value (time to escape)", f"{_fmt(value)} s"),
+        ("region", region),
+        ("terminal angle s", f"{_fmt(extras['terminal_angle'])} rad"),
+        ("rotation time", f"{_fmt(extras['rotation_time'])} s"),
+        ("translation time", f"{_fmt(extras['translation_time'])} s"),
+        ("evader control (u1, u2)", f"({_fmt(u1)}, {_fmt(u2)}) m/s (left, right wheel)"),
+        ("pursuer control (v1, v2)", f"({_fmt(v1)} m/s, {_fmt(v2)} rad) "
+                                     "(speed, heading in the robot's frame)"),
+    ]
+    if world is not None:
+        rows.append(("pursuer heading (world)", f"{_fmt(float(np.asarray(world[3])))} rad"))
+    print(_table(rows, indent=""))
+    return 0
+
+
+# ---------------------------------------------------------------------- simulate
+def _initial_state(args: argparse.Namespace) -> tuple[float, float, float, float, float]:
+    """The realistic initial state (xp, yp, xe, ye, theta_e) of ``simulate``."""
+    from .frames import reduced_to_realistic
+
+    if args.state is not None and args.reduced is not None:
+        raise CLIError("give either --state or --reduced, not both")
+    if args.state is not None:
+        return tuple(args.state)  # type: ignore[return-value]
+    if args.reduced is not None:
+        x, y = args.reduced
+        theta = math.pi / 2  # evader at the origin heading +y
+        xp, yp = reduced_to_realistic(x, y, 0.0, 0.0, theta)
+        return float(xp), float(yp), 0.0, 0.0, theta
+    section7 = _require_module("section7", "the default initial state of simulate")
+    return tuple(float(v) for v in section7.paper_initial_state())  # type: ignore[return-value]
+
+
+def _write_result(result: Any, path: Path) -> None:
+    if path.suffix.lower() == ".json":
+        result.to_json(path)
+    else:
+        result.to_csv(path)
+
+
+def _result_figure(result: Any) -> Any:
+    """A figure of a simulated play: the realistic-space trajectory (like Fig. 5)."""
+    section7 = _optional_module("section7")
+    if section7 is not None and hasattr(section7, "figure5"):
+        return section7.figure5(result)
+    raise RuntimeError("drawing a play needs ddr_escape.section7.figure5")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    game = game_from_args(args)
+    if args.max_time is not None and args.max_time <= 0:
+        raise CLIError(f"--max-time must be > 0 s, got {args.max_time!r}")
+    if args.control_period is not None and args.control_period <= 0:
+        raise CLIError(f"--control-period must be > 0 s, got {args.control_period!r}")
+    output = _prepare_file(args.output, "--output", (".csv", ".json")) if args.output else None
+    figure = (
+        _prepare_file(args.figure, "--figure", tuple(f".{f}" for f in FIGURE_FORMATS))
+        if args.figure
+        else None
+    )
+    gif = _prepare_file(args.gif, "--gif", (".gif", ".mp4")) if args.gif else None
+    state = _initial_state(args)
+    simulation = _require_module("simulation", "simulate")
+    result = simulation.simulate(
+        game,
+        state,
+        evader=args.evader,
+        pursuer=args.pursuer,
+        max_time=args.max_time,
+        control_period=args.control_period,
+    )
+    escape = getattr(result, "escape_time", None)
+    if escape is None or (isinstance(escape, float) and math.isnan(escape)):
+        end = float(result.times[-1]) if len(result.times) else 0.0
+        print(f"no escape within {_fmt(end)} s (evader {args.evader}, pursuer {args.pursuer})")
+    else:
+        print(f"escape time: {_fmt(float(escape))} s (evader {args.evader}, "
+              f"pursuer {args.pursuer})")
+    if output is not None:
+        _write_result(result, output)
+        print(f"trajectory written to {output}")
+    if figure is not None:
+        _use_agg()
+        _save_figure(_result_figure(result), figure)
+        print(f"figure written to {figure}")
+    if gif is not None:
+        _use_agg()
+        animation = _require_module("animation", "--gif")
+        written = animation.animate(result, gif)
+        print(f"animation written to {written if written is not None else gif}")
+    return 0
+
+
+# ---------------------------------------------------------------------- figures
+def _cmd_figures(args: argparse.Namespace) -> int:
+    out = _prepare_dir(args.out, "--out")
+    _use_agg()
+    figures = _require_module("figures", "figures")
+    progress = _Progress(6, enabled=not args.quiet)
+    paths = figures.write_paper_figures(out, fmt=args.format, progress=_figure_callback(progress))
+    for path in paths:
+        print(path)
+    return 0
+
+
+def _figure_callback(progress: _Progress) -> Callable[..., None]:
+    """Adapt the figures module's progress reports to ``[k/N] ...`` lines."""
+
+    def callback(*report: Any, **kw: Any) -> None:
+        # Accept (message), (index, total, name) or (name, index, total).
+        numbers = [r for r in report if isinstance(r, int) and not isinstance(r, bool)]
+        texts = [str(r) for r in report if not isinstance(r, int) or isinstance(r, bool)]
+        if len(numbers) >= 2:
+            progress.total = max(progress.total, progress.count - numbers[0] + numbers[1] + 1)
+        message = " ".join(texts) if texts else "figure"
+        if texts and not message.startswith(("writing", "drawing", "computing")):
+            message = f"writing {message}"
+        progress.step(message)
+
+    return callback
+
+
+# ---------------------------------------------------------------------- partition
+def _cmd_partition(args: argparse.Namespace) -> int:
+    game = game_from_args(args)
+    out = _prepare_file(args.out, "--out", tuple(f".{f}" for f in FIGURE_FORMATS))
+    _use_agg()
+    plotting = _require_module("plotting", "partition")
+    fig = plotting.partition_figure(game, contours=args.contours, arrows=args.arrows)
+    fig = getattr(fig, "figure", fig)  # an Axes or a Figure
+    _save_figure(fig, out)
+    print(f"partition written to {out}")
+    return 0
+
+
+# ---------------------------------------------------------------------- sweep
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    for flag, values, rule, ok in (
+        ("--rho-v", args.rho_v_values, "in [0, 1)", lambda v: 0 <= v < 1),
+        ("--rho-l", args.rho_l_values, "> 1", lambda v: v > 1),
+    ):
+        bad = [v for v in values if not ok(v)]
+        if bad:
+            raise CLIError(f"{flag}: every value must be {rule}, got {bad[0]!r}")
+    out = _prepare_dir(args.out, "--out")
+    _use_agg()
+    characterization = _require_module("characterization", "sweep")
+    progress = _Progress(2 + len(SWEEP_FIGURE_NAMES), enabled=not args.quiet)
+    n_games = len(args.rho_v_values) * len(args.rho_l_values)
+    progress.step(f"solving {n_games} games ({args.n_states} states each)")
+    client = _dask_client(args.scheduler) if args.scheduler else None
+    try:
+        table = characterization.sweep(
+            args.rho_v_values,
+            args.rho_l_values,
+            n_states=args.n_states,
+            progress=False if args.quiet else None,
+            client=client,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    csv_path = out / "sweep.csv"
+    progress.step(f"writing {csv_path.name}")
+    characterization.write_csv(table, csv_path)
+    written = [csv_path]
+    for i, fig in enumerate(characterization.sweep_figures(table)):
+        name = SWEEP_FIGURE_NAMES[i] if i < len(SWEEP_FIGURE_NAMES) else f"sweep_{i + 1}"
+        path = out / f"{name}.{args.format}"
+        progress.step(f"writing {path.name}")
+        _save_figure(fig, path)
+        written.append(path)
+    print(_format_rows(_sweep_rows(table)))
+    print()
+    for path in written:
+        print(f"written: {path}")
+    return 0
+
+
+SWEEP_FIGURE_NAMES = ("sweep_regions", "sweep_saved_flee", "sweep_saved_straight")
+
+
+def _sweep_rows(table: Any) -> list[dict[str, Any]]:
+    names = table.dtype.names or ()
+    return [{name: float(row[name]) for name in names} for row in table]
+
+
+def _dask_client(address: str) -> Any:
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise RuntimeError(
+            "--scheduler needs dask.distributed (pip install 'ddr-escape[distributed]')"
+        ) from None
+    return Client(address)
+
+
+# ---------------------------------------------------------------------- benchmark
+def _cmd_benchmark(args: argparse.Namespace) -> int:
+    benchmarking = _require_module("benchmarking", "benchmark")
+    kwargs: dict[str, Any] = {}
+    if args.n_states is not None:
+        kwargs["n_states"] = args.n_states
+    rows = benchmarking.run_benchmarks(**kwargs)
+    print(_format_rows(rows))
+    return 0
+
+
+def _format_rows(rows: Any) -> str:
+    """A plain-text table of a list of dicts (or of sequences, or of strings)."""
+    rows = list(rows)
+    if not rows:
+        return "(no benchmarks)"
+    if all(isinstance(r, str) for r in rows):
+        return "\n".join(rows)
+    if all(isinstance(r, dict) for r in rows):
+        header = list(dict.fromkeys(k for r in rows for k in r))
+        body = [[_cell(r.get(k, "")) for k in header] for r in rows]
+    else:
+        header = []
+        body = [[_cell(v) for v in r] for r in rows]
+    table = ([header] if header else []) + body
+    widths = [max(len(row[i]) for row in table if i < len(row)) for i in range(len(table[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) for row in table]
+    if header:
+        lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(line.rstrip() for line in lines)
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        return _fmt(value, 4)
+    return str(value)
+
+
+# ---------------------------------------------------------------------- demo
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .game import Game
+
+    start = time.perf_counter()
+    out = _prepare_dir(args.out, "--out")
+    game = Game.paper()
+    simulation = _optional_module("simulation")
+    section7 = _optional_module("section7")
+    figures = _optional_module("figures")
+    animation = None if args.no_animation else _optional_module("animation")
+    n_figs = 6
+    total = 1 + (1 if section7 else 0) + (n_figs if figures else 0) + (1 if animation else 0)
+    progress = _Progress(total, enabled=not args.quiet)
+    skipped: list[str] = []
+
+    progress.step("solving the Section VII game")
+    tau_s = float(np.asarray(game.switch_time(PAPER_SWITCH_S)))
+    # The Section VII play ends at s = 0.3 and starts where that trajectory stops
+    # being optimal (on the dispersal surface).
+    t0 = float(np.asarray(game.end_of_validity(PAPER_SWITCH_S)))
+    x0, y0 = (float(np.asarray(v)) for v in game.retro_state(PAPER_SWITCH_S, t0))
+    result = None
+    if section7 is not None:
+        progress.step("simulating the Section VII play")
+        result = section7.paper_play()
+        state = tuple(float(v) for v in section7.paper_initial_state())
+        from .frames import realistic_to_reduced
+
+        x0, y0 = (float(np.asarray(v)) for v in realistic_to_reduced(*state))
+    elif simulation is None:
+        skipped.append("simulation of the play (ddr_escape.simulation not available)")
+    else:
+        skipped.append("simulation of the play (ddr_escape.section7 not available)")
+    sol = game.solve(x0, y0)
+    value = float(np.asarray(sol.value))
+    rows = _game_rows(game) + [
+        ("usable part", _usable_part_text(game)),
+        (f"switch time tau_s(s={PAPER_SWITCH_S})", f"{_fmt(tau_s)} s"),
+        ("initial reduced state (x, y)", f"({_fmt(x0)}, {_fmt(y0)}) m"),
+        ("value at the initial state", f"{_fmt(value)} s (paper: {PAPER_ESCAPE_TIME} s, "
+                                       f"difference {_fmt(value - PAPER_ESCAPE_TIME, 3)} s)"),
+    ]
+    if result is not None:
+        escape = float(result.escape_time) if result.escape_time is not None else float("nan")
+        rows.append(("escape time of the simulated play",
+                     f"{_fmt(escape)} s (paper: {PAPER_ESCAPE_TIME} s, "
+                     f"difference {_fmt(escape - PAPER_ESCAPE_TIME, 3)} s)"))
+    rows += [
+        ("phase 1: rotation in place", f"{_fmt(float(np.asarray(sol.rotation_time)))} s"),
+        ("phase 2: full-speed translation",
+         f"{_fmt(float(np.asarray(sol.translation_time)))} s"),
+    ]
+    if result is not None:
+        phases = _phase_durations(result)
+        if phases:
+            rows.append(("phases of the simulated play", phases))
+
+    written: list[Path] = []
+    if result is not None:
+        csv_path = out / "section7_play.csv"
+        result.to_csv(csv_path)
+        written.append(csv_path)
+    if figures is not None:
+        _use_agg()
+        written += [Path(p) for p in figures.write_paper_figures(
+            out, fmt=args.format, progress=_figure_callback(progress))]
+    else:
+        skipped.append("paper figures (ddr_escape.figures not available)")
+    if args.no_animation:
+        pass
+    elif animation is None:
+        skipped.append("animation (ddr_escape.animation not available)")
+    elif result is None:
+        skipped.append("animation (no simulated play)")
+    else:
+        _use_agg()
+        gif = out / "section7.gif"
+        progress.step(f"writing {gif.name}")
+        made = animation.animate(result, gif)
+        written.append(Path(made) if made is not None else gif)
+
+    print("ddr-escape demo: the game of Section VII of U. Ruiz, 'Minimum Time Strategies for a")
+    print("Differential Drive Robot Escaping from a Circular Detection Region'")
+    print()
+    print(_table(rows))
+    print()
+    if written:
+        print(f"files written to {out}/:")
+        for path in written:
+            print(f"  {path.name}")
+    if skipped:
+        print("skipped:")
+        for item in skipped:
+            print(f"  {item}")
+    print(f"done in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _phase_durations(result: Any) -> str:
+    """'rotation 0.60 s, translation 3.23 s' from a SimulationResult's phase labels."""
+    phases = getattr(result, "phases", None)
+    times = getattr(result, "times", None)
+    if phases is None or times is None or len(times) < 2:
+        return ""
+    durations: dict[str, float] = {}
+    for i in range(len(times) - 1):
+        name = str(phases[i])
+        durations[name] = durations.get(name, 0.0) + float(times[i + 1] - times[i])
+    return ", ".join(f"{name} {_fmt(d, 4)} s" for name, d in durations.items())
+
+
+# ---------------------------------------------------------------------- the parser
+_GAME_EPILOG = """\
+units: lengths in m, speeds in m/s, angles in rad, times in s.
+"""
+
+
+def _sub(
+    subparsers: Any,
+    name: str,
+    help_: str,
+    description: str,
+    examples: str,
+    parents: Sequence[argparse.ArgumentParser] = (),
+) -> argparse.ArgumentParser:
+    epilog = _GAME_EPILOG + "\nexample:\n" + examples
+    return subparsers.add_parser(
+        name,
+        help=help_,
+        description=description,
+        epilog=epilog,
+        parents=list(parents),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``ddr-escape`` argument parser with all its subcommands."""
+    from . import __version__
+
+    parser = _Parser(
+        prog=PROG,
+        description=(
+            "Exact solution of the pursuit-evasion game of a differential drive robot\n"
+            "escaping from a circular detection region (U. Ruiz, arXiv 2501.18899)."
+        ),
+        epilog=_GAME_EPILOG + "\nexample:\n  ddr-escape demo\n  ddr-escape value 1.5 0.2 --json\n"
+        "\nRun 'ddr-escape SUBCOMMAND --help' for the flags of a subcommand.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    subparsers = parser.add_subparsers(
+        dest="command", metavar="SUBCOMMAND", required=True, parser_class=_Parser
+    )
+    game = _game_parent()
+
+    p = _sub(
+        subparsers,
+        "demo",
+        "solve the paper's Section VII game, print a summary, write figures",
+        "Solve the game of the paper's Section VII (V_r = 1 m/s, V_d = 0.6 m/s, b = 1 m,\n"
+        "r_d = 2 m), print a summary (ratios, usable part, switch time, the escape time\n"
+        "of the Section VII play against the paper's 3.84 s and its phases), and write\n"
+        "the paper's figures and an animation of the play into DIR.",
+        "  ddr-escape demo\n  ddr-escape demo --out results --no-animation\n",
+    )
+    p.add_argument("--out", default="ddr-escape-output", metavar="DIR",
+                   help="output directory, created if needed (default ./ddr-escape-output)")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="figure file format (default png)")
+    p.add_argument("--no-animation", action="store_true", help="do not write the GIF")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(handler=_cmd_demo)
+
+    p = _sub(
+        subparsers,
+        "value",
+        "value, region and optimal controls at a state",
+        "The value V (time to escape under optimal play, s), the region of the\n"
+        "solution and both players' optimal controls at a reduced state (x, y): the\n"
+        "pursuer's position in the robot's frame (robot at the origin heading +y,\n"
+        "x to its right), in m. Or give a realistic (world) state with --realistic.\n"
+        "Controls: evader wheel speeds u1, u2 (left, right) in m/s; pursuer speed v1\n"
+        "in m/s and heading v2 in rad (in the robot's frame, clockwise from its heading).",
+        "  ddr-escape value 1.5 0.2\n"
+        "  ddr-escape value 0 0 --json --rho-v 0.5\n"
+        "  ddr-escape value --realistic 0 0 0.5 1 1.57   # XP YP XE YE THETA\n"
+        "  ddr-escape value -- -1e-3 0.5                 # '--' before numbers like -1e-3\n",
+        parents=[game],
+    )
+    p.add_argument("x", nargs="?", type=_finite, metavar="X", help="reduced x, m")
+    p.add_argument("y", nargs="?", type=_finite, metavar="Y", help="reduced y, m")
+    p.add_argument("--realistic", nargs=5, type=_finite, metavar=("XP", "YP", "XE", "YE", "THETA"),
+                   help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
+                   "evader heading THETA rad (counter-clockwise from world x)")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.add_argument("--dispersal", choices=("upper", "lower"), default="upper",
+                   help="which optimal play on the dispersal surface y = 0 (default upper)")
+    p.set_defaults(handler=_cmd_value)
+
+    p = _sub(
+        subparsers,
+        "simulate",
+        "simulate a play and write its trajectory",
+        "Simulate a play from a realistic state (--state) or a reduced state (--reduced,\n"
+        "the robot at the origin heading +y); without either, the paper's Section VII\n"
+        "initial state. Prints the escape time; writes the trajectory (CSV or JSON, by\n"
+        "the suffix of --output), a figure and an animation.",
+        "  ddr-escape simulate --reduced 1.5 0 --output play.csv --figure play.png\n"
+        "  ddr-escape simulate --state 0 0 0.5 1 1.57 --evader flee --pursuer chase\n",
+        parents=[game],
+    )
+    p.add_argument("--state", nargs=5, type=_finite, metavar=("XP", "YP", "XE", "YE", "THETA"),
+                   help="realistic initial state: pursuer (XP, YP) m, evader (XE, YE) m, "
+                   "heading THETA rad")
+    p.add_argument("--reduced", nargs=2, type=_finite, metavar=("X", "Y"),
+                   help="reduced initial state (x, y), m")
+    p.add_argument("--evader", choices=EVADER_STRATEGIES, default="optimal",
+                   help="evader strategy (default optimal)")
+    p.add_argument("--pursuer", choices=PURSUER_STRATEGIES, default="optimal",
+                   help="pursuer strategy (default optimal)")
+    p.add_argument("--max-time", type=_finite, metavar="S",
+                   help="stop after this many seconds of play, s")
+    p.add_argument("--control-period", type=_finite, metavar="S",
+                   help="sample-and-hold period of the controls, s (default continuous)")
+    p.add_argument("--output", metavar="PATH", help="write the trajectory: PATH.csv or PATH.json")
+    p.add_argument("--figure", metavar="PATH", help="write a figure: .png, .svg or .pdf")
+    p.add_argument("--gif", metavar="PATH", help="write an animation: .gif (or .mp4)")
+    p.set_defaults(handler=_cmd_simulate)
+
+    p = _sub(
+        subparsers,
+        "figures",
+        "write the paper's figures 1-6",
+        "Write the paper's figures 1-6 (Section VII game) into DIR.",
+        "  ddr-escape figures --out figs --format pdf\n",
+    )
+    p.add_argument("--out", default="ddr-escape-output", metavar="DIR",
+                   help="output directory, created if needed (default ./ddr-escape-output)")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="file format (default png)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(handler=_cmd_figures)
+
+    p = _sub(
+        subparsers,
+        "partition",
+        "draw the regions of the reduced space",
+        "Draw the partition of the reduced space (x, y in m) into the primary (blue)\n"
+        "and rotation (golden) regions, with the transition (red) and dispersal (green)\n"
+        "surfaces and optionally contours of the value (s) and the players' controls.",
+        "  ddr-escape partition --out partition.png --contours 10 --arrows --rho-v 0.3\n",
+        parents=[game],
+    )
+    p.add_argument("--out", default="partition.png", metavar="PATH",
+                   help="output file: .png, .svg or .pdf (default partition.png)")
+    p.add_argument("--contours", type=_nonnegative_int, default=0, metavar="N",
+                   help="number of value contours (time to escape, s); 0 for none")
+    p.add_argument("--arrows", action="store_true", help="draw the optimal controls as arrows")
+    p.set_defaults(handler=_cmd_partition)
+
+    p = _sub(
+        subparsers,
+        "sweep",
+        "characterize the solution over (rho_v, rho_l)",
+        "Solve the game for every pair of ratios rho_v = V_d/V_r (in [0, 1)) and\n"
+        "rho_l = r_d/b (> 1), with V_r = 1 m/s and b = 1 m (so times are in units of\n"
+        "b/V_r, s), and write a CSV table (sweep.csv) and heatmaps into DIR.\n"
+        "A LIST is A,B,C or START:STOP:COUNT (COUNT evenly spaced values).",
+        "  ddr-escape sweep --rho-v 0:0.9:10 --rho-l 1.5,2,4 --out sweep\n",
+    )
+    p.add_argument("--rho-v", dest="rho_v_values", type=_number_list, default=[0.2, 0.4, 0.6, 0.8],
+                   metavar="LIST", help="values of rho_v, dimensionless (default 0.2,0.4,0.6,0.8)")
+    p.add_argument("--rho-l", dest="rho_l_values", type=_number_list, default=[1.5, 2.0, 4.0],
+                   metavar="LIST", help="values of rho_l, dimensionless (default 1.5,2,4)")
+    p.add_argument("--n-states", type=_sweep_states, default=20_000, metavar="N",
+                   help="sample states of the disk per game for the mean/max columns "
+                   "(default 20000; about 0.03 s per game)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask cluster, e.g. tcp://127.0.0.1:8786 (needs dask)")
+    p.add_argument("--out", default="ddr-escape-sweep", metavar="DIR",
+                   help="output directory, created if needed (default ./ddr-escape-sweep)")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="figure file format (default png)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(handler=_cmd_sweep)
+
+    p = _sub(
+        subparsers,
+        "benchmark",
+        "time the solver and print a table",
+        "Time the solver (value, controls, simulation) and print a table of times in s\n"
+        "and throughputs in states/s.",
+        "  ddr-escape benchmark --n-states 10000\n",
+    )
+    p.add_argument("--n-states", type=_positive_int, metavar="N",
+                   help="number of random states per benchmark")
+    p.set_defaults(handler=_cmd_benchmark)
+    return parser
+
+
+# ---------------------------------------------------------------------- entry point
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
+    debug = os.environ.get("DDR_ESCAPE_DEBUG", "") not in ("", "0")
+    try:
+        parser = build_parser()
+        args = parser.parse_args(None if argv is None else list(argv))
+        return int(args.handler(args) or 0)
+    except SystemExit as exc:  # argparse: --help, --version, usage errors
+        code = exc.code
+        if code is None:
+            return 0
+        if isinstance(code, int):
+            return code
+        _error_line(str(code))
+        return 2
+    except CLIError as exc:
+        _error_line(str(exc))
+        return 2
+    except ValueError as exc:  # the library's input validation
+        if debug:
+            raise
+        _error_line(str(exc))
+        return 2
+    except KeyboardInterrupt:
+        _error_line("interrupted")
+        return 130
+    except BrokenPipeError:
+        with contextlib.suppress(Exception):
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+        return 1
+    except Exception as exc:  # never a traceback for the user, unless debugging
+        if debug:
+            raise
+        _error_line(f"{type(exc).__name__}: {exc} (set DDR_ESCAPE_DEBUG=1 for a traceback)")
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

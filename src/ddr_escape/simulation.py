@@ -1,0 +1,730 @@
+"""Closed-loop simulation of the game in realistic space (eq. 1).
+
+:func:`simulate` plays an evader strategy against a pursuer strategy from a
+realistic state ``(x_p, y_p, x_e, y_e, θ_e)`` (m, m, m, m, rad) and returns a
+:class:`SimulationResult`. Strategies are names or callables
+(see :mod:`ddr_escape.strategies`).
+
+**Escape.** The game ends at the first time the reduced distance
+sqrt(x² + y²) (eq. 2) reaches r_d on the usable part of the circle,
+|y| / r_d > ρ_v (eqs. 4, 7): there the evader can increase the distance
+whatever the pursuer does. Reaching r_d on the non-usable part without leaving
+the disk does not end the game. One extension of the paper's rule: if a
+(non-optimal) pursuer lets the state *cross* the circle outward on the
+non-usable part, the evader has left the detection region and the game also
+ends there; :attr:`SimulationResult.escape_on_usable_part` is then False. (The
+optimal or chasing pursuer never allows this: against them every outward
+crossing is on the usable part.) A state that starts outside the disk, or on
+its usable part, has escaped at t = 0 (the value is 0 there). The instant is
+located by root-finding on the exact motion (bracketed, to about 1e-14 s), or by
+the ODE solver's event location (to its tolerance), never rounded to a step.
+
+**Three integrators**, chosen automatically:
+
+* ``"exact"`` (optimal vs optimal, continuous feedback): optimal controls are
+  piecewise constant (rotation in place, then full-speed translation; the
+  pursuer on one straight line), so the play is a chain of closed-form
+  segments. The phase switch comes from :func:`ddr_escape.value.solve`
+  (``rotation_time``); the controls are re-evaluated by feedback at each switch,
+  and the escape is the root of a quadratic, refined by ``brentq``.
+* ``"sampled"`` (any strategies, ``control_period=T``): a sampled-data
+  controller with zero-order hold. Controls are evaluated at t = kT and held;
+  in between, the motion is exact: with constant wheel speeds the robot moves on
+  a circular arc (see :func:`propagate`).
+* ``"ode"`` (general callables, continuous feedback): ``scipy.integrate.solve_ivp``
+  (DOP853, rtol 1e-11, atol 1e-12) with the escape as a terminal event, restarted
+  at the strategies' ``breakpoints``. The local error control resolves the jumps
+  of bang-bang feedback (steps shrink to about 1e-10 s around each switch).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from numbers import Real
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from .frames import realistic_to_reduced
+from .strategies import (
+    OptimalEvader,
+    OptimalPursuer,
+    evader_strategy,
+    pursuer_strategy,
+)
+from .value import Region, solve
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .game import Game
+
+__all__ = ["SimulationResult", "propagate", "simulate"]
+
+TWO_PI = 2.0 * np.pi
+_CSV_COLUMNS = (
+    "t",
+    "xp",
+    "yp",
+    "xe",
+    "ye",
+    "theta_e",
+    "x",
+    "y",
+    "u1",
+    "u2",
+    "pursuer_speed",
+    "pursuer_heading",
+    "phase",
+)
+
+
+# ---------------------------------------------------------------------------- result
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One simulated play.
+
+    Attributes
+    ----------
+    times : ndarray, shape (N,)
+        Sample times, s, increasing from 0. They include every exact switch
+        instant (:attr:`switch_times`) and the escape instant.
+    states : ndarray, shape (N, 5)
+        Realistic states (x_p, y_p, x_e, y_e, θ_e) of eq. (1), m and rad.
+    reduced : ndarray, shape (N, 2)
+        Reduced states (x, y) of eq. (2), m.
+    controls : ndarray, shape (N, 4)
+        (u1, u2, v_p, ψ_p): wheel speeds (m/s), pursuer speed (m/s) and world
+        heading (rad in [0, 2π)) in force from each sample on (at the escape
+        instant, the controls in force just before it). Clipped to the
+        admissible sets.
+    phases : tuple of str
+        Region of each sample's reduced state, :class:`~ddr_escape.value.Region`
+        names in lower case ("primary", "rotation", "transition", "dispersal",
+        "escaped").
+    escape_time : float or None
+        Time of escape, s; None if the evader had not escaped by ``max_time``.
+    escape_angle : float or None
+        Terminal angle s (rad in [0, 2π), clockwise from +y, eq. 4) of the
+        reduced state at the escape; None if no escape.
+    escape_on_usable_part : bool or None
+        Whether the escape point lies on the usable part (eq. 7). False only when
+        a non-optimal pursuer let the state cross the circle elsewhere.
+    switch_times : ndarray
+        Instants (s) at which the controls changed: phase switches of the exact
+        integrator, changes of the held value of the sampled one, strategy
+        breakpoints of the ODE one.
+    game : Game
+    evader, pursuer : str
+        The strategies' names.
+    method : {"exact", "sampled", "ode"}
+        The integrator used (see the module docstring).
+    control_period : float or None
+        The zero-order-hold period T (s), None for continuous feedback.
+    max_time : float
+        The horizon (s).
+    """
+
+    times: np.ndarray
+    states: np.ndarray
+    reduced: np.ndarray
+    controls: np.ndarray
+    phases: tuple[str, ...]
+    escape_time: float | None
+    escape_angle: float | None
+    escape_on_usable_part: bool | None
+    switch_times: np.ndarray
+    game: Game
+    evader: str
+    pursuer: str
+    method: str
+    control_period: float | None
+    max_time: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def escaped(self) -> bool:
+        """Whether the evader escaped before ``max_time``."""
+        return self.escape_time is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict: metadata and one list per column (SI units)."""
+        g = self.game
+        return {
+            "game": {
+                "evader_speed": g.evader_speed,
+                "pursuer_speed": g.pursuer_speed,
+                "half_axle": g.half_axle,
+                "detection_radius": g.detection_radius,
+            },
+            "evader": self.evader,
+            "pursuer": self.pursuer,
+            "method": self.method,
+            "control_period": self.control_period,
+            "max_time": self.max_time,
+            "escape_time": self.escape_time,
+            "escape_angle": self.escape_angle,
+            "escape_on_usable_part": self.escape_on_usable_part,
+            "switch_times": self.switch_times.tolist(),
+            "times": self.times.tolist(),
+            "states": self.states.tolist(),
+            "reduced": self.reduced.tolist(),
+            "controls": self.controls.tolist(),
+            "phases": list(self.phases),
+        }
+
+    def to_json(self, path: str | Any) -> None:
+        """Write :meth:`to_dict` as JSON to ``path``."""
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump(self.to_dict(), fh)
+
+    def to_csv(self, path: str | Any) -> None:
+        """Write one row per sample to ``path``.
+
+        Columns: t (s), xp, yp, xe, ye (m), theta_e (rad), x, y (m, reduced),
+        u1, u2 (m/s), pursuer_speed (m/s), pursuer_heading (rad), phase.
+        """
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(_CSV_COLUMNS)
+            for k in range(self.times.size):
+                w.writerow(
+                    [
+                        repr(float(self.times[k])),
+                        *(repr(float(v)) for v in self.states[k]),
+                        *(repr(float(v)) for v in self.reduced[k]),
+                        *(repr(float(v)) for v in self.controls[k]),
+                        self.phases[k],
+                    ]
+                )
+
+
+# ---------------------------------------------------------------------------- exact motion
+def propagate(game: Game, state: ArrayLike, controls: ArrayLike, dt: ArrayLike) -> np.ndarray:
+    """Exact solution of eq. (1) under constant controls, dt seconds later.
+
+    With wheel speeds u1, u2 the robot translates at v = (u1+u2)/2 and turns at
+    ω = (u2-u1)/(2b). Integrating ẋ_e = v cos θ_e, ẏ_e = v sin θ_e with
+    θ_e(t) = θ_0 + ω t gives a circular arc of radius v/ω:
+
+        x_e(t) = x_0 + v t sinc(ω t / 2) cos(θ_0 + ω t / 2)
+        y_e(t) = y_0 + v t sinc(ω t / 2) sin(θ_0 + ω t / 2)
+
+    with sinc(a) = sin(a)/a, which is exact for ω = 0 (straight line) and for
+    v = 0 (rotation in place) alike. The pursuer moves on a straight line.
+
+    Parameters
+    ----------
+    game : Game
+    state : array_like, shape (5,)
+        (x_p, y_p, x_e, y_e, θ_e) at dt = 0, m and rad.
+    controls : array_like, shape (4,)
+        (u1, u2, v_p, ψ_p): m/s, m/s, m/s, rad.
+    dt : array_like
+        Elapsed times, s.
+
+    Returns
+    -------
+    ndarray, shape dt.shape + (5,)
+    """
+    xp, yp, xe, ye, th = np.asarray(state, dtype=float)
+    u1, u2, vp, psi = np.asarray(controls, dtype=float)
+    dt = np.asarray(dt, dtype=float)
+    v = 0.5 * (u1 + u2)
+    w = (u2 - u1) / (2.0 * game.half_axle)
+    half = 0.5 * w * dt
+    chord = v * dt * np.sinc(half / np.pi)
+    mid = th + half
+    return np.stack(
+        np.broadcast_arrays(
+            xp + vp * dt * np.cos(psi),
+            yp + vp * dt * np.sin(psi),
+            xe + chord * np.cos(mid),
+            ye + chord * np.sin(mid),
+            th + w * dt,
+        ),
+        axis=-1,
+    )
+
+
+def _reduced(state: np.ndarray) -> tuple[float, float]:
+    xp, yp, xe, ye, th = state
+    dx, dy = xp - xe, yp - ye
+    s, c = math.sin(th), math.cos(th)
+    return dx * s - dy * c, dx * c + dy * s
+
+
+def _gap(game: Game, states: np.ndarray) -> np.ndarray:
+    """x² + y² - r_d² (m²) of realistic states: < 0 inside the detection disk."""
+    states = np.asarray(states, dtype=float)
+    d2 = (states[..., 0] - states[..., 2]) ** 2 + (states[..., 1] - states[..., 3]) ** 2
+    return d2 - game.detection_radius**2
+
+
+def _on_usable_part(game: Game, state: np.ndarray) -> bool:
+    x, y = _reduced(state)
+    return abs(y) > game.rho_v * math.hypot(x, y)
+
+
+def _escaped_at_start(game: Game, state: np.ndarray) -> bool:
+    g = float(_gap(game, state))
+    return g > 0 or (g == 0 and _on_usable_part(game, state))
+
+
+def _escape_in_segment(
+    game: Game, state: np.ndarray, controls: np.ndarray, duration: float
+) -> float | None:
+    """First dt in [0, duration] at which the state leaves the disk, or None.
+
+    The exact motion is sampled finely enough (relative displacement at most
+    r_d/100 and turn at most 0.05 rad per interval) that only a grazing chord
+    shorter than that could be missed; the first sign change of x² + y² - r_d²
+    from <= 0 to > 0 is then located by brentq to about 1e-14 s.
+    """
+    if duration <= 0:
+        return None
+    u1, u2, vp, _ = controls
+    speed = 0.5 * abs(u1 + u2) + vp
+    w = abs(u2 - u1) / (2.0 * game.half_axle)
+    h = math.inf
+    if speed > 0:
+        h = 0.01 * game.detection_radius / speed
+    if w > 0:
+        h = min(h, 0.05 / w)
+    n = 1 if not math.isfinite(h) else max(1, math.ceil(duration / h))
+    grid = np.linspace(0.0, duration, n + 1)
+    g = _gap(game, propagate(game, state, controls, grid))
+    out = np.nonzero((g[:-1] <= 0) & (g[1:] > 0))[0]
+    if out.size == 0:
+        return None
+    k = int(out[0])
+
+    def f(dt: float) -> float:
+        return float(_gap(game, propagate(game, state, controls, dt)))
+
+    a, b = float(grid[k]), float(grid[k + 1])
+    if g[k] == 0:
+        return a
+    return brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+
+# ---------------------------------------------------------------------------- validation
+def _check_positive(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real | np.integer | np.floating):
+        raise ValueError(f"{name} must be a real number > 0, got {value!r}")
+    out = float(value)
+    if not math.isfinite(out) or out <= 0:
+        raise ValueError(f"{name} must be finite and > 0, got {out!r}")
+    return out
+
+
+def _check_state(initial_state: object) -> np.ndarray:
+    rule = "initial_state must be 5 finite real numbers (xp, yp, xe, ye, theta_e)"
+    try:
+        arr = np.asarray(initial_state)
+    except Exception as exc:
+        raise ValueError(rule) from exc
+    if arr.dtype.kind not in "iuf" or arr.shape != (5,):
+        raise ValueError(f"{rule}, got {initial_state!r}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{rule}, got {initial_state!r}")
+    return arr
+
+
+def _name_of(strategy: object) -> str:
+    name = getattr(strategy, "name", None)
+    if isinstance(name, str):
+        return name
+    return getattr(strategy, "__name__", type(strategy).__name__)
+
+
+def _resolve(game: Game, spec: object, role: str, dispersal: str) -> Callable:
+    if isinstance(spec, str):
+        if role == "evader":
+            return evader_strategy(game, spec, dispersal=dispersal)
+        return pursuer_strategy(game, spec, dispersal=dispersal)
+    if callable(spec):
+        return spec
+    raise ValueError(f"{role} must be a strategy name or a callable, got {spec!r}")
+
+
+class _Controller:
+    """Both strategies, with validation and clipping of their outputs."""
+
+    def __init__(self, game: Game, evader: Callable, pursuer: Callable) -> None:
+        self.game = game
+        self.evader = evader
+        self.pursuer = pursuer
+        self.evader_name = _name_of(evader)
+        self.pursuer_name = _name_of(pursuer)
+
+    @staticmethod
+    def _pair(out: object, role: str, name: str, t: float) -> tuple[float, float]:
+        try:
+            a, b = out  # type: ignore[misc]
+            a, b = float(a), float(b)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"{role} strategy {name!r} must return two real numbers, got {out!r} at t = {t!r} s"
+            ) from exc
+        if math.isnan(a) or math.isnan(b):
+            raise ValueError(f"{role} strategy {name!r} returned a NaN control at t = {t!r} s")
+        return a, b
+
+    def __call__(self, t: float, state: np.ndarray) -> np.ndarray:
+        g = self.game
+        u1, u2 = self._pair(self.evader(t, state), "evader", self.evader_name, t)
+        vp, psi = self._pair(self.pursuer(t, state), "pursuer", self.pursuer_name, t)
+        if not math.isfinite(psi):
+            raise ValueError(
+                f"pursuer strategy {self.pursuer_name!r} returned a non-finite heading "
+                f"at t = {t!r} s"
+            )
+        vr = g.evader_speed
+        return np.array(
+            [
+                min(max(u1, -vr), vr),
+                min(max(u2, -vr), vr),
+                min(max(vp, 0.0), g.pursuer_speed),
+                psi % TWO_PI,
+            ]
+        )
+
+
+def _rhs(game: Game, controls: np.ndarray, state: np.ndarray) -> np.ndarray:
+    u1, u2, vp, psi = controls
+    v = 0.5 * (u1 + u2)
+    th = state[4]
+    return np.array(
+        [
+            vp * math.cos(psi),
+            vp * math.sin(psi),
+            v * math.cos(th),
+            v * math.sin(th),
+            (u2 - u1) / (2.0 * game.half_axle),
+        ]
+    )
+
+
+# ---------------------------------------------------------------------------- integrators
+@dataclass
+class _Segment:
+    t0: float
+    state: np.ndarray
+    controls: np.ndarray
+    duration: float
+
+
+def _optimal_controls(game: Game, state: np.ndarray, dispersal: str):
+    """Optimal controls at a state, and how long they stay constant (s).
+
+    Returns (controls, duration, rotating): during a rotation the duration is the
+    remaining rotation time; during the translation, the remaining time to escape.
+    """
+    x, y = _reduced(state)
+    sol = solve(game, x, y, dispersal=dispersal)
+    vr, b = game.evader_speed, game.half_axle
+    psi = float(np.mod(state[4] - (float(sol.costate_angle) + np.pi), TWO_PI))
+    rot = float(sol.rotation_time)
+    # At the end of a rotation the state lies on the transition surface up to
+    # rounding; a remaining rotation shorter than this is rounding.
+    if rot > 1e-12 * (1.0 + float(sol.value)):
+        w = float(sol.rotation_rate)
+        return np.array([-w * b, w * b, game.pursuer_speed, psi]), rot, True
+    s = float(sol.terminal_angle)
+    u = -math.copysign(vr, math.cos(s))
+    return np.array([u, u, game.pursuer_speed, psi]), float(sol.translation_time), False
+
+
+def _run_exact(game: Game, state0: np.ndarray, max_time: float, dispersal: str):
+    segments: list[_Segment] = []
+    t, state = 0.0, state0
+    escape = None
+    for _ in range(64):
+        if t >= max_time:
+            break
+        controls, dur, rotating = _optimal_controls(game, state, dispersal)
+        if not rotating:
+            # the escape lies at the end of the translation, up to rounding
+            dur = dur * (1.0 + 1e-9) + 1e-12
+        dur = min(dur, max_time - t)
+        hit = _escape_in_segment(game, state, controls, dur)
+        if hit is not None:
+            segments.append(_Segment(t, state, controls, hit))
+            escape = t + hit
+            break
+        segments.append(_Segment(t, state, controls, dur))
+        state = propagate(game, state, controls, dur)
+        t += dur
+    return segments, escape
+
+
+def _run_sampled(game: Game, state0: np.ndarray, ctrl: _Controller, max_time: float, period: float):
+    segments: list[_Segment] = []
+    state = state0
+    escape = None
+    k = 0
+    while True:
+        t = k * period
+        if t >= max_time:
+            break
+        controls = ctrl(t, state)
+        dur = min(period, max_time - t)
+        hit = _escape_in_segment(game, state, controls, dur)
+        if hit is not None:
+            segments.append(_Segment(t, state, controls, hit))
+            escape = t + hit
+            break
+        segments.append(_Segment(t, state, controls, dur))
+        state = propagate(game, state, controls, dur)
+        k += 1
+    return segments, escape
+
+
+def _breakpoints(strategy: object, max_time: float) -> list[float]:
+    bp = getattr(strategy, "breakpoints", None)
+    if bp is None:
+        return []
+    arr = np.asarray(bp, dtype=float).ravel()
+    return [float(v) for v in arr if 0 < v < max_time]
+
+
+def _run_ode(game: Game, state0: np.ndarray, ctrl: _Controller, max_time: float):
+    """solve_ivp between breakpoints; returns (pieces, escape, breaks)."""
+    breaks = sorted(
+        set(_breakpoints(ctrl.evader, max_time)) | set(_breakpoints(ctrl.pursuer, max_time))
+    )
+    edges = [0.0, *breaks, max_time]
+    rd2 = game.detection_radius**2
+
+    def rhs(t, y):
+        return _rhs(game, ctrl(t, y), y)
+
+    def escape_event(t, y):
+        return (y[0] - y[2]) ** 2 + (y[1] - y[3]) ** 2 - rd2
+
+    escape_event.terminal = True
+    escape_event.direction = 1.0
+    max_step = 0.05 * game.detection_radius / (game.evader_speed + game.pursuer_speed)
+    pieces = []
+    state = state0
+    escape = None
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        sol = solve_ivp(
+            rhs,
+            (a, b),
+            state,
+            method="DOP853",
+            rtol=1e-11,
+            atol=1e-12,
+            max_step=max_step,
+            events=escape_event,
+            dense_output=True,
+        )
+        if sol.status == -1:
+            raise RuntimeError(f"the ODE integration failed at t = {sol.t[-1]!r} s: {sol.message}")
+        pieces.append((a, float(sol.t[-1]), sol.sol, sol.y[:, -1].copy()))
+        if sol.t_events[0].size:
+            escape = float(sol.t_events[0][0])
+            pieces[-1] = (a, escape, sol.sol, sol.y_events[0][0].copy())
+            break
+        state = sol.y[:, -1]
+    return pieces, escape, np.asarray([t for t in breaks if escape is None or t < escape])
+
+
+# ---------------------------------------------------------------------------- sampling
+def _sample_times(t_end: float, samples: int, extra: np.ndarray) -> np.ndarray:
+    grid = np.linspace(0.0, t_end, samples) if t_end > 0 else np.zeros(1)
+    times = np.union1d(grid, np.asarray(extra, dtype=float))
+    return times[(times >= 0) & (times <= t_end)]
+
+
+def _phases(game: Game, reduced: np.ndarray, dispersal: str) -> tuple[str, ...]:
+    codes = solve(game, reduced[:, 0], reduced[:, 1], dispersal=dispersal).region
+    names = {int(r): r.name.lower() for r in Region}
+    return tuple(names[int(c)] for c in codes)
+
+
+def _from_segments(game: Game, segments: list[_Segment], t_end: float, samples: int):
+    starts = np.array([s.t0 for s in segments])
+    changes = [segments[0].t0] if segments else []
+    for prev, seg in zip(segments[:-1], segments[1:], strict=False):
+        if not np.allclose(prev.controls, seg.controls, rtol=0.0, atol=1e-9):
+            changes.append(seg.t0)
+    switch = np.asarray(changes[1:], dtype=float)
+    times = _sample_times(t_end, samples, np.append(switch, t_end))
+    idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
+    states = np.empty((times.size, 5))
+    controls = np.empty((times.size, 4))
+    for k in np.unique(idx):
+        sel = idx == k
+        seg = segments[k]
+        states[sel] = propagate(game, seg.state, seg.controls, times[sel] - seg.t0)
+        controls[sel] = seg.controls
+    return times, states, controls, switch
+
+
+def _default_max_time(game: Game, state0: np.ndarray, dispersal: str) -> float:
+    x, y = _reduced(state0)
+    v0 = float(solve(game, x, y, dispersal=dispersal).value)
+    return 10.0 * v0 + game.detection_radius / (game.evader_speed - game.pursuer_speed)
+
+
+# ---------------------------------------------------------------------------- public API
+def simulate(
+    game: Game,
+    initial_state: ArrayLike,
+    evader: str | Callable = "optimal",
+    pursuer: str | Callable = "optimal",
+    max_time: float | None = None,
+    control_period: float | None = None,
+    *,
+    samples: int = 400,
+    dispersal: str = "upper",
+) -> SimulationResult:
+    """Play the game in realistic space (eq. 1) until the escape or ``max_time``.
+
+    Parameters
+    ----------
+    game : Game
+    initial_state : array_like, shape (5,)
+        (x_p, y_p, x_e, y_e, θ_e): pursuer position (m), evader position (m)
+        and heading (rad, counter-clockwise from the world x-axis).
+    evader : str or callable, optional
+        A name of :data:`~ddr_escape.strategies.EVADER_STRATEGIES`
+        ("optimal", "flee", "straight") or a callable ``(t, state) -> (u1, u2)``
+        returning wheel speeds in m/s.
+    pursuer : str or callable, optional
+        A name of :data:`~ddr_escape.strategies.PURSUER_STRATEGIES`
+        ("optimal", "chase", "stationary") or a callable
+        ``(t, state) -> (speed, heading)``: m/s and world heading in rad.
+    max_time : float, optional
+        Horizon, s (> 0, finite). Default: 10 V(x_0) + r_d / (V_r - V_d), with V
+        the value of the initial reduced state.
+    control_period : float, optional
+        Zero-order-hold period T, s (> 0, finite): controls are evaluated at
+        t = kT and held. None (default) for continuous feedback.
+    samples : int, optional
+        Number of evenly spaced output samples (>= 2, default 400), to which the
+        exact switch and escape instants are added.
+    dispersal : {"upper", "lower"}, optional
+        Choice of the named optimal strategies on the dispersal surface y = 0.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        For an invalid ``initial_state``, ``max_time``, ``control_period``,
+        ``samples`` or ``dispersal``; an unknown strategy name (the message
+        lists the valid names); or a strategy returning NaN (the message names
+        the strategy and the time).
+
+    Notes
+    -----
+    Controls outside the admissible sets are clipped: wheel speeds to
+    [-V_r^max, V_r^max], the pursuer's speed to [0, V_d^max]. With both
+    players optimal and continuous feedback the play is integrated exactly
+    (escape time equal to ``game.value`` to about 1e-13 s); see the module
+    docstring for the escape rule and the other integrators.
+
+    Examples
+    --------
+    >>> from ddr_escape import Game
+    >>> game = Game.paper()
+    >>> res = simulate(game, (1.0, 0.5, 0.0, 0.0, 1.2))
+    >>> x, y = res.reduced[0]
+    >>> abs(res.escape_time - float(game.value(x, y))) < 1e-9
+    True
+    """
+    state0 = _check_state(initial_state)
+    if dispersal not in ("upper", "lower"):
+        raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
+    if max_time is None:
+        max_time = _default_max_time(game, state0, dispersal)
+    max_time = _check_positive("max_time", max_time)
+    if control_period is not None:
+        control_period = _check_positive("control_period", control_period)
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    ev = _resolve(game, evader, "evader", dispersal)
+    pu = _resolve(game, pursuer, "pursuer", dispersal)
+    ctrl = _Controller(game, ev, pu)
+
+    exact = (
+        control_period is None
+        and isinstance(ev, OptimalEvader)
+        and isinstance(pu, OptimalPursuer)
+        and ev.game == game
+        and pu.game == game
+        and ev.dispersal == pu.dispersal
+    )
+    phase_dispersal = ev.dispersal if isinstance(ev, OptimalEvader) else dispersal
+
+    if _escaped_at_start(game, state0):
+        times = np.zeros(1)
+        states = state0[None, :].copy()
+        controls = ctrl(0.0, state0)[None, :]
+        escape: float | None = 0.0
+        switch = np.zeros(0)
+        method = "exact" if exact else ("sampled" if control_period else "ode")
+    elif exact or control_period is not None:
+        if exact:
+            segments, escape = _run_exact(game, state0, max_time, ev.dispersal)
+            method = "exact"
+        else:
+            segments, escape = _run_sampled(game, state0, ctrl, max_time, control_period)
+            method = "sampled"
+        t_end = escape if escape is not None else max_time
+        times, states, controls, switch = _from_segments(game, segments, t_end, samples)
+    else:
+        pieces, escape, switch = _run_ode(game, state0, ctrl, max_time)
+        method = "ode"
+        t_end = escape if escape is not None else pieces[-1][1]
+        times = _sample_times(t_end, samples, np.append(switch, t_end))
+        states = np.empty((times.size, 5))
+        starts = np.array([p[0] for p in pieces])
+        idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(pieces) - 1)
+        for k in np.unique(idx):
+            sel = idx == k
+            states[sel] = pieces[k][2](times[sel]).T
+        # the last sample is the exact event state
+        states[-1] = pieces[-1][3]
+        states[0] = state0
+        controls = np.array([ctrl(float(t), s) for t, s in zip(times, states, strict=True)])
+
+    xr, yr = realistic_to_reduced(states[:, 0], states[:, 1], states[:, 2], states[:, 3],
+                                  states[:, 4])
+    reduced = np.column_stack([xr, yr])
+    angle = usable = None
+    if escape is not None:
+        last = states[-1]
+        x, y = _reduced(last)
+        angle = float(np.mod(math.atan2(x, y), TWO_PI))
+        usable = bool(_on_usable_part(game, last))
+    return SimulationResult(
+        times=times,
+        states=states,
+        reduced=reduced,
+        controls=controls,
+        phases=_phases(game, reduced, phase_dispersal),
+        escape_time=escape,
+        escape_angle=angle,
+        escape_on_usable_part=usable,
+        switch_times=np.asarray(switch, dtype=float),
+        game=game,
+        evader=ctrl.evader_name,
+        pursuer=ctrl.pursuer_name,
+        method=method,
+        control_period=control_period,
+        max_time=max_time,
+    )

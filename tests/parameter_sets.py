@@ -1,0 +1,16 @@
+"""Parameter sets that every verification runs over (shared by the tests)."""
+
+from __future__ import annotations
+
+from ddr_escape import Game
+
+# rho_v = 0 (stationary region), near 1, small and large rho_l, and the paper's game.
+GAMES = {
+    "paper": Game(1.0, 0.6, 1.0, 2.0),
+    "stationary": Game(1.0, 0.0, 1.0, 4.0),
+    "stationary_small_l": Game(2.0, 0.0, 0.5, 0.6),
+    "fast_region": Game(1.0, 0.95, 1.0, 3.0),
+    "fast_region_small_l": Game(1.0, 0.9, 1.0, 1.05),
+    "small_l": Game(1.5, 0.3, 1.0, 1.2),
+    "large_l": Game(1.0, 0.5, 0.1, 20.0),
+}
