@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from parameter_sets import GAMES
-
 from ddr_escape import Game
 
+from parameter_sets import GAMES
 
 
 @pytest.fixture(params=list(GAMES), ids=list(GAMES))

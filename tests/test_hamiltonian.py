@@ -31,7 +31,8 @@ def test_optimal_controls_solve_the_min_max_of_eq_11(game):
         assert h_star == pytest.approx(minmax_hamiltonian(game, x, y, lx, ly), abs=1e-12)
         # saddle point: no unilateral deviation improves H for the deviating player
         assert h_star <= hamiltonian(game, x, y, lx, ly, u1g, u2g, v1, v2).min() + 1e-12
-        assert h_star >= hamiltonian(game, x, y, lx, ly, u1, u2, game.pursuer_speed, v2g).max() - 1e-12
+        h_dev = hamiltonian(game, x, y, lx, ly, u1, u2, game.pursuer_speed, v2g)
+        assert h_star >= h_dev.max() - 1e-12
 
 
 def test_switching_functions_are_twice_the_control_derivatives(game):

@@ -77,8 +77,11 @@ _GAME_FLAGS = {
     "rho_l": "--rho-l",
 }
 
-# Accept "-1", "-.5", "-1e-3", "-2.5E+2" as negative numbers, not options.
-_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+# Take "-1", "-.5", "-1e-3", "-2.5E+2" (and "-inf", "-nan", to reject them by name) as
+# negative numbers, not as options.
+_NEGATIVE_NUMBER = re.compile(
+    r"^-((\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
+)
 
 
 class CLIError(Exception):

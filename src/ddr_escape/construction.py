@@ -315,7 +315,7 @@ def exit_time_rotation(game: Game, s: ArrayLike) -> np.ndarray:
     vd = game.pursuer_speed
     if vd == 0:
         return np.full_like(s, np.inf)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         # (-p + sqrt(p² + gap)) / vd, written without cancellation.
         root = gap / (p + np.sqrt(p * p + gap)) / vd
     return np.where(np.isfinite(xs), root, np.inf)

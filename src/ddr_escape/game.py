@@ -206,7 +206,7 @@ class Game:
         return value(self, x, y)
 
     def value_and_gradient(
-        self, x: ArrayLike, y: ArrayLike
+        self, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper"
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Value (s) and its gradient (∂V/∂x, ∂V/∂y) in s/m: the costate.
 
@@ -214,13 +214,13 @@ class Game:
         """
         from .value import value_and_gradient
 
-        return value_and_gradient(self, x, y)
+        return value_and_gradient(self, x, y, dispersal=dispersal)
 
-    def solve(self, x: ArrayLike, y: ArrayLike):
+    def solve(self, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper"):
         """Everything about optimal play from (x, y). See :func:`ddr_escape.value.solve`."""
         from .value import solve
 
-        return solve(self, x, y)
+        return solve(self, x, y, dispersal=dispersal)
 
     def region(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Region labels of reduced states. See :func:`ddr_escape.value.region`."""
@@ -244,7 +244,10 @@ class Game:
 
     # ------------------------------------------------------------------ characterization (Sec. VI)
     def region_fractions(self) -> dict[str, float]:
-        """Area fractions of the disk by region. See :func:`ddr_escape.characterization.region_fractions`."""
+        """Area fractions of the disk by region (``rotation``, ``primary``).
+
+        See :func:`ddr_escape.characterization.region_fractions`.
+        """
         from .characterization import region_fractions
 
         return region_fractions(self)

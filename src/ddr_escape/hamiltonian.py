@@ -121,9 +121,8 @@ def minmax_hamiltonian(
     s1, s2 = switching_functions(game, x, y, lam_x, lam_y)
     lx = as_real_array("lam_x", lam_x)
     ly = as_real_array("lam_y", lam_y)
-    return 1.0 - game.evader_speed * (np.abs(s1) + np.abs(s2)) / 2.0 + game.pursuer_speed * np.hypot(
-        lx, ly
-    )
+    evader = game.evader_speed * (np.abs(s1) + np.abs(s2)) / 2.0
+    return 1.0 - evader + game.pursuer_speed * np.hypot(lx, ly)
 
 
 def costate_retro_rate(

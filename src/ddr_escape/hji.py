@@ -400,8 +400,13 @@ def hji_time_to_escape(
     >>> xs, ys, v = hji_time_to_escape(evader_speed=1.0, pursuer_speed=0.6,
     ...                                half_axle=1.0, detection_radius=2.0,
     ...                                grid_points=41)  # doctest: +SKIP
-    >>> float(v[20, 20])  # at the origin; the exact value is 2 / (1 - 0.6) = 5  # doctest: +SKIP
-    5.0...
+    >>> round(float(v[20, 20]), 2)  # the origin; exactly 2 / (1 - 0.6) = 5 s  # doctest: +SKIP
+    4.87
+    >>> xs, ys, v = hji_time_to_escape(evader_speed=1.0, pursuer_speed=0.6,
+    ...                                half_axle=1.0, detection_radius=2.0,
+    ...                                grid_points=41, symmetric=True)  # doctest: +SKIP
+    >>> round(float(v[20, 20]), 4)  # doctest: +SKIP
+    5.0
     """
     vr, vd, b, rd = _game_parameters(
         game,

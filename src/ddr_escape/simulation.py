@@ -701,6 +701,8 @@ def simulate(
         states[-1] = pieces[-1][3]
         states[0] = state0
         controls = np.array([ctrl(float(t), s) for t, s in zip(times, states, strict=True)])
+        if escape is not None and times.size > 1:
+            controls[-1] = controls[-2]  # the controls in force just before the escape
 
     xr, yr = realistic_to_reduced(states[:, 0], states[:, 1], states[:, 2], states[:, 3],
                                   states[:, 4])

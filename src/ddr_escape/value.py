@@ -89,13 +89,13 @@ def rotation_range(game: Game) -> tuple[float, float]:
         hi = np.nextafter(hi, 0.0)
     lo = min(a * 1e-12, hi / 2)
     s_c = brentq(f_axis, lo, hi, xtol=1e-16, rtol=1e-15) if f_axis(hi) < 0 else hi
-    if game.pursuer_speed == 0:
-        s_d = np.pi / 2
-    elif s_c < hi and f_exit(s_c) < 0 and f_exit(hi) > 0:
-        # τ_s - τ_exit is > 0 near s = 0 and near the boundary of the usable part.
-        s_d = brentq(f_exit, s_c, hi, xtol=1e-16, rtol=1e-15)
+    if s_c >= hi or f_exit(s_c) >= 0:
+        s_d = s_c  # no trajectory rotates inside the disk
+    elif f_exit(hi) <= 0:
+        s_d = hi  # ρ_v = 0 (or tiny): the rotation reaches the boundary of the usable part
     else:
-        s_d = s_c
+        # τ_s - τ_exit > 0 near the boundary of the usable part, where τ_exit -> 0
+        s_d = brentq(f_exit, s_c, hi, xtol=1e-16, rtol=1e-15)
     return float(s_c), float(max(s_c, s_d))
 
 
@@ -242,11 +242,15 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     X = np.abs(x)
     Y = np.abs(y)
     with np.errstate(invalid="ignore"):
-        r2 = X * X + Y * Y
-        inside = finite & (r2 < rd * rd)
-        on_circle = finite & (r2 == rd * rd)
+        radius = np.hypot(X, Y)
+        inside = finite & (radius < rd)
+        # within 4 ulp of the circle counts as on it (rounding of r_d (sin s, cos s))
+        on_circle = finite & ~inside & (radius <= rd * (1 + 4 * np.finfo(float).eps))
     # Points on the circle are solved like inside ones: 0 on the usable part,
     # the limit from inside elsewhere.
+    X = np.where(on_circle, X * (rd / np.where(on_circle, radius, 1.0)), X)
+    Y = np.where(on_circle, Y * (rd / np.where(on_circle, radius, 1.0)), Y)
+    X = np.where(on_circle & (np.hypot(X, Y) > rd), np.nextafter(X, 0), X)
     todo = inside | on_circle
     value = np.where(finite, 0.0, np.nan)
     s = np.full(n, np.nan)
