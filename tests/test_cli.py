@@ -133,8 +133,17 @@ def test_value_lower_dispersal_choice(capsys):
 # ---------------------------------------------------------------------- game flags
 def test_game_flags(capsys):
     data = value_json(
-        capsys, "0", "0", "--evader-speed", "2", "--pursuer-speed", "1",
-        "--half-axle", "0.5", "--detection-radius", "3",
+        capsys,
+        "0",
+        "0",
+        "--evader-speed",
+        "2",
+        "--pursuer-speed",
+        "1",
+        "--half-axle",
+        "0.5",
+        "--detection-radius",
+        "3",
     )
     assert data["value"] == pytest.approx(3.0 / (2.0 - 1.0))
     assert data["game"]["half_axle"] == 0.5
@@ -147,19 +156,39 @@ def test_rho_shortcuts(capsys):
     assert data["value"] == pytest.approx(3.0 / (1.0 - 0.5))
     # the ratios scale the evader speed and the half-axle
     data = value_json(
-        capsys, "0", "0", "--rho-v", "0.5", "--evader-speed", "2",
-        "--rho-l", "3", "--half-axle", "0.5",
+        capsys,
+        "0",
+        "0",
+        "--rho-v",
+        "0.5",
+        "--evader-speed",
+        "2",
+        "--rho-l",
+        "3",
+        "--half-axle",
+        "0.5",
     )
     assert data["game"]["pursuer_speed"] == pytest.approx(1.0)
     assert data["game"]["detection_radius"] == pytest.approx(1.5)
     # the same game given either way
-    explicit = value_json(capsys, "1.1", "0.4", "--pursuer-speed", "0.3", "--detection-radius", "2.5")
+    explicit = value_json(
+        capsys, "1.1", "0.4", "--pursuer-speed", "0.3", "--detection-radius", "2.5"
+    )
     ratios = value_json(capsys, "1.1", "0.4", "--rho-v", "0.3", "--rho-l", "2.5")
     assert explicit == ratios
     # consistent explicit values are accepted
     both = value_json(
-        capsys, "1.1", "0.4", "--rho-v", "0.3", "--pursuer-speed", "0.3",
-        "--rho-l", "2.5", "--detection-radius", "2.5",
+        capsys,
+        "1.1",
+        "0.4",
+        "--rho-v",
+        "0.3",
+        "--pursuer-speed",
+        "0.3",
+        "--rho-l",
+        "2.5",
+        "--detection-radius",
+        "2.5",
     )
     assert both == explicit
 
@@ -168,7 +197,10 @@ def test_game_from_args_defaults():
     args = cli.build_parser().parse_args(["value", "0", "0"])
     game = cli.game_from_args(args)
     assert (game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius) == (
-        1.0, 0.6, 1.0, 2.0
+        1.0,
+        0.6,
+        1.0,
+        2.0,
     )
 
 
@@ -212,6 +244,7 @@ BAD_INPUTS = [
     (["simulate", "--max-time", "1e999"], ["--max-time"]),
     (["simulate", "--control-period", "0"], ["--control-period"]),
     (["simulate", "--output", "play.txt"], ["--output"]),
+    (["simulate", "--reduced", "1", "1", "--control-period", "1e-9"], ["--control-period"]),
     (["simulate", "--figure", "play.gif"], ["--figure"]),
     (["simulate", "--pursuer-speed", "2"], ["pursuer"]),
     (["figures", "--format", "gif"], ["--format"]),
@@ -353,8 +386,14 @@ def test_subcommand_help_has_units_and_an_example(capsys, sub):
 def test_game_subcommands_document_the_game_flags(capsys, sub):
     code, out, err = run(capsys, sub, "-h")
     assert code == 0
-    for flag in ("--evader-speed", "--pursuer-speed", "--half-axle", "--detection-radius",
-                 "--rho-v", "--rho-l"):
+    for flag in (
+        "--evader-speed",
+        "--pursuer-speed",
+        "--half-axle",
+        "--detection-radius",
+        "--rho-v",
+        "--rho-l",
+    ):
         assert flag in out
     assert "m/s" in out
 
@@ -439,23 +478,50 @@ def test_simulate_reduced_state(capsys, tmp_path):
 def test_simulate_realistic_state_json(capsys, tmp_path):
     pytest.importorskip("ddr_escape.simulation")
     code, out, err = run(
-        capsys, "simulate", "--state", "0", "0", "0.5", "1", "1.57", "--evader", "straight",
-        "--pursuer", "chase", "--output", "sub/play.json", "--control-period", "0.05",
+        capsys,
+        "simulate",
+        "--state",
+        "0",
+        "0",
+        "0.5",
+        "1",
+        "1.57",
+        "--evader",
+        "straight",
+        "--pursuer",
+        "chase",
+        "--output",
+        "sub/play.json",
+        "--control-period",
+        "0.05",
     )
     assert code == 0, err
     json.loads((tmp_path / "sub" / "play.json").read_text())
 
 
-def test_simulate_figure_and_gif(capsys, tmp_path):
+def test_simulate_figure(capsys, tmp_path):
+    pytest.importorskip("ddr_escape.simulation")
+    code, out, err = run(capsys, "simulate", "--reduced", "1.5", "0", "--figure", "figs/play.svg")
+    assert code == 0, err
+    assert "time in each region" in out
+    assert (tmp_path / "figs" / "play.svg").stat().st_size > 0
+
+
+def test_simulate_gif(capsys, tmp_path):
+    pytest.importorskip("ddr_escape.simulation")
+    pytest.importorskip("ddr_escape.animation")
+    code, out, err = run(capsys, "simulate", "--reduced", "1.5", "0", "--gif", "play.gif")
+    assert code == 0, err
+    assert (tmp_path / "play.gif").stat().st_size > 0
+
+
+def test_simulate_default_is_the_paper_play(capsys):
     pytest.importorskip("ddr_escape.simulation")
     pytest.importorskip("ddr_escape.section7")
-    pytest.importorskip("ddr_escape.animation")
-    code, out, err = run(
-        capsys, "simulate", "--reduced", "1.5", "0", "--figure", "play.png", "--gif", "play.gif"
-    )
+    code, out, err = run(capsys, "simulate")
     assert code == 0, err
-    assert (tmp_path / "play.png").stat().st_size > 0
-    assert (tmp_path / "play.gif").stat().st_size > 0
+    escape = float(out.split("escape time:")[1].split()[0])
+    assert escape == pytest.approx(3.84, abs=0.01)
 
 
 @pytest.mark.slow
@@ -479,8 +545,17 @@ def test_partition(capsys, tmp_path):
 def test_sweep_tiny(capsys, tmp_path):
     pytest.importorskip("ddr_escape.characterization")
     code, out, err = run(
-        capsys, "sweep", "--rho-v", "0.2,0.6", "--rho-l", "1.5:2:2", "--n-states", "50",
-        "--out", "sw", "--quiet",
+        capsys,
+        "sweep",
+        "--rho-v",
+        "0.2,0.6",
+        "--rho-l",
+        "1.5:2:2",
+        "--n-states",
+        "50",
+        "--out",
+        "sw",
+        "--quiet",
     )
     assert code == 0, err
     assert (tmp_path / "sw" / "sweep.csv").read_text().count("\n") == 5
@@ -500,17 +575,66 @@ def test_benchmark_tiny(capsys):
 # and are covered above. simulate always gets a tiny --max-time (and no --gif,
 # --figure or --control-period, which could make it slow).
 _FLAGS = [
-    "--evader-speed", "--pursuer-speed", "--half-axle", "--detection-radius", "--rho-v",
-    "--rho-l", "--json", "--realistic", "--dispersal", "--state", "--reduced", "--evader",
-    "--pursuer", "--output", "--help", "-h", "--", "-", "--version", "--quiet",
+    "--evader-speed",
+    "--pursuer-speed",
+    "--half-axle",
+    "--detection-radius",
+    "--rho-v",
+    "--rho-l",
+    "--json",
+    "--realistic",
+    "--dispersal",
+    "--state",
+    "--reduced",
+    "--evader",
+    "--pursuer",
+    "--output",
+    "--help",
+    "-h",
+    "--",
+    "-",
+    "--version",
+    "--quiet",
 ]
 _WORDS = [
-    "value", "simulate", "bogus", "optimal", "flee", "straight", "chase", "stationary",
-    "upper", "lower", "out.csv", "out.json", "out.txt", "dir", "", " ",
+    "value",
+    "simulate",
+    "bogus",
+    "optimal",
+    "flee",
+    "straight",
+    "chase",
+    "stationary",
+    "upper",
+    "lower",
+    "out.csv",
+    "out.json",
+    "out.txt",
+    "dir",
+    "",
+    " ",
 ]
 _NUMBER_TEXT = [
-    "0", "0.6", "1", "2", "-1", "-0.5", "1e999", "-1e999", "nan", "inf", "-inf", "1e-3",
-    "-1e-3", "1e308", "5e-324", "0x10", "1_000", "+1", ".5", "-.5",
+    "0",
+    "0.6",
+    "1",
+    "2",
+    "-1",
+    "-0.5",
+    "1e999",
+    "-1e999",
+    "nan",
+    "inf",
+    "-inf",
+    "1e-3",
+    "-1e-3",
+    "1e308",
+    "5e-324",
+    "0x10",
+    "1_000",
+    "+1",
+    ".5",
+    "-.5",
 ]
 _token = st.one_of(
     st.sampled_from(_FLAGS),
@@ -520,17 +644,53 @@ _token = st.one_of(
     st.integers(min_value=-10, max_value=10).map(str),
     # junk without path separators, so that no file can land outside the tmp cwd
     st.text(
-        alphabet=st.characters(
-            blacklist_characters="/\\~\x00", blacklist_categories=("Cs",)
-        ),
+        alphabet=st.characters(blacklist_characters="/\\~\x00", blacklist_categories=("Cs",)),
         max_size=6,
     ),
+)
+_number = st.one_of(
+    st.sampled_from(_NUMBER_TEXT),
+    st.floats(min_value=-3, max_value=3).map(repr),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+)
+_game_flag_pairs = st.lists(
+    st.tuples(
+        st.sampled_from(
+            [
+                "--evader-speed",
+                "--pursuer-speed",
+                "--half-axle",
+                "--detection-radius",
+                "--rho-v",
+                "--rho-l",
+            ]
+        ),
+        _number,
+    ),
+    max_size=3,
+).map(lambda pairs: [t for pair in pairs for t in pair])
+# well-formed commands with random numbers, so that the solver and the simulator run
+_value_argv = st.tuples(_number, _number, _game_flag_pairs, st.booleans()).map(
+    lambda t: ["value", t[0], t[1], *t[2], *(["--json"] if t[3] else [])]
+)
+_simulate_argv = st.tuples(
+    st.one_of(
+        st.tuples(_number, _number).map(lambda xy: ["--reduced", *xy]),
+        st.lists(_number, min_size=5, max_size=5).map(lambda s: ["--state", *s]),
+    ),
+    _game_flag_pairs,
+    st.sampled_from(["optimal", "flee", "straight", "nobody"]),
+    st.sampled_from(["optimal", "chase", "stationary", "nobody"]),
+).map(
+    lambda t: ["simulate", "--max-time", "0.05", *t[0], *t[1], "--evader", t[2], "--pursuer", t[3]]
 )
 _argv = st.one_of(
     st.lists(_token, max_size=8),
     st.tuples(st.sampled_from(["value", "simulate"]), st.lists(_token, max_size=10)).map(
         lambda t: [t[0], *(["--max-time", "0.05"] if t[0] == "simulate" else []), *t[1]]
     ),
+    _value_argv,
+    _simulate_argv,
 )
 
 

@@ -110,17 +110,17 @@ def test_isaacs_equation_with_the_exact_gradient(game):
 
 
 def test_isaacs_equation_with_finite_differences(game):
-    """The same with a central-difference gradient, where V is smooth (not near a kink)."""
+    """The same with a finite-difference gradient, where V is smooth (not near a kink)."""
     rng = np.random.default_rng(5)
     rd = game.detection_radius
     r = rd * np.sqrt(rng.uniform(0, 0.95, 4000))
     th = rng.uniform(0, 2 * np.pi, 4000)
     x, y = r * np.sin(th), r * np.cos(th)
-    hstep = 1e-6 * rd
+    hstep = 3e-5 * rd
     sol = game.solve(x, y)
     # smooth where all four stencil points have the same region and terminal arc
     same = np.ones_like(x, dtype=bool)
-    for dx, dy in [(hstep, 0), (-hstep, 0), (0, hstep), (0, -hstep)]:
+    for dx, dy in [(2 * hstep, 0), (-2 * hstep, 0), (0, 2 * hstep), (0, -2 * hstep)]:
         other = game.solve(x + dx, y + dy)
         same &= other.region == sol.region
         same &= np.cos(other.terminal_angle - sol.terminal_angle) > 1 - 1e-6
@@ -131,8 +131,11 @@ def test_isaacs_equation_with_finite_differences(game):
     same &= mu < 50 / game.evader_speed  # far from the boundary of the usable part
     x, y = x[same], y[same]
     assert x.size > 1000
-    gx = (game.value(x + hstep, y) - game.value(x - hstep, y)) / (2 * hstep)
-    gy = (game.value(x, y + hstep) - game.value(x, y - hstep)) / (2 * hstep)
+    def diff(dx, dy):  # fourth-order central difference
+        v = [game.value(x + k * dx, y + k * dy) for k in (-2, -1, 1, 2)]
+        return (v[0] - 8 * v[1] + 8 * v[2] - v[3]) / (12 * hstep)
+
+    gx, gy = diff(hstep, 0.0), diff(0.0, hstep)
     h = minmax_hamiltonian(game, x, y, gx, gy)
     assert np.max(np.abs(h)) < 1e-7
     _, ex, ey = game.value_and_gradient(x, y)

@@ -67,6 +67,7 @@ EVADER_STRATEGIES = ("optimal", "flee", "straight")
 PURSUER_STRATEGIES = ("optimal", "chase", "stationary")
 FIGURE_FORMATS = ("png", "svg", "pdf")
 MAX_SWEEP_VALUES = 1000
+MAX_CONTROL_PERIODS = 200_000
 
 _GAME_FLAGS = {
     "evader_speed": "--evader-speed",
@@ -171,9 +172,7 @@ def _number_list(text: str) -> list[float]:
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
-            raise argparse.ArgumentTypeError(
-                f"a range must be START:STOP:COUNT, got {text!r}"
-            )
+            raise argparse.ArgumentTypeError(f"a range must be START:STOP:COUNT, got {text!r}")
         start, stop = _parse_float(parts[0]), _parse_float(parts[1])
         try:
             count = int(parts[2])
@@ -264,8 +263,9 @@ def game_from_args(args: argparse.Namespace) -> Game:
     detection_radius = args.detection_radius
     if args.rho_v is not None:
         if not 0 <= args.rho_v < 1:
-            raise CLIError(f"--rho-v must be in [0, 1) (the region slower than the robot), "
-                           f"got {args.rho_v!r}")
+            raise CLIError(
+                f"--rho-v must be in [0, 1) (the region slower than the robot), got {args.rho_v!r}"
+            )
         derived = args.rho_v * evader_speed
         if pursuer_speed is not None and not math.isclose(pursuer_speed, derived, rel_tol=1e-12):
             raise CLIError(
@@ -275,8 +275,9 @@ def game_from_args(args: argparse.Namespace) -> Game:
         pursuer_speed = derived
     if args.rho_l is not None:
         if not args.rho_l > 1:
-            raise CLIError(f"--rho-l must be > 1 (radius larger than the half-axle), "
-                           f"got {args.rho_l!r}")
+            raise CLIError(
+                f"--rho-l must be > 1 (radius larger than the half-axle), got {args.rho_l!r}"
+            )
         derived = args.rho_l * half_axle
         if detection_radius is not None and not math.isclose(
             detection_radius, derived, rel_tol=1e-12
@@ -372,8 +373,11 @@ class _Progress:
         self.total = max(self.total, self.count)
         if self.enabled:
             elapsed = time.perf_counter() - self.start
-            print(f"[{self.count}/{self.total}] {message} ({elapsed:.1f} s)",
-                  file=sys.stderr, flush=True)
+            print(
+                f"[{self.count}/{self.total}] {message} ({elapsed:.1f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def note(self, message: str) -> None:
         if self.enabled:
@@ -484,8 +488,13 @@ def _cmd_value(args: argparse.Namespace) -> int:
     rows = []
     if world is not None:
         xp, yp, xe, ye, theta = args.realistic
-        rows.append(("realistic state", f"pursuer ({_fmt(xp)}, {_fmt(yp)}) m, evader "
-                                        f"({_fmt(xe)}, {_fmt(ye)}) m heading {_fmt(theta)} rad"))
+        rows.append(
+            (
+                "realistic state",
+                f"pursuer ({_fmt(xp)}, {_fmt(yp)}) m, evader "
+                f"({_fmt(xe)}, {_fmt(ye)}) m heading {_fmt(theta)} rad",
+            )
+        )
     rows += [
         ("reduced state (x, y)", f"({_fmt(x)}, {_fmt(y)}) m"),
         ("value (time to escape)", f"{_fmt(value)} s"),
@@ -494,8 +503,10 @@ def _cmd_value(args: argparse.Namespace) -> int:
         ("rotation time", f"{_fmt(extras['rotation_time'])} s"),
         ("translation time", f"{_fmt(extras['translation_time'])} s"),
         ("evader control (u1, u2)", f"({_fmt(u1)}, {_fmt(u2)}) m/s (left, right wheel)"),
-        ("pursuer control (v1, v2)", f"({_fmt(v1)} m/s, {_fmt(v2)} rad) "
-                                     "(speed, heading in the robot's frame)"),
+        (
+            "pursuer control (v1, v2)",
+            f"({_fmt(v1)} m/s, {_fmt(v2)} rad) (speed, heading in the robot's frame)",
+        ),
     ]
     if world is not None:
         rows.append(("pursuer heading (world)", f"{_fmt(float(np.asarray(world[3])))} rad"))
@@ -521,6 +532,27 @@ def _initial_state(args: argparse.Namespace) -> tuple[float, float, float, float
     return tuple(float(v) for v in section7.paper_initial_state())  # type: ignore[return-value]
 
 
+def _check_period_count(
+    game: Game, state: Sequence[float], max_time: float | None, period: float
+) -> None:
+    """Refuse a sample-and-hold play of more than MAX_CONTROL_PERIODS periods (hours of CPU)."""
+    if max_time is None:
+        from .frames import realistic_to_reduced
+
+        x, y = realistic_to_reduced(*state)
+        value = float(game.value(x, y))
+        speed_gap = game.evader_speed - game.pursuer_speed
+        # the simulator's default horizon
+        max_time = 10 * value + game.detection_radius / speed_gap
+    count = max_time / period
+    if count > MAX_CONTROL_PERIODS:
+        raise CLIError(
+            f"--control-period: at most {MAX_CONTROL_PERIODS} control periods per play, "
+            f"got {max_time:.6g} s / {period:.6g} s = {count:.3g}; raise the period or "
+            "lower --max-time"
+        )
+
+
 def _write_result(result: Any, path: Path) -> None:
     if path.suffix.lower() == ".json":
         result.to_json(path)
@@ -529,11 +561,47 @@ def _write_result(result: Any, path: Path) -> None:
 
 
 def _result_figure(result: Any) -> Any:
-    """A figure of a simulated play: the realistic-space trajectory (like Fig. 5)."""
-    section7 = _optional_module("section7")
-    if section7 is not None and hasattr(section7, "figure5"):
-        return section7.figure5(result)
-    raise RuntimeError("drawing a play needs ddr_escape.section7.figure5")
+    """A figure of a simulated play: the reduced space (left) and the realistic space (right)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    game = result.game
+    rd = game.detection_radius
+    fig, (ax_r, ax_w) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
+    circle = np.linspace(0, 2 * np.pi, 361)
+    ax_r.plot(rd * np.sin(circle), rd * np.cos(circle), color="0.6", lw=1)
+    ax_r.plot(result.reduced[:, 0], result.reduced[:, 1], color="tab:blue", lw=2)
+    ax_r.plot(*result.reduced[0], "o", color="tab:blue", label="start")
+    ax_r.plot(0, 0, "^", color="tab:red", label="evader (origin, heading +y)")
+    ax_r.set_title("reduced space (the pursuer in the robot's frame)")
+    states = result.states
+    ax_w.plot(states[:, 0], states[:, 1], color="tab:blue", lw=2, label="pursuer (region centre)")
+    ax_w.plot(states[:, 2], states[:, 3], color="tab:red", lw=2, label="evader (robot)")
+    for k, style in ((0, "--"), (-1, "-")):
+        ax_w.plot(
+            states[k, 0] + rd * np.cos(circle),
+            states[k, 1] + rd * np.sin(circle),
+            style,
+            color="0.6",
+            lw=1,
+        )
+    head = states[0, 4]
+    ax_w.annotate(
+        "",
+        xy=(states[0, 2] + 0.5 * np.cos(head), states[0, 3] + 0.5 * np.sin(head)),
+        xytext=(states[0, 2], states[0, 3]),
+        arrowprops={"arrowstyle": "->", "color": "tab:red"},
+    )
+    escape = result.escape_time
+    title = "no escape" if escape is None else f"escape at t = {escape:.3f} s"
+    ax_w.set_title(f"realistic space: {title} ({result.evader} vs {result.pursuer})")
+    for ax in (ax_r, ax_w):
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.legend(loc="upper left", fontsize=8)
+        ax.grid(alpha=0.3)
+    return fig
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -550,6 +618,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     gif = _prepare_file(args.gif, "--gif", (".gif", ".mp4")) if args.gif else None
     state = _initial_state(args)
+    if args.control_period is not None:
+        _check_period_count(game, state, args.max_time, args.control_period)
     simulation = _require_module("simulation", "simulate")
     result = simulation.simulate(
         game,
@@ -564,8 +634,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         end = float(result.times[-1]) if len(result.times) else 0.0
         print(f"no escape within {_fmt(end)} s (evader {args.evader}, pursuer {args.pursuer})")
     else:
-        print(f"escape time: {_fmt(float(escape))} s (evader {args.evader}, "
-              f"pursuer {args.pursuer})")
+        print(
+            f"escape time: {_fmt(float(escape))} s (evader {args.evader}, pursuer {args.pursuer})"
+        )
+    phases = _phase_durations(game, result)
+    if phases:
+        print(f"time in each region: {phases}")
     if output is not None:
         _write_result(result, output)
         print(f"trajectory written to {output}")
@@ -737,7 +811,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     figures = _optional_module("figures")
     animation = None if args.no_animation else _optional_module("animation")
     n_figs = 6
-    total = 1 + (1 if section7 else 0) + (n_figs if figures else 0) + (1 if animation else 0)
+    simulated = section7 is not None or simulation is not None
+    total = 1 + simulated + (n_figs if figures else 0) + (1 if animation else 0)
     progress = _Progress(total, enabled=not args.quiet)
     skipped: list[str] = []
 
@@ -747,39 +822,52 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     # being optimal (on the dispersal surface).
     t0 = float(np.asarray(game.end_of_validity(PAPER_SWITCH_S)))
     x0, y0 = (float(np.asarray(v)) for v in game.retro_state(PAPER_SWITCH_S, t0))
+    if abs(y0) < 1e-12 * game.detection_radius:
+        y0 = 0.0  # on the dispersal surface, up to rounding
     result = None
     if section7 is not None:
         progress.step("simulating the Section VII play")
         result = section7.paper_play()
-        state = tuple(float(v) for v in section7.paper_initial_state())
         from .frames import realistic_to_reduced
 
+        state = tuple(float(v) for v in section7.paper_initial_state())
         x0, y0 = (float(np.asarray(v)) for v in realistic_to_reduced(*state))
-    elif simulation is None:
-        skipped.append("simulation of the play (ddr_escape.simulation not available)")
+    elif simulation is not None:
+        from .frames import reduced_to_realistic
+
+        progress.step("simulating the Section VII play")
+        theta = math.pi / 2
+        xp, yp = (float(np.asarray(v)) for v in reduced_to_realistic(x0, y0, 0.0, 0.0, theta))
+        result = simulation.simulate(game, (xp, yp, 0.0, 0.0, theta))
     else:
-        skipped.append("simulation of the play (ddr_escape.section7 not available)")
+        skipped.append("simulation of the play (ddr_escape.simulation not available)")
     sol = game.solve(x0, y0)
     value = float(np.asarray(sol.value))
     rows = _game_rows(game) + [
         ("usable part", _usable_part_text(game)),
         (f"switch time tau_s(s={PAPER_SWITCH_S})", f"{_fmt(tau_s)} s"),
         ("initial reduced state (x, y)", f"({_fmt(x0)}, {_fmt(y0)}) m"),
-        ("value at the initial state", f"{_fmt(value)} s (paper: {PAPER_ESCAPE_TIME} s, "
-                                       f"difference {_fmt(value - PAPER_ESCAPE_TIME, 3)} s)"),
+        (
+            "value at the initial state",
+            f"{_fmt(value)} s (paper: {PAPER_ESCAPE_TIME} s, "
+            f"difference {_fmt(value - PAPER_ESCAPE_TIME, 3)} s)",
+        ),
     ]
     if result is not None:
         escape = float(result.escape_time) if result.escape_time is not None else float("nan")
-        rows.append(("escape time of the simulated play",
-                     f"{_fmt(escape)} s (paper: {PAPER_ESCAPE_TIME} s, "
-                     f"difference {_fmt(escape - PAPER_ESCAPE_TIME, 3)} s)"))
+        rows.append(
+            (
+                "escape time of the simulated play",
+                f"{_fmt(escape)} s (paper: {PAPER_ESCAPE_TIME} s, "
+                f"difference {_fmt(escape - PAPER_ESCAPE_TIME, 3)} s)",
+            )
+        )
     rows += [
         ("phase 1: rotation in place", f"{_fmt(float(np.asarray(sol.rotation_time)))} s"),
-        ("phase 2: full-speed translation",
-         f"{_fmt(float(np.asarray(sol.translation_time)))} s"),
+        ("phase 2: full-speed translation", f"{_fmt(float(np.asarray(sol.translation_time)))} s"),
     ]
     if result is not None:
-        phases = _phase_durations(result)
+        phases = _phase_durations(game, result)
         if phases:
             rows.append(("phases of the simulated play", phases))
 
@@ -790,8 +878,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         written.append(csv_path)
     if figures is not None:
         _use_agg()
-        written += [Path(p) for p in figures.write_paper_figures(
-            out, fmt=args.format, progress=_figure_callback(progress))]
+        written += [
+            Path(p)
+            for p in figures.write_paper_figures(
+                out, fmt=args.format, progress=_figure_callback(progress)
+            )
+        ]
     else:
         skipped.append("paper figures (ddr_escape.figures not available)")
     if args.no_animation:
@@ -824,17 +916,28 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _phase_durations(result: Any) -> str:
-    """'rotation 0.60 s, translation 3.23 s' from a SimulationResult's phase labels."""
-    phases = getattr(result, "phases", None)
-    times = getattr(result, "times", None)
-    if phases is None or times is None or len(times) < 2:
+def _phase_durations(game: Game, result: Any) -> str:
+    """'rotation 0.604 s, primary 3.233 s': time spent in each region during a play.
+
+    Each interval between two samples is labelled by the region of the midpoint of
+    its reduced states (the samples themselves may lie on a surface, or on the
+    wrong side of it by rounding; the simulator puts a sample at every switch).
+    """
+    import numpy as np
+
+    from .value import Region
+
+    times = np.asarray(getattr(result, "times", ()), dtype=float)
+    reduced = np.asarray(getattr(result, "reduced", ()), dtype=float)
+    if times.size < 2 or reduced.shape != (times.size, 2):
         return ""
+    mid = 0.5 * (reduced[1:] + reduced[:-1])
+    labels = game.solve(mid[:, 0], mid[:, 1]).region
     durations: dict[str, float] = {}
-    for i in range(len(times) - 1):
-        name = str(phases[i])
-        durations[name] = durations.get(name, 0.0) + float(times[i + 1] - times[i])
-    return ", ".join(f"{name} {_fmt(d, 4)} s" for name, d in durations.items())
+    for label, dt in zip(labels, np.diff(times), strict=True):
+        name = Region(int(label)).name.lower()
+        durations[name] = durations.get(name, 0.0) + float(dt)
+    return ", ".join(f"{name} {_fmt(d, 4)} s" for name, d in durations.items() if d > 0)
 
 
 # ---------------------------------------------------------------------- the parser
@@ -891,10 +994,15 @@ def build_parser() -> argparse.ArgumentParser:
         "the paper's figures and an animation of the play into DIR.",
         "  ddr-escape demo\n  ddr-escape demo --out results --no-animation\n",
     )
-    p.add_argument("--out", default="ddr-escape-output", metavar="DIR",
-                   help="output directory, created if needed (default ./ddr-escape-output)")
-    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
-                   help="figure file format (default png)")
+    p.add_argument(
+        "--out",
+        default="ddr-escape-output",
+        metavar="DIR",
+        help="output directory, created if needed (default ./ddr-escape-output)",
+    )
+    p.add_argument(
+        "--format", choices=FIGURE_FORMATS, default="png", help="figure file format (default png)"
+    )
     p.add_argument("--no-animation", action="store_true", help="do not write the GIF")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.set_defaults(handler=_cmd_demo)
@@ -917,12 +1025,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("x", nargs="?", type=_finite, metavar="X", help="reduced x, m")
     p.add_argument("y", nargs="?", type=_finite, metavar="Y", help="reduced y, m")
-    p.add_argument("--realistic", nargs=5, type=_finite, metavar=("XP", "YP", "XE", "YE", "THETA"),
-                   help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
-                   "evader heading THETA rad (counter-clockwise from world x)")
+    p.add_argument(
+        "--realistic",
+        nargs=5,
+        type=_finite,
+        metavar=("XP", "YP", "XE", "YE", "THETA"),
+        help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
+        "evader heading THETA rad (counter-clockwise from world x)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON object")
-    p.add_argument("--dispersal", choices=("upper", "lower"), default="upper",
-                   help="which optimal play on the dispersal surface y = 0 (default upper)")
+    p.add_argument(
+        "--dispersal",
+        choices=("upper", "lower"),
+        default="upper",
+        help="which optimal play on the dispersal surface y = 0 (default upper)",
+    )
     p.set_defaults(handler=_cmd_value)
 
     p = _sub(
@@ -937,19 +1054,41 @@ def build_parser() -> argparse.ArgumentParser:
         "  ddr-escape simulate --state 0 0 0.5 1 1.57 --evader flee --pursuer chase\n",
         parents=[game],
     )
-    p.add_argument("--state", nargs=5, type=_finite, metavar=("XP", "YP", "XE", "YE", "THETA"),
-                   help="realistic initial state: pursuer (XP, YP) m, evader (XE, YE) m, "
-                   "heading THETA rad")
-    p.add_argument("--reduced", nargs=2, type=_finite, metavar=("X", "Y"),
-                   help="reduced initial state (x, y), m")
-    p.add_argument("--evader", choices=EVADER_STRATEGIES, default="optimal",
-                   help="evader strategy (default optimal)")
-    p.add_argument("--pursuer", choices=PURSUER_STRATEGIES, default="optimal",
-                   help="pursuer strategy (default optimal)")
-    p.add_argument("--max-time", type=_finite, metavar="S",
-                   help="stop after this many seconds of play, s")
-    p.add_argument("--control-period", type=_finite, metavar="S",
-                   help="sample-and-hold period of the controls, s (default continuous)")
+    p.add_argument(
+        "--state",
+        nargs=5,
+        type=_finite,
+        metavar=("XP", "YP", "XE", "YE", "THETA"),
+        help="realistic initial state: pursuer (XP, YP) m, evader (XE, YE) m, heading THETA rad",
+    )
+    p.add_argument(
+        "--reduced",
+        nargs=2,
+        type=_finite,
+        metavar=("X", "Y"),
+        help="reduced initial state (x, y), m",
+    )
+    p.add_argument(
+        "--evader",
+        choices=EVADER_STRATEGIES,
+        default="optimal",
+        help="evader strategy (default optimal)",
+    )
+    p.add_argument(
+        "--pursuer",
+        choices=PURSUER_STRATEGIES,
+        default="optimal",
+        help="pursuer strategy (default optimal)",
+    )
+    p.add_argument(
+        "--max-time", type=_finite, metavar="S", help="stop after this many seconds of play, s"
+    )
+    p.add_argument(
+        "--control-period",
+        type=_finite,
+        metavar="S",
+        help="sample-and-hold period of the controls, s (default continuous)",
+    )
     p.add_argument("--output", metavar="PATH", help="write the trajectory: PATH.csv or PATH.json")
     p.add_argument("--figure", metavar="PATH", help="write a figure: .png, .svg or .pdf")
     p.add_argument("--gif", metavar="PATH", help="write an animation: .gif (or .mp4)")
@@ -962,10 +1101,15 @@ def build_parser() -> argparse.ArgumentParser:
         "Write the paper's figures 1-6 (Section VII game) into DIR.",
         "  ddr-escape figures --out figs --format pdf\n",
     )
-    p.add_argument("--out", default="ddr-escape-output", metavar="DIR",
-                   help="output directory, created if needed (default ./ddr-escape-output)")
-    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
-                   help="file format (default png)")
+    p.add_argument(
+        "--out",
+        default="ddr-escape-output",
+        metavar="DIR",
+        help="output directory, created if needed (default ./ddr-escape-output)",
+    )
+    p.add_argument(
+        "--format", choices=FIGURE_FORMATS, default="png", help="file format (default png)"
+    )
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.set_defaults(handler=_cmd_figures)
 
@@ -979,10 +1123,19 @@ def build_parser() -> argparse.ArgumentParser:
         "  ddr-escape partition --out partition.png --contours 10 --arrows --rho-v 0.3\n",
         parents=[game],
     )
-    p.add_argument("--out", default="partition.png", metavar="PATH",
-                   help="output file: .png, .svg or .pdf (default partition.png)")
-    p.add_argument("--contours", type=_nonnegative_int, default=0, metavar="N",
-                   help="number of value contours (time to escape, s); 0 for none")
+    p.add_argument(
+        "--out",
+        default="partition.png",
+        metavar="PATH",
+        help="output file: .png, .svg or .pdf (default partition.png)",
+    )
+    p.add_argument(
+        "--contours",
+        type=_nonnegative_int,
+        default=0,
+        metavar="N",
+        help="number of value contours (time to escape, s); 0 for none",
+    )
     p.add_argument("--arrows", action="store_true", help="draw the optimal controls as arrows")
     p.set_defaults(handler=_cmd_partition)
 
@@ -996,19 +1149,44 @@ def build_parser() -> argparse.ArgumentParser:
         "A LIST is A,B,C or START:STOP:COUNT (COUNT evenly spaced values).",
         "  ddr-escape sweep --rho-v 0:0.9:10 --rho-l 1.5,2,4 --out sweep\n",
     )
-    p.add_argument("--rho-v", dest="rho_v_values", type=_number_list, default=[0.2, 0.4, 0.6, 0.8],
-                   metavar="LIST", help="values of rho_v, dimensionless (default 0.2,0.4,0.6,0.8)")
-    p.add_argument("--rho-l", dest="rho_l_values", type=_number_list, default=[1.5, 2.0, 4.0],
-                   metavar="LIST", help="values of rho_l, dimensionless (default 1.5,2,4)")
-    p.add_argument("--n-states", type=_sweep_states, default=20_000, metavar="N",
-                   help="sample states of the disk per game for the mean/max columns "
-                   "(default 20000; about 0.03 s per game)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask cluster, e.g. tcp://127.0.0.1:8786 (needs dask)")
-    p.add_argument("--out", default="ddr-escape-sweep", metavar="DIR",
-                   help="output directory, created if needed (default ./ddr-escape-sweep)")
-    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
-                   help="figure file format (default png)")
+    p.add_argument(
+        "--rho-v",
+        dest="rho_v_values",
+        type=_number_list,
+        default=[0.2, 0.4, 0.6, 0.8],
+        metavar="LIST",
+        help="values of rho_v, dimensionless (default 0.2,0.4,0.6,0.8)",
+    )
+    p.add_argument(
+        "--rho-l",
+        dest="rho_l_values",
+        type=_number_list,
+        default=[1.5, 2.0, 4.0],
+        metavar="LIST",
+        help="values of rho_l, dimensionless (default 1.5,2,4)",
+    )
+    p.add_argument(
+        "--n-states",
+        type=_sweep_states,
+        default=20_000,
+        metavar="N",
+        help="sample states of the disk per game for the mean/max columns "
+        "(default 20000; about 0.03 s per game)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask cluster, e.g. tcp://127.0.0.1:8786 (needs dask)",
+    )
+    p.add_argument(
+        "--out",
+        default="ddr-escape-sweep",
+        metavar="DIR",
+        help="output directory, created if needed (default ./ddr-escape-sweep)",
+    )
+    p.add_argument(
+        "--format", choices=FIGURE_FORMATS, default="png", help="figure file format (default png)"
+    )
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.set_defaults(handler=_cmd_sweep)
 
@@ -1020,8 +1198,9 @@ def build_parser() -> argparse.ArgumentParser:
         "and throughputs in states/s.",
         "  ddr-escape benchmark --n-states 10000\n",
     )
-    p.add_argument("--n-states", type=_positive_int, metavar="N",
-                   help="number of random states per benchmark")
+    p.add_argument(
+        "--n-states", type=_positive_int, metavar="N", help="number of random states per benchmark"
+    )
     p.set_defaults(handler=_cmd_benchmark)
     return parser
 

@@ -27,7 +27,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
-from scipy.optimize.elementwise import find_root
 
 from ._validation import as_real_array, broadcast
 
@@ -110,6 +109,60 @@ def _rotation_residual(s, r, beta, game: Game):
     return r * np.sqrt(1.0 - q * q) - big_r - vd * rot_time
 
 
+def _rotation_residual_and_slope(s, r, beta, game: Game):
+    """G(s) and dG/ds (see :func:`_rotation_residual`)."""
+    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
+    cs, sn = np.cos(s), np.sin(s)
+    q = np.minimum(b * cs / r, 1.0)
+    root = np.sqrt(1.0 - q * q)
+    tau_s = b * cs / (vr * sn)
+    big_r = game.detection_radius - tau_s * (vr * cs - vd)
+    rot_time = (beta - np.arcsin(q) - s) / k
+    g = r * root - big_r - vd * rot_time
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lean = b * sn / (r * root)  # -dq/ds / sqrt(1 - q²)
+        slope = (
+            q * b * sn / root
+            - b * (cs * (1.0 + sn * sn) - game.rho_v) / (sn * sn)
+            - vd * (lean - 1.0) / k
+        )
+    return g, slope
+
+
+def _solve_rotation(game: Game, lo, hi, r, beta, iterations: int = 60):
+    """Root of the monotone G(s) in [lo, hi]: Newton steps kept inside a shrinking bracket.
+
+    A Newton step that leaves the bracket is replaced by bisection, so the
+    iteration converges for every bracketed root; it stops once every step is
+    below a few ulps. Points whose bracket holds no sign change end at the end
+    where |G| is smallest (they lie on the edge of the rotation region).
+    """
+    g_lo = _rotation_residual(lo, r, beta, game)
+    g_hi = _rotation_residual(hi, r, beta, game)
+    rising = g_hi >= g_lo
+    x = 0.5 * (lo + hi)
+    active = np.arange(x.size)
+    lo, hi = lo.copy(), hi.copy()
+    for _ in range(iterations):
+        xa = x[active]
+        g, slope = _rotation_residual_and_slope(xa, r[active], beta[active], game)
+        up = (g < 0) == rising[active]  # root lies above xa
+        la = np.where(up, xa, lo[active])
+        ha = np.where(up, hi[active], xa)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = xa - g / slope
+        ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
+        xn = np.where(ok, newton, 0.5 * (la + ha))
+        xn = np.where(g == 0, xa, xn)
+        lo[active], hi[active], x[active] = la, ha, xn
+        done = ok & (np.abs(xn - xa) <= 4 * np.finfo(float).eps * np.abs(xn)) | (g == 0)
+        done |= (ha - la) <= 4 * np.finfo(float).eps * np.abs(ha)
+        active = active[~done]
+        if active.size == 0:
+            break
+    return x
+
+
 @dataclass(frozen=True)
 class Solution:
     """Optimal play from reduced states (all arrays of the broadcast input shape).
@@ -183,13 +236,7 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
         lo = np.maximum(lo, np.arccos(np.minimum(r / b, 1.0)))
         hi = np.full(todo.size, s_d)
         lo = np.minimum(lo, hi)
-        res = find_root(
-            lambda s_, r_, b_: _rotation_residual(s_, r_, b_, game),
-            (lo, hi),
-            args=(r, beta),
-            tolerances={"xatol": 0.0, "xrtol": 4 * np.finfo(float).eps, "fatol": 0.0, "frtol": 0.0},
-        )
-        sr = res.x
+        sr = _solve_rotation(game, lo, hi, r, beta)
         cs, sn = np.cos(sr), np.sin(sr)
         q = np.minimum(b * cs / r, 1.0)
         T = np.maximum((beta - np.arcsin(q) - sr) / k, 0.0)
