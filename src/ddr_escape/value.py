@@ -199,8 +199,26 @@ class Solution:
     rotation_rate: np.ndarray
 
 
-def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
-    """Solve 1-D arrays of folded states X, Y >= 0 strictly inside the disk."""
+def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
+    """Value, rotation time, switch time and terminal angle of folded rotation-region states."""
+    b, k = game.half_axle, game.turn_rate
+    s_c, s_d = rotation_range(game)
+    beta = np.arctan2(X, Y)
+    # the residual needs b cos s <= r
+    hi = np.full(r.size, s_d)
+    lo = np.minimum(np.maximum(s_c, np.arccos(np.minimum(r / b, 1.0))), hi)
+    s = _solve_rotation(game, lo, hi, r, beta)
+    cs, sn = np.cos(s), np.sin(s)
+    T = np.maximum((beta - np.arcsin(np.minimum(b * cs / r, 1.0)) - s) / k, 0.0)
+    tau_s = b * cs / (game.evader_speed * sn)
+    return tau_s + T, T, tau_s, s
+
+
+def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
+    """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
+
+    With ``full=False`` only the value is computed (the hot path of :func:`value`).
+    """
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
     k = game.turn_rate
     n = X.size
@@ -220,6 +238,12 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
     # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
     slack = b * cos_p - tau_p * vr * sin_p
     primary = ((cos_p > game.rho_v) & (slack >= 0)) | (tau_p == 0)
+    if not full:
+        value = tau_p
+        todo = np.nonzero(~primary)[0]
+        if todo.size:
+            value[todo] = _rotation_value(game, r[todo], X[todo], Y[todo])[0]
+        return value
     s = np.arctan2(sin_p, cos_p)
     rot_t = np.zeros(n)
     trans_t = tau_p.copy()
@@ -228,23 +252,11 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray):
     # ---- rotation region: solve G(s) = 0 on the rotation range.
     todo = np.nonzero(~primary)[0]
     if todo.size:
-        s_c, s_d = rotation_range(game)
-        r = r[todo]
-        beta = np.arctan2(X[todo], Y[todo])
-        lo = np.full(todo.size, s_c)
-        # the residual needs b cos s <= r
-        lo = np.maximum(lo, np.arccos(np.minimum(r / b, 1.0)))
-        hi = np.full(todo.size, s_d)
-        lo = np.minimum(lo, hi)
-        sr = _solve_rotation(game, lo, hi, r, beta)
-        cs, sn = np.cos(sr), np.sin(sr)
-        q = np.minimum(b * cs / r, 1.0)
-        T = np.maximum((beta - np.arcsin(q) - sr) / k, 0.0)
-        tau_s = b * cs / (vr * sn)
+        T, tau_s, sr = _rotation_value(game, r[todo], X[todo], Y[todo])[1:]
         s[todo] = sr
         rot_t[todo] = T
         trans_t[todo] = tau_s
-        phi[todo] = sr + k * T
+        phi[todo] = sr + game.turn_rate * T
     value = trans_t + rot_t
     with np.errstate(divide="ignore"):
         mu = 1.0 / (vr * np.cos(s) - vd)
@@ -295,10 +307,8 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
         on_circle = finite & ~inside & (radius <= rd * (1 + 4 * np.finfo(float).eps))
     # Points on the circle are solved like inside ones: 0 on the usable part,
     # the limit from inside elsewhere.
-    X = np.where(on_circle, X * (rd / np.where(on_circle, radius, 1.0)), X)
-    Y = np.where(on_circle, Y * (rd / np.where(on_circle, radius, 1.0)), Y)
-    X = np.where(on_circle & (np.hypot(X, Y) > rd), np.nextafter(X, 0), X)
     todo = inside | on_circle
+    X[todo], Y[todo] = _onto_circle(X[todo], Y[todo], radius[todo], rd)
     value = np.where(finite, 0.0, np.nan)
     s = np.full(n, np.nan)
     rot_t = np.where(finite, 0.0, np.nan)
@@ -378,7 +388,32 @@ def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     ValueError
         If x or y is not real-valued or the shapes do not broadcast.
     """
-    return solve(game, x, y).value
+    x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
+    shape = x.shape
+    X = np.abs(x.ravel())
+    Y = np.abs(y.ravel())
+    rd = game.detection_radius
+    with np.errstate(invalid="ignore"):
+        radius = np.hypot(X, Y)
+        todo = radius <= rd * (1 + 4 * np.finfo(float).eps)
+    out = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
+    idx = np.nonzero(todo)[0]
+    if idx.size:
+        Xi, Yi = _onto_circle(X[idx], Y[idx], radius[idx], rd)
+        out[idx] = _solve_folded(game, Xi, Yi, full=False)
+    return out.reshape(shape)
+
+
+def _onto_circle(X, Y, radius, rd):
+    """Points within 4 ulp outside the circle moved onto it (rounding of r_d (sin s, cos s))."""
+    out = np.nonzero(radius > rd)[0]
+    if out.size:
+        X, Y = X.copy(), Y.copy()
+        scale = rd / radius[out]
+        xo, yo = X[out] * scale, Y[out] * scale
+        X[out] = np.where(np.hypot(xo, yo) > rd, np.nextafter(xo, 0), xo)
+        Y[out] = yo
+    return X, Y
 
 
 def value_and_gradient(
