@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from parameter_sets import GAMES
 
 from ddr_escape import Game, Region
 from ddr_escape import construction as c
 from ddr_escape.hamiltonian import minmax_hamiltonian
 from ddr_escape.value import rotation_range
+
+from parameter_sets import GAMES
 
 EPS = np.finfo(float).eps
 

@@ -473,7 +473,7 @@ def _sweep_row(rho_v: float, rho_l_values: Sequence[float], n_states: int) -> li
 
 def _progress_bar(total: int, enabled: bool | None, work: float) -> Any:
     """A tqdm bar, or None (disabled, not installed, or short work in auto mode)."""
-    if enabled is False or (enabled is None and work < 2e6):
+    if enabled is False or (enabled is None and work < 1e7):
         return None
     try:
         from tqdm.auto import tqdm
@@ -512,7 +512,7 @@ def sweep(
     progress : bool or None
         Show a tqdm progress bar over the ρ_v rows (tqdm is optional: the
         ``progress`` extra; without it nothing is shown). None (default) shows it
-        when the sweep is long (more than 2e6 states in all).
+        when the sweep is long (more than 1e7 states in all, about 15 s).
     client : dask.distributed.Client, optional
         If given, each ρ_v row of the grid is computed by a task on the cluster
         (the ``distributed`` extra). The result is the same as the local run.

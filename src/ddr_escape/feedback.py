@@ -15,10 +15,12 @@ the evader drives straight away from the centre and the pursuer heads at it.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import _scalar
 from ._validation import as_real_array
 from .frames import realistic_to_reduced
 from .value import Region, solve
@@ -29,6 +31,11 @@ if TYPE_CHECKING:
     from .game import Game
 
 __all__ = ["evader_control", "feedback", "pursuer_control", "realistic_feedback"]
+
+
+def _is_plain_number(value: object) -> bool:
+    """A Python or numpy real scalar (not bool): eligible for the scalar fast path."""
+    return isinstance(value, float | int | np.floating | np.integer) and not isinstance(value, bool)
 
 
 def feedback(
@@ -51,6 +58,11 @@ def feedback(
     v1, v2 : ndarray
         Pursuer speed (m/s) and reduced-space heading (rad in [0, 2π)), eq. (13).
     """
+    if _is_plain_number(x) and _is_plain_number(y):
+        if dispersal not in ("upper", "lower"):
+            raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
+        # one state, as a control loop asks: the scalar fast path (same algorithm)
+        return tuple(np.float64(v) for v in _scalar.feedback(game, float(x), float(y), dispersal))
     sol = solve(game, x, y, dispersal=dispersal)
     return _controls(game, sol, np.broadcast_arrays(as_real_array("x", x), as_real_array("y", y)))
 
@@ -123,6 +135,12 @@ def realistic_feedback(
     pursuer_heading : ndarray
         ψ_p = θ_e - v2, rad in [0, 2π), counter-clockwise from world x (eq. 2).
     """
+    args = (xp, yp, xe, ye, theta_e)
+    if all(_is_plain_number(a) for a in args):
+        dx, dy = xp - xe, yp - ye
+        sn, cs = math.sin(theta_e), math.cos(theta_e)
+        u1, u2, v1, v2 = feedback(game, dx * sn - dy * cs, dx * cs + dy * sn, dispersal=dispersal)
+        return u1, u2, v1, np.float64((theta_e - v2) % (2 * math.pi))
     x, y = realistic_to_reduced(xp, yp, xe, ye, theta_e)
     u1, u2, v1, v2 = feedback(game, x, y, dispersal=dispersal)
     th = np.broadcast_to(as_real_array("theta_e", theta_e), v2.shape)

@@ -106,7 +106,8 @@ def barrier(game: Game, duration: float | None = None, n: int = 200) -> Barrier:
     ----------
     game : Game
     duration : float, optional
-        Retro time to integrate, s; default r_d / V_r^max.
+        Retro time to integrate, s; default min(r_d / V_r^max, τ_s at the BUP)
+        (b / V_r^max for ρ_v = 0).
     n : int
         Output samples.
     """
@@ -115,7 +116,14 @@ def barrier(game: Game, duration: float | None = None, n: int = 200) -> Barrier:
     s = float(np.arccos(game.rho_v))
     rd = game.detection_radius
     if duration is None:
+        # long enough to see it leave: up to its first switch (outside the disk the
+        # characteristic has no meaning and its controls may chatter)
         duration = rd / game.evader_speed
+        if game.rho_v > 0:
+            duration = min(duration, game.half_axle * game.rho_v / (
+                game.evader_speed * np.sqrt(1 - game.rho_v**2)))
+        else:
+            duration = min(duration, game.half_axle / game.evader_speed)
     tau = np.linspace(0.0, float(duration), int(n))
     init = None
     if game.rho_v == 0:

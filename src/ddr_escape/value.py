@@ -237,7 +237,9 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     cos_p = (Y + tau_p * vr) / reach
     # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
     slack = b * cos_p - tau_p * vr * sin_p
-    primary = ((cos_p > game.rho_v) & (slack >= 0)) | (tau_p == 0)
+    # states within rounding of the transition surface count as on it (both sides agree)
+    tol = 1e-13 * (b + rd)
+    primary = ((cos_p > game.rho_v) & (slack >= -tol)) | (tau_p == 0)
     if not full:
         value = tau_p
         todo = np.nonzero(~primary)[0]
@@ -248,7 +250,7 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     rot_t = np.zeros(n)
     trans_t = tau_p.copy()
     phi = s.copy()
-    transition = primary & (slack <= 1e-13 * (b + rd))
+    transition = primary & (np.abs(slack) <= tol) & (tau_p > 0)
     # ---- rotation region: solve G(s) = 0 on the rotation range.
     todo = np.nonzero(~primary)[0]
     if todo.size:

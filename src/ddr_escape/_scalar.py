@@ -1,0 +1,114 @@
+"""Single-state fast path of :mod:`ddr_escape.value` and :mod:`ddr_escape.feedback`.
+
+A control loop asks for one state at a time, where numpy's per-call overhead
+dominates. These functions repeat the vectorised algorithm with the ``math``
+module: the same closed form in the primary region and the same safeguarded
+Newton iteration on G(s) in the rotation region (see :mod:`ddr_escape.value`).
+The tests check that both paths agree to the last few ulps.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from .value import rotation_range
+
+if TYPE_CHECKING:
+    from .game import Game
+
+EPS = 2.220446049250313e-16
+
+
+def _residual(game: Game, s: float, r: float, beta: float) -> tuple[float, float]:
+    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
+    cs, sn = math.cos(s), math.sin(s)
+    q = min(b * cs / r, 1.0)
+    root = math.sqrt(1.0 - q * q)
+    tau_s = b * cs / (vr * sn)
+    big_r = game.detection_radius - tau_s * (vr * cs - vd)
+    g = r * root - big_r - vd * (beta - math.asin(q) - s) / k
+    if root == 0.0:
+        return g, math.inf
+    lean = b * sn / (r * root)
+    slope = q * b * sn / root - b * (cs * (1.0 + sn * sn) - game.rho_v) / (sn * sn)
+    return g, slope - vd * (lean - 1.0) / k
+
+
+def solve_folded(game: Game, X: float, Y: float):
+    """(value, s, rotation time, translation time, φ, primary) of a folded state X, Y >= 0.
+
+    The state must satisfy hypot(X, Y) <= r_d.
+    """
+    vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
+    r = math.hypot(X, Y)
+    a_coef = vr * vr - vd * vd
+    half_b = Y * vr - rd * vd
+    c = (r - rd) * (r + rd)
+    if c == 0.0 and half_b >= 0.0:
+        return 0.0, math.atan2(X, Y), 0.0, 0.0, math.atan2(X, Y), True
+    disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
+    tau = -c / (half_b + disc) if half_b > 0 else (disc - half_b) / a_coef
+    reach = rd + tau * vd
+    sin_p, cos_p = X / reach, (Y + tau * vr) / reach
+    if (cos_p > game.rho_v and b * cos_p - tau * vr * sin_p >= -1e-13 * (b + rd)) or tau == 0.0:
+        s = math.atan2(sin_p, cos_p)
+        return tau, s, 0.0, tau, s, True
+    # rotation region
+    s_c, s_d = rotation_range(game)
+    beta = math.atan2(X, Y)
+    lo = min(max(s_c, math.acos(min(r / b, 1.0))), s_d)
+    hi = s_d
+    rising = _residual(game, hi, r, beta)[0] >= _residual(game, lo, r, beta)[0]
+    s = 0.5 * (lo + hi)
+    for _ in range(60):
+        g, slope = _residual(game, s, r, beta)
+        if g == 0.0:
+            break
+        if (g < 0) == rising:
+            lo = s
+        else:
+            hi = s
+        newton = s - g / slope if math.isfinite(slope) and slope != 0.0 else math.nan
+        ok = lo < newton < hi
+        s_new = newton if ok else 0.5 * (lo + hi)
+        done = (ok and abs(s_new - s) <= 4 * EPS * abs(s_new)) or hi - lo <= 4 * EPS * hi
+        s = s_new
+        if done:
+            break
+    k = game.turn_rate
+    cs = math.cos(s)
+    T = max((beta - math.asin(min(b * cs / r, 1.0)) - s) / k, 0.0)
+    tau_s = b * cs / (vr * math.sin(s))
+    return tau_s + T, s, T, tau_s, s + k * T, False
+
+
+def feedback(game: Game, x: float, y: float, dispersal: str = "upper"):
+    """(u1, u2, v1, v2) at one reduced state; the scalar twin of ``feedback.feedback``."""
+    vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan, math.nan, math.nan, math.nan
+    X, Y = abs(x), abs(y)
+    r = math.hypot(X, Y)
+    if r > rd * (1 + 4 * EPS):
+        u = -vr if y > 0 else vr
+        return u, u, vd, math.atan2(-x, -y) % (2 * math.pi)
+    if r > rd:
+        X, Y = X * rd / r, Y * rd / r
+    value, s, rot_t, _, phi, _ = solve_folded(game, X, Y)
+    if value <= 0.0:
+        u = -vr if y > 0 else vr
+        return u, u, vd, math.atan2(-x, -y) % (2 * math.pi)
+    sx = -1.0 if x < 0 else 1.0
+    if dispersal == "upper":
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
+    phi_un = math.atan2(sx * math.sin(phi), sy * math.cos(phi))
+    v2 = (phi_un + math.pi) % (2 * math.pi)
+    if rot_t > 0:
+        w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
+        return -w * game.half_axle, w * game.half_axle, vd, v2
+    u = -math.copysign(vr, math.cos(s_un))
+    return u, u, vd, v2
