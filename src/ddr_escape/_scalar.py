@@ -70,12 +70,10 @@ def solve_folded(game: Game, X: float, Y: float):
         else:
             hi = s
         newton = s - g / slope if math.isfinite(slope) and slope != 0.0 else math.nan
-        ok = lo < newton < hi
-        s_new = newton if ok else 0.5 * (lo + hi)
-        done = (ok and abs(s_new - s) <= 4 * EPS * abs(s_new)) or hi - lo <= 4 * EPS * hi
-        s = s_new
-        if done:
+        tiny = 4 * EPS * abs(s)
+        if abs(newton - s) <= tiny or hi - lo <= tiny:
             break
+        s = newton if lo < newton < hi else 0.5 * (lo + hi)
     k = game.turn_rate
     cs = math.cos(s)
     T = max((beta - math.asin(min(b * cs / r, 1.0)) - s) / k, 0.0)

@@ -115,7 +115,10 @@ def _contour_levels(contours: bool | int | Sequence[float], vmax: float) -> np.n
     else:
         levels = np.asarray(contours, dtype=float)
         return levels if levels.size else None
-    return np.linspace(0.0, vmax, n + 2)[1:-1]
+    from matplotlib.ticker import MaxNLocator
+
+    levels = MaxNLocator(nbins=n + 1, steps=[1, 2, 2.5, 5, 10]).tick_values(0.0, vmax)
+    return levels[(levels > 0) & (levels < vmax)]
 
 
 def _draw_arrows(ax: Axes, game: Game, mode: str, n: int) -> None:
@@ -131,7 +134,7 @@ def _draw_arrows(ax: Axes, game: Game, mode: str, n: int) -> None:
     if mode == "pursuer":
         # the pursuer's heading in reduced space: v2 clockwise from +y
         dx, dy = np.sin(v2), np.cos(v2)
-        color = COLORS["pursuer"]
+        color = "midnightblue"
     else:
         dx, dy = reduced_dynamics(game, x, y, u1, u2, v1, v2)
         norm = np.hypot(dx, dy)
@@ -215,7 +218,7 @@ def plot_partition(
         if contours is True or isinstance(contours, int | np.integer):
             levels = _contour_levels(contours, float(np.nanmax(vg)))
         cs = ax.contour(xg, yg, vg, levels=levels, colors="0.2", linewidths=0.7, zorder=3)
-        ax.clabel(cs, fmt="%.2g s", fontsize=7, inline=True)
+        ax.clabel(cs, fmt="%g s", fontsize=7, inline=True)
     for (x0, y0), (x1, y1) in dispersal_segments(game):
         ax.plot([x0, x1], [y0, y1], color=DISPERSAL_COLOR, lw=_SURFACE_WIDTH, zorder=4,
                 solid_capstyle="butt")
@@ -416,15 +419,15 @@ def figure1() -> Figure:
     from .frames import reduced_to_realistic
 
     rd, b = 2.0, 0.4
-    theta_e = np.deg2rad(62.0)  # robot heading, counter-clockwise from world x
-    xe, ye = 3.6, 1.5
-    px_r, py_r = 1.25, 0.75  # pursuer in reduced space (clockwise angle s from +y)
+    theta_e = np.deg2rad(70.0)  # robot heading, counter-clockwise from world x
+    xe, ye = 2.5, 2.6
+    px_r, py_r = 1.3, 0.5  # pursuer in reduced space (clockwise angle s from +y)
     v2 = np.deg2rad(205.0)  # pursuer heading in reduced space, clockwise from +y
-    psi = theta_e - v2  # eq. (2): v2 = θ_e - ψ_p
+    psi = float(np.mod(theta_e - v2, 2 * np.pi))  # eq. (2): v2 = θ_e - ψ_p
     xp, yp = (float(v) for v in reduced_to_realistic(px_r, py_r, xe, ye, theta_e))
 
     fig, (ax1, ax2) = plt.subplots(
-        1, 2, figsize=(11.5, 5.6), layout="constrained", width_ratios=[1.2, 1.0]
+        1, 2, figsize=(11.5, 5.4), layout="constrained", width_ratios=[1.15, 1.0]
     )
     circle = np.linspace(0, 2 * np.pi, 361)
     # ---------------------------------------------------------------- (a) realistic
@@ -433,39 +436,43 @@ def figure1() -> Figure:
             alpha=0.25, lw=0, zorder=1)
     ax.plot(xp + rd * np.cos(circle), yp + rd * np.sin(circle), color=CIRCLE_COLOR,
             lw=_CIRCLE_WIDTH, zorder=2)
-    _arrow(ax, (-0.3, 0), (7.4, 0), "0.3", lw=1.0, style="->")
-    _arrow(ax, (0, -0.3), (0, 5.3), "0.3", lw=1.0, style="->")
-    ax.text(7.4, -0.12, "x", ha="right", va="top", fontsize=11)
-    ax.text(-0.12, 5.3, "y", ha="right", va="top", fontsize=11)
+    ax.text(xp + 1.05 * rd * np.cos(0.9), yp + 1.05 * rd * np.sin(0.9), "detection region",
+            fontsize=9, rotation=-38, ha="left", va="bottom", color="0.2")
+    _arrow(ax, (-0.2, 0), (6.9, 0), "0.3", lw=1.0, style="->")
+    _arrow(ax, (0, -0.2), (0, 5.2), "0.3", lw=1.0, style="->")
+    ax.text(6.9, -0.1, "x", ha="right", va="top", fontsize=11)
+    ax.text(-0.1, 5.2, "y", ha="right", va="top", fontsize=11)
     _pursuer(ax, xp, yp)
-    ax.text(xp + 0.1, yp - 0.3, r"$(x_p, y_p)$", fontsize=10, color=COLORS["pursuer"],
-            va="top")
+    ax.text(xp + 0.2, yp - 0.15, "pursuer\n" + r"$(x_p, y_p)$", fontsize=9,
+            color=COLORS["pursuer"], va="top")
     # r_d radius
-    ar = np.deg2rad(200.0)
+    ar = np.deg2rad(58.0)
     ax.plot([xp, xp + rd * np.cos(ar)], [yp, yp + rd * np.sin(ar)], color="0.2", lw=1.0)
-    ax.text(xp + 0.55 * rd * np.cos(ar), yp + 0.55 * rd * np.sin(ar) + 0.18, r"$r_d$",
+    ax.text(xp + 0.55 * rd * np.cos(ar) + 0.2, yp + 0.55 * rd * np.sin(ar) - 0.05, r"$r_d$",
             fontsize=12, ha="center")
     # pursuer velocity and ψ_p
-    ax.plot([xp, xp + 1.0], [yp, yp], color="0.5", lw=0.8, ls=":", zorder=3)
-    _arrow(ax, (xp, yp), (xp + 1.3 * np.cos(psi), yp + 1.3 * np.sin(psi)),
+    ax.plot([xp, xp + 0.9], [yp, yp], color="0.5", lw=0.8, ls=":", zorder=3)
+    _arrow(ax, (xp, yp), (xp + 1.2 * np.cos(psi), yp + 1.2 * np.sin(psi)),
            COLORS["pursuer"], lw=2.0)
-    ax.text(xp + 1.45 * np.cos(psi), yp + 1.45 * np.sin(psi), r"$v_p$", fontsize=11,
-            color=COLORS["pursuer"], ha="center", va="center")
-    _angle_arc(ax, xp, yp, 0.0, float(np.mod(psi, 2 * np.pi)), 0.55, r"$\psi_p$",
-               color=COLORS["pursuer"])
+    ax.text(xp + 1.2 * np.cos(psi) + 0.05, yp + 1.2 * np.sin(psi) - 0.2, r"$v_p$",
+            fontsize=11, color=COLORS["pursuer"], ha="center", va="center")
+    _angle_arc(ax, xp, yp, 0.0, psi, 0.5, r"$\psi_p$", color=COLORS["pursuer"],
+               label_radius=0.72)
     # the robot, θ_e and b
     _robot(ax, xe, ye, theta_e, b, COLORS["robot"])
-    ax.plot([xe, xe + 1.0], [ye, ye], color="0.5", lw=0.8, ls=":", zorder=3)
-    _angle_arc(ax, xe, ye, 0.0, theta_e, 0.95, r"$\theta_e$", color=COLORS["robot"])
-    ax.text(xe + 0.45, ye - 0.38, r"$(x_e, y_e)$", fontsize=10, color=COLORS["robot"])
+    ax.plot([xe, xe + 0.95], [ye, ye], color="0.5", lw=0.8, ls=":", zorder=3)
+    _angle_arc(ax, xe, ye, 0.0, theta_e, 0.75, r"$\theta_e$", color=COLORS["robot"],
+               label_radius=0.95)
+    ax.text(xe, ye - 0.55, "evader (DDR)\n" + r"$(x_e, y_e)$", fontsize=9,
+            color=COLORS["robot"], ha="center", va="top")
     nx, ny = -np.sin(theta_e), np.cos(theta_e)
     ax.annotate("", (xe + b * nx, ye + b * ny), (xe, ye),
                 arrowprops={"arrowstyle": "<->", "color": "0.1", "lw": 0.9,
                             "shrinkA": 0, "shrinkB": 0}, zorder=10)
-    ax.text(xe + 0.5 * b * nx - 0.28, ye + 0.5 * b * ny + 0.05, r"$b$", fontsize=12,
-            ha="center", zorder=10)
-    ax.set_xlim(-0.5, 7.6)
-    ax.set_ylim(-0.6, 5.5)
+    ax.text(xe + 1.75 * b * nx, ye + 1.75 * b * ny, r"$b$", fontsize=12, ha="center",
+            va="center", zorder=10)
+    ax.set_xlim(-0.4, 7.0)
+    ax.set_ylim(-0.4, 5.4)
     ax.set_aspect("equal")
     ax.set_title("(a) Realistic space")
     ax.set_xlabel("x [m]")
@@ -476,6 +483,8 @@ def figure1() -> Figure:
             zorder=1)
     ax.plot(rd * np.cos(circle), rd * np.sin(circle), color=CIRCLE_COLOR, lw=_CIRCLE_WIDTH,
             zorder=2)
+    ax.text(0.03, 0.97, r"$\mathcal{T}: x^2 + y^2 = r_d^2$", fontsize=10, ha="left",
+            va="top", color="0.2", transform=ax.transAxes)
     lim = rd + 0.45
     _arrow(ax, (-lim, 0), (lim, 0), "0.3", lw=1.0, style="->", zorder=3)
     _arrow(ax, (0, -lim), (0, lim), "0.3", lw=1.0, style="->", zorder=3)
@@ -484,25 +493,26 @@ def figure1() -> Figure:
     _robot(ax, 0.0, 0.0, np.pi / 2, b, COLORS["robot"])
     # s: the terminal angle of the ray through the pursuer, clockwise from +y
     s = float(np.arctan2(px_r, py_r))
-    ax.plot([0, rd * np.sin(s)], [0, rd * np.cos(s)], color="0.2", lw=0.9, ls="-", zorder=4)
+    ax.plot([0, rd * np.sin(s)], [0, rd * np.cos(s)], color="0.2", lw=0.9, zorder=4)
     ax.plot([rd * np.sin(s)], [rd * np.cos(s)], "o", color="0.1", ms=4, zorder=5)
-    _angle_arc(ax, 0.0, 0.0, np.pi / 2, np.pi / 2 - s, 0.95, r"$s$", label_radius=1.15)
+    _angle_arc(ax, 0.0, 0.0, np.pi / 2, np.pi / 2 - s, 0.95, r"$s$", label_radius=1.12)
     # r_d radius
-    ar = np.deg2rad(215.0)
+    ar = np.deg2rad(225.0)
     ax.plot([0, rd * np.cos(ar)], [0, rd * np.sin(ar)], color="0.2", lw=1.0, zorder=4)
-    ax.text(0.58 * rd * np.cos(ar) - 0.05, 0.58 * rd * np.sin(ar) + 0.2, r"$r_d$",
+    ax.text(0.6 * rd * np.cos(ar) - 0.12, 0.6 * rd * np.sin(ar) + 0.12, r"$r_d$",
             fontsize=12, ha="center")
     # the pursuer and v2 (clockwise from +y)
     _pursuer(ax, px_r, py_r)
-    ax.text(px_r + 0.12, py_r + 0.1, r"$(x, y)$", fontsize=10, color=COLORS["pursuer"])
-    ax.plot([px_r, px_r], [py_r, py_r + 0.75], color="0.5", lw=0.8, ls=":", zorder=3)
-    ax.text(px_r + 0.05, py_r + 0.82, "+y", fontsize=8, color="0.4")
+    ax.text(px_r - 0.08, py_r + 0.45, "pursuer\n" + r"$(x, y)$", fontsize=9,
+            color=COLORS["pursuer"], ha="right", va="bottom")
+    ax.plot([px_r, px_r], [py_r, py_r + 0.7], color="0.5", lw=0.8, ls=":", zorder=3)
     _arrow(ax, (px_r, py_r), (px_r + 1.0 * np.sin(v2), py_r + 1.0 * np.cos(v2)),
            COLORS["pursuer"], lw=2.0)
-    ax.text(px_r + 1.15 * np.sin(v2), py_r + 1.15 * np.cos(v2) - 0.05, r"$v_1$", fontsize=11,
+    ax.text(px_r + 1.0 * np.sin(v2) + 0.22, py_r + 1.0 * np.cos(v2), r"$v_1$", fontsize=11,
             color=COLORS["pursuer"], ha="center", va="center")
-    _angle_arc(ax, px_r, py_r, np.pi / 2, np.pi / 2 - v2, 0.42, r"$v_2$",
-               color=COLORS["pursuer"], label_radius=0.62)
+    _angle_arc(ax, px_r, py_r, np.pi / 2, np.pi / 2 - v2, 0.36, r"$v_2$",
+               color=COLORS["pursuer"], label_radius=0.52)
+    ax.text(0.0, -0.62, "evader", fontsize=9, color=COLORS["robot"], ha="center", va="top")
     ax.set_xlim(-lim - 0.1, lim + 0.1)
     ax.set_ylim(-lim - 0.1, lim + 0.1)
     ax.set_aspect("equal")

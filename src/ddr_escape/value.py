@@ -21,6 +21,8 @@ No grid or interpolation is involved: the result is exact to rounding.
 from __future__ import annotations
 
 import enum
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -151,12 +153,12 @@ def _solve_rotation(game: Game, lo, hi, r, beta, iterations: int = 60):
         ha = np.where(up, hi[active], xa)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = xa - g / slope
+        tiny = 4 * np.finfo(float).eps * np.abs(xa)
+        # converged: the Newton step is below a few ulps (it may land on the bracket end)
+        done = (np.abs(newton - xa) <= tiny) | (g == 0) | ((ha - la) <= tiny)
         ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
-        xn = np.where(ok, newton, 0.5 * (la + ha))
-        xn = np.where(g == 0, xa, xn)
+        xn = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
         lo[active], hi[active], x[active] = la, ha, xn
-        done = ok & (np.abs(xn - xa) <= 4 * np.finfo(float).eps * np.abs(xn)) | (g == 0)
-        done |= (ha - la) <= 4 * np.finfo(float).eps * np.abs(ha)
         active = active[~done]
         if active.size == 0:
             break
@@ -220,7 +222,6 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     With ``full=False`` only the value is computed (the hot path of :func:`value`).
     """
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
-    k = game.turn_rate
     n = X.size
     r = np.hypot(X, Y)
     # ---- primary candidate: the positive root of the quadratic in τ.
@@ -392,18 +393,42 @@ def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     """
     x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
     shape = x.shape
-    X = np.abs(x.ravel())
-    Y = np.abs(y.ravel())
+    xf, yf = x.ravel(), y.ravel()
+    out = np.empty(xf.size)
+    starts = range(0, xf.size, _CHUNK)
+    if xf.size <= _CHUNK or _WORKERS == 1:
+        for i in starts:
+            _value_chunk(game, xf[i : i + _CHUNK], yf[i : i + _CHUNK], out[i : i + _CHUNK])
+    else:
+        # numpy releases the GIL inside ufuncs: chunks run in parallel, and the
+        # temporaries stay small (bounded memory whatever the input size)
+        with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
+            list(pool.map(
+                lambda i: _value_chunk(
+                    game, xf[i : i + _CHUNK], yf[i : i + _CHUNK], out[i : i + _CHUNK]
+                ),
+                starts,
+            ))
+    return out.reshape(shape)
+
+
+_CHUNK = 1 << 16
+_WORKERS = max(1, min(os.cpu_count() or 1, 8))
+
+
+def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
+    """The value of one flat chunk of states, written into ``out``."""
+    X = np.abs(x)
+    Y = np.abs(y)
     rd = game.detection_radius
     with np.errstate(invalid="ignore"):
         radius = np.hypot(X, Y)
         todo = radius <= rd * (1 + 4 * np.finfo(float).eps)
-    out = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
+    out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
     idx = np.nonzero(todo)[0]
     if idx.size:
         Xi, Yi = _onto_circle(X[idx], Y[idx], radius[idx], rd)
         out[idx] = _solve_folded(game, Xi, Yi, full=False)
-    return out.reshape(shape)
 
 
 def _onto_circle(X, Y, radius, rd):
