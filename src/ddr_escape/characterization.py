@@ -606,17 +606,25 @@ def _edges(v: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
-def _heatmap(ax, table: np.ndarray, column: str, title: str, label: str, cmap: str) -> None:
+def _heatmap(
+    ax, table: np.ndarray, column: str, title: str, label: str, cmap: str, log: bool
+) -> None:
+    from matplotlib.colors import LogNorm
+
     rv, rl, z = _grid(table, column)
-    mesh = ax.pcolormesh(_edges(rl), _edges(rv), z, cmap=cmap, shading="flat")
+    norm = None
+    positive = z[np.isfinite(z) & (z > 0)]
+    if log and positive.size == np.isfinite(z).sum() and positive.size:
+        if positive.max() > 100 * positive.min():
+            norm = LogNorm(vmin=positive.min(), vmax=positive.max())
+    mesh = ax.pcolormesh(_edges(rl), _edges(rv), z, cmap=cmap, norm=norm, shading="flat")
     cbar = ax.figure.colorbar(mesh, ax=ax)
     cbar.set_label(label)
     if z.size <= 64:
-        lo, hi = np.nanmin(z), np.nanmax(z)
         for i, v in enumerate(rv):
             for j, w in enumerate(rl):
                 if np.isfinite(z[i, j]):
-                    light = hi > lo and (z[i, j] - lo) / (hi - lo) > 0.6
+                    light = mesh.norm(z[i, j]) > 0.6
                     ax.text(
                         w, v, f"{z[i, j]:.2f}", ha="center", va="center", fontsize=7,
                         color="black" if light else "white",
@@ -631,31 +639,42 @@ def sweep_figures(table: np.ndarray) -> list[Figure]:
 
     Returns three figures: (1) the rotation fraction of the disk and the usable
     fraction of the circle; (2) the mean and max time saved by optimal play over
-    ``flee``; (3) the same over ``straight``. Times in units of b / V_r^max (s for
-    b = 1 m and V_r^max = 1 m/s).
+    ``flee``; (3) the same over ``straight``. The games are those of :func:`sweep`
+    (V_r^max = 1 m/s, b = 1 m), so times are in s; time scales are logarithmic
+    when they span more than two decades.
     """
     import matplotlib.pyplot as plt
 
-    specs: list[list[tuple[str, str, str, str]]] = [
-        [
-            ("rotation_fraction", "Rotation region (golden)", "fraction of the disk", "YlOrBr"),
-            ("usable_fraction", "Usable part", "fraction of the circle", "Blues"),
-        ],
-        [
-            ("mean_saved_flee", "Mean time saved over flee", "time saved [b / V_r]", "viridis"),
-            ("max_saved_flee", "Max time saved over flee", "time saved [b / V_r]", "viridis"),
-        ],
-        [
-            ("mean_saved_straight", "Mean time saved over straight",
-             "time saved [b / V_r]", "magma"),
-            ("max_saved_straight", "Max time saved over straight",
-             "time saved [b / V_r]", "magma"),
-        ],
+    saved = "time saved [s]"
+    specs: list[tuple[str, list[tuple[str, str, str, str]]]] = [
+        (
+            "Size of the rotation region and of the usable part",
+            [
+                ("rotation_fraction", "Rotation region (golden)", "fraction of the disk",
+                 "YlOrBr"),
+                ("usable_fraction", "Usable part", "fraction of the circle", "Blues"),
+            ],
+        ),
+        (
+            "Time saved by optimal play over flee (turn away, then drive)",
+            [
+                ("mean_saved_flee", "Mean over the disk", saved, "viridis"),
+                ("max_saved_flee", "Max over the disk", saved, "viridis"),
+            ],
+        ),
+        (
+            "Time saved by optimal play over straight (drive along the heading)",
+            [
+                ("mean_saved_straight", "Mean over the disk", saved, "magma"),
+                ("max_saved_straight", "Max over the disk", saved, "magma"),
+            ],
+        ),
     ]
     figures = []
-    for spec in specs:
-        fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.2), layout="constrained")
+    for suptitle, spec in specs:
+        fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.4), layout="constrained")
         for ax, (column, title, label, cmap) in zip(axes, spec, strict=True):
-            _heatmap(ax, table, column, title, label, cmap)
+            _heatmap(ax, table, column, title, label, cmap, log=label == saved)
+        fig.suptitle(rf"{suptitle}; $V_r^{{\max}}$ = 1 m/s, b = 1 m")
         figures.append(fig)
     return figures
