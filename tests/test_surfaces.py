@@ -25,13 +25,12 @@ def test_transition_surface_separates_primary_and_rotation(game):
         inner = slice(1, -1)
         labels = game.region(x[inner], y[inner])
         assert np.all(labels == Region.TRANSITION)
-        # a small step off the curve in radius lands in the two regions
-        r = np.hypot(x[inner], y[inner])
-        for f, want in [(1 - 1e-6, None), (1 + 1e-6, None)]:
-            lab = game.region(x[inner] * f, y[inner] * f)
-            assert set(lab.tolist()) <= {int(Region.PRIMARY), int(Region.ROTATION)}
-            assert want is None
-        assert np.all(r <= rd)
+        # a small step off the curve away from the x-axis lands in the primary
+        # region, toward it in the rotation region
+        step = 1e-7 * rd * np.sign(y[inner])
+        assert np.all(game.region(x[inner], y[inner] + step) == Region.PRIMARY)
+        assert np.all(game.region(x[inner], y[inner] - step) == Region.ROTATION)
+        assert np.all(np.hypot(x[inner], y[inner]) <= rd)
 
 
 def test_dispersal_surface_is_where_both_sides_meet_with_equal_time(game):
