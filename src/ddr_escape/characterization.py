@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -170,9 +170,7 @@ def rotation_lobe(game: Game, n: int = 400) -> tuple[np.ndarray, np.ndarray] | N
     return np.concatenate([x, xa]), np.concatenate([y, ya])
 
 
-def region_polygons(
-    game: Game, n: int = 400
-) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
+def region_polygons(game: Game, n: int = 400) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
     """The primary and rotation regions of the whole disk as filled polygons, m.
 
     Parameters
@@ -338,9 +336,7 @@ def straight_time(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     return np.where(np.isfinite(x) & np.isfinite(y), t, np.nan)
 
 
-def flee_time(
-    game: Game, x: ArrayLike, y: ArrayLike, *, allow_reverse: bool = False
-) -> np.ndarray:
+def flee_time(game: Game, x: ArrayLike, y: ArrayLike, *, allow_reverse: bool = False) -> np.ndarray:
     """Escape time, s, of the evader that turns its back on the centre and flees.
 
     The evader rotates in place at full rate V_r^max / b, the shorter way, until
@@ -536,9 +532,9 @@ def sweep(
     rls = [float(v) for v in rho_l_values]
     if not rvs or not rls:
         raise ValueError("rho_v_values and rho_l_values must not be empty")
+    # validate every ratio before any work (each game pairs one of each)
     for rv in rvs:
-        for rl in rls[:1]:
-            Game.from_ratios(rv, rl)  # validate early, before any work
+        Game.from_ratios(rv, rls[0])
     for rl in rls:
         Game.from_ratios(rvs[0], rl)
     n_states = int(n_states)
@@ -555,9 +551,7 @@ def sweep(
         else:
             from dask.distributed import as_completed
 
-            futures = client.map(
-                _sweep_row, rvs, rho_l_values=rls, n_states=n_states, pure=False
-            )
+            futures = client.map(_sweep_row, rvs, rho_l_values=rls, n_states=n_states, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             for fut in as_completed(futures):
                 rows[index[fut.key]] = fut.result()
@@ -626,7 +620,12 @@ def _heatmap(
                 if np.isfinite(z[i, j]):
                     light = mesh.norm(z[i, j]) > 0.6
                     ax.text(
-                        w, v, f"{z[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                        w,
+                        v,
+                        f"{z[i, j]:.2f}",
+                        ha="center",
+                        va="center",
+                        fontsize=7,
                         color="black" if light else "white",
                     )
     ax.set_xlabel(r"$\rho_l = r_d / b$")
@@ -650,8 +649,7 @@ def sweep_figures(table: np.ndarray) -> list[Figure]:
         (
             "Size of the rotation region and of the usable part",
             [
-                ("rotation_fraction", "Rotation region (golden)", "fraction of the disk",
-                 "YlOrBr"),
+                ("rotation_fraction", "Rotation region (golden)", "fraction of the disk", "YlOrBr"),
                 ("usable_fraction", "Usable part", "fraction of the circle", "Blues"),
             ],
         ),

@@ -93,7 +93,11 @@ def partition_legend_handles() -> list[Any]:
         Line2D([], [], color=CIRCLE_COLOR, lw=_CIRCLE_WIDTH, label="detection circle"),
         Line2D([], [], color=CIRCLE_COLOR, lw=_USABLE_WIDTH, label="usable part (UP)"),
         Line2D(
-            [], [], color=COLORS["evader"], lw=1.0, ls=EVADER_CIRCLE_STYLE,
+            [],
+            [],
+            color=COLORS["evader"],
+            lw=1.0,
+            ls=EVADER_CIRCLE_STYLE,
             label="evader's radius b",
         ),
         Patch(facecolor=PRIMARY_COLOR, edgecolor="none", label="primary region"),
@@ -142,8 +146,18 @@ def _draw_arrows(ax: Axes, game: Game, mode: str, n: int) -> None:
         dx, dy = dx / norm, dy / norm
         color = "0.15"
     ax.quiver(
-        x, y, dx, dy, color=color, angles="xy", scale_units="xy",
-        scale=1.6 * n / (2 * rd), width=0.004, headwidth=4, zorder=5, alpha=0.8,
+        x,
+        y,
+        dx,
+        dy,
+        color=color,
+        angles="xy",
+        scale_units="xy",
+        scale=1.6 * n / (2 * rd),
+        width=0.004,
+        headwidth=4,
+        zorder=5,
+        alpha=0.8,
     )
 
 
@@ -205,8 +219,13 @@ def plot_partition(
     for key, color in (("primary", PRIMARY_COLOR), ("rotation", ROTATION_COLOR)):
         for px, py in polys[key]:
             ax.add_patch(
-                Polygon(np.column_stack([px, py]), closed=True, facecolor=color,
-                        edgecolor="none", zorder=1)
+                Polygon(
+                    np.column_stack([px, py]),
+                    closed=True,
+                    facecolor=color,
+                    edgecolor="none",
+                    zorder=1,
+                )
             )
     levels = _contour_levels(contours, 1.0)
     if levels is not None:
@@ -220,18 +239,36 @@ def plot_partition(
         cs = ax.contour(xg, yg, vg, levels=levels, colors="0.2", linewidths=0.7, zorder=3)
         ax.clabel(cs, fmt="%g s", fontsize=7, inline=True)
     for (x0, y0), (x1, y1) in dispersal_segments(game):
-        ax.plot([x0, x1], [y0, y1], color=DISPERSAL_COLOR, lw=_SURFACE_WIDTH, zorder=4,
-                solid_capstyle="butt")
+        ax.plot(
+            [x0, x1],
+            [y0, y1],
+            color=DISPERSAL_COLOR,
+            lw=_SURFACE_WIDTH,
+            zorder=4,
+            solid_capstyle="butt",
+        )
     for tx, ty in transition_surface(game, n):
         ax.plot(tx, ty, color=TRANSITION_COLOR, lw=_SURFACE_WIDTH, zorder=4)
     t = np.linspace(0.0, 2 * np.pi, 721)
     ax.plot(rd * np.sin(t), rd * np.cos(t), color=CIRCLE_COLOR, lw=_CIRCLE_WIDTH, zorder=6)
     for lo, hi in usable_part(game):
         s = np.linspace(lo, hi, max(2, int(180 * (hi - lo) / np.pi)))
-        ax.plot(rd * np.sin(s), rd * np.cos(s), color=CIRCLE_COLOR, lw=_USABLE_WIDTH,
-                solid_capstyle="butt", zorder=6)
-    ax.plot(b * np.sin(t), b * np.cos(t), color=COLORS["evader"], lw=1.0,
-            ls=EVADER_CIRCLE_STYLE, zorder=6)
+        ax.plot(
+            rd * np.sin(s),
+            rd * np.cos(s),
+            color=CIRCLE_COLOR,
+            lw=_USABLE_WIDTH,
+            solid_capstyle="butt",
+            zorder=6,
+        )
+    ax.plot(
+        b * np.sin(t),
+        b * np.cos(t),
+        color=COLORS["evader"],
+        lw=1.0,
+        ls=EVADER_CIRCLE_STYLE,
+        zorder=6,
+    )
     if arrows:
         _draw_arrows(ax, game, str(arrows), int(arrow_grid))
     pad = 0.08 * rd
@@ -244,8 +281,13 @@ def plot_partition(
         title = rf"$\rho_v = {game.rho_v:.3g}$, $\rho_l = {game.rho_l:.3g}$"
     ax.set_title(title)
     if legend:
-        ax.legend(handles=partition_legend_handles(), loc="upper left",
-                  bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
+        ax.legend(
+            handles=partition_legend_handles(),
+            loc="upper left",
+            bbox_to_anchor=(1.02, 1.0),
+            fontsize=8,
+            frameon=False,
+        )
     return ax
 
 
@@ -296,7 +338,10 @@ def partition_grid(
     games = list(games)
     nrows = int(np.ceil(len(games) / ncols))
     fig, axes = plt.subplots(
-        nrows, ncols, figsize=(4.1 * ncols, 4.1 * nrows + 0.9), layout="constrained",
+        nrows,
+        ncols,
+        figsize=(4.1 * ncols, 4.1 * nrows + 0.9),
+        layout="constrained",
         squeeze=False,
     )
     for i, ax in enumerate(axes.flat):
@@ -305,8 +350,13 @@ def partition_grid(
             continue
         title = None if titles is None else titles[i]
         plot_partition(games[i], ax, title=title, **kwargs)
-    fig.legend(handles=partition_legend_handles(), loc="outside lower center", ncols=4,
-               fontsize=8, frameon=False)
+    fig.legend(
+        handles=partition_legend_handles(),
+        loc="outside lower center",
+        ncols=4,
+        fontsize=8,
+        frameon=False,
+    )
     if suptitle:
         fig.suptitle(suptitle)
     return fig
@@ -347,55 +397,87 @@ def _robot(ax: Axes, x: float, y: float, heading: float, b: float, color: str) -
     from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
     from matplotlib.transforms import Affine2D
 
-    ax.add_patch(Circle((x, y), 0.82 * b, facecolor="mistyrose", edgecolor=color, lw=1.4,
-                        zorder=6))
+    ax.add_patch(Circle((x, y), 0.82 * b, facecolor="mistyrose", edgecolor=color, lw=1.4, zorder=6))
     hx, hy = np.cos(heading), np.sin(heading)
     nx, ny = -hy, hx  # left of the heading
     wl, ww = 0.55 * b, 0.2 * b
     for side in (1.0, -1.0):
         cx, cy = x + side * b * nx, y + side * b * ny
-        rect = Rectangle((-wl / 2, -ww / 2), wl, ww, facecolor="0.25", edgecolor="none",
-                         zorder=7)
-        rect.set_transform(
-            Affine2D().rotate(heading).translate(cx, cy) + ax.transData
-        )
+        rect = Rectangle((-wl / 2, -ww / 2), wl, ww, facecolor="0.25", edgecolor="none", zorder=7)
+        rect.set_transform(Affine2D().rotate(heading).translate(cx, cy) + ax.transData)
         ax.add_patch(rect)
     ax.plot([x - b * nx, x + b * nx], [y - b * ny, y + b * ny], color="0.25", lw=1.0, zorder=7)
     ax.add_patch(
-        FancyArrowPatch((x, y), (x + 1.5 * b * hx, y + 1.5 * b * hy), arrowstyle="-|>",
-                        mutation_scale=14, color=color, lw=1.8, zorder=8)
+        FancyArrowPatch(
+            (x, y),
+            (x + 1.5 * b * hx, y + 1.5 * b * hy),
+            arrowstyle="-|>",
+            mutation_scale=14,
+            color=color,
+            lw=1.8,
+            zorder=8,
+        )
     )
     ax.plot([x], [y], "o", color=color, ms=4, zorder=9)
 
 
 def _angle_arc(
-    ax: Axes, x: float, y: float, a0: float, a1: float, radius: float, label: str,
-    color: str = "0.1", label_radius: float | None = None, fontsize: int = 11,
+    ax: Axes,
+    x: float,
+    y: float,
+    a0: float,
+    a1: float,
+    radius: float,
+    label: str,
+    color: str = "0.1",
+    label_radius: float | None = None,
+    fontsize: int = 11,
 ) -> None:
     """An arc with an arrow head from plot angle a0 to a1 (rad) about (x, y), labelled."""
     from matplotlib.patches import FancyArrowPatch
 
     t = np.linspace(a0, a1, 60)
-    ax.plot(x + radius * np.cos(t[:-2]), y + radius * np.sin(t[:-2]), color=color, lw=1.0,
-            zorder=8)
+    ax.plot(x + radius * np.cos(t[:-2]), y + radius * np.sin(t[:-2]), color=color, lw=1.0, zorder=8)
     ax.add_patch(
         FancyArrowPatch(
             (x + radius * np.cos(t[-3]), y + radius * np.sin(t[-3])),
             (x + radius * np.cos(t[-1]), y + radius * np.sin(t[-1])),
-            arrowstyle="-|>", mutation_scale=9, color=color, lw=1.0, zorder=8,
+            arrowstyle="-|>",
+            mutation_scale=9,
+            color=color,
+            lw=1.0,
+            zorder=8,
         )
     )
     lr = 1.28 * radius if label_radius is None else label_radius
     am = 0.5 * (a0 + a1)
-    ax.text(x + lr * np.cos(am), y + lr * np.sin(am), label, ha="center", va="center",
-            fontsize=fontsize, color=color, zorder=9)
+    ax.text(
+        x + lr * np.cos(am),
+        y + lr * np.sin(am),
+        label,
+        ha="center",
+        va="center",
+        fontsize=fontsize,
+        color=color,
+        zorder=9,
+    )
 
 
 def _arrow(ax: Axes, p0, p1, color: str, lw: float = 1.6, style: str = "-|>", **kw) -> None:
     from matplotlib.patches import FancyArrowPatch
 
-    ax.add_patch(FancyArrowPatch(p0, p1, arrowstyle=style, mutation_scale=14, color=color,
-                                 lw=lw, zorder=kw.pop("zorder", 8), **kw))
+    ax.add_patch(
+        FancyArrowPatch(
+            p0,
+            p1,
+            arrowstyle=style,
+            mutation_scale=14,
+            color=color,
+            lw=lw,
+            zorder=kw.pop("zorder", 8),
+            **kw,
+        )
+    )
 
 
 def _pursuer(ax: Axes, x: float, y: float) -> None:
@@ -432,45 +514,101 @@ def figure1() -> Figure:
     circle = np.linspace(0, 2 * np.pi, 361)
     # ---------------------------------------------------------------- (a) realistic
     ax = ax1
-    ax.fill(xp + rd * np.cos(circle), yp + rd * np.sin(circle), color=PRIMARY_COLOR,
-            alpha=0.25, lw=0, zorder=1)
-    ax.plot(xp + rd * np.cos(circle), yp + rd * np.sin(circle), color=CIRCLE_COLOR,
-            lw=_CIRCLE_WIDTH, zorder=2)
-    ax.text(xp + 1.05 * rd * np.cos(0.9), yp + 1.05 * rd * np.sin(0.9), "detection region",
-            fontsize=9, rotation=-38, ha="left", va="bottom", color="0.2")
+    ax.fill(
+        xp + rd * np.cos(circle),
+        yp + rd * np.sin(circle),
+        color=PRIMARY_COLOR,
+        alpha=0.25,
+        lw=0,
+        zorder=1,
+    )
+    ax.plot(
+        xp + rd * np.cos(circle),
+        yp + rd * np.sin(circle),
+        color=CIRCLE_COLOR,
+        lw=_CIRCLE_WIDTH,
+        zorder=2,
+    )
+    ax.text(
+        xp + 1.05 * rd * np.cos(0.9),
+        yp + 1.05 * rd * np.sin(0.9),
+        "detection region",
+        fontsize=9,
+        rotation=-38,
+        ha="left",
+        va="bottom",
+        color="0.2",
+    )
     _arrow(ax, (-0.2, 0), (6.9, 0), "0.3", lw=1.0, style="->")
     _arrow(ax, (0, -0.2), (0, 5.2), "0.3", lw=1.0, style="->")
     ax.text(6.9, -0.1, "x", ha="right", va="top", fontsize=11)
     ax.text(-0.1, 5.2, "y", ha="right", va="top", fontsize=11)
     _pursuer(ax, xp, yp)
-    ax.text(xp + 0.2, yp - 0.15, "pursuer\n" + r"$(x_p, y_p)$", fontsize=9,
-            color=COLORS["pursuer"], va="top")
+    ax.text(
+        xp + 0.2,
+        yp - 0.15,
+        "pursuer\n" + r"$(x_p, y_p)$",
+        fontsize=9,
+        color=COLORS["pursuer"],
+        va="top",
+    )
     # r_d radius
     ar = np.deg2rad(58.0)
     ax.plot([xp, xp + rd * np.cos(ar)], [yp, yp + rd * np.sin(ar)], color="0.2", lw=1.0)
-    ax.text(xp + 0.55 * rd * np.cos(ar) + 0.2, yp + 0.55 * rd * np.sin(ar) - 0.05, r"$r_d$",
-            fontsize=12, ha="center")
+    ax.text(
+        xp + 0.55 * rd * np.cos(ar) + 0.2,
+        yp + 0.55 * rd * np.sin(ar) - 0.05,
+        r"$r_d$",
+        fontsize=12,
+        ha="center",
+    )
     # pursuer velocity and ψ_p
     ax.plot([xp, xp + 0.9], [yp, yp], color="0.5", lw=0.8, ls=":", zorder=3)
-    _arrow(ax, (xp, yp), (xp + 1.2 * np.cos(psi), yp + 1.2 * np.sin(psi)),
-           COLORS["pursuer"], lw=2.0)
-    ax.text(xp + 1.2 * np.cos(psi) + 0.05, yp + 1.2 * np.sin(psi) - 0.2, r"$v_p$",
-            fontsize=11, color=COLORS["pursuer"], ha="center", va="center")
-    _angle_arc(ax, xp, yp, 0.0, psi, 0.5, r"$\psi_p$", color=COLORS["pursuer"],
-               label_radius=0.72)
+    _arrow(
+        ax, (xp, yp), (xp + 1.2 * np.cos(psi), yp + 1.2 * np.sin(psi)), COLORS["pursuer"], lw=2.0
+    )
+    ax.text(
+        xp + 1.2 * np.cos(psi) + 0.05,
+        yp + 1.2 * np.sin(psi) - 0.2,
+        r"$v_p$",
+        fontsize=11,
+        color=COLORS["pursuer"],
+        ha="center",
+        va="center",
+    )
+    _angle_arc(ax, xp, yp, 0.0, psi, 0.5, r"$\psi_p$", color=COLORS["pursuer"], label_radius=0.72)
     # the robot, θ_e and b
     _robot(ax, xe, ye, theta_e, b, COLORS["robot"])
     ax.plot([xe, xe + 0.95], [ye, ye], color="0.5", lw=0.8, ls=":", zorder=3)
-    _angle_arc(ax, xe, ye, 0.0, theta_e, 0.75, r"$\theta_e$", color=COLORS["robot"],
-               label_radius=0.95)
-    ax.text(xe, ye - 0.55, "evader (DDR)\n" + r"$(x_e, y_e)$", fontsize=9,
-            color=COLORS["robot"], ha="center", va="top")
+    _angle_arc(
+        ax, xe, ye, 0.0, theta_e, 0.75, r"$\theta_e$", color=COLORS["robot"], label_radius=0.95
+    )
+    ax.text(
+        xe,
+        ye - 0.55,
+        "evader (DDR)\n" + r"$(x_e, y_e)$",
+        fontsize=9,
+        color=COLORS["robot"],
+        ha="center",
+        va="top",
+    )
     nx, ny = -np.sin(theta_e), np.cos(theta_e)
-    ax.annotate("", (xe + b * nx, ye + b * ny), (xe, ye),
-                arrowprops={"arrowstyle": "<->", "color": "0.1", "lw": 0.9,
-                            "shrinkA": 0, "shrinkB": 0}, zorder=10)
-    ax.text(xe + 1.75 * b * nx, ye + 1.75 * b * ny, r"$b$", fontsize=12, ha="center",
-            va="center", zorder=10)
+    ax.annotate(
+        "",
+        (xe + b * nx, ye + b * ny),
+        (xe, ye),
+        arrowprops={"arrowstyle": "<->", "color": "0.1", "lw": 0.9, "shrinkA": 0, "shrinkB": 0},
+        zorder=10,
+    )
+    ax.text(
+        xe + 1.75 * b * nx,
+        ye + 1.75 * b * ny,
+        r"$b$",
+        fontsize=12,
+        ha="center",
+        va="center",
+        zorder=10,
+    )
     ax.set_xlim(-0.4, 7.0)
     ax.set_ylim(-0.4, 5.4)
     ax.set_aspect("equal")
@@ -479,12 +617,22 @@ def figure1() -> Figure:
     ax.set_ylabel("y [m]")
     # ---------------------------------------------------------------- (b) reduced
     ax = ax2
-    ax.fill(rd * np.cos(circle), rd * np.sin(circle), color=PRIMARY_COLOR, alpha=0.25, lw=0,
-            zorder=1)
-    ax.plot(rd * np.cos(circle), rd * np.sin(circle), color=CIRCLE_COLOR, lw=_CIRCLE_WIDTH,
-            zorder=2)
-    ax.text(0.03, 0.97, r"$\mathcal{T}: x^2 + y^2 = r_d^2$", fontsize=10, ha="left",
-            va="top", color="0.2", transform=ax.transAxes)
+    ax.fill(
+        rd * np.cos(circle), rd * np.sin(circle), color=PRIMARY_COLOR, alpha=0.25, lw=0, zorder=1
+    )
+    ax.plot(
+        rd * np.cos(circle), rd * np.sin(circle), color=CIRCLE_COLOR, lw=_CIRCLE_WIDTH, zorder=2
+    )
+    ax.text(
+        0.03,
+        0.97,
+        r"$\mathcal{T}: x^2 + y^2 = r_d^2$",
+        fontsize=10,
+        ha="left",
+        va="top",
+        color="0.2",
+        transform=ax.transAxes,
+    )
     lim = rd + 0.45
     _arrow(ax, (-lim, 0), (lim, 0), "0.3", lw=1.0, style="->", zorder=3)
     _arrow(ax, (0, -lim), (0, lim), "0.3", lw=1.0, style="->", zorder=3)
@@ -499,19 +647,52 @@ def figure1() -> Figure:
     # r_d radius
     ar = np.deg2rad(225.0)
     ax.plot([0, rd * np.cos(ar)], [0, rd * np.sin(ar)], color="0.2", lw=1.0, zorder=4)
-    ax.text(0.6 * rd * np.cos(ar) - 0.12, 0.6 * rd * np.sin(ar) + 0.12, r"$r_d$",
-            fontsize=12, ha="center")
+    ax.text(
+        0.6 * rd * np.cos(ar) - 0.12,
+        0.6 * rd * np.sin(ar) + 0.12,
+        r"$r_d$",
+        fontsize=12,
+        ha="center",
+    )
     # the pursuer and v2 (clockwise from +y)
     _pursuer(ax, px_r, py_r)
-    ax.text(px_r - 0.08, py_r + 0.45, "pursuer\n" + r"$(x, y)$", fontsize=9,
-            color=COLORS["pursuer"], ha="right", va="bottom")
+    ax.text(
+        px_r - 0.08,
+        py_r + 0.45,
+        "pursuer\n" + r"$(x, y)$",
+        fontsize=9,
+        color=COLORS["pursuer"],
+        ha="right",
+        va="bottom",
+    )
     ax.plot([px_r, px_r], [py_r, py_r + 0.7], color="0.5", lw=0.8, ls=":", zorder=3)
-    _arrow(ax, (px_r, py_r), (px_r + 1.0 * np.sin(v2), py_r + 1.0 * np.cos(v2)),
-           COLORS["pursuer"], lw=2.0)
-    ax.text(px_r + 1.0 * np.sin(v2) + 0.22, py_r + 1.0 * np.cos(v2), r"$v_1$", fontsize=11,
-            color=COLORS["pursuer"], ha="center", va="center")
-    _angle_arc(ax, px_r, py_r, np.pi / 2, np.pi / 2 - v2, 0.36, r"$v_2$",
-               color=COLORS["pursuer"], label_radius=0.52)
+    _arrow(
+        ax,
+        (px_r, py_r),
+        (px_r + 1.0 * np.sin(v2), py_r + 1.0 * np.cos(v2)),
+        COLORS["pursuer"],
+        lw=2.0,
+    )
+    ax.text(
+        px_r + 1.0 * np.sin(v2) + 0.22,
+        py_r + 1.0 * np.cos(v2),
+        r"$v_1$",
+        fontsize=11,
+        color=COLORS["pursuer"],
+        ha="center",
+        va="center",
+    )
+    _angle_arc(
+        ax,
+        px_r,
+        py_r,
+        np.pi / 2,
+        np.pi / 2 - v2,
+        0.36,
+        r"$v_2$",
+        color=COLORS["pursuer"],
+        label_radius=0.52,
+    )
     ax.text(0.0, -0.62, "evader", fontsize=9, color=COLORS["robot"], ha="center", va="top")
     ax.set_xlim(-lim - 0.1, lim + 0.1)
     ax.set_ylim(-lim - 0.1, lim + 0.1)
