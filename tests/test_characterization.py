@@ -13,7 +13,7 @@ from matplotlib.path import Path as MplPath
 
 from ddr_escape import Game, Region
 from ddr_escape import characterization as ch
-from ddr_escape.construction import switch_state
+from ddr_escape.construction import switch_state, switch_state_derivative
 from ddr_escape.value import rotation_range, solve
 
 from parameter_sets import GAMES
@@ -40,14 +40,19 @@ def shoelace(x: np.ndarray, y: np.ndarray) -> float:
 
 @settings(max_examples=40, deadline=None)
 @given(RHO_V, RHO_L)
-def test_switch_curve_is_the_transition_surface_of_the_construction(rho_v, rho_l):
+def test_switch_state_derivative_is_the_derivative_of_the_transition_surface(rho_v, rho_l):
     game = Game.from_ratios(rho_v, rho_l)
     s_c, s_d = rotation_range(game)
-    s = np.linspace(s_c, s_d, 9)
-    x, y = ch.switch_curve(game, s)
-    xs, ys = switch_state(game, s)
-    scale = game.detection_radius
-    assert np.allclose(x, xs, atol=1e-12 * scale) and np.allclose(y, ys, atol=1e-12 * scale)
+    s = np.linspace(s_c, s_d, 9)[1:-1]
+    if s.size == 0 or s_d - s_c < 1e-6:
+        return
+    h = 1e-6 * (s_d - s_c)
+    xp, yp = switch_state(game, s + h)
+    xm, ym = switch_state(game, s - h)
+    dx, dy = switch_state_derivative(game, s)
+    scale = game.detection_radius / min(1.0, float(np.min(np.sin(s))) ** 2)
+    assert np.allclose((xp - xm) / (2 * h), dx, atol=1e-5 * scale)
+    assert np.allclose((yp - ym) / (2 * h), dy, atol=1e-5 * scale)
 
 
 @settings(max_examples=40, deadline=None)
@@ -56,7 +61,7 @@ def test_transition_surface_meets_the_axis_on_the_evader_circle(rho_v, rho_l):
     """y_s(s_c) = 0 gives r_d sin s = b (1 - ρ_v cos s), hence x_s(s_c) = b exactly."""
     game = Game.from_ratios(rho_v, rho_l, half_axle=0.7)
     s_c, _ = rotation_range(game)
-    x, y = ch.switch_curve(game, s_c)
+    x, y = switch_state(game, s_c)
     assert x == pytest.approx(game.half_axle, rel=1e-9)
     assert abs(y) < 1e-9 * game.detection_radius
 

@@ -47,6 +47,7 @@ import numpy as np
 from scipy.integrate import quad
 
 from ._validation import as_real_array, broadcast
+from .construction import switch_state, switch_state_derivative
 from .game import Game
 from .value import rotation_range, value
 
@@ -65,7 +66,6 @@ __all__ = [
     "straight_time",
     "sweep",
     "sweep_figures",
-    "switch_curve",
     "time_saved",
     "usable_fraction",
     "write_csv",
@@ -91,41 +91,6 @@ _SWEEP_DTYPE = np.dtype([(name, np.float64) for name in SWEEP_COLUMNS])
 # ---------------------------------------------------------------------- geometry
 
 
-def switch_curve(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """The switch point (x_s, y_s), m, of the trajectory ending at s in (0, π/2).
-
-    Eq. (18) at τ = τ_s of eq. (20), simplified:
-    ``x_s = r_d sin s + ρ_v b cos s`` and
-    ``y_s = r_d cos s - b cot s (1 - ρ_v cos s)``. Over s in (s_c, s_d) of
-    :func:`ddr_escape.value.rotation_range` it is the transition surface in the
-    first quadrant (the same points as :func:`ddr_escape.construction.switch_state`).
-
-    Parameters
-    ----------
-    game : Game
-    s : array_like
-        Terminal angle, rad, in (0, π/2).
-
-    Returns
-    -------
-    x, y : ndarray
-        Reduced coordinates, m.
-    """
-    s = as_real_array("s", s)
-    rd, b, rv = game.detection_radius, game.half_axle, game.rho_v
-    c, sn = np.cos(s), np.sin(s)
-    return rd * sn + rv * b * c, rd * c - b * (c / sn) * (1.0 - rv * c)
-
-
-def _switch_curve_derivative(game: Game, s: float) -> tuple[float, float]:
-    """d(x_s, y_s)/ds, m/rad, of :func:`switch_curve` in closed form."""
-    rd, b, rv = game.detection_radius, game.half_axle, game.rho_v
-    c, sn = math.cos(s), math.sin(s)
-    dx = rd * c - rv * b * sn
-    dy = -rd * sn + b * (1.0 - rv * c) / (sn * sn) - rv * b * c
-    return dx, dy
-
-
 def _spaced(lo: float, hi: float, n: int) -> np.ndarray:
     """n points from lo to hi, clustered at both ends (Chebyshev-Lobatto spacing)."""
     t = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, n))
@@ -136,7 +101,7 @@ def rotation_lobe(game: Game, n: int = 400) -> tuple[np.ndarray, np.ndarray] | N
     """The rotation region in the quadrant x >= 0, y >= 0 as a closed polygon, m.
 
     The boundary is traversed foot of the transition surface -> transition
-    surface (s from s_c to s_d, points :func:`switch_curve`) -> arc of the terminal
+    surface (s from s_c to s_d, :func:`ddr_escape.construction.switch_state`) -> arc of the terminal
     circle down to (r_d, 0) -> x-axis back to the foot. The polygon is not
     repeated at its end.
 
@@ -158,7 +123,7 @@ def rotation_lobe(game: Game, n: int = 400) -> tuple[np.ndarray, np.ndarray] | N
     if s_d <= s_c:
         return None
     s = _spaced(s_c, s_d, n)
-    x, y = switch_curve(game, s)
+    x, y = switch_state(game, s)
     y[0] = 0.0  # the foot lies on the x-axis (y_s(s_c) = 0 up to rounding)
     # arc of the circle from the curve's end (clockwise angle β_d) to β = π/2
     rd = game.detection_radius
@@ -195,7 +160,7 @@ def region_polygons(game: Game, n: int = 400) -> dict[str, list[tuple[np.ndarray
         return {"primary": [(rd * np.sin(t), rd * np.cos(t))], "rotation": []}
     s_c, s_d = rotation_range(game)
     s = _spaced(s_c, s_d, int(n))
-    cx, cy = switch_curve(game, s)  # Q1 transition curve, foot -> circle
+    cx, cy = switch_state(game, s)  # Q1 transition curve, foot -> circle
     cy[0] = 0.0
     lx, ly = lobe
     # Right lobe: Q1 lobe boundary (foot -> curve -> arc -> (r_d, 0)) then the
@@ -241,7 +206,8 @@ def rotation_area(game: Game) -> float:
 
     Green's theorem, A = |½ ∮ (x dy - y dx)|, along the boundary of
     :func:`rotation_lobe`: adaptive Gauss-Kronrod quadrature on the transition
-    curve, whose derivative is in closed form (see :func:`switch_curve`), plus
+    curve, whose derivative is in closed form
+    (:func:`ddr_escape.construction.switch_state_derivative`), plus
     the exact contribution ½ r_d² Δθ of the circular arc; the x-axis adds 0.
     The relative error is about 1e-12.
     """
@@ -250,12 +216,12 @@ def rotation_area(game: Game) -> float:
         return 0.0
 
     def integrand(s: float) -> float:
-        x, y = switch_curve(game, s)
-        dx, dy = _switch_curve_derivative(game, s)
+        x, y = switch_state(game, s)
+        dx, dy = switch_state_derivative(game, s)
         return 0.5 * (float(x) * dy - float(y) * dx)
 
     curve, _ = quad(integrand, s_c, s_d, epsabs=0.0, epsrel=1e-12, limit=200)
-    xd, yd = switch_curve(game, s_d)
+    xd, yd = switch_state(game, s_d)
     theta_d = math.atan2(max(float(yd), 0.0), float(xd))  # counter-clockwise from +x
     arc = -0.5 * game.detection_radius**2 * theta_d  # from θ_d down to 0
     return abs(curve + arc)

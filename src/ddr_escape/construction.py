@@ -54,6 +54,7 @@ __all__ = [
     "rotation_rate",
     "rotation_state",
     "switch_state",
+    "switch_state_derivative",
     "switch_time",
     "switching_wheel",
     "terminal_wheel_speed",
@@ -179,6 +180,19 @@ def switch_state(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     x, y = primary_state(game, s, np.where(np.isfinite(ts), ts, 0.0))
     bad = ~np.isfinite(ts)
     return np.where(bad, np.nan, x), np.where(bad, np.nan, y)
+
+
+def switch_state_derivative(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """d(x_s, y_s)/ds, m/rad, of :func:`switch_state`, for s in (0, arccos ρ_v).
+
+    For such s, eqs. (18) and (20) simplify to x_s = r_d sin s + ρ_v b cos s and
+    y_s = r_d cos s - b cot s (1 - ρ_v cos s), whose derivatives are returned
+    (the other arcs follow by the mirror symmetries).
+    """
+    s = _usable_s(game, s)
+    rd, b, rv = game.detection_radius, game.half_axle, game.rho_v
+    c, sn = np.cos(s), np.sin(s)
+    return rd * c - rv * b * sn, -rd * sn + b * (1.0 - rv * c) / (sn * sn) - rv * b * c
 
 
 def _phase_times(game: Game, s: np.ndarray, tau: np.ndarray):
