@@ -566,9 +566,10 @@ def test_extreme_parameters_agree_with_the_numerical_integration(rho_v, rho_l):
     """Closed forms and V against ``integrate_characteristic`` at extreme parameters.
 
     For terminal angles across (0, a), retro times up to 0.999 of the end of
-    validity: the integrated state equals ``retro_state`` to 1e-9 r_d, and
-    V(integrated state) equals τ to 1e-9 V(0) + μ(s) (|Δz| + 8 eps r_d) (the value's
-    conditioning is |∇V| = μ). No warning or floating-point exception (overflow,
+    validity: the integrated state equals ``retro_state`` to 1e-9 r_d (plus the
+    integrator's 1e-12 V_r τ drift over very long trajectories), and
+    V(integrated state) equals τ to 1e-9 V(0) + μ(s) (|Δz| + 8 eps (r_d + V_r τ)) (the
+    value's conditioning is |∇V| = μ; the constructed state is rounded to eps V_r τ). No warning or floating-point exception (overflow,
     invalid, divide) is raised, and nothing is inf or NaN.
     """
     game = Game.from_ratios(rho_v, rho_l)
@@ -592,11 +593,16 @@ def test_extreme_parameters_agree_with_the_numerical_integration(rho_v, rho_l):
         for arr in (x, y, v_closed, v_num):
             assert np.all(np.isfinite(arr))
         dz = np.hypot(ref.x - x, ref.y - y)
-        assert np.all(dz <= 1e-9 * rd), (s, dz.max())
+        # the reference's own error grows with the length of the path it integrates
+        # (rtol 1e-12 per step over V_r τ metres; τ reaches 2e9 s at ρ_v = 1 - 1e-9)
+        assert np.all(dz <= 1e-9 * rd + 1e-12 * game.evader_speed * tau), (s, dz.max())
         mu = float(mu_of(game, np.array(s)))
-        tol = 1e-9 * v0 + mu * (dz + 8 * EPS * rd)
+        # eq. (18) computes y as (r_d + τ V_d) cos s - τ V_r: for long trajectories
+        # (τ ~ 1e9 s at ρ_v = 1 - 1e-9) the state itself carries ~eps V_r τ of rounding
+        rounding = 8 * EPS * (rd + game.evader_speed * tau)
+        tol = 1e-9 * v0 + mu * (dz + rounding)
         assert np.all(np.abs(v_num - tau) <= tol), (s, np.max(np.abs(v_num - tau) / tol))
-        assert np.all(np.abs(v_closed - tau) <= 1e-9 * v0 + 8 * EPS * rd * mu)
+        assert np.all(np.abs(v_closed - tau) <= 1e-9 * v0 + mu * rounding)
 
 
 @pytest.mark.parametrize("rho_v", [0.999, 1 - 1e-6, 1 - 1e-9])

@@ -12,12 +12,21 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .value import rotation_range
 
 if TYPE_CHECKING:
     from .game import Game
 
 EPS = 2.220446049250313e-16
+TWO_PI = 2.0 * math.pi
+
+
+def wrap(angle: float) -> float:
+    """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.frames.wrap_angle`."""
+    w = angle % TWO_PI
+    return 0.0 if w >= TWO_PI else w
 
 
 def _residual(game: Game, s: float, r: float, beta: float) -> tuple[float, float]:
@@ -41,8 +50,8 @@ def solve_folded(game: Game, X: float, Y: float):
     The state must satisfy hypot(X, Y) <= r_d.
     """
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
-    r = math.hypot(X, Y)
-    a_coef = vr * vr - vd * vd
+    r = float(np.hypot(X, Y))
+    a_coef = (vr - vd) * (vr + vd)
     half_b = Y * vr - rd * vd
     c = (r - rd) * (r + rd)
     if c == 0.0 and half_b >= 0.0:
@@ -87,16 +96,18 @@ def feedback(game: Game, x: float, y: float, dispersal: str = "upper"):
     if not (math.isfinite(x) and math.isfinite(y)):
         return math.nan, math.nan, math.nan, math.nan
     X, Y = abs(x), abs(y)
-    r = math.hypot(X, Y)
+    r = float(np.hypot(X, Y))  # np.hypot, as the vectorised path (math.hypot may differ by 1 ulp)
     if r > rd * (1 + 4 * EPS):
         u = -vr if y > 0 else vr
-        return u, u, vd, math.atan2(-x, -y) % (2 * math.pi)
-    if r > rd:
-        X, Y = X * rd / r, Y * rd / r
+        return u, u, vd, wrap(math.atan2(-x, -y))
+    if r > rd:  # within rounding outside: onto the circle, as value._onto_circle
+        X, Y = X * (rd / r), Y * (rd / r)
+        if float(np.hypot(X, Y)) > rd:
+            X = float(np.nextafter(X, 0.0))
     value, s, rot_t, _, phi, _ = solve_folded(game, X, Y)
     if value <= 0.0:
         u = -vr if y > 0 else vr
-        return u, u, vd, math.atan2(-x, -y) % (2 * math.pi)
+        return u, u, vd, wrap(math.atan2(-x, -y))
     sx = -1.0 if x < 0 else 1.0
     if dispersal == "upper":
         sy = -1.0 if y < 0 else 1.0
@@ -104,7 +115,7 @@ def feedback(game: Game, x: float, y: float, dispersal: str = "upper"):
         sy = 1.0 if y > 0 else -1.0
     s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
     phi_un = math.atan2(sx * math.sin(phi), sy * math.cos(phi))
-    v2 = (phi_un + math.pi) % (2 * math.pi)
+    v2 = wrap(phi_un + math.pi)
     if rot_t > 0:
         w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
         return -w * game.half_axle, w * game.half_axle, vd, v2

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._validation import as_real_array, broadcast
+from .frames import wrap_angle
 from .hamiltonian import switching_functions
 from .terminal import in_usable_part
 
@@ -74,7 +75,7 @@ def _usable_s(game: Game, s: ArrayLike) -> np.ndarray:
             f"(s in [0, {a:.6g}) ∪ ({np.pi - a:.6g}, {np.pi + a:.6g}) ∪ "
             f"({2 * np.pi - a:.6g}, 2π)), got s = {first!r}"
         )
-    return np.mod(s, 2 * np.pi)
+    return wrap_angle(s)
 
 
 def terminal_wheel_speed(game: Game, s: ArrayLike) -> np.ndarray:
@@ -129,11 +130,15 @@ def exit_time_primary(game: Game, s: ArrayLike) -> np.ndarray:
 
     |x_R|² = r_d² + 2 τ r_d (V_d - V_r|cos s|) + τ² (V_r² + V_d² - 2 V_r V_d |cos s|),
     whose positive root is ``2 r_d (V_r|cos s| - V_d) / (V_r² + V_d² - 2 V_r V_d |cos s|)``.
+    The denominator is evaluated as (V_r - V_d)² + 4 V_r V_d sin²(s'/2), with s' the
+    angle folded into [0, π/2], which does not cancel as ρ_v -> 1.
     """
     s = _usable_s(game, s)
     c = np.abs(np.cos(s))
+    half = np.sin(0.5 * _folded(game, s))
     vr, vd = game.evader_speed, game.pursuer_speed
-    return 2 * game.detection_radius * (vr * c - vd) / (vr * vr + vd * vd - 2 * vr * vd * c)
+    den = (vr - vd) ** 2 + 4 * vr * vd * half * half
+    return 2 * game.detection_radius * (vr * c - vd) / den
 
 
 def switching_wheel(game: Game, s: ArrayLike) -> np.ndarray:
@@ -290,7 +295,7 @@ def retro_controls(
     rot = tau > ts
     u1 = np.where(rot & (wheel == 1), -u_t, u_t)
     u2 = np.where(rot & (wheel == 2), -u_t, u_t)
-    v2 = np.mod(costate_angle(game, s, tau) + np.pi, 2 * np.pi)
+    v2 = wrap_angle(costate_angle(game, s, tau) + np.pi)
     return u1, u2, np.full_like(v2, game.pursuer_speed), v2
 
 
@@ -311,7 +316,7 @@ def pursuer_heading_offset(game: Game, s: ArrayLike) -> np.ndarray:
     line for the whole game. It equals -(s + π); the paper states θ_e^s - s.
     """
     s = _usable_s(game, s)
-    return np.mod(-(s + np.pi), 2 * np.pi)
+    return wrap_angle(-(s + np.pi))
 
 
 def exit_time_rotation(game: Game, s: ArrayLike) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _scalar
 from ._validation import as_real_array
-from .frames import realistic_to_reduced
+from .frames import realistic_to_reduced, wrap_angle
 from .value import Region, solve
 
 if TYPE_CHECKING:
@@ -79,7 +79,7 @@ def _controls(game: Game, sol, xy):
         u1 = np.where(rotating, -sol.rotation_rate * b, u_t)
         u2 = np.where(rotating, sol.rotation_rate * b, u_t)
         v2 = np.where(over, np.arctan2(-x, -y), sol.costate_angle + np.pi)
-    v2 = np.mod(v2, 2 * np.pi)
+    v2 = wrap_angle(v2)
     v1 = np.where(np.isnan(v2), np.nan, game.pursuer_speed)
     return u1, u2, v1, v2
 
@@ -140,8 +140,8 @@ def realistic_feedback(
         dx, dy = xp - xe, yp - ye
         sn, cs = math.sin(theta_e), math.cos(theta_e)
         u1, u2, v1, v2 = feedback(game, dx * sn - dy * cs, dx * cs + dy * sn, dispersal=dispersal)
-        return u1, u2, v1, np.float64((theta_e - v2) % (2 * math.pi))
+        return u1, u2, v1, np.float64(_scalar.wrap(theta_e - v2))
     x, y = realistic_to_reduced(xp, yp, xe, ye, theta_e)
     u1, u2, v1, v2 = feedback(game, x, y, dispersal=dispersal)
     th = np.broadcast_to(as_real_array("theta_e", theta_e), v2.shape)
-    return u1, u2, v1, np.mod(th - v2, 2 * np.pi)
+    return u1, u2, v1, wrap_angle(th - v2)

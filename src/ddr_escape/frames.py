@@ -19,11 +19,24 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = [
+    "wrap_angle",
     "pursuer_heading_from_reduced",
     "realistic_to_reduced",
     "reduced_heading_from_realistic",
     "reduced_to_realistic",
 ]
+
+
+TWO_PI = 2.0 * np.pi
+
+
+def wrap_angle(angle: ArrayLike) -> np.ndarray:
+    """Angles (rad) reduced to [0, 2π).
+
+    Unlike a bare ``np.mod(angle, 2π)``, a tiny negative angle gives 0, not 2π.
+    """
+    wrapped = np.mod(as_real_array("angle", angle), TWO_PI)
+    return np.where(wrapped >= TWO_PI, 0.0, wrapped)
 
 
 def realistic_to_reduced(
@@ -95,11 +108,11 @@ def pursuer_heading_from_reduced(v2: ArrayLike, theta_e: ArrayLike) -> np.ndarra
     """World heading ψ_p (rad, in [0, 2π)) of the pursuer from v2 = θ_e - ψ_p (eq. 2)."""
     v2 = as_real_array("v2", v2)
     th = as_real_array("theta_e", theta_e)
-    return np.mod(th - v2, 2 * np.pi)
+    return wrap_angle(th - v2)
 
 
 def reduced_heading_from_realistic(psi_p: ArrayLike, theta_e: ArrayLike) -> np.ndarray:
     """Reduced-space pursuer heading v2 = θ_e - ψ_p (eq. 2), rad in [0, 2π)."""
     psi = as_real_array("psi_p", psi_p)
     th = as_real_array("theta_e", theta_e)
-    return np.mod(th - psi, 2 * np.pi)
+    return wrap_angle(th - psi)

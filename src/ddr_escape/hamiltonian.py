@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._validation import as_real_array
+from .frames import wrap_angle
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -106,7 +107,7 @@ def optimal_pursuer_controls(
     """
     lx = as_real_array("lam_x", lam_x)
     ly = as_real_array("lam_y", lam_y)
-    v2 = np.mod(np.arctan2(lx, ly), 2 * np.pi)
+    v2 = wrap_angle(np.arctan2(lx, ly))
     return np.full_like(v2, game.pursuer_speed), v2
 
 

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ._validation import as_real_array, broadcast
+from .frames import wrap_angle
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -85,9 +86,9 @@ def rotation_range(game: Game) -> tuple[float, float]:
     def f_exit(s: float) -> float:
         return float(switch_time(game, s) - exit_time_primary(game, s))
 
-    hi = a
-    while np.abs(np.cos(hi)) <= game.rho_v:  # a few ulps inside the usable part
-        hi = np.nextafter(hi, 0.0)
+    hi, step = a, a * 1e-16
+    while np.abs(np.cos(hi)) <= game.rho_v:  # just inside the usable part
+        hi, step = a - step, 2 * step
     lo = min(a * 1e-12, hi / 2)
     s_c = brentq(f_axis, lo, hi, xtol=1e-16, rtol=1e-15) if f_axis(hi) < 0 else hi
     if s_c >= hi or f_exit(s_c) >= 0:
@@ -225,7 +226,7 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     n = X.size
     r = np.hypot(X, Y)
     # ---- primary candidate: the positive root of the quadratic in τ.
-    A = vr * vr - vd * vd
+    A = (vr - vd) * (vr + vd)
     half_b = Y * vr - rd * vd
     c = (r - rd) * (r + rd)  # <= 0, without cancellation
     disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
@@ -331,7 +332,7 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
             sy = np.where(y[idx] < 0, -1.0, 1.0)
         else:
             sy = np.where(y[idx] > 0, 1.0, -1.0)
-        s_un = np.mod(np.arctan2(sx * np.sin(sf), sy * np.cos(sf)), 2 * np.pi)
+        s_un = wrap_angle(np.arctan2(sx * np.sin(sf), sy * np.cos(sf)))
         phi_un = np.arctan2(sx * np.sin(ph), sy * np.cos(ph))
         s[idx] = np.where(escaped, np.nan, s_un)
         phi[idx] = np.where(escaped, np.nan, phi_un)
