@@ -42,13 +42,14 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from numbers import Real
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from .frames import realistic_to_reduced
@@ -496,47 +497,127 @@ def _breakpoints(strategy: object, max_time: float) -> list[float]:
     return [float(v) for v in arr if 0 < v < max_time]
 
 
+@dataclass
+class _Piece:
+    """A stretch of the play: [t0, t1] and the exact or interpolated motion on it."""
+
+    t0: float
+    t1: float
+    motion: Callable[[np.ndarray], np.ndarray]  # times (s) -> states (n, 5)
+    controls: np.ndarray | None = None  # held controls (ZOH pieces), None for ODE pieces
+
+
+def _segment_piece(game: Game, seg: _Segment) -> _Piece:
+    def motion(ts, seg=seg):
+        return propagate(game, seg.state, seg.controls, np.asarray(ts) - seg.t0)
+
+    return _Piece(seg.t0, seg.t0 + seg.duration, motion, seg.controls)
+
+
+def _transposed(dense) -> Callable[[np.ndarray], np.ndarray]:
+    """A dense-output interpolant as times -> states of shape (n, 5)."""
+
+    def motion(ts):
+        return np.asarray(dense(np.asarray(ts, dtype=float))).T
+
+    return motion
+
+
+# ODE settings: DOP853 with tight tolerances. _CHATTER_STEPS consecutive steps
+# spanning less than _CHATTER_SPAN s mean a sliding mode (e.g. the optimal pursuer
+# dithering on the dispersal surface against an evader that does not commit to a
+# side): the play then goes on for a window of _SLIDE_SAMPLES periods under
+# zero-order hold, which follows the Filippov solution to O(period). While the
+# sliding lasts (the next ODE stretch chatters again within _CALM_TIME s) the
+# period doubles up to _SLIDE_PERIOD_MAX and the window doubles too.
+_RTOL = 1e-11
+_ATOL = 1e-12
+_CHATTER_SPAN = 1e-6
+_CHATTER_STEPS = 30
+_SLIDE_PERIOD = 1e-5
+_SLIDE_PERIOD_MAX = 1e-3
+_SLIDE_SAMPLES = 400
+_CALM_TIME = 0.1
+
+
 def _run_ode(game: Game, state0: np.ndarray, ctrl: _Controller, max_time: float):
-    """solve_ivp between breakpoints; returns (pieces, escape, breaks)."""
+    """DOP853 between breakpoints with an escape event; returns (pieces, escape, breaks, slides).
+
+    ``slides`` lists (start time, period) in s of the zero-order-hold windows
+    used for sliding modes.
+    """
     breaks = sorted(
         set(_breakpoints(ctrl.evader, max_time)) | set(_breakpoints(ctrl.pursuer, max_time))
     )
-    edges = [0.0, *breaks, max_time]
-    rd2 = game.detection_radius**2
-
-    def rhs(t, y):
-        return _rhs(game, ctrl(t, y), y)
-
-    def escape_event(t, y):
-        return (y[0] - y[2]) ** 2 + (y[1] - y[3]) ** 2 - rd2
-
-    escape_event.terminal = True
-    escape_event.direction = 1.0
+    edges = [*breaks, max_time]
     max_step = 0.05 * game.detection_radius / (game.evader_speed + game.pursuer_speed)
-    pieces = []
-    state = state0
+    pieces: list[_Piece] = []
+    slides: list[float] = []
+    t, state = 0.0, state0
     escape = None
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        sol = solve_ivp(
-            rhs,
-            (a, b),
-            state,
-            method="DOP853",
-            rtol=1e-11,
-            atol=1e-12,
-            max_step=max_step,
-            events=escape_event,
-            dense_output=True,
-        )
-        if sol.status == -1:
-            raise RuntimeError(f"the ODE integration failed at t = {sol.t[-1]!r} s: {sol.message}")
-        pieces.append((a, float(sol.t[-1]), sol.sol, sol.y[:, -1].copy()))
-        if sol.t_events[0].size:
-            escape = float(sol.t_events[0][0])
-            pieces[-1] = (a, escape, sol.sol, sol.y_events[0][0].copy())
-            break
-        state = sol.y[:, -1]
-    return pieces, escape, np.asarray([t for t in breaks if escape is None or t < escape])
+    period = _SLIDE_PERIOD
+    window = _SLIDE_SAMPLES * period
+
+    def rhs(tt, y):
+        return _rhs(game, ctrl(tt, y), y)
+
+    def gap_at(dense, tt):
+        return float(_gap(game, dense(tt)))
+
+    while escape is None and t < max_time:
+        t_bound = next(e for e in edges if e > t)
+        solver = DOP853(rhs, t, state, t_bound, max_step=max_step, rtol=_RTOL, atol=_ATOL)
+        recent: deque[float] = deque([t], maxlen=_CHATTER_STEPS + 1)
+        t_start = t
+        g_old = float(_gap(game, state))
+        chatter = False
+        while solver.status == "running":
+            msg = solver.step()
+            if solver.status == "failed":
+                raise RuntimeError(f"the ODE integration failed at t = {solver.t!r} s: {msg}")
+            t_old, t_new = solver.t_old, solver.t
+            dense = solver.dense_output()
+            g_new = float(_gap(game, solver.y))
+            if g_old <= 0 < g_new:
+                root = brentq(lambda tt, d=dense: gap_at(d, tt), t_old, t_new, xtol=1e-15,
+                              rtol=4 * np.finfo(float).eps, maxiter=200)
+                escape = root
+                final = dense(root)
+                pieces.append(_Piece(t_old, root, _transposed(dense)))
+                state = final
+                t = root
+                break
+            pieces.append(_Piece(t_old, t_new, _transposed(dense)))
+            g_old = g_new
+            t, state = t_new, solver.y.copy()
+            recent.append(t_new)
+            if len(recent) > _CHATTER_STEPS and t_new - recent[0] < _CHATTER_SPAN:
+                chatter = True
+                break
+        if not chatter or t - t_start > _CALM_TIME:
+            # a normal stretch: the next sliding starts fine again
+            period = _SLIDE_PERIOD
+            window = _SLIDE_SAMPLES * period
+        if escape is None and chatter:
+            slides.append((t, period))
+            window_end = min(t + window, t_bound)
+            while t < window_end and escape is None:
+                controls = ctrl(t, state)
+                dur = min(period, window_end - t)
+                hit = _escape_in_segment(game, state, controls, dur)
+                seg = _Segment(t, state, controls, dur if hit is None else hit)
+                pieces.append(_segment_piece(game, seg))
+                if hit is not None:
+                    escape = t + hit
+                    state = propagate(game, state, controls, hit)
+                    t = escape
+                    break
+                state = propagate(game, state, controls, dur)
+                t += dur
+            period = min(2 * period, _SLIDE_PERIOD_MAX)
+            window *= 2
+    kept = np.asarray([b for b in breaks if b < t])
+    return pieces, escape, kept, state, slides
 
 
 # ---------------------------------------------------------------------------- sampling
@@ -669,6 +750,7 @@ def simulate(
         and ev.dispersal == pu.dispersal
     )
     phase_dispersal = ev.dispersal if isinstance(ev, OptimalEvader) else dispersal
+    extra: dict[str, Any] = {}
 
     if _escaped_at_start(game, state0):
         times = np.zeros(1)
@@ -687,20 +769,25 @@ def simulate(
         t_end = escape if escape is not None else max_time
         times, states, controls, switch = _from_segments(game, segments, t_end, samples)
     else:
-        pieces, escape, switch = _run_ode(game, state0, ctrl, max_time)
+        pieces, escape, switch, final, slides = _run_ode(game, state0, ctrl, max_time)
+        extra["sliding_windows"] = slides
         method = "ode"
-        t_end = escape if escape is not None else pieces[-1][1]
+        t_end = escape if escape is not None else pieces[-1].t1
         times = _sample_times(t_end, samples, np.append(switch, t_end))
         states = np.empty((times.size, 5))
-        starts = np.array([p[0] for p in pieces])
+        controls = np.empty((times.size, 4))
+        starts = np.array([p.t0 for p in pieces])
         idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(pieces) - 1)
         for k in np.unique(idx):
             sel = idx == k
-            states[sel] = pieces[k][2](times[sel]).T
-        # the last sample is the exact event state
-        states[-1] = pieces[-1][3]
+            states[sel] = pieces[k].motion(times[sel])
+            if pieces[k].controls is not None:
+                controls[sel] = pieces[k].controls
+            else:
+                for j in np.nonzero(sel)[0]:
+                    controls[j] = ctrl(float(times[j]), states[j])
         states[0] = state0
-        controls = np.array([ctrl(float(t), s) for t, s in zip(times, states, strict=True)])
+        states[-1] = final  # the exact event state
         if escape is not None and times.size > 1:
             controls[-1] = controls[-2]  # the controls in force just before the escape
 
@@ -729,4 +816,5 @@ def simulate(
         method=method,
         control_period=control_period,
         max_time=max_time,
+        extra=extra,
     )
