@@ -7,8 +7,10 @@ plotting or benchmarking modules skip while those modules do not exist.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -259,6 +261,19 @@ BAD_INPUTS = [
     (["sweep", "--rho-l", ""], ["--rho-l"]),
     (["sweep", "--n-states", "1"], ["--n-states"]),
     (["benchmark", "--n-states", "0"], ["--n-states"]),
+    (["benchmark", "--n-states", "99"], ["--n-states"]),
+    (["benchmark", "--repeats", "1000"], ["--repeats"]),
+    (["sweep", "--n-states", "100000000"], ["--n-states"]),
+    (["partition", "--contours", "1e3"], ["--contours"]),
+    (["value", "0", "0", "--pursuer-speed", "0.9999999999"], ["--pursuer-speed"]),
+    (["value", "0", "0", "--rho-v", "0.9999999999"], ["--rho-v"]),
+    (["value", "0", "0", "--rho-l", "1e7"], ["--rho-l"]),
+    (["value", "0", "0", "--detection-radius", "1e154"], ["--detection-radius"]),
+    (["value", "0", "0", "--half-axle", "1e-60"], ["--half-axle"]),
+    (["value", "1e300", "0"], ["X"]),
+    (["simulate", "--state", "1e101", "0", "0", "0", "0"], ["--state"]),
+    (["sweep", "--rho-v", "0.9999999999"], ["--rho-v"]),
+    (["sweep", "--rho-l", "2,1e9"], ["--rho-l"]),
     (["benchmark", "--n-states", "many"], ["--n-states"]),
 ]
 
@@ -378,7 +393,7 @@ def test_subcommand_help_has_units_and_an_example(capsys, sub):
     assert err == ""
     assert "units:" in out
     assert any(unit in out for unit in ("m/s", " s ", " s,", " s)", " m,", " m)", "rad"))
-    assert "example:" in out
+    assert "examples:" in out
     assert f"ddr-escape {sub}" in out
 
 
@@ -457,7 +472,9 @@ def test_demo_full(capsys, tmp_path):
     for i in range(1, 7):
         assert any(n.startswith(f"fig{i}") or f"figure{i}" in n for n in names), names
     assert any(n.endswith(".gif") for n in names), names
-    assert "[" in err and "writing" in err
+    lines = err.strip().splitlines()
+    assert lines[0].startswith("[1/10] solving")
+    assert lines[-1].startswith("[10/10] writing section7.gif")
 
 
 # ---------------------------------------------------------------------- other subcommands
@@ -510,7 +527,9 @@ def test_simulate_figure(capsys, tmp_path):
 def test_simulate_gif(capsys, tmp_path):
     pytest.importorskip("ddr_escape.simulation")
     pytest.importorskip("ddr_escape.animation")
-    code, out, err = run(capsys, "simulate", "--reduced", "1.5", "0", "--gif", "play.gif")
+    code, out, err = run(
+        capsys, "simulate", "--reduced", "1.5", "0", "--gif", "play.gif", "--max-time", "0.5"
+    )
     assert code == 0, err
     assert (tmp_path / "play.gif").stat().st_size > 0
 
@@ -529,8 +548,12 @@ def test_figures_svg(capsys, tmp_path):
     pytest.importorskip("ddr_escape.figures")
     code, out, err = run(capsys, "figures", "--out", "figs", "--format", "svg", "--quiet")
     assert code == 0, err
-    files = list((tmp_path / "figs").glob("*.svg"))
-    assert len(files) >= 6, files
+    import importlib.util
+
+    files = sorted(p.name for p in (tmp_path / "figs").glob("*.svg"))
+    n = 6 if importlib.util.find_spec("ddr_escape.section7") else 3  # Figs. 4-6 need section7
+    assert files == [f"fig{i}.svg" for i in range(1, n + 1)], files
+    assert out.count("written:") == n
 
 
 def test_partition(capsys, tmp_path):
@@ -563,11 +586,28 @@ def test_sweep_tiny(capsys, tmp_path):
     assert "rotation_fraction" in out
 
 
+def test_sweep_on_a_local_dask_cluster(capsys, tmp_path):
+    pytest.importorskip("ddr_escape.characterization")
+    pytest.importorskip("dask.distributed")
+    argv = ["sweep", "--rho-v", "0.3,0.7", "--rho-l", "2", "--n-states", "50", "--quiet"]
+    code, out, err = run(capsys, *argv, "--out", "local")
+    assert code == 0, err
+    code, out, err = run(capsys, *argv, "--out", "dask", "--scheduler", "local")
+    assert code == 0, err
+    local = (tmp_path / "local" / "sweep.csv").read_text()
+    assert (tmp_path / "dask" / "sweep.csv").read_text() == local
+
+
 def test_benchmark_tiny(capsys):
     pytest.importorskip("ddr_escape.benchmarking")
-    code, out, err = run(capsys, "benchmark", "--n-states", "100")
+    code, out, err = run(
+        capsys, "benchmark", "--n-states", "2000", "--latency-calls", "5", "--repeats", "1"
+    )
     assert code == 0, err
-    assert out.strip()
+    lines = out.strip().splitlines()
+    assert lines[0].split()[:2] == ["quantity", "measured"]
+    assert len(lines) >= 4
+    assert "2,000 states" in out
 
 
 # ---------------------------------------------------------------------- fuzz
@@ -694,6 +734,25 @@ _argv = st.one_of(
 )
 
 
+@contextlib.contextmanager
+def _time_limit(seconds: int):
+    """Raise TimeoutError after ``seconds`` (where SIGALRM exists; otherwise no limit)."""
+    if not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def handler(signum, frame):
+        raise TimeoutError(f"took more than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, handler)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
 @settings(
     max_examples=200,
     deadline=None,
@@ -701,7 +760,8 @@ _argv = st.one_of(
 )
 @given(argv=_argv)
 def test_fuzz_never_a_traceback(capsys, argv):
-    code = main(argv)
+    with _time_limit(30):  # a hang is a failure, not a stuck test run
+        code = main(argv)
     out, err = capsys.readouterr()
     assert code in (0, 1, 2), (argv, code, err)
     assert "Traceback" not in err and "Traceback" not in out, argv

@@ -42,6 +42,7 @@ import os
 import re
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -68,6 +69,11 @@ PURSUER_STRATEGIES = ("optimal", "chase", "stationary")
 FIGURE_FORMATS = ("png", "svg", "pdf")
 MAX_SWEEP_VALUES = 1000
 MAX_CONTROL_PERIODS = 200_000
+MAX_RHO_V = 0.999999999
+MAX_RHO_L = 1e6
+MIN_SCALE, MAX_SCALE = 1e-50, 1e50
+MAX_COORDINATE = 1e100
+MAX_STATES = 10_000_000
 
 _GAME_FLAGS = {
     "evader_speed": "--evader-speed",
@@ -125,45 +131,31 @@ def _finite(text: str) -> float:
     return _parse_float(text)
 
 
-_finite.__name__ = "number"
-
-
-def _positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
-    return value
-
-
-def _nonnegative_int(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except (TypeError, ValueError):
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}")
-    return value
-
-
-def _sweep_states(text: str) -> int:
-    """argparse type: an integer >= 2 (states per game in a sweep)."""
-    value = _positive_int(text)
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 2, got {text!r}")
-    return value
-
-
-def _positive_finite(text: str) -> float:
-    """argparse type: a finite float > 0."""
+def _coordinate(text: str) -> float:
+    """argparse type: a finite position (m) or angle (rad) with magnitude <= MAX_COORDINATE."""
     value = _parse_float(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    if abs(value) > MAX_COORDINATE:
+        raise argparse.ArgumentTypeError(
+            f"must be within +-{MAX_COORDINATE:g} (the CLI's supported range), got {text!r}"
+        )
     return value
+
+
+def _whole_number(lo: int, hi: int) -> Callable[[str], int]:
+    """argparse type factory: a whole number in [lo, hi]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except (TypeError, ValueError):
+            value = None
+        if value is None or not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(
+                f"must be a whole number in [{lo}, {hi}], got {text!r}"
+            )
+        return value
+
+    return parse
 
 
 def _number_list(text: str) -> list[float]:
@@ -196,15 +188,14 @@ def _number_list(text: str) -> list[float]:
     return [_parse_float(item.strip()) for item in items]
 
 
-_number_list.__name__ = "list"
-
-
 # ---------------------------------------------------------------------- the game
 def _game_parent() -> argparse.ArgumentParser:
     parent = argparse.ArgumentParser(add_help=False)
     group = parent.add_argument_group(
         "game parameters",
-        "Defaults: the paper's Section VII game (1 m/s, 0.6 m/s, 1 m, 2 m).",
+        "Defaults: the paper's Section VII game (1 m/s, 0.6 m/s, 1 m, 2 m). Supported\n"
+        f"range: speeds and lengths in [{MIN_SCALE:g}, {MAX_SCALE:g}], rho_v <= {MAX_RHO_V},\n"
+        f"rho_l <= {MAX_RHO_L:g}.",
     )
     group.add_argument(
         "--evader-speed",
@@ -292,13 +283,47 @@ def game_from_args(args: argparse.Namespace) -> Game:
     if detection_radius is None:
         detection_radius = DEFAULTS["detection_radius"]
     try:
-        return Game(evader_speed, pursuer_speed, half_axle, detection_radius)
+        game = Game(evader_speed, pursuer_speed, half_axle, detection_radius)
     except ValueError as exc:
         message = str(exc)
         for name, flag in _GAME_FLAGS.items():
             if message.startswith(name):
                 raise CLIError(f"{flag}: {message}") from None
         raise CLIError(message) from None
+    check_supported_range(game, ratio_flags=(args.rho_v is not None, args.rho_l is not None))
+    return game
+
+
+def check_supported_range(game: Game, ratio_flags: tuple[bool, bool] = (False, False)) -> None:
+    """Refuse valid games outside the range where the solver is known to work.
+
+    The paper's rules (0 <= V_d < V_r, r_d > b) admit games whose numbers overflow or
+    lose all precision: V_d/V_r within 1e-9 of 1 (times grow like 1/(1 - rho_v)),
+    r_d/b above 1e6 (the solver's root brackets fail near 1e9), or lengths and
+    speeds far from 1 m and 1 m/s (squares overflow or underflow). The CLI refuses
+    those with a one-line message.
+    """
+    lo, hi = MIN_SCALE, MAX_SCALE
+    for name in ("evader_speed", "half_axle", "detection_radius"):
+        value = getattr(game, name)
+        if not lo <= value <= hi:
+            raise CLIError(
+                f"{_GAME_FLAGS[name]}: {name} must be between {lo:g} and {hi:g} "
+                f"(the CLI's supported range), got {value!r}"
+            )
+    if game.rho_v > MAX_RHO_V:
+        flag = "--rho-v" if ratio_flags[0] else "--pursuer-speed"
+        raise CLIError(
+            f"{flag}: rho_v = pursuer_speed / evader_speed must be <= {MAX_RHO_V} (the "
+            "CLI's supported range: closer to 1 the times, ~1/(1 - rho_v), lose their "
+            f"precision), got {game.rho_v!r}"
+        )
+    if game.rho_l > MAX_RHO_L:
+        flag = "--rho-l" if ratio_flags[1] else "--detection-radius"
+        raise CLIError(
+            f"{flag}: rho_l = detection_radius / half_axle must be <= {MAX_RHO_L:g} (the "
+            f"solver's supported range), got {game.rho_l!r}"
+        )
 
 
 def _or_default(value: float | None, name: str) -> float:
@@ -660,26 +685,35 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     out = _prepare_dir(args.out, "--out")
     _use_agg()
     figures = _require_module("figures", "figures")
-    progress = _Progress(6, enabled=not args.quiet)
+    progress = _Progress(_paper_figure_steps(), enabled=not args.quiet)
     paths = figures.write_paper_figures(out, fmt=args.format, progress=_figure_callback(progress))
     for path in paths:
-        print(path)
+        print(f"written: {path}")
     return 0
 
 
-def _figure_callback(progress: _Progress) -> Callable[..., None]:
-    """Adapt the figures module's progress reports to ``[k/N] ...`` lines."""
+def _paper_figure_steps() -> int:
+    """Progress steps of ``write_paper_figures``: six figures and the Section VII play."""
+    return 3 if _optional_module("section7") is None else 7
 
-    def callback(*report: Any, **kw: Any) -> None:
-        # Accept (message), (index, total, name) or (name, index, total).
-        numbers = [r for r in report if isinstance(r, int) and not isinstance(r, bool)]
-        texts = [str(r) for r in report if not isinstance(r, int) or isinstance(r, bool)]
-        if len(numbers) >= 2:
-            progress.total = max(progress.total, progress.count - numbers[0] + numbers[1] + 1)
-        message = " ".join(texts) if texts else "figure"
-        if texts and not message.startswith(("writing", "drawing", "computing")):
-            message = f"writing {message}"
-        progress.step(message)
+
+def _figure_callback(progress: _Progress) -> Callable[[str], None]:
+    """Turn ``write_paper_figures``' messages into ``[k/N] ...`` progress lines.
+
+    "drawing fig2" and "computing ..." are steps (that is where the time goes);
+    "writing fig2.png" follows its drawing at once and is not shown; anything else
+    (e.g. "skipping fig4-fig6: ...") is a note.
+    """
+    state = {"fmt": None}
+
+    def callback(message: Any = "", *rest: Any, **kw: Any) -> None:
+        text = str(message)
+        if text.startswith("writing"):
+            state["fmt"] = text.rsplit(".", 1)[-1] if "." in text else None
+        elif text.startswith(("drawing", "computing")):
+            progress.step(text)
+        else:
+            progress.note(text)
 
     return callback
 
@@ -690,7 +724,7 @@ def _cmd_partition(args: argparse.Namespace) -> int:
     out = _prepare_file(args.out, "--out", tuple(f".{f}" for f in FIGURE_FORMATS))
     _use_agg()
     plotting = _require_module("plotting", "partition")
-    fig = plotting.partition_figure(game, contours=args.contours, arrows=args.arrows)
+    fig = plotting.partition_figure(game, contours=args.contours, arrows=args.arrows or False)
     fig = getattr(fig, "figure", fig)  # an Axes or a Figure
     _save_figure(fig, out)
     print(f"partition written to {out}")
@@ -700,8 +734,8 @@ def _cmd_partition(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------- sweep
 def _cmd_sweep(args: argparse.Namespace) -> int:
     for flag, values, rule, ok in (
-        ("--rho-v", args.rho_v_values, "in [0, 1)", lambda v: 0 <= v < 1),
-        ("--rho-l", args.rho_l_values, "> 1", lambda v: v > 1),
+        ("--rho-v", args.rho_v_values, f"in [0, {MAX_RHO_V}]", lambda v: 0 <= v <= MAX_RHO_V),
+        ("--rho-l", args.rho_l_values, f"in (1, {MAX_RHO_L:g}]", lambda v: 1 < v <= MAX_RHO_L),
     ):
         bad = [v for v in values if not ok(v)]
         if bad:
@@ -712,8 +746,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     progress = _Progress(2 + len(SWEEP_FIGURE_NAMES), enabled=not args.quiet)
     n_games = len(args.rho_v_values) * len(args.rho_l_values)
     progress.step(f"solving {n_games} games ({args.n_states} states each)")
-    client = _dask_client(args.scheduler) if args.scheduler else None
-    try:
+    with contextlib.ExitStack() as stack:
+        client = _dask_client(args.scheduler, stack) if args.scheduler else None
         table = characterization.sweep(
             args.rho_v_values,
             args.rho_l_values,
@@ -721,9 +755,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             progress=False if args.quiet else None,
             client=client,
         )
-    finally:
-        if client is not None:
-            client.close()
     csv_path = out / "sweep.csv"
     progress.step(f"writing {csv_path.name}")
     characterization.write_csv(table, csv_path)
@@ -749,24 +780,53 @@ def _sweep_rows(table: Any) -> list[dict[str, Any]]:
     return [{name: float(row[name]) for name in names} for row in table]
 
 
-def _dask_client(address: str) -> Any:
+def _dask_client(address: str, stack: contextlib.ExitStack) -> Any:
+    """A Dask client for ``--scheduler``: 'local' starts a cluster on this machine."""
     try:
-        from dask.distributed import Client
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         raise RuntimeError(
             "--scheduler needs dask.distributed (pip install 'ddr-escape[distributed]')"
         ) from None
-    return Client(address)
+    if address == "local":
+        cluster = stack.enter_context(
+            LocalCluster(
+                n_workers=max(1, min(os.cpu_count() or 1, 8)),
+                threads_per_worker=1,
+                processes=False,
+                dashboard_address=None,
+            )
+        )
+        return stack.enter_context(Client(cluster))
+    try:
+        return stack.enter_context(Client(address, timeout="10s"))
+    except (OSError, TimeoutError) as exc:
+        raise CLIError(f"--scheduler: cannot connect to {address!r}: {exc}") from None
 
 
 # ---------------------------------------------------------------------- benchmark
 def _cmd_benchmark(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    game = game_from_args(args)
     benchmarking = _require_module("benchmarking", "benchmark")
-    kwargs: dict[str, Any] = {}
-    if args.n_states is not None:
-        kwargs["n_states"] = args.n_states
-    rows = benchmarking.run_benchmarks(**kwargs)
-    print(_format_rows(rows))
+    kwargs: dict[str, Any] = {"game": game}
+    for name in ("n_states", "latency_calls", "repeats"):
+        if getattr(args, name) is not None:
+            kwargs[name] = getattr(args, name)
+    rows = list(benchmarking.run_benchmarks(**kwargs))
+    table = []
+    for row in rows:
+        item = dataclasses.asdict(row) if dataclasses.is_dataclass(row) else row
+        if isinstance(item, dict) and {"name", "measured", "unit"} <= set(item):
+            item = dict(item)
+            item = {
+                "quantity": item.pop("name"),
+                "measured": f"{_fmt(item.pop('measured'), 4)} {item.pop('unit')}",
+                **item,
+            }
+        table.append(item)
+    print(_format_rows(table))
     return 0
 
 
@@ -810,9 +870,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     section7 = _optional_module("section7")
     figures = _optional_module("figures")
     animation = None if args.no_animation else _optional_module("animation")
-    n_figs = 6
     simulated = section7 is not None or simulation is not None
-    total = 1 + simulated + (n_figs if figures else 0) + (1 if animation else 0)
+    fig_steps = _paper_figure_steps() if figures else 0
+    total = 1 + simulated + fig_steps + (1 if animation else 0)
     progress = _Progress(total, enabled=not args.quiet)
     skipped: list[str] = []
 
@@ -871,6 +931,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         if phases:
             rows.append(("phases of the simulated play", phases))
 
+    print("ddr-escape demo: the game of Section VII of U. Ruiz, 'Minimum Time Strategies for a")
+    print("Differential Drive Robot Escaping from a Circular Detection Region'")
+    print()
+    print(_table(rows))
+    print(flush=True)
+
     written: list[Path] = []
     if result is not None:
         csv_path = out / "section7_play.csv"
@@ -878,12 +944,17 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         written.append(csv_path)
     if figures is not None:
         _use_agg()
-        written += [
+        paths = [
             Path(p)
             for p in figures.write_paper_figures(
                 out, fmt=args.format, progress=_figure_callback(progress)
             )
         ]
+        written += paths
+        missing = [f"fig{i}" for i in range(1, 7) if not any(p.stem == f"fig{i}" for p in paths)]
+        if missing:
+            reason = "ddr_escape.section7 not available" if section7 is None else "not written"
+            skipped.append(f"{', '.join(missing)} ({reason})")
     else:
         skipped.append("paper figures (ddr_escape.figures not available)")
     if args.no_animation:
@@ -899,11 +970,6 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         made = animation.animate(result, gif)
         written.append(Path(made) if made is not None else gif)
 
-    print("ddr-escape demo: the game of Section VII of U. Ruiz, 'Minimum Time Strategies for a")
-    print("Differential Drive Robot Escaping from a Circular Detection Region'")
-    print()
-    print(_table(rows))
-    print()
     if written:
         print(f"files written to {out}/:")
         for path in written:
@@ -954,7 +1020,7 @@ def _sub(
     examples: str,
     parents: Sequence[argparse.ArgumentParser] = (),
 ) -> argparse.ArgumentParser:
-    epilog = _GAME_EPILOG + "\nexample:\n" + examples
+    epilog = _GAME_EPILOG + "\nexamples:\n" + examples
     return subparsers.add_parser(
         name,
         help=help_,
@@ -975,7 +1041,7 @@ def build_parser() -> argparse.ArgumentParser:
             "Exact solution of the pursuit-evasion game of a differential drive robot\n"
             "escaping from a circular detection region (U. Ruiz, arXiv 2501.18899)."
         ),
-        epilog=_GAME_EPILOG + "\nexample:\n  ddr-escape demo\n  ddr-escape value 1.5 0.2 --json\n"
+        epilog=_GAME_EPILOG + "\nexamples:\n  ddr-escape demo\n  ddr-escape value 1.5 0.2 --json\n"
         "\nRun 'ddr-escape SUBCOMMAND --help' for the flags of a subcommand.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -1020,15 +1086,15 @@ def build_parser() -> argparse.ArgumentParser:
         "  ddr-escape value 1.5 0.2\n"
         "  ddr-escape value 0 0 --json --rho-v 0.5\n"
         "  ddr-escape value --realistic 0 0 0.5 1 1.57   # XP YP XE YE THETA\n"
-        "  ddr-escape value -- -1e-3 0.5                 # '--' before numbers like -1e-3\n",
+        "  ddr-escape value -1e-3 -0.5\n",
         parents=[game],
     )
-    p.add_argument("x", nargs="?", type=_finite, metavar="X", help="reduced x, m")
-    p.add_argument("y", nargs="?", type=_finite, metavar="Y", help="reduced y, m")
+    p.add_argument("x", nargs="?", type=_coordinate, metavar="X", help="reduced x, m")
+    p.add_argument("y", nargs="?", type=_coordinate, metavar="Y", help="reduced y, m")
     p.add_argument(
         "--realistic",
         nargs=5,
-        type=_finite,
+        type=_coordinate,
         metavar=("XP", "YP", "XE", "YE", "THETA"),
         help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
         "evader heading THETA rad (counter-clockwise from world x)",
@@ -1057,14 +1123,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--state",
         nargs=5,
-        type=_finite,
+        type=_coordinate,
         metavar=("XP", "YP", "XE", "YE", "THETA"),
         help="realistic initial state: pursuer (XP, YP) m, evader (XE, YE) m, heading THETA rad",
     )
     p.add_argument(
         "--reduced",
         nargs=2,
-        type=_finite,
+        type=_coordinate,
         metavar=("X", "Y"),
         help="reduced initial state (x, y), m",
     )
@@ -1081,7 +1147,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="pursuer strategy (default optimal)",
     )
     p.add_argument(
-        "--max-time", type=_finite, metavar="S", help="stop after this many seconds of play, s"
+        "--max-time",
+        type=_finite,
+        metavar="S",
+        help="stop after S seconds of play, s (default: well past the optimal escape time)",
     )
     p.add_argument(
         "--control-period",
@@ -1120,7 +1189,8 @@ def build_parser() -> argparse.ArgumentParser:
         "Draw the partition of the reduced space (x, y in m) into the primary (blue)\n"
         "and rotation (golden) regions, with the transition (red) and dispersal (green)\n"
         "surfaces and optionally contours of the value (s) and the players' controls.",
-        "  ddr-escape partition --out partition.png --contours 10 --arrows --rho-v 0.3\n",
+        "  ddr-escape partition --out partition.png --contours 10 --arrows --rho-v 0.3\n"
+        "  ddr-escape partition --out p.svg --arrows pursuer --rho-l 4\n",
         parents=[game],
     )
     p.add_argument(
@@ -1131,12 +1201,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--contours",
-        type=_nonnegative_int,
+        type=_whole_number(0, 1000),
         default=0,
         metavar="N",
         help="number of value contours (time to escape, s); 0 for none",
     )
-    p.add_argument("--arrows", action="store_true", help="draw the optimal controls as arrows")
+    p.add_argument(
+        "--arrows",
+        nargs="?",
+        const="velocity",
+        choices=("velocity", "pursuer"),
+        help="arrows on a grid: 'velocity' (the default when the flag is given) is the\n"
+        "reduced-space velocity under optimal play; 'pursuer' its optimal heading",
+    )
     p.set_defaults(handler=_cmd_partition)
 
     p = _sub(
@@ -1167,7 +1244,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--n-states",
-        type=_sweep_states,
+        type=_whole_number(2, MAX_STATES),
         default=20_000,
         metavar="N",
         help="sample states of the disk per game for the mean/max columns "
@@ -1176,7 +1253,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="run on a Dask cluster, e.g. tcp://127.0.0.1:8786 (needs dask)",
+        help="run on a Dask cluster: its scheduler's address, e.g. tcp://127.0.0.1:8786, "
+        "or 'local' for a cluster on this machine (needs dask.distributed)",
     )
     p.add_argument(
         "--out",
@@ -1194,12 +1272,28 @@ def build_parser() -> argparse.ArgumentParser:
         subparsers,
         "benchmark",
         "time the solver and print a table",
-        "Time the solver (value, controls, simulation) and print a table of times in s\n"
-        "and throughputs in states/s.",
-        "  ddr-escape benchmark --n-states 10000\n",
+        "Time the value on many random states of the disk (s, and ns per state) and\n"
+        "the feedback latency for one state (microseconds), and print a table.",
+        "  ddr-escape benchmark --n-states 100000 --repeats 1\n",
+        parents=[game],
     )
     p.add_argument(
-        "--n-states", type=_positive_int, metavar="N", help="number of random states per benchmark"
+        "--n-states",
+        type=_whole_number(100, MAX_STATES),
+        metavar="N",
+        help="random states for the vectorised value, >= 100 (default 1000000)",
+    )
+    p.add_argument(
+        "--latency-calls",
+        type=_whole_number(1, 1_000_000),
+        metavar="N",
+        help="calls averaged for each single-state latency (default 2000)",
+    )
+    p.add_argument(
+        "--repeats",
+        type=_whole_number(1, 100),
+        metavar="N",
+        help="best of N runs (default 3)",
     )
     p.set_defaults(handler=_cmd_benchmark)
     return parser
@@ -1212,7 +1306,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(None if argv is None else list(argv))
-        return int(args.handler(args) or 0)
+        with warnings.catch_warnings():
+            if not debug:
+                # numpy's overflow/invalid warnings are noise in a command's output
+                warnings.simplefilter("ignore", RuntimeWarning)
+            return int(args.handler(args) or 0)
     except SystemExit as exc:  # argparse: --help, --version, usage errors
         code = exc.code
         if code is None:
