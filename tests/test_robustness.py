@@ -24,7 +24,7 @@ from ddr_escape import Game, Region
 from ddr_escape import construction as c
 from ddr_escape.feedback import feedback
 from ddr_escape.integration import integrate_characteristic
-from ddr_escape.value import rotation_range
+from ddr_escape.value import _rotation_range, rotation_range
 
 from parameter_sets import GAMES
 
@@ -535,19 +535,19 @@ def test_simulations_from_the_singular_sets_do_not_chatter(name):
     assert not (crashes or chatter or late), (crashes[:3], chatter[:3], late[:3])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="decision: value() counts states within 4 ulp outside the circle as on it (V > 0 "
-    "on the non-usable arc), simulate() declares them escaped at t = 0",
-)
 def test_simulation_and_value_agree_on_the_terminal_circle():
-    pytest.importorskip("ddr_escape.simulation")
+    """value() counts states within 4 ulp outside the circle as on it (V > 0 on the
+    non-usable arc); simulate() uses the same rule for a game that is over at t = 0.
+
+    This state is r_d (sin 120°, cos 120°) rounded: the boundary of the usable part
+    of this game (|cos s| = ρ_v), where |∇V| = μ is unbounded, so V is ~1e-7 s of
+    pure rounding and the two may differ by that much."""
     game = GAMES["large_l"]
     x, y = 17.320508075688775, -9.999999999999996  # r_d (sin 120°, cos 120°), rounded
     v = float(game.value(x, y))
     assert v > 0  # on the non-usable arc: the limit from inside
     res = _simulate_from(game, x, y)
-    assert res.escape_time == pytest.approx(v, abs=1e-9)
+    assert res.escape_time == pytest.approx(v, abs=1e-6)
 
 
 # ---------------------------------------------------------------------------- 3. extreme parameters
@@ -627,7 +627,7 @@ def test_exit_time_primary_keeps_its_precision_near_rho_v_one(rho_v):
 def test_rotation_range_terminates_quickly_near_rho_v_one(rho_v):
     """rotation_range must return promptly (here: within 1 s) for ρ_v close to 1."""
     game = Game.from_ratios(rho_v, 2.0)
-    rotation_range.cache_clear()
+    _rotation_range.cache_clear()
     try:
         with time_limit(1.0):
             s_c, s_d = rotation_range(game)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .value import rotation_range
+from .value import rotation_range, unit_game
 
 if TYPE_CHECKING:
     from .game import Game
@@ -47,13 +47,20 @@ def _residual(game: Game, s: float, r: float, beta: float) -> tuple[float, float
 def solve_folded(game: Game, X: float, Y: float):
     """(value, s, rotation time, translation time, φ, primary) of a folded state X, Y >= 0.
 
-    The state must satisfy hypot(X, Y) <= r_d.
+    The state must satisfy hypot(X, Y) <= r_d. Solved in the units of
+    :func:`ddr_escape.value.unit_game`, as the vectorised path.
     """
+    b, time_unit = game.half_axle, game.half_axle / game.evader_speed
+    value, s, rot_t, trans_t, phi, primary = _solve_folded_unit(unit_game(game), X / b, Y / b)
+    return value * time_unit, s, rot_t * time_unit, trans_t * time_unit, phi, primary
+
+
+def _solve_folded_unit(game: Game, X: float, Y: float):
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
     r = float(np.hypot(X, Y))
     a_coef = (vr - vd) * (vr + vd)
     half_b = Y * vr - rd * vd
-    c = (r - rd) * (r + rd)
+    c = min((r - rd) * (r + rd), 0.0)
     if c == 0.0 and half_b >= 0.0:
         return 0.0, math.atan2(X, Y), 0.0, 0.0, math.atan2(X, Y), True
     disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
@@ -87,6 +94,8 @@ def solve_folded(game: Game, X: float, Y: float):
     cs = math.cos(s)
     T = max((beta - math.asin(min(b * cs / r, 1.0)) - s) / k, 0.0)
     tau_s = b * cs / (vr * math.sin(s))
+    if T <= 1e-12 * (1.0 + tau_s):  # on the transition surface up to rounding
+        T = 0.0
     return tau_s + T, s, T, tau_s, s + k * T, False
 
 

@@ -82,12 +82,12 @@ def run_benchmarks(
     ]
     from .value import Region
 
-    sol = game.solve(x[:2000], y[:2000])
-    prim = np.nonzero(sol.region == Region.PRIMARY)[0][0]
+    xs, ys = random_disk_states(game, 2000, seed=1)
+    sol = game.solve(xs, ys)
+    cases = [("primary", 0.0, 0.0)]  # the origin is always primary
     rot = np.nonzero(sol.region == Region.ROTATION)[0]
-    cases = [("primary", float(x[prim]), float(y[prim]))]
     if rot.size:
-        cases.append(("rotation", float(x[rot[0]]), float(y[rot[0]])))
+        cases.append(("rotation", float(xs[rot[0]]), float(ys[rot[0]])))
     for label, xs, ys in cases:
         def call(xs=xs, ys=ys):
             for _ in range(int(latency_calls)):

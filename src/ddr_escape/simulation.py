@@ -274,8 +274,9 @@ def _on_usable_part(game: Game, state: np.ndarray) -> bool:
 
 
 def _escaped_at_start(game: Game, state: np.ndarray) -> bool:
-    g = float(_gap(game, state))
-    return g > 0 or (g == 0 and _on_usable_part(game, state))
+    """Over before it starts: the same rule as ``game.value`` (V = 0), so that states
+    within rounding of the non-usable arc are still in play."""
+    return not float(game.value(*_reduced(state))) > 0
 
 
 def _escape_in_segment(
@@ -431,6 +432,8 @@ def _optimal_controls(game: Game, state: np.ndarray, dispersal: str):
     """
     x, y = _reduced(state)
     sol = solve(game, x, y, dispersal=dispersal)
+    if not float(sol.value) > 0:
+        return None, 0.0, False  # on the usable part (up to rounding): escaped now
     vr, b = game.evader_speed, game.half_axle
     psi = float(np.mod(state[4] - (float(sol.costate_angle) + np.pi), TWO_PI))
     rot = float(sol.rotation_time)
@@ -452,6 +455,9 @@ def _run_exact(game: Game, state0: np.ndarray, max_time: float, dispersal: str):
         if t >= max_time:
             break
         controls, dur, rotating = _optimal_controls(game, state, dispersal)
+        if controls is None:
+            escape = t
+            break
         if not rotating:
             # the escape lies at the end of the translation, up to rounding
             dur = dur * (1.0 + 1e-9) + 1e-12

@@ -67,6 +67,18 @@ class Region(enum.IntEnum):
 
 
 @lru_cache(maxsize=256)
+def unit_game(game: Game) -> Game:
+    """The same game in units of b and b/V_r: V_r = 1, b = 1, V_d = ρ_v, r_d = ρ_l.
+
+    The solution depends on the parameters only through ρ_v and ρ_l; solving in
+    these units and scaling back (lengths by b, times by b/V_r) keeps every
+    intermediate quantity of order one whatever the physical scale.
+    """
+    from .game import Game
+
+    return Game(1.0, game.rho_v, 1.0, game.rho_l)
+
+
 def rotation_range(game: Game) -> tuple[float, float]:
     """The terminal angles (rad) in (0, π/2) whose trajectories reach the rotation phase.
 
@@ -76,6 +88,11 @@ def rotation_range(game: Game) -> tuple[float, float]:
     s in (s_d, arccos ρ_v) the primary line leaves the disk before switching
     (something the paper does not mention). ``s_c == s_d`` would mean no rotation.
     """
+    return _rotation_range(unit_game(game))
+
+
+@lru_cache(maxsize=256)
+def _rotation_range(game: Game) -> tuple[float, float]:
     from .construction import exit_time_primary, intersection_time, switch_time
 
     a = float(np.arccos(game.rho_v))
@@ -89,15 +106,15 @@ def rotation_range(game: Game) -> tuple[float, float]:
     hi, step = a, a * 1e-16
     while np.abs(np.cos(hi)) <= game.rho_v:  # just inside the usable part
         hi, step = a - step, 2 * step
-    lo = min(a * 1e-12, hi / 2)
-    s_c = brentq(f_axis, lo, hi, xtol=1e-16, rtol=1e-15) if f_axis(hi) < 0 else hi
+    lo = min(a * 1e-200, hi / 2)  # τ_s ~ b/(V_r s) beats τ_i for any ρ_l < 1e200
+    s_c = brentq(f_axis, lo, hi, xtol=1e-300, rtol=1e-15) if f_axis(hi) < 0 else hi
     if s_c >= hi or f_exit(s_c) >= 0:
         s_d = s_c  # no trajectory rotates inside the disk
     elif f_exit(hi) <= 0:
         s_d = hi  # ρ_v = 0 (or tiny): the rotation reaches the boundary of the usable part
     else:
         # τ_s - τ_exit > 0 near the boundary of the usable part, where τ_exit -> 0
-        s_d = brentq(f_exit, s_c, hi, xtol=1e-16, rtol=1e-15)
+        s_d = brentq(f_exit, s_c, hi, xtol=1e-300, rtol=1e-15)
     return float(s_c), float(max(s_c, s_d))
 
 
@@ -214,6 +231,8 @@ def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     cs, sn = np.cos(s), np.sin(s)
     T = np.maximum((beta - np.arcsin(np.minimum(b * cs / r, 1.0)) - s) / k, 0.0)
     tau_s = b * cs / (game.evader_speed * sn)
+    # a rotation shorter than rounding: the state is on the transition surface
+    T = np.where(T <= 1e-12 * (1.0 + tau_s), 0.0, T)
     return tau_s + T, T, tau_s, s
 
 
@@ -221,14 +240,29 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
 
     With ``full=False`` only the value is computed (the hot path of :func:`value`).
+    The work is done in the units of :func:`unit_game`.
     """
+    b, time_unit = game.half_axle, game.half_axle / game.evader_speed
+    out = _solve_folded_unit(unit_game(game), X / b, Y / b, full)
+    if not full:
+        return out * time_unit
+    value, s, rot_t, trans_t, phi, mu, primary, transition = out
+    return (
+        value * time_unit, s, rot_t * time_unit, trans_t * time_unit, phi,
+        mu / game.evader_speed, primary, transition,
+    )
+
+
+def _solve_folded_unit(game: Game, X: np.ndarray, Y: np.ndarray, full: bool):
+    """:func:`_solve_folded` for a game with V_r = b = 1."""
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
     n = X.size
     r = np.hypot(X, Y)
     # ---- primary candidate: the positive root of the quadratic in τ.
     A = (vr - vd) * (vr + vd)
     half_b = Y * vr - rd * vd
-    c = (r - rd) * (r + rd)  # <= 0, without cancellation
+    # <= 0, without cancellation; clipped, for states put on the circle up to rounding
+    c = np.minimum((r - rd) * (r + rd), 0.0)
     disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         tau_p = np.where(half_b > 0, -c / (half_b + disc), (disc - half_b) / A)
@@ -257,6 +291,7 @@ def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     todo = np.nonzero(~primary)[0]
     if todo.size:
         T, tau_s, sr = _rotation_value(game, r[todo], X[todo], Y[todo])[1:]
+        transition[todo] = T == 0
         s[todo] = sr
         rot_t[todo] = T
         trans_t[todo] = tau_s
