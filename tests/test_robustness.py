@@ -569,8 +569,9 @@ def test_extreme_parameters_agree_with_the_numerical_integration(rho_v, rho_l):
     validity: the integrated state equals ``retro_state`` to 1e-9 r_d (plus the
     integrator's 1e-12 V_r τ drift over very long trajectories), and
     V(integrated state) equals τ to 1e-9 V(0) + μ(s) (|Δz| + 8 eps (r_d + V_r τ)) (the
-    value's conditioning is |∇V| = μ; the constructed state is rounded to eps V_r τ). No warning or floating-point exception (overflow,
-    invalid, divide) is raised, and nothing is inf or NaN.
+    value's conditioning is |∇V| = μ; the constructed state is rounded to eps V_r τ).
+    No warning or floating-point exception (overflow, invalid, divide) is raised, and
+    nothing is inf or NaN.
     """
     game = Game.from_ratios(rho_v, rho_l)
     checked_rotation_range(game)
