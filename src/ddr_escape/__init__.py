@@ -15,12 +15,49 @@ module                    paper
 :mod:`.surfaces`          transition and dispersal surfaces, barrier
 :mod:`.value`             the value and optimal play at every state
 :mod:`.feedback`          optimal feedback strategies
+:mod:`.simulation`        closed-loop plays in realistic space (Sec. VII)
+:mod:`.strategies`        built-in strategies for the simulator
+:mod:`.characterization`  Sec. VI: region fractions and parameter sweeps
+:mod:`.plotting`          partition plots and Figs. 1-3
+:mod:`.section7`          the Section VII play and Figs. 4-6
+:mod:`.figures`           every paper figure to files
+:mod:`.animation`         GIF/MP4 of a play
+:mod:`.hji`               independent HJI grid cross-check (extra ``hji``)
 ========================  ==============================================
+
+Plotting modules import matplotlib only when they draw. The value function is
+``Game.value`` (or :func:`ddr_escape.value.value`).
 """
 
+from .characterization import region_fractions, sweep, write_csv
+from .feedback import evader_control, feedback, pursuer_control, realistic_feedback
+from .frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
 from .game import Game
-from .value import Region, Solution
+from .simulation import SimulationResult, simulate
+from .strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from .value import Region, Solution, rotation_range, solve, value_and_gradient
 
-__all__ = ["Game", "Region", "Solution"]
+__all__ = [
+    "EVADER_STRATEGIES",
+    "PURSUER_STRATEGIES",
+    "Game",
+    "Region",
+    "SimulationResult",
+    "Solution",
+    "evader_control",
+    "feedback",
+    "pursuer_control",
+    "realistic_feedback",
+    "realistic_to_reduced",
+    "reduced_to_realistic",
+    "region_fractions",
+    "rotation_range",
+    "simulate",
+    "solve",
+    "sweep",
+    "value_and_gradient",
+    "wrap_angle",
+    "write_csv",
+]
 
 __version__ = "0.1.0"
