@@ -586,46 +586,18 @@ def _write_result(result: Any, path: Path) -> None:
 
 
 def _result_figure(result: Any) -> Any:
-    """A figure of a simulated play: the reduced space (left) and the realistic space (right)."""
+    """A figure of a simulated play: reduced space (left), realistic space (right)."""
     import matplotlib.pyplot as plt
-    import numpy as np
 
-    game = result.game
-    rd = game.detection_radius
+    from . import section7
+
     fig, (ax_r, ax_w) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
-    circle = np.linspace(0, 2 * np.pi, 361)
-    ax_r.plot(rd * np.sin(circle), rd * np.cos(circle), color="0.6", lw=1)
-    ax_r.plot(result.reduced[:, 0], result.reduced[:, 1], color="tab:blue", lw=2)
-    ax_r.plot(*result.reduced[0], "o", color="tab:blue", label="start")
-    ax_r.plot(0, 0, "^", color="tab:red", label="evader (origin, heading +y)")
-    ax_r.set_title("reduced space (the pursuer in the robot's frame)")
-    states = result.states
-    ax_w.plot(states[:, 0], states[:, 1], color="tab:blue", lw=2, label="pursuer (region centre)")
-    ax_w.plot(states[:, 2], states[:, 3], color="tab:red", lw=2, label="evader (robot)")
-    for k, style in ((0, "--"), (-1, "-")):
-        ax_w.plot(
-            states[k, 0] + rd * np.cos(circle),
-            states[k, 1] + rd * np.sin(circle),
-            style,
-            color="0.6",
-            lw=1,
-        )
-    head = states[0, 4]
-    ax_w.annotate(
-        "",
-        xy=(states[0, 2] + 0.5 * np.cos(head), states[0, 3] + 0.5 * np.sin(head)),
-        xytext=(states[0, 2], states[0, 3]),
-        arrowprops={"arrowstyle": "->", "color": "tab:red"},
-    )
+    section7.draw_reduced_play(ax_r, result)
+    section7.draw_realistic_play(ax_w, result)
+    ax_r.set_title("reduced space (the region's centre in the robot's frame)")
     escape = result.escape_time
     title = "no escape" if escape is None else f"escape at t = {escape:.3f} s"
     ax_w.set_title(f"realistic space: {title} ({result.evader} vs {result.pursuer})")
-    for ax in (ax_r, ax_w):
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.legend(loc="upper left", fontsize=8)
-        ax.grid(alpha=0.3)
     return fig
 
 
@@ -1202,9 +1174,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--contours",
         type=_whole_number(0, 1000),
+        nargs="?",
+        const=10,
         default=0,
         metavar="N",
-        help="number of value contours (time to escape, s); 0 for none",
+        help="number of value contours (time to escape, s); 10 when the flag is given "
+        "alone, 0 for none",
     )
     p.add_argument(
         "--arrows",

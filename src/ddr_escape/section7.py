@@ -45,6 +45,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PAPER_ESCAPE_TIME",
+    "draw_realistic_play",
+    "draw_reduced_play",
     "PAPER_TERMINAL_ANGLE",
     "figure4",
     "figure5",
@@ -100,15 +102,18 @@ def paper_play(samples: int = 400) -> SimulationResult:
 
 # ---------------------------------------------------------------------------- figures
 def _phase_masks(result: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
-    """Samples of the rotation portion and of the primary portion (sharing the switch sample)."""
-    rot = np.array([p == "rotation" for p in result.phases])
-    if result.switch_times.size:
-        rot = result.times <= result.switch_times[0]
+    """Samples where the evader rotates in place (u1 = -u2 != 0), and the others.
+
+    Taken from the applied controls, so it holds for any play; both curves share
+    the samples where the motion changes, so that they join.
+    """
+    u1, u2 = result.controls[:, 0], result.controls[:, 1]
+    scale = result.game.evader_speed
+    rot = (np.abs(u1 + u2) <= 1e-12 * scale) & (np.abs(u1) > 1e-12 * scale)
     prim = ~rot
-    # let both curves share the switch sample so that they join
-    k = np.nonzero(rot)[0]
-    if k.size:
-        prim[k[-1]] = True
+    change = np.nonzero(rot[:-1] != rot[1:])[0]
+    rot[change + 1] |= rot[change]
+    prim[change] |= prim[change + 1]
     return rot, prim
 
 
@@ -120,8 +125,20 @@ def figure4(result: SimulationResult | None = None) -> Figure:
     portion; golden: the rotation-in-place portion.
     """
     result = paper_play() if result is None else result
-    game = result.game
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    draw_reduced_play(ax, result)
+    ax.set_title("Reduced space (Fig. 4)")
+    fig.tight_layout()
+    return fig
+
+
+def draw_reduced_play(ax, result: SimulationResult) -> None:
+    """Draw a play in reduced space on ``ax``, in the paper's colour code (Fig. 4).
+
+    Black circle r_d, bold usable arcs, dashed circle b; golden where the evader
+    rotates in place, blue where it translates.
+    """
+    game = result.game
     a = np.linspace(0, 2 * np.pi, 721)
     rd, b = game.detection_radius, game.half_axle
     ax.plot(rd * np.sin(a), rd * np.cos(a), color="black", lw=1.0)
@@ -146,10 +163,7 @@ def figure4(result: SimulationResult | None = None) -> Figure:
     ax.set_ylim(-lim, lim)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title("Reduced space (Fig. 4)")
     ax.legend(loc="lower left", fontsize=8)
-    fig.tight_layout()
-    return fig
 
 
 def _arrow(ax, x, y, angle, length, color):
@@ -186,9 +200,25 @@ def figure5(result: SimulationResult | None = None, markers: int = 9) -> Figure:
     pursuer, at the start and at the escape.
     """
     result = paper_play() if result is None else result
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    draw_realistic_play(ax, result, markers)
+    title = "Realistic space (Fig. 5)"
+    if result.escape_time is not None:
+        title += f": escape at t = {result.escape_time:.4f} s"
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def draw_realistic_play(ax, result: SimulationResult, markers: int = 9) -> None:
+    """Draw a play in realistic space on ``ax`` (Fig. 5).
+
+    Blue squares and arrows: the pursuer; red dots and arrows: the evader and its
+    heading; circles: the detection region at the start (solid) and at the end
+    (dashed).
+    """
     game = result.game
     st = result.states
-    fig, ax = plt.subplots(figsize=(6.5, 5.5))
     ax.plot(st[:, 0], st[:, 1], color=BLUE, lw=1.2)
     ax.plot(st[:, 2], st[:, 3], color=RED, lw=1.2)
     idx = np.unique(np.linspace(0, result.times.size - 1, markers).round().astype(int))
@@ -213,18 +243,11 @@ def figure5(result: SimulationResult | None = None, markers: int = 9) -> Figure:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    esc = result.escape_time
-    title = "Realistic space (Fig. 5)"
-    if esc is not None:
-        title += f": escape at t = {esc:.4f} s"
-    ax.set_title(title)
     ax.plot([], [], "s", color=BLUE, label="pursuer (region centre)")
     ax.plot([], [], "o", color=RED, label="evader (robot), arrow = heading")
     ax.plot([], [], "-", color="black", lw=1.0, label="detection region at start")
-    ax.plot([], [], "--", color="black", lw=1.0, label="detection region at escape")
+    ax.plot([], [], "--", color="black", lw=1.0, label="detection region at the end")
     ax.legend(loc="best", fontsize=7)
-    fig.tight_layout()
-    return fig
 
 
 def figure6(result: SimulationResult | None = None, times: tuple[float, ...] = (0.0, 1.0, 2.0)
