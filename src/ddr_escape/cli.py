@@ -984,6 +984,20 @@ units: lengths in m, speeds in m/s, angles in rad, times in s.
 """
 
 
+def _add_output_dir_options(p: argparse.ArgumentParser, default: str) -> None:
+    """--out DIR, --format and --quiet, shared by the subcommands that write figures."""
+    p.add_argument(
+        "--out",
+        default=default,
+        metavar="DIR",
+        help=f"output directory, created if needed (default ./{default})",
+    )
+    p.add_argument(
+        "--format", choices=FIGURE_FORMATS, default="png", help="figure file format (default png)"
+    )
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+
+
 def _sub(
     subparsers: Any,
     name: str,
@@ -1142,16 +1156,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Write the paper's figures 1-6 (Section VII game) into DIR.",
         "  ddr-escape figures --out figs --format pdf\n",
     )
-    p.add_argument(
-        "--out",
-        default="ddr-escape-output",
-        metavar="DIR",
-        help="output directory, created if needed (default ./ddr-escape-output)",
-    )
-    p.add_argument(
-        "--format", choices=FIGURE_FORMATS, default="png", help="file format (default png)"
-    )
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    _add_output_dir_options(p, "ddr-escape-output")
     p.set_defaults(handler=_cmd_figures)
 
     p = _sub(
@@ -1231,16 +1236,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="run on a Dask cluster: its scheduler's address, e.g. tcp://127.0.0.1:8786, "
         "or 'local' for a cluster on this machine (needs dask.distributed)",
     )
-    p.add_argument(
-        "--out",
-        default="ddr-escape-sweep",
-        metavar="DIR",
-        help="output directory, created if needed (default ./ddr-escape-sweep)",
-    )
-    p.add_argument(
-        "--format", choices=FIGURE_FORMATS, default="png", help="figure file format (default png)"
-    )
-    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    _add_output_dir_options(p, "ddr-escape-sweep")
     p.set_defaults(handler=_cmd_sweep)
 
     p = _sub(

@@ -462,15 +462,24 @@ def _run_exact(game: Game, state0: np.ndarray, max_time: float, dispersal: str):
             # the escape lies at the end of the translation, up to rounding
             dur = dur * (1.0 + 1e-9) + 1e-12
         dur = min(dur, max_time - t)
-        hit = _escape_in_segment(game, state, controls, dur)
-        if hit is not None:
-            segments.append(_Segment(t, state, controls, hit))
-            escape = t + hit
+        state, escape = _advance(game, segments, t, state, controls, dur)
+        if escape is not None:
             break
-        segments.append(_Segment(t, state, controls, dur))
-        state = propagate(game, state, controls, dur)
         t += dur
     return segments, escape
+
+
+def _advance(game: Game, segments: list, t: float, state: np.ndarray, controls, dur: float):
+    """Hold ``controls`` for ``dur`` s from (t, state): append the segment, stop at an escape.
+
+    Returns (state at the end of the segment, escape time or None).
+    """
+    hit = _escape_in_segment(game, state, controls, dur)
+    if hit is not None:
+        segments.append(_Segment(t, state, controls, hit))
+        return state, t + hit
+    segments.append(_Segment(t, state, controls, dur))
+    return propagate(game, state, controls, dur), None
 
 
 def _run_sampled(game: Game, state0: np.ndarray, ctrl: _Controller, max_time: float, period: float):
@@ -483,14 +492,9 @@ def _run_sampled(game: Game, state0: np.ndarray, ctrl: _Controller, max_time: fl
         if t >= max_time:
             break
         controls = ctrl(t, state)
-        dur = min(period, max_time - t)
-        hit = _escape_in_segment(game, state, controls, dur)
-        if hit is not None:
-            segments.append(_Segment(t, state, controls, hit))
-            escape = t + hit
+        state, escape = _advance(game, segments, t, state, controls, min(period, max_time - t))
+        if escape is not None:
             break
-        segments.append(_Segment(t, state, controls, dur))
-        state = propagate(game, state, controls, dur)
         k += 1
     return segments, escape
 
