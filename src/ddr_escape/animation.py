@@ -4,7 +4,7 @@
 its detection circle (centred at the pursuer, radius r_d), the evader (red dot)
 with a heading arrow, and the trails of both. GIFs are written with matplotlib's
 ``PillowWriter`` (Pillow is a matplotlib dependency); MP4s with ``FFMpegWriter``
-when an ``ffmpeg`` executable is available. Uses the Agg backend.
+when an ``ffmpeg`` executable is available.
 """
 
 from __future__ import annotations
@@ -14,13 +14,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.patches import Circle
 
 if TYPE_CHECKING:
     import os

@@ -19,26 +19,23 @@ reproduce the paper's play.
 The evader starts at the world origin heading +y (θ_e = π/2); the pursuer is
 placed by :func:`ddr_escape.frames.reduced_to_realistic` (eq. 2).
 
-Figures use matplotlib's Agg backend (no display is needed).
+Figures are drawn with whatever matplotlib backend is active (Agg on a machine
+without a display); the module does not switch it.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
-
-from .construction import end_of_validity, retro_state  # noqa: E402
-from .frames import reduced_to_realistic  # noqa: E402
-from .game import Game  # noqa: E402
-from .simulation import SimulationResult, simulate  # noqa: E402
-from .terminal import usable_part  # noqa: E402
+from .construction import end_of_validity, retro_state
+from .frames import reduced_to_realistic
+from .game import Game
+from .simulation import SimulationResult, simulate
+from .terminal import usable_part
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
