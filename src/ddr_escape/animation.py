@@ -1,8 +1,10 @@
 """Animations of a simulated play (:class:`~ddr_escape.simulation.SimulationResult`).
 
-:func:`animate` draws the realistic space (eq. 1): the pursuer (blue square) with
-its detection circle (centred at the pursuer, radius r_d), the evader (red dot)
-with a heading arrow, and the trails of both. GIFs are written with matplotlib's
+:func:`animate` draws two panels. On the left is the realistic space (eq. 1): the
+pursuer (blue square) with its detection circle (centred at the pursuer, radius
+r_d), the evader (red dot) with a heading arrow, and the trails of both. On the
+right is the reduced space in the paper's colour code (golden rotation, blue
+translation, bold usable arcs), with the state moving along it. GIFs are written with matplotlib's
 ``PillowWriter`` (Pillow is a matplotlib dependency); MP4s with ``FFMpegWriter``
 when an ``ffmpeg`` executable is available.
 """
@@ -93,7 +95,17 @@ def animate(
     xp, yp, xe, ye = cols
     rd, b = result.game.detection_radius, result.game.half_axle
 
-    fig, ax = plt.subplots(figsize=(5, 5))
+    from .section7 import draw_reduced_play
+
+    fig, (ax_w, ax_r) = plt.subplots(1, 2, figsize=(9, 4.5))
+    # right: reduced space in the paper's colour code, with a moving marker
+    draw_reduced_play(ax_r, result)
+    ax_r.set_title("reduced space")
+    xr = np.interp(frame_times, times, result.reduced[:, 0])
+    yr = np.interp(frame_times, times, result.reduced[:, 1])
+    (dot_r,) = ax_r.plot([], [], "s", color="tab:blue", ms=7, zorder=5)
+    # left: realistic space
+    ax = ax_w
     pad = rd + 0.3
     ax.set_xlim(min(xp.min(), xe.min()) - pad, max(xp.max(), xe.max()) + pad)
     ax.set_ylim(min(yp.min(), ye.min()) - pad, max(yp.max(), ye.max()) + pad)
@@ -107,7 +119,8 @@ def animate(
     (head,) = ax.plot([], [], color="tab:red", lw=2.0)
     circle = Circle((xp[0], yp[0]), rd, fill=False, ls="--", color="black")
     ax.add_patch(circle)
-    label = ax.set_title("")
+    label = ax.set_title("realistic space, t = 0.00 s")
+    fig.tight_layout()  # once: a layout engine would run again on every frame
 
     def draw(i):
         trail_p.set_data(xp[: i + 1], yp[: i + 1])
@@ -117,8 +130,9 @@ def animate(
         head.set_data([xe[i], xe[i] + 0.6 * b * np.cos(th[i])],
                       [ye[i], ye[i] + 0.6 * b * np.sin(th[i])])
         circle.center = (xp[i], yp[i])
-        label.set_text(f"t = {frame_times[i]:.2f} s")
-        return trail_p, trail_e, dot_p, dot_e, head, circle, label
+        dot_r.set_data([xr[i]], [yr[i]])
+        label.set_text(f"realistic space, t = {frame_times[i]:.2f} s")
+        return trail_p, trail_e, dot_p, dot_e, head, circle, dot_r, label
 
     anim = FuncAnimation(fig, draw, frames=n, blit=True)
     try:
