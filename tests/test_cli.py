@@ -60,7 +60,7 @@ def _in_tmp_cwd(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def test_value_at_origin_is_rd_over_speed_difference(capsys):
     data = value_json(capsys, "0", "0")
     assert data["value"] == pytest.approx(2.0 / (1.0 - 0.6), rel=1e-12)  # 5 s
-    assert data["region"] == "DISPERSAL"
+    assert data["region"] == "dispersal"
     assert data["evader_control"] == pytest.approx([-1.0, -1.0])
     assert data["pursuer_control"][0] == pytest.approx(0.6)
     assert set(data) >= {"value", "region", "evader_control", "pursuer_control"}
@@ -80,7 +80,7 @@ def test_value_matches_library(capsys):
     data = value_json(capsys, "1.5", "0.2")
     sol = game.solve(1.5, 0.2)
     assert data["value"] == pytest.approx(float(sol.value), rel=1e-14)
-    assert data["region"] == "ROTATION"
+    assert data["region"] == "rotation"
     u1, u2, v1, v2 = (float(c) for c in feedback(game, 1.5, 0.2))
     assert data["evader_control"] == pytest.approx([u1, u2])
     assert data["pursuer_control"] == pytest.approx([v1, v2])
@@ -92,7 +92,7 @@ def test_value_outside_the_disk_is_zero_and_json_is_valid(capsys):
     assert code == 0, err
     data = json.loads(out)  # NaN must not leak into JSON
     assert data["value"] == 0.0
-    assert data["region"] == "ESCAPED"
+    assert data["region"] == "escaped"
     assert data["terminal_angle"] is None
 
 
@@ -100,7 +100,7 @@ def test_value_text_output(capsys):
     code, out, err = run(capsys, "value", "1.5", "0.2")
     assert code == 0, err
     assert err == ""
-    assert "ROTATION" in out
+    assert "rotation" in out
     assert "m/s" in out and "rad" in out
     assert "3.548" in out
 

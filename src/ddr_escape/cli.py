@@ -481,7 +481,7 @@ def _cmd_value(args: argparse.Namespace) -> int:
         x, y = args.x, args.y
     sol = solve(game, x, y, dispersal=args.dispersal)
     u1, u2, v1, v2 = (float(np.asarray(c)) for c in feedback(game, x, y, dispersal=args.dispersal))
-    region = Region(int(np.asarray(sol.region))).name
+    region = Region(int(np.asarray(sol.region))).name.lower()
     value = float(np.asarray(sol.value))
     extras = {
         "terminal_angle": float(np.asarray(sol.terminal_angle)),
