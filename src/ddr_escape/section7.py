@@ -180,13 +180,6 @@ def _world_limits(result: SimulationResult, margin: float) -> tuple[float, float
     return xs.min() - margin, xs.max() + margin, ys.min() - margin, ys.max() + margin
 
 
-def _evader_direction(result: SimulationResult, k: int) -> float:
-    """World direction (rad) of the evader's motion at sample k: heading, or its reverse."""
-    u1, u2 = result.controls[k, 0], result.controls[k, 1]
-    th = result.states[k, 4]
-    return th + np.pi if u1 + u2 < 0 else th
-
-
 def figure5(result: SimulationResult | None = None, markers: int = 9) -> Figure:
     """Fig. 5: the players' trajectories in realistic space (eq. 1).
 
