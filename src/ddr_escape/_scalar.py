@@ -44,7 +44,7 @@ def _residual(game: Game, s: float, r: float, beta: float) -> tuple[float, float
     return g, slope - vd * (lean - 1.0) / k
 
 
-def solve_folded(game: Game, X: float, Y: float):
+def solve_folded(game: Game, X: float, Y: float) -> tuple[float, float, float, float, float, bool]:
     """(value, s, rotation time, translation time, φ, primary) of a folded state X, Y >= 0.
 
     The state must satisfy hypot(X, Y) <= r_d. Solved in the units of
@@ -99,7 +99,9 @@ def _solve_folded_unit(game: Game, X: float, Y: float):
     return tau_s + T, s, T, tau_s, s + k * T, False
 
 
-def feedback(game: Game, x: float, y: float, dispersal: str = "upper"):
+def feedback(
+    game: Game, x: float, y: float, dispersal: str = "upper"
+) -> tuple[float, float, float, float]:
     """(u1, u2, v1, v2) at one reduced state; the scalar twin of ``feedback.feedback``."""
     vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
     if not (math.isfinite(x) and math.isfinite(y)):

@@ -38,6 +38,7 @@ from .simulation import SimulationResult, simulate
 from .terminal import usable_part
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = [
@@ -129,7 +130,7 @@ def figure4(result: SimulationResult | None = None) -> Figure:
     return fig
 
 
-def draw_reduced_play(ax, result: SimulationResult) -> None:
+def draw_reduced_play(ax: Axes, result: SimulationResult) -> None:
     """Draw a play in reduced space on ``ax``, in the paper's colour code (Fig. 4).
 
     Black circle r_d, bold usable arcs, dashed circle b; golden where the evader
@@ -200,7 +201,7 @@ def figure5(result: SimulationResult | None = None, markers: int = 9) -> Figure:
     return fig
 
 
-def draw_realistic_play(ax, result: SimulationResult, markers: int = 9) -> None:
+def draw_realistic_play(ax: Axes, result: SimulationResult, markers: int = 9) -> None:
     """Draw a play in realistic space on ``ax`` (Fig. 5).
 
     Blue squares and arrows: the pursuer; red dots and arrows: the evader and its
