@@ -76,20 +76,10 @@ def _game_parameters(game: Any, keywords: dict[str, float | None]) -> tuple[floa
                 + " (pass a Game or all four keywords)"
             )
         values = given
-    vr, vd, b, rd = (check_real_scalar(name, values[name]) for name in _PARAM_NAMES)
-    if vr <= 0:
-        raise ValueError(f"evader_speed must be > 0, got {vr!r}")
-    if vd < 0:
-        raise ValueError(f"pursuer_speed must be >= 0, got {vd!r}")
-    if vd >= vr:
-        raise ValueError(
-            f"pursuer_speed must be < evader_speed, got pursuer_speed={vd!r} >= evader_speed={vr!r}"
-        )
-    if b <= 0:
-        raise ValueError(f"half_axle must be > 0, got {b!r}")
-    if rd <= 0:
-        raise ValueError(f"detection_radius must be > 0, got {rd!r}")
-    return vr, vd, b, rd
+    from .game import Game  # the same rules, and messages, as everywhere else
+
+    checked = Game(*(values[name] for name in _PARAM_NAMES))
+    return tuple(getattr(checked, name) for name in _PARAM_NAMES)
 
 
 def time_to_escape_upper_bound(

@@ -34,6 +34,7 @@ from matplotlib.patches import Circle
 from .construction import end_of_validity, retro_state
 from .frames import reduced_to_realistic
 from .game import Game
+from .plotting import ROTATION_COLOR
 from .simulation import SimulationResult, simulate
 from .terminal import usable_part
 
@@ -61,7 +62,7 @@ PAPER_ESCAPE_TIME = 3.84
 """The time of the paper's last snapshot (Fig. 6d), s."""
 
 BLUE = "tab:blue"
-GOLD = "#DAA520"  # goldenrod
+GOLD = ROTATION_COLOR
 RED = "tab:red"
 
 

@@ -45,14 +45,15 @@ import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from numbers import Real
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
-from .frames import realistic_to_reduced
+from ._validation import check_real_scalar
+from .feedback import _controls
+from .frames import realistic_to_reduced, wrap_angle
 from .strategies import (
     OptimalEvader,
     OptimalPursuer,
@@ -318,10 +319,8 @@ def _escape_in_segment(
 
 # ---------------------------------------------------------------------------- validation
 def _check_positive(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real | np.integer | np.floating):
-        raise ValueError(f"{name} must be a real number > 0, got {value!r}")
-    out = float(value)
-    if not math.isfinite(out) or out <= 0:
+    out = check_real_scalar(name, value)
+    if out <= 0:
         raise ValueError(f"{name} must be finite and > 0, got {out!r}")
     return out
 
@@ -434,17 +433,13 @@ def _optimal_controls(game: Game, state: np.ndarray, dispersal: str):
     sol = solve(game, x, y, dispersal=dispersal)
     if not float(sol.value) > 0:
         return None, 0.0, False  # on the usable part (up to rounding): escaped now
-    vr, b = game.evader_speed, game.half_axle
-    psi = float(np.mod(state[4] - (float(sol.costate_angle) + np.pi), TWO_PI))
+    u1, u2, v1, v2 = (float(c) for c in _controls(game, sol, (x, y)))
+    psi = float(wrap_angle(state[4] - v2))
+    # solve() already counts a rotation shorter than rounding as over
     rot = float(sol.rotation_time)
-    # At the end of a rotation the state lies on the transition surface up to
-    # rounding; a remaining rotation shorter than this is rounding.
-    if rot > 1e-12 * (1.0 + float(sol.value)):
-        w = float(sol.rotation_rate)
-        return np.array([-w * b, w * b, game.pursuer_speed, psi]), rot, True
-    s = float(sol.terminal_angle)
-    u = -math.copysign(vr, math.cos(s))
-    return np.array([u, u, game.pursuer_speed, psi]), float(sol.translation_time), False
+    if rot > 0:
+        return np.array([u1, u2, v1, psi]), rot, True
+    return np.array([u1, u2, v1, psi]), float(sol.translation_time), False
 
 
 def _run_exact(game: Game, state0: np.ndarray, max_time: float, dispersal: str):

@@ -297,6 +297,13 @@ class PiecewiseConstantPursuer:
         return float(self.controls[k, 0]), float(self.controls[k, 1])
 
 
+def _lookup(role: str, name: str, makers: dict) -> Callable:
+    """The maker of the built-in ``role`` strategy ``name``, or a ValueError listing them."""
+    if name not in makers:
+        raise ValueError(f"unknown {role} strategy {name!r}; valid names: {', '.join(makers)}")
+    return makers[name]
+
+
 def evader_strategy(game: Game, name: str, *, dispersal: str = "upper") -> EvaderStrategy:
     """The built-in evader strategy called ``name``.
 
@@ -312,15 +319,12 @@ def evader_strategy(game: Game, name: str, *, dispersal: str = "upper") -> Evade
     ValueError
         If ``name`` is unknown (the message lists the valid names).
     """
-    if name == "optimal":
-        return OptimalEvader(game, dispersal)
-    if name == "flee":
-        return FleeEvader(game)
-    if name == "straight":
-        return StraightEvader(game)
-    raise ValueError(
-        f"unknown evader strategy {name!r}; valid names: {', '.join(EVADER_STRATEGIES)}"
-    )
+    makers = {
+        "optimal": lambda: OptimalEvader(game, dispersal),
+        "flee": lambda: FleeEvader(game),
+        "straight": lambda: StraightEvader(game),
+    }
+    return _lookup("evader", name, makers)()
 
 
 def pursuer_strategy(game: Game, name: str, *, dispersal: str = "upper") -> PursuerStrategy:
@@ -338,12 +342,9 @@ def pursuer_strategy(game: Game, name: str, *, dispersal: str = "upper") -> Purs
     ValueError
         If ``name`` is unknown (the message lists the valid names).
     """
-    if name == "optimal":
-        return OptimalPursuer(game, dispersal)
-    if name == "chase":
-        return ChasePursuer(game)
-    if name == "stationary":
-        return StationaryPursuer()
-    raise ValueError(
-        f"unknown pursuer strategy {name!r}; valid names: {', '.join(PURSUER_STRATEGIES)}"
-    )
+    makers = {
+        "optimal": lambda: OptimalPursuer(game, dispersal),
+        "chase": lambda: ChasePursuer(game),
+        "stationary": StationaryPursuer,
+    }
+    return _lookup("pursuer", name, makers)()
