@@ -2,48 +2,52 @@
 
 Reference implementation of U. Ruiz, "Minimum Time Strategies for a Differential
 Drive Robot Escaping from a Circular Detection Region" (arXiv 2501.18899). Start
-from :class:`Game`; each equation of the paper lives in one module:
+from :class:`Game`, the front door. The house has one floor per layer, and a
+module imports only from the floors below its own:
 
-========================  ==============================================
-module                    paper
-========================  ==============================================
-:mod:`.frames`            eq. (2), realistic <-> reduced space
-:mod:`.dynamics`          eqs. (1), (3), (17)
-:mod:`.terminal`          eqs. (4)-(8), usable part and its boundary
-:mod:`.hamiltonian`       eqs. (9)-(16)
-:mod:`.construction`      eqs. (18)-(24), Table I
-:mod:`.surfaces`          transition and dispersal surfaces, barrier
-:mod:`.value`             the value and optimal play at every state
-:mod:`.feedback`          optimal feedback strategies
-:mod:`.simulation`        closed-loop plays in realistic space (Sec. VII)
-:mod:`.strategies`        built-in strategies for the simulator
-:mod:`.characterization`  Sec. VI: region fractions and parameter sweeps
-:mod:`.plotting`          partition plots and Figs. 1-3
-:mod:`.section7`          the Section VII play and Figs. 4-6
-:mod:`.figures`           every paper figure to files
-:mod:`.animation`         GIF/MP4 of a play
-:mod:`.hji`               independent HJI grid cross-check (extra ``hji``)
-========================  ==============================================
+=====================  ===============================================================
+layer                  what it holds
+=====================  ===============================================================
+:mod:`.model`          parameters and policy, frames (eq. 2), dynamics (eqs. 1, 3, 17),
+                       terminal conditions (eqs. 4-8), the Hamiltonian (eqs. 9-16)
+:mod:`.solution`       the construction (eqs. 18-24), the value, feedback, surfaces,
+                       characteristics, region geometry
+:mod:`.sim`            strategies, the closed-loop simulator, its result
+:mod:`.analysis`       the Section VII play, baselines, sweeps, benchmarks
+:mod:`.viz`            the colour code, partitions, the paper's figures, animation
+:mod:`.verify`         the independent HJI cross-check (extra ``hji``)
+:class:`Game`          the front door (:mod:`.game`)
+:mod:`.cli`            the ``ddr-escape`` command line
+=====================  ===============================================================
 
-Plotting modules import matplotlib only when they draw. The value function is
-``Game.value`` (or :func:`ddr_escape.value.value`).
+``import ddr_escape`` loads numpy only; scipy and matplotlib load when first
+needed. The value function is ``Game.value`` (or
+:func:`ddr_escape.solution.value.value`).
 """
 
-from .characterization import region_fractions, sweep, write_csv
-from .feedback import evader_control, feedback, pursuer_control, realistic_feedback
-from .frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
+from . import _compat
+from ._version import __version__
+from .analysis.sweep import sweep, write_csv
 from .game import Game
-from .simulation import SimulationResult, simulate
-from .strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
-from .value import Region, Solution, rotation_range, solve, value_and_gradient
+from .model.frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
+from .model.parameters import GameParameters
+from .sim.result import SimulationResult
+from .sim.simulator import simulate
+from .sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from .solution.feedback import evader_control, feedback, pursuer_control, realistic_feedback
+from .solution.regions import region_fractions
+from .solution.rotation import rotation_range
+from .solution.value import Region, Solution, solve, value_and_gradient
 
 __all__ = [
     "EVADER_STRATEGIES",
     "PURSUER_STRATEGIES",
     "Game",
+    "GameParameters",
     "Region",
     "SimulationResult",
     "Solution",
+    "__version__",
     "evader_control",
     "feedback",
     "pursuer_control",
@@ -60,4 +64,4 @@ __all__ = [
     "write_csv",
 ]
 
-__version__ = "0.1.0"
+_compat.install()

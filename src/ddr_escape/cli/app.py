@@ -1,0 +1,75 @@
+"""The entry point of ``ddr-escape``: parse, run the subcommand, turn every failure into one line.
+
+Exit status 0 on success, 2 on bad input (one line ``ddr-escape: error: ...`` on
+stderr naming the parameter and the rule), 1 on an unexpected failure (one line;
+``DDR_ESCAPE_DEBUG=1`` shows its traceback instead), 130 on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import os
+import sys
+import warnings
+from collections.abc import Sequence
+
+from .args import CLIError
+from .parser import build_parser
+from .report import error_line
+
+__all__ = ["main"]
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Import the subcommand's module (only now: drawing ones load matplotlib) and run it."""
+    os.environ.setdefault("MPLBACKEND", "Agg")  # draw off-screen: the CLI only writes files
+    module = importlib.import_module(f"{__package__}.{args.command_module}")
+    return int(getattr(module, f"run_{args.command}")(args) or 0)
+
+
+# ---------------------------------------------------------------------- entry point
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
+    debug = os.environ.get("DDR_ESCAPE_DEBUG", "") not in ("", "0")
+    try:
+        parser = build_parser()
+        args = parser.parse_args(None if argv is None else list(argv))
+        with warnings.catch_warnings():
+            if not debug:
+                # numpy's overflow/invalid warnings are noise in a command's output
+                warnings.simplefilter("ignore", RuntimeWarning)
+            return _run(args)
+    except SystemExit as exc:  # argparse: --help, --version, usage errors
+        code = exc.code
+        if code is None:
+            return 0
+        if isinstance(code, int):
+            return code
+        error_line(str(code))
+        return 2
+    except CLIError as exc:
+        error_line(str(exc))
+        return 2
+    except ValueError as exc:  # the library's input validation
+        if debug:
+            raise
+        error_line(str(exc))
+        return 2
+    except KeyboardInterrupt:
+        error_line("interrupted")
+        return 130
+    except BrokenPipeError:
+        with contextlib.suppress(Exception):
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+        return 1
+    except Exception as exc:  # never a traceback for the user, unless debugging
+        if debug:
+            raise
+        error_line(f"{type(exc).__name__}: {exc} (set DDR_ESCAPE_DEBUG=1 for a traceback)")
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,78 @@
+"""``ddr-escape demo``: the paper's Section VII game, summarised, drawn and animated."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.section7 import PAPER_ESCAPE_TIME, PAPER_TERMINAL_ANGLE, paper_play
+from ..game import Game
+from ..viz.animation import animate
+from ..viz.figures import write_paper_figures
+from .draw import PAPER_FIGURE_STEPS
+from .files import prepare_dir
+from .report import Progress, fmt, game_rows, key_value_table, phase_durations, usable_part_text
+
+__all__ = ["run_demo"]
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    """Print the Section VII summary; write the play (CSV), Figs. 1-6 and the GIF."""
+    start = time.perf_counter()
+    out = prepare_dir(args.out, "--out")
+    game = Game.paper()
+    progress = Progress(2 + PAPER_FIGURE_STEPS + (not args.no_animation), enabled=not args.quiet)
+
+    progress.step("solving the Section VII game")
+    tau_s = float(game.switch_time(PAPER_TERMINAL_ANGLE))
+    progress.step("simulating the Section VII play")
+    result = paper_play()
+    x0, y0 = (float(v) for v in result.reduced[0])
+    sol = game.solve(x0, y0)
+    value = float(sol.value)
+    escape = np.nan if result.escape_time is None else float(result.escape_time)
+    rows = game_rows(game) + [
+        ("usable part", usable_part_text(game)),
+        (f"switch time tau_s(s={PAPER_TERMINAL_ANGLE})", f"{fmt(tau_s)} s"),
+        ("initial reduced state (x, y)", f"({fmt(x0)}, {fmt(y0)}) m"),
+        (
+            "value at the initial state",
+            f"{fmt(value)} s (paper: {PAPER_ESCAPE_TIME} s, "
+            f"difference {fmt(value - PAPER_ESCAPE_TIME, 3)} s)",
+        ),
+        (
+            "escape time of the simulated play",
+            f"{fmt(escape)} s (paper: {PAPER_ESCAPE_TIME} s, "
+            f"difference {fmt(escape - PAPER_ESCAPE_TIME, 3)} s)",
+        ),
+        ("phase 1: rotation in place", f"{fmt(sol.rotation_time)} s"),
+        ("phase 2: full-speed translation", f"{fmt(sol.translation_time)} s"),
+    ]
+    phases = phase_durations(game, result)
+    if phases:
+        rows.append(("phases of the simulated play", phases))
+
+    print("ddr-escape demo: the game of Section VII of U. Ruiz, 'Minimum Time Strategies for a")
+    print("Differential Drive Robot Escaping from a Circular Detection Region'")
+    print()
+    print(key_value_table(rows))
+    print(flush=True)
+
+    csv_path = out / "section7_play.csv"
+    result.to_csv(csv_path)
+    written: list[Path] = [csv_path]
+    written += write_paper_figures(out, fmt=args.format, progress=progress.figure_callback)
+    if not args.no_animation:
+        gif = out / "section7.gif"
+        progress.step(f"writing {gif.name}")
+        made = animate(result, gif)
+        written.append(Path(made) if made is not None else gif)
+
+    print(f"files written to {out}/:")
+    for path in written:
+        print(f"  {path.name}")
+    print(f"done in {time.perf_counter() - start:.1f} s")
+    return 0

@@ -1,0 +1,90 @@
+"""``ddr-escape value``: the value, the region and both players' controls at one state."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import numpy as np
+
+from ..model.frames import realistic_to_reduced
+from ..solution.feedback import feedback, realistic_feedback
+from ..solution.value import Region, solve
+from .args import CLIError, game_from_args
+from .report import fmt, json_number, key_value_table
+
+__all__ = ["run_value"]
+
+
+def _state(args: argparse.Namespace, game: Any) -> tuple[float, float, Any]:
+    """The reduced state (m) of the command line, and the world feedback if given poses."""
+    if args.realistic is not None:
+        if args.x is not None or args.y is not None:
+            raise CLIError("give either X Y (a reduced state) or --realistic, not both")
+        xp, yp, xe, ye, theta = args.realistic
+        x, y = (float(v) for v in realistic_to_reduced(xp, yp, xe, ye, theta))
+        world = realistic_feedback(game, xp, yp, xe, ye, theta, dispersal=args.dispersal)
+        return x, y, world
+    if args.x is None:
+        raise CLIError("X and Y are required (the reduced state, m), or use --realistic")
+    if args.y is None:
+        raise CLIError("argument Y is required (the reduced y, m)")
+    return args.x, args.y, None
+
+
+def run_value(args: argparse.Namespace) -> int:
+    """Print V, the region and the optimal controls (text or ``--json``)."""
+    game = game_from_args(args)
+    x, y, world = _state(args, game)
+    sol = solve(game, x, y, dispersal=args.dispersal)
+    u1, u2, v1, v2 = (float(np.asarray(c)) for c in feedback(game, x, y, dispersal=args.dispersal))
+    region = Region(int(np.asarray(sol.region))).name.lower()
+    value = float(np.asarray(sol.value))
+    extras = {
+        name: float(np.asarray(getattr(sol, name)))
+        for name in ("terminal_angle", "rotation_time", "translation_time", "rotation_rate")
+    }
+    if args.json:
+        out: dict[str, Any] = {
+            "x": x,
+            "y": y,
+            "value": json_number(value),
+            "region": region,
+            "evader_control": [json_number(u1), json_number(u2)],
+            "pursuer_control": [json_number(v1), json_number(v2)],
+        }
+        out.update({k: json_number(v) for k, v in extras.items()})
+        if world is not None:
+            out["realistic_state"] = list(args.realistic)
+            out["pursuer_heading_world"] = json_number(world[3])
+        out["game"] = game.as_dict()
+        print(json.dumps(out, indent=2))
+        return 0
+    rows = []
+    if world is not None:
+        xp, yp, xe, ye, theta = args.realistic
+        rows.append(
+            (
+                "realistic state",
+                f"pursuer ({fmt(xp)}, {fmt(yp)}) m, evader "
+                f"({fmt(xe)}, {fmt(ye)}) m heading {fmt(theta)} rad",
+            )
+        )
+    rows += [
+        ("reduced state (x, y)", f"({fmt(x)}, {fmt(y)}) m"),
+        ("value (time to escape)", f"{fmt(value)} s"),
+        ("region", region),
+        ("terminal angle s", f"{fmt(extras['terminal_angle'])} rad"),
+        ("rotation time", f"{fmt(extras['rotation_time'])} s"),
+        ("translation time", f"{fmt(extras['translation_time'])} s"),
+        ("evader control (u1, u2)", f"({fmt(u1)}, {fmt(u2)}) m/s (left, right wheel)"),
+        (
+            "pursuer control (v1, v2)",
+            f"({fmt(v1)} m/s, {fmt(v2)} rad) (speed, heading in the robot's frame)",
+        ),
+    ]
+    if world is not None:
+        rows.append(("pursuer heading (world)", f"{fmt(world[3])} rad"))
+    print(key_value_table(rows, indent=""))
+    return 0

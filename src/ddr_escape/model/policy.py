@@ -1,0 +1,89 @@
+"""Policy in one place: the default game, the supported ranges, the numerical tolerances.
+
+Every module that needs one of these numbers imports it from here; the command
+line asks the library (:func:`ddr_escape.model.parameters.check_supported`)
+instead of keeping copies.
+
+* **Defaults.** :data:`DEFAULT_GAME` is the game of the paper's Section VII.
+* **Supported ranges.** The paper's rules (0 <= V_d < V_r, r_d > b) admit games
+  whose numbers overflow or lose all precision. :class:`~ddr_escape.model.parameters.GameParameters`
+  refuses games outside the ranges below with a ``ValueError``; inside them the
+  value is exact to rounding (docs/benchmarks.md).
+* **Work limits** bound what one call of the command line may cost.
+* **Tolerances** are the named thresholds that the vectorised and the scalar
+  value paths (:mod:`ddr_escape.solution.value`, :mod:`ddr_escape.solution.scalar`)
+  share, so that both paths classify every state alike.
+
+This module imports nothing: it is the bottom of the house.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CIRCLE_ULPS",
+    "DEFAULT_GAME",
+    "EPS",
+    "FIGURE_FORMATS",
+    "MAX_CONTROL_PERIODS",
+    "MAX_COORDINATE",
+    "MAX_RHO_L",
+    "MAX_RHO_V",
+    "MAX_SCALE",
+    "MAX_STATES",
+    "MAX_SWEEP_VALUES",
+    "MIN_SCALE",
+    "NEWTON_ITERATIONS",
+    "NEWTON_ULPS",
+    "ROTATION_SNAP",
+    "TRANSITION_TOL",
+]
+
+# ---------------------------------------------------------------------- defaults
+DEFAULT_GAME: dict[str, float] = {
+    "evader_speed": 1.0,  # V_r^max, m/s
+    "pursuer_speed": 0.6,  # V_d^max, m/s
+    "half_axle": 1.0,  # b, m
+    "detection_radius": 2.0,  # r_d, m
+}
+"""The game of the paper's Section VII, the default everywhere a game is optional."""
+
+# ---------------------------------------------------------------------- supported ranges
+MIN_SCALE = 1e-50
+"""Smallest supported V_r^max (m/s), b and r_d (m): squares must not underflow."""
+MAX_SCALE = 1e50
+"""Largest supported V_r^max (m/s), b and r_d (m): squares must not overflow."""
+MAX_RHO_V = 1.0 - 1e-9
+"""Largest supported ρ_v = V_d/V_r: times grow like 1/(1 - ρ_v) and lose precision beyond."""
+MAX_RHO_L = 1e6
+"""Largest supported ρ_l = r_d/b: the rotation solve keeps full precision up to here."""
+
+# ---------------------------------------------------------------------- outputs
+FIGURE_FORMATS: tuple[str, ...] = ("png", "svg", "pdf")
+"""File formats of every figure the package writes."""
+
+# ---------------------------------------------------------------------- work limits (CLI)
+MAX_COORDINATE = 1e100
+"""Largest magnitude of a position (m) or angle (rad) the command line accepts."""
+MAX_STATES = 10_000_000
+"""Most sample states one command-line call may solve."""
+MAX_SWEEP_VALUES = 1000
+"""Most values of ρ_v (or ρ_l) in one sweep."""
+MAX_CONTROL_PERIODS = 200_000
+"""Most sample-and-hold periods in one simulated play of the command line."""
+
+# ---------------------------------------------------------------------- tolerances
+EPS = 2.220446049250313e-16
+"""Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""
+CIRCLE_ULPS = 4
+"""States within this many ulps of r_d outside the circle count as on it (rounding of
+r_d (sin s, cos s))."""
+TRANSITION_TOL = 1e-13
+"""States within this tolerance, relative to b + r_d, of the transition surface count as
+on it: both sides of the surface then agree."""
+ROTATION_SNAP = 1e-12
+"""A rotation shorter than this, relative to 1 + τ_s in units of b/V_r, is rounding:
+the state is on the transition surface."""
+NEWTON_ULPS = 4
+"""The rotation solve stops once a Newton step is below this many ulps of s."""
+NEWTON_ITERATIONS = 60
+"""Most iterations of the rotation solve (it needs about 7)."""

@@ -1,0 +1,55 @@
+"""Input checking shared by the public API: finite real scalars, real arrays, broadcasting.
+
+Every user mistake becomes a ``ValueError`` that names the parameter and the rule
+it broke; nothing here is part of the public API.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+
+import numpy as np
+
+__all__ = ["as_real_array", "broadcast", "check_real_scalar"]
+
+
+def check_real_scalar(name: str, value: object) -> float:
+    """Return ``value`` as a finite float or raise ``ValueError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, Real | np.integer | np.floating):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    try:
+        out = float(value)
+    except OverflowError:  # a Python int or Fraction beyond float range
+        raise ValueError(f"{name} must be finite, got a number too large for a float") from None
+    if not math.isfinite(out):
+        raise ValueError(f"{name} must be finite, got {out!r}")
+    return out
+
+
+def as_real_array(name: str, value: object) -> np.ndarray:
+    """Convert ``value`` to a float64 array.
+
+    Real (integer, boolean or floating) input is accepted; NaN and inf are kept, so
+    that callers can map them to NaN results as their documentation says. Complex,
+    object, string or other non-numeric input raises ``ValueError`` naming ``name``.
+    """
+    try:
+        arr = np.asarray(value)
+    except Exception as exc:  # ragged nested sequences and the like
+        raise ValueError(f"{name} must be a real number or an array of real numbers") from exc
+    if arr.dtype.kind not in "biuf":
+        kind = {"c": "complex", "O": "object", "U": "string", "S": "bytes"}.get(
+            arr.dtype.kind, str(arr.dtype)
+        )
+        raise ValueError(f"{name} must be real-valued, got a {kind} array")
+    return arr.astype(np.float64, copy=False)
+
+
+def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:
+    """Broadcast named arrays together, or raise ``ValueError`` naming them."""
+    try:
+        return list(np.broadcast_arrays(*arrays.values()))
+    except ValueError as exc:
+        shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
+        raise ValueError(f"shapes do not broadcast: {shapes}") from exc

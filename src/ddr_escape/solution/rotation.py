@@ -1,0 +1,151 @@
+"""The rotation region's inverse problem: which terminal angle s a rotating state belongs to.
+
+Write a folded state (x, y >= 0) as r (sin β, cos β). Along the rotation phase
+(eq. 22 corrected) z e^{iφ} = w_s + i V_d T, which gives r sin(β - φ) = b cos s
+and r cos(β - φ) = R(s) + V_d T with R(s) = r_d - τ_s (V_r cos s - V_d) and
+φ = s + (V_r/b) T. Eliminating φ and T leaves one equation G(s) = 0, monotone in
+s on the rotation range (s_c, s_d) of :func:`rotation_range`. It is solved by
+Newton steps kept inside a shrinking bracket (vectorised here; the scalar twin is
+in :mod:`ddr_escape.solution.scalar`), to a few ulps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from functools import lru_cache
+
+import numpy as np
+
+from ..model.parameters import GameParameters, unit_game
+from ..model.policy import EPS, NEWTON_ITERATIONS, NEWTON_ULPS
+from .construction import exit_time_primary, intersection_time, switch_time
+
+__all__ = ["rotation_range", "rotation_residual", "rotation_residual_and_slope", "solve_rotation"]
+
+
+def rotation_range(game: GameParameters) -> tuple[float, float]:
+    """The terminal angles (rad) in (0, π/2) whose trajectories reach the rotation phase.
+
+    Returns ``(s_c, s_d)``: for s in (s_c, s_d) the switch time τ_s (eq. 20) comes
+    before both the x-axis (τ_i, eq. 19) and the exit from the disk. At s_c the
+    transition surface meets the x-axis; at s_d it meets the circle. For
+    s in (s_d, arccos ρ_v) the primary line leaves the disk before switching
+    (something the paper does not mention). ``s_c == s_d`` would mean no rotation.
+    """
+    return _rotation_range(unit_game(game))
+
+
+def _bracketed_root(f: Callable[[float], float], lo: float, hi: float) -> float:
+    """The sign change of f in [lo, hi] (f(lo) < 0 < f(hi) or the reverse), to 1 ulp.
+
+    Bisection, geometric while the bracket spans more than a factor 4 (so that a root
+    near 1e-200 takes a few hundred steps, not thousands), then arithmetic. It needs
+    nothing but the sign of f, so it cannot fail on a bracketed root.
+    """
+    f_lo = f(lo)
+    while True:
+        mid = math.sqrt(lo) * math.sqrt(hi) if lo > 0 and hi > 4 * lo else 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            return hi if abs(f(hi)) < abs(f_lo) else lo
+        f_mid = f(mid)
+        if f_mid == 0:
+            return mid
+        if (f_mid < 0) == (f_lo < 0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+
+
+@lru_cache(maxsize=256)
+def _rotation_range(game: GameParameters) -> tuple[float, float]:
+    a = math.acos(game.rho_v)
+
+    def f_axis(s: float) -> float:
+        return float(switch_time(game, s) - intersection_time(game, s))
+
+    def f_exit(s: float) -> float:
+        return float(switch_time(game, s) - exit_time_primary(game, s))
+
+    hi, step = a, a * 1e-16
+    while abs(math.cos(hi)) <= game.rho_v:  # just inside the usable part
+        hi, step = a - step, 2 * step
+    lo = min(a * 1e-200, hi / 2)  # τ_s ~ b/(V_r s) beats τ_i for any ρ_l < 1e200
+    s_c = _bracketed_root(f_axis, lo, hi) if f_axis(hi) < 0 else hi
+    if s_c >= hi or f_exit(s_c) >= 0:
+        s_d = s_c  # no trajectory rotates inside the disk
+    elif f_exit(hi) <= 0:
+        s_d = hi  # ρ_v = 0 (or tiny): the rotation reaches the boundary of the usable part
+    else:
+        # τ_s - τ_exit > 0 near the boundary of the usable part, where τ_exit -> 0
+        s_d = _bracketed_root(f_exit, s_c, hi)
+    return float(s_c), float(max(s_c, s_d))
+
+
+def rotation_residual(s, r, beta, game: GameParameters):
+    """G(s) for a folded state r (sin β, cos β); zero where the rotation trajectory of s passes.
+
+    ``s`` in rad, ``r`` in m, ``beta`` in rad (clockwise from +y); arrays broadcast.
+    """
+    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
+    cs, sn = np.cos(s), np.sin(s)
+    q = np.minimum(b * cs / r, 1.0)
+    tau_s = b * cs / (vr * sn)
+    big_r = game.detection_radius - tau_s * (vr * cs - vd)
+    rot_time = (beta - np.arcsin(q) - s) / k
+    return r * np.sqrt(1.0 - q * q) - big_r - vd * rot_time
+
+
+def rotation_residual_and_slope(s, r, beta, game: GameParameters):
+    """G(s) (m) and dG/ds (m/rad); see :func:`rotation_residual`."""
+    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
+    cs, sn = np.cos(s), np.sin(s)
+    q = np.minimum(b * cs / r, 1.0)
+    root = np.sqrt(1.0 - q * q)
+    tau_s = b * cs / (vr * sn)
+    big_r = game.detection_radius - tau_s * (vr * cs - vd)
+    rot_time = (beta - np.arcsin(q) - s) / k
+    g = r * root - big_r - vd * rot_time
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lean = b * sn / (r * root)  # -dq/ds / sqrt(1 - q²)
+        slope = (
+            q * b * sn / root
+            - b * (cs * (1.0 + sn * sn) - game.rho_v) / (sn * sn)
+            - vd * (lean - 1.0) / k
+        )
+    return g, slope
+
+
+def solve_rotation(game: GameParameters, lo, hi, r, beta, iterations: int = NEWTON_ITERATIONS):
+    """Root of the monotone G(s) in [lo, hi]: Newton steps kept inside a shrinking bracket.
+
+    A Newton step that leaves the bracket is replaced by bisection, so the
+    iteration converges for every bracketed root; it stops once every step is
+    below :data:`~ddr_escape.model.policy.NEWTON_ULPS` ulps. Points whose bracket
+    holds no sign change end at the end where |G| is smallest (they lie on the
+    edge of the rotation region).
+    """
+    g_lo = rotation_residual(lo, r, beta, game)
+    g_hi = rotation_residual(hi, r, beta, game)
+    rising = g_hi >= g_lo
+    x = 0.5 * (lo + hi)
+    active = np.arange(x.size)
+    lo, hi = lo.copy(), hi.copy()
+    for _ in range(iterations):
+        xa = x[active]
+        g, slope = rotation_residual_and_slope(xa, r[active], beta[active], game)
+        up = (g < 0) == rising[active]  # root lies above xa
+        la = np.where(up, xa, lo[active])
+        ha = np.where(up, hi[active], xa)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = xa - g / slope
+        tiny = NEWTON_ULPS * EPS * np.abs(xa)
+        # converged: the Newton step is below a few ulps (it may land on the bracket end)
+        done = (np.abs(newton - xa) <= tiny) | (g == 0) | ((ha - la) <= tiny)
+        ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
+        xn = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
+        lo[active], hi[active], x[active] = la, ha, xn
+        active = active[~done]
+        if active.size == 0:
+            break
+    return x

@@ -1,0 +1,94 @@
+"""All of the paper's figures, written to files in one call.
+
+Fig. 1 comes from :mod:`ddr_escape.viz.schematic`, Figs. 2-3 (the partitions of
+Section VI) from :mod:`ddr_escape.viz.partition`, and Figs. 4-6 (the simulation of
+Section VII) from :mod:`ddr_escape.viz.plays`, which plays the game of the paper
+once (:func:`ddr_escape.analysis.section7.paper_play`) and draws the three figures
+from that one result.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import matplotlib.pyplot as plt
+
+from ..analysis.section7 import paper_play
+from ..model.policy import FIGURE_FORMATS
+from .partition import figure2, figure3
+from .plays import figure4, figure5, figure6
+from .schematic import figure1
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["FIGURE_FORMATS", "paper_figures_1_to_3", "write_paper_figures"]
+
+
+
+def paper_figures_1_to_3() -> dict[str, Callable[[], Figure]]:
+    """Builders of Figs. 1-3 by file stem: ``{"fig1": figure1, "fig2": ..., "fig3": ...}``."""
+    return {"fig1": figure1, "fig2": figure2, "fig3": figure3}
+
+
+def write_paper_figures(
+    out_dir: str | Path,
+    fmt: str = "png",
+    progress: Callable[[str], object] | None = None,
+    *,
+    dpi: int = 150,
+) -> list[Path]:
+    """Write the paper's Figs. 1-6 as ``fig1.<fmt>`` ... ``fig6.<fmt>`` in ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder for the files; created if missing.
+    fmt : {"png", "svg", "pdf"}
+        File format.
+    progress : callable(str), optional
+        Called with a short message before each step (e.g. ``"writing fig2.png"``).
+    dpi : int
+        Resolution of raster output.
+
+    Returns
+    -------
+    list of Path
+        The files written, in order.
+
+    Raises
+    ------
+    ValueError
+        If ``fmt`` is not one of :data:`FIGURE_FORMATS`.
+    """
+    fmt = str(fmt).lower().lstrip(".")
+    if fmt not in FIGURE_FORMATS:
+        raise ValueError(f"fmt must be one of {FIGURE_FORMATS}, got {fmt!r}")
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+
+    def say(message: str) -> None:
+        if progress is not None:
+            progress(message)
+
+    written: list[Path] = []
+
+    def save(stem: str, fig: Figure) -> None:
+        path = out / f"{stem}.{fmt}"
+        say(f"writing {path.name}")
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        written.append(path)
+
+    for stem, build in paper_figures_1_to_3().items():
+        say(f"drawing {stem}")
+        save(stem, build())
+    say("computing the Section VII play")
+    result = paper_play()
+    for stem, build in (("fig4", figure4), ("fig5", figure5), ("fig6", figure6)):
+        say(f"drawing {stem}")
+        save(stem, build(result))
+    return written
