@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ddr_escape.characterization import sweep
+from ddr_escape.analysis.sweep import sweep
 
 
 def _parse_args(argv: list[str] | None = None) -> argparse.Namespace:

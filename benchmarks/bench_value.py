@@ -10,7 +10,7 @@ import argparse
 import os
 import platform
 
-from ddr_escape.benchmarking import format_table, run_benchmarks
+from ddr_escape.analysis.benchmarking import format_table, run_benchmarks
 
 
 def main() -> None:

@@ -1,4 +1,5 @@
-"""Shared fixtures: the parameter sets every verification runs over.
+"""Shared fixtures: the parameter sets every verification runs over, and the paper's
+figures drawn once per session.
 
 Figures are drawn with the Agg backend (no screen needed); the library itself
 never switches the user's backend.
@@ -6,10 +7,16 @@ never switches the user's backend.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import matplotlib
+import matplotlib.pyplot as plt
 import pytest
 
 from ddr_escape import Game
+from ddr_escape.analysis.section7 import paper_play
+from ddr_escape.viz.figures import paper_figures_1_to_3, write_paper_figures
+from ddr_escape.viz.plays import figure4, figure5, figure6
 
 from parameter_sets import GAMES
 
@@ -19,3 +26,22 @@ matplotlib.use("Agg")
 @pytest.fixture(params=list(GAMES), ids=list(GAMES))
 def game(request) -> Game:
     return GAMES[request.param]
+
+
+@pytest.fixture(scope="session")
+def paper_figures(tmp_path_factory) -> tuple[list[Path], list[str]]:
+    """Figs. 1-6 of the paper as PNG files, drawn once: (paths, progress messages)."""
+    messages: list[str] = []
+    out = tmp_path_factory.mktemp("paper_figures")
+    return write_paper_figures(out, progress=messages.append, dpi=60), messages
+
+
+@pytest.fixture(scope="session")
+def paper_figure_objects() -> dict:
+    """Figs. 1-6 as matplotlib Figures, drawn once per session: {"fig1": Figure, ...}."""
+    drawn = {stem: build() for stem, build in paper_figures_1_to_3().items()}
+    play = paper_play()
+    drawn.update(fig4=figure4(play), fig5=figure5(play), fig6=figure6(play))
+    for fig in drawn.values():
+        plt.close(fig)  # out of pyplot's registry; the Figure itself stays usable
+    return drawn

@@ -8,8 +8,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.dynamics import reduced_dynamics
-from ddr_escape.terminal import in_usable_part, normal_velocity, usable_part, usable_part_boundary
+from ddr_escape.model.dynamics import reduced_dynamics
+from ddr_escape.model.terminal import (
+    in_usable_part,
+    normal_velocity,
+    usable_part,
+    usable_part_boundary,
+)
 
 
 def brute_force_min_max_normal_velocity(game, s):

@@ -1,8 +1,7 @@
 """The ``ddr-escape`` command line: outputs, bad input, help texts and a fuzz test.
 
 Bad input must print exactly one line on stderr naming the parameter and exit 2;
-nothing may ever print a traceback. Parts that need the simulator, figures,
-plotting or benchmarking modules skip while those modules do not exist.
+nothing may ever print a traceback.
 """
 
 from __future__ import annotations
@@ -20,7 +19,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import cli
+from ddr_escape.analysis.tables import format_table
 from ddr_escape.cli import main
+from ddr_escape.cli import solve as cli_solve
+from ddr_escape.cli.args import number_list
 
 SUBCOMMANDS = ["demo", "value", "simulate", "figures", "partition", "sweep", "benchmark"]
 GAME_SUBCOMMANDS = ["value", "simulate", "partition"]
@@ -74,7 +76,7 @@ def test_value_at_origin_is_rd_over_speed_difference(capsys):
 
 def test_value_matches_library(capsys):
     from ddr_escape import Game
-    from ddr_escape.feedback import feedback
+    from ddr_escape.solution.feedback import feedback
 
     game = Game(1.0, 0.6, 1.0, 2.0)
     data = value_json(capsys, "1.5", "0.2")
@@ -114,7 +116,7 @@ def test_value_negative_numbers_in_scientific_notation(capsys):
 
 
 def test_value_realistic_state(capsys):
-    from ddr_escape.frames import realistic_to_reduced
+    from ddr_escape.model.frames import realistic_to_reduced
 
     state = ("0.3", "-0.2", "0.5", "1", "1.2")
     data = value_json(capsys, "--realistic", *state)
@@ -346,9 +348,7 @@ def _boom(*args, **kwargs):
 
 
 def test_unexpected_error_is_one_line_and_status_1(capsys, monkeypatch):
-    import ddr_escape.value
-
-    monkeypatch.setattr(ddr_escape.value, "solve", _boom)
+    monkeypatch.setattr(cli_solve, "solve", _boom)
     code, out, err = run(capsys, "value", "1", "1")
     assert code == 1
     assert "Traceback" not in err
@@ -358,21 +358,17 @@ def test_unexpected_error_is_one_line_and_status_1(capsys, monkeypatch):
 
 
 def test_debug_environment_variable_shows_the_error(capsys, monkeypatch):
-    import ddr_escape.value
-
-    monkeypatch.setattr(ddr_escape.value, "solve", _boom)
+    monkeypatch.setattr(cli_solve, "solve", _boom)
     monkeypatch.setenv("DDR_ESCAPE_DEBUG", "1")
     with pytest.raises(RuntimeError, match="something broke inside"):
         main(["value", "1", "1"])
 
 
 def test_library_value_error_is_status_2(capsys, monkeypatch):
-    import ddr_escape.value
-
     def bad(*args, **kwargs):
         raise ValueError("x must be real-valued,\nreally")
 
-    monkeypatch.setattr(ddr_escape.value, "solve", bad)
+    monkeypatch.setattr(cli_solve, "solve", bad)
     code, out, err = run(capsys, "value", "1", "1")
     assert_bad_input(code, err, "x must be real-valued")
 
@@ -423,27 +419,29 @@ def test_version(capsys):
 
 # ---------------------------------------------------------------------- helpers
 def test_number_lists():
-    assert cli._number_list("0.1,0.2, 0.3") == [0.1, 0.2, 0.3]
-    assert cli._number_list("0:1:5") == pytest.approx([0, 0.25, 0.5, 0.75, 1])
-    assert cli._number_list("2:2:1") == [2.0]
-    assert cli._number_list("0:0.9:10")[-1] == 0.9
+    assert number_list("0.1,0.2, 0.3") == [0.1, 0.2, 0.3]
+    assert number_list("0:1:5") == pytest.approx([0, 0.25, 0.5, 0.75, 1])
+    assert number_list("2:2:1") == [2.0]
+    assert number_list("0:0.9:10")[-1] == 0.9
     for bad in ("", ",", "a,b", "0:1", "0:1:0", "0:1:x", "nan,1", "0:1:100000"):
         with pytest.raises(Exception, match="must|COUNT|range|at most"):
-            cli._number_list(bad)
+            number_list(bad)
 
 
-def test_format_rows():
-    text = cli._format_rows([{"name": "value", "time_s": 0.001234567}, {"name": "b", "x": 3}])
-    lines = text.splitlines()
+def test_format_table():
+    rows = [{"name": "value", "time_s": 0.001234567}, {"name": "b", "x": 3}]
+    lines = format_table(rows).splitlines()
     assert lines[0].split() == ["name", "time_s", "x"]
+    assert set(lines[1]) <= {"-", " "}
     assert "0.001235" in lines[2]
-    assert cli._format_rows([]) == "(no benchmarks)"
-    assert cli._format_rows(["a", "b"]) == "a\nb"
+    assert format_table([]) == "(no rows)"
+    md = format_table(rows, markdown=True).splitlines()
+    assert md[0] == "| name | time_s | x |" and md[1] == "|---|---|---|"
 
 
 # ---------------------------------------------------------------------- demo
 def test_demo_summary(capsys, tmp_path):
-    """The demo always runs; with the other modules present it also writes files."""
+    """The summary of the Section VII game: parameters, usable part, switch time, value."""
     out_dir = tmp_path / "out"
     code, out, err = run(capsys, "demo", "--out", str(out_dir), "--no-animation")
     assert code == 0, err
@@ -460,9 +458,6 @@ def test_demo_summary(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_demo_full(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.section7")
-    pytest.importorskip("ddr_escape.figures")
-    pytest.importorskip("ddr_escape.animation")
     out_dir = tmp_path / "ddr-escape-output"
     code, out, err = run(capsys, "demo")  # the default ./ddr-escape-output of the tmp cwd
     assert code == 0, err
@@ -479,7 +474,6 @@ def test_demo_full(capsys, tmp_path):
 
 # ---------------------------------------------------------------------- other subcommands
 def test_simulate_reduced_state(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.simulation")
     code, out, err = run(
         capsys, "simulate", "--reduced", "1.5", "0.2", "--output", "play.csv", "--max-time", "10"
     )
@@ -493,7 +487,6 @@ def test_simulate_reduced_state(capsys, tmp_path):
 
 
 def test_simulate_realistic_state_json(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.simulation")
     code, out, err = run(
         capsys,
         "simulate",
@@ -517,7 +510,6 @@ def test_simulate_realistic_state_json(capsys, tmp_path):
 
 
 def test_simulate_figure(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.simulation")
     code, out, err = run(capsys, "simulate", "--reduced", "1.5", "0", "--figure", "figs/play.svg")
     assert code == 0, err
     assert "time in each region" in out
@@ -525,8 +517,6 @@ def test_simulate_figure(capsys, tmp_path):
 
 
 def test_simulate_gif(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.simulation")
-    pytest.importorskip("ddr_escape.animation")
     code, out, err = run(
         capsys, "simulate", "--reduced", "1.5", "0", "--gif", "play.gif", "--max-time", "0.5"
     )
@@ -535,8 +525,6 @@ def test_simulate_gif(capsys, tmp_path):
 
 
 def test_simulate_default_is_the_paper_play(capsys):
-    pytest.importorskip("ddr_escape.simulation")
-    pytest.importorskip("ddr_escape.section7")
     code, out, err = run(capsys, "simulate")
     assert code == 0, err
     escape = float(out.split("escape time:")[1].split()[0])
@@ -545,19 +533,15 @@ def test_simulate_default_is_the_paper_play(capsys):
 
 @pytest.mark.slow
 def test_figures_svg(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.figures")
     code, out, err = run(capsys, "figures", "--out", "figs", "--format", "svg", "--quiet")
     assert code == 0, err
-    import importlib.util
 
     files = sorted(p.name for p in (tmp_path / "figs").glob("*.svg"))
-    n = 6 if importlib.util.find_spec("ddr_escape.section7") else 3  # Figs. 4-6 need section7
-    assert files == [f"fig{i}.svg" for i in range(1, n + 1)], files
-    assert out.count("written:") == n
+    assert files == [f"fig{i}.svg" for i in range(1, 7)], files
+    assert out.count("written:") == 6
 
 
 def test_partition(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.plotting")
     code, out, err = run(
         capsys, "partition", "--out", "p.png", "--contours", "5", "--arrows", "--rho-v", "0.3"
     )
@@ -566,7 +550,6 @@ def test_partition(capsys, tmp_path):
 
 
 def test_sweep_tiny(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.characterization")
     code, out, err = run(
         capsys,
         "sweep",
@@ -587,7 +570,6 @@ def test_sweep_tiny(capsys, tmp_path):
 
 
 def test_sweep_on_a_local_dask_cluster(capsys, tmp_path):
-    pytest.importorskip("ddr_escape.characterization")
     pytest.importorskip("dask.distributed")
     argv = ["sweep", "--rho-v", "0.3,0.7", "--rho-l", "2", "--n-states", "50", "--quiet"]
     code, out, err = run(capsys, *argv, "--out", "local")
@@ -599,7 +581,6 @@ def test_sweep_on_a_local_dask_cluster(capsys, tmp_path):
 
 
 def test_benchmark_tiny(capsys):
-    pytest.importorskip("ddr_escape.benchmarking")
     code, out, err = run(
         capsys, "benchmark", "--n-states", "2000", "--latency-calls", "5", "--repeats", "1"
     )

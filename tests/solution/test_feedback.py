@@ -7,9 +7,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ddr_escape import construction as c
-from ddr_escape.feedback import evader_control, feedback, pursuer_control, realistic_feedback
-from ddr_escape.frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.solution import construction as c
+from ddr_escape.solution.feedback import (
+    evader_control,
+    feedback,
+    pursuer_control,
+    realistic_feedback,
+)
 
 
 def random_states(game, n=3000, seed=0):

@@ -6,19 +6,32 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from matplotlib.colors import to_rgba  # noqa: E402
-from matplotlib.patches import Polygon  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.colors import to_rgba
+from matplotlib.patches import Polygon
 
-from ddr_escape import Game, Region  # noqa: E402
-from ddr_escape import plotting as pl  # noqa: E402
-from ddr_escape.characterization import region_fractions  # noqa: E402
-from ddr_escape.feedback import feedback  # noqa: E402
-from ddr_escape.value import solve  # noqa: E402
+from ddr_escape import Game, Region
+from ddr_escape.solution.feedback import feedback
+from ddr_escape.solution.regions import region_fractions
+from ddr_escape.solution.value import solve
+from ddr_escape.viz.partition import (
+    partition_figure,
+    partition_grid,
+    plot_partition,
+)
+from ddr_escape.viz.style import (
+    CIRCLE_COLOR,
+    COLORS,
+    DISPERSAL_COLOR,
+    PRIMARY_COLOR,
+    ROTATION_COLOR,
+    TRANSITION_COLOR,
+    partition_legend_handles,
+)
 
-from parameter_sets import GAMES  # noqa: E402
+from parameter_sets import GAMES
 
 
 @pytest.fixture(autouse=True)
@@ -47,23 +60,23 @@ def lines(ax, color) -> list:
 
 
 def test_colour_code_in_one_place():
-    assert pl.COLORS["primary"] == pl.PRIMARY_COLOR
-    assert pl.ROTATION_COLOR == pl.COLORS["rotation"] == "goldenrod"
-    assert to_rgba(pl.TRANSITION_COLOR) == to_rgba("red")
-    assert to_rgba(pl.DISPERSAL_COLOR) == to_rgba("green")
-    assert to_rgba(pl.CIRCLE_COLOR) == to_rgba("black")
-    r, g, b, _ = to_rgba(pl.PRIMARY_COLOR)
+    assert COLORS["primary"] == PRIMARY_COLOR
+    assert ROTATION_COLOR == COLORS["rotation"] == "goldenrod"
+    assert to_rgba(TRANSITION_COLOR) == to_rgba("red")
+    assert to_rgba(DISPERSAL_COLOR) == to_rgba("green")
+    assert to_rgba(CIRCLE_COLOR) == to_rgba("black")
+    r, g, b, _ = to_rgba(PRIMARY_COLOR)
     assert b > r and b > g  # blue
-    labels = [h.get_label() for h in pl.partition_legend_handles()]
+    labels = [h.get_label() for h in partition_legend_handles()]
     assert "primary region" in labels and "rotation region" in labels
     assert len(labels) == 7
 
 
 def test_partition_is_drawn_from_exact_polygons(game):
-    ax = pl.plot_partition(game)
+    ax = plot_partition(game)
     rd, b = game.detection_radius, game.half_axle
-    gold = polygons(ax, pl.ROTATION_COLOR)
-    blue = polygons(ax, pl.PRIMARY_COLOR)
+    gold = polygons(ax, ROTATION_COLOR)
+    blue = polygons(ax, PRIMARY_COLOR)
     assert len(gold) == 2 and len(blue) == 1
     assert not ax.images  # vector polygons, not a raster
     disk = np.pi * rd**2
@@ -86,15 +99,15 @@ def test_partition_is_drawn_from_exact_polygons(game):
 
 def test_partition_surfaces_and_circles():
     game = GAMES["paper"]
-    ax = pl.plot_partition(game)
+    ax = plot_partition(game)
     rd, b = game.detection_radius, game.half_axle
-    red = lines(ax, pl.TRANSITION_COLOR)
+    red = lines(ax, TRANSITION_COLOR)
     assert len(red) == 4  # one transition curve per quadrant
-    green = lines(ax, pl.DISPERSAL_COLOR)
+    green = lines(ax, DISPERSAL_COLOR)
     assert len(green) == 2
     for ln in green:
         assert np.all(np.asarray(ln.get_ydata()) == 0)
-    black = lines(ax, pl.CIRCLE_COLOR)
+    black = lines(ax, CIRCLE_COLOR)
     bold = [ln for ln in black if ln.get_linewidth() > 2]
     assert len(bold) == len(game.usable_part())
     for ln in bold:  # usable arcs: |cos s| > ρ_v on the circle
@@ -110,7 +123,7 @@ def test_partition_surfaces_and_circles():
 
 def test_partition_contours_and_arrows():
     game = GAMES["paper"]
-    ax = pl.plot_partition(game, contours=6, arrows=True)
+    ax = plot_partition(game, contours=6, arrows=True)
     from matplotlib.contour import ContourSet
     from matplotlib.quiver import Quiver
 
@@ -122,22 +135,22 @@ def test_partition_contours_and_arrows():
     q = [c for c in ax.collections if isinstance(c, Quiver)]
     assert len(q) == 1
     # arrows="pursuer" draws the pursuer's optimal heading v2 (clockwise from +y)
-    ax2 = pl.plot_partition(game, arrows="pursuer", contours=[1.0, 2.0])
+    ax2 = plot_partition(game, arrows="pursuer", contours=[1.0, 2.0])
     (qp,) = [c for c in ax2.collections if isinstance(c, Quiver)]
     x, y = qp.X, qp.Y
     _, _, _, v2 = feedback(game, x, y)
     assert np.allclose(qp.U, np.sin(v2)) and np.allclose(qp.V, np.cos(v2))
     with pytest.raises(ValueError):
-        pl.plot_partition(game, arrows="sideways")
+        plot_partition(game, arrows="sideways")
 
 
 def test_velocity_arrows_point_along_the_reduced_dynamics():
     from matplotlib.quiver import Quiver
 
-    from ddr_escape.dynamics import reduced_dynamics
+    from ddr_escape.model.dynamics import reduced_dynamics
 
     game = GAMES["stationary"]
-    ax = pl.plot_partition(game, arrows="velocity", arrow_grid=9)
+    ax = plot_partition(game, arrows="velocity", arrow_grid=9)
     (q,) = [c for c in ax.collections if isinstance(c, Quiver)]
     dx, dy = reduced_dynamics(game, q.X, q.Y, *feedback(game, q.X, q.Y))
     norm = np.hypot(dx, dy)
@@ -145,24 +158,24 @@ def test_velocity_arrows_point_along_the_reduced_dynamics():
 
 
 def test_partition_figure_and_grid():
-    fig = pl.partition_figure(Game.from_ratios(0.3, 3.0), contours=True)
+    fig = partition_figure(Game.from_ratios(0.3, 3.0), contours=True)
     assert fig.axes[0].get_legend() is not None
     games = [Game.from_ratios(rv, 4.0) for rv in (0.2, 0.5, 0.8)]
-    grid = pl.partition_grid(games, ncols=2)
+    grid = partition_grid(games, ncols=2)
     visible = [ax for ax in grid.axes if ax.get_visible()]
     assert len(visible) == 3
     assert len(grid.legends) == 1
 
 
 def golden_fraction(ax) -> float:
-    gold = polygons(ax, pl.ROTATION_COLOR)
-    (blue,) = polygons(ax, pl.PRIMARY_COLOR)
+    gold = polygons(ax, ROTATION_COLOR)
+    (blue,) = polygons(ax, PRIMARY_COLOR)
     g = sum(map(area, gold))
     return g / (g + area(blue))
 
 
-def test_figure2_golden_region_grows_with_rho_v():
-    fig = pl.figure2()
+def test_figure2_golden_region_grows_with_rho_v(paper_figure_objects):
+    fig = paper_figure_objects["fig2"]
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert len(axes) == 4
     assert [ax.get_title() for ax in axes] == [
@@ -181,8 +194,8 @@ def test_figure2_golden_region_grows_with_rho_v():
     assert np.all(np.diff(bold) < 0)
 
 
-def test_figure3_golden_region_grows_with_rho_l():
-    fig = pl.figure3()
+def test_figure3_golden_region_grows_with_rho_l(paper_figure_objects):
+    fig = paper_figure_objects["fig3"]
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert len(axes) == 4
     fr = [golden_fraction(ax) for ax in axes]
@@ -191,8 +204,8 @@ def test_figure3_golden_region_grows_with_rho_l():
         assert ax.get_xlim()[1] > rl  # each panel at its own scale (b = 1 m)
 
 
-def test_figure1_schematic_shows_the_paper_quantities():
-    fig = pl.figure1()
+def test_figure1_schematic_shows_the_paper_quantities(paper_figure_objects):
+    fig = paper_figure_objects["fig1"]
     texts = " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
     for symbol in (r"\theta_e", r"\psi_p", "v_2", "$s$", "r_d", "$b$", "(x_p, y_p)", "(x, y)"):
         assert symbol in texts, symbol

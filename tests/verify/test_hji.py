@@ -12,7 +12,8 @@ import sys
 import numpy as np
 import pytest
 
-from ddr_escape.hji import hji_time_to_escape, time_to_escape_upper_bound
+from ddr_escape import Game
+from ddr_escape.verify.hji import hji_time_to_escape, time_to_escape_upper_bound
 
 # The paper's Section VII parameters.
 PARAMS = {"evader_speed": 1.0, "pursuer_speed": 0.6, "half_axle": 1.0, "detection_radius": 2.0}
@@ -46,13 +47,8 @@ def solve(n: int, symmetric: bool = False):
 
 
 def exact_value():
-    """``Game(...).value`` of the exact core, or skip while it does not exist."""
-    import ddr_escape
-
-    game_cls = getattr(ddr_escape, "Game", None)
-    if game_cls is None or not hasattr(game_cls, "value"):
-        pytest.skip("ddr_escape.Game.value (the exact value function) is not available")
-    return game_cls(**PARAMS).value
+    """``Game(...).value`` of the exact core."""
+    return Game(**PARAMS).value
 
 
 def inside_disk(xs, ys):

@@ -1,4 +1,4 @@
-"""Tests of the paper's Section VII play and figures (ddr_escape.section7)."""
+"""The paper's Section VII play (ddr_escape.analysis.section7) and its Figs. 4-6."""
 
 from __future__ import annotations
 
@@ -6,17 +6,14 @@ import matplotlib
 import numpy as np
 import pytest
 
-from ddr_escape.construction import end_of_validity
-from ddr_escape.section7 import (
+from ddr_escape.analysis.section7 import (
     PAPER_ESCAPE_TIME,
-    figure4,
-    figure5,
-    figure6,
     paper_game,
     paper_initial_reduced,
     paper_initial_state,
     paper_play,
 )
+from ddr_escape.solution.construction import end_of_validity
 
 
 @pytest.fixture(scope="module")
@@ -44,11 +41,10 @@ def test_play_matches_paper(play):
     assert np.ptp(play.controls[:, 3]) < 1e-12 and np.all(play.controls[:, 2] == 0.6)
 
 
-def test_figures_render(play, tmp_path):
+def test_figures_render(paper_figure_objects, tmp_path):
     assert matplotlib.get_backend().lower() == "agg"
-    for f in (figure4, figure5, figure6):
-        fig = f(play)
-        path = tmp_path / f"{f.__name__}.png"
-        fig.savefig(path)
+    for stem in ("fig4", "fig5", "fig6"):
+        path = tmp_path / f"{stem}.png"
+        paper_figure_objects[stem].savefig(path)
         assert path.stat().st_size > 5000
-    assert len([a for a in figure6(play).axes if a.get_visible()]) == 4
+    assert len([a for a in paper_figure_objects["fig6"].axes if a.get_visible()]) == 4
