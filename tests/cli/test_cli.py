@@ -334,9 +334,8 @@ def test_python_dash_m(tmp_path):
 
 
 def test_console_script_is_installed():
-    script = Path(sys.executable).with_name("ddr-escape")
-    if not script.exists():
-        pytest.skip("console script not installed next to this interpreter")
+    script = Path(sys.executable).with_name("ddr-escape")  # `make test` installs it
+    assert script.exists(), script
     proc = subprocess.run([str(script), "--version"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0
     assert "ddr-escape" in proc.stdout

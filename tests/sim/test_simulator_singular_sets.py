@@ -46,7 +46,6 @@ def test_simulations_from_the_singular_sets_do_not_chatter(name):
     From states strictly inside the disk the escape time equals V to 1e-9 (1 + V) s
     plus 1e-6 r_d μ(s) (the conditioning near the BUP). A crash counts as a failure.
     """
-    pytest.importorskip("ddr_escape.simulation")
     game = SINGULAR_GAMES[name]
     x, y, labels = singular_states(game)
     sol = game.solve(x, y)

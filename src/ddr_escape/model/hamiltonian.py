@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .dynamics import angular_speed, reduced_dynamics
 from .frames import wrap_angle
 from .validation import as_real_array
 
@@ -62,8 +63,6 @@ def hamiltonian(
     v1, v2 : array_like
         Pursuer speed (m/s) and reduced-space heading (rad).
     """
-    from .dynamics import reduced_dynamics
-
     fx, fy = reduced_dynamics(game, x, y, u1, u2, v1, v2)
     return as_real_array("lam_x", lam_x) * fx + as_real_array("lam_y", lam_y) * fy + 1.0
 
@@ -133,8 +132,6 @@ def costate_retro_rate(
 
     ``λ̊_x = -ω λ_y`` and ``λ̊_y = ω λ_x`` with ω = (u2-u1)/(2b).
     """
-    from .dynamics import angular_speed
-
     w = angular_speed(game, u1, u2)
     lx = as_real_array("lam_x", lam_x)
     ly = as_real_array("lam_y", lam_y)

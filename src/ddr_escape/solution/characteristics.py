@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..model.hamiltonian import switching_functions
 
@@ -86,6 +85,8 @@ def integrate_characteristic(
         u = np.array(initial_controls, dtype=float)
     if np.any(u == 0):
         raise ValueError("a switching function vanishes at tau = 0: pass initial_controls")
+
+    from scipy.integrate import solve_ivp  # deferred: scipy.integrate is heavy to import
 
     def rhs(_t, zz, u1, u2):
         x, y, lx, ly = zz

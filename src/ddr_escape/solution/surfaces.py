@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .characteristics import integrate_characteristic
 from .construction import switch_state
 from .value import rotation_range
 
@@ -111,8 +112,6 @@ def barrier(game: Game, duration: float | None = None, n: int = 200) -> Barrier:
     n : int
         Output samples.
     """
-    from .characteristics import integrate_characteristic
-
     s = float(np.arccos(game.rho_v))
     rd = game.detection_radius
     if duration is None:

@@ -46,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.parameters import GameParameters
 from ..model.validation import check_real_scalar
 
 __all__ = ["hji_time_to_escape", "time_to_escape_upper_bound"]
@@ -76,11 +77,8 @@ def _game_parameters(game: Any, keywords: dict[str, float | None]) -> tuple[floa
                 + " (pass a Game or all four keywords)"
             )
         values = given
-    from ..model.parameters import (
-        GameParameters as Game,  # the same rules, and messages, as everywhere else
-    )
-
-    checked = Game(*(values[name] for name in _PARAM_NAMES))
+    # the same rules, and messages, as everywhere else
+    checked = GameParameters(*(values[name] for name in _PARAM_NAMES))
     return tuple(getattr(checked, name) for name in _PARAM_NAMES)
 
 
