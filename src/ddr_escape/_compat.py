@@ -77,6 +77,15 @@ class _Finder(importlib.abc.MetaPathFinder):
 
 
 def install() -> None:
-    """Put the finder on ``sys.meta_path`` (once)."""
+    """Put the finder on ``sys.meta_path`` (once), and alias the moved modules already loaded.
+
+    The eager aliases keep the package's attributes as 0.1 had them: ``ddr_escape.feedback``
+    stays the function even after ``import ddr_escape.feedback`` (which would otherwise
+    bind the module to that name).
+    """
+    for old, new in MOVED.items():
+        name = f"{__package__}.{new}" if isinstance(new, str) else None
+        if name in sys.modules:
+            sys.modules.setdefault(f"{__package__}.{old}", sys.modules[name])
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.append(_Finder())

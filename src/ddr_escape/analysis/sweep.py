@@ -69,7 +69,7 @@ def _progress_bar(total: int, enabled: bool | None, work: float) -> Any:
     if enabled is False or (enabled is None and work < 1e7):
         return None
     try:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # deferred: the optional progress extra
     except ImportError:
         return None
     return tqdm(total=total, desc="sweep", unit="row")
@@ -146,7 +146,7 @@ def sweep(
                 if bar is not None:
                     bar.update(1)
         else:
-            from dask.distributed import as_completed
+            from dask.distributed import as_completed  # deferred: the distributed extra
 
             futures = client.map(_sweep_row, rvs, rho_l_values=rls, n_states=n_states, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}

@@ -1,4 +1,4 @@
-"""The ``ddr-escape`` command line.
+"""Layer 7, the ``ddr-escape`` command line.
 
 Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for each):
 
@@ -30,6 +30,12 @@ rho_l x half-axle).
 Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parameter
 and the rule, and exits with status 2. An unexpected failure prints one line and
 exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
+The parser (:mod:`.parser`, :mod:`.args`), one module per group of commands
+(:mod:`.solve`, :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`), report
+formatting (:mod:`.report`) and output files (:mod:`.files`).
+
+May use: every layer and :class:`ddr_escape.Game`; each command's module loads only
+when that command runs.
 """
 
 from .app import main

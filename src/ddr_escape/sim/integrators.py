@@ -300,9 +300,8 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
     ``slides`` lists (start time, period) in s of the zero-order-hold windows
     used for sliding modes.
     """
-    # deferred: scipy.integrate and scipy.optimize are heavy to import
-    from scipy.integrate import DOP853
-    from scipy.optimize import brentq
+    from scipy.integrate import DOP853  # deferred: scipy.integrate is heavy to import
+    from scipy.optimize import brentq  # deferred: scipy.optimize is heavy to import
 
     breaks = sorted(
         set(_breakpoints(ctrl.evader, max_time)) | set(_breakpoints(ctrl.pursuer, max_time))

@@ -19,6 +19,9 @@ or leaves the disk x² + y² <= r_d². The formulas here go on past that time;
 
 Notation: φ(τ) is the costate angle, λ = -μ (sin φ, cos φ), with the scale
 μ = 1/(V_r |cos s| - V_d) that makes H = 0 (so λ is the value's gradient).
+
+The module is a little over 400 lines because it is the whole of Section V, one
+closed form per function, each the paper's equation it names.
 """
 
 from __future__ import annotations

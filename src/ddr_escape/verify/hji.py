@@ -35,6 +35,10 @@ JAX and hj_reachability are optional: they are imported only when
 :func:`hji_time_to_escape` is called (``pip install 'ddr-escape[hji]'``).  The
 computation always runs on the CPU in float64, inside context managers, so that
 JAX's global configuration seen by other code is left unchanged.
+
+The module is longer than 400 lines because it is one concept, the wrapper of one
+solver: the dynamics class, the Hamiltonian's bounds, the crossing-time solver and
+the parameter checks all serve :func:`hji_time_to_escape`.
 """
 
 from __future__ import annotations
@@ -129,10 +133,10 @@ def time_to_escape_upper_bound(
 
 
 def _import_jax_and_hj():
-    try:
-        import hj_reachability as hj
-        import jax
-        import jax.numpy as jnp
+    try:  # deferred: jax and hj_reachability are the optional hji extra
+        import hj_reachability as hj  # deferred
+        import jax  # deferred
+        import jax.numpy as jnp  # deferred
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise ImportError(
             "ddr_escape.verify.hji needs the optional packages jax and hj-reachability: "
@@ -155,7 +159,7 @@ def _x64_context(jax):
         except TypeError:  # pragma: no cover - a JAX whose enable_x64 is no context manager
             pass
     try:  # pragma: no cover - older JAX
-        from jax.experimental import enable_x64
+        from jax.experimental import enable_x64  # deferred: the hji extra
 
         return enable_x64(True)
     except ImportError:  # pragma: no cover
