@@ -30,27 +30,12 @@ __all__ = ["Game"]
 
 @dataclass(frozen=True)
 class Game(GameParameters):
-    """A differential-drive robot escaping a circular detection region.
+    """A differential-drive robot escaping a circular detection region: the whole solution.
 
-    Parameters
-    ----------
-    evader_speed : float
-        V_r^max, the largest wheel speed of the robot (the evader), in m/s. It is
-        also the robot's largest translational speed. Must be > 0.
-    pursuer_speed : float
-        V_d^max, the largest speed of the detection region's centre (the
-        pursuer), in m/s. Must satisfy 0 <= pursuer_speed < evader_speed.
-    half_axle : float
-        b, the distance from the robot's centre to each wheel, in m. Must be > 0.
-    detection_radius : float
-        r_d, the radius of the detection region, in m. Must exceed ``half_axle``.
-
-    Raises
-    ------
-    ValueError
-        If a parameter is not a finite real number, breaks its rule or lies
-        outside the supported range (see
-        :class:`~ddr_escape.model.parameters.GameParameters`).
+    ``Game(evader_speed, pursuer_speed, half_axle, detection_radius)`` takes
+    V_r^max (m/s), V_d^max (m/s), b (m) and r_d (m), with the rules, units and
+    supported range of :class:`~ddr_escape.model.parameters.GameParameters`, and
+    raises ``ValueError`` naming the parameter that breaks one.
 
     Examples
     --------

@@ -111,13 +111,8 @@ def reduced_dynamics(
 
 
 def retro_reduced_dynamics(
-    game: Game,
-    x: ArrayLike,
-    y: ArrayLike,
-    u1: ArrayLike,
-    u2: ArrayLike,
-    v1: ArrayLike,
-    v2: ArrayLike,
+    game: Game, x: ArrayLike, y: ArrayLike, u1: ArrayLike, u2: ArrayLike, v1: ArrayLike,
+    v2: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray]:
     """Retro-time reduced dynamics (derivatives with respect to τ = t_f - t), eq. (17)."""
     dx, dy = reduced_dynamics(game, x, y, u1, u2, v1, v2)

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .validation import as_real_array, broadcast
+from .validation import as_real_array, broadcast_real
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -60,13 +60,7 @@ def realistic_to_reduced(
         ``x = (x_p-x_e) sin θ_e - (y_p-y_e) cos θ_e``,
         ``y = (x_p-x_e) cos θ_e + (y_p-y_e) sin θ_e``.
     """
-    xp, yp, xe, ye, th = broadcast(
-        xp=as_real_array("xp", xp),
-        yp=as_real_array("yp", yp),
-        xe=as_real_array("xe", xe),
-        ye=as_real_array("ye", ye),
-        theta_e=as_real_array("theta_e", theta_e),
-    )
+    xp, yp, xe, ye, th = broadcast_real(xp=xp, yp=yp, xe=xe, ye=ye, theta_e=theta_e)
     dx, dy = xp - xe, yp - ye
     s, c = np.sin(th), np.cos(th)
     return dx * s - dy * c, dx * c + dy * s
@@ -93,13 +87,7 @@ def reduced_to_realistic(
     xp, yp : ndarray
         Pursuer position in the world, m.
     """
-    x, y, xe, ye, th = broadcast(
-        x=as_real_array("x", x),
-        y=as_real_array("y", y),
-        xe=as_real_array("xe", xe),
-        ye=as_real_array("ye", ye),
-        theta_e=as_real_array("theta_e", theta_e),
-    )
+    x, y, xe, ye, th = broadcast_real(x=x, y=y, xe=xe, ye=ye, theta_e=theta_e)
     s, c = np.sin(th), np.cos(th)
     return xe + x * s + y * c, ye - x * c + y * s
 

@@ -11,7 +11,7 @@ from numbers import Real
 
 import numpy as np
 
-__all__ = ["as_real_array", "broadcast", "check_real_scalar"]
+__all__ = ["as_real_array", "broadcast", "broadcast_real", "check_real_scalar"]
 
 
 def check_real_scalar(name: str, value: object) -> float:
@@ -53,3 +53,8 @@ def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:
     except ValueError as exc:
         shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
         raise ValueError(f"shapes do not broadcast: {shapes}") from exc
+
+
+def broadcast_real(**values: object) -> list[np.ndarray]:
+    """Named inputs as float64 arrays (:func:`as_real_array`), broadcast together."""
+    return broadcast(**{name: as_real_array(name, v) for name, v in values.items()})

@@ -49,23 +49,9 @@ from ..model.dynamics import propagate
 from ..model.frames import realistic_to_reduced
 from ..model.validation import check_real_scalar
 from ..solution.value import Region, solve
-from .integrators import (
-    Controller,
-    Segment,
-    escaped_at_start,
-    on_usable_part,
-    reduced_of,
-    run_exact,
-    run_ode,
-    run_sampled,
-)
+from . import integrators
 from .result import SimulationResult
-from .strategies import (
-    OptimalEvader,
-    OptimalPursuer,
-    evader_strategy,
-    pursuer_strategy,
-)
+from .strategies import OptimalEvader, OptimalPursuer, evader_strategy, pursuer_strategy
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -120,7 +106,7 @@ def _phases(game: Game, reduced: np.ndarray, dispersal: str) -> tuple[str, ...]:
     return tuple(names[int(c)] for c in codes)
 
 
-def _from_segments(game: Game, segments: list[Segment], t_end: float, samples: int):
+def _from_segments(game: Game, segments: list[integrators.Segment], t_end: float, samples: int):
     starts = np.array([s.t0 for s in segments])
     changes = [segments[0].t0] if segments else []
     for prev, seg in zip(segments[:-1], segments[1:], strict=False):
@@ -140,7 +126,7 @@ def _from_segments(game: Game, segments: list[Segment], t_end: float, samples: i
 
 
 def _default_max_time(game: Game, state0: np.ndarray, dispersal: str) -> float:
-    x, y = reduced_of(state0)
+    x, y = integrators.reduced_of(state0)
     v0 = float(solve(game, x, y, dispersal=dispersal).value)
     return 10.0 * v0 + game.detection_radius / (game.evader_speed - game.pursuer_speed)
 
@@ -226,7 +212,7 @@ def simulate(
         raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
     ev = _resolve(game, evader, "evader", dispersal)
     pu = _resolve(game, pursuer, "pursuer", dispersal)
-    ctrl = Controller(game, ev, pu)
+    ctrl = integrators.Controller(game, ev, pu)
 
     exact = (
         control_period is None
@@ -239,7 +225,7 @@ def simulate(
     phase_dispersal = ev.dispersal if isinstance(ev, OptimalEvader) else dispersal
     extra: dict[str, Any] = {}
 
-    if escaped_at_start(game, state0):
+    if integrators.escaped_at_start(game, state0):
         times = np.zeros(1)
         states = state0[None, :].copy()
         controls = ctrl(0.0, state0)[None, :]
@@ -248,15 +234,15 @@ def simulate(
         method = "exact" if exact else ("sampled" if control_period else "ode")
     elif exact or control_period is not None:
         if exact:
-            segments, escape = run_exact(game, state0, max_time, ev.dispersal)
+            segments, escape = integrators.run_exact(game, state0, max_time, ev.dispersal)
             method = "exact"
         else:
-            segments, escape = run_sampled(game, state0, ctrl, max_time, control_period)
+            segments, escape = integrators.run_sampled(game, state0, ctrl, max_time, control_period)
             method = "sampled"
         t_end = escape if escape is not None else max_time
         times, states, controls, switch = _from_segments(game, segments, t_end, samples)
     else:
-        pieces, escape, switch, final, slides = run_ode(game, state0, ctrl, max_time)
+        pieces, escape, switch, final, slides = integrators.run_ode(game, state0, ctrl, max_time)
         extra["sliding_windows"] = slides
         method = "ode"
         t_end = escape if escape is not None else pieces[-1].t1
@@ -284,9 +270,9 @@ def simulate(
     angle = usable = None
     if escape is not None:
         last = states[-1]
-        x, y = reduced_of(last)
+        x, y = integrators.reduced_of(last)
         angle = float(np.mod(math.atan2(x, y), TWO_PI))
-        usable = bool(on_usable_part(game, last))
+        usable = bool(integrators.on_usable_part(game, last))
     return SimulationResult(
         times=times,
         states=states,

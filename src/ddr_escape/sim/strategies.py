@@ -109,7 +109,22 @@ def _wrap(angle: float) -> float:
     return float(np.pi - np.mod(np.pi - angle, TWO_PI))
 
 
-class OptimalEvader:
+class _OptimalFeedback:
+    """Both players' optimal feedback at a realistic state, for one of the two roles."""
+
+    name = "optimal"
+
+    def __init__(self, game: Game, dispersal: str = "upper") -> None:
+        self.game = game
+        self.dispersal = dispersal
+
+    def _controls(self, state: ArrayLike) -> tuple[float, float, float, float]:
+        xp, yp, xe, ye, th = np.asarray(state, dtype=float)
+        out = realistic_feedback(self.game, xp, yp, xe, ye, th, dispersal=self.dispersal)
+        return tuple(float(v) for v in out)  # type: ignore[return-value]
+
+
+class OptimalEvader(_OptimalFeedback):
     """The evader's optimal feedback (u1, u2) in m/s (Secs. IV-V).
 
     Full-speed translation in the primary region, rotation in place in the
@@ -122,19 +137,11 @@ class OptimalEvader:
         The choice on the dispersal surface y = 0 (see :func:`ddr_escape.solution.value.solve`).
     """
 
-    name = "optimal"
-
-    def __init__(self, game: Game, dispersal: str = "upper") -> None:
-        self.game = game
-        self.dispersal = dispersal
-
     def __call__(self, t: float, state: ArrayLike) -> tuple[float, float]:
-        xp, yp, xe, ye, th = np.asarray(state, dtype=float)
-        u1, u2, _, _ = realistic_feedback(self.game, xp, yp, xe, ye, th, dispersal=self.dispersal)
-        return float(u1), float(u2)
+        return self._controls(state)[:2]
 
 
-class OptimalPursuer:
+class OptimalPursuer(_OptimalFeedback):
     """The pursuer's optimal feedback: speed V_d^max, world heading ψ_p = θ_e - v2 (eqs. 2, 13).
 
     Parameters
@@ -144,16 +151,8 @@ class OptimalPursuer:
         The choice on the dispersal surface y = 0.
     """
 
-    name = "optimal"
-
-    def __init__(self, game: Game, dispersal: str = "upper") -> None:
-        self.game = game
-        self.dispersal = dispersal
-
     def __call__(self, t: float, state: ArrayLike) -> tuple[float, float]:
-        xp, yp, xe, ye, th = np.asarray(state, dtype=float)
-        _, _, vp, psi = realistic_feedback(self.game, xp, yp, xe, ye, th, dispersal=self.dispersal)
-        return float(vp), float(psi)
+        return self._controls(state)[2:]
 
 
 class FleeEvader:
@@ -350,19 +349,11 @@ def evader_strategy(game: Game, name: str, *, dispersal: str = "upper") -> Evade
 
 
 def pursuer_strategy(game: Game, name: str, *, dispersal: str = "upper") -> PursuerStrategy:
-    """The built-in pursuer strategy called ``name``.
+    """The built-in pursuer strategy called ``name``: "optimal", "chase" or "stationary".
 
-    Parameters
-    ----------
-    game : Game
-    name : {"optimal", "chase", "stationary"}
-    dispersal : {"upper", "lower"}
-        Used by ``"optimal"`` on the dispersal surface.
-
-    Raises
-    ------
-    ValueError
-        If ``name`` is unknown (the message lists the valid names).
+    As :func:`evader_strategy`, for the pursuer: ``dispersal`` is used by "optimal"
+    on the dispersal surface, and an unknown ``name`` raises ``ValueError`` listing
+    the valid names.
     """
     makers = {
         "optimal": lambda: OptimalPursuer(game, dispersal),

@@ -59,9 +59,9 @@ _ACCURACIES = ("low", "medium", "high", "very_high")
 _PARAM_NAMES = ("evader_speed", "pursuer_speed", "half_axle", "detection_radius")
 
 
-def _game_parameters(game: Any, keywords: dict[str, float | None]) -> tuple[float, ...]:
-    """Return validated ``(V_r, V_d, b, r_d)`` from a game-like object or keywords."""
-    given = {k: v for k, v in keywords.items() if v is not None}
+def _game_parameters(game: Any, *values: float | None) -> tuple[float, ...]:
+    """Return validated ``(V_r, V_d, b, r_d)`` from a game-like object or the four keywords."""
+    given = {k: v for k, v in zip(_PARAM_NAMES, values, strict=True) if v is not None}
     if game is not None:
         if given:
             raise ValueError(
@@ -120,15 +120,7 @@ def time_to_escape_upper_bound(
     ValueError
         If the parameters are missing, given twice or invalid.
     """
-    vr, vd, b, rd = _game_parameters(
-        game,
-        {
-            "evader_speed": evader_speed,
-            "pursuer_speed": pursuer_speed,
-            "half_axle": half_axle,
-            "detection_radius": detection_radius,
-        },
-    )
+    vr, vd, b, rd = _game_parameters(game, evader_speed, pursuer_speed, half_axle, detection_radius)
     return math.pi * b / (2.0 * vr) + rd / (vr - vd)
 
 
@@ -402,15 +394,7 @@ def hji_time_to_escape(
     >>> round(float(v[20, 20]), 4)  # doctest: +SKIP
     5.0
     """
-    vr, vd, b, rd = _game_parameters(
-        game,
-        {
-            "evader_speed": evader_speed,
-            "pursuer_speed": pursuer_speed,
-            "half_axle": half_axle,
-            "detection_radius": detection_radius,
-        },
-    )
+    vr, vd, b, rd = _game_parameters(game, evader_speed, pursuer_speed, half_axle, detection_radius)
     if isinstance(grid_points, bool) or not isinstance(grid_points, Integral):
         raise ValueError(f"grid_points must be an integer, got {grid_points!r}")
     n = int(grid_points)
