@@ -16,7 +16,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web]'
 	@touch $@ $(STAMP)
 
 install: $(STAMP)
@@ -27,12 +27,17 @@ demo: $(STAMP)
 lint: $(TEST_STAMP)
 	$(BIN)/ruff check src tests benchmarks
 
-test: $(TEST_STAMP)
+# The explorer's browser tests drive the system's Chromium (Debian's package; CI runs as root).
+CHROMIUM := /usr/bin/chromium
+$(CHROMIUM):
+	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+
+test: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest
 
 # The quick loop: everything but the tests marked slow. `make test` stays the CI gate.
-test-fast: $(TEST_STAMP)
+test-fast: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/python -m pytest -q -m "not slow"
 
 clean:
