@@ -110,7 +110,8 @@ def escape_in_segment(
         return a
     from scipy.optimize import brentq  # deferred: scipy.optimize is heavy to import
 
-    return brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+    unit = game.half_axle / game.evader_speed
+    return brentq(f, a, b, xtol=1e-15 * unit, rtol=4 * np.finfo(float).eps, maxiter=200)
 
 
 def name_of(strategy: object) -> str:
@@ -204,7 +205,7 @@ def run_exact(game: Game, state0: np.ndarray, max_time: float, dispersal: str):
             break
         if not rotating:
             # the escape lies at the end of the translation, up to rounding
-            dur = dur * (1.0 + 1e-9) + 1e-12
+            dur = dur * (1.0 + 1e-9) + 1e-12 * game.half_axle / game.evader_speed
         dur = min(dur, max_time - t)
         state, escape = _advance(game, segments, t, state, controls, dur)
         if escape is not None:
@@ -277,13 +278,21 @@ def _transposed(dense) -> Callable[[np.ndarray], np.ndarray]:
     return motion
 
 
-# ODE settings: DOP853 with tight tolerances. _CHATTER_STEPS consecutive steps
-# spanning less than _CHATTER_SPAN s mean a sliding mode (e.g. the optimal pursuer
-# dithering on the dispersal surface against an evader that does not commit to a
-# side): the play then goes on for a window of _SLIDE_SAMPLES periods under
-# zero-order hold, which follows the Filippov solution to O(period). While the
-# sliding lasts (the next ODE stretch chatters again within _CALM_TIME s) the
-# period doubles up to _SLIDE_PERIOD_MAX and the window doubles too.
+# ODE settings: DOP853 with tight tolerances. Every time and length below is in the
+# game's own units, b/V_r and b (times are multiplied by the time unit, positions'
+# absolute tolerance by b), so that a play and its rescaled copy take the same steps.
+# _CHATTER_STEPS consecutive steps spanning less than _CHATTER_SPAN mean a sliding
+# mode (e.g. the optimal pursuer dithering on the dispersal surface against an evader
+# that does not commit to a side): the play then goes on for a window of
+# _SLIDE_SAMPLES periods under zero-order hold, which follows the Filippov solution to
+# O(period). While the sliding lasts (the next ODE stretch chatters again within
+# _CALM_TIME) the period doubles up to _SLIDE_PERIOD_MAX and the window doubles too.
+# A step across which a control jumps by more than _JUMP of its range (a bang-bang
+# switch, seen at the step's end or at the _INSIDE fractions of it) is redone with
+# steps 16 times shorter, down to _JUMP_STEP, so that no step straddles a switch: the
+# solver's error estimate does not see a jump that falls between its stages. Steps are
+# at most _MAX_STEP time units (and 5 % of the time to cross the disk), so that a whole
+# rotation of the evader cannot hide between the points that are looked at. Every stretch starts with a step of _FIRST_STEP time units.
 _RTOL = 1e-11
 _ATOL = 1e-12
 _CHATTER_SPAN = 1e-6
@@ -292,6 +301,28 @@ _SLIDE_PERIOD = 1e-5
 _SLIDE_PERIOD_MAX = 1e-3
 _SLIDE_SAMPLES = 400
 _CALM_TIME = 0.1
+_JUMP = 0.25
+_JUMP_STEP = 1e-11
+_JUMP_REFINE = 16.0
+_FIRST_STEP = 1e-4
+_MAX_STEP = 1.0
+_INSIDE = np.array([0.25, 0.5, 0.75])
+
+
+def _first_step(unit: float, room: float) -> float:
+    """The solver's first step: _FIRST_STEP time units (scipy's own guess is not scale-free)."""
+    return min(_FIRST_STEP * unit, room)
+
+
+def _jumped(game: Game, before: np.ndarray, after: np.ndarray) -> bool:
+    """Whether a control changed by more than _JUMP of its range between two evaluations."""
+    vr = game.evader_speed
+    if abs(after[0] - before[0]) > 2 * _JUMP * vr or abs(after[1] - before[1]) > 2 * _JUMP * vr:
+        return True
+    if game.pursuer_speed > 0 and abs(after[2] - before[2]) > _JUMP * game.pursuer_speed:
+        return True
+    turn = abs(math.remainder(after[3] - before[3], TWO_PI))
+    return after[2] > 0 and before[2] > 0 and turn > _JUMP * math.pi
 
 
 def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
@@ -303,16 +334,21 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
     from scipy.integrate import DOP853  # deferred: scipy.integrate is heavy to import
     from scipy.optimize import brentq  # deferred: scipy.optimize is heavy to import
 
+    unit = game.half_axle / game.evader_speed  # the game's time unit b/V_r, s
+    atol = _ATOL * np.array([game.half_axle] * 4 + [1.0])  # m, m, m, m, rad
     breaks = sorted(
         set(_breakpoints(ctrl.evader, max_time)) | set(_breakpoints(ctrl.pursuer, max_time))
     )
     edges = [*breaks, max_time]
-    max_step = 0.05 * game.detection_radius / (game.evader_speed + game.pursuer_speed)
+    max_step = min(
+        0.05 * game.detection_radius / (game.evader_speed + game.pursuer_speed),
+        _MAX_STEP * unit,
+    )
     pieces: list[_Piece] = []
     slides: list[float] = []
     t, state = 0.0, state0
     escape = None
-    period = _SLIDE_PERIOD
+    period = _SLIDE_PERIOD * unit
     window = _SLIDE_SAMPLES * period
 
     def rhs(tt, y):
@@ -323,21 +359,46 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
 
     while escape is None and t < max_time:
         t_bound = next(e for e in edges if e > t)
-        solver = DOP853(rhs, t, state, t_bound, max_step=max_step, rtol=_RTOL, atol=_ATOL)
+        step = max_step
+        solver = DOP853(rhs, t, state, t_bound, max_step=step, rtol=_RTOL, atol=atol,
+                        first_step=_first_step(unit, t_bound - t))
         recent: deque[float] = deque([t], maxlen=_CHATTER_STEPS + 1)
         t_start = t
         g_old = float(_gap(game, state))
+        c_old = ctrl(t, state)
         chatter = False
         while solver.status == "running":
             msg = solver.step()
             if solver.status == "failed":
                 raise RuntimeError(f"the ODE integration failed at t = {solver.t!r} s: {msg}")
             t_old, t_new = solver.t_old, solver.t
+            c_new = ctrl(t_new, solver.y)
+            jump = _jumped(game, c_old, c_new)
+            if not jump and t_new - t_old > _JUMP_STEP * unit:
+                # a switch and a switch back inside one step: look inside it too
+                dense = solver.dense_output()
+                jump = any(
+                    _jumped(game, c_old, ctrl(tt, dense(tt)))
+                    for tt in t_old + (t_new - t_old) * _INSIDE
+                )
+            if jump and t_new - t_old > _JUMP_STEP * unit:
+                # a switch inside the step: redo it with shorter steps, down to _JUMP_STEP
+                step = (t_new - t_old) / _JUMP_REFINE
+                solver = DOP853(rhs, t_old, state, t_bound, max_step=step,
+                                first_step=min(step, t_bound - t_old), rtol=_RTOL, atol=atol)
+                continue
             dense = solver.dense_output()
-            g_new = float(_gap(game, solver.y))
+            y_new = solver.y.copy()
+            if jump and step < max_step and t_new < t_bound:
+                # across the switch in a step of at most _JUMP_STEP: back to full-length steps
+                step = max_step
+                solver = DOP853(rhs, t_new, y_new, t_bound, max_step=step, rtol=_RTOL, atol=atol,
+                                first_step=_first_step(unit, t_bound - t_new))
+            c_old = c_new
+            g_new = float(_gap(game, y_new))
             if g_old <= 0 < g_new:
-                root = brentq(lambda tt, d=dense: gap_at(d, tt), t_old, t_new, xtol=1e-15,
-                              rtol=4 * np.finfo(float).eps, maxiter=200)
+                root = brentq(lambda tt, d=dense: gap_at(d, tt), t_old, t_new,
+                              xtol=1e-15 * unit, rtol=4 * np.finfo(float).eps, maxiter=200)
                 escape = root
                 final = dense(root)
                 pieces.append(_Piece(t_old, root, _transposed(dense)))
@@ -346,14 +407,14 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
                 break
             pieces.append(_Piece(t_old, t_new, _transposed(dense)))
             g_old = g_new
-            t, state = t_new, solver.y.copy()
+            t, state = t_new, y_new
             recent.append(t_new)
-            if len(recent) > _CHATTER_STEPS and t_new - recent[0] < _CHATTER_SPAN:
+            if len(recent) > _CHATTER_STEPS and t_new - recent[0] < _CHATTER_SPAN * unit:
                 chatter = True
                 break
-        if not chatter or t - t_start > _CALM_TIME:
+        if not chatter or t - t_start > _CALM_TIME * unit:
             # a normal stretch: the next sliding starts fine again
-            period = _SLIDE_PERIOD
+            period = _SLIDE_PERIOD * unit
             window = _SLIDE_SAMPLES * period
         if escape is None and chatter:
             slides.append((t, period))
@@ -371,7 +432,7 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
                     break
                 state = propagate(game, state, controls, dur)
                 t += dur
-            period = min(2 * period, _SLIDE_PERIOD_MAX)
+            period = min(2 * period, _SLIDE_PERIOD_MAX * unit)
             window *= 2
     kept = np.asarray([b for b in breaks if b < t])
     return pieces, escape, kept, state, slides

@@ -239,11 +239,13 @@ def simulate(
         else:
             segments, escape = integrators.run_sampled(game, state0, ctrl, max_time, control_period)
             method = "sampled"
+        extra["steps"] = len(segments)
         t_end = escape if escape is not None else max_time
         times, states, controls, switch = _from_segments(game, segments, t_end, samples)
     else:
         pieces, escape, switch, final, slides = integrators.run_ode(game, state0, ctrl, max_time)
         extra["sliding_windows"] = slides
+        extra["steps"] = len(pieces)
         method = "ode"
         t_end = escape if escape is not None else pieces[-1].t1
         times = _sample_times(t_end, samples, np.append(switch, t_end))
