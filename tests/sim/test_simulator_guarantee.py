@@ -1,4 +1,6 @@
-"""The value is a guarantee: the optimal evader escapes by V against any pursuer (issue 17, defect 2).
+"""The value is a guarantee: the optimal evader escapes by V against any pursuer.
+
+Issue 17, defect 2.
 
 The ODE integrator used to step over the evader's switch from rotation to translation
 (a bang-bang jump that fell between the solver's stages), and the optimal evader then
@@ -32,7 +34,7 @@ def tolerance(game: Game, state) -> float:
 
 
 def test_the_audit_state_escapes_by_v():
-    """`simulate --state ... --rho-v 0 --rho-l 38.526 --pursuer stationary`: 21.77 s, V = 16.54 s."""
+    """`simulate --state ... --rho-v 0 --rho-l 38.526 --pursuer stationary`: was 21.77 s, V 16.54 s."""
     game = Game.from_ratios(0.0, 38.526)
     state = (-18.211859079185395, -14.83489915331267, 0.0, 0.0, -0.8697990007626117)
     for pursuer in ("stationary", "chase", "optimal"):

@@ -292,7 +292,8 @@ def _transposed(dense) -> Callable[[np.ndarray], np.ndarray]:
 # steps 16 times shorter, down to _JUMP_STEP, so that no step straddles a switch: the
 # solver's error estimate does not see a jump that falls between its stages. Steps are
 # at most _MAX_STEP time units (and 5 % of the time to cross the disk), so that a whole
-# rotation of the evader cannot hide between the points that are looked at. Every stretch starts with a step of _FIRST_STEP time units.
+# rotation of the evader cannot hide between the points that are looked at. Every
+# stretch starts with a step of _FIRST_STEP time units.
 _RTOL = 1e-11
 _ATOL = 1e-12
 _CHATTER_SPAN = 1e-6
