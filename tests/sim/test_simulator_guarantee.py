@@ -34,7 +34,7 @@ def tolerance(game: Game, state) -> float:
 
 
 def test_the_audit_state_escapes_by_v():
-    """`simulate --state ... --rho-v 0 --rho-l 38.526 --pursuer stationary`: was 21.77 s, V 16.54 s."""
+    """`simulate --state ... --rho-v 0 --rho-l 38.526 --pursuer stationary`: 21.77 s, V = 16.54."""
     game = Game.from_ratios(0.0, 38.526)
     state = (-18.211859079185395, -14.83489915331267, 0.0, 0.0, -0.8697990007626117)
     for pursuer in ("stationary", "chase", "optimal"):
