@@ -61,9 +61,10 @@ def realistic_to_reduced(
         ``y = (x_p-x_e) cos θ_e + (y_p-y_e) sin θ_e``.
     """
     xp, yp, xe, ye, th = broadcast_real(xp=xp, yp=yp, xe=xe, ye=ye, theta_e=theta_e)
-    dx, dy = xp - xe, yp - ye
-    s, c = np.sin(th), np.cos(th)
-    return dx * s - dy * c, dx * c + dy * s
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite or huge input: inf/NaN out
+        dx, dy = xp - xe, yp - ye
+        s, c = np.sin(th), np.cos(th)
+        return dx * s - dy * c, dx * c + dy * s
 
 
 def reduced_to_realistic(
@@ -88,8 +89,9 @@ def reduced_to_realistic(
         Pursuer position in the world, m.
     """
     x, y, xe, ye, th = broadcast_real(x=x, y=y, xe=xe, ye=ye, theta_e=theta_e)
-    s, c = np.sin(th), np.cos(th)
-    return xe + x * s + y * c, ye - x * c + y * s
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite or huge input: inf/NaN out
+        s, c = np.sin(th), np.cos(th)
+        return xe + x * s + y * c, ye - x * c + y * s
 
 
 def pursuer_heading_from_reduced(v2: ArrayLike, theta_e: ArrayLike) -> np.ndarray:

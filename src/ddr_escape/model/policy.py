@@ -24,10 +24,13 @@ __all__ = [
     "DEFAULT_GAME",
     "EPS",
     "FIGURE_FORMATS",
+    "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
     "MAX_RHO_L",
+    "MAX_PLAY_STEPS",
     "MAX_RHO_V",
+    "MAX_SAMPLES",
     "MAX_SCALE",
     "MAX_STATES",
     "MAX_SWEEP_VALUES",
@@ -71,6 +74,16 @@ MAX_SWEEP_VALUES = 1000
 MAX_CONTROL_PERIODS = 200_000
 """Most sample-and-hold periods in one simulated play of the command line."""
 
+# ---------------------------------------------------------------------- work limits (library)
+MAX_PLAY_STEPS = 1_000_000
+"""Most steps one simulated play may need: ``max_time`` over the ODE's longest step, or
+over the control period. ``simulate`` refuses a longer ``max_time`` up front, and caps its
+default horizon there."""
+MAX_SAMPLES = 1_000_000
+"""Most output samples of one simulated play."""
+MAX_BREAKPOINTS = 10_000
+"""Most breakpoints a strategy may declare for one play."""
+
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16
 """Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""
@@ -80,9 +93,12 @@ r_d (sin s, cos s))."""
 TRANSITION_TOL = 1e-13
 """States within this tolerance, relative to b + r_d, of the transition surface count as
 on it: both sides of the surface then agree."""
-ROTATION_SNAP = 1e-12
-"""A rotation shorter than this, relative to 1 + τ_s in units of b/V_r, is rounding:
-the state is on the transition surface."""
+ROTATION_SNAP = 256
+"""A rotation shorter than this many ulps of 1 + r/b (in units of b/V_r, r the state's
+distance from the origin) is the state's own rounding: the state is on the transition
+surface. (Until 0.2 it was 1e-12 (1 + τ_s), which at ρ_v near 1 and large ρ_l labelled
+most of the rotation region as the transition surface, so that the feedback translated
+where it should rotate.)"""
 NEWTON_ULPS = 4
 """The rotation solve stops once a Newton step is below this many ulps of s."""
 NEWTON_ITERATIONS = 60

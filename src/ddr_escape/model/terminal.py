@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .validation import as_real_array
+from .validation import as_real_array, quiet
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -32,11 +32,13 @@ __all__ = [
 TWO_PI = 2.0 * np.pi
 
 
+@quiet
 def usable_half_width(game: Game) -> float:
     """arccos(ρ_v): the half-width (rad) of each usable arc, centred at s = 0 and s = π."""
     return float(np.arccos(game.rho_v))
 
 
+@quiet
 def terminal_point(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The point r_d (sin s, cos s) of the target set (eq. 4), in m."""
     s = as_real_array("s", s)
@@ -44,6 +46,7 @@ def terminal_point(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     return r * np.sin(s), r * np.cos(s)
 
 
+@quiet
 def normal_velocity(game: Game, s: ArrayLike) -> np.ndarray:
     """min_u max_v n·f at terminal angle s, m/s: V_d^max - V_r^max |cos s| (eqs. 5-6).
 
@@ -54,12 +57,14 @@ def normal_velocity(game: Game, s: ArrayLike) -> np.ndarray:
     return game.pursuer_speed - game.evader_speed * np.abs(np.cos(s))
 
 
+@quiet
 def in_usable_part(game: Game, s: ArrayLike) -> np.ndarray:
     """Boolean array: whether terminal angle s (rad) is in the usable part, eq. (7)."""
     s = as_real_array("s", s)
     return np.abs(np.cos(s)) > game.rho_v
 
 
+@quiet
 def usable_part(game: Game) -> list[tuple[float, float]]:
     """The usable part as open intervals of s in [0, 2π), eq. (7).
 
@@ -74,6 +79,7 @@ def usable_part(game: Game) -> list[tuple[float, float]]:
     return [(0.0, a), (np.pi - a, np.pi + a), (TWO_PI - a, TWO_PI)]
 
 
+@quiet
 def usable_part_boundary(game: Game) -> np.ndarray:
     """The four angles of the boundary of the usable part (eq. 8), increasing, rad.
 

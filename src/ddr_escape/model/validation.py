@@ -6,12 +6,22 @@ it broke; nothing here is part of the public API.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from numbers import Real
+from typing import TypeVar
 
 import numpy as np
 
-__all__ = ["as_real_array", "broadcast", "broadcast_real", "check_real_scalar"]
+__all__ = [
+    "quiet",
+    "as_real_array",
+    "as_real_float",
+    "broadcast",
+    "broadcast_real",
+    "check_real_scalar",
+]
 
 
 def check_real_scalar(name: str, value: object) -> float:
@@ -38,6 +48,16 @@ def as_real_array(name: str, value: object) -> np.ndarray:
         arr = np.asarray(value)
     except Exception as exc:  # ragged nested sequences and the like
         raise ValueError(f"{name} must be a real number or an array of real numbers") from exc
+    if arr.dtype.kind == "O" and arr.size and all(
+        isinstance(v, int) and not isinstance(v, bool) for v in arr.flat
+    ):
+        # Python integers beyond int64: numpy keeps them as objects
+        try:
+            return arr.astype(np.float64)
+        except OverflowError:
+            raise ValueError(
+                f"{name} must be within the float range, got an integer too large for a float"
+            ) from None
     if arr.dtype.kind not in "biuf":
         kind = {"c": "complex", "O": "object", "U": "string", "S": "bytes"}.get(
             arr.dtype.kind, str(arr.dtype)
@@ -55,6 +75,39 @@ def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:
         raise ValueError(f"shapes do not broadcast: {shapes}") from exc
 
 
+def as_real_float(name: str, value: object) -> float:
+    """A plain real number (int, float or numpy scalar) as a float, NaN and inf kept.
+
+    The scalar twin of :func:`as_real_array`: the same ``ValueError`` for an integer
+    beyond the float range.
+    """
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        raise ValueError(
+            f"{name} must be within the float range, got an integer too large for a float"
+        ) from None
+
+
 def broadcast_real(**values: object) -> list[np.ndarray]:
     """Named inputs as float64 arrays (:func:`as_real_array`), broadcast together."""
     return broadcast(**{name: as_real_array(name, v) for name, v in values.items()})
+
+
+_F = TypeVar("_F", bound=Callable)
+
+
+def quiet(fn: _F) -> _F:
+    """Run ``fn`` with numpy's floating-point warnings off.
+
+    For the functions whose documentation says what non-finite input and
+    overflowing results give (NaN or inf): the number says it, a warning would only
+    be noise (and, in a caller that treats warnings as errors, a crash).
+    """
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return fn(*args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]

@@ -47,9 +47,11 @@ import numpy as np
 
 from ..model.dynamics import propagate
 from ..model.frames import realistic_to_reduced
+from ..model.policy import MAX_PLAY_STEPS, MAX_SAMPLES
 from ..model.validation import check_real_scalar
 from ..solution.value import Region, solve
-from . import integrators
+from . import escape as escape_rule
+from . import integrators, ode
 from .result import SimulationResult
 from .strategies import OptimalEvader, OptimalPursuer, evader_strategy, pursuer_strategy
 
@@ -80,6 +82,13 @@ def _check_state(initial_state: object) -> np.ndarray:
     arr = arr.astype(float)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{rule}, got {initial_state!r}")
+    with np.errstate(over="ignore"):
+        gap = np.hypot(arr[0] - arr[2], arr[1] - arr[3])
+    if not np.isfinite(gap):
+        raise ValueError(
+            "initial_state: the distance between the pursuer and the evader must be a finite "
+            f"float, got {initial_state!r}"
+        )
     return arr
 
 
@@ -126,9 +135,29 @@ def _from_segments(game: Game, segments: list[integrators.Segment], t_end: float
 
 
 def _default_max_time(game: Game, state0: np.ndarray, dispersal: str) -> float:
-    x, y = integrators.reduced_of(state0)
+    x, y = escape_rule.reduced_of(state0)
     v0 = float(solve(game, x, y, dispersal=dispersal).value)
     return 10.0 * v0 + game.detection_radius / (game.evader_speed - game.pursuer_speed)
+
+
+def _step_length(game: Game, exact: bool, control_period: float | None) -> float | None:
+    """The length (s) of one step of the play's integrator; None for the exact one."""
+    if exact:
+        return None
+    return control_period if control_period is not None else ode.ode_max_step(game)
+
+
+def _check_work(max_time: float, step: float | None, given: bool) -> float:
+    """``max_time``, within the work limit of MAX_PLAY_STEPS steps (the default is capped)."""
+    if step is None or max_time / step <= MAX_PLAY_STEPS:
+        return max_time
+    if not given:
+        return MAX_PLAY_STEPS * step
+    raise ValueError(
+        f"max_time must be at most {MAX_PLAY_STEPS} steps of {step:.6g} s "
+        f"({MAX_PLAY_STEPS * step:.6g} s; ddr_escape.model.policy.MAX_PLAY_STEPS), "
+        f"got {max_time!r}"
+    )
 
 
 # ---------------------------------------------------------------------------- public API
@@ -180,8 +209,12 @@ def simulate(
     ValueError
         For an invalid ``initial_state``, ``max_time``, ``control_period``,
         ``samples`` or ``dispersal``; an unknown strategy name (the message
-        lists the valid names); or a strategy returning NaN (the message names
-        the strategy and the time).
+        lists the valid names); a strategy returning anything but two real
+        numbers, or NaN (the message names the strategy and the time); or work
+        beyond the limits of :mod:`ddr_escape.model.policy`: more than
+        ``MAX_PLAY_STEPS`` steps (``max_time`` over the control period, or over
+        the ODE's longest step; the default horizon is capped there instead),
+        more than ``MAX_SAMPLES`` samples or ``MAX_BREAKPOINTS`` breakpoints.
 
     Notes
     -----
@@ -203,13 +236,14 @@ def simulate(
     state0 = _check_state(initial_state)
     if dispersal not in ("upper", "lower"):
         raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
-    if max_time is None:
-        max_time = _default_max_time(game, state0, dispersal)
-    max_time = _check_positive("max_time", max_time)
+    given = max_time is not None
+    if given:
+        max_time = _check_positive("max_time", max_time)
     if control_period is not None:
         control_period = _check_positive("control_period", control_period)
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
-        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
+            or not 2 <= samples <= MAX_SAMPLES):
+        raise ValueError(f"samples must be an integer in [2, {MAX_SAMPLES}], got {samples!r}")
     ev = _resolve(game, evader, "evader", dispersal)
     pu = _resolve(game, pursuer, "pursuer", dispersal)
     ctrl = integrators.Controller(game, ev, pu)
@@ -222,10 +256,13 @@ def simulate(
         and pu.game == game
         and ev.dispersal == pu.dispersal
     )
+    if not given:
+        max_time = _default_max_time(game, state0, dispersal)
+    max_time = _check_work(max_time, _step_length(game, exact, control_period), given)
     phase_dispersal = ev.dispersal if isinstance(ev, OptimalEvader) else dispersal
     extra: dict[str, Any] = {}
 
-    if integrators.escaped_at_start(game, state0):
+    if escape_rule.escaped_at_start(game, state0):
         times = np.zeros(1)
         states = state0[None, :].copy()
         controls = ctrl(0.0, state0)[None, :]
@@ -243,7 +280,7 @@ def simulate(
         t_end = escape if escape is not None else max_time
         times, states, controls, switch = _from_segments(game, segments, t_end, samples)
     else:
-        pieces, escape, switch, final, slides = integrators.run_ode(game, state0, ctrl, max_time)
+        pieces, escape, switch, final, slides = ode.run_ode(game, state0, ctrl, max_time)
         extra["sliding_windows"] = slides
         extra["steps"] = len(pieces)
         method = "ode"
@@ -272,9 +309,9 @@ def simulate(
     angle = usable = None
     if escape is not None:
         last = states[-1]
-        x, y = integrators.reduced_of(last)
+        x, y = escape_rule.reduced_of(last)
         angle = float(np.mod(math.atan2(x, y), TWO_PI))
-        usable = bool(integrators.on_usable_part(game, last))
+        usable = bool(escape_rule.on_usable_part(game, last))
     return SimulationResult(
         times=times,
         states=states,

@@ -34,7 +34,7 @@ import numpy as np
 from ..model.frames import wrap_angle
 from ..model.hamiltonian import switching_functions
 from ..model.terminal import in_usable_part
-from ..model.validation import as_real_array, broadcast
+from ..model.validation import as_real_array, broadcast, quiet
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -81,12 +81,14 @@ def _usable_s(game: Game, s: ArrayLike) -> np.ndarray:
     return wrap_angle(s)
 
 
+@quiet
 def terminal_wheel_speed(game: Game, s: ArrayLike) -> np.ndarray:
     """The wheel speed u1 = u2 (m/s) at the end of the game: -sgn(cos s) V_r^max (Sec. IV)."""
     s = _usable_s(game, s)
     return -np.sign(np.cos(s)) * game.evader_speed
 
 
+@quiet
 def costate_scale(game: Game, s: ArrayLike) -> np.ndarray:
     """μ(s) = 1/(V_r^max |cos s| - V_d^max), s/m: the factor that makes H = 0.
 
@@ -97,6 +99,7 @@ def costate_scale(game: Game, s: ArrayLike) -> np.ndarray:
     return 1.0 / (game.evader_speed * np.abs(np.cos(s)) - game.pursuer_speed)
 
 
+@quiet
 def primary_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The primary solution, eq. (18), in m.
 
@@ -109,6 +112,7 @@ def primary_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray,
     return reach * np.sin(s), reach * np.cos(s) + tau * terminal_wheel_speed(game, s)
 
 
+@quiet
 def switch_time(game: Game, s: ArrayLike) -> np.ndarray:
     """τ_s = |b cos s / (V_r^max sin s)|, eq. (20), in s; inf where sin s = 0."""
     s = _usable_s(game, s)
@@ -118,6 +122,7 @@ def switch_time(game: Game, s: ArrayLike) -> np.ndarray:
         return np.where(sin > 0, num / (game.evader_speed * sin), np.inf)
 
 
+@quiet
 def intersection_time(game: Game, s: ArrayLike) -> np.ndarray:
     """τ_i = r_d |cos s| / (V_r^max - V_d^max |cos s|), eq. (19), in s.
 
@@ -128,6 +133,7 @@ def intersection_time(game: Game, s: ArrayLike) -> np.ndarray:
     return game.detection_radius * c / (game.evader_speed - game.pursuer_speed * c)
 
 
+@quiet
 def exit_time_primary(game: Game, s: ArrayLike) -> np.ndarray:
     """Retro time (s) at which the primary line leaves the disk again (not in the paper).
 
@@ -144,6 +150,7 @@ def exit_time_primary(game: Game, s: ArrayLike) -> np.ndarray:
     return 2 * game.detection_radius * (vr * c - vd) / den
 
 
+@quiet
 def switching_wheel(game: Game, s: ArrayLike) -> np.ndarray:
     """Which wheel switches first on the primary trajectory ending at s: 1, 2 or 0 (Table I).
 
@@ -164,6 +171,7 @@ def switching_wheel(game: Game, s: ArrayLike) -> np.ndarray:
     return np.where(one, 1, np.where(two, 2, 0))
 
 
+@quiet
 def rotation_rate(game: Game, s: ArrayLike) -> np.ndarray:
     """ω = (u2* - u1*)/(2b) after the switch (rad/s), the factor in eqs. (21)-(24).
 
@@ -178,6 +186,7 @@ def rotation_rate(game: Game, s: ArrayLike) -> np.ndarray:
     return (u2 - u1) / (2 * game.half_axle)
 
 
+@quiet
 def switch_state(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """(x_s, y_s): the point of the transition surface of the trajectory ending at s, m.
 
@@ -190,6 +199,7 @@ def switch_state(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     return np.where(bad, np.nan, x), np.where(bad, np.nan, y)
 
 
+@quiet
 def switch_state_derivative(game: Game, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """d(x_s, y_s)/ds, m/rad, of :func:`switch_state`, for s in (0, arccos ρ_v).
 
@@ -211,6 +221,7 @@ def _phase_times(game: Game, s: np.ndarray, tau: np.ndarray):
     return s, tau, ts, rot
 
 
+@quiet
 def rotation_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The rotation phase, eq. (22) as corrected here, in m, for τ >= τ_s.
 
@@ -232,6 +243,7 @@ def rotation_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray
     return xs * c - ys * sn + vd * T * np.sin(phi), xs * sn + ys * c + vd * T * np.cos(phi)
 
 
+@quiet
 def retro_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The reduced state (x, y), m, of the optimal trajectory ending at s, τ s before the end.
 
@@ -263,6 +275,7 @@ def retro_state(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, n
     return np.where(prim, xp, xr), np.where(prim, yp, yr)
 
 
+@quiet
 def costate_angle(game: Game, s: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """φ(τ): λ = -μ (sin φ, cos φ); φ = s before the switch, s - ω(τ - τ_s) after (eq. 21)."""
     s = _usable_s(game, s)
@@ -270,6 +283,7 @@ def costate_angle(game: Game, s: ArrayLike, tau: ArrayLike) -> np.ndarray:
     return s - rotation_rate(game, s) * T
 
 
+@quiet
 def retro_costate(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Costate (λ_x, λ_y) along the trajectory, s/m, scaled so that H = 0.
 
@@ -281,6 +295,7 @@ def retro_costate(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray,
     return -mu * np.sin(phi), -mu * np.cos(phi)
 
 
+@quiet
 def retro_controls(
     game: Game, s: ArrayLike, tau: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -302,6 +317,7 @@ def retro_controls(
     return u1, u2, np.full_like(v2, game.pursuer_speed), v2
 
 
+@quiet
 def heading_change(game: Game, s: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """θ_e(τ) - θ_e(0), rad: the evader's world heading relative to its final one (eq. 23).
 
@@ -312,6 +328,7 @@ def heading_change(game: Game, s: ArrayLike, tau: ArrayLike) -> np.ndarray:
     return -rotation_rate(game, s) * T
 
 
+@quiet
 def pursuer_heading_offset(game: Game, s: ArrayLike) -> np.ndarray:
     """ψ_p - θ_e(0), rad in [0, 2π): the pursuer's constant world heading (eq. 24 ff.).
 
@@ -322,6 +339,7 @@ def pursuer_heading_offset(game: Game, s: ArrayLike) -> np.ndarray:
     return wrap_angle(-(s + np.pi))
 
 
+@quiet
 def exit_time_rotation(game: Game, s: ArrayLike) -> np.ndarray:
     """Rotation time T = τ - τ_s (s) at which the rotation phase leaves the disk.
 
@@ -348,6 +366,7 @@ def _folded(game: Game, s: np.ndarray) -> np.ndarray:
     return np.arctan2(np.abs(np.sin(s)), np.abs(np.cos(s)))
 
 
+@quiet
 def axis_time_rotation(game: Game, s: ArrayLike) -> np.ndarray:
     """Rotation time T = τ - τ_s (s) at which the rotation phase reaches the x-axis.
 
@@ -403,6 +422,7 @@ class Validity:
     reaches_axis: np.ndarray
 
 
+@quiet
 def validity(game: Game, s: ArrayLike) -> Validity:
     """End of validity of the trajectories ending at s, and its cause.
 
@@ -429,6 +449,7 @@ def validity(game: Game, s: ArrayLike) -> Validity:
     return Validity(end=end, in_rotation=in_rot, reaches_axis=axis)
 
 
+@quiet
 def end_of_validity(game: Game, s: ArrayLike) -> np.ndarray:
     """Retro time (s) at which the trajectory ending at s stops being optimal.
 

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import realistic_to_reduced, wrap_angle
-from ..model.validation import as_real_array
+from ..model.validation import as_real_array, as_real_float
 from . import scalar as _scalar
 from .value import Region, Solution, solve
 
@@ -68,7 +68,8 @@ def feedback(
         if dispersal not in ("upper", "lower"):
             raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
         # one state, as a control loop asks: the scalar fast path (same algorithm)
-        return tuple(np.float64(v) for v in _scalar.feedback(game, float(x), float(y), dispersal))
+        xf, yf = as_real_float("x", x), as_real_float("y", y)
+        return tuple(np.float64(v) for v in _scalar.feedback(game, xf, yf, dispersal))
     sol = solve(game, x, y, dispersal=dispersal)
     return solution_controls(game, sol, x, y)
 
@@ -149,9 +150,15 @@ def realistic_feedback(
     """
     args = (xp, yp, xe, ye, theta_e)
     if all(_is_plain_number(a) for a in args):
-        dx, dy = xp - xe, yp - ye
+        names = ("xp", "yp", "xe", "ye", "theta_e")
+        xp, yp, xe, ye, theta_e = (as_real_float(n, a) for n, a in zip(names, args, strict=True))
+        if not math.isfinite(theta_e):
+            return (np.float64(math.nan),) * 4  # as the array form: NaN in, NaN out
         sn, cs = math.sin(theta_e), math.cos(theta_e)
-        u1, u2, v1, v2 = feedback(game, dx * sn - dy * cs, dx * cs + dy * sn, dispersal=dispersal)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge poses: NaN, as arrays give
+            dx, dy = np.float64(xp) - xe, np.float64(yp) - ye
+            x, y = dx * sn - dy * cs, dx * cs + dy * sn
+        u1, u2, v1, v2 = feedback(game, x, y, dispersal=dispersal)
         return u1, u2, v1, np.float64(_scalar.wrap(theta_e - v2))
     x, y = realistic_to_reduced(xp, yp, xe, ye, theta_e)
     u1, u2, v1, v2 = feedback(game, x, y, dispersal=dispersal)

@@ -106,7 +106,7 @@ def _solve_folded_unit(game: Game, X: float, Y: float):
     cs = math.cos(s)
     T = max((beta - math.asin(min(b * cs / r, 1.0)) - s) / k, 0.0)
     tau_s = b * cs / (vr * math.sin(s))
-    if T <= ROTATION_SNAP * (1.0 + tau_s):  # on the transition surface up to rounding
+    if T <= ROTATION_SNAP * EPS * (1.0 + r / b):  # on the transition surface up to rounding
         T = 0.0
     return tau_s + T, s, T, tau_s, s + k * T, False
 
@@ -119,7 +119,9 @@ def feedback(
     if not (math.isfinite(x) and math.isfinite(y)):
         return math.nan, math.nan, math.nan, math.nan
     X, Y = abs(x), abs(y)
-    r = float(np.hypot(X, Y))  # np.hypot, as the vectorised path (math.hypot may differ by 1 ulp)
+    # np.hypot, as the vectorised path (math.hypot may differ by 1 ulp); a coordinate
+    # beyond r_d is outside, and skipping hypot there keeps huge states from overflowing
+    r = math.inf if X > rd or Y > rd else float(np.hypot(X, Y))
     if r > rd * (1 + CIRCLE_ULPS * EPS):
         u = -vr if y > 0 else vr
         return u, u, vd, wrap(math.atan2(-x, -y))

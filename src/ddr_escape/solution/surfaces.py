@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..model.validation import check_real_scalar
 from .characteristics import integrate_characteristic
 from .construction import switch_state
 from .value import rotation_range
@@ -123,7 +124,12 @@ def barrier(game: Game, duration: float | None = None, n: int = 200) -> Barrier:
                 game.evader_speed * np.sqrt(1 - game.rho_v**2)))
         else:
             duration = min(duration, game.half_axle / game.evader_speed)
-    tau = np.linspace(0.0, float(duration), int(n))
+    duration = check_real_scalar("duration", duration)
+    if not duration > 0:
+        raise ValueError(f"duration must be finite and > 0 s, got {duration!r}")
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 10**6:
+        raise ValueError(f"n must be an integer in [2, 1000000], got {n!r}")
+    tau = np.linspace(0.0, duration, int(n))
     init = None
     if game.rho_v == 0:
         # both switching functions vanish at s = π/2; the limit from inside the

@@ -112,8 +112,8 @@ def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     cs, sn = np.cos(s), np.sin(s)
     T = np.maximum((beta - np.arcsin(np.minimum(b * cs / r, 1.0)) - s) / k, 0.0)
     tau_s = b * cs / (game.evader_speed * sn)
-    # a rotation shorter than rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * (1.0 + tau_s), 0.0, T)
+    # a rotation shorter than the state's rounding: the state is on the transition surface
+    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r / b), 0.0, T)
     return tau_s + T, T, tau_s, s
 
 
@@ -220,7 +220,7 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     finite = np.isfinite(x) & np.isfinite(y)
     X = np.abs(x)
     Y = np.abs(y)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # huge states are outside
         radius = np.hypot(X, Y)
         inside = finite & (radius < rd)
         # within 4 ulp of the circle counts as on it (rounding of r_d (sin s, cos s))
@@ -338,7 +338,7 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
     X = np.abs(x)
     Y = np.abs(y)
     rd = game.detection_radius
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # huge states are outside
         radius = np.hypot(X, Y)
         todo = radius <= rd * (1 + CIRCLE_ULPS * EPS)
     out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
