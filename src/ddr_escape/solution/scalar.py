@@ -19,11 +19,13 @@ from ..model.parameters import unit_game
 from ..model.policy import (
     CIRCLE_ULPS,
     EPS,
+    NEAR_CIRCLE,
     NEWTON_ITERATIONS,
     NEWTON_ULPS,
     ROTATION_SNAP,
     TRANSITION_TOL,
 )
+from .compensated import circle_gap_one, product_difference_one
 from .rotation import rotation_range
 
 if TYPE_CHECKING:
@@ -70,8 +72,12 @@ def _solve_folded_unit(game: Game, X: float, Y: float):
     vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
     r = float(np.hypot(X, Y))
     a_coef = (vr - vd) * (vr + vd)
-    half_b = Y * vr - rd * vd
-    c = min((r - rd) * (r + rd), 0.0)
+    if r > NEAR_CIRCLE * rd:  # both cancel next to the circle (V_r = 1 here)
+        half_b = product_difference_one(Y, rd, vd)
+        c = min(circle_gap_one(X, Y, rd), 0.0)
+    else:
+        half_b = Y * vr - rd * vd
+        c = min((r - rd) * (r + rd), 0.0)
     if c == 0.0 and half_b >= 0.0:
         return 0.0, math.atan2(X, Y), 0.0, 0.0, math.atan2(X, Y), True
     disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))

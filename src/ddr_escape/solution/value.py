@@ -28,8 +28,9 @@ import numpy as np
 from ..model.frames import wrap_angle
 from ..model.parameters import GameParameters as Game
 from ..model.parameters import unit_game
-from ..model.policy import CIRCLE_ULPS, EPS, ROTATION_SNAP, TRANSITION_TOL
+from ..model.policy import CIRCLE_ULPS, EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
 from ..model.validation import as_real_array, broadcast
+from .compensated import circle_gap, product_difference
 from .rotation import rotation_range, solve_rotation
 
 if TYPE_CHECKING:
@@ -144,6 +145,11 @@ def _solve_folded_unit(game: Game, X: np.ndarray, Y: np.ndarray, full: bool):
     half_b = Y * vr - rd * vd
     # <= 0, without cancellation; clipped, for states put on the circle up to rounding
     c = np.minimum((r - rd) * (r + rd), 0.0)
+    near = np.nonzero(r > NEAR_CIRCLE * rd)[0]
+    if near.size:
+        # next to the circle both cancel: compensated arithmetic (V_r = 1 here)
+        c[near] = np.minimum(circle_gap(X[near], Y[near], rd), 0.0)
+        half_b[near] = product_difference(Y[near], rd, vd)
     disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         tau_p = np.where(half_b > 0, -c / (half_b + disc), (disc - half_b) / A)
