@@ -20,7 +20,7 @@ import tracemalloc
 
 import numpy as np
 
-from ddr_escape import Game
+from ddr_escape import Game, feedback
 from ddr_escape.solution import value as value_module
 
 GAMES = {
@@ -39,25 +39,42 @@ def states(game: Game, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return r * np.sin(th), r * np.cos(th)
 
 
-def measure(game: Game, n: int, seed: int = 0) -> dict[str, float]:
-    """Peak extra memory (bytes) and wall time of game.value on n states."""
+CALLS = {
+    "value": lambda game, x, y: game.value(x, y),
+    "solve": lambda game, x, y: game.solve(x, y),
+    "feedback": lambda game, x, y: feedback(game, x, y),
+    "region": lambda game, x, y: game.region(x, y),
+}
+
+
+def nbytes(out) -> int:
+    if isinstance(out, np.ndarray):
+        return out.nbytes
+    if isinstance(out, tuple):
+        return sum(a.nbytes for a in out)
+    return sum(a.nbytes for a in vars(out).values())  # a Solution
+
+
+def measure(game: Game, n: int, call: str = "value", seed: int = 0) -> dict[str, float]:
+    """Peak extra memory (bytes) and wall time of one call on n states."""
     x, y = states(game, n, seed)
-    game.value(x[:1000], y[:1000])  # warm up: rotation_range cache, thread pool imports
+    fn = CALLS[call]
+    fn(game, x[:1000], y[:1000])  # warm up: rotation_range cache, thread pool imports
     tracemalloc.start()
     try:
         tracemalloc.reset_peak()
         base = tracemalloc.get_traced_memory()[0]
         t0 = time.perf_counter()
-        out = game.value(x, y)
+        out = fn(game, x, y)
         elapsed = time.perf_counter() - t0
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    extra = peak - base - out.nbytes
+    extra = peak - base - nbytes(out)
     return {
         "states": n,
         "input_bytes": x.nbytes + y.nbytes,
-        "output_bytes": out.nbytes,
+        "output_bytes": nbytes(out),
         "peak_bytes": peak - base,
         "extra_bytes": extra,
         "extra_per_state": extra / n,
@@ -70,21 +87,23 @@ def main() -> None:
     parser.add_argument("--states", type=int, default=10_000_000)
     parser.add_argument("--game", choices=sorted(GAMES), default=None,
                         help="one game (default: all)")
+    parser.add_argument("--call", choices=sorted(CALLS), action="append",
+                        help="what to measure (repeatable; default: all four)")
     args = parser.parse_args()
     names = [args.game] if args.game else list(GAMES)
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, numpy {np.__version__}; "
           f"chunk {value_module._CHUNK}, workers {value_module._WORKERS}; "
           "tracemalloc (time includes its overhead)")
-    print("| game | states | inputs (MB) | output (MB) | peak beyond inputs (MB) "
+    print("| call | game | states | inputs (MB) | output (MB) | peak beyond inputs (MB) "
           "| extra beyond output (MB) | extra (B/state) | target | time (s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     worst = 0.0
-    for name in names:
-        m = measure(GAMES[name], args.states)
+    for call, name in ((c, g) for c in (args.call or list(CALLS)) for g in names):
+        m = measure(GAMES[name], args.states, call)
         worst = max(worst, m["extra_per_state"])
         mb = 1e-6
-        print(f"| {name} | {m['states']:,} | {m['input_bytes'] * mb:.1f} | "
+        print(f"| {call} | {name} | {m['states']:,} | {m['input_bytes'] * mb:.1f} | "
               f"{m['output_bytes'] * mb:.1f} | {m['peak_bytes'] * mb:.1f} | "
               f"{m['extra_bytes'] * mb:.1f} | {m['extra_per_state']:.2f} | "
               f"<= {TARGET:.0f} | {m['seconds']:.2f} |")

@@ -41,11 +41,15 @@ TWO_PI = 2.0 * np.pi
 # solver's error estimate does not see a jump that falls between its stages. Steps are
 # at most _MAX_STEP time units (and 5 % of the time to cross the disk), so that a whole
 # rotation of the evader cannot hide between the points that are looked at. Every
-# stretch starts with a step of _FIRST_STEP time units.
+# stretch starts with a step of _FIRST_STEP time units. _CHATTER_SWITCHES switches
+# within _SWITCH_SPAN time units are a sliding mode too (the feedback switching back
+# and forth across a surface), handled like the chattering above.
 _RTOL = 1e-11
 _ATOL = 1e-12
 _CHATTER_SPAN = 1e-6
 _CHATTER_STEPS = 30
+_CHATTER_SWITCHES = 4
+_SWITCH_SPAN = 1e-2
 _SLIDE_PERIOD = 1e-5
 _SLIDE_PERIOD_MAX = 1e-3
 _SLIDE_SAMPLES = 400
@@ -117,6 +121,7 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
         solver = DOP853(rhs, t, state, t_bound, max_step=step, rtol=_RTOL, atol=atol,
                         first_step=_first_step(unit, t_bound - t))
         recent: deque[float] = deque([t], maxlen=_CHATTER_STEPS + 1)
+        switches: deque[float] = deque(maxlen=_CHATTER_SWITCHES)
         t_start = t
         g_old = float(gap(game, state))
         c_old = ctrl(t, state)
@@ -149,6 +154,8 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
                 solver = DOP853(rhs, t_new, y_new, t_bound, max_step=step, rtol=_RTOL, atol=atol,
                                 first_step=_first_step(unit, t_bound - t_new))
             c_old = c_new
+            if jump:
+                switches.append(t_new)
             g_new = float(gap(game, y_new))
             if g_old <= 0 < g_new:
                 root = brentq(lambda tt, d=dense: gap_at(d, tt), t_old, t_new,
@@ -165,6 +172,9 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
             recent.append(t_new)
             if len(recent) > _CHATTER_STEPS and t_new - recent[0] < _CHATTER_SPAN * unit:
                 chatter = True
+                break
+            if len(switches) == _CHATTER_SWITCHES and t_new - switches[0] < _SWITCH_SPAN * unit:
+                chatter = True  # switching back and forth: a sliding mode, not a switch
                 break
         if not chatter or t - t_start > _CALM_TIME * unit:
             # a normal stretch: the next sliding starts fine again

@@ -21,9 +21,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import realistic_to_reduced, wrap_angle
-from ..model.validation import as_real_array, as_real_float
+from ..model.validation import as_real_array, as_real_float, broadcast
 from . import scalar as _scalar
-from .value import Region, Solution, solve
+from .value import Region, Solution, run_chunks, solve
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -70,8 +70,19 @@ def feedback(
         # one state, as a control loop asks: the scalar fast path (same algorithm)
         xf, yf = as_real_float("x", x), as_real_float("y", y)
         return tuple(np.float64(v) for v in _scalar.feedback(game, xf, yf, dispersal))
-    sol = solve(game, x, y, dispersal=dispersal)
-    return solution_controls(game, sol, x, y)
+    if dispersal not in ("upper", "lower"):
+        raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
+    x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
+    xf, yf = x.ravel(), y.ravel()
+    outs = [np.empty(xf.size) for _ in range(4)]
+
+    def work(i: int, j: int) -> None:  # chunk by chunk: memory bounded as for the value
+        sol = solve(game, xf[i:j], yf[i:j], dispersal=dispersal)
+        for out, control in zip(outs, solution_controls(game, sol, xf[i:j], yf[i:j]), strict=True):
+            out[i:j] = control
+
+    run_chunks(xf.size, work)
+    return tuple(out.reshape(x.shape) for out in outs)  # type: ignore[return-value]
 
 
 def solution_controls(

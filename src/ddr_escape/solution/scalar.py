@@ -131,7 +131,7 @@ def feedback(
     if r > rd * (1 + CIRCLE_ULPS * EPS):
         u = -vr if y > 0 else vr
         return u, u, vd, wrap(math.atan2(-x, -y))
-    if r > rd:  # within rounding outside: onto the circle, as value._onto_circle
+    if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
         X, Y = X * (rd / r), Y * (rd / r)
         if float(np.hypot(X, Y)) > rd:
             X = float(np.nextafter(X, 0.0))

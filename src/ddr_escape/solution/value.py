@@ -28,10 +28,10 @@ import numpy as np
 from ..model.frames import wrap_angle
 from ..model.parameters import GameParameters as Game
 from ..model.parameters import unit_game
-from ..model.policy import CIRCLE_ULPS, EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
+from ..model.policy import CIRCLE_ULPS, EPS
 from ..model.validation import as_real_array, broadcast
-from .compensated import circle_gap, product_difference
-from .rotation import rotation_range, solve_rotation
+from .folded import onto_circle, solve_folded
+from .rotation import rotation_range
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -101,94 +101,6 @@ class Solution:
     rotation_rate: np.ndarray
 
 
-def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
-    """Value, rotation time, switch time and terminal angle of folded rotation-region states."""
-    b, k = game.half_axle, game.turn_rate
-    s_c, s_d = rotation_range(game)
-    beta = np.arctan2(X, Y)
-    # the residual needs b cos s <= r
-    hi = np.full(r.size, s_d)
-    lo = np.minimum(np.maximum(s_c, np.arccos(np.minimum(r / b, 1.0))), hi)
-    s = solve_rotation(game, lo, hi, r, beta)
-    cs, sn = np.cos(s), np.sin(s)
-    T = np.maximum((beta - np.arcsin(np.minimum(b * cs / r, 1.0)) - s) / k, 0.0)
-    tau_s = b * cs / (game.evader_speed * sn)
-    # a rotation shorter than the state's rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r / b), 0.0, T)
-    return tau_s + T, T, tau_s, s
-
-
-def _solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
-    """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
-
-    With ``full=False`` only the value is computed (the hot path of :func:`value`).
-    The work is done in the units of :func:`unit_game`.
-    """
-    b, time_unit = game.half_axle, game.half_axle / game.evader_speed
-    out = _solve_folded_unit(unit_game(game), X / b, Y / b, full)
-    if not full:
-        return out * time_unit
-    value, s, rot_t, trans_t, phi, mu, primary, transition = out
-    return (
-        value * time_unit, s, rot_t * time_unit, trans_t * time_unit, phi,
-        mu / game.evader_speed, primary, transition,
-    )
-
-
-def _solve_folded_unit(game: Game, X: np.ndarray, Y: np.ndarray, full: bool):
-    """:func:`_solve_folded` for a game with V_r = b = 1."""
-    vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
-    n = X.size
-    r = np.hypot(X, Y)
-    # ---- primary candidate: the positive root of the quadratic in τ.
-    A = (vr - vd) * (vr + vd)
-    half_b = Y * vr - rd * vd
-    # <= 0, without cancellation; clipped, for states put on the circle up to rounding
-    c = np.minimum((r - rd) * (r + rd), 0.0)
-    near = np.nonzero(r > NEAR_CIRCLE * rd)[0]
-    if near.size:
-        # next to the circle both cancel: compensated arithmetic (V_r = 1 here)
-        c[near] = np.minimum(circle_gap(X[near], Y[near], rd), 0.0)
-        half_b[near] = product_difference(Y[near], rd, vd)
-    disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tau_p = np.where(half_b > 0, -c / (half_b + disc), (disc - half_b) / A)
-    # On the circle at the boundary of the usable part both c and half_b vanish.
-    tau_p = np.where((c == 0) & (half_b >= 0), 0.0, tau_p)
-    reach = rd + tau_p * vd
-    sin_p = X / reach
-    cos_p = (Y + tau_p * vr) / reach
-    # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
-    slack = b * cos_p - tau_p * vr * sin_p
-    # states within rounding of the transition surface count as on it (both sides agree)
-    tol = TRANSITION_TOL * (b + rd)
-    primary = ((cos_p > game.rho_v) & (slack >= -tol)) | (tau_p == 0)
-    if not full:
-        value = tau_p
-        todo = np.nonzero(~primary)[0]
-        if todo.size:
-            value[todo] = _rotation_value(game, r[todo], X[todo], Y[todo])[0]
-        return value
-    s = np.arctan2(sin_p, cos_p)
-    rot_t = np.zeros(n)
-    trans_t = tau_p.copy()
-    phi = s.copy()
-    transition = primary & (np.abs(slack) <= tol) & (tau_p > 0)
-    # ---- rotation region: solve G(s) = 0 on the rotation range.
-    todo = np.nonzero(~primary)[0]
-    if todo.size:
-        T, tau_s, sr = _rotation_value(game, r[todo], X[todo], Y[todo])[1:]
-        transition[todo] = T == 0
-        s[todo] = sr
-        rot_t[todo] = T
-        trans_t[todo] = tau_s
-        phi[todo] = sr + game.turn_rate * T
-    value = trans_t + rot_t
-    with np.errstate(divide="ignore"):
-        mu = 1.0 / (vr * np.cos(s) - vd)
-    return value, s, rot_t, trans_t, phi, mu, primary, transition
-
-
 def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -> Solution:
     """Optimal play from reduced states (x, y): value, region, phases, gradient.
 
@@ -219,8 +131,21 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
         raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
     x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
     shape = x.shape
-    x = x.ravel()
-    y = y.ravel()
+    xf, yf = x.ravel(), y.ravel()
+    outs = [np.empty(xf.size) for _ in _FIELDS[:-1]] + [np.empty(xf.size, dtype=np.int8)]
+    run_chunks(xf.size, lambda i, j: _solve_chunk(
+        game, xf[i:j], yf[i:j], dispersal, [o[i:j] for o in outs]
+    ))
+    fields = dict(zip(_FIELDS, (o.reshape(shape) for o in outs), strict=True))
+    return Solution(**fields)
+
+
+_FIELDS = ("value", "terminal_angle", "rotation_time", "translation_time", "costate_angle",
+           "gradient_x", "gradient_y", "rotation_rate", "region")
+
+
+def _solve_chunk(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str, outs) -> None:
+    """:func:`solve` of one flat chunk of states, written into ``outs`` (_FIELDS order)."""
     n = x.size
     rd = game.detection_radius
     finite = np.isfinite(x) & np.isfinite(y)
@@ -234,7 +159,7 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     # Points on the circle are solved like inside ones: 0 on the usable part,
     # the limit from inside elsewhere.
     todo = inside | on_circle
-    X[todo], Y[todo] = _onto_circle(X[todo], Y[todo], radius[todo], rd)
+    X[todo], Y[todo] = onto_circle(X[todo], Y[todo], radius[todo], rd)
     value = np.where(finite, 0.0, np.nan)
     s = np.full(n, np.nan)
     rot_t = np.where(finite, 0.0, np.nan)
@@ -244,7 +169,7 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     reg = np.where(finite, Region.ESCAPED, Region.INVALID).astype(np.int8)
     idx = np.nonzero(todo)[0]
     if idx.size:
-        v, sf, rt, tt, ph, m, prim, trans = _solve_folded(game, X[idx], Y[idx])
+        v, sf, rt, tt, ph, m, prim, trans = solve_folded(game, X[idx], Y[idx])
         escaped = v <= 0
         value[idx] = v
         rot_t[idx] = rt
@@ -274,20 +199,8 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     gx = np.where(finite & np.isnan(gx), 0.0, gx)
     gy = np.where(finite & np.isnan(gy), 0.0, gy)
 
-    def shaped(a):
-        return a.reshape(shape)
-
-    return Solution(
-        value=shaped(value),
-        region=shaped(reg),
-        terminal_angle=shaped(s),
-        rotation_time=shaped(rot_t),
-        translation_time=shaped(trans_t),
-        costate_angle=shaped(phi),
-        gradient_x=shaped(gx),
-        gradient_y=shaped(gy),
-        rotation_rate=shaped(w),
-    )
+    for out, field in zip(outs, (value, s, rot_t, trans_t, phi, gx, gy, w, reg), strict=True):
+        out[:] = field
 
 
 def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
@@ -318,25 +231,27 @@ def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     shape = x.shape
     xf, yf = x.ravel(), y.ravel()
     out = np.empty(xf.size)
-    starts = range(0, xf.size, _CHUNK)
-    if xf.size <= _CHUNK or _WORKERS == 1:
-        for i in starts:
-            _value_chunk(game, xf[i : i + _CHUNK], yf[i : i + _CHUNK], out[i : i + _CHUNK])
-    else:
-        # numpy releases the GIL inside ufuncs: chunks run in parallel, and the
-        # temporaries stay small (bounded memory whatever the input size)
-        with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
-            list(pool.map(
-                lambda i: _value_chunk(
-                    game, xf[i : i + _CHUNK], yf[i : i + _CHUNK], out[i : i + _CHUNK]
-                ),
-                starts,
-            ))
+    run_chunks(xf.size, lambda i, j: _value_chunk(game, xf[i:j], yf[i:j], out[i:j]))
     return out.reshape(shape)
 
 
 _CHUNK = 1 << 16
 _WORKERS = max(1, min(os.cpu_count() or 1, 8))
+
+
+def run_chunks(n: int, work) -> None:
+    """Call ``work(i, j)`` on consecutive chunks [i, j) of n states, on a thread pool.
+
+    numpy releases the GIL inside ufuncs: chunks run in parallel, and the
+    temporaries stay small (bounded memory whatever the input size).
+    """
+    starts = range(0, n, _CHUNK)
+    if n <= _CHUNK or _WORKERS == 1:
+        for i in starts:
+            work(i, min(i + _CHUNK, n))
+        return
+    with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
+        list(pool.map(lambda i: work(i, min(i + _CHUNK, n)), starts))
 
 
 def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
@@ -350,20 +265,8 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
     out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
     idx = np.nonzero(todo)[0]
     if idx.size:
-        Xi, Yi = _onto_circle(X[idx], Y[idx], radius[idx], rd)
-        out[idx] = _solve_folded(game, Xi, Yi, full=False)
-
-
-def _onto_circle(X, Y, radius, rd):
-    """Points within 4 ulp outside the circle moved onto it (rounding of r_d (sin s, cos s))."""
-    out = np.nonzero(radius > rd)[0]
-    if out.size:
-        X, Y = X.copy(), Y.copy()
-        scale = rd / radius[out]
-        xo, yo = X[out] * scale, Y[out] * scale
-        X[out] = np.where(np.hypot(xo, yo) > rd, np.nextafter(xo, 0), xo)
-        Y[out] = yo
-    return X, Y
+        Xi, Yi = onto_circle(X[idx], Y[idx], radius[idx], rd)
+        out[idx] = solve_folded(game, Xi, Yi, full=False)
 
 
 def value_and_gradient(
@@ -382,4 +285,13 @@ def value_and_gradient(
 
 def region(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     """:class:`Region` codes (int8) of reduced states (x, y) in m."""
-    return solve(game, x, y).region
+    x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
+    xf, yf = x.ravel(), y.ravel()
+    out = np.empty(xf.size, dtype=np.int8)
+
+    def work(i: int, j: int) -> None:
+        outs = [np.empty(j - i) for _ in _FIELDS[:-1]] + [out[i:j]]
+        _solve_chunk(game, xf[i:j], yf[i:j], "upper", outs)
+
+    run_chunks(xf.size, work)
+    return out.reshape(x.shape)
