@@ -31,6 +31,7 @@ from .analysis.sweep import sweep, write_csv
 from .game import Game
 from .model.frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
 from .model.parameters import GameParameters
+from .sim.controllers import EvaderController, PursuerController
 from .sim.result import SimulationResult
 from .sim.simulator import simulate
 from .sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
@@ -41,7 +42,9 @@ from .solution.value import Region, Solution, solve, value_and_gradient
 
 __all__ = [
     "EVADER_STRATEGIES",
+    "EvaderController",
     "PURSUER_STRATEGIES",
+    "PursuerController",
     "Game",
     "GameParameters",
     "Region",
