@@ -14,7 +14,6 @@ from ..analysis.tables import format_number as fmt
 from ..model.parameters import GameParameters
 from ..model.terminal import usable_part
 from ..sim.result import SimulationResult
-from ..solution.value import Region, solve
 
 __all__ = [
     "PROG",
@@ -105,20 +104,17 @@ def usable_part_text(game: GameParameters) -> str:
 
 
 def phase_durations(game: GameParameters, result: SimulationResult) -> str:
-    """'rotation 0.604 s, primary 3.233 s': time spent in each region during a play.
+    """'rotation 0.604 s, translation 3.233 s': how long the evader did what during a play.
 
-    Each interval between two samples is labelled by the region of the midpoint of
-    its reduced states (the samples themselves may lie on a surface, or on the
-    wrong side of it by rounding; the simulator puts a sample at every switch).
+    Each interval between two samples is labelled by the phase of its first sample
+    (:attr:`SimulationResult.phases`, read off the controls in force from that
+    sample on), so a robot that never turns never shows a rotation, whatever the
+    optimal partition's region of its states (``result.regions``).
     """
     times = np.asarray(result.times, dtype=float)
-    reduced = np.asarray(result.reduced, dtype=float)
     if times.size < 2:
         return ""
-    mid = 0.5 * (reduced[1:] + reduced[:-1])
-    labels = solve(game, mid[:, 0], mid[:, 1]).region
     durations: dict[str, float] = {}
-    for label, dt in zip(labels, np.diff(times), strict=True):
-        name = Region(int(label)).name.lower()
-        durations[name] = durations.get(name, 0.0) + float(dt)
+    for label, dt in zip(result.phases[:-1], np.diff(times), strict=True):
+        durations[label] = durations.get(label, 0.0) + float(dt)
     return ", ".join(f"{name} {fmt(d, 4)} s" for name, d in durations.items() if d > 0)

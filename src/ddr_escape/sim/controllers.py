@@ -257,7 +257,7 @@ class PursuerController(_Controller):
     def velocity(
         self, pursuer_xy: Sequence[float], evader_pose: Sequence[float]
     ) -> tuple[float, float]:
-        """The pursuer's world velocity (v_x, v_y), m/s; arguments as :meth:`EvaderController.wheels`."""
+        """The pursuer's world velocity (v_x, v_y), m/s; arguments as in ``wheels``."""
         speed, psi = self.command(pursuer_xy, evader_pose)
         return speed * math.cos(psi), speed * math.sin(psi)
 

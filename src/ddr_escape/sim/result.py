@@ -1,17 +1,57 @@
-"""The result of a simulated play, and its files: CSV (one row per sample) and JSON."""
+"""The result of a simulated play, and its files: CSV (one row per sample), JSON and NPZ.
+
+Every file carries the units and the game's parameters: the CSV in ``#`` comment
+lines before its header row, the JSON and NPZ in a metadata block. JSON and NPZ
+round-trip exactly (:meth:`SimulationResult.from_json`, :meth:`SimulationResult.from_npz`):
+JSON writes each float as its shortest repr, which reads back bit for bit, and
+NPZ stores the arrays themselves. Every file is written atomically
+(:mod:`ddr_escape.model.atomic`).
+"""
 
 from __future__ import annotations
 
 import csv
+import io
 import json
+import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from ..model.atomic import atomic_path, atomic_write
 from ..model.parameters import GameParameters as Game
 
-__all__ = ["SimulationResult"]
+__all__ = ["FORMAT", "PHASES", "UNITS", "SimulationResult"]
+
+FORMAT = "ddr-escape.simulation/1"
+"""The name and version of the JSON and NPZ layouts."""
+
+PHASES = ("translation", "rotation", "turning", "stopped", "escaped")
+"""Phase labels, read off the evader's applied wheel speeds: u1 = u2 != 0 translation,
+u1 = -u2 != 0 rotation in place, both 0 stopped, anything else turning (an arc);
+"escaped" only for a play that starts escaped."""
+
+UNITS: dict[str, str] = {
+    "t": "s",
+    "xp": "m",
+    "yp": "m",
+    "xe": "m",
+    "ye": "m",
+    "theta_e": "rad (counter-clockwise from world x)",
+    "x": "m (reduced, eq. 2)",
+    "y": "m (reduced, eq. 2)",
+    "u1": "m/s (left wheel)",
+    "u2": "m/s (right wheel)",
+    "pursuer_speed": "m/s",
+    "pursuer_heading": "rad (world, counter-clockwise from x, in [0, 2 pi))",
+    "phase": "label from the applied controls (" + ", ".join(PHASES) + ")",
+    "region": "region of the optimal partition at the reduced state",
+}
+"""Units of the CSV columns (and of the JSON/NPZ arrays of the same names)."""
+
+_ARRAYS = ("times", "states", "reduced", "controls", "switch_times")
 
 _CSV_COLUMNS = (
     "t",
@@ -27,6 +67,7 @@ _CSV_COLUMNS = (
     "pursuer_speed",
     "pursuer_heading",
     "phase",
+    "region",
 )
 
 
@@ -49,9 +90,14 @@ class SimulationResult:
         instant, the controls in force just before it). Clipped to the
         admissible sets.
     phases : tuple of str
-        Region of each sample's reduced state, :class:`~ddr_escape.solution.value.Region`
-        names in lower case ("primary", "rotation", "transition", "dispersal",
-        "escaped").
+        What the evader does from each sample on, read off the applied controls
+        (:data:`PHASES`): "translation", "rotation", "turning", "stopped"
+        ("escaped" for a play that starts escaped).
+    regions : tuple of str
+        Region of the optimal partition at each sample's reduced state,
+        :class:`~ddr_escape.solution.value.Region` names in lower case ("primary",
+        "rotation", "transition", "dispersal", "escaped"): where the state is,
+        whatever the players do.
     escape_time : float or None
         Time of escape, s; None if the evader had not escaped by ``max_time``.
     escape_angle : float or None
@@ -91,17 +137,28 @@ class SimulationResult:
     control_period: float | None
     max_time: float
     extra: dict[str, Any] = field(default_factory=dict)
+    regions: tuple[str, ...] = ()
 
     @property
     def escaped(self) -> bool:
         """Whether the evader escaped before ``max_time``."""
         return self.escape_time is not None
 
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dict: metadata and one list per column (SI units)."""
+    def __repr__(self) -> str:
         g = self.game
+        end = "no escape" if self.escape_time is None else f"escape_time={self.escape_time:.6g} s"
+        return (
+            f"SimulationResult({self.evader} vs {self.pursuer}, {end}, "
+            f"{self.times.size} samples, method={self.method!r}, game=(V_r={g.evader_speed:g}, "
+            f"V_d={g.pursuer_speed:g}, b={g.half_axle:g}, r_d={g.detection_radius:g}))"
+        )
+
+    # ------------------------------------------------------------------ dict and JSON
+    def _metadata(self) -> dict[str, Any]:
         return {
-            "game": g.as_dict(),
+            "format": FORMAT,
+            "units": dict(UNITS),
+            "game": self.game.as_dict(),
             "evader": self.evader,
             "pursuer": self.pursuer,
             "method": self.method,
@@ -110,35 +167,170 @@ class SimulationResult:
             "escape_time": self.escape_time,
             "escape_angle": self.escape_angle,
             "escape_on_usable_part": self.escape_on_usable_part,
-            "switch_times": self.switch_times.tolist(),
-            "times": self.times.tolist(),
-            "states": self.states.tolist(),
-            "reduced": self.reduced.tolist(),
-            "controls": self.controls.tolist(),
-            "phases": list(self.phases),
+            "extra": _jsonable(self.extra),
         }
 
-    def to_json(self, path: str | Any) -> None:
-        """Write :meth:`to_dict` as JSON to ``path``."""
-        with open(path, "w", encoding="utf-8") as fh:
-            json.dump(self.to_dict(), fh)
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict: the metadata block and one list per array (SI units).
 
-    def to_csv(self, path: str | Any) -> None:
-        """Write one row per sample to ``path``.
+        Non-finite numbers become null (NaN) or the strings "Infinity"/"-Infinity",
+        so that the JSON is standard.
+        """
+        out = self._metadata()
+        for name in _ARRAYS:
+            out[name] = _jsonable(getattr(self, name))
+        out["phases"] = list(self.phases)
+        out["regions"] = list(self.regions)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SimulationResult:
+        """The result of :meth:`to_dict` (exactly)."""
+        if data.get("format") != FORMAT:
+            raise ValueError(f"not a {FORMAT} result (format {data.get('format')!r})")
+        g = data["game"]
+        arrays = {}
+        for name in _ARRAYS:
+            arr = np.array(_unjson(data[name]), dtype=float)
+            arrays[name] = arr.reshape((-1, 5) if name == "states" else
+                                       (-1, 2) if name == "reduced" else
+                                       (-1, 4) if name == "controls" else (-1,))
+        return cls(
+            **arrays,
+            phases=tuple(data["phases"]),
+            regions=tuple(data.get("regions", ())),
+            escape_time=data["escape_time"],
+            escape_angle=data["escape_angle"],
+            escape_on_usable_part=data["escape_on_usable_part"],
+            game=Game(g["evader_speed"], g["pursuer_speed"], g["half_axle"],
+                      g["detection_radius"]),
+            evader=data["evader"],
+            pursuer=data["pursuer"],
+            method=data["method"],
+            control_period=data["control_period"],
+            max_time=data["max_time"],
+            extra=data.get("extra", {}),
+        )
+
+    def to_json(self, path: str | os.PathLike[str] | None = None, *, indent: int | None = None
+                ) -> str | None:
+        """Write :meth:`to_dict` as JSON to ``path`` (atomically); without a path, return it."""
+        text = json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+        if path is None:
+            return text
+        with atomic_write(path) as fh:
+            fh.write(text)
+        return None
+
+    @classmethod
+    def from_json(cls, source: str | os.PathLike[str]) -> SimulationResult:
+        """Read a result written by :meth:`to_json`: a path, or the JSON text itself."""
+        text = str(source)
+        if not text.lstrip().startswith("{"):
+            with open(source, encoding="utf-8") as fh:
+                text = fh.read()
+        return cls.from_dict(json.loads(text))
+
+    # ------------------------------------------------------------------ NPZ
+    def to_npz(self, path: str | os.PathLike[str]) -> None:
+        """Write the arrays and a JSON metadata block to a ``.npz`` file (atomically)."""
+        meta = json.dumps(self._metadata(), allow_nan=False)
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez(
+                fh,
+                metadata=np.array(meta),
+                phases=np.array(self.phases, dtype=str),
+                regions=np.array(self.regions, dtype=str),
+                **{name: np.asarray(getattr(self, name), dtype=float) for name in _ARRAYS},
+            )
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    @classmethod
+    def from_npz(cls, path: str | os.PathLike[str]) -> SimulationResult:
+        """Read a result written by :meth:`to_npz` (exactly; no pickles)."""
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["metadata"]))
+            meta.update({name: data[name] for name in _ARRAYS})
+            meta["phases"] = [str(p) for p in data["phases"]]
+            meta["regions"] = [str(p) for p in data["regions"]]
+        arrays = {name: meta.pop(name) for name in _ARRAYS}
+        out = cls.from_dict({**meta, **{k: [] for k in _ARRAYS}})
+        for name, arr in arrays.items():
+            object.__setattr__(out, name, np.array(arr, dtype=float))
+        return out
+
+    # ------------------------------------------------------------------ CSV
+    def header_lines(self) -> list[str]:
+        """The ``#`` comment lines of the CSV: the game's parameters and the units."""
+        g = self.game
+        lines = [
+            f"# {FORMAT}: one row per sample of a simulated play",
+            f"# game: evader_speed={g.evader_speed!r} m/s, pursuer_speed={g.pursuer_speed!r} m/s, "
+            f"half_axle={g.half_axle!r} m, detection_radius={g.detection_radius!r} m",
+            f"# evader={self.evader}, pursuer={self.pursuer}, method={self.method}, "
+            f"control_period={self.control_period!r} s, escape_time={self.escape_time!r} s",
+            "# units: " + "; ".join(f"{k} {v}" for k, v in UNITS.items()),
+        ]
+        return lines
+
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
+        """Write one row per sample to ``path`` (atomically), after ``#`` comment lines.
 
         Columns: t (s), xp, yp, xe, ye (m), theta_e (rad), x, y (m, reduced),
-        u1, u2 (m/s), pursuer_speed (m/s), pursuer_heading (rad), phase.
+        u1, u2 (m/s), pursuer_speed (m/s), pursuer_heading (rad), phase (from
+        the applied controls), region (of the optimal partition). Read it with
+        ``numpy.genfromtxt(path, delimiter=",", names=True, dtype=None)`` (which
+        skips the ``#`` lines) or ``pandas.read_csv(path, comment="#")``.
         """
-        with open(path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(_CSV_COLUMNS)
-            for k in range(self.times.size):
-                w.writerow(
-                    [
-                        repr(float(self.times[k])),
-                        *(repr(float(v)) for v in self.states[k]),
-                        *(repr(float(v)) for v in self.reduced[k]),
-                        *(repr(float(v)) for v in self.controls[k]),
-                        self.phases[k],
-                    ]
-                )
+        regions = self.regions or ("",) * self.times.size
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(_CSV_COLUMNS)
+        for k in range(self.times.size):
+            w.writerow(
+                [
+                    repr(float(self.times[k])),
+                    *(repr(float(v)) for v in self.states[k]),
+                    *(repr(float(v)) for v in self.reduced[k]),
+                    *(repr(float(v)) for v in self.controls[k]),
+                    self.phases[k],
+                    regions[k],
+                ]
+            )
+        with atomic_write(path, newline="") as fh:
+            fh.write("\n".join(self.header_lines()) + "\n")
+            fh.write(buf.getvalue())
+
+
+def _jsonable(value: Any) -> Any:
+    """Arrays to lists; NaN to None and infinities to strings (standard JSON)."""
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, float | np.floating):
+        v = float(value)
+        if math.isnan(v):
+            return None
+        if math.isinf(v):
+            return "Infinity" if v > 0 else "-Infinity"
+        return v
+    if isinstance(value, np.integer | np.bool_):
+        return value.item()
+    return value
+
+
+def _unjson(value: Any) -> Any:
+    """The inverse of :func:`_jsonable` for numeric lists."""
+    if isinstance(value, list):
+        return [_unjson(v) for v in value]
+    if value is None:
+        return math.nan
+    if value == "Infinity":
+        return math.inf
+    if value == "-Infinity":
+        return -math.inf
+    return value

@@ -100,10 +100,28 @@ def _sample_times(t_end: float, samples: int, extra: np.ndarray) -> np.ndarray:
     return times[(times >= 0) & (times <= t_end)]
 
 
-def _phases(game: Game, reduced: np.ndarray, dispersal: str) -> tuple[str, ...]:
+def _regions(game: Game, reduced: np.ndarray, dispersal: str) -> tuple[str, ...]:
+    """The optimal partition's region of each reduced state (where the state is)."""
     codes = solve(game, reduced[:, 0], reduced[:, 1], dispersal=dispersal).region
     names = {int(r): r.name.lower() for r in Region}
     return tuple(names[int(c)] for c in codes)
+
+
+def _phases(game: Game, controls: np.ndarray, escaped_at_start: bool) -> tuple[str, ...]:
+    """What the evader does from each sample on, read off the applied wheel speeds.
+
+    u1 = u2 != 0 is a translation, u1 = -u2 != 0 a rotation in place, both 0 a stop,
+    anything else an arc ("turning"); equalities to 1e-9 V_r (see ``result.PHASES``).
+    """
+    if escaped_at_start:
+        return ("escaped",) * controls.shape[0]
+    tol = 1e-9 * game.evader_speed
+    u1, u2 = controls[:, 0], controls[:, 1]
+    still = np.abs(u1 + u2) <= tol
+    straight = np.abs(u1 - u2) <= tol
+    labels = np.where(still & straight, "stopped",
+                      np.where(straight, "translation", np.where(still, "rotation", "turning")))
+    return tuple(str(v) for v in labels)
 
 
 def _from_segments(game: Game, segments: list[integrators.Segment], t_end: float, samples: int):
@@ -278,7 +296,8 @@ def simulate(
         states=states,
         reduced=reduced,
         controls=controls,
-        phases=_phases(game, reduced, phase_dispersal),
+        phases=_phases(game, controls, escape == 0.0 and times.size == 1),
+        regions=_regions(game, reduced, phase_dispersal),
         escape_time=escape,
         escape_angle=angle,
         escape_on_usable_part=usable,

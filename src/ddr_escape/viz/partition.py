@@ -222,8 +222,8 @@ def plot_partition(
     ax.set_xlim(-rd - pad, rd + pad)
     ax.set_ylim(-rd - pad, rd + pad)
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     if title is None:
         title = rf"$\rho_v = {game.rho_v:.3g}$, $\rho_l = {game.rho_l:.3g}$"
     ax.set_title(title)

@@ -243,8 +243,8 @@ def figure1() -> Figure:
     ax.set_ylim(-0.4, 5.4)
     ax.set_aspect("equal")
     ax.set_title("(a) Realistic space")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     # ---------------------------------------------------------------- (b) reduced
     ax = ax2
     ax.fill(
@@ -328,7 +328,7 @@ def figure1() -> Figure:
     ax.set_ylim(-lim - 0.1, lim + 0.1)
     ax.set_aspect("equal")
     ax.set_title("(b) Reduced space (robot's frame)")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     fig.suptitle("Game representation")
     return fig

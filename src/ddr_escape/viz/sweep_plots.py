@@ -75,7 +75,7 @@ def sweep_figures(table: np.ndarray) -> list[Figure]:
     when they span more than two decades.
     """
 
-    saved = "time saved [s]"
+    saved = "time saved (s)"
     specs: list[tuple[str, list[tuple[str, str, str, str]]]] = [
         (
             "Size of the rotation region and of the usable part",
