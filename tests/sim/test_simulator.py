@@ -154,7 +154,7 @@ def test_result_contents_and_export(tmp_path):
     assert res.times[-1] == res.escape_time
     assert np.all(np.isin(res.switch_times, res.times))
     res.to_csv(tmp_path / "a.csv")
-    lines = (tmp_path / "a.csv").read_text().splitlines()
+    lines = [ln for ln in (tmp_path / "a.csv").read_text().splitlines() if ln[:1] != "#"]
     assert lines[0].split(",")[0] == "t" and len(lines) == n + 1
     res.to_json(tmp_path / "a.json")
     d = json.loads((tmp_path / "a.json").read_text())

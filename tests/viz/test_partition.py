@@ -118,7 +118,7 @@ def test_partition_surfaces_and_circles():
     assert len(dashed) == 1
     assert np.allclose(np.hypot(dashed[0].get_xdata(), dashed[0].get_ydata()), b)
     assert ax.get_aspect() == 1.0
-    assert "[m]" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
+    assert "(m)" in ax.get_xlabel() and "(m)" in ax.get_ylabel()
 
 
 def test_partition_contours_and_arrows():

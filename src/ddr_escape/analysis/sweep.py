@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.atomic import atomic_write
 from ..model.parameters import GameParameters as Game
 from ..solution.regions import region_fractions, usable_fraction
 from .baselines import disk_samples, time_saved
@@ -170,7 +171,7 @@ def write_csv(table: np.ndarray, path: str | Path) -> Path:
     names = table.dtype.names
     if names is None:
         raise ValueError("table must be a structured array (as returned by sweep)")
-    with path.open("w", newline="") as fh:
+    with atomic_write(path, newline="") as fh:  # whole or not at all
         writer = csv.writer(fh)
         writer.writerow(names)
         for row in table:

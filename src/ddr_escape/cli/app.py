@@ -15,6 +15,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
+from . import files
 from .args import CLIError
 from .parser import build_parser
 from .report import error_line
@@ -31,7 +32,23 @@ def _run(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------- entry point
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
+    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input).
+
+    A failed command removes the files it wrote and the directories it created
+    (:func:`ddr_escape.cli.files.undo`).
+    """
+    status = 1
+    try:
+        status = _main(argv)
+    finally:
+        if status == 0:
+            files.forget()
+        else:
+            files.undo()
+    return status
+
+
+def _main(argv: Sequence[str] | None) -> int:
     debug = os.environ.get("DDR_ESCAPE_DEBUG", "") not in ("", "0")
     try:
         parser = build_parser()

@@ -8,6 +8,7 @@ rules (:class:`~ddr_escape.model.parameters.GameParameters`); a mistake becomes 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
 from collections.abc import Callable
@@ -60,6 +61,17 @@ class Parser(argparse.ArgumentParser):
         error_line(f"{message} (see '{self.prog} --help')")
         raise SystemExit(2)
 
+    def parse_args(self, args: Any = None, namespace: Any = None) -> argparse.Namespace:
+        """Parse; an unknown flag after a subcommand points to that subcommand's help."""
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:
+            sub = self
+            for action in self._actions:
+                if isinstance(action, argparse._SubParsersAction):
+                    sub = action.choices.get(getattr(ns, action.dest, None), self)
+            sub.error(f"unrecognized arguments: {' '.join(extras)}")
+        return ns
+
 
 # ---------------------------------------------------------------------- argument types
 def finite(text: str) -> float:
@@ -91,6 +103,10 @@ def whole_number(lo: int, hi: int) -> Callable[[str], int]:
             value = int(text)
         except (TypeError, ValueError):
             value = None
+            with contextlib.suppress(TypeError, ValueError, OverflowError):
+                number = float(text)  # "1e6", "2.0e4": whole numbers written as floats
+                if number.is_integer():
+                    value = int(number)
         if value is None or not lo <= value <= hi:
             raise argparse.ArgumentTypeError(
                 f"must be a whole number in [{lo}, {hi}], got {text!r}"
@@ -190,6 +206,7 @@ def game_from_args(args: argparse.Namespace) -> Game:
         a rule or the supported range (the message names the flag).
     """
     d = policy.DEFAULT_GAME
+    _check_flag_ranges(args)
     evader_speed = d["evader_speed"] if args.evader_speed is None else args.evader_speed
     half_axle = d["half_axle"] if args.half_axle is None else args.half_axle
     try:
@@ -213,6 +230,26 @@ def game_from_args(args: argparse.Namespace) -> Game:
         )
     except ValueError as exc:
         raise CLIError(_flag_message(str(exc), args)) from None
+
+
+def _check_flag_ranges(args: argparse.Namespace) -> None:
+    """Each speed or length flag's own rule and supported range, blamed on that flag."""
+    lo, hi = policy.MIN_SCALE, policy.MAX_SCALE
+    for name in ("evader_speed", "pursuer_speed", "half_axle", "detection_radius"):
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        flag = _GAME_FLAGS[name]
+        if name == "pursuer_speed":
+            if not 0 <= value <= hi:
+                raise CLIError(f"{flag}: must be in [0, {hi:g}] m/s, got {value!r}")
+        elif value <= 0:
+            raise CLIError(f"{flag}: {name} must be > 0, got {value!r}")
+        elif not lo <= value <= hi:
+            raise CLIError(
+                f"{flag}: {name} must be between {lo:g} and {hi:g} (the supported range), "
+                f"got {value!r}"
+            )
 
 
 def _flag_message(message: str, args: argparse.Namespace) -> str:

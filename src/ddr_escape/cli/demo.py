@@ -13,7 +13,7 @@ from ..game import Game
 from ..viz.animation import animate
 from ..viz.figures import write_paper_figures
 from .draw import PAPER_FIGURE_STEPS
-from .files import prepare_dir
+from .files import prepare_dir, writing, writing_into
 from .report import Progress, fmt, game_rows, key_value_table, phase_durations, usable_part_text
 
 __all__ = ["run_demo"]
@@ -24,7 +24,9 @@ def run_demo(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     out = prepare_dir(args.out, "--out")
     game = Game.paper()
-    progress = Progress(2 + PAPER_FIGURE_STEPS + (not args.no_animation), enabled=not args.quiet)
+    # the figures reuse the play simulated here: one step fewer than `figures`
+    steps = 2 + PAPER_FIGURE_STEPS - 1 + (not args.no_animation)
+    progress = Progress(steps, enabled=not args.quiet)
 
     progress.step("solving the Section VII game")
     tau_s = float(game.switch_time(PAPER_TERMINAL_ANGLE))
@@ -62,14 +64,17 @@ def run_demo(args: argparse.Namespace) -> int:
     print(flush=True)
 
     csv_path = out / "section7_play.csv"
-    result.to_csv(csv_path)
+    with writing(csv_path, "--out"):
+        result.to_csv(csv_path)
     written: list[Path] = [csv_path]
-    written += write_paper_figures(out, fmt=args.format, progress=progress.figure_callback)
+    with writing_into(out, "--out"):
+        written += write_paper_figures(out, fmt=args.format, progress=progress.figure_callback,
+                                       result=result)
     if not args.no_animation:
         gif = out / "section7.gif"
         progress.step(f"writing {gif.name}")
-        made = animate(result, gif)
-        written.append(Path(made) if made is not None else gif)
+        with writing(gif, "--out"):
+            written.append(animate(result, gif, fps=args.fps, dpi=args.dpi))
 
     print(f"files written to {out}/:")
     for path in written:

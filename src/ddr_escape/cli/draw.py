@@ -7,10 +7,11 @@ import argparse
 import matplotlib.pyplot as plt
 
 from ..model import policy
+from ..model.atomic import atomic_path
 from ..viz.figures import write_paper_figures
 from ..viz.partition import partition_figure
 from .args import game_from_args
-from .files import prepare_dir, prepare_file
+from .files import prepare_dir, prepare_file, writing, writing_into
 from .report import Progress
 
 __all__ = ["PAPER_FIGURE_STEPS", "run_figures", "run_partition"]
@@ -24,7 +25,9 @@ def run_figures(args: argparse.Namespace) -> int:
     """Write the paper's Figs. 1-6 into ``--out``."""
     out = prepare_dir(args.out, "--out")
     progress = Progress(PAPER_FIGURE_STEPS, enabled=not args.quiet)
-    for path in write_paper_figures(out, fmt=args.format, progress=progress.figure_callback):
+    with writing_into(out, "--out"):
+        written = write_paper_figures(out, fmt=args.format, progress=progress.figure_callback)
+    for path in written:
         print(f"written: {path}")
     return 0
 
@@ -34,7 +37,10 @@ def run_partition(args: argparse.Namespace) -> int:
     game = game_from_args(args)
     out = prepare_file(args.out, "--out", tuple(f".{f}" for f in policy.FIGURE_FORMATS))
     fig = partition_figure(game, contours=args.contours, arrows=args.arrows or False)
-    fig.savefig(out, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    try:
+        with writing(out, "--out"), atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    finally:
+        plt.close(fig)
     print(f"partition written to {out}")
     return 0

@@ -1,35 +1,100 @@
-"""Where the command line writes: output directories and files, checked before any work."""
+"""Where the command line writes: output directories and files, checked before any work.
+
+A command checks every output before it computes: :func:`prepare_file` and
+:func:`prepare_dir` refuse a wrong suffix, a directory where a file should be, a
+device or other non-regular file (``/dev/full``), a name too long for its file
+system, and a directory that cannot be written to (they create and remove a probe
+file there, the way :mod:`ddr_escape.model.atomic` will). Writes then go through
+the library's atomic writers inside :func:`writing` or :func:`writing_into`,
+which turn a failed write (a full disk, a permission error) into a
+:class:`~ddr_escape.cli.args.CLIError` (one line, exit status 2).
+
+The module remembers what this run created: directories made by the checks and
+new files written. :func:`undo` (called by :func:`ddr_escape.cli.app.main` when a
+command fails) removes them, so that a failed command leaves nothing behind.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from .args import CLIError
 
-__all__ = ["prepare_dir", "prepare_file"]
+__all__ = ["forget", "prepare_dir", "prepare_file", "undo", "writing", "writing_into"]
+
+_CREATED_DIRS: list[Path] = []
+_NEW_FILES: list[Path] = []
+_PROBE_EXTRA = 10  # characters the atomic writer's temporary name adds to the final name
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def _probe(directory: Path, name: str, flag: str, target: Path) -> None:
+    """Create and remove a temporary file in ``directory``: can a file named ``name`` go there?"""
+    try:
+        limit = os.pathconf(directory, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if len(os.fsencode(name)) + _PROBE_EXTRA + len(Path(name).suffix) > limit:
+        raise CLIError(f"{flag}: cannot write '{target}': file name too long "
+                       f"(at most about {limit - _PROBE_EXTRA} bytes here)")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=Path(name).suffix or ".tmp",
+                                   dir=directory)
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise CLIError(f"{flag}: cannot write '{target}': file name too long") from None
+        raise CLIError(f"{flag}: cannot write '{target}': {_reason(exc)}") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+
+
+def _make_dirs(out: Path, flag: str) -> None:
+    """Create ``out`` and its missing parents, remembering each one created."""
+    missing = []
+    for p in (out, *out.parents):
+        if p.exists() or p.is_symlink():
+            break
+        missing.append(p)
+    for p in reversed(missing):
+        try:
+            p.mkdir()
+        except FileExistsError:
+            if not p.is_dir():
+                raise CLIError(f"{flag}: '{p}' exists and is not a directory") from None
+            continue
+        except OSError as exc:
+            raise CLIError(f"{flag}: cannot create directory '{out}': {_reason(exc)}") from None
+        _CREATED_DIRS.append(p)
 
 
 def prepare_dir(path: str | os.PathLike[str], flag: str) -> Path:
-    """Create directory ``path`` (and parents) or raise CLIError naming ``flag``."""
+    """Create directory ``path`` (and parents) and check it is writable, or raise CLIError."""
     out = Path(path)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise CLIError(f"{flag}: '{out}' exists and is not a directory") from None
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise CLIError(f"{flag}: cannot create directory '{out}': {reason}") from None
+    if out.exists() and not out.is_dir():
+        raise CLIError(f"{flag}: '{out}' exists and is not a directory")
+    _make_dirs(out, flag)
     if not out.is_dir():
         raise CLIError(f"{flag}: '{out}' is not a directory")
+    _probe(out, "probe", flag, out)
     return out
 
 
 def prepare_file(
     path: str | os.PathLike[str], flag: str, suffixes: Sequence[str] | None = None
 ) -> Path:
-    """Check an output file's suffix and create its parent directory, or raise CLIError."""
+    """Check an output file (suffix, kind, name, writable directory), or raise CLIError.
+
+    Creates the parent directory if needed (removed again by :func:`undo`).
+    """
     out = Path(path)
     if suffixes is not None and out.suffix.lower() not in suffixes:
         allowed = ", ".join(suffixes)
@@ -38,7 +103,60 @@ def prepare_file(
         raise CLIError(f"{flag}: '{out}' is not a file name")
     if out.is_dir():
         raise CLIError(f"{flag}: '{out}' is a directory, not a file")
+    if out.exists() and not out.is_file():
+        raise CLIError(f"{flag}: '{out}' exists and is not a regular file")
     parent = out.parent
     if str(parent) not in ("", "."):
-        prepare_dir(parent, flag)
+        if parent.exists() and not parent.is_dir():
+            raise CLIError(f"{flag}: '{parent}' exists and is not a directory")
+        _make_dirs(parent, flag)
+    _probe(parent if str(parent) else Path("."), out.name, flag, out)
     return out
+
+
+@contextlib.contextmanager
+def writing(path: str | os.PathLike[str], flag: str) -> Iterator[Path]:
+    """Run a write of ``path``; an OSError becomes a CLIError naming ``flag``.
+
+    Pair it with an atomic writer: then a failure leaves no file under ``path``.
+    """
+    out = Path(path)
+    existed = out.exists()
+    try:
+        yield out
+    except OSError as exc:
+        raise CLIError(f"{flag}: cannot write '{out}': {_reason(exc)}") from None
+    if not existed:
+        _NEW_FILES.append(out)
+
+
+@contextlib.contextmanager
+def writing_into(directory: str | os.PathLike[str], flag: str) -> Iterator[Path]:
+    """Run writes into ``directory``; on an OSError remove the new files and raise CLIError."""
+    out = Path(directory)
+    before = set(out.iterdir()) if out.is_dir() else set()
+    try:
+        yield out
+    except OSError as exc:
+        for p in set(out.iterdir()) - before:
+            with contextlib.suppress(OSError):
+                if p.is_file():
+                    p.unlink()
+        raise CLIError(f"{flag}: cannot write into '{out}': {_reason(exc)}") from None
+    _NEW_FILES.extend(sorted(set(out.iterdir()) - before))
+
+
+def undo() -> None:
+    """Remove the files this run wrote anew and the (then empty) directories it created."""
+    while _NEW_FILES:
+        with contextlib.suppress(OSError):
+            _NEW_FILES.pop().unlink()
+    while _CREATED_DIRS:
+        with contextlib.suppress(OSError):
+            _CREATED_DIRS.pop().rmdir()
+
+
+def forget() -> None:
+    """Forget what this run created (after a success)."""
+    _NEW_FILES.clear()
+    _CREATED_DIRS.clear()

@@ -35,6 +35,26 @@ _GAME_EPILOG = """\
 units: lengths in m, speeds in m/s, angles in rad, times in s.
 """
 
+_STRATEGY_HELP = """\
+evader strategies (--evader):
+  optimal     the paper's optimal feedback: rotate in place, then translate at full speed
+  flee        turn in place to face away from the region's centre, then drive forward
+  straight    drive along the current heading at full speed (backward if the centre is ahead)
+pursuer strategies (--pursuer):
+  optimal     the paper's optimal feedback: a straight line at full speed (eq. 13)
+  chase       full speed straight at the robot
+  stationary  stay put (speed 0)
+"""
+
+
+def _add_animation_options(p: argparse.ArgumentParser) -> None:
+    """--fps and --dpi of the animation."""
+    p.add_argument("--fps", type=whole_number(1, 100), default=20, metavar="N",
+                   help="frames per second of the animation (default 20)")
+    p.add_argument("--dpi", type=whole_number(20, 600), default=80, metavar="N",
+                   help="resolution of the animation, pixels per inch; the figure is 5 in "
+                   "high (default 80)")
+
 
 def _add_output_dir_options(p: argparse.ArgumentParser, default: str) -> None:
     """--out DIR, --format and --quiet, shared by the subcommands that write figures."""
@@ -61,7 +81,8 @@ def _sub(
     examples: str,
     parents: Sequence[argparse.ArgumentParser] = (),
 ) -> argparse.ArgumentParser:
-    epilog = _GAME_EPILOG + "\nexamples:\n" + examples
+    epilog = _GAME_EPILOG + ("\n" + _STRATEGY_HELP if name == "simulate" else "") + (
+        "\nexamples:\n" + examples)
     return subparsers.add_parser(
         name,
         help=help_,
@@ -101,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_output_dir_options(p, "ddr-escape-output")
     p.add_argument("--no-animation", action="store_true", help="do not write the GIF")
+    _add_animation_options(p)
     p.set_defaults(command_module=COMMANDS["demo"])
 
     p = _sub(
@@ -116,20 +138,36 @@ def build_parser() -> argparse.ArgumentParser:
         "  ddr-escape value 1.5 0.2\n"
         "  ddr-escape value 0 0 --json --rho-v 0.5\n"
         "  ddr-escape value --realistic 0 0 0.5 1 1.57   # XP YP XE YE THETA\n"
-        "  ddr-escape value -1e-3 -0.5\n",
+        "  ddr-escape value -1e-3 -0.5\n"
+        "  ddr-escape value --input states.csv --output values.csv   # many states\n"
+        "  ddr-escape value --input poses.npy --realistic --output values.npz\n",
         parents=[game],
     )
     p.add_argument("x", nargs="?", type=coordinate, metavar="X", help="reduced x, m")
     p.add_argument("y", nargs="?", type=coordinate, metavar="Y", help="reduced y, m")
     p.add_argument(
         "--realistic",
-        nargs=5,
+        nargs="*",
         type=coordinate,
-        metavar=("XP", "YP", "XE", "YE", "THETA"),
+        metavar="XP YP XE YE THETA",
         help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
-        "evader heading THETA rad (counter-clockwise from world x)",
+        "evader heading THETA rad (counter-clockwise from world x); with --input, no "
+        "numbers: the input rows are world poses xp, yp, xe, ye, theta_e",
     )
     p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.add_argument(
+        "--input",
+        metavar="PATH",
+        help="many states: a .csv (columns x,y or, with --realistic, xp,yp,xe,ye,theta_e; "
+        "header row and '#' comments optional), a .npy array of shape (N, 2) or (N, 5), "
+        "or a .npz with one such array (or one array per column)",
+    )
+    p.add_argument(
+        "--output",
+        metavar="PATH",
+        help="with --input: write value, region and both players' controls per row to "
+        "a .csv or .npz (default: CSV on stdout)",
+    )
     p.add_argument(
         "--dispersal",
         choices=("upper", "lower"),
@@ -147,7 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
         "initial state. Prints the escape time; writes the trajectory (CSV or JSON, by\n"
         "the suffix of --output), a figure and an animation.",
         "  ddr-escape simulate --reduced 1.5 0 --output play.csv --figure play.png\n"
-        "  ddr-escape simulate --state 0 0 0.5 1 1.57 --evader flee --pursuer chase\n",
+        "  ddr-escape simulate --state 0 0 0.5 1 1.57 --evader flee --pursuer chase\n"
+        "  ddr-escape simulate --reduced 1.5 0.2 --json > play.json\n",
         parents=[game],
     )
     p.add_argument(
@@ -168,13 +207,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--evader",
         choices=EVADER_STRATEGIES,
         default="optimal",
-        help="evader strategy (default optimal)",
+        help="evader strategy (default optimal; see the list below)",
     )
     p.add_argument(
         "--pursuer",
         choices=PURSUER_STRATEGIES,
         default="optimal",
-        help="pursuer strategy (default optimal)",
+        help="pursuer strategy (default optimal; see the list below)",
     )
     p.add_argument(
         "--max-time",
@@ -188,9 +227,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="sample-and-hold period of the controls, s (default continuous)",
     )
-    p.add_argument("--output", metavar="PATH", help="write the trajectory: PATH.csv or PATH.json")
+    p.add_argument("--output", metavar="PATH",
+                   help="write the trajectory: PATH.csv, PATH.json or PATH.npz")
+    p.add_argument("--json", action="store_true",
+                   help="print the whole result as JSON on stdout (messages go to stderr)")
     p.add_argument("--figure", metavar="PATH", help="write a figure: .png, .svg or .pdf")
-    p.add_argument("--gif", metavar="PATH", help="write an animation: .gif (or .mp4)")
+    p.add_argument("--gif", metavar="PATH", help="write an animation: .gif (or .mp4, needs ffmpeg)")
+    _add_animation_options(p)
     p.set_defaults(command_module=COMMANDS["simulate"])
 
     p = _sub(

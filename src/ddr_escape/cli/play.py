@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
@@ -11,14 +12,15 @@ import matplotlib.pyplot as plt
 from ..analysis.section7 import paper_initial_state
 from ..game import Game
 from ..model import policy
+from ..model.atomic import atomic_path
 from ..model.frames import realistic_to_reduced, reduced_to_realistic
 from ..sim.result import SimulationResult
 from ..sim.simulator import simulate
-from ..viz.animation import animate
+from ..viz.animation import animate, check_animation_path
 from ..viz.plays import draw_realistic_play, draw_reduced_play
 from .args import CLIError, game_from_args
-from .files import prepare_file
-from .report import fmt, phase_durations
+from .files import prepare_file, writing
+from .report import escaped_text, fmt, phase_durations
 
 __all__ = ["run_simulate"]
 
@@ -68,20 +70,32 @@ def result_figure(result: SimulationResult) -> plt.Figure:
     return fig
 
 
+def _say(args: argparse.Namespace, message: str) -> None:
+    """A message line: on stdout, or on stderr when stdout carries the JSON."""
+    print(message, file=sys.stderr if args.json else sys.stdout)
+
+
 def run_simulate(args: argparse.Namespace) -> int:
-    """Simulate one play; print the escape time and write the requested files."""
+    """Simulate one play; print the escape time (or the JSON) and write the requested files."""
     game = game_from_args(args)
     if args.max_time is not None and args.max_time <= 0:
         raise CLIError(f"--max-time must be > 0 s, got {args.max_time!r}")
     if args.control_period is not None and args.control_period <= 0:
         raise CLIError(f"--control-period must be > 0 s, got {args.control_period!r}")
-    formats = tuple(f".{f}" for f in policy.FIGURE_FORMATS)
-    output = prepare_file(args.output, "--output", (".csv", ".json")) if args.output else None
-    figure = prepare_file(args.figure, "--figure", formats) if args.figure else None
-    gif = prepare_file(args.gif, "--gif", (".gif", ".mp4")) if args.gif else None
     state = _initial_state(args)
     if args.control_period is not None:
         _check_period_count(game, state, args.max_time, args.control_period)
+    formats = tuple(f".{f}" for f in policy.FIGURE_FORMATS)
+    # every output is checked before the play is computed
+    output = (prepare_file(args.output, "--output", (".csv", ".json", ".npz"))
+              if args.output else None)
+    figure = prepare_file(args.figure, "--figure", formats) if args.figure else None
+    gif = prepare_file(args.gif, "--gif", (".gif", ".mp4")) if args.gif else None
+    if gif is not None:
+        try:
+            check_animation_path(gif)
+        except ValueError as exc:
+            raise CLIError(f"--gif: {exc}") from None
     result = simulate(
         game,
         state,
@@ -91,26 +105,39 @@ def run_simulate(args: argparse.Namespace) -> int:
         control_period=args.control_period,
     )
     who = f"(evader {args.evader}, pursuer {args.pursuer})"
-    if result.escape_time is None:
+    if result.escape_time == 0.0 and result.times.size == 1:
+        x, y = (float(v) for v in result.reduced[0])
+        _say(args, f"the game is already over: {escaped_text(game, x, y)}; escape time 0 s")
+    elif result.escape_time is None:
         end = float(result.times[-1]) if len(result.times) else 0.0
-        print(f"no escape within {fmt(end)} s {who}")
+        _say(args, f"no escape within {fmt(end)} s {who}")
     else:
-        print(f"escape time: {fmt(result.escape_time)} s {who}")
+        _say(args, f"escape time: {fmt(result.escape_time)} s {who}")
     phases = phase_durations(game, result)
     if phases:
-        print(f"time in each region: {phases}")
+        _say(args, f"phases (from the applied controls): {phases}")
+    if args.json:
+        print(result.to_json())
     if output is not None:
-        if output.suffix.lower() == ".json":
-            result.to_json(output)
-        else:
-            result.to_csv(output)
-        print(f"trajectory written to {output}")
+        with writing(output, "--output"):
+            suffix = output.suffix.lower()
+            if suffix == ".json":
+                result.to_json(output)
+            elif suffix == ".npz":
+                result.to_npz(output)
+            else:
+                result.to_csv(output)
+        _say(args, f"trajectory written to {output}")
     if figure is not None:
         fig = result_figure(result)
-        fig.savefig(figure, dpi=150, bbox_inches="tight")
-        plt.close(fig)
-        print(f"figure written to {figure}")
+        try:
+            with writing(figure, "--figure"), atomic_path(figure) as tmp:
+                fig.savefig(tmp, dpi=150, bbox_inches="tight")
+        finally:
+            plt.close(fig)
+        _say(args, f"figure written to {figure}")
     if gif is not None:
-        written = animate(result, gif)
-        print(f"animation written to {written if written is not None else gif}")
+        with writing(gif, "--gif"):
+            animate(result, gif, fps=args.fps, dpi=args.dpi)
+        _say(args, f"animation written to {gif}")
     return 0

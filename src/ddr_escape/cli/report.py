@@ -19,6 +19,7 @@ __all__ = [
     "PROG",
     "Progress",
     "error_line",
+    "escaped_text",
     "fmt",
     "game_rows",
     "json_number",
@@ -101,6 +102,17 @@ def game_rows(game: GameParameters) -> list[tuple[str, str]]:
 def usable_part_text(game: GameParameters) -> str:
     """The usable part as a union of intervals of s, rad."""
     return " U ".join(f"[{a:.6f}, {b:.6f}]" for a, b in usable_part(game)) + " rad"
+
+
+def escaped_text(game: GameParameters, x: float, y: float) -> str:
+    """Why a reduced state (x, y), m, has escaped: outside the disk, or on its usable part."""
+    r = math.hypot(x, y)
+    rd = game.detection_radius
+    if r > rd:
+        return (f"the robot is outside the detection region (distance {fmt(r)} m > "
+                f"r_d = {fmt(rd)} m)")
+    return (f"the robot is on the usable part of the region's boundary (distance {fmt(r)} m, "
+            f"|y|/r_d = {fmt(abs(y) / rd)} > rho_v = {fmt(game.rho_v)})")
 
 
 def phase_durations(game: GameParameters, result: SimulationResult) -> str:

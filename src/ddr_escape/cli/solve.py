@@ -1,4 +1,7 @@
-"""``ddr-escape value``: the value, the region and both players' controls at one state."""
+"""``ddr-escape value``: the value, the region and both players' controls at one state.
+
+With ``--input`` it solves a whole file of states instead (:mod:`.batch`).
+"""
 
 from __future__ import annotations
 
@@ -12,7 +15,8 @@ from ..model.frames import realistic_to_reduced
 from ..solution.feedback import feedback, realistic_feedback
 from ..solution.value import Region, solve
 from .args import CLIError, game_from_args
-from .report import fmt, json_number, key_value_table
+from .batch import run_batch
+from .report import escaped_text, fmt, json_number, key_value_table
 
 __all__ = ["run_value"]
 
@@ -22,6 +26,9 @@ def _state(args: argparse.Namespace, game: Any) -> tuple[float, float, Any]:
     if args.realistic is not None:
         if args.x is not None or args.y is not None:
             raise CLIError("give either X Y (a reduced state) or --realistic, not both")
+        if len(args.realistic) != 5:
+            raise CLIError("--realistic takes 5 numbers, XP YP XE YE THETA (m, m, m, m, rad), "
+                           f"got {len(args.realistic)}; or use it with --input")
         xp, yp, xe, ye, theta = args.realistic
         x, y = (float(v) for v in realistic_to_reduced(xp, yp, xe, ye, theta))
         world = realistic_feedback(game, xp, yp, xe, ye, theta, dispersal=args.dispersal)
@@ -34,7 +41,11 @@ def _state(args: argparse.Namespace, game: Any) -> tuple[float, float, Any]:
 
 
 def run_value(args: argparse.Namespace) -> int:
-    """Print V, the region and the optimal controls (text or ``--json``)."""
+    """Print V, the region and the optimal controls (text or ``--json``); or a batch."""
+    if args.input is not None:
+        return run_batch(args)
+    if args.output is not None:
+        raise CLIError("--output needs --input (the file of states to solve)")
     game = game_from_args(args)
     x, y, world = _state(args, game)
     sol = solve(game, x, y, dispersal=args.dispersal)
@@ -59,6 +70,9 @@ def run_value(args: argparse.Namespace) -> int:
             out["realistic_state"] = list(args.realistic)
             out["pursuer_heading_world"] = json_number(world[3])
         out["game"] = game.as_dict()
+        out["escaped"] = region == "escaped"
+        if out["escaped"]:
+            out["note"] = f"the game is already over: {escaped_text(game, x, y)}"
         print(json.dumps(out, indent=2))
         return 0
     rows = []
@@ -86,5 +100,7 @@ def run_value(args: argparse.Namespace) -> int:
     ]
     if world is not None:
         rows.append(("pursuer heading (world)", f"{fmt(world[3])} rad"))
+    if region == "escaped":
+        rows.append(("note", f"the game is already over: {escaped_text(game, x, y)}"))
     print(key_value_table(rows, indent=""))
     return 0

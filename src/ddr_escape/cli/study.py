@@ -13,9 +13,10 @@ from ..analysis.benchmarking import run_benchmarks, table_rows
 from ..analysis.sweep import sweep, write_csv
 from ..analysis.tables import format_table
 from ..model import policy
+from ..model.atomic import atomic_path
 from ..viz.sweep_plots import sweep_figures
 from .args import CLIError, game_from_args
-from .files import prepare_dir
+from .files import prepare_dir, writing
 from .report import Progress
 
 __all__ = ["SWEEP_FIGURE_NAMES", "run_benchmark", "run_sweep"]
@@ -79,13 +80,17 @@ def run_sweep(args: argparse.Namespace) -> int:
         )
     csv_path = out / "sweep.csv"
     progress.step(f"writing {csv_path.name}")
-    write_csv(table, csv_path)
+    with writing(csv_path, "--out"):
+        write_csv(table, csv_path)
     written = [csv_path]
     for name, fig in zip(SWEEP_FIGURE_NAMES, sweep_figures(table), strict=True):
         path = out / f"{name}.{args.format}"
         progress.step(f"writing {path.name}")
-        fig.savefig(path, dpi=150, bbox_inches="tight")
-        plt.close(fig)
+        try:
+            with writing(path, "--out"), atomic_path(path) as tmp:
+                fig.savefig(tmp, dpi=150, bbox_inches="tight")
+        finally:
+            plt.close(fig)
         written.append(path)
     names = table.dtype.names or ()
     print(format_table([{name: float(row[name]) for name in names} for row in table]))

@@ -3,8 +3,8 @@
 Fig. 1 comes from :mod:`ddr_escape.viz.schematic`, Figs. 2-3 (the partitions of
 Section VI) from :mod:`ddr_escape.viz.partition`, and Figs. 4-6 (the simulation of
 Section VII) from :mod:`ddr_escape.viz.plays`, which plays the game of the paper
-once (:func:`ddr_escape.analysis.section7.paper_play`) and draws the three figures
-from that one result.
+once (:func:`ddr_escape.analysis.section7.paper_play`, or a result passed in) and
+draws the three figures from that one result. Each file is written atomically.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 
 from ..analysis.section7 import paper_play
+from ..model.atomic import atomic_path
 from ..model.policy import FIGURE_FORMATS
 from .partition import figure2, figure3
 from .plays import figure4, figure5, figure6
@@ -23,6 +24,8 @@ from .schematic import figure1
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+    from ..sim.result import SimulationResult
 
 __all__ = ["FIGURE_FORMATS", "paper_figures_1_to_3", "write_paper_figures"]
 
@@ -39,6 +42,7 @@ def write_paper_figures(
     progress: Callable[[str], object] | None = None,
     *,
     dpi: int = 150,
+    result: SimulationResult | None = None,
 ) -> list[Path]:
     """Write the paper's Figs. 1-6 as ``fig1.<fmt>`` ... ``fig6.<fmt>`` in ``out_dir``.
 
@@ -52,6 +56,9 @@ def write_paper_figures(
         Called with a short message before each step (e.g. ``"writing fig2.png"``).
     dpi : int
         Resolution of raster output.
+    result : SimulationResult, optional
+        The Section VII play (:func:`~ddr_escape.analysis.section7.paper_play`),
+        if the caller has it already; computed here otherwise.
 
     Returns
     -------
@@ -79,15 +86,19 @@ def write_paper_figures(
     def save(stem: str, fig: Figure) -> None:
         path = out / f"{stem}.{fmt}"
         say(f"writing {path.name}")
-        fig.savefig(path, dpi=dpi)
-        plt.close(fig)
+        try:
+            with atomic_path(path) as tmp:
+                fig.savefig(tmp, dpi=dpi, format=fmt)
+        finally:
+            plt.close(fig)
         written.append(path)
 
     for stem, build in paper_figures_1_to_3().items():
         say(f"drawing {stem}")
         save(stem, build())
-    say("computing the Section VII play")
-    result = paper_play()
+    if result is None:
+        say("computing the Section VII play")
+        result = paper_play()
     for stem, build in (("fig4", figure4), ("fig5", figure5), ("fig6", figure6)):
         say(f"drawing {stem}")
         save(stem, build(result))
