@@ -266,7 +266,7 @@ BAD_INPUTS = [
     (["benchmark", "--n-states", "99"], ["--n-states"]),
     (["benchmark", "--repeats", "1000"], ["--repeats"]),
     (["sweep", "--n-states", "100000000"], ["--n-states"]),
-    (["partition", "--contours", "1e3"], ["--contours"]),
+    (["partition", "--contours", "2.5"], ["--contours"]),  # 1e3 is a whole number now
     (["value", "0", "0", "--pursuer-speed", "0.9999999999"], ["--pursuer-speed"]),
     (["value", "0", "0", "--rho-v", "0.9999999999"], ["--rho-v"]),
     (["value", "0", "0", "--rho-l", "1e7"], ["--rho-l"]),
@@ -467,8 +467,8 @@ def test_demo_full(capsys, tmp_path):
         assert any(n.startswith(f"fig{i}") or f"figure{i}" in n for n in names), names
     assert any(n.endswith(".gif") for n in names), names
     lines = err.strip().splitlines()
-    assert lines[0].startswith("[1/10] solving")
-    assert lines[-1].startswith("[10/10] writing section7.gif")
+    assert lines[0].startswith("[1/9] solving")
+    assert lines[-1].startswith("[9/9] writing section7.gif")
 
 
 # ---------------------------------------------------------------------- other subcommands
@@ -511,7 +511,7 @@ def test_simulate_realistic_state_json(capsys, tmp_path):
 def test_simulate_figure(capsys, tmp_path):
     code, out, err = run(capsys, "simulate", "--reduced", "1.5", "0", "--figure", "figs/play.svg")
     assert code == 0, err
-    assert "time in each region" in out
+    assert "phases (from the applied controls)" in out
     assert (tmp_path / "figs" / "play.svg").stat().st_size > 0
 
 
