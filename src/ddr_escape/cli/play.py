@@ -67,6 +67,10 @@ def result_figure(result: SimulationResult) -> plt.Figure:
     escape = result.escape_time
     title = "no escape" if escape is None else f"escape at t = {escape:.3f} s"
     ax_w.set_title(f"realistic space: {title} ({result.evader} vs {result.pursuer})")
+    for ax in (ax_r, ax_w):  # legends below the axes: they never hide a player
+        handles, labels = ax.get_legend_handles_labels()
+        ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2,
+                  fontsize=9, frameon=False)
     return fig
 
 

@@ -96,7 +96,12 @@ def draw_reduced_play(ax: Axes, result: SimulationResult) -> None:
     ax.plot(x[0], y[0], "o", color="black", ms=5)
     ax.annotate("start", (x[0], y[0]), textcoords="offset points", xytext=(6, -12))
     ax.plot(x[-1], y[-1], "x", color="black", ms=8)
-    ax.annotate("escape", (x[-1], y[-1]), textcoords="offset points", xytext=(6, 4))
+    # the label toward the centre, so that it stays inside the axes wherever the escape is
+    ix = -1.0 if x[-1] > 0 else 1.0
+    iy = -1.0 if y[-1] > 0 else 1.0
+    end = "escape" if result.escape_time is not None else "end (no escape)"
+    ax.annotate(end, (x[-1], y[-1]), textcoords="offset points", xytext=(7 * ix, 7 * iy),
+                ha="left" if ix > 0 else "right", va="bottom" if iy > 0 else "top")
     ax.plot(0, 0, "^", color=ROBOT_COLOR, ms=7)
     ax.axhline(0, color="0.85", lw=0.7, zorder=0)
     ax.axvline(0, color="0.85", lw=0.7, zorder=0)

@@ -1,4 +1,9 @@
-"""Heatmaps of a parameter sweep (:func:`ddr_escape.analysis.sweep.sweep`) over (ρ_l, ρ_v)."""
+"""Heatmaps of a parameter sweep (:func:`ddr_escape.analysis.sweep.sweep`) over (ρ_l, ρ_v).
+
+The cells sit on index positions (one cell per value, of equal width whatever the
+spacing of the values), with the values as tick labels; the numbers in the cells
+are black or white by the luminance of the cell's colour (:func:`text_color`).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,7 @@ from matplotlib.colors import LogNorm
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["sweep_figures"]
+__all__ = ["sweep_figures", "text_color"]
 
 
 def _grid(table: np.ndarray, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -25,41 +30,44 @@ def _grid(table: np.ndarray, column: str) -> tuple[np.ndarray, np.ndarray, np.nd
     return rv, rl, z
 
 
-def _edges(v: np.ndarray) -> np.ndarray:
-    """Cell edges around sorted centres v (midpoints; half a step beyond the ends)."""
-    if v.size == 1:
-        return np.array([v[0] - 0.5, v[0] + 0.5])
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+def text_color(rgba: tuple[float, ...]) -> str:
+    """Black or white, whichever reads better on a cell of colour ``rgba``.
+
+    Uses the relative luminance of sRGB (WCAG 2: L = 0.2126 R + 0.7152 G + 0.0722 B
+    of the linearised channels): black text on cells with L > 0.179, white below,
+    the threshold at which both contrast ratios are equal.
+    """
+    def linear(c: float) -> float:
+        return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+    r, g, b = (linear(float(c)) for c in rgba[:3])
+    return "black" if 0.2126 * r + 0.7152 * g + 0.0722 * b > 0.179 else "white"
 
 
 def _heatmap(
     ax, table: np.ndarray, column: str, title: str, label: str, cmap: str, log: bool
 ) -> None:
-
+    """One heatmap: cells on index positions (even widths), ticks labelled by the ratios."""
     rv, rl, z = _grid(table, column)
     norm = None
     positive = z[np.isfinite(z) & (z > 0)]
     if log and positive.size == np.isfinite(z).sum() and positive.size:
         if positive.max() > 100 * positive.min():
             norm = LogNorm(vmin=positive.min(), vmax=positive.max())
-    mesh = ax.pcolormesh(_edges(rl), _edges(rv), z, cmap=cmap, norm=norm, shading="flat")
+    mesh = ax.pcolormesh(np.arange(rl.size + 1) - 0.5, np.arange(rv.size + 1) - 0.5, z,
+                         cmap=cmap, norm=norm, shading="flat")
     cbar = ax.figure.colorbar(mesh, ax=ax)
     cbar.set_label(label)
     if z.size <= 64:
-        for i, v in enumerate(rv):
-            for j, w in enumerate(rl):
+        for i in range(rv.size):
+            for j in range(rl.size):
                 if np.isfinite(z[i, j]):
-                    light = mesh.norm(z[i, j]) > 0.6
-                    ax.text(
-                        w,
-                        v,
-                        f"{z[i, j]:.2f}",
-                        ha="center",
-                        va="center",
-                        fontsize=7,
-                        color="black" if light else "white",
-                    )
+                    ax.text(j, i, f"{z[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                            color=text_color(mesh.cmap(mesh.norm(z[i, j]))))
+    step_l = max(1, int(np.ceil(rl.size / 12)))  # at most about 12 labels per axis
+    step_v = max(1, int(np.ceil(rv.size / 12)))
+    ax.set_xticks(np.arange(0, rl.size, step_l), [f"{v:g}" for v in rl[::step_l]])
+    ax.set_yticks(np.arange(0, rv.size, step_v), [f"{v:.3g}" for v in rv[::step_v]])
     ax.set_xlabel(r"$\rho_l = r_d / b$")
     ax.set_ylabel(r"$\rho_v = V_d^{\max} / V_r^{\max}$")
     ax.set_title(title)
