@@ -3,8 +3,8 @@
 Every file carries the units and the game's parameters: the CSV in ``#`` comment
 lines before its header row, the JSON and NPZ in a metadata block. JSON and NPZ
 round-trip exactly (:meth:`SimulationResult.from_json`, :meth:`SimulationResult.from_npz`):
-JSON writes each float as its shortest repr, which reads back bit for bit, and
-NPZ stores the arrays themselves. Every file is written atomically
+JSON writes each float as its shortest repr, which reads back bit for bit (NaN
+is written as null and reads back as NaN), and NPZ stores the arrays themselves. Every file is written atomically
 (:mod:`ddr_escape.model.atomic`).
 """
 
@@ -280,8 +280,8 @@ class SimulationResult:
         Columns: t (s), xp, yp, xe, ye (m), theta_e (rad), x, y (m, reduced),
         u1, u2 (m/s), pursuer_speed (m/s), pursuer_heading (rad), phase (from
         the applied controls), region (of the optimal partition). Read it with
-        ``numpy.genfromtxt(path, delimiter=",", names=True, dtype=None)`` (which
-        skips the ``#`` lines) or ``pandas.read_csv(path, comment="#")``.
+        ``pandas.read_csv(path, comment="#")``, or :mod:`csv` on the lines that do
+        not start with ``#``.
         """
         regions = self.regions or ("",) * self.times.size
         buf = io.StringIO()
