@@ -101,9 +101,14 @@ def prepare_file(
         raise CLIError(f"{flag}: the file name must end in one of {allowed}, got '{out}'")
     if out.name in ("", ".", ".."):
         raise CLIError(f"{flag}: '{out}' is not a file name")
-    if out.is_dir():
+    try:
+        kind = "dir" if out.is_dir() else "file" if out.is_file() else (
+            "other" if out.exists() else None)
+    except OSError as exc:  # e.g. a name too long to look up
+        raise CLIError(f"{flag}: cannot write '{out}': {_reason(exc)}") from None
+    if kind == "dir":
         raise CLIError(f"{flag}: '{out}' is a directory, not a file")
-    if out.exists() and not out.is_file():
+    if kind == "other":
         raise CLIError(f"{flag}: '{out}' exists and is not a regular file")
     parent = out.parent
     if str(parent) not in ("", "."):

@@ -4,8 +4,8 @@ Every file carries the units and the game's parameters: the CSV in ``#`` comment
 lines before its header row, the JSON and NPZ in a metadata block. JSON and NPZ
 round-trip exactly (:meth:`SimulationResult.from_json`, :meth:`SimulationResult.from_npz`):
 JSON writes each float as its shortest repr, which reads back bit for bit (NaN
-is written as null and reads back as NaN), and NPZ stores the arrays themselves. Every file is written atomically
-(:mod:`ddr_escape.model.atomic`).
+is written as null and reads back as NaN), and NPZ stores the arrays themselves.
+Every file is written atomically (:mod:`ddr_escape.model.atomic`).
 """
 
 from __future__ import annotations
