@@ -53,7 +53,8 @@ def test_reduced_inputs_every_format_to_csv(capsys, tmp_path, fmt):
     if fmt == "csv":
         np.savetxt(path, XY, delimiter=",", fmt="%.17g")
     elif fmt == "csv-header":
-        path.write_text("# my states\ny,x\n" + "".join(f"{float(b)!r},{float(a)!r}\n" for a, b in XY))
+        body = "".join(f"{float(b)!r},{float(a)!r}\n" for a, b in XY)
+        path.write_text("# my states\ny,x\n" + body)  # columns named, in another order
     elif fmt == "npy":
         np.save(path, XY)
     elif fmt == "npz":
