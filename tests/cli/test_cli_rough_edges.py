@@ -6,6 +6,7 @@ import json
 
 import matplotlib
 import pytest
+from PIL import Image
 
 from ddr_escape import SimulationResult
 from ddr_escape.cli import main
@@ -111,3 +112,13 @@ def test_simulate_figure_legends_hide_nothing_and_labels_fit(reduced):
     labels = [t.get_text() for t in fig.axes[0].texts]
     assert "escape" in labels and "start" in labels
     matplotlib.pyplot.close(fig)
+
+
+def test_gif_flags(capsys, tmp_path):
+    code, _, err = run(capsys, "simulate", "--reduced", "1.2", "0.5", "--gif", "a.gif",
+                       "--fps", "10", "--dpi", "40")
+    assert code == 0, err
+    with Image.open(tmp_path / "a.gif") as im:
+        assert im.info["duration"] == 100 and im.size[1] == 200
+    code, _, err = run(capsys, "simulate", "--gif", "a.gif", "--fps", "0")
+    assert code == 2 and "--fps" in err

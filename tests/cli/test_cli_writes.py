@@ -18,6 +18,7 @@ import pytest
 
 from ddr_escape.cli import main
 from ddr_escape.cli import play as cli_play
+from ddr_escape.viz import animation
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
@@ -190,3 +191,11 @@ def test_permission_denied_without_root_powers(tmp_path):
     )
     one_line_error(done.returncode, done.stderr, "--output", "Permission denied")
     assert listing(locked) == []
+
+
+def test_mp4_without_ffmpeg_is_refused_before_the_work(capsys, tmp_path, monkeypatch):
+    monkeypatch.setattr(animation, "_ffmpeg", lambda: None)
+    monkeypatch.setattr(cli_play, "simulate", lambda *a, **k: pytest.fail("computed first"))
+    code, _, err = run(capsys, "simulate", "--output", "out/a.csv", "--gif", "movies/x.mp4")
+    one_line_error(code, err, "--gif", "ffmpeg")
+    assert listing(tmp_path) == []  # "out" and "movies", created by the checks, are gone
