@@ -138,11 +138,15 @@ def animate(
     aspect = float(np.clip((wx[1] - wx[0]) / (wy[1] - wy[0]), 0.5, 3.0))
     fig = plt.figure(figsize=(_HEIGHT * (aspect + 1.0) * 0.86 + 0.6, _HEIGHT), dpi=dpi)
     grid = fig.add_gridspec(1, 2, width_ratios=[aspect, 1.0], left=0.07, right=0.985,
-                            bottom=0.11, top=0.9, wspace=0.17)
+                            bottom=0.2, top=0.92, wspace=0.17)
     ax_w, ax_r = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])
 
     draw_reduced_play(ax_r, result)
     ax_r.set_title("reduced space (robot's frame)", fontsize=12)
+    # legends below the panels: they never hide a player
+    below = {"loc": "upper center", "bbox_to_anchor": (0.5, -0.11), "ncol": 2, "fontsize": 9,
+             "frameon": False}
+    ax_r.legend(*ax_r.get_legend_handles_labels(), **below)
     (dot_r,) = ax_r.plot([], [], "s", color=PURSUER_COLOR, ms=8, zorder=5, animated=True)
 
     ax_w.set_xlim(*wx)
@@ -159,7 +163,7 @@ def animate(
                    label=f"detection region (r_d = {rd:g} m)"),
             Line2D([], [], marker="o", ls="-", color=ROBOT_COLOR, label="robot and heading"),
         ],
-        loc="upper left", fontsize=9, framealpha=0.9,
+        **{**below, "ncol": 3},
     )
     escape = result.escape_time
     ax_w.set_title(
