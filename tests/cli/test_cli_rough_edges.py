@@ -70,6 +70,7 @@ def test_already_over_is_said_out_loud(capsys):
     assert d["escaped"] is True and "already over" in d["note"]
     d = json.loads(run(capsys, "value", "1", "0.5", "--json")[1])
     assert d["escaped"] is False and "note" not in d
+    assert d["units"]["value"] == "s" and d["game"]["half_axle"] == 1.0
     code, out, _ = run(capsys, "simulate", "--reduced", "5", "5")
     assert code == 0 and "already over" in out
     code, out, _ = run(capsys, "value", "0", "2")  # on the usable part

@@ -8,10 +8,11 @@ Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for eac
     paper's 3.84 s, its phases) and write every paper figure and an animation.
 ``value X Y``
     The value (time to escape), the region and both players' optimal controls at a
-    reduced state, or at a realistic one with ``--realistic XP YP XE YE THETA``.
+    reduced state, or at a realistic one with ``--realistic XP YP XE YE THETA``; or,
+    with ``--input FILE [--output FILE]``, of every row of a file (:mod:`.batch`).
 ``simulate``
     Play a game from a realistic or reduced state with chosen strategies; write the
-    trajectory (CSV/JSON), a figure and a GIF.
+    trajectory (CSV/JSON/NPZ, or ``--json`` on stdout), a figure and a GIF.
 ``figures``
     Write the paper's figures 1-6.
 ``partition``
@@ -31,8 +32,9 @@ Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parame
 and the rule, and exits with status 2. An unexpected failure prints one line and
 exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
 The parser (:mod:`.parser`, :mod:`.args`), one module per group of commands
-(:mod:`.solve`, :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`), report
-formatting (:mod:`.report`) and output files (:mod:`.files`).
+(:mod:`.solve`, :mod:`.batch`, :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`),
+report formatting (:mod:`.report`) and output files (:mod:`.files`: checked before the
+work, written atomically, removed again when a command fails).
 
 May use: every layer and :class:`ddr_escape.Game`; each command's module loads only
 when that command runs.

@@ -70,6 +70,12 @@ def run_value(args: argparse.Namespace) -> int:
             out["realistic_state"] = list(args.realistic)
             out["pursuer_heading_world"] = json_number(world[3])
         out["game"] = game.as_dict()
+        out["units"] = {
+            "x": "m", "y": "m", "value": "s", "evader_control": "m/s (u1 left, u2 right wheel)",
+            "pursuer_control": "m/s, rad (speed; heading in the robot's frame, clockwise)",
+            "terminal_angle": "rad", "rotation_time": "s", "translation_time": "s",
+            "rotation_rate": "rad/s", "game": "m/s, m/s, m, m",
+        }
         out["escaped"] = region == "escaped"
         if out["escaped"]:
             out["note"] = f"the game is already over: {escaped_text(game, x, y)}"
