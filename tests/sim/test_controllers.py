@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import EvaderController, Game, PursuerController, simulate
 from ddr_escape.model.dynamics import propagate
-from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
 from ddr_escape.sim.controllers import twist_from_poses, yaw_from_quaternion
 from ddr_escape.solution.feedback import realistic_feedback
 
@@ -106,6 +106,29 @@ def test_held_command_turns_exactly_to_the_switch_heading():
     assert max(abs(u1), abs(u2)) <= GAME.evader_speed * (1 + 1e-15)
     # the path length over the period is that of the continuous play, V_r (T - tau)
     assert abs(u1 + u2) / 2 * T == pytest.approx(GAME.evader_speed * (T - tau), rel=1e-12)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(-1.95, 1.95), st.floats(-1.95, 1.95), st.floats(0.01, 1.0),
+       st.sampled_from([Game.paper(), Game(2.0, 0.5, 0.3, 3.0), Game.from_ratios(0.9, 20.0)]))
+def test_period_average_matches_the_continuous_play_to_second_order(x, y, T, game):
+    """The claim of docs/controllers.md: same heading and path length, position gap bounded."""
+    state = _world(x * game.detection_radius / 2, y * game.detection_radius / 2)
+    sol = game.solve(*(float(v) for v in realistic_to_reduced(*state)))  # what the robot sees
+    tau = float(sol.rotation_time)
+    assume(0 < tau < T and int(sol.region) != 0)  # a switch inside the period
+    u1, u2 = EvaderController(game, T).wheels(state[:2], state[2:])
+    vr, b, w = game.evader_speed, game.half_axle, float(sol.rotation_rate)
+    assert max(abs(u1), abs(u2)) <= vr * (1 + 1e-14)
+    held = propagate(game, state, (u1, u2, 0.0, 0.0), T)
+    turned = propagate(game, state, (-w * b, w * b, 0.0, 0.0), tau)
+    u_t = -math.copysign(vr, math.cos(float(sol.terminal_angle)))
+    continuous = propagate(game, turned, (u_t, u_t, 0.0, 0.0), T - tau)
+    gap = (held[4] - continuous[4] + math.pi) % (2 * math.pi) - math.pi
+    assert abs(gap) <= 1e-12 * (1 + abs(w * T))
+    assert math.hypot(*(held[2:4] - continuous[2:4])) <= (
+        vr * (T - tau) * abs(w) * tau / 2 * (1 + 1e-9) + 1e-12 * vr * T)
+    assert math.hypot(*(held[2:4] - continuous[2:4])) <= vr**2 * T**2 / (8 * b) * (1 + 1e-9)
 
 
 def _hold_bound(T: float) -> float:
