@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "partition": "draw",
     "sweep": "study",
     "benchmark": "study",
+    "explore": "explore",
 }
 """The module of :mod:`ddr_escape.cli` that runs each subcommand (its ``run_<name>``)."""
 
@@ -311,4 +312,30 @@ def build_parser() -> argparse.ArgumentParser:
         help="best of N runs (default 3)",
     )
     p.set_defaults(command_module=COMMANDS["benchmark"])
+
+    p = _sub(
+        subparsers,
+        "explore",
+        "an interactive explorer in the browser",
+        "Start a local web server with an interactive page: the partition of the reduced\n"
+        "space, the value as a heat map, a state picked by clicking, its optimal play\n"
+        "animated in reduced and realistic space, and plays of other strategies. Every\n"
+        "number is the library's; the page loads nothing from outside the server. The\n"
+        "address is printed; the page's URL holds the state and the parameters, so a link\n"
+        "reproduces a view. Stop with Ctrl-C.",
+        "  ddr-escape explore\n  ddr-escape explore --port 8080 --no-browser\n",
+    )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to bind (default 127.0.0.1: this machine only)",
+    )
+    p.add_argument(
+        "--port",
+        type=whole_number(0, 65535),
+        default=8050,
+        help="TCP port (default 8050; 0 picks a free one)",
+    )
+    p.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    p.set_defaults(command_module=COMMANDS["explore"])
     return parser
