@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import base64
 import math
+import time
 from collections.abc import Callable, Mapping
 from functools import lru_cache
 from typing import Any
@@ -42,7 +43,12 @@ from ..model import policy
 from ..model.frames import reduced_to_realistic
 from ..model.terminal import usable_part, usable_part_boundary
 from ..sim.simulator import simulate
-from ..sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from ..sim.strategies import (
+    EVADER_STRATEGIES,
+    PURSUER_STRATEGIES,
+    evader_strategy,
+    pursuer_strategy,
+)
 from ..solution.feedback import feedback
 from ..solution.regions import region_fractions, region_polygons
 from ..solution.surfaces import dispersal_segments, transition_surface
@@ -62,8 +68,12 @@ from .query import (
 )
 
 __all__ = [
+    "CONTINUOUS_BUDGET",
     "ENDPOINTS",
+    "PLAY_BUDGET",
+    "SAMPLED_PERIOD",
     "ApiError",
+    "play_horizon",
     "clean",
     "config",
     "heatmap",
@@ -73,6 +83,13 @@ __all__ = [
 ]
 
 _STATE = ("x", "y", *GAME_PARAMETERS, "dispersal")
+
+CONTINUOUS_BUDGET = 1.5
+"""Wall-clock seconds a play with continuous feedback may take before the sampled-data one."""
+PLAY_BUDGET = 5.0
+"""Most wall-clock seconds the sampled-data play may then take (beyond: HTTP 422)."""
+SAMPLED_PERIOD = 0.01
+"""Control period of the sampled-data fallback, in units of b / V_r (s)."""
 _POLYGON_POINTS = 200  # points per quarter of the transition surface: a smooth picture
 
 
@@ -152,6 +169,57 @@ def solve_state(query: Mapping[str, str]) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------- /api/play
+def play_horizon(game: Game, value: float) -> float:
+    """How long a play is followed before "no escape": V + 2 r_d / (V_r - V_d), s.
+
+    Fleeing straight away from a chasing centre escapes from the centre in
+    r_d / (V_r - V_d); a play still inside after V plus twice that is shown as
+    "no escape". (Some strategies chatter along a sliding mode and never leave;
+    following them for the simulator's default horizon, 10 V + r_d / (V_r - V_d),
+    takes seconds of server time.)
+    """
+    return value + 2.0 * game.detection_radius / (game.evader_speed - game.pursuer_speed)
+
+
+class _OverBudget(RuntimeError):
+    """A play took more than :data:`PLAY_BUDGET` seconds of wall-clock time."""
+
+
+class _Budgeted:
+    """A strategy that stops the simulation once the wall-clock budget is spent."""
+
+    def __init__(self, strategy: Callable, deadline: float) -> None:
+        self._strategy = strategy
+        self._deadline = deadline
+
+    def __call__(self, t: float, state: Any) -> Any:
+        if time.perf_counter() > self._deadline:
+            raise _OverBudget
+        return self._strategy(t, state)
+
+    def __getattr__(self, name: str) -> Any:  # name, breakpoints: the simulator reads them
+        return getattr(self._strategy, name)
+
+
+def _budgeted_play(game: Game, start: tuple[float, ...], evader: str, pursuer: str,
+                   horizon: float, samples: int, dispersal: str) -> Any:
+    """Continuous feedback within :data:`CONTINUOUS_BUDGET`, else sampled-data within the rest."""
+    period = None
+    for budget in (CONTINUOUS_BUDGET, PLAY_BUDGET):
+        deadline = time.perf_counter() + budget
+        ev = _Budgeted(evader_strategy(game, evader, dispersal=dispersal), deadline)
+        pu = _Budgeted(pursuer_strategy(game, pursuer, dispersal=dispersal), deadline)
+        try:
+            return simulate(game, start, evader=ev, pursuer=pu, max_time=horizon,
+                            control_period=period, samples=samples, dispersal=dispersal)
+        except _OverBudget:
+            period = SAMPLED_PERIOD * game.half_axle / game.evader_speed
+    raise ApiError(
+        f"the play of evader {evader!r} against pursuer {pursuer!r} from this state took "
+        f"more than the server's budget of {CONTINUOUS_BUDGET + PLAY_BUDGET:g} s to simulate; "
+        "try another state or strategy", "evader", 422)
+
+
 def play(query: Mapping[str, str]) -> dict[str, Any]:
     """A play from the reduced state (x, y) with the chosen built-in strategies.
 
@@ -160,7 +228,18 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     (x, y). The answer holds :meth:`~ddr_escape.sim.result.SimulationResult.to_dict`
     (times in s, states in m and rad, controls, phases), V at the start, the
     escape time and its difference from V (s), and per sample whether the robot
-    rotates in place (u1 = -u2 != 0).
+    rotates in place (u1 = -u2 != 0). Optimal against optimal is integrated
+    exactly. Other plays follow continuous feedback (the simulator's ODE path)
+    for :func:`play_horizon` seconds of play; one that needs more than
+    :data:`CONTINUOUS_BUDGET` seconds of server time (a strategy chattering along
+    a sliding mode) is played again as a sampled-data loop with period
+    :data:`SAMPLED_PERIOD` b/V_r, exact between samples (``method`` and
+    ``control_period`` of the answer say which).
+
+    Raises
+    ------
+    ApiError
+        Bad input (400), or a play over the budget (422).
     """
     check_names(query, (*_STATE, "evader", "pursuer", "samples"))
     game = game_from_query(query)
@@ -170,9 +249,13 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     samples = whole_number(query, "samples", 400, 2, MAX_PLAY_SAMPLES)
     theta = math.pi / 2
     xp, yp = (float(v) for v in reduced_to_realistic(x, y, 0.0, 0.0, theta))
-    result = simulate(game, (xp, yp, 0.0, 0.0, theta), evader=evader, pursuer=pursuer,
-                      samples=samples, dispersal=dispersal)
     value = float(solve(game, x, y, dispersal=dispersal).value)
+    start = (xp, yp, 0.0, 0.0, theta)
+    horizon = play_horizon(game, value)
+    if (evader, pursuer) == ("optimal", "optimal"):
+        result = simulate(game, start, max_time=horizon, samples=samples, dispersal=dispersal)
+    else:
+        result = _budgeted_play(game, start, evader, pursuer, horizon, samples, dispersal)
     out = result.to_dict()
     u1, u2 = result.controls[:, 0], result.controls[:, 1]
     tiny = 1e-12 * game.evader_speed

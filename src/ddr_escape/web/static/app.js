@@ -150,6 +150,7 @@ const solveState = latest(async ({ x, y }) => {
 
 function clearPlay(message) {
   $("error-play").textContent = message || "";
+  $("play-note").textContent = "";
   for (const id of ["escape-time", "play-value", "difference"]) $(id).textContent = "–";
   app.play = null;
   reduced.setPlay(null, null);
@@ -162,7 +163,9 @@ const playState = latest(async ({ x, y }) => {
   const pursuer = $("pursuer").value;
   const query = { x, y, ...app.game, evader, pursuer };
   const key = JSON.stringify(query);
+  const slow = setTimeout(() => { $("play-note").textContent = "computing the play…"; }, 250);
   const res = await getJSON("/api/play", query);
+  clearTimeout(slow);
   if (!res.ok) {
     clearPlay(res.status === 400 && res.data.parameter === "x" ? "" : res.data.error);
     return;
@@ -176,6 +179,7 @@ const playState = latest(async ({ x, y }) => {
   app.play = play;
   app.playKey = key;
   $("error-play").textContent = "";
+  $("play-note").textContent = playNote(play);
   $("escape-time").textContent = play.escape_time === null
     ? `no escape within ${fmt(play.max_time, 4)}` : play.escape_time.toPrecision(12);
   $("play-value").textContent = play.value.toPrecision(12);
@@ -192,6 +196,17 @@ const playState = latest(async ({ x, y }) => {
     player.play();
   }
 });
+
+function playNote(play) {
+  if (play.method === "exact") return "Optimal against optimal: the exact play (closed-form arcs).";
+  const who = `${play.evader} against ${play.pursuer}`;
+  const end = play.escape_time === null ? ` It has not escaped after ${fmt(play.max_time, 4)} s.` : "";
+  if (play.method === "sampled") {
+    return `${who}: continuous feedback chatters along a sliding mode here, so this play is `
+      + `sample-and-hold with period ${fmt(play.control_period)} s (exact between samples).${end}`;
+  }
+  return `${who}: continuous feedback, integrated by the simulator (DOP853).${end}`;
+}
 
 function selectState(xText, yText, { force = false, autoplay = false } = {}) {
   const same = xText === app.xText && yText === app.yText;
