@@ -191,6 +191,7 @@ const playState = latest(async ({ x, y }) => {
   const t = app.initialT !== null ? app.initialT : 0;
   app.initialT = null;
   player.load(duration, t);
+  writeURL();
   if (app.autoplay) {
     app.autoplay = false;
     player.play();
