@@ -42,6 +42,7 @@ STATIC_FILES: dict[str, str] = {
     "realistic.js": "text/javascript; charset=utf-8",
     "player.js": "text/javascript; charset=utf-8",
     "contours.js": "text/javascript; charset=utf-8",
+    "readouts.js": "text/javascript; charset=utf-8",
     "favicon.svg": "image/svg+xml",
 }
 """The files under ``static/`` that the server serves, and their content types."""
