@@ -236,7 +236,7 @@ def test_hover_reads_v_and_the_region(page):
 
 
 # ---------------------------------------------------------------------- parameters
-def test_an_invalid_parameter_is_shown_next_to_it_and_the_page_keeps_working(page):
+def test_an_invalid_parameter_is_shown_next_to_it_and_the_page_keeps_working(page, artifacts):
     page.open(PAPER_LINK)
     value = page.text("#value")
     page.set_field("pursuer_speed", "1.5")
@@ -245,6 +245,7 @@ def test_an_invalid_parameter_is_shown_next_to_it_and_the_page_keeps_working(pag
     assert "invalid" in page.tab.get_attribute("#pursuer_speed", "class")
     assert "last valid game" in page.text("#param-error")
     assert page.text("#value") == value  # the last valid game stays
+    page.tab.screenshot(path=str(artifacts / "invalid-parameter.png"), full_page=True)
     page.tab.mouse.click(*canvas_point(page, 0.3, 0.3))
     page.settle()
     x, y = page.state()
@@ -282,10 +283,13 @@ def test_changing_rho_v_changes_the_partition(page):
     assert shown_equals(page.text("#value"), float(Game(1.0, 0.2, 1.0, 2.0).value(1.2, 0.8)))
 
 
-def test_the_layers_can_be_switched_off(page):
+def test_the_layers_can_be_switched_off(page, artifacts):
     page.open(PAPER_LINK)
     images = {page.canvas("reduced")}
-    for layer in ("#show-heatmap", "#show-contours", "#show-regions"):
+    page.tab.uncheck("#show-regions")  # the heat map alone, in viridis
+    images.add(page.canvas("reduced"))
+    page.tab.locator("#reduced").screenshot(path=str(artifacts / "heatmap.png"))
+    for layer in ("#show-heatmap", "#show-contours"):
         page.tab.uncheck(layer)
         images.add(page.canvas("reduced"))
     assert len(images) == 4
