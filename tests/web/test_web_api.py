@@ -145,7 +145,8 @@ def reference_play(game, x, y, evader, pursuer, **kwargs):
 
 @pytest.mark.parametrize(("evader", "pursuer"), [("flee", "optimal"), ("optimal", "chase"),
                                                  ("straight", "stationary")])
-def test_other_plays_are_the_simulators(server, evader, pursuer):
+def test_other_plays_are_the_simulators(server, evader, pursuer, monkeypatch):
+    monkeypatch.setattr(web_api, "CONTINUOUS_BUDGET", 120.0)  # a loaded machine stays on the ODE
     game = GAMES["paper"]
     status, _, data = request(server, "/api/play", {"x": "1.0", "y": "-0.5", "evader": evader,
                                                     "pursuer": pursuer})

@@ -25,6 +25,7 @@ from ddr_escape.analysis.section7 import paper_initial_reduced
 from ddr_escape.model.frames import reduced_to_realistic
 from ddr_escape.sim.simulator import simulate
 from ddr_escape.solution.value import Region
+from ddr_escape.web import api as web_api
 from ddr_escape.web import serve_in_thread
 from ddr_escape.web.api import play_horizon
 
@@ -296,7 +297,8 @@ def test_the_layers_can_be_switched_off(page, artifacts):
 
 
 # ---------------------------------------------------------------------- plays
-def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page):
+def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page, monkeypatch):
+    monkeypatch.setattr(web_api, "CONTINUOUS_BUDGET", 120.0)  # a loaded machine stays on the ODE
     game = Game.paper()
     page.open("?x=1&y=-0.5")
     page.tab.select_option("#evader", "flee")
