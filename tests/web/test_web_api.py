@@ -177,9 +177,32 @@ def test_a_play_over_the_budget_falls_back_to_sampled_data_then_to_a_422(server,
     monkeypatch.setattr(web_api, "PLAY_BUDGET", 0.0)
     status, _, data = request(server, "/api/play", params)
     assert status == 422 and data["parameter"] == "evader" and "budget" in data["error"]
+    monkeypatch.setattr(web_api, "PLAY_BUDGET", 60.0)
+    monkeypatch.setattr(web_api, "MAX_SAMPLED_PERIODS", 1000)  # the horizon needs 1344
+    status, _, data = request(server, "/api/play", params)
+    assert status == 422 and f"budget of {web_api.CONTINUOUS_BUDGET:g} s" in data["error"]
     # optimal against optimal is exact and never budgeted
     status, _, data = request(server, "/api/play", {"x": "1.0", "y": "-0.5"})
     assert status == 200 and data["method"] == "exact"
+
+
+@pytest.mark.parametrize(
+    ("params", "parameter"),
+    [({"rho_v": "0.999999"}, "rho_v"),
+     ({"pursuer_speed": "0.999999"}, "pursuer_speed"),
+     ({"rho_v": "0.999", "evader": "flee"}, "rho_v")],
+)
+def test_a_play_too_long_to_simulate_is_a_422_but_its_value_is_served(server, params,
+                                                                       parameter):
+    state = {"x": "0.6", "y": "0.4"}
+    status, _, data = request(server, "/api/play", {**state, **params})
+    assert status == 422 and data["parameter"] == parameter
+    assert f"at most {web_api.MAX_PLAY_LENGTH:g} r_d" in data["error"]
+    params.pop("evader", None)
+    status, _, data = request(server, "/api/solve", {**state, **params})
+    assert status == 200
+    game = Game(1.0, 0.999999 if "0.999999" in params.values() else 0.999, 1.0, 2.0)
+    assert data["value"] == pytest.approx(float(game.value(0.6, 0.4)), rel=1e-12)
 
 
 @pytest.mark.parametrize("name", ["paper", "still"])

@@ -319,6 +319,14 @@ def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page, monkeypatch):
     assert "evader" not in page.query()
 
 
+def test_a_play_too_long_to_show_says_so_and_v_is_still_shown(page):
+    page.open("?x=0.6&y=0.4&rho_v=0.999999&rho_l=2")
+    assert "the explorer plays at most" in page.text("#error-play")
+    assert shown_equals(page.text("#value"), float(Game.from_ratios(0.999999, 2).value(0.6, 0.4)))
+    assert page.text("#escape-time") == "–"
+    assert page.tab.is_disabled("#play-pause")
+
+
 def test_play_pause_and_the_time_slider(page):
     page.open(PAPER_LINK)
     duration = page.number("#play-duration")

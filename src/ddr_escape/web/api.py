@@ -70,6 +70,8 @@ from .query import (
 __all__ = [
     "CONTINUOUS_BUDGET",
     "ENDPOINTS",
+    "MAX_PLAY_LENGTH",
+    "MAX_SAMPLED_PERIODS",
     "PLAY_BUDGET",
     "SAMPLED_PERIOD",
     "ApiError",
@@ -90,6 +92,13 @@ PLAY_BUDGET = 5.0
 """Most wall-clock seconds the sampled-data play may then take (beyond: HTTP 422)."""
 SAMPLED_PERIOD = 0.01
 """Control period of the sampled-data fallback, in units of b / V_r (s)."""
+MAX_SAMPLED_PERIODS = 5000
+"""Most periods of the sampled-data fallback (about 1 ms of server time each)."""
+MAX_PLAY_LENGTH = 2000.0
+"""Most distance, in units of r_d, that the two players may cover together in one play.
+
+The simulator locates the escape on a grid of about 100 points per r_d covered, so its
+work and memory grow with (V_r + V_d) T / r_d; as ρ_v -> 1 the plays last ~1/(1 - ρ_v)."""
 _POLYGON_POINTS = 200  # points per quarter of the transition surface: a smooth picture
 
 
@@ -204,20 +213,25 @@ class _Budgeted:
 def _budgeted_play(game: Game, start: tuple[float, ...], evader: str, pursuer: str,
                    horizon: float, samples: int, dispersal: str) -> Any:
     """Continuous feedback within :data:`CONTINUOUS_BUDGET`, else sampled-data within the rest."""
-    period = None
-    for budget in (CONTINUOUS_BUDGET, PLAY_BUDGET):
+    period = SAMPLED_PERIOD * game.half_axle / game.evader_speed
+    attempts = [(None, CONTINUOUS_BUDGET)]
+    if horizon / period <= MAX_SAMPLED_PERIODS:
+        attempts.append((period, PLAY_BUDGET))
+    for control_period, budget in attempts:
         deadline = time.perf_counter() + budget
         ev = _Budgeted(evader_strategy(game, evader, dispersal=dispersal), deadline)
         pu = _Budgeted(pursuer_strategy(game, pursuer, dispersal=dispersal), deadline)
         try:
             return simulate(game, start, evader=ev, pursuer=pu, max_time=horizon,
-                            control_period=period, samples=samples, dispersal=dispersal)
+                            control_period=control_period, samples=samples,
+                            dispersal=dispersal)
         except _OverBudget:
-            period = SAMPLED_PERIOD * game.half_axle / game.evader_speed
+            continue
+    spent = sum(budget for _, budget in attempts)
     raise ApiError(
         f"the play of evader {evader!r} against pursuer {pursuer!r} from this state took "
-        f"more than the server's budget of {CONTINUOUS_BUDGET + PLAY_BUDGET:g} s to simulate; "
-        "try another state or strategy", "evader", 422)
+        f"more than the server's budget of {spent:g} s to simulate; try another "
+        "state or strategy", "evader", 422)
 
 
 def play(query: Mapping[str, str]) -> dict[str, Any]:
@@ -233,13 +247,15 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     for :func:`play_horizon` seconds of play; one that needs more than
     :data:`CONTINUOUS_BUDGET` seconds of server time (a strategy chattering along
     a sliding mode) is played again as a sampled-data loop with period
-    :data:`SAMPLED_PERIOD` b/V_r, exact between samples (``method`` and
-    ``control_period`` of the answer say which).
+    :data:`SAMPLED_PERIOD` b/V_r, exact between samples, if that takes at most
+    :data:`MAX_SAMPLED_PERIODS` periods (``method`` and ``control_period`` of the
+    answer say which).
 
     Raises
     ------
     ApiError
-        Bad input (400), or a play over the budget (422).
+        Bad input (400); a play longer than :data:`MAX_PLAY_LENGTH`, or over the
+        budget (422).
     """
     check_names(query, (*_STATE, "evader", "pursuer", "samples"))
     game = game_from_query(query)
@@ -252,7 +268,17 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     value = float(solve(game, x, y, dispersal=dispersal).value)
     start = (xp, yp, 0.0, 0.0, theta)
     horizon = play_horizon(game, value)
-    if (evader, pursuer) == ("optimal", "optimal"):
+    optimal = (evader, pursuer) == ("optimal", "optimal")
+    duration = value if optimal else horizon  # the optimal play ends at V
+    length = (game.evader_speed + game.pursuer_speed) * duration / game.detection_radius
+    if length > MAX_PLAY_LENGTH:
+        raise ApiError(
+            f"this play would last up to {duration:.6g} s, in which the players cover "
+            f"{length:.3g} r_d; the explorer plays at most {MAX_PLAY_LENGTH:g} r_d (as rho_v "
+            f"= {game.rho_v:.6g} nears 1 the plays grow like 1 / (1 - rho_v)). V, the region "
+            "and the controls are exact still", "pursuer_speed" if "rho_v" not in query
+            else "rho_v", 422)
+    if optimal:
         result = simulate(game, start, max_time=horizon, samples=samples, dispersal=dispersal)
     else:
         result = _budgeted_play(game, start, evader, pursuer, horizon, samples, dispersal)
