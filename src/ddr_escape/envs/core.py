@@ -1,0 +1,228 @@
+"""The engine under every environment: one play, stepped exactly, with the optimum at hand.
+
+:class:`Play` holds one realistic state ``(x_p, y_p, x_e, y_e, θ_e)`` (m, m, m, m,
+rad, eq. 1) as Python floats, steps it with the scalar exact step of
+:mod:`ddr_escape.sim.batch` (controls held for the period, closed-form arcs, the
+escape located inside the step) and keeps the optimal play at the current state
+(:func:`optimal_at`: value, region, both players' optimal controls), which the
+optimal opponent and the ``info`` dict both read, so that each step solves the
+game once. Everything here is plain ``math``: the hot path of
+:class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
+
+**Actions** (both in [-1, 1]²):
+
+* evader: (a_1, a_2) -> wheel speeds (u1, u2) = V_r^max (a_1, a_2), m/s;
+* pursuer: (a_x, a_y) -> the region's velocity V_d^max (a_x, a_y) in the robot's
+  body frame at the sampling instant (reduced axes of eq. 2: x to the robot's
+  right, y along its heading), its norm clipped to V_d^max. The world heading
+  ψ_p = θ_e - atan2(a_x, a_y) is then held for the period (v1 = speed,
+  v2 = atan2(a_x, a_y) in the paper's notation).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model.policy import CIRCLE_ULPS, EPS
+from ..sim.batch import step_one
+from ..sim.strategies import evader_strategy, pursuer_strategy
+from ..solution import scalar
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+
+__all__ = [
+    "REGIONS",
+    "Play",
+    "evader_action",
+    "optimal_at",
+    "pursuer_action",
+    "reduced_of",
+    "resolve_opponent",
+    "world_of_reduced",
+]
+
+TWO_PI = 2.0 * math.pi
+REGIONS: tuple[str, ...] = ("escaped", "primary", "rotation", "transition", "dispersal")
+"""Region names of ``info["region"]``, indexed as :class:`ddr_escape.solution.value.Region`."""
+
+
+def reduced_of(state: tuple[float, ...]) -> tuple[float, float]:
+    """Reduced (x, y), m, of a realistic state (eq. 2)."""
+    dx, dy = state[0] - state[2], state[1] - state[3]
+    s, c = math.sin(state[4]), math.cos(state[4])
+    return dx * s - dy * c, dx * c + dy * s
+
+
+def world_of_reduced(x: float, y: float, theta: float) -> tuple[float, float, float, float, float]:
+    """The realistic state with the robot at the origin heading ``theta`` (rad) and reduced (x, y)."""
+    s, c = math.sin(theta), math.cos(theta)
+    return (x * s + y * c, -x * c + y * s, 0.0, 0.0, theta)
+
+
+def optimal_at(game: Game, x: float, y: float, dispersal: str = "upper"):
+    """Value, region and both players' optimal controls at one reduced state, in one solve.
+
+    Returns
+    -------
+    value : float
+        V(x, y), s (0 where the game is over).
+    region : int
+        Index into :data:`REGIONS` (as :class:`ddr_escape.solution.value.Region`);
+        the measure-zero primary side of the transition surface counts as primary.
+    u1, u2, v1, v2 : float
+        As :func:`ddr_escape.solution.feedback.feedback` (m/s, m/s, m/s, rad), which
+        the tests check this against.
+    """
+    vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
+    X, Y = abs(x), abs(y)
+    r = float(np.hypot(X, Y))  # as solution.scalar, which this mirrors
+    over = r > rd * (1 + CIRCLE_ULPS * EPS)
+    if not over:
+        if r > rd:
+            X, Y = X * (rd / r), Y * (rd / r)
+            if float(np.hypot(X, Y)) > rd:
+                X = float(np.nextafter(X, 0.0))
+        value, s, rot_t, _, phi, primary = scalar.solve_folded(game, X, Y)
+        over = value <= 0.0
+    if over:
+        u = -vr if y > 0 else vr
+        return 0.0, 0, u, u, vd, scalar.wrap(math.atan2(-x, -y))
+    region = 1 if primary else (2 if rot_t > 0 else 3)
+    if y == 0.0:
+        region = 4
+    sx = -1.0 if x < 0 else 1.0
+    if dispersal == "upper":
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
+    v2 = scalar.wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
+    if rot_t > 0:
+        w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
+        return value, region, -w * game.half_axle, w * game.half_axle, vd, v2
+    u = -math.copysign(vr, math.cos(s_un))
+    return value, region, u, u, vd, v2
+
+
+def _finite_pair(action: object, what: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in np.asarray(action, dtype=float).reshape(2))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{what} must be two real numbers, got {action!r}") from exc
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{what} must be finite, got {action!r}")
+    return a, b
+
+
+def evader_action(game: Game, action: object) -> tuple[float, float]:
+    """Wheel speeds (u1, u2), m/s, of an evader action in [-1, 1]² (clipped)."""
+    a, b = _finite_pair(action, "the evader's action")
+    vr = game.evader_speed
+    return vr * min(max(a, -1.0), 1.0), vr * min(max(b, -1.0), 1.0)
+
+
+def pursuer_action(game: Game, action: object, theta_e: float) -> tuple[float, float]:
+    """Speed v_p (m/s) and world heading ψ_p (rad) of a pursuer action (module docstring)."""
+    ax, ay = _finite_pair(action, "the pursuer's action")
+    ax, ay = min(max(ax, -1.0), 1.0), min(max(ay, -1.0), 1.0)
+    norm = math.hypot(ax, ay)
+    if norm == 0.0:
+        return 0.0, 0.0
+    return game.pursuer_speed * min(norm, 1.0), (theta_e - math.atan2(ax, ay)) % TWO_PI
+
+
+def resolve_opponent(game: Game, role: str, spec: object, dispersal: str) -> Callable | None:
+    """None for the optimal opponent (read from the cached solve), else a strategy callable.
+
+    ``role`` is the opponent's role ("evader" or "pursuer"); ``spec`` a name of
+    :mod:`ddr_escape.sim.strategies` or a callable ``(t, state) -> pair``.
+    """
+    if spec == "optimal":
+        return None
+    if isinstance(spec, str):
+        if role == "evader":
+            return evader_strategy(game, spec, dispersal=dispersal)
+        return pursuer_strategy(game, spec, dispersal=dispersal)
+    if callable(spec):
+        return spec
+    raise ValueError(f"opponent must be a strategy name or a callable, got {spec!r}")
+
+
+class Play:
+    """One play: the state, the clock, and the optimal play at the current state.
+
+    Parameters
+    ----------
+    game : Game
+    control_period : float
+        T, s: each step holds the controls for T (or less, at the horizon).
+    max_time : float
+        The horizon, s.
+    dispersal : {"upper", "lower"}
+        The optimal players' choice on the dispersal surface.
+    """
+
+    def __init__(self, game: Game, control_period: float, max_time: float,
+                 dispersal: str = "upper") -> None:
+        self.game = game
+        self.period = control_period
+        self.max_time = max_time
+        self.dispersal = dispersal
+        self.state: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0)
+        self.time = 0.0
+        self.optimal_time = math.nan
+        self.escaped = False
+        self.opt: tuple = (math.nan, 0, 0.0, 0.0, 0.0, 0.0)
+
+    def start(self, state: tuple[float, ...]) -> None:
+        """Begin a play at a realistic state, which must have V > 0."""
+        self.state = tuple(float(v) for v in state)
+        self.time = 0.0
+        self.escaped = False
+        self._solve()
+        if not self.opt[0] > 0.0:
+            raise ValueError(
+                "the initial state must be inside the detection region and not on the usable "
+                f"part of its circle (V > 0), got {state!r}"
+            )
+        self.optimal_time = self.opt[0]
+
+    def _solve(self) -> None:
+        x, y = reduced_of(self.state)
+        self.opt = optimal_at(self.game, x, y, self.dispersal)
+
+    @property
+    def reduced(self) -> tuple[float, float]:
+        """The reduced state (x, y), m."""
+        return reduced_of(self.state)
+
+    @property
+    def optimal_controls(self) -> tuple[float, float, float, float]:
+        """Optimal (u1, u2, v_p, ψ_p) now: m/s, m/s, m/s, world heading in rad."""
+        _, _, u1, u2, v1, v2 = self.opt
+        return u1, u2, v1, (self.state[4] - v2) % TWO_PI
+
+    def optimal_action(self, role: str) -> tuple[float, float]:
+        """The optimal action of ``role`` now, in the action space's units."""
+        _, _, u1, u2, _, v2 = self.opt
+        if role == "evader":
+            vr = self.game.evader_speed
+            return u1 / vr, u2 / vr
+        if self.game.pursuer_speed == 0.0:
+            return 0.0, 0.0
+        return math.sin(v2), math.cos(v2)
+
+    def advance(self, u1: float, u2: float, vp: float, psi: float) -> tuple[float, bool, bool]:
+        """Hold the controls for one period: returns (elapsed s, terminated, truncated)."""
+        duration = min(self.period, self.max_time - self.time)
+        self.state, elapsed, hit = step_one(self.game, self.state, (u1, u2, vp, psi), duration)
+        self.time += elapsed
+        self.escaped = hit
+        self._solve()
+        truncated = not hit and self.time >= self.max_time * (1.0 - 4 * EPS)
+        return elapsed, hit, truncated

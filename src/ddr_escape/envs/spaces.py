@@ -1,0 +1,116 @@
+"""Observation forms, action spaces and initial states shared by every environment.
+
+Observations (``observation=``), all float64:
+
+=============  =========  ================================================================
+name           shape      meaning and units
+=============  =========  ================================================================
+"reduced"      (2,)       the reduced state (x, y) of eq. (2), m: the region's centre in the
+                          robot's body frame (x to the robot's right, y along its heading);
+                          inside [-r_d, r_d]² (up to rounding at the escape)
+"normalized"   (2,)       (x, y) / r_d, dimensionless, in [-1, 1]²
+"world"        (5,)       world poses (x_p, y_p, x_e, y_e, θ_e): m, m, m, m and rad, θ_e
+                          wrapped to [-π, π], counter-clockwise from the world x-axis
+=============  =========  ================================================================
+
+Initial states (:func:`draw_start`): the reduced state uniform on the disk of
+radius r_d (optionally only in one region of the solution), the robot at the
+world origin with a heading uniform in [0, 2π).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from gymnasium import spaces
+
+from .core import REGIONS, optimal_at, world_of_reduced
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+
+__all__ = [
+    "OBSERVATIONS",
+    "START_REGIONS",
+    "action_space",
+    "check_choice",
+    "draw_start",
+    "observation_space",
+    "observe",
+    "start_from_option",
+]
+
+OBSERVATIONS: tuple[str, ...] = ("reduced", "normalized", "world")
+"""Names accepted by ``observation=``."""
+START_REGIONS: tuple[str, ...] = ("any", "primary", "rotation")
+"""Names accepted by ``options={"region": ...}``."""
+_MARGIN = 1.0 + 1e-9  # room for the rounding of a state on the circle
+
+
+def check_choice(name: str, value: object, choices: tuple[str, ...]) -> str:
+    """``value`` if it is one of ``choices``, else a ValueError naming the parameter."""
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+def observation_space(game: Game, kind: str) -> spaces.Box:
+    """The Box of the observation form ``kind`` (module docstring)."""
+    if kind == "reduced":
+        bound = game.detection_radius * _MARGIN
+        return spaces.Box(-bound, bound, shape=(2,), dtype=np.float64)
+    if kind == "normalized":
+        return spaces.Box(-_MARGIN, _MARGIN, shape=(2,), dtype=np.float64)
+    high = np.array([np.inf, np.inf, np.inf, np.inf, math.pi])
+    return spaces.Box(-high, high, dtype=np.float64)
+
+
+def action_space() -> spaces.Box:
+    """[-1, 1]², float32 (see :mod:`ddr_escape.envs.core` for the scaling)."""
+    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+
+
+def observe(game: Game, kind: str, state: tuple[float, ...], x: float, y: float) -> np.ndarray:
+    """The observation of a realistic ``state`` with reduced (x, y)."""
+    if kind == "reduced":
+        return np.array((x, y))
+    if kind == "normalized":
+        rd = game.detection_radius
+        return np.array((x / rd, y / rd))
+    return np.array((state[0], state[1], state[2], state[3], math.remainder(state[4], 2 * math.pi)))
+
+
+def draw_start(game: Game, rng: np.random.Generator, region: str = "any",
+               dispersal: str = "upper") -> tuple[float, ...]:
+    """A realistic initial state drawn from ``rng`` (module docstring), V > 0."""
+    rd = game.detection_radius
+    for _ in range(100_000):
+        r = rd * math.sqrt(float(rng.random()))
+        beta = 2.0 * math.pi * float(rng.random())
+        theta = 2.0 * math.pi * float(rng.random())
+        x, y = r * math.sin(beta), r * math.cos(beta)
+        value, code = optimal_at(game, x, y, dispersal)[:2]
+        if value > 0.0 and (region == "any" or REGIONS[code] == region):
+            return world_of_reduced(x, y, theta)
+    raise ValueError(f"no initial state found in the region {region!r} of this game")
+
+
+def start_from_option(state: object) -> tuple[float, ...]:
+    """A realistic state from ``options["state"]``: (x, y) reduced, or 5 realistic numbers.
+
+    A reduced (x, y) puts the robot at the origin heading +y (θ_e = π/2), so that
+    the world coordinates equal the reduced ones.
+    """
+    rule = ("options['state'] must be a reduced state (x, y) in m or a realistic state "
+            "(x_p, y_p, x_e, y_e, theta_e) of finite numbers")
+    try:
+        arr = np.asarray(state, dtype=float).ravel()
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{rule}, got {state!r}") from exc
+    if arr.size not in (2, 5) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{rule}, got {state!r}")
+    if arr.size == 2:
+        return world_of_reduced(float(arr[0]), float(arr[1]), math.pi / 2)
+    return tuple(float(v) for v in arr)
