@@ -260,7 +260,7 @@ def _refine_many(game: Game, states, controls, a: np.ndarray, b: np.ndarray) -> 
 
 
 def escape_many(
-    game: Game, states: ArrayLike, controls: ArrayLike, duration: float
+    game: Game, states: ArrayLike, controls: ArrayLike, duration: ArrayLike
 ) -> np.ndarray:
     """:func:`escape_one` for N plays: the escape dt (s) in each row, NaN where none.
 
@@ -271,44 +271,47 @@ def escape_many(
         Realistic states, each with g <= 0.
     controls : array_like, shape (N, 4)
         (u1, u2, v_p, ψ_p) held in each row.
-    duration : float
-        The step, s (the same for every row).
+    duration : float or array_like, shape (N,)
+        The step, s (one for all rows, or one per row).
     """
     s = np.asarray(states, dtype=float)
     c = np.asarray(controls, dtype=float)
-    out = np.full(s.shape[0], np.nan)
-    if duration <= 0.0 or s.shape[0] == 0:
+    n_rows = s.shape[0]
+    dur = np.broadcast_to(np.asarray(duration, dtype=float), (n_rows,))
+    out = np.full(n_rows, np.nan)
+    if n_rows == 0:
         return out
     speed = 0.5 * np.abs(c[:, 0] + c[:, 1]) + c[:, 2]
     d0 = np.sqrt(gap_many(game, s) + game.detection_radius**2)
-    near = np.nonzero(d0 + speed * duration >= game.detection_radius * (1.0 - _REJECT))[0]
+    near = np.nonzero((dur > 0.0) & (
+        d0 + speed * dur >= game.detection_radius * (1.0 - _REJECT)))[0]
     if near.size == 0:
         return out
-    sn, cn = s[near], c[near]
+    sn, cn, dn = s[near], c[near], dur[near]
     w = np.abs(cn[:, 1] - cn[:, 0]) / (2.0 * game.half_axle)
-    n = max(_grid_count(game, float(sp), float(ww), duration)
-            for sp, ww in zip(speed[near], w, strict=True))
-    times = duration * np.arange(n + 1) / n
-    times[-1] = duration
+    n = max(_grid_count(game, float(sp), float(ww), float(d))
+            for sp, ww, d in zip(speed[near], w, dn, strict=True))
+    times = dn[:, None] * np.arange(n + 1) / n
+    times[:, -1] = dn
     g = np.empty((near.size, n + 1))
     g[:, 0] = gap_many(game, sn)
     for k in range(1, n + 1):
-        g[:, k] = gap_many(game, propagate_many(game, sn, cn, times[k]))
+        g[:, k] = gap_many(game, propagate_many(game, sn, cn, times[:, k]))
     cross = (g[:, :-1] <= 0.0) & (g[:, 1:] > 0.0)
     hit = cross.any(axis=1)
     if not hit.any():
         return out
     rows = np.nonzero(hit)[0]
     k = np.argmax(cross[rows], axis=1)
-    a, b = times[k].copy(), times[k + 1].copy()
+    a, b = times[rows, k], times[rows, k + 1]
     at_zero = g[rows, k] == 0.0
-    root = _refine_many(game, sn[rows], cn[rows], a, b)
-    out[near[rows]] = np.where(at_zero, times[k], root)
+    root = _refine_many(game, sn[rows], cn[rows], a.copy(), b.copy())
+    out[near[rows]] = np.where(at_zero, a, root)
     return out
 
 
 def step_many(
-    game: Game, states: ArrayLike, controls: ArrayLike, duration: float
+    game: Game, states: ArrayLike, controls: ArrayLike, duration: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`step_one` for N plays: (states (N, 5), elapsed (N,) s, escaped (N,) bool)."""
     s = np.asarray(states, dtype=float)

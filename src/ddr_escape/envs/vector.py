@@ -1,0 +1,232 @@
+"""The native vector environment: :class:`EscapeVectorEnv` steps N plays at once in numpy.
+
+Each sub-environment is an :class:`~ddr_escape.envs.EscapeEnv` (same settings,
+spaces, rewards and ``info`` keys, as arrays of shape (N,)); the N plays are held
+as one (N, 5) array of realistic states and stepped together by
+:func:`ddr_escape.sim.batch.step_many` (exact arcs, the escape located inside the
+step); the optimal play at the N new states comes from one vectorised
+:func:`ddr_escape.solution.value.solve`. Sub-environment i is seeded with
+``seed + i`` and draws its starts exactly as an ``EscapeEnv`` reset with that
+seed, so the trajectories are those of N separate environments (tested).
+
+Autoreset is Gymnasium's default "next step" mode: the step after a
+sub-environment ends resets it (reward 0, its action ignored). Opponents are the
+built-in names only ("optimal", and "chase" or "stationary" against an evader
+agent, "straight" against a pursuer agent).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..model.parameters import GameParameters
+from ..sim.batch import step_many
+from ..solution.feedback import solution_controls
+from ..solution.value import solve
+from .core import REGIONS, Play
+from .escape import ROLES, check_settings
+from .spaces import (
+    OBSERVATIONS,
+    START_REGIONS,
+    action_space,
+    check_choice,
+    draw_start,
+    observation_space,
+)
+
+__all__ = ["EscapeVectorEnv"]
+
+TWO_PI = 2.0 * math.pi
+_OPPONENTS = {"evader": ("optimal", "chase", "stationary"), "pursuer": ("optimal", "straight")}
+_NAMES = np.array(REGIONS)
+_CODE = np.array([0, 1, 2, 3, 4, 0], dtype=np.int8)  # Region codes; INVALID (-1) -> escaped
+
+
+class EscapeVectorEnv(VectorEnv):
+    """N escape games stepped together (module docstring).
+
+    Parameters
+    ----------
+    num_envs : int
+        N, >= 1.
+    game, role, observation, control_period, max_episode_time, dispersal
+        As :class:`~ddr_escape.envs.EscapeEnv`.
+    opponent : str
+        A built-in opponent name (module docstring).
+    region : {"any", "primary", "rotation"}
+        Where the starts are drawn (as ``options={"region": ...}`` of ``EscapeEnv``).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int,
+        game: GameParameters | None = None,
+        *,
+        role: str = "evader",
+        opponent: str = "optimal",
+        observation: str = "reduced",
+        control_period: float = 0.05,
+        max_episode_time: float | None = None,
+        dispersal: str = "upper",
+        region: str = "any",
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        game, period, horizon, dispersal = check_settings(game, control_period,
+                                                          max_episode_time, dispersal)
+        self.role = check_choice("role", role, ROLES)
+        self.opponent = check_choice("opponent", opponent, _OPPONENTS[self.role])
+        self.observation = check_choice("observation", observation, OBSERVATIONS)
+        self.region = check_choice("region", region, START_REGIONS)
+        self.game, self.period, self.max_time, self.dispersal = game, period, horizon, dispersal
+        self.num_envs = int(num_envs)
+        self.single_action_space = action_space()
+        self.single_observation_space = observation_space(game, self.observation)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        n = self.num_envs
+        self.states = np.zeros((n, 5))
+        self.times = np.zeros(n)
+        self.optimal_time = np.full(n, np.nan)
+        self._done = np.zeros(n, dtype=bool)
+        self._escaped = np.zeros(n, dtype=bool)
+        self._rngs: list[np.random.Generator] = []
+
+    # ------------------------------------------------------------------ the API
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        """Reset every sub-environment; ``seed`` an int (sub-env i gets seed + i) or a list."""
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {seed!r}")
+        if seed is not None or not self._rngs:
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        self._start(np.arange(self.num_envs))
+        self._solve()
+        self._done[:] = False
+        return self._observe(), self._info()
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=float).reshape(self.num_envs, 2)
+        if not np.all(np.isfinite(a)):
+            raise ValueError("actions must be finite")
+        a = np.clip(a, -1.0, 1.0)
+        g = self.game
+        s = self.states
+        controls = np.empty((self.num_envs, 4))
+        if self.role == "evader":
+            controls[:, :2] = g.evader_speed * a
+            controls[:, 2:] = self._pursuer_now()
+        else:
+            norm = np.hypot(a[:, 0], a[:, 1])
+            controls[:, 2] = g.pursuer_speed * np.minimum(norm, 1.0)
+            controls[:, 3] = np.where(norm > 0, np.mod(s[:, 4] - np.arctan2(a[:, 0], a[:, 1]),
+                                                       TWO_PI), 0.0)
+            controls[:, :2] = self._evader_now()
+        duration = np.minimum(self.period, self.max_time - self.times)
+        live = ~self._done
+        new, elapsed, escaped = step_many(g, s, controls, duration)
+        self.states = np.where(live[:, None], new, s)
+        elapsed = np.where(live, elapsed, 0.0)
+        self.times = self.times + elapsed
+        terminated = live & escaped
+        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 1e-15))
+        self._escaped = np.where(live, escaped, self._escaped)
+        restart = np.nonzero(self._done)[0]
+        if restart.size:
+            self._start(restart)
+        self._solve()
+        ended = terminated | truncated
+        info = self._info(ended)
+        self._done = ended
+        reward = -elapsed if self.role == "evader" else elapsed
+        return self._observe(), reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ helpers
+    def _start(self, rows: np.ndarray) -> None:
+        for i in rows:
+            self.states[i] = draw_start(self.game, self._rngs[i], self.region, self.dispersal)
+        self.times[rows] = 0.0
+        self._escaped[rows] = False
+        x, y = self._reduced(self.states[rows])
+        self.optimal_time[rows] = solve(self.game, x, y, dispersal=self.dispersal).value
+
+    @staticmethod
+    def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
+        sn, cs = np.sin(states[:, 4]), np.cos(states[:, 4])
+        return dx * sn - dy * cs, dx * cs + dy * sn
+
+    def _solve(self) -> None:
+        x, y = self._reduced(self.states)
+        sol = solve(self.game, x, y, dispersal=self.dispersal)
+        self._x, self._y = x, y
+        self._value = sol.value
+        self._region = _CODE[sol.region]
+        self._opt = solution_controls(self.game, sol, x, y)
+
+    def _pursuer_now(self) -> np.ndarray:
+        g, s = self.game, self.states
+        if self.opponent == "optimal":
+            return np.column_stack([self._opt[2], np.mod(s[:, 4] - self._opt[3], TWO_PI)])
+        if self.opponent == "stationary":
+            return np.zeros((self.num_envs, 2))
+        dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
+        on_top = (dx == 0.0) & (dy == 0.0)
+        return np.column_stack([np.where(on_top, 0.0, g.pursuer_speed),
+                                np.where(on_top, 0.0, np.mod(np.arctan2(dy, dx), TWO_PI))])
+
+    def _evader_now(self) -> np.ndarray:
+        if self.opponent == "optimal":
+            return np.column_stack(self._opt[:2])
+        u = np.where(self._y > 0, -self.game.evader_speed, self.game.evader_speed)
+        return np.column_stack([u, u])
+
+    def _observe(self) -> np.ndarray:
+        if self.observation == "reduced":
+            return np.column_stack([self._x, self._y])
+        if self.observation == "normalized":
+            return np.column_stack([self._x, self._y]) / self.game.detection_radius
+        out = self.states.copy()
+        out[:, 4] = np.remainder(out[:, 4] + math.pi, TWO_PI) - math.pi
+        return out
+
+    def _optimal_action(self) -> np.ndarray:
+        u1, u2, _, v2 = self._opt
+        if self.role == "evader":
+            return (np.column_stack([u1, u2]) / self.game.evader_speed).astype(np.float32)
+        if self.game.pursuer_speed == 0.0:
+            return np.zeros((self.num_envs, 2), dtype=np.float32)
+        return np.column_stack([np.sin(v2), np.cos(v2)]).astype(np.float32)
+
+    def _info(self, ended: np.ndarray | None = None) -> dict[str, Any]:
+        n = self.num_envs
+        every = np.ones(n, dtype=bool)
+        info: dict[str, Any] = {
+            "optimal_time": self.optimal_time.copy(), "_optimal_time": every,
+            "value": self._value, "_value": every,
+            "region": _NAMES[self._region], "_region": every,
+            "optimal_action": self._optimal_action(), "_optimal_action": every,
+            "time": self.times.copy(), "_time": every,
+        }
+        if ended is not None and ended.any():
+            escape = np.where(ended & self._escaped, self.times, np.nan)
+            info["escape_time"], info["_escape_time"] = escape, ended
+            info["regret"], info["_regret"] = escape - self.optimal_time, ended
+        return info
+
+
+# the scalar engine's rule for the end of the clock, shared for reference in the tests
+_HORIZON_RULE = Play.advance
