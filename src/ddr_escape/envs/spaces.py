@@ -39,6 +39,7 @@ __all__ = [
     "draw_start",
     "observation_space",
     "observe",
+    "raw_start",
     "start_from_option",
 ]
 
@@ -82,15 +83,23 @@ def observe(game: Game, kind: str, state: tuple[float, ...], x: float, y: float)
     return np.array((state[0], state[1], state[2], state[3], math.remainder(state[4], 2 * math.pi)))
 
 
+def raw_start(game: Game, rng: np.random.Generator) -> tuple[float, float, float]:
+    """One candidate start: reduced (x, y) uniform on the disk (m), heading θ_e (rad)."""
+    u, v, w = rng.random(3)
+    r = game.detection_radius * math.sqrt(float(u))
+    beta = 2.0 * math.pi * float(v)
+    return r * math.sin(beta), r * math.cos(beta), 2.0 * math.pi * float(w)
+
+
 def draw_start(game: Game, rng: np.random.Generator, region: str = "any",
                dispersal: str = "upper") -> tuple[float, ...]:
-    """A realistic initial state drawn from ``rng`` (module docstring), V > 0."""
-    rd = game.detection_radius
+    """A realistic initial state drawn from ``rng`` (module docstring), V > 0.
+
+    Candidates of :func:`raw_start` are drawn until one has V > 0 and lies in
+    ``region`` ("any", "primary" or "rotation").
+    """
     for _ in range(100_000):
-        r = rd * math.sqrt(float(rng.random()))
-        beta = 2.0 * math.pi * float(rng.random())
-        theta = 2.0 * math.pi * float(rng.random())
-        x, y = r * math.sin(beta), r * math.cos(beta)
+        x, y, theta = raw_start(game, rng)
         value, code = optimal_at(game, x, y, dispersal)[:2]
         if value > 0.0 and (region == "any" or REGIONS[code] == region):
             return world_of_reduced(x, y, theta)

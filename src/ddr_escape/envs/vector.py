@@ -29,7 +29,7 @@ from ..model.parameters import GameParameters
 from ..sim.batch import step_many
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
-from .core import REGIONS, Play
+from .core import REGIONS, world_of_reduced
 from .escape import ROLES, check_settings
 from .spaces import (
     OBSERVATIONS,
@@ -38,6 +38,7 @@ from .spaces import (
     check_choice,
     draw_start,
     observation_space,
+    raw_start,
 )
 
 __all__ = ["EscapeVectorEnv"]
@@ -99,6 +100,7 @@ class EscapeVectorEnv(VectorEnv):
         self._done = np.zeros(n, dtype=bool)
         self._escaped = np.zeros(n, dtype=bool)
         self._rngs: list[np.random.Generator] = []
+        self._new = np.zeros(0, dtype=int)
 
     # ------------------------------------------------------------------ the API
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
@@ -156,26 +158,43 @@ class EscapeVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ helpers
     def _start(self, rows: np.ndarray) -> None:
+        """New starts for ``rows`` (then :meth:`_solve`, which sets their optimal time)."""
+        g = self.game
         for i in rows:
-            self.states[i] = draw_start(self.game, self._rngs[i], self.region, self.dispersal)
+            if self.region == "any":
+                # the draw of spaces.draw_start, whose check (V > 0) is done after the solve
+                x, y, th = raw_start(g, self._rngs[i])
+                self.states[i] = world_of_reduced(x, y, th)
+            else:
+                self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
         self.times[rows] = 0.0
         self._escaped[rows] = False
-        x, y = self._reduced(self.states[rows])
-        self.optimal_time[rows] = solve(self.game, x, y, dispersal=self.dispersal).value
+        self._new = rows
+
+    def _solve(self) -> None:
+        x, y = self._reduced(self.states)
+        sol = solve(self.game, x, y, dispersal=self.dispersal)
+        rows = self._new
+        if rows.size:
+            bad = rows[~(sol.value[rows] > 0)]
+            if bad.size:  # as draw_start: draw again from the same generator
+                for i in bad:
+                    self.states[i] = draw_start(self.game, self._rngs[i], self.region,
+                                                self.dispersal)
+                x, y = self._reduced(self.states)
+                sol = solve(self.game, x, y, dispersal=self.dispersal)
+            self.optimal_time[rows] = sol.value[rows]
+            self._new = rows[:0]
+        self._x, self._y = x, y
+        self._value = sol.value
+        self._region = _CODE[sol.region]
+        self._opt = solution_controls(self.game, sol, x, y)
 
     @staticmethod
     def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
         sn, cs = np.sin(states[:, 4]), np.cos(states[:, 4])
         return dx * sn - dy * cs, dx * cs + dy * sn
-
-    def _solve(self) -> None:
-        x, y = self._reduced(self.states)
-        sol = solve(self.game, x, y, dispersal=self.dispersal)
-        self._x, self._y = x, y
-        self._value = sol.value
-        self._region = _CODE[sol.region]
-        self._opt = solution_controls(self.game, sol, x, y)
 
     def _pursuer_now(self) -> np.ndarray:
         g, s = self.game, self.states
@@ -227,6 +246,3 @@ class EscapeVectorEnv(VectorEnv):
             info["regret"], info["_regret"] = escape - self.optimal_time, ended
         return info
 
-
-# the scalar engine's rule for the end of the clock, shared for reference in the tests
-_HORIZON_RULE = Play.advance

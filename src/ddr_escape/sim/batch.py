@@ -27,7 +27,8 @@ exact motion is sampled as :func:`ddr_escape.sim.integrators.escape_in_segment`
 does (relative displacement at most r_d/100 and turn at most 0.05 rad per
 interval), and the first bracket of a sign change is refined by a safeguarded
 Newton iteration on g (derivative in closed form, bisection when Newton leaves
-the bracket) to a few ulps of t. The tests check both twins against
+the bracket) until g is at its rounding level (|g| <= 4 ε r_d²) or t stops
+moving by more than 2 ulps. The tests check both twins against
 ``escape_in_segment`` and against each other.
 """
 
@@ -55,6 +56,7 @@ __all__ = [
 
 _EPS = 2.220446049250313e-16
 _REJECT = 1e-12  # relative margin of the cheap "cannot escape in this step" test
+_FLOOR = 4 * _EPS  # |g| <= this times r_d² is rounding: the root is found
 _ITERATIONS = 100  # cap of the Newton-bisection refinement (it needs about 5-10)
 
 
@@ -127,15 +129,16 @@ def _gap_and_slope_one(game: Game, state, controls, t: float) -> tuple[float, fl
 def _refine_one(game: Game, state, controls, a: float, b: float) -> float:
     """The root of g in [a, b] (g(a) <= 0 < g(b)) by safeguarded Newton."""
     t = 0.5 * (a + b)
+    floor = _FLOOR * game.detection_radius**2
     for _ in range(_ITERATIONS):
         g, slope = _gap_and_slope_one(game, state, controls, t)
-        if g == 0.0:
-            return t
         if g < 0.0:
             a = t
-        else:
+        elif g > 0.0:
             b = t
         new = t - g / slope if slope != 0.0 else math.nan
+        if abs(g) <= floor:  # g is at its rounding level: one last Newton step
+            return new if a <= new <= b else t
         if not a < new < b:
             new = 0.5 * (a + b)
         if abs(new - t) <= 2.0 * _EPS * abs(t) or b - a <= 2.0 * _EPS * b:
@@ -249,11 +252,14 @@ def _refine_many(game: Game, states, controls, a: np.ndarray, b: np.ndarray) -> 
         bl = np.where(g > 0.0, tt, bl)
         with np.errstate(invalid="ignore", divide="ignore"):
             new = tt - g / slope
+        flat = np.abs(g) <= _FLOOR * game.detection_radius**2
+        inside = (al <= new) & (new <= bl)
+        last = np.where(inside, new, tt)
         new = np.where((al < new) & (new < bl), new, 0.5 * (al + bl))
-        done = (g == 0.0) | (np.abs(new - tt) <= 2.0 * _EPS * np.abs(tt)) | (
+        done = flat | (np.abs(new - tt) <= 2.0 * _EPS * np.abs(tt)) | (
             bl - al <= 2.0 * _EPS * bl
         )
-        out[live] = np.where(g == 0.0, tt, new)
+        out[live] = np.where(flat, last, new)
         a[live], b[live], t[live] = al, bl, new
         live = live[~done]
     return out
