@@ -36,8 +36,10 @@ from __future__ import annotations
 import gymnasium
 
 from .escape import EscapeEnv
+from .parallel import EscapeParallelEnv, parallel_env
+from .vector import EscapeVectorEnv
 
-__all__ = ["ENV_ID", "EscapeEnv"]
+__all__ = ["ENV_ID", "EscapeEnv", "EscapeParallelEnv", "EscapeVectorEnv", "parallel_env"]
 
 ENV_ID = "ddr_escape/Escape-v0"
 """The Gymnasium id of :class:`EscapeEnv`."""

@@ -295,8 +295,9 @@ def escape_many(
         return out
     sn, cn, dn = s[near], c[near], dur[near]
     w = np.abs(cn[:, 1] - cn[:, 0]) / (2.0 * game.half_axle)
-    n = max(_grid_count(game, float(sp), float(ww), float(d))
-            for sp, ww, d in zip(speed[near], w, dn, strict=True))
+    # the finest grid any row needs (as _grid_count, row by row)
+    rate = np.maximum(speed[near] / (0.01 * game.detection_radius), w / 0.05)
+    n = max(1, math.ceil(float(np.max(dn * rate))))
     times = dn[:, None] * np.arange(n + 1) / n
     times[:, -1] = dn
     g = np.empty((near.size, n + 1))
