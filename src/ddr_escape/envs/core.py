@@ -59,7 +59,7 @@ def reduced_of(state: tuple[float, ...]) -> tuple[float, float]:
 
 
 def world_of_reduced(x: float, y: float, theta: float) -> tuple[float, float, float, float, float]:
-    """The realistic state with the robot at the origin heading ``theta`` (rad) and reduced (x, y)."""
+    """The realistic state: robot at the origin heading ``theta`` (rad), reduced state (x, y)."""
     s, c = math.sin(theta), math.cos(theta)
     return (x * s + y * c, -x * c + y * s, 0.0, 0.0, theta)
 

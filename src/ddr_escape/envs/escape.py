@@ -206,7 +206,7 @@ class EscapeEnv(gym.Env):
             "optimal_time": play.optimal_time,
             "value": play.opt[0],
             "region": REGIONS[play.opt[1]],
-            "optimal_action": np.array(play.optimal_action(self.role), dtype=np.float32),
+            "optimal_action": np.array(play.optimal_action(self.role)),
             "time": play.time,
         }
         if done:

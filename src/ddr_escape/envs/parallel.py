@@ -137,7 +137,7 @@ class EscapeParallelEnv(ParallelEnv):
                 "optimal_time": play.optimal_time,
                 "value": play.opt[0],
                 "region": REGIONS[play.opt[1]],
-                "optimal_action": np.array(play.optimal_action(agent), dtype=np.float32),
+                "optimal_action": np.array(play.optimal_action(agent)),
                 "time": play.time,
             }
             if done:

@@ -69,8 +69,11 @@ def observation_space(game: Game, kind: str) -> spaces.Box:
 
 
 def action_space() -> spaces.Box:
-    """[-1, 1]², float32 (see :mod:`ddr_escape.envs.core` for the scaling)."""
-    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+    """[-1, 1]², float64 so that the optimal action is exact.
+
+    See :mod:`ddr_escape.envs.core` for the scaling to physical units.
+    """
+    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
 
 
 def observe(game: Game, kind: str, state: tuple[float, ...], x: float, y: float) -> np.ndarray:

@@ -225,10 +225,10 @@ class EscapeVectorEnv(VectorEnv):
     def _optimal_action(self) -> np.ndarray:
         u1, u2, _, v2 = self._opt
         if self.role == "evader":
-            return (np.column_stack([u1, u2]) / self.game.evader_speed).astype(np.float32)
+            return (np.column_stack([u1, u2]) / self.game.evader_speed)
         if self.game.pursuer_speed == 0.0:
-            return np.zeros((self.num_envs, 2), dtype=np.float32)
-        return np.column_stack([np.sin(v2), np.cos(v2)]).astype(np.float32)
+            return np.zeros((self.num_envs, 2))
+        return np.column_stack([np.sin(v2), np.cos(v2)])
 
     def _info(self, ended: np.ndarray | None = None) -> dict[str, Any]:
         n = self.num_envs
