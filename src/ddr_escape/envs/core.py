@@ -224,5 +224,7 @@ class Play:
         self.time += elapsed
         self.escaped = hit
         self._solve()
+        if hit:  # the game is over, whatever the rounding of the state on the circle
+            self.opt = (0.0, 0, *self.opt[2:])
         truncated = not hit and self.time >= self.max_time * (1.0 - 4 * EPS)
         return elapsed, hit, truncated

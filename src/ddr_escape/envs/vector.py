@@ -150,6 +150,9 @@ class EscapeVectorEnv(VectorEnv):
         if restart.size:
             self._start(restart)
         self._solve()
+        # the game is over at an escape, whatever the rounding of the state on the circle
+        self._value = np.where(terminated, 0.0, self._value)
+        self._region = np.where(terminated, 0, self._region)
         ended = terminated | truncated
         info = self._info(ended)
         self._done = ended
