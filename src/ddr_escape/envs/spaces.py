@@ -47,6 +47,7 @@ OBSERVATIONS: tuple[str, ...] = ("reduced", "normalized", "world")
 """Names accepted by ``observation=``."""
 START_REGIONS: tuple[str, ...] = ("any", "primary", "rotation")
 """Names accepted by ``options={"region": ...}``."""
+TWO_PI = 2.0 * math.pi
 _MARGIN = 1.0 + 1e-9  # room for the rounding of a state on the circle
 
 
@@ -64,7 +65,7 @@ def observation_space(game: Game, kind: str) -> spaces.Box:
         return spaces.Box(-bound, bound, shape=(2,), dtype=np.float64)
     if kind == "normalized":
         return spaces.Box(-_MARGIN, _MARGIN, shape=(2,), dtype=np.float64)
-    high = np.array([np.inf, np.inf, np.inf, np.inf, math.pi])
+    high = np.array([np.inf, np.inf, np.inf, np.inf, math.pi * _MARGIN])
     return spaces.Box(-high, high, dtype=np.float64)
 
 
@@ -83,7 +84,8 @@ def observe(game: Game, kind: str, state: tuple[float, ...], x: float, y: float)
     if kind == "normalized":
         rd = game.detection_radius
         return np.array((x / rd, y / rd))
-    return np.array((state[0], state[1], state[2], state[3], math.remainder(state[4], 2 * math.pi)))
+    th = state[4]
+    return np.array((state[0], state[1], state[2], state[3], th - TWO_PI * round(th / TWO_PI)))
 
 
 def raw_start(game: Game, rng: np.random.Generator) -> tuple[float, float, float]:

@@ -222,7 +222,7 @@ class EscapeVectorEnv(VectorEnv):
         if self.observation == "normalized":
             return np.column_stack([self._x, self._y]) / self.game.detection_radius
         out = self.states.copy()
-        out[:, 4] = np.remainder(out[:, 4] + math.pi, TWO_PI) - math.pi
+        out[:, 4] -= TWO_PI * np.round(out[:, 4] / TWO_PI)  # as spaces.observe
         return out
 
     def _optimal_action(self) -> np.ndarray:
