@@ -49,7 +49,8 @@ def test_same_play_as_the_single_agent_env_against_the_optimal_pursuer():
         obs, rewards, terms, truncs, infos = par.step(
             {"evader": a, "pursuer": infos["pursuer"]["optimal_action"]})
         obs1, r1, te1, tr1, info1 = single.step(a)
-        assert np.allclose(obs["evader"], obs1, atol=1e-13) and rewards["evader"] == pytest.approx(r1)
+        assert np.allclose(obs["evader"], obs1, atol=1e-13)
+        assert rewards["evader"] == pytest.approx(r1)
         assert (terms["evader"], truncs["evader"]) == (te1, tr1)
 
 

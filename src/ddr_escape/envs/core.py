@@ -111,7 +111,10 @@ def optimal_at(game: Game, x: float, y: float, dispersal: str = "upper"):
 
 def _finite_pair(action: object, what: str) -> tuple[float, float]:
     try:
-        a, b = (float(v) for v in np.asarray(action, dtype=float).reshape(2))
+        if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f":
+            a, b = action.tolist()  # the common case, without a copy
+        else:
+            a, b = (float(v) for v in np.asarray(action, dtype=float).reshape(2))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{what} must be two real numbers, got {action!r}") from exc
     if not (math.isfinite(a) and math.isfinite(b)):
