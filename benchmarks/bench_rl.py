@@ -12,14 +12,14 @@ Prints two tables for the paper's game (Sec. VII parameters, control period 0.05
   the loss of sampling alone), ``flee`` (with its default steering band of 0.01 rad,
   which a 0.05 s sample-and-hold turns into chatter, and with 0.5 rad) and ``straight``
   (:mod:`ddr_escape.sim.strategies`), ``random`` (uniform actions) and ``cem``: a
-  small policy a = tanh(W φ(x/r_d, y/r_d)) with 2 × 8 weights trained for
+  small policy a = tanh(W φ(x/r_d, y/r_d)) (φ: 1, x, y, xy, signs, |x|; 2 × 8 weights) trained for
   ``--cem-iterations`` iterations of the cross-entropy method, in numpy.
   An episode not escaped within the horizon (``--horizon`` s) counts with
   horizon - V(s_0), a lower bound of its regret; the table says how many.
 
 Usage::
 
-    python benchmarks/bench_rl.py [--starts 1000] [--cem-iterations 15] [--horizon 30]
+    python benchmarks/bench_rl.py [--starts 1000] [--cem-iterations 20] [--horizon 30]
 """
 
 from __future__ import annotations
@@ -74,7 +74,8 @@ def vector_speed(n, steps, opponent, optimal_actions):
 def features(obs: np.ndarray) -> np.ndarray:
     """φ of normalized reduced states (N, 2) -> (N, 8)."""
     x, y = obs[:, 0], obs[:, 1]
-    return np.column_stack([np.ones_like(x), x, y, x * y, x * x, y * y, np.abs(x), np.abs(y)])
+    return np.column_stack([np.ones_like(x), x, y, x * y, np.sign(x), np.sign(y),
+                            np.sign(x * y), np.abs(x)])
 
 
 def linear_actions(weights: np.ndarray, obs: np.ndarray) -> np.ndarray:
@@ -114,6 +115,7 @@ def train_cem(game, iterations, population=32, elite=6, starts=48, horizon=15.0,
     for it in range(iterations):
         cands = mean + std * rng.standard_normal((population, 2, 8))
         per_row = np.repeat(cands, starts, axis=0)
+        # the same training starts for every candidate (common random numbers); new each time
         seeds = [10_000 * (it + 1) + (i % starts) for i in range(population * starts)]
 
         def policy(vec, obs, info, per_row=per_row):
@@ -142,7 +144,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--starts", type=int, default=1000)
     p.add_argument("--horizon", type=float, default=30.0)
-    p.add_argument("--cem-iterations", type=int, default=15)
+    p.add_argument("--cem-iterations", type=int, default=20)
     p.add_argument("--speed-steps", type=int, default=100_000)
     args = p.parse_args(argv)
     game = Game.paper()
