@@ -147,7 +147,7 @@ def test_optimal_actions_have_vanishing_regret(role):
     """Against the optimal opponent: |regret| <= 5e-3 s at T = 0.01 s over 100 starts, and less
     at T = 0.002 s (the loss of holding the optimal action for a period, ~T²)."""
     worst = {}
-    for period, starts in ((0.01, 100), (0.002, 30)):
+    for period, starts in ((0.01, 100), (0.002, 100)):
         env = EscapeEnv(role=role, control_period=period)
         worst[period] = max(abs(run_episode(env, optimal, seed=s)[1]["regret"])
                             for s in range(starts))
@@ -257,3 +257,17 @@ def test_rendered_frame_uses_the_colour_code():
     assert share((0x7F, 0xA7, 0xDC)) > 0.1  # the primary region's blue
     assert share((0xDA, 0xA5, 0x20)) > 0.01  # goldenrod: the rotation region
     env.close()
+
+
+def test_human_mode_draws_without_returning_a_frame():
+    """"human" draws in a pyplot figure (Agg in the tests: no window), one per environment."""
+    import matplotlib.pyplot as plt
+
+    env = EscapeEnv(render_mode="human")
+    before = len(plt.get_fignums())
+    env.reset(seed=1)  # draws the first frame
+    assert env.render() is None
+    env.step(np.zeros(2))
+    assert len(plt.get_fignums()) == before + 1
+    env.close()
+    assert len(plt.get_fignums()) == before
