@@ -64,7 +64,9 @@ def world_of_reduced(x: float, y: float, theta: float) -> tuple[float, float, fl
     return (x * s + y * c, -x * c + y * s, 0.0, 0.0, theta)
 
 
-def optimal_at(game: Game, x: float, y: float, dispersal: str = "upper"):
+def optimal_at(
+    game: Game, x: float, y: float, dispersal: str = "upper"
+) -> tuple[float, int, float, float, float, float]:
     """Value, region and both players' optimal controls at one reduced state, in one solve.
 
     Returns

@@ -134,7 +134,9 @@ class EscapeEnv(gym.Env):
         self._done = True
 
     # ------------------------------------------------------------------ the API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         options = options or {}
         if "state" in options:
@@ -150,7 +152,7 @@ class EscapeEnv(gym.Env):
             self.render()
         return self._observe(), self._info(False)
 
-    def step(self, action):
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._done:
             raise RuntimeError("the episode is over: call reset() before step()")
         play, game = self.play, self.game

@@ -26,6 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..model.parameters import GameParameters
+from ..model.policy import EPS
 from ..sim.batch import step_many
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
@@ -104,7 +105,11 @@ class EscapeVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ the API
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
-        """Reset every sub-environment; ``seed`` an int (sub-env i gets seed + i) or a list."""
+        """Reset every sub-environment; ``seed`` an int (sub-env i gets seed + i) or a list.
+
+        ``options`` is not used: where the starts are drawn is the ``region`` argument of
+        the constructor.
+        """
         if seed is None:
             seeds: list[int | None] = [None] * self.num_envs
         elif isinstance(seed, int | np.integer):
@@ -144,7 +149,7 @@ class EscapeVectorEnv(VectorEnv):
         elapsed = np.where(live, elapsed, 0.0)
         self.times = self.times + elapsed
         terminated = live & escaped
-        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 1e-15))
+        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
         self._escaped = np.where(live, escaped, self._escaped)
         restart = np.nonzero(self._done)[0]
         if restart.size:
