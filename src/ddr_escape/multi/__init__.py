@@ -1,0 +1,21 @@
+"""Layer 5, multi: beyond the paper, several detection regions that cooperate.
+
+The paper's future work: N >= 1 circular regions (radius r_i, speed V_i < V_r)
+keep one differential-drive robot under surveillance while it is inside at
+least one of them; it escapes when it is outside all of them at once.
+
+* :mod:`.game`: :class:`MultiGame`, the validated parameters, and its bounds;
+* :mod:`.bounds`: the certified lower and upper bounds on the value, vectorised;
+
+Proofs, tables and figures: docs/multi.md.
+
+May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`, :mod:`ddr_escape.sim`,
+:mod:`ddr_escape.analysis`, :mod:`ddr_escape.viz`, :mod:`ddr_escape.verify`
+(never the :class:`ddr_escape.Game` facade); jax and hj_reachability only where
+deferred (extra ``hji``).
+"""
+
+from .bounds import OpenLoopPlan, lower_bound, open_loop_plan, plan_times
+from .game import MultiGame
+
+__all__ = ["MultiGame", "OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]

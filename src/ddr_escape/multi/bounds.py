@@ -1,0 +1,318 @@
+"""Certified bounds on the value of the several-regions game, vectorised over states.
+
+* **Lower bound** :func:`lower_bound`: max_i V_i(p_i), each region's exact
+  single-region value (:func:`ddr_escape.solution.value.value`). Region i alone,
+  playing its single-region optimal strategy, keeps the robot inside region i
+  until V_i(p_i) whatever the robot and the other regions do.
+* **Upper bound** :func:`open_loop_plan`: the best open-loop plan "turn in place
+  by α at the full rate V_r/b, then drive straight, forward or backward, at V_r".
+  Region i may be anywhere in the disc of radius V_i t around its start p_i, so
+  the plan has surely escaped once the robot's distance to every p_i exceeds
+  r_i + V_i t (:func:`plan_times`, closed form: one quadratic per region).
+
+The proofs are in docs/multi.md. Angles are the paper's: clockwise from the
+robot's initial heading +y, in the initial reduced frame (eq. 2).
+
+Optimisation over α (:func:`open_loop_plan`). α in [-π/2, π/2] and the two
+directions cover every straight line (a larger turn is dominated by the
+opposite direction). The escape time T(α) is evaluated exactly at ``samples``
++ 1 turns per branch (turn sign x direction, endpoints and the kink α = 0
+included); the best sample of each branch brackets a local minimum, which a
+golden-section search narrows to 1e-13 rad. Every evaluated plan is a genuine
+upper bound, so the returned time is certified whatever the optimiser finds;
+the sampling only decides how tight it is (docs/multi.md, "How the bound is
+optimised", and the tests against a dense search).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..solution.value import value
+
+MultiGame = Any
+"""What the functions here take: a :class:`ddr_escape.multi.game.MultiGame` (not imported,
+game.py imports this module)."""
+
+__all__ = ["DEFAULT_SAMPLES", "OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
+
+DEFAULT_SAMPLES = 12
+"""Samples of the turn per branch (α in [0, π/2] or [-π/2, 0], forward or backward)."""
+
+_GOLDEN = 0.5 * (3.0 - np.sqrt(5.0))  # 1 - 1/φ
+_GOLDEN_ITERATIONS = 22  # bracket of width π/samples down to ~1e-6 rad
+_PARABOLA_STEPS = 4  # then superlinear steps to rounding at a smooth minimum
+_CHUNK = 2048  # states per chunk: temporaries of (chunk, 4 (samples + 1), N) floats
+_WORKERS = max(1, min(os.cpu_count() or 1, 8))
+
+
+@dataclass(frozen=True)
+class OpenLoopPlan:
+    """The best plan "turn in place by α, then drive straight at full speed".
+
+    Attributes (arrays of the state shape)
+    ----------
+    time : ndarray
+        Its guaranteed escape time, s: the upper bound on the value.
+    turn : ndarray
+        α, rad in [-π/2, π/2], clockwise (the paper's convention: α > 0 turns the
+        robot to its right). The turn takes |α| b / V_r seconds (wheel speeds
+        u1 = -u2 = V_r sgn α).
+    direction : ndarray of int8
+        +1: then drive forward (u1 = u2 = V_r); -1: backward (u1 = u2 = -V_r);
+        0 where the robot is already outside every region.
+    rotation_time : ndarray
+        |α| b / V_r, s.
+    """
+
+    time: np.ndarray
+    turn: np.ndarray
+    direction: np.ndarray
+    rotation_time: np.ndarray
+
+    @property
+    def heading(self) -> np.ndarray:
+        """The direction of travel, rad clockwise from the initial heading (+y)."""
+        back = self.direction < 0
+        return np.where(back, np.mod(self.turn + 2 * np.pi, 2 * np.pi) - np.pi, self.turn)
+
+
+def lower_bound(game: MultiGame, centres: np.ndarray, reduce: bool = True) -> np.ndarray:
+    """max_i V_i(p_i) in s (or, with ``reduce=False``, every V_i(p_i), shape (..., N)).
+
+    ``centres`` has shape (..., N, 2) (reduced positions, m), checked by the caller.
+    """
+    values = np.stack(
+        [value(g, centres[..., i, 0], centres[..., i, 1]) for i, g in enumerate(game.games)],
+        axis=-1,
+    )
+    return values.max(axis=-1) if reduce else values
+
+
+def plan_times(
+    game: MultiGame, centres: np.ndarray, turn: np.ndarray, direction: np.ndarray
+) -> np.ndarray:
+    """Guaranteed escape time of the plans (turn, direction) from states ``centres``, s.
+
+    Parameters
+    ----------
+    game : MultiGame
+    centres : ndarray, shape (S, N, 2)
+        Reduced centres, m; at least one region must hold the robot (|p_i| <= r_i).
+    turn : ndarray, shape (S, K)
+        α, rad (clockwise), |α| <= π.
+    direction : ndarray, shape (S, K) or scalar
+        +1 forward, -1 backward.
+
+    Returns
+    -------
+    ndarray, shape (S, K)
+        inf{t : |R(t) - p_i| > r_i + V_i t for every i}, where R(t) is the robot's
+        position under the plan: at the origin while turning (t <= τ = |α| b/V_r),
+        then R = V_r (t - τ) u with u = direction (sin α, cos α).
+
+    Notes
+    -----
+    Along the straight part (σ = t - τ >= 0) the condition for region i is the
+    quadratic A σ² - 2 B σ + C > 0 with A = V_r² - V_i², a = r_i + V_i τ,
+    B = V_r p_i·u + a V_i and C = |p_i|² - a². It fails exactly on the interval
+    between its roots. The robot is clear of every region right after the
+    smallest σ >= 0 outside the union of these intervals.
+    """
+    vr, b = game.evader_speed, game.half_axle
+    speeds, radii = game.speeds, game.radii
+    tau = np.abs(turn) * (b / vr)
+    ux = direction * np.sin(turn)
+    uy = direction * np.cos(turn)
+    px = centres[:, None, :, 0]
+    py = centres[:, None, :, 1]
+    dist = np.hypot(px, py)
+    # in-place arithmetic: this is the inner loop of the bound
+    a = speeds * tau[..., None]
+    a += radii
+    B = px * ux[..., None]
+    B += py * uy[..., None]
+    B *= vr
+    B += a * speeds
+    A = (vr - speeds) * (vr + speeds)
+    C = dist - a
+    C *= dist + a
+    D = B * B
+    D -= A * C
+    real = D > 0  # two distinct real roots
+    np.maximum(D, 0.0, out=D)
+    np.sqrt(D, out=D)
+    q = np.copysign(D, B, out=D)
+    q += B
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = q / A
+        r2 = np.divide(C, q, out=np.zeros_like(C), where=q != 0)
+    hi = np.maximum(r1, r2)
+    blocking = C <= 0  # the robot is inside region i's reachable disc when it starts driving
+    start = np.max(np.where(blocking, hi, 0.0), axis=-1)
+    np.maximum(start, 0.0, out=start)
+    if game.n_regions == 1:
+        return tau + start  # a single region holds the robot from the start: no later interval
+    lo = np.minimum(r1, r2)
+    ahead = (~blocking) & (B > 0) & real  # a later interval in region i's reachable disc
+    if ahead.any():
+        for _ in range(game.n_regions):
+            trapped = ahead & (lo <= start[..., None]) & (start[..., None] < hi)
+            if not trapped.any():
+                break
+            start = np.maximum(start, np.max(np.where(trapped, hi, -np.inf), axis=-1))
+    return tau + start
+
+
+_BRANCHES = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))  # (turn sign, direction)
+_REFINED = 2  # branches refined per state: the two whose best sample is lowest
+
+
+def _parabola_vertex(a, fa, b, fb, c, fc):
+    """Abscissa of the vertex of the parabola through three points (NaN if degenerate)."""
+    p = (b - a) * (fb - fc)
+    q = (b - c) * (fb - fa)
+    den = 2.0 * (p - q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return b - ((b - a) * p - (b - c) * q) / den
+
+
+def _plan_chunk(game: MultiGame, P: np.ndarray, samples: int):
+    """Best plan of a chunk of states (S, N, 2) that start inside some region."""
+    S = P.shape[0]
+    grid = np.linspace(0.0, 0.5 * np.pi, samples + 1)
+    nb = len(_BRANCHES)
+    sgn = np.array([s for s, _ in _BRANCHES])
+    dirs = np.array([d for _, d in _BRANCHES])
+    turns = (sgn[:, None] * grid[None, :]).ravel()  # (nb * (samples + 1),)
+    dir_all = np.repeat(dirs, samples + 1)
+    T = plan_times(game, P, np.broadcast_to(turns, (S, turns.size)), dir_all[None, :])
+    T = T.reshape(S, nb, samples + 1)
+    m_all = np.argmin(T, axis=-1)  # (S, nb): best sample of each branch
+    t_all = np.take_along_axis(T, m_all[..., None], axis=-1)[..., 0]
+    # refine the _REFINED most promising branches of each state
+    order = np.argsort(t_all, axis=-1, kind="stable")[:, :_REFINED]
+    m = np.take_along_axis(m_all, order, axis=-1)
+    best_t = np.take_along_axis(t_all, order, axis=-1)
+    sg, dr = sgn[order], dirs[order]
+    best_a = grid[m] * sg
+    rows = np.arange(S)[:, None]
+    lo_i, hi_i = np.maximum(m - 1, 0), np.minimum(m + 1, samples)
+    lo, hi = grid[lo_i], grid[hi_i]
+    f_lo, f_hi = T[rows, order, lo_i], T[rows, order, hi_i]
+
+    def f(mag):
+        return plan_times(game, P, sg * mag, dr)
+
+    def keep(xs, fs, best_t, best_a):
+        better = fs < best_t
+        return np.where(better, fs, best_t), np.where(better, sg * xs, best_a)
+
+    # golden-section search in [lo, hi] (magnitudes of the turn) ...
+    x1 = hi - (1 - _GOLDEN) * (hi - lo)
+    x2 = lo + (1 - _GOLDEN) * (hi - lo)
+    f1, f2 = f(x1), f(x2)
+    best_t, best_a = keep(x1, f1, best_t, best_a)
+    best_t, best_a = keep(x2, f2, best_t, best_a)
+    for _ in range(_GOLDEN_ITERATIONS):
+        left = f1 <= f2  # the minimum lies in [lo, x2]
+        hi, f_hi = np.where(left, x2, hi), np.where(left, f2, f_hi)
+        lo, f_lo = np.where(left, lo, x1), np.where(left, f_lo, f1)
+        new = np.where(left, hi - (1 - _GOLDEN) * (hi - lo), lo + (1 - _GOLDEN) * (hi - lo))
+        fn = f(new)
+        x2, f2, x1, f1 = (
+            np.where(left, x1, new),
+            np.where(left, f1, fn),
+            np.where(left, new, x2),
+            np.where(left, fn, f2),
+        )
+        best_t, best_a = keep(new, fn, best_t, best_a)
+    # ... then successive parabolic interpolation on the best three points
+    left = f1 <= f2
+    a, fa = np.where(left, lo, x1), np.where(left, f_lo, f1)
+    b, fb = np.where(left, x1, x2), np.where(left, f1, f2)
+    c, fc = np.where(left, x2, hi), np.where(left, f2, f_hi)
+    for _ in range(_PARABOLA_STEPS):
+        u = _parabola_vertex(a, fa, b, fb, c, fc)
+        ok = np.isfinite(u) & (u > a) & (u < c)
+        u = np.where(ok, u, b)
+        fu = f(u)
+        best_t, best_a = keep(u, fu, best_t, best_a)
+        # new triple: u and its neighbours among (a, b, c), keeping the bracket order
+        right = u > b
+        lower = fu < fb
+        a, fa, b, fb, c, fc = (
+            np.where(lower, np.where(right, b, a), np.where(right, a, u)),
+            np.where(lower, np.where(right, fb, fa), np.where(right, fa, fu)),
+            np.where(lower, u, b),
+            np.where(lower, fu, fb),
+            np.where(lower, np.where(right, c, b), np.where(right, u, c)),
+            np.where(lower, np.where(right, fc, fb), np.where(right, fu, fc)),
+        )
+    k = np.argmin(best_t, axis=-1)
+    time = np.take_along_axis(best_t, k[:, None], axis=-1)[:, 0]
+    turn = np.take_along_axis(best_a, k[:, None], axis=-1)[:, 0]
+    direction = np.take_along_axis(dr, k[:, None], axis=-1)[:, 0]
+    return time, turn, direction
+
+
+def open_loop_plan(
+    game: MultiGame, centres: np.ndarray, samples: int | None = None
+) -> OpenLoopPlan:
+    """The best open-loop plan and its guaranteed escape time (the upper bound), s.
+
+    Parameters
+    ----------
+    game : MultiGame
+    centres : ndarray, shape (..., N, 2)
+        Reduced centres, m (checked by the caller).
+    samples : int, optional
+        Turns sampled per branch before the golden-section refinement (default
+        :data:`DEFAULT_SAMPLES`, >= 2).
+
+    Returns
+    -------
+    OpenLoopPlan
+        Arrays of shape (...). Where the robot is already strictly outside every
+        region the time is 0 (turn 0, direction 0); non-finite input gives NaN.
+    """
+    if samples is None:
+        samples = DEFAULT_SAMPLES
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    n = game.n_regions
+    shape = centres.shape[:-2]
+    P = centres.reshape(-1, n, 2)
+    finite = np.isfinite(P).all(axis=(1, 2))
+    with np.errstate(invalid="ignore"):
+        outside = (np.hypot(P[..., 0], P[..., 1]) > game.radii).all(axis=-1)
+    time = np.where(finite, 0.0, np.nan)
+    turn = np.where(finite, 0.0, np.nan)
+    direction = np.zeros(P.shape[0], dtype=np.int8)
+    idx = np.nonzero(finite & ~outside)[0]
+
+    def run(start: int) -> None:
+        sel = idx[start : start + _CHUNK]
+        t, a, d = _plan_chunk(game, P[sel], int(samples))
+        time[sel], turn[sel], direction[sel] = t, a, d
+
+    starts = range(0, idx.size, _CHUNK)
+    if idx.size <= _CHUNK or _WORKERS == 1:
+        for start in starts:
+            run(start)
+    else:
+        # numpy releases the GIL inside ufuncs: chunks run in parallel
+        with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
+            list(pool.map(run, starts))
+    rotation = np.abs(turn) * game.half_axle / game.evader_speed
+    return OpenLoopPlan(
+        time=time.reshape(shape),
+        turn=turn.reshape(shape),
+        direction=direction.reshape(shape),
+        rotation_time=rotation.reshape(shape),
+    )
