@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "partition": "draw",
     "sweep": "study",
     "benchmark": "study",
+    "multi": "multi",
 }
 """The module of :mod:`ddr_escape.cli` that runs each subcommand (its ``run_<name>``)."""
 
@@ -311,4 +312,47 @@ def build_parser() -> argparse.ArgumentParser:
         help="best of N runs (default 3)",
     )
     p.set_defaults(command_module=COMMANDS["benchmark"])
+
+    _add_multi(subparsers)
     return parser
+
+
+def _add_multi(subparsers: Any) -> None:
+    """``ddr-escape multi {bounds,play}``: several cooperating regions (docs/multi.md)."""
+    p = _sub(
+        subparsers,
+        "multi",
+        "several detection regions: certified bounds and plays",
+        "Beyond the paper: one robot and N regions (--region SPEED RADIUS, once per\n"
+        "region), centres given in the robot's frame (--centre X Y, once per region,\n"
+        "robot at the origin heading +y). 'bounds' prints the certified lower and upper\n"
+        "bounds on the time to escape and the upper bound's plan (turn in place by\n"
+        "ALPHA rad clockwise, then drive forward or backward at full speed); 'play'\n"
+        "simulates a play and prints the escape time.",
+        "  ddr-escape multi bounds --region 0.6 2 --region 0.4 2.5 --centre 0.5 1 "
+        "--centre -1 0.2\n"
+        "  ddr-escape multi play --region 0.6 2 --region 0.4 2.5 --centre 0.5 1 "
+        "--centre -1 0.2 \\\n      --pursuers guard --evader plan --output play.csv\n",
+    )
+    p.add_argument("action", choices=("bounds", "play"), help="what to compute")
+    p.add_argument("--evader-speed", type=finite, default=1.0, metavar="M_PER_S",
+                   help="V_r, the robot's largest wheel speed, m/s (default 1)")
+    p.add_argument("--half-axle", type=finite, default=1.0, metavar="M",
+                   help="b, the robot's half-axle, m (default 1)")
+    p.add_argument("--region", nargs=2, type=finite, action="append", metavar=("SPEED", "RADIUS"),
+                   help="a region: largest speed V_i (m/s, < evader speed) and radius r_i "
+                   "(m, > half-axle); repeat for each region")
+    p.add_argument("--centre", nargs=2, type=coordinate, action="append", metavar=("X", "Y"),
+                   help="a region's centre in the robot's frame, m; one per --region, in order")
+    p.add_argument("--evader", default="plan", metavar="NAME",
+                   help="play: the robot's strategy, plan or straight (default plan)")
+    p.add_argument("--pursuers", default="independent", metavar="NAME[,NAME...]",
+                   help="play: independent, guard, chase, stationary, or one name per region "
+                   "separated by commas (default independent)")
+    p.add_argument("--control-period", type=finite, default=0.05, metavar="S",
+                   help="play: sample-and-hold period, s (default 0.05)")
+    p.add_argument("--max-time", type=finite, metavar="S",
+                   help="play: horizon, s (default 3 x the upper bound + 10 b / V_r)")
+    p.add_argument("--output", metavar="FILE", help="play: write the trajectory as CSV")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.set_defaults(command_module=COMMANDS["multi"])

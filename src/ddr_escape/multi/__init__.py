@@ -6,6 +6,8 @@ least one of them; it escapes when it is outside all of them at once.
 
 * :mod:`.game`: :class:`MultiGame`, the validated parameters, and its bounds;
 * :mod:`.bounds`: the certified lower and upper bounds on the value, vectorised;
+* :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
+* :mod:`.simulator`: closed-loop plays with exact motion between control updates.
 
 Proofs, tables and figures: docs/multi.md.
 
@@ -17,5 +19,17 @@ deferred (extra ``hji``).
 
 from .bounds import OpenLoopPlan, lower_bound, open_loop_plan, plan_times
 from .game import MultiGame
+from .simulator import MultiPlay, play
+from .strategies import EVADERS, PURSUERS
 
-__all__ = ["MultiGame", "OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
+__all__ = [
+    "EVADERS",
+    "PURSUERS",
+    "MultiGame",
+    "MultiPlay",
+    "OpenLoopPlan",
+    "lower_bound",
+    "open_loop_plan",
+    "play",
+    "plan_times",
+]
