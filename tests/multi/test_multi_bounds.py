@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.bounds import plan_times
+from ddr_escape.multi.bounds import open_loop_plan, plan_times
 from ddr_escape.solution.value import solve, value
 
 from parameter_sets import GAMES
@@ -40,6 +40,18 @@ def test_one_region_both_bounds_are_the_exact_value_over_every_parameter_set():
         lo, up = single(game).bounds(p[:, None, :])
         scale = np.maximum(exact, game.half_axle / game.evader_speed)
         assert np.max(np.abs(lo - exact) / scale) <= 1e-9, name
+        assert np.max(np.abs(up - exact) / scale) <= 1e-9, name
+
+
+def test_one_region_the_search_alone_finds_the_exact_value():
+    """Without the single-region seeds the sampled search + refinement reaches V to 1e-9."""
+    rng = np.random.default_rng(17)
+    for name, game in GAMES.items():
+        p = random_inside(rng, game.detection_radius, 2000)
+        exact = value(game, p[:, 0], p[:, 1])
+        mg = single(game)
+        up = open_loop_plan(mg, mg.check_centres(p[:, None, :]), seeds=False).time
+        scale = np.maximum(exact, game.half_axle / game.evader_speed)
         assert np.max(np.abs(up - exact) / scale) <= 1e-9, name
 
 

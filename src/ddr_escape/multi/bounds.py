@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..solution.value import value
+from ..solution.value import solve, value
 
 MultiGame = Any
 """What the functions here take: a :class:`ddr_escape.multi.game.MultiGame` (not imported,
@@ -49,6 +49,7 @@ _GOLDEN_ITERATIONS = 22  # bracket of width π/samples down to ~1e-6 rad
 _PARABOLA_STEPS = 4  # then superlinear steps to rounding at a smooth minimum
 _CHUNK = 2048  # states per chunk: temporaries of (chunk, 4 (samples + 1), N) floats
 _WORKERS = max(1, min(os.cpu_count() or 1, 8))
+_EXACT_TOL = 4e-15  # relative: a candidate this close to max_i V_i is optimal
 
 
 @dataclass(frozen=True)
@@ -261,8 +262,29 @@ def _plan_chunk(game: MultiGame, P: np.ndarray, samples: int):
     return time, turn, direction
 
 
+def _single_region_candidates(game: MultiGame, P: np.ndarray):
+    """Each region's optimal single-region play as a plan, its time here, and max_i V_i.
+
+    Returns (times (S, N), turns (S, N), directions (S, N), lower (S,)). Region i's
+    optimal play is a turn in place (its rotation, eqs. 21-24) and a straight run,
+    backward when cos s > 0 (eq. 18): a plan of the family.
+    """
+    turns, dirs, vals = [], [], []
+    for i, g in enumerate(game.games):
+        sol = solve(g, P[:, i, 0], P[:, i, 1])
+        a = np.nan_to_num(-sol.rotation_rate * sol.rotation_time)
+        d = np.where(np.cos(np.nan_to_num(sol.terminal_angle)) > 0, -1.0, 1.0)
+        turns.append(a)
+        dirs.append(d)
+        vals.append(sol.value)
+    turns = np.stack(turns, axis=-1)
+    dirs = np.stack(dirs, axis=-1)
+    times = plan_times(game, P, turns, dirs)
+    return times, turns, dirs.astype(np.int8), np.max(np.stack(vals, axis=-1), axis=-1)
+
+
 def open_loop_plan(
-    game: MultiGame, centres: np.ndarray, samples: int | None = None
+    game: MultiGame, centres: np.ndarray, samples: int | None = None, *, seeds: bool = True
 ) -> OpenLoopPlan:
     """The best open-loop plan and its guaranteed escape time (the upper bound), s.
 
@@ -274,6 +296,10 @@ def open_loop_plan(
     samples : int, optional
         Turns sampled per branch before the golden-section refinement (default
         :data:`DEFAULT_SAMPLES`, >= 2).
+    seeds : bool
+        Start from each region's single-region optimal play (default). Where the
+        best of them meets max_i V_i it is optimal and the search is skipped;
+        ``False`` runs the search alone.
 
     Returns
     -------
@@ -295,11 +321,29 @@ def open_loop_plan(
     turn = np.where(finite, 0.0, np.nan)
     direction = np.zeros(P.shape[0], dtype=np.int8)
     idx = np.nonzero(finite & ~outside)[0]
+    lower = np.full(P.shape[0], np.nan)
+    if idx.size:
+        # candidates: each region's single-region optimal play (exact, from the library)
+        cand_t, cand_a, cand_d, low = _single_region_candidates(game, P[idx])
+        k = np.argmin(cand_t, axis=-1)
+        rows = np.arange(idx.size)
+        time[idx], turn[idx], direction[idx] = cand_t[rows, k], cand_a[rows, k], cand_d[rows, k]
+        lower[idx] = low
+        # where the best candidate meets the lower bound it is optimal: no search needed
+        unit = game.half_axle / game.evader_speed
+        exact = cand_t[rows, k] <= low + _EXACT_TOL * np.maximum(low, unit)
+        if seeds:
+            idx = idx[~exact]
+        else:  # the search alone (for the tests of the optimiser)
+            time[idx] = np.inf
 
     def run(start: int) -> None:
         sel = idx[start : start + _CHUNK]
         t, a, d = _plan_chunk(game, P[sel], int(samples))
-        time[sel], turn[sel], direction[sel] = t, a, d
+        better = t < time[sel]
+        time[sel] = np.where(better, t, time[sel])
+        turn[sel] = np.where(better, a, turn[sel])
+        direction[sel] = np.where(better, d, direction[sel])
 
     starts = range(0, idx.size, _CHUNK)
     if idx.size <= _CHUNK or _WORKERS == 1:
