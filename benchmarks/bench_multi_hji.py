@@ -49,7 +49,8 @@ def main() -> None:
         rows.append({
             "grid": f"{n}^4", "nodes": n**4, "h (m)": f"{h:.3f}",
             "solve (s)": f"{sol['metadata']['solve_seconds']:.1f}", "total (s)": f"{wall:.1f}",
-            "max below lower (s)": f"{below.max():.3f}", "max above upper (s)": f"{above.max():.3f}",
+            "max below lower (s)": f"{below.max():.3f}",
+            "max above upper (s)": f"{above.max():.3f}",
             "mean outside (s)": f"{(below + above).mean():.3f}",
             "inside bounds": f"{np.mean((below == 0) & (above == 0)):.2f}",
         })

@@ -125,3 +125,26 @@ def test_bad_arguments(game, kwargs, match):
 
     with pytest.raises(ValueError, match=match):
         hji_two_regions(game, **kwargs)
+
+
+@pytest.mark.slow
+def test_hji_strategies_play_and_keep_the_guarantees():
+    """HJI-gradient regions and the HJI-greedy evader, with the certified bounds' statements."""
+    from ddr_escape.multi.hji import HJIValue
+    from ddr_escape.multi.simulator import play
+    from ddr_escape.multi.strategies import HJIGradientPursuers, HJIGreedyEvader
+
+    hji = HJIValue(solution())
+    c = np.array([[0.3, 0.6], [-0.4, -0.2]])
+    assert abs(float(hji.value(c)) - float(MG.bounds(c)[0])) <= 2.0 * solution()["metadata"][
+        "spacing"
+    ]
+    upper = float(MG.upper_bound(c))
+    lower = float(MG.lower_bound(c))
+    # the replanned plan escapes by the upper bound, also against the HJI regions
+    r = play(MG, c, evader="plan", pursuers=HJIGradientPursuers(MG, hji), control_period=0.05)
+    assert r.escaped and r.escape_time <= upper + 1e-9
+    # independent optimal regions hold the HJI-greedy evader until the lower bound
+    r = play(MG, c, evader=HJIGreedyEvader(MG, hji), pursuers="independent",
+             control_period=0.01, max_time=lower + 10)
+    assert (r.escape_time if r.escaped else np.inf) >= lower - 0.02

@@ -38,7 +38,7 @@ from ..model.validation import check_real_scalar
 from ..verify.hji import _crossing_time_solver, _import_jax_and_hj, _x64_context
 from .bounds import open_loop_plan
 
-__all__ = ["hji_two_regions", "load_solution", "save_solution"]
+__all__ = ["HJIValue", "hji_two_regions", "load_solution", "save_solution"]
 
 _CLASSES: dict[str, Any] = {}
 
@@ -238,3 +238,41 @@ def load_solution(path: Any) -> dict[str, Any]:
             "gradient": data["gradient"],
             "metadata": meta,
         }
+
+
+class HJIValue:
+    """Multilinear interpolation of a stored solution: value and gradient at reduced states.
+
+    Parameters
+    ----------
+    solution : dict
+        From :func:`hji_two_regions` or :func:`load_solution`. States outside the
+        box are clipped onto it.
+    """
+
+    def __init__(self, solution: dict[str, Any]) -> None:
+        from scipy.interpolate import RegularGridInterpolator  # deferred: scipy
+
+        axis = solution["axis"]
+        grid = (axis,) * 4
+        values = np.nan_to_num(solution["values"])
+        self.lo, self.hi = float(axis[0]), float(axis[-1])
+        self._value = RegularGridInterpolator(grid, values)
+        self._grad = [
+            RegularGridInterpolator(grid, np.nan_to_num(g)) for g in solution["gradient"]
+        ]
+
+    def _points(self, centres: np.ndarray) -> np.ndarray:
+        c = np.asarray(centres, dtype=float).reshape(-1, 4)
+        return np.clip(c, self.lo, self.hi)
+
+    def value(self, centres: Any) -> np.ndarray:
+        """V at reduced centres (..., 2, 2), s."""
+        c = np.asarray(centres, dtype=float)
+        return self._value(self._points(c)).reshape(c.shape[:-2])
+
+    def gradient(self, centres: Any) -> np.ndarray:
+        """∇V at reduced centres (..., 2, 2) -> (..., 2, 2), s/m."""
+        c = np.asarray(centres, dtype=float)
+        pts = self._points(c)
+        return np.stack([g(pts) for g in self._grad], axis=-1).reshape(c.shape)

@@ -33,6 +33,8 @@ __all__ = [
     "EVADERS",
     "PURSUERS",
     "GuardExitPursuers",
+    "HJIGradientPursuers",
+    "HJIGreedyEvader",
     "IndependentPursuers",
     "ReplannedPlanEvader",
     "StraightEvader",
@@ -182,6 +184,62 @@ class GuardExitPursuers:
             speed = self.game.speeds[i] if dist > 1e-12 else 0.0
             out[i] = (speed, math.atan2(d[1], d[0]) if dist > 1e-12 else 0.0)
         return out
+
+
+def _world_heading(robot: np.ndarray, a: float, b: float) -> float:
+    """World heading (rad, ccw from x) of a reduced-frame direction (a right, b ahead)."""
+    s, c = math.sin(robot[2]), math.cos(robot[2])
+    return math.atan2(-a * c + b * s, a * s + b * c)
+
+
+class HJIGradientPursuers:
+    """Both regions (N = 2) move along ∇_{p_i} V of the numerical solution at full speed.
+
+    The disturbance that maximises ∇V·f (:mod:`ddr_escape.multi.hji`): region i's
+    velocity in the robot's frame is V_i ∇_{p_i}V / |∇_{p_i}V|, jointly optimal for
+    the interpolated cooperative value ``hji`` (:class:`~ddr_escape.multi.hji.HJIValue`).
+    """
+
+    name = "hji"
+
+    def __init__(self, game: Any, hji: Any) -> None:
+        self.game, self.hji = game, hji
+
+    def __call__(self, t: float, robot: np.ndarray, centres: np.ndarray) -> np.ndarray:
+        grad = self.hji.gradient(reduced_centres(robot, centres)[None])[0]
+        out = np.zeros((2, 2))
+        for i in range(2):
+            gx, gy = grad[i]
+            if math.hypot(gx, gy) > 0:
+                out[i] = (self.game.speeds[i], _world_heading(robot, gx, gy))
+        return out
+
+
+class HJIGreedyEvader:
+    """The robot picks the wheel-speed vertex that minimises ∇V·f (N = 2, numerical value).
+
+    f is eq. (3) for both centres; the minimum over the box [-V_r, V_r]² is at a
+    vertex (the dynamics are affine in the controls).
+    """
+
+    name = "hji"
+
+    def __init__(self, game: Any, hji: Any) -> None:
+        self.game, self.hji = game, hji
+
+    def __call__(self, t: float, robot: np.ndarray, centres: np.ndarray):
+        p = reduced_centres(robot, centres)
+        grad = self.hji.gradient(p[None])[0]
+        vr, b = self.game.evader_speed, self.game.half_axle
+        best, choice = math.inf, (vr, vr)
+        for u1, u2 in ((vr, vr), (-vr, -vr), (vr, -vr), (-vr, vr)):
+            w, v = (u2 - u1) / (2 * b), (u1 + u2) / 2
+            rate = sum(
+                gx * w * y + gy * (-w * x - v) for (gx, gy), (x, y) in zip(grad, p, strict=True)
+            )
+            if rate < best:
+                best, choice = rate, (u1, u2)
+        return choice
 
 
 class _PerRegion:
