@@ -126,3 +126,19 @@ def test_trajectories_and_world_frame():
 def test_bad_arguments_raise_value_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):
         play(MG, STARTS[0], **kwargs)
+
+
+def test_a_window_shorter_than_a_sub_sample_between_two_regions_is_an_escape():
+    """Regression: leaving region 1 just before entering region 2 (a ~0.2 ms window).
+
+    The replanned plan aims at the instant where both reachable discs are touched at once;
+    the simulator must find that escape (golden-section search of the depth), or the play
+    would run on inside region 2, past the certified upper bound.
+    """
+    mg = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
+    c = np.array([[0.554, -0.558], [2.983, 2.885]])
+    upper = float(mg.upper_bound(c))
+    result = play(mg, c, evader="plan", pursuers="guard", control_period=0.05)
+    assert result.escape_time <= upper + 1e-9
+    d = np.linalg.norm(result.centres[-1] - result.robot[-1, :2], axis=-1)
+    assert np.all(d >= mg.radii - 1e-9)

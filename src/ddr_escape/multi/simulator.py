@@ -5,7 +5,9 @@ strategies are asked for their controls; they are held constant and the motion
 is the exact arc of :func:`ddr_escape.model.dynamics.propagate` (the robot on a
 circular arc, each centre on a straight line). The robot escapes at the first
 time it is outside every region (distance >= r_i to every centre), located
-inside a segment on 32 sub-samples and then by bisection to 1e-12 s.
+inside a segment on 32 sub-samples, a golden-section search of the smallest
+depth (a window between two regions can be much shorter than a sub-sample) and
+then by bisection.
 """
 
 from __future__ import annotations
@@ -72,10 +74,70 @@ def initial_world_state(centres: Any) -> tuple[np.ndarray, np.ndarray]:
     return robot, np.stack([xp, yp], axis=-1)
 
 
+def _depth(game: Any, robot_xy: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """max_i (r_i - |robot - c_i|), m: <= 0 exactly when the robot is outside every region."""
+    d = np.hypot(centres[..., 0] - robot_xy[..., None, 0], centres[..., 1] - robot_xy[..., None, 1])
+    return np.max(game.radii - d, axis=-1)
+
+
 def _outside(game: Any, robot_xy: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """Whether the robot is outside every region: robot (..., 2), centres (..., N, 2)."""
-    d = np.hypot(centres[..., 0] - robot_xy[..., None, 0], centres[..., 1] - robot_xy[..., None, 1])
-    return np.all(d >= game.radii, axis=-1)
+    return _depth(game, robot_xy, centres) <= 0
+
+
+def _first_escape(game: Any, pose, world, u, controls, dt: float) -> float | None:
+    """First time in (0, dt] at which the robot is outside every region, or None.
+
+    The depth max_i (r_i - d_i) is sampled at 32 points. If no sample is outside,
+    its smallest sample is refined by golden-section search (a window between
+    leaving one region and entering another can be far shorter than the sample
+    spacing); the first crossing before an outside point is found by bisection.
+    """
+
+    def depth(t):
+        r, c = _motion(game, pose, world, u, controls, t)
+        return _depth(game, r[..., :2], c)
+
+    sub = np.linspace(0.0, dt, _SUB + 1)
+    f = depth(sub[1:])
+    out = np.nonzero(f <= 0)[0]
+    if out.size:
+        hit = sub[1 + out[0]]
+    else:
+        k = 1 + int(np.argmin(f))
+        lo, hi = sub[k - 1], sub[min(k + 1, _SUB)]
+        g = 0.5 * (3.0 - math.sqrt(5.0))
+        x1, x2 = lo + g * (hi - lo), hi - g * (hi - lo)
+        f1, f2 = float(depth(x1)), float(depth(x2))
+        hit = None
+        for _ in range(_BISECTIONS):
+            if min(f1, f2) <= 0:
+                hit = x1 if f1 <= 0 else x2
+                break
+            if f1 <= f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = lo + g * (hi - lo)
+                f1 = float(depth(x1))
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = hi - g * (hi - lo)
+                f2 = float(depth(x2))
+        if hit is None:
+            return None
+    # bisection for the first crossing in [left, hit]
+    left = sub[max(0, int(np.searchsorted(sub, hit)) - 1)]
+    lo, hi = left, hit
+    if depth(lo) <= 0:
+        return float(lo)
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if depth(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo <= 1e-13 * max(1.0, dt):
+            break
+    return float(hi)
 
 
 def _motion(game: Any, robot: np.ndarray, centres: np.ndarray, u, controls: np.ndarray, dt):
@@ -180,23 +242,10 @@ def play(
             hold = min(period, float(u[2])) if u[2] > 0 else period
         u, controls = _clip_controls(game, u[:2], pu(t, pose.copy(), world.copy()))
         dt = min(hold, max_time - t)
-        sub = np.linspace(0.0, dt, _SUB + 1)[1:]
-        r_sub, c_sub = _motion(game, pose, world, u, controls, sub)
-        out = _outside(game, r_sub[:, :2], c_sub)
-        if out.any():
-            k = int(np.argmax(out))
-            lo, hi = (sub[k - 1] if k > 0 else 0.0), sub[k]
-            for _ in range(_BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                r_m, c_m = _motion(game, pose, world, u, controls, mid)
-                if _outside(game, r_m[:2], c_m):
-                    hi = mid
-                else:
-                    lo = mid
-                if hi - lo <= 1e-12 * max(1.0, t):
-                    break
-            dt = hi
-            escape = t + hi
+        hit = _first_escape(game, pose, world, u, controls, dt)
+        if hit is not None:
+            dt = hit
+            escape = t + hit
         inner = np.linspace(0.0, dt, 9)[1:]
         r_in, c_in = _motion(game, pose, world, u, controls, inner)
         times.extend((t + inner).tolist())
