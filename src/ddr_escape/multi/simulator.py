@@ -88,10 +88,12 @@ def _outside(game: Any, robot_xy: np.ndarray, centres: np.ndarray) -> np.ndarray
 def _first_escape(game: Any, pose, world, u, controls, dt: float) -> float | None:
     """First time in (0, dt] at which the robot is outside every region, or None.
 
-    The depth max_i (r_i - d_i) is sampled at 32 points. If no sample is outside,
-    its smallest sample is refined by golden-section search (a window between
-    leaving one region and entering another can be far shorter than the sample
-    spacing); the first crossing before an outside point is found by bisection.
+    The depth max_i (r_i - d_i) is sampled at 32 points. It is Lipschitz with
+    constant V_r + max V_i, so a window outside every region (which can be far
+    shorter than the sample spacing: leaving one region just before entering
+    another) can only lie between samples whose depths sum to less than that
+    constant times the spacing; there a golden-section search looks for it. The
+    first crossing before an outside point is found by bisection.
     """
 
     def depth(t):
@@ -99,20 +101,25 @@ def _first_escape(game: Any, pose, world, u, controls, dt: float) -> float | Non
         return _depth(game, r[..., :2], c)
 
     sub = np.linspace(0.0, dt, _SUB + 1)
-    f = depth(sub[1:])
-    out = np.nonzero(f <= 0)[0]
-    if out.size:
-        hit = sub[1 + out[0]]
-    else:
-        k = 1 + int(np.argmin(f))
-        lo, hi = sub[k - 1], sub[min(k + 1, _SUB)]
-        g = 0.5 * (3.0 - math.sqrt(5.0))
+    f = depth(sub)
+    out = np.nonzero(f[1:] <= 0)[0]
+    hit = sub[1 + out[0]] if out.size else None
+    # The depth changes at most at rate V_r + max V_i, so between two samples it can
+    # reach 0 only if f_k + f_{k+1} <= (V_r + max V_i) (t_{k+1} - t_k): search only there.
+    rate = game.evader_speed + float(np.max(game.speeds))
+    last = (1 + out[0]) if out.size else _SUB
+    maybe = np.nonzero(f[:last] + f[1 : last + 1] <= rate * (sub[1] - sub[0]))[0]
+    g = 0.5 * (3.0 - math.sqrt(5.0))
+    for k in maybe:
+        lo, hi = sub[k], sub[k + 1]
         x1, x2 = lo + g * (hi - lo), hi - g * (hi - lo)
         f1, f2 = float(depth(x1)), float(depth(x2))
-        hit = None
+        found = None
         for _ in range(_BISECTIONS):
             if min(f1, f2) <= 0:
-                hit = x1 if f1 <= 0 else x2
+                found = x1 if f1 <= 0 else x2
+                break
+            if min(f1, f2) > rate * (hi - lo):  # no zero left in [lo, hi]
                 break
             if f1 <= f2:
                 hi, x2, f2 = x2, x1, f1
@@ -122,8 +129,11 @@ def _first_escape(game: Any, pose, world, u, controls, dt: float) -> float | Non
                 lo, x1, f1 = x1, x2, f2
                 x2 = hi - g * (hi - lo)
                 f2 = float(depth(x2))
-        if hit is None:
-            return None
+        if found is not None:
+            hit = found
+            break
+    if hit is None:
+        return None
     # bisection for the first crossing in [left, hit]
     left = sub[max(0, int(np.searchsorted(sub, hit)) - 1)]
     lo, hi = left, hit
