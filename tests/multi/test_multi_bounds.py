@@ -140,8 +140,8 @@ def test_the_optimiser_is_within_rounding_of_a_dense_search_almost_everywhere():
         t = [plan_times(mg, c[i:i + 1], turns[None, :], d).min() for d in (1.0, -1.0)]
         dense[i] = min(t)
     gap = up - dense
-    assert np.mean(gap > 1e-9) <= 0.02
-    assert np.max(gap) < 0.5
+    assert np.mean(gap > 1e-9) <= 0.01  # measured 0.05 % for N = 2
+    assert np.max(gap) < 0.1
 
 
 @settings(max_examples=60, deadline=None)

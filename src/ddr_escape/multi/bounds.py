@@ -171,7 +171,7 @@ def plan_times(
 
 
 _BRANCHES = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))  # (turn sign, direction)
-_REFINED = 2  # branches refined per state: the two whose best sample is lowest
+_REFINED = 4  # branches refined per state (all four; sorted by their best sample)
 
 
 def _parabola_vertex(a, fa, b, fb, c, fc):
