@@ -7,7 +7,9 @@ least one of them; it escapes when it is outside all of them at once.
 * :mod:`.game`: :class:`MultiGame`, the validated parameters, and its bounds;
 * :mod:`.bounds`: the certified lower and upper bounds on the value, vectorised;
 * :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
-* :mod:`.simulator`: closed-loop plays with exact motion between control updates.
+* :mod:`.simulator`: closed-loop plays with exact motion between control updates;
+* :mod:`.hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;
+* :mod:`.study` and :mod:`.figures`: seeded tables and figures (matplotlib).
 
 Proofs, tables and figures: docs/multi.md.
 
