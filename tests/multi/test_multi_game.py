@@ -43,6 +43,11 @@ def test_bad_parameters_raise_a_value_error_naming_them(args, name):
         MultiGame(*args)
 
 
+def test_regions_may_be_an_array():
+    a = MultiGame(1.0, 1.0, np.array([[0.6, 2.0], [0.4, 2.5]]))
+    assert a.regions == ((0.6, 2.0), (0.4, 2.5))
+
+
 def test_centres_must_have_shape_n_by_2():
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
     with pytest.raises(ValueError, match=r"centres must have shape \(\.\.\., 2, 2\)"):

@@ -71,6 +71,8 @@ class MultiGame:
             raise ValueError(f"evader_speed must be > 0, got {vr!r}")
         if b <= 0:
             raise ValueError(f"half_axle must be > 0, got {b!r}")
+        if isinstance(regions, np.ndarray):
+            regions = regions.tolist()
         if isinstance(regions, str | bytes) or not isinstance(regions, Sequence):
             raise ValueError(
                 "regions must be a sequence of (speed, radius) pairs, got "
@@ -81,6 +83,8 @@ class MultiGame:
         pairs: list[tuple[float, float]] = []
         games: list[GameParameters] = []
         for i, region in enumerate(regions):
+            if isinstance(region, np.ndarray):
+                region = region.tolist()
             if isinstance(region, str | bytes) or not isinstance(region, Sequence) or len(
                 region
             ) != 2:
