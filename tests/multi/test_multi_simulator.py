@@ -38,16 +38,25 @@ class RandomRegions:
 
 
 class RandomEvader:
-    """Random wheel speeds held for random times (seeded)."""
+    """Random wheel speeds for a random time, then a random open-loop plan (seeded)."""
 
     name = "random"
 
     def __init__(self, seed):
-        self.rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(seed)
+        self.wander = rng.uniform(0.0, 1.0)
+        self.wheels = rng.uniform(-1, 1, 2)
+        self.turn = rng.uniform(-np.pi / 2, np.pi / 2)
+        self.direction = rng.choice([-1.0, 1.0])
 
     def __call__(self, t, robot, centres):
-        u1, u2 = self.rng.uniform(-1, 1, 2)
-        return u1, u2, self.rng.uniform(0.005, 0.05)
+        if t < self.wander:
+            return self.wheels[0], self.wheels[1], self.wander - t
+        turning = self.wander + abs(self.turn)  # b = V_r = 1
+        if t < turning:
+            w = -np.sign(self.turn)
+            return -w, w, turning - t
+        return self.direction, self.direction
 
 
 @pytest.mark.parametrize(
