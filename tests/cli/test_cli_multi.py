@@ -76,3 +76,26 @@ def test_mistakes_are_one_line_and_exit_2(capsys, argv, flag):
     _, err = capsys.readouterr()
     assert info.value.code == 2
     assert err.count("\n") == 1 and flag in err
+
+
+def test_play_with_a_stored_hji_solution(capsys, tmp_path):
+    """--hji plumbing: a stored solution (here the lower bound on a grid, no JAX needed)."""
+    from ddr_escape.multi.hji import save_solution
+
+    mg = MultiGame(1.0, 1.0, [(0.6, 2.0), (0.4, 2.5)])
+    axis = np.linspace(-2.6, 2.6, 9)
+    grid = np.stack(np.meshgrid(axis, axis, axis, axis, indexing="ij"), -1)
+    grid = grid.reshape(9, 9, 9, 9, 2, 2)
+    values = mg.lower_bound(grid)
+    path = tmp_path / "s.npz"
+    save_solution(path, {"axis": axis, "values": values,
+                         "gradient": np.stack(np.gradient(values, axis[1] - axis[0])),
+                         "metadata": {"game": mg.as_dict(), "spacing": axis[1] - axis[0]}})
+    code, out, _ = run(capsys, "multi", "play", *TWO, "--pursuers", "hji", "--hji", str(path),
+                       "--json")
+    data = json.loads(out)
+    assert code == 0 and data["pursuers"] == "hji"
+    assert data["escape_time"] <= data["upper_bound"] + 1e-9
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["multi", "play", *TWO, "--evader", "hji"]))
+    assert info.value.code == 2 and "--hji" in capsys.readouterr().err

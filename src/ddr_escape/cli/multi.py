@@ -17,6 +17,8 @@ import numpy as np
 from ..model import policy
 from ..model.atomic import atomic_write
 from ..multi import EVADERS, PURSUERS, MultiGame, play
+from ..multi.hji import HJIValue, load_solution
+from ..multi.strategies import HJIGradientPursuers, HJIGreedyEvader
 from .args import CLIError
 from .files import prepare_file
 from .report import fmt, json_number, key_value_table
@@ -56,9 +58,28 @@ def game_and_centres(args: argparse.Namespace) -> tuple[MultiGame, np.ndarray]:
     return game, np.array(centres, dtype=float)
 
 
+def _hji(game: MultiGame, args: argparse.Namespace) -> HJIValue | None:
+    """The stored HJI solution of --hji, checked against the game, or None."""
+    wants = args.evader == "hji" or args.pursuers == "hji"
+    if args.hji is None:
+        if wants:
+            raise CLIError("--hji: give a stored two-region HJI solution (.npz) for 'hji'")
+        return None
+    try:
+        sol = load_solution(args.hji)
+    except (OSError, ValueError, KeyError) as exc:
+        raise CLIError(f"--hji: cannot read '{args.hji}': {exc}") from None
+    if sol["metadata"].get("game") != game.as_dict():
+        raise CLIError(f"--hji: '{args.hji}' was solved for another game: "
+                       f"{sol['metadata'].get('game')}")
+    return HJIValue(sol)
+
+
 def _pursuers(args: argparse.Namespace, n: int) -> object:
     names = [s.strip() for s in args.pursuers.split(",")]
     if len(names) == 1:
+        if names[0] == "hji":
+            return names[0]
         if names[0] not in PURSUERS:
             raise CLIError(f"--pursuers: one of {', '.join(PURSUERS)}, got {names[0]!r}")
         return names[0]
@@ -101,9 +122,15 @@ def _bounds(game: MultiGame, centres: np.ndarray, as_json: bool) -> None:
 
 
 def _play(game: MultiGame, centres: np.ndarray, args: argparse.Namespace) -> None:
-    if args.evader not in EVADERS:
-        raise CLIError(f"--evader: one of {', '.join(EVADERS)}, got {args.evader!r}")
+    if args.evader not in (*EVADERS, "hji"):
+        raise CLIError(f"--evader: one of {', '.join(EVADERS)}, hji, got {args.evader!r}")
     pursuers = _pursuers(args, game.n_regions)
+    hji = _hji(game, args)
+    evader: object = args.evader
+    if args.evader == "hji":
+        evader = HJIGreedyEvader(game, hji)
+    if pursuers == "hji":
+        pursuers = HJIGradientPursuers(game, hji)
     if args.control_period <= 0:
         raise CLIError(f"--control-period must be > 0, got {args.control_period!r}")
     if args.max_time is not None and args.max_time <= 0:
@@ -119,7 +146,7 @@ def _play(game: MultiGame, centres: np.ndarray, args: argparse.Namespace) -> Non
             f"--control-period: at most {policy.MAX_CONTROL_PERIODS} control periods per play, "
             f"got {max_time:.6g} s / {args.control_period:.6g} s = {count:.3g}"
         )
-    result = play(game, centres, evader=args.evader, pursuers=pursuers,
+    result = play(game, centres, evader=evader, pursuers=pursuers,
                   control_period=args.control_period, max_time=max_time)
     lower, upper = game.bounds(centres)
     if out is not None:

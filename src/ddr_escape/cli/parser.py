@@ -345,14 +345,17 @@ def _add_multi(subparsers: Any) -> None:
     p.add_argument("--centre", nargs=2, type=coordinate, action="append", metavar=("X", "Y"),
                    help="a region's centre in the robot's frame, m; one per --region, in order")
     p.add_argument("--evader", default="plan", metavar="NAME",
-                   help="play: the robot's strategy, plan or straight (default plan)")
+                   help="play: the robot's strategy, plan, straight or hji (default plan)")
     p.add_argument("--pursuers", default="independent", metavar="NAME[,NAME...]",
-                   help="play: independent, guard, chase, stationary, or one name per region "
-                   "separated by commas (default independent)")
+                   help="play: independent, guard, chase, stationary, hji, or one name per "
+                   "region separated by commas (default independent)")
     p.add_argument("--control-period", type=finite, default=0.05, metavar="S",
                    help="play: sample-and-hold period, s (default 0.05)")
     p.add_argument("--max-time", type=finite, metavar="S",
                    help="play: horizon, s (default 3 x the upper bound + 10 b / V_r)")
     p.add_argument("--output", metavar="FILE", help="play: write the trajectory as CSV")
+    p.add_argument("--hji", metavar="NPZ",
+                   help="play: a stored two-region HJI solution (benchmarks/bench_multi_hji.py "
+                   "--out); enables --evader hji and --pursuers hji")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.set_defaults(command_module=COMMANDS["multi"])
