@@ -29,6 +29,7 @@ def test_bounds_json_matches_the_library(capsys):
     lo, up = mg.bounds([[0.5, 1.0], [-1.0, 0.2]])
     assert data["lower_bound"] == float(lo) and data["upper_bound"] == float(up)
     assert data["plan"]["direction"] in (-1, 1)
+    assert data["exact"] is True  # the two bounds agree at this state
     assert len(data["single_region_values"]) == 2
 
 

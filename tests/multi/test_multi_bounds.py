@@ -114,7 +114,11 @@ def test_the_upper_bound_is_the_first_time_the_plan_has_surely_escaped():
         held = plan.time > 0
         t = plan.time[held]
         sub = type(plan)(*(getattr(plan, f)[held] for f in ("time", "turn", "direction",
-                                                           "rotation_time")))
+                                                           "rotation_time", "exact")))
+        # where the plan claims to be exact it meets the lower bound
+        lo = mg.lower_bound(c)
+        assert np.all(np.abs(plan.time - lo)[plan.exact] <= 1e-12 * (1 + lo[plan.exact]))
+        assert plan.exact.mean() > 0.3
         assert escaped(mg, c[held], sub, t * (1 + 1e-9) + 1e-12).all()
         assert not escaped(mg, c[held], sub, t * (1 - 1e-9) - 1e-12).any()
         # and it is the time plan_times gives for the returned plan

@@ -107,6 +107,7 @@ def _bounds(game: MultiGame, centres: np.ndarray, as_json: bool) -> None:
             "single_region_values": [json_number(v) for v in singles],
             "plan": {"turn": json_number(plan.turn), "direction": int(plan.direction),
                      "rotation_time": json_number(plan.rotation_time)},
+            "exact": bool(plan.exact),
         }))
         return
     rows = [
@@ -117,6 +118,7 @@ def _bounds(game: MultiGame, centres: np.ndarray, as_json: bool) -> None:
     rows += [
         ("plan: turn", f"{fmt(plan.turn)} rad clockwise ({fmt(plan.rotation_time)} s)"),
         ("plan: then drive", direction),
+        ("exact value", "yes (both bounds agree)" if bool(plan.exact) else "not certified"),
     ]
     print(key_value_table(rows, indent=""))
 

@@ -69,12 +69,17 @@ class OpenLoopPlan:
         0 where the robot is already outside every region.
     rotation_time : ndarray
         |α| b / V_r, s.
+    exact : ndarray of bool
+        True where the plan's time meets the lower bound max_i V_i(p_i) (to 4 ulp):
+        there the value is known exactly and the plan is optimal. False says only
+        that no such certificate was found.
     """
 
     time: np.ndarray
     turn: np.ndarray
     direction: np.ndarray
     rotation_time: np.ndarray
+    exact: np.ndarray
 
     @property
     def heading(self) -> np.ndarray:
@@ -318,6 +323,7 @@ def open_loop_plan(
     with np.errstate(invalid="ignore"):
         outside = (np.hypot(P[..., 0], P[..., 1]) > game.radii).all(axis=-1)
     time = np.where(finite, 0.0, np.nan)
+    certified = finite & outside  # already outside every region: the value is 0
     turn = np.where(finite, 0.0, np.nan)
     direction = np.zeros(P.shape[0], dtype=np.int8)
     idx = np.nonzero(finite & ~outside)[0]
@@ -333,6 +339,7 @@ def open_loop_plan(
         unit = game.half_axle / game.evader_speed
         exact = cand_t[rows, k] <= low + _EXACT_TOL * np.maximum(low, unit)
         if seeds:
+            certified[idx] = exact
             idx = idx[~exact]
         else:  # the search alone (for the tests of the optimiser)
             time[idx] = np.inf
@@ -359,4 +366,5 @@ def open_loop_plan(
         turn=turn.reshape(shape),
         direction=direction.reshape(shape),
         rotation_time=rotation.reshape(shape),
+        exact=certified.reshape(shape),
     )
