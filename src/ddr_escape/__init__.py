@@ -16,7 +16,10 @@ layer                  what it holds
 :mod:`.analysis`       the Section VII play, baselines, sweeps, benchmarks
 :mod:`.viz`            the colour code, partitions, the paper's figures, animation
 :mod:`.verify`         the independent HJI cross-check (extra ``hji``)
+:mod:`.envs`           Gymnasium and PettingZoo environments (extra ``rl``)
+:mod:`.multi`          several cooperating regions: bounds, plays, HJI for N = 2
 :class:`Game`          the front door (:mod:`.game`)
+:mod:`.web`            the explorer in the browser (``ddr-escape explore``)
 :mod:`.cli`            the ``ddr-escape`` command line
 =====================  ===============================================================
 

@@ -1,4 +1,4 @@
-"""Layer 7, the ``ddr-escape`` command line.
+"""The top layer, the ``ddr-escape`` command line.
 
 Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for each):
 
@@ -21,6 +21,12 @@ Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for eac
     Characterize the solution over a grid of (rho_v, rho_l).
 ``benchmark``
     Time the solver and print the table.
+``explore``
+    Serve the interactive explorer on this machine and open it in the browser
+    (:mod:`ddr_escape.web`).
+``multi {bounds,play}``
+    Several detection regions: certified bounds on the time to escape, and plays
+    (:mod:`ddr_escape.multi`).
 
 Every subcommand that takes a game has the flags ``--evader-speed``,
 ``--pursuer-speed``, ``--half-axle`` and ``--detection-radius`` (defaults: the
@@ -31,8 +37,10 @@ rho_l x half-axle).
 Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parameter
 and the rule, and exits with status 2. An unexpected failure prints one line and
 exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
-The parser (:mod:`.parser`, :mod:`.args`), one module per group of commands
-(:mod:`.solve`, :mod:`.batch`, :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`),
+
+The parser (:mod:`.parser`, :mod:`.parser_beyond`, :mod:`.args`), one module per group
+of commands (:mod:`.solve`, :mod:`.batch`, :mod:`.play`, :mod:`.draw`, :mod:`.study`,
+:mod:`.demo`, :mod:`.explore`, :mod:`.multi`),
 report formatting (:mod:`.report`) and output files (:mod:`.files`: checked before the
 work, written atomically, removed again when a command fails).
 
