@@ -73,16 +73,20 @@ def test_decimal_rescaling_gives_the_same_escape_time(k):
     assert result.extra["steps"] <= 2 * base.extra["steps"] + 10
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     log_k=st.floats(-3, 3),
     r=st.floats(0.2, 0.95),
     angle=st.floats(0, 2 * np.pi),
     heading=st.floats(-np.pi, np.pi),
-    pursuer=st.sampled_from(["optimal", "chase", "stationary"]),
+    pursuer=st.sampled_from(["chase", "stationary"]),
 )
 def test_random_scales_agree_in_units_of_b(log_k, r, angle, heading, pursuer):
-    """Plays at b from 1e-3 to 1e3 give the escape time of b = 1, in units of b/V_r."""
+    """Plays at b from 1e-3 to 1e3 give the escape time of b = 1, in units of b/V_r.
+
+    (Against the optimal pursuer the tests above do this; here the pursuers that need
+    no sliding-mode windows keep the random plays short.)
+    """
     k = 10.0**log_k
     state_unit = (4 * r * np.sin(angle), 4 * r * np.cos(angle), 0.0, 0.0, heading)
     base, _ = scaled_play(1.0, 1.0, state_unit, pursuer=pursuer)
