@@ -123,8 +123,9 @@ class Game(GameParameters):
         """
         return _value.solve(self, x, y, dispersal=dispersal)
 
-    def region(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
-        """Region labels of reduced states. See :func:`ddr_escape.solution.value.region`."""
+    def region(self, x: ArrayLike, y: ArrayLike) -> np.ndarray | _value.Region:
+        """Region labels of reduced states (a :class:`~ddr_escape.solution.value.Region` for
+        scalars). See :func:`ddr_escape.solution.value.region`."""
         return _value.region(self, x, y)
 
     def evader_control(

@@ -69,6 +69,9 @@ class Region(enum.IntEnum):
 class Solution:
     """Optimal play from reduced states (all arrays of the broadcast input shape).
 
+    For scalar input every field is a numpy scalar (``np.float64``, ``np.int8``), as
+    numpy's ufuncs give.
+
     Attributes
     ----------
     value : ndarray
@@ -136,7 +139,7 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
     run_chunks(xf.size, lambda i, j: _solve_chunk(
         game, xf[i:j], yf[i:j], dispersal, [o[i:j] for o in outs]
     ))
-    fields = dict(zip(_FIELDS, (o.reshape(shape) for o in outs), strict=True))
+    fields = dict(zip(_FIELDS, (o.reshape(shape)[()] for o in outs), strict=True))
     return Solution(**fields)
 
 
@@ -232,7 +235,7 @@ def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
     xf, yf = x.ravel(), y.ravel()
     out = np.empty(xf.size)
     run_chunks(xf.size, lambda i, j: _value_chunk(game, xf[i:j], yf[i:j], out[i:j]))
-    return out.reshape(shape)
+    return out.reshape(shape)[()]  # scalar in, numpy scalar out, as numpy's ufuncs do
 
 
 _CHUNK = 1 << 16
@@ -283,8 +286,8 @@ def value_and_gradient(
     return sol.value, sol.gradient_x, sol.gradient_y
 
 
-def region(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
-    """:class:`Region` codes (int8) of reduced states (x, y) in m."""
+def region(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray | Region:
+    """:class:`Region` codes (int8) of reduced states (x, y) in m; a :class:`Region` for scalars."""
     x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))
     xf, yf = x.ravel(), y.ravel()
     out = np.empty(xf.size, dtype=np.int8)
@@ -294,4 +297,5 @@ def region(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         _solve_chunk(game, xf[i:j], yf[i:j], "upper", outs)
 
     run_chunks(xf.size, work)
-    return out.reshape(x.shape)
+    codes = out.reshape(x.shape)
+    return Region(int(codes)) if codes.ndim == 0 else codes
