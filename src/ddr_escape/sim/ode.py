@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.dynamics import propagate, realistic_rate
+from ..model.policy import MAX_PLAY_STEPS
 from .escape import escape_in_segment, gap
 from .integrators import Controller, Piece, Segment, breakpoints, segment_piece, transposed
 
@@ -116,6 +117,13 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
         return float(gap(game, dense(tt)))
 
     while escape is None and t < max_time:
+        if len(pieces) > MAX_PLAY_STEPS:
+            raise ValueError(
+                f"the play needs more than {MAX_PLAY_STEPS} steps by t = {t:.6g} s (a sliding "
+                "mode of the feedback, followed in short holds; "
+                "ddr_escape.model.policy.MAX_PLAY_STEPS): give a control_period, or a "
+                "shorter max_time"
+            )
         t_bound = next(e for e in edges if e > t)
         step = max_step
         solver = DOP853(rhs, t, state, t_bound, max_step=step, rtol=_RTOL, atol=atol,
