@@ -100,10 +100,10 @@ distance from the origin) is the state's own rounding: the state is on the trans
 surface. (Until 0.2 it was 1e-12 (1 + τ_s), which at ρ_v near 1 and large ρ_l labelled
 most of the rotation region as the transition surface, so that the feedback translated
 where it should rotate.)"""
-NEAR_CIRCLE = 1.0 - 1e-3
+NEAR_CIRCLE = 1.0 - 1e-2
 """States with r > NEAR_CIRCLE r_d get x² + y² − r_d² and y V_r − r_d V_d in compensated
 arithmetic (:mod:`ddr_escape.solution.compensated`); farther in, plain arithmetic loses
-at most eps r_d / (r_d − r) < 1e-12 of them."""
+at most a relative eps r_d / (r_d − r) < 2.3e-14 of them."""
 NEWTON_ULPS = 4
 """The rotation solve stops once a Newton step is below this many ulps of s."""
 NEWTON_ITERATIONS = 60

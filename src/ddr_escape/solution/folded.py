@@ -104,8 +104,11 @@ def _solve_folded_unit(game: Game, X: np.ndarray, Y: np.ndarray, full: bool):
         trans_t[todo] = tau_s
         phi[todo] = sr + game.turn_rate * T
     value = trans_t + rot_t
+    # μ = 1/(V_r cos s − V_d), eq. (15) scaled; in the primary region from cos_p itself,
+    # which is > ρ_v there, while cos(atan2(sin_p, cos_p)) may round onto ρ_v at the BUP
+    cos_s = np.where(primary, cos_p, np.cos(s))
     with np.errstate(divide="ignore"):
-        mu = 1.0 / (vr * np.cos(s) - vd)
+        mu = 1.0 / (vr * cos_s - vd)
     return value, s, rot_t, trans_t, phi, mu, primary, transition
 
 

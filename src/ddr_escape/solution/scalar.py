@@ -126,8 +126,8 @@ def feedback(
         return math.nan, math.nan, math.nan, math.nan
     X, Y = abs(x), abs(y)
     # np.hypot, as the vectorised path (math.hypot may differ by 1 ulp); a coordinate
-    # beyond r_d is outside, and skipping hypot there keeps huge states from overflowing
-    r = math.inf if X > rd or Y > rd else float(np.hypot(X, Y))
+    # beyond 2 r_d is far outside, and skipping hypot there keeps huge states from overflowing
+    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else float(np.hypot(X, Y))
     if r > rd * (1 + CIRCLE_ULPS * EPS):
         u = -vr if y > 0 else vr
         return u, u, vd, wrap(math.atan2(-x, -y))
