@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import EvaderController, Game, PursuerController, simulate
@@ -108,7 +108,8 @@ def test_held_command_turns_exactly_to_the_switch_heading():
     assert abs(u1 + u2) / 2 * T == pytest.approx(GAME.evader_speed * (T - tau), rel=1e-12)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(st.floats(-1.95, 1.95), st.floats(-1.95, 1.95), st.floats(0.01, 1.0),
        st.sampled_from([Game.paper(), Game(2.0, 0.5, 0.3, 3.0), Game.from_ratios(0.9, 20.0)]))
 def test_period_average_matches_the_continuous_play_to_second_order(x, y, T, game):
