@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model.policy import CIRCLE_ULPS, EPS
 from ..sim.batch import step_one
-from ..sim.strategies import evader_strategy, pursuer_strategy
+from ..sim.strategies import resolve_strategy
 from ..solution import scalar
 
 if TYPE_CHECKING:
@@ -149,13 +149,7 @@ def resolve_opponent(game: Game, role: str, spec: object, dispersal: str) -> Cal
     """
     if spec == "optimal":
         return None
-    if isinstance(spec, str):
-        if role == "evader":
-            return evader_strategy(game, spec, dispersal=dispersal)
-        return pursuer_strategy(game, spec, dispersal=dispersal)
-    if callable(spec):
-        return spec
-    raise ValueError(f"opponent must be a strategy name or a callable, got {spec!r}")
+    return resolve_strategy(game, spec, role, dispersal, what="opponent")
 
 
 class Play:

@@ -17,7 +17,7 @@ import numpy as np
 from ..model.parameters import GameParameters
 from ..model.validation import check_real_scalar
 from .core import REGIONS, Play, evader_action, pursuer_action, resolve_opponent
-from .render import Renderer
+from .render import Rendering
 from .spaces import (
     OBSERVATIONS,
     START_REGIONS,
@@ -57,7 +57,7 @@ def check_settings(game: object, control_period: object, max_episode_time: objec
     return game, period, horizon, dispersal  # type: ignore[return-value]
 
 
-class EscapeEnv(gym.Env):
+class EscapeEnv(Rendering, gym.Env):
     """The escape game as a Gymnasium environment, with the exact optimum as the yardstick.
 
     Parameters
@@ -129,7 +129,6 @@ class EscapeEnv(gym.Env):
         self.play = Play(game, period, horizon, dispersal)
         self.action_space = action_space()
         self.observation_space = observation_space(game, self.observation)
-        self._renderer: Renderer | None = None
         self._trail: list[tuple[float, float]] = []
         self._done = True
 
@@ -175,14 +174,7 @@ class EscapeEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode")
             return None
-        if self._renderer is None:
-            self._renderer = Renderer(self.game, self.render_mode)
-        return self._renderer.draw(self.play, self._trail)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        return self._frame()
 
     # ------------------------------------------------------------------ helpers
     def _pursuer_now(self) -> tuple[float, float]:

@@ -19,7 +19,7 @@ from pettingzoo import ParallelEnv
 from ..model.parameters import GameParameters
 from .core import REGIONS, Play, evader_action, pursuer_action
 from .escape import check_settings
-from .render import Renderer
+from .render import Rendering
 from .spaces import (
     OBSERVATIONS,
     START_REGIONS,
@@ -36,7 +36,7 @@ __all__ = ["EscapeParallelEnv", "parallel_env"]
 AGENTS = ("evader", "pursuer")
 
 
-class EscapeParallelEnv(ParallelEnv):
+class EscapeParallelEnv(Rendering, ParallelEnv):
     """Both players of the escape game as PettingZoo agents (module docstring).
 
     Parameters
@@ -64,7 +64,6 @@ class EscapeParallelEnv(ParallelEnv):
         self._obs_space = observation_space(game, self.observation)
         self._act_space = action_space()
         self._rng, _ = seeding.np_random()
-        self._renderer: Renderer | None = None
         self._trail: list[tuple[float, float]] = []
 
     def observation_space(self, agent: str):
@@ -115,14 +114,7 @@ class EscapeParallelEnv(ParallelEnv):
     def render(self):
         if self.render_mode is None:
             return None
-        if self._renderer is None:
-            self._renderer = Renderer(self.game, self.render_mode)
-        return self._renderer.draw(self.play, self._trail)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        return self._frame()
 
     def _observations(self) -> dict[str, np.ndarray]:
         x, y = self.play.reduced

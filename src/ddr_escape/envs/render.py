@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
     from .core import Play
 
-__all__ = ["Renderer"]
+__all__ = ["Renderer", "Rendering"]
 
 
 class Renderer:
@@ -83,3 +83,20 @@ class Renderer:
         """Release the figure (and its window)."""
         if self.mode == "human":
             self._plt.close(self.fig)
+
+
+class Rendering:
+    """``render()`` and ``close()`` of an environment with ``game``, ``render_mode``,
+    ``play`` and ``_trail``: one :class:`Renderer`, made on the first frame."""
+
+    _renderer: Renderer | None = None
+
+    def _frame(self):
+        if self._renderer is None:
+            self._renderer = Renderer(self.game, self.render_mode)
+        return self._renderer.draw(self.play, self._trail)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -53,7 +53,7 @@ from ..solution.value import Region, solve
 from . import escape as escape_rule
 from . import integrators, ode
 from .result import SimulationResult
-from .strategies import OptimalEvader, OptimalPursuer, evader_strategy, pursuer_strategy
+from .strategies import OptimalEvader, OptimalPursuer, resolve_strategy
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -90,16 +90,6 @@ def _check_state(initial_state: object) -> np.ndarray:
             f"float, got {initial_state!r}"
         )
     return arr
-
-
-def _resolve(game: Game, spec: object, role: str, dispersal: str) -> Callable:
-    if isinstance(spec, str):
-        if role == "evader":
-            return evader_strategy(game, spec, dispersal=dispersal)
-        return pursuer_strategy(game, spec, dispersal=dispersal)
-    if callable(spec):
-        return spec
-    raise ValueError(f"{role} must be a strategy name or a callable, got {spec!r}")
 
 
 # ---------------------------------------------------------------------------- sampling
@@ -262,8 +252,8 @@ def simulate(
     if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
             or not 2 <= samples <= MAX_SAMPLES):
         raise ValueError(f"samples must be an integer in [2, {MAX_SAMPLES}], got {samples!r}")
-    ev = _resolve(game, evader, "evader", dispersal)
-    pu = _resolve(game, pursuer, "pursuer", dispersal)
+    ev = resolve_strategy(game, evader, "evader", dispersal)
+    pu = resolve_strategy(game, pursuer, "pursuer", dispersal)
     ctrl = integrators.Controller(game, ev, pu)
 
     exact = (

@@ -71,6 +71,7 @@ __all__ = [
     "StraightEvader",
     "evader_strategy",
     "pursuer_strategy",
+    "resolve_strategy",
 ]
 
 @runtime_checkable
@@ -361,3 +362,25 @@ def pursuer_strategy(game: Game, name: str, *, dispersal: str = "upper") -> Purs
         "stationary": StationaryPursuer,
     }
     return _lookup("pursuer", name, makers)()
+
+
+def resolve_strategy(
+    game: Game, spec: object, role: str, dispersal: str = "upper", *, what: str | None = None
+) -> EvaderStrategy | PursuerStrategy:
+    """A strategy from a built-in name or a callable, for ``role`` "evader" or "pursuer".
+
+    ``what`` names the argument in the error message (default: ``role``).
+
+    Raises
+    ------
+    ValueError
+        If ``spec`` is an unknown name (the message lists the valid names) or neither a
+        name nor a callable.
+    """
+    if isinstance(spec, str):
+        if role == "evader":
+            return evader_strategy(game, spec, dispersal=dispersal)
+        return pursuer_strategy(game, spec, dispersal=dispersal)
+    if callable(spec):
+        return spec
+    raise ValueError(f"{what or role} must be a strategy name or a callable, got {spec!r}")
