@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from ddr_escape import Game
 
 # rho_v = 0 (stationary region), near 1, small and large rho_l, and the paper's game.
@@ -14,3 +16,11 @@ GAMES = {
     "small_l": Game(1.5, 0.3, 1.0, 1.2),
     "large_l": Game(1.0, 0.5, 0.1, 20.0),
 }
+
+
+def uniform_disk(game: Game, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """n reduced states uniform by area in the disk of radius r_d, m."""
+    rng = np.random.default_rng(seed)
+    r = game.detection_radius * np.sqrt(rng.random(n))
+    t = 2 * np.pi * rng.random(n)
+    return r * np.sin(t), r * np.cos(t)

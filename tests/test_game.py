@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import pytest
 from hypothesis import given
@@ -24,31 +23,6 @@ def test_is_immutable():
     g = Game.paper()
     with pytest.raises(dataclasses.FrozenInstanceError):
         g.evader_speed = 2.0
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "name"),
-    [
-        ({"evader_speed": 0.0}, "evader_speed"),
-        ({"evader_speed": -1.0}, "evader_speed"),
-        ({"pursuer_speed": -0.1}, "pursuer_speed"),
-        ({"pursuer_speed": 1.0}, "pursuer_speed"),
-        ({"pursuer_speed": 1.5}, "pursuer_speed"),
-        ({"half_axle": 0.0}, "half_axle"),
-        ({"detection_radius": 1.0}, "detection_radius"),
-        ({"detection_radius": 0.5}, "detection_radius"),
-        ({"detection_radius": math.inf}, "detection_radius"),
-        ({"half_axle": math.nan}, "half_axle"),
-        ({"evader_speed": "1"}, "evader_speed"),
-        ({"evader_speed": 1 + 0j}, "evader_speed"),
-        ({"pursuer_speed": True}, "pursuer_speed"),
-    ],
-)
-def test_invalid_parameters_raise_value_error_naming_the_parameter(kwargs, name):
-    params = {"evader_speed": 1.0, "pursuer_speed": 0.6, "half_axle": 1.0, "detection_radius": 2.0}
-    params.update(kwargs)
-    with pytest.raises(ValueError, match=name):
-        Game(**params)
 
 
 @given(

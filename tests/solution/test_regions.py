@@ -19,19 +19,12 @@ from ddr_escape.solution.regions import (
 from ddr_escape.solution.rotation import rotation_range
 from ddr_escape.solution.value import solve
 
-from parameter_sets import GAMES
+from parameter_sets import GAMES, uniform_disk
 
 RHO_V = st.floats(0.0, 0.97)
 RHO_L = st.floats(1.02, 30.0)
 FIG2 = [Game.from_ratios(rv, 4.0) for rv in (0.2, 0.4, 0.6, 0.8)]
 FIG3 = [Game.from_ratios(0.0, rl) for rl in (2.0, 4.0, 6.0, 8.0)]
-
-
-def uniform_disk(game: Game, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    r = game.detection_radius * np.sqrt(rng.random(n))
-    t = 2 * np.pi * rng.random(n)
-    return r * np.sin(t), r * np.cos(t)
 
 
 def shoelace(x: np.ndarray, y: np.ndarray) -> float:
