@@ -119,7 +119,7 @@ def phase_durations(game: GameParameters, result: SimulationResult) -> str:
     """'rotation 0.604 s, translation 3.233 s': how long the evader did what during a play.
 
     Each interval between two samples is labelled by the phase of its first sample
-    (:attr:`SimulationResult.phases`, read off the controls in force from that
+    (``SimulationResult.phases``, read off the controls in force from that
     sample on), so a robot that never turns never shows a rotation, whatever the
     optimal partition's region of its states (``result.regions``).
     """

@@ -1,6 +1,6 @@
 """``ddr-escape value``: the value, the region and both players' controls at one state.
 
-With ``--input`` it solves a whole file of states instead (:mod:`.batch`).
+With ``--input`` it solves a whole file of states instead (:mod:`ddr_escape.cli.batch`).
 """
 
 from __future__ import annotations

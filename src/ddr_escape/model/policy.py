@@ -1,7 +1,7 @@
 """Policy in one place: the default game, the supported ranges, the numerical tolerances.
 
 Every module that needs one of these numbers imports it from here; the command
-line asks the library (:func:`ddr_escape.model.parameters.check_supported`)
+line asks the library (:class:`~ddr_escape.model.parameters.GameParameters` checks the ranges)
 instead of keeping copies.
 
 * **Defaults.** :data:`DEFAULT_GAME` is the game of the paper's Section VII.

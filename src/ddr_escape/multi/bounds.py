@@ -56,7 +56,9 @@ _EXACT_TOL = 4e-15  # relative: a candidate this close to max_i V_i is optimal
 class OpenLoopPlan:
     """The best plan "turn in place by α, then drive straight at full speed".
 
-    Attributes (arrays of the state shape)
+    Every attribute is an array of the state shape.
+
+    Attributes
     ----------
     time : ndarray
         Its guaranteed escape time, s: the upper bound on the value.

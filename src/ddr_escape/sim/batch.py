@@ -23,7 +23,7 @@ circle without crossing, a set of measure zero, is not an escape.)
 **How the instant is found.** Along the step |d/dt (p - e)| <= v_p + |v| with v
 the robot's speed, so a step that starts at distance d_0 with
 d_0 + (v_p + |v|) T < r_d cannot escape and costs one comparison. Otherwise the
-exact motion is sampled as :func:`ddr_escape.sim.integrators.escape_in_segment`
+exact motion is sampled as :func:`ddr_escape.sim.escape.escape_in_segment`
 does (relative displacement at most r_d/100 and turn at most 0.05 rad per
 interval), and the first bracket of a sign change is refined by a safeguarded
 Newton iteration on g (derivative in closed form, bisection when Newton leaves

@@ -14,7 +14,7 @@ would make the optimal feedback chatter between them (turn left, turn right,
 ``dispersal`` on the axis itself) and keeps it while the measured y stays within
 ``hysteresis`` (m) on the other side; there it plays the chosen side's optimal
 control *of the axis*, (x, 0). Only a measurement more than ``hysteresis`` beyond
-the axis switches the side. :meth:`reset` forgets the choice (a new play).
+the axis switches the side. ``reset()`` forgets the choice (a new play).
 
 The cost of the memory is bounded: inside the band the controller plays the
 control of a state at most ``hysteresis`` away, so by the Lipschitz continuity of

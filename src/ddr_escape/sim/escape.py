@@ -1,7 +1,7 @@
 """When a play ends: the escape rule, and the exact first exit from the disk on a segment.
 
 The game ends at the first time the reduced distance reaches r_d on the usable part,
-or when the state crosses the circle outward (see :mod:`.simulator`). Under constant
+or when the state crosses the circle outward (see :mod:`ddr_escape.sim.simulator`). Under constant
 controls the motion is exact (:func:`ddr_escape.model.dynamics.propagate`):
 :func:`escape_in_segment` finds the first exit of such a segment in closed form for a
 straight translation or a rotation in place, and by a chunked search otherwise.
@@ -86,7 +86,7 @@ def escape_in_segment(
     """First dt in [0, duration] at which the state leaves the disk, or None.
 
     A straight translation or a rotation in place against a pursuer on a line has
-    its exit in closed form (:func:`_first_exit_of_quadratic`). Other arcs are
+    its exit in closed form (``_first_exit_of_quadratic``). Other arcs are
     sampled finely enough (relative displacement at most r_d/100 and turn at most
     0.05 rad per interval) that only a grazing chord shorter than that could be
     missed, in chunks of _CHUNK samples (memory does not grow with the segment);

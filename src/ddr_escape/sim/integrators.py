@@ -8,8 +8,8 @@
   between (:func:`ddr_escape.model.dynamics.propagate`).
 
 The ODE integrator for general feedback is in :mod:`.ode`, the escape rule and the
-exit search in :mod:`.escape`. Each integrator returns pieces of motion that
-:mod:`.simulator` samples into a :class:`~ddr_escape.sim.result.SimulationResult`.
+exit search in :mod:`ddr_escape.sim.escape`. Each integrator returns pieces of motion that
+:mod:`ddr_escape.sim.simulator` samples into a :class:`~ddr_escape.sim.result.SimulationResult`.
 """
 
 from __future__ import annotations

@@ -79,7 +79,7 @@ class SimulationResult:
     ----------
     times : ndarray, shape (N,)
         Sample times, s, increasing from 0. They include every exact switch
-        instant (:attr:`switch_times`) and the escape instant.
+        instant (``switch_times``) and the escape instant.
     states : ndarray, shape (N, 5)
         Realistic states (x_p, y_p, x_e, y_e, θ_e) of eq. (1), m and rad.
     reduced : ndarray, shape (N, 2)

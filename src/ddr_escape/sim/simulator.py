@@ -12,7 +12,7 @@ whatever the pursuer does. Reaching r_d on the non-usable part without leaving
 the disk does not end the game. One extension of the paper's rule: if a
 (non-optimal) pursuer lets the state *cross* the circle outward on the
 non-usable part, the evader has left the detection region and the game also
-ends there; :attr:`SimulationResult.escape_on_usable_part` is then False. (The
+ends there; ``SimulationResult.escape_on_usable_part`` is then False. (The
 optimal or chasing pursuer never allows this: against them every outward
 crossing is on the usable part.) A state that starts outside the disk, or on
 its usable part, has escaped at t = 0 (the value is 0 there). The instant is

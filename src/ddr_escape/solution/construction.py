@@ -288,7 +288,7 @@ def retro_costate(game: Game, s: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray,
     """Costate (λ_x, λ_y) along the trajectory, s/m, scaled so that H = 0.
 
     ``λ = -μ (sin φ, cos φ)`` with μ from :func:`costate_scale` and φ from
-    :func:`costate_angle` (eqs. 15, 16, 21). It equals the value's gradient.
+    ``costate_angle`` (eqs. 15, 16, 21). It equals the value's gradient.
     """
     phi = costate_angle(game, s, tau)
     mu = costate_scale(game, np.broadcast_to(as_real_array("s", s), phi.shape))

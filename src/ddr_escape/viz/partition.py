@@ -4,7 +4,7 @@ Drawn in the paper's colour code (:mod:`ddr_escape.viz.style`).
 
 * :func:`plot_partition` / :func:`partition_figure` draw the partition of the
   reduced space for any game: both regions as filled polygons from the exact
-  geometry (:func:`ddr_escape.analysis.sweep.region_polygons`, not a raster),
+  geometry (:func:`ddr_escape.solution.regions.region_polygons`, not a raster),
   the singular surfaces, and optionally contours of the value V and arrows of
   the optimal motion;
 * :func:`partition_grid` puts several games side by side (Figs. 2 and 3);

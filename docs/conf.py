@@ -1,0 +1,72 @@
+"""Sphinx configuration of the ddr-escape documentation (``make docs`` builds it into site/).
+
+The build is strict (``-W --keep-going -n``) and offline: no intersphinx, no downloads. The
+notebooks in tutorials/ are executed on every build.
+"""
+
+import os
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))
+sys.path.insert(0, str(HERE.parent / "src"))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import ddr_escape  # noqa: E402
+
+project = "ddr-escape"
+author = "ddr-escape developers"
+copyright = "ddr-escape developers (MIT licence)"
+version = release = ddr_escape.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "myst_nb",
+    "ddr_docs",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
+root_doc = "index"
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext"]
+
+# No network: no intersphinx mapping; MathJax is the only thing a *reader's* browser fetches.
+intersphinx_mapping: dict = {}
+
+# -- autodoc / numpydoc --------------------------------------------------------------------
+autodoc_typehints = "none"          # the numpydoc sections carry the types, with units
+autodoc_member_order = "bysource"
+autodoc_inherit_docstrings = False  # not the third-party bases' docstrings (gymnasium.Env)
+autodoc_default_options = {"exclude-members": "__init__, __new__"}
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+numpydoc_validation_checks: set = set()
+
+nitpicky = True
+# Without intersphinx, names of numpy, the standard library and the extras cannot resolve;
+# every name of ddr_escape must.
+nitpick_ignore_regex = [
+    ("py:.*", r"(numpy|np|npt|scipy|matplotlib|jax|dask|gymnasium|pettingzoo|collections|typing"
+              r"|pathlib|enum|dataclasses|http|socketserver|argparse|concurrent)(\..*)?"),
+    ("py:class", r"ddr_escape(\.\w+)*\._\w+"),   # private bases are not documented
+    ("py:func", r"open"),
+    ("py:mod", r"csv"),
+]
+
+# -- MyST and notebooks --------------------------------------------------------------------
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
+myst_heading_anchors = 3
+nb_execution_mode = "force"
+nb_execution_raise_on_error = True
+nb_execution_timeout = 180
+nb_execution_show_tb = True
+nb_merge_streams = True
+
+# -- HTML ----------------------------------------------------------------------------------
+html_theme = "furo"
+html_title = f"ddr-escape {release}"
+html_static_path: list = []
+html_show_sourcelink = False
