@@ -4,8 +4,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
+DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: install demo test test-fast lint clean
+.PHONY: install demo test test-fast lint docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -16,7 +17,11 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs]'
+	@touch $@ $(STAMP)
+
+$(DOCS_STAMP): $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl,web]'
 	@touch $@ $(STAMP)
 
 install: $(STAMP)
@@ -40,5 +45,12 @@ test: $(TEST_STAMP) $(CHROMIUM)
 test-fast: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/python -m pytest -q -m "not slow"
 
+# The documentation site: strict (warnings are errors, nitpicky references) and offline; the
+# tutorials in docs/tutorials are executed. Open site/index.html.
+docs: $(DOCS_STAMP)
+	rm -rf site
+	MPLBACKEND=Agg $(BIN)/python -m sphinx -b html -E -W --keep-going -n -q docs site
+	grep -q 'id="ddr_escape.game.Game.value"' site/api/generated/ddr_escape.game.html
+
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site docs/api/generated docs/_generated

@@ -12,6 +12,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(HERE.parent / "src"))
 os.environ.setdefault("MPLBACKEND", "Agg")
+# The notebooks' kernel is a subprocess: it documents the same checkout as this build.
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    filter(None, [str(HERE.parent / "src"), os.environ.get("PYTHONPATH")]))
 
 import ddr_escape  # noqa: E402
 
