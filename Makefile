@@ -48,9 +48,9 @@ test-fast: $(TEST_STAMP) $(CHROMIUM)
 # The documentation site: strict (warnings are errors, nitpicky references) and offline; the
 # tutorials in docs/tutorials are executed. Open site/index.html.
 docs: $(DOCS_STAMP)
-	rm -rf site
-	MPLBACKEND=Agg $(BIN)/python -m sphinx -b html -E -W --keep-going -n -q docs site
+	rm -rf site jupyter_execute
+	$(BIN)/python -m sphinx -b html -E -W --keep-going -n -q docs site
 	grep -q 'id="ddr_escape.game.Game.value"' site/api/generated/ddr_escape.game.html
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site docs/api/generated docs/_generated
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated

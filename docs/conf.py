@@ -11,7 +11,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(HERE.parent / "src"))
-os.environ.setdefault("MPLBACKEND", "Agg")
+# The gallery hook draws with Agg itself; the notebooks' kernel must keep its inline backend.
+os.environ.pop("MPLBACKEND", None)
 # The notebooks' kernel is a subprocess: it documents the same checkout as this build.
 os.environ["PYTHONPATH"] = os.pathsep.join(
     filter(None, [str(HERE.parent / "src"), os.environ.get("PYTHONPATH")]))

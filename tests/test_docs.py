@@ -25,13 +25,14 @@ import ddr_docs  # noqa: E402  (docs/_ext, the site's own Sphinx extension)
 
 
 def _nbmake(*paths: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, MPLBACKEND="Agg",
+    env = dict(os.environ,
                PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "src"),
                                                         os.environ.get("PYTHONPATH")])))
     return subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbmake",
          "--nbmake-timeout=300", *map(str, paths)],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+        cwd=ROOT, env={k: v for k, v in env.items() if k != "MPLBACKEND"},
+        capture_output=True, text=True, timeout=900,
     )
 
 
@@ -49,7 +50,8 @@ def test_the_tutorials_run():
 
 def test_a_notebook_that_raises_fails(tmp_path):
     book = nbformat.v4.new_notebook()
-    book.cells = [nbformat.v4.new_code_cell("import ddr_escape\nddr_escape.Game(1.0, 2.0, 1.0, 2.0)")]
+    code = "import ddr_escape\nddr_escape.Game(1.0, 2.0, 1.0, 2.0)  # V_d > V_r: ValueError"
+    book.cells = [nbformat.v4.new_code_cell(code)]
     path = tmp_path / "broken.ipynb"
     nbformat.write(book, path)
     done = _nbmake(path)

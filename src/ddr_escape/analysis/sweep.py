@@ -91,7 +91,8 @@ def sweep(
     (:func:`region_fractions`), the usable fraction of the circle
     (:func:`usable_fraction`), and over ``n_states`` equal-area states of the disk
     (:func:`disk_samples`) the mean value and the mean and max time saved by
-    optimal play over :func:`~ddr_escape.analysis.baselines.flee_time` and :func:`~ddr_escape.analysis.baselines.straight_time` (closed forms
+    optimal play over :func:`~ddr_escape.analysis.baselines.flee_time` and
+    :func:`~ddr_escape.analysis.baselines.straight_time` (closed forms
     against the pursuer's best response; see those functions). The max is over
     the samples, so it slightly underestimates the supremum.
 

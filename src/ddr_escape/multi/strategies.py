@@ -60,7 +60,8 @@ class ReplannedPlanEvader:
     """The upper bound's open-loop plan, replanned at every control period.
 
     At every call it computes the best plan "turn in place by α, then drive
-    straight" from the current state (:meth:`~ddr_escape.multi.game.MultiGame.plan`) and keeps the rest
+    straight" from the current state
+    (:meth:`~ddr_escape.multi.game.MultiGame.plan`) and keeps the rest
     of its previous plan if that is better, so its guaranteed escape time never
     grows: the play ends by the upper bound of the start state whatever the regions
     do (docs/multi.md). While turning it returns the time left of the turn as the

@@ -41,7 +41,8 @@ def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
 def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
     """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
 
-    With ``full=False`` only the value is computed (the hot path of :func:`~ddr_escape.solution.value.value`).
+    With ``full=False`` only the value is computed (the hot path of
+    :func:`~ddr_escape.solution.value.value`).
     The work is done in the units of :func:`unit_game`.
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed

@@ -78,7 +78,8 @@ def sweep_figures(table: np.ndarray) -> list[Figure]:
 
     Returns three figures: (1) the rotation fraction of the disk and the usable
     fraction of the circle; (2) the mean and max time saved by optimal play over
-    ``flee``; (3) the same over ``straight``. The games are those of :func:`~ddr_escape.analysis.sweep.sweep`
+    ``flee``; (3) the same over ``straight``. The games are those of
+    :func:`~ddr_escape.analysis.sweep.sweep`
     (V_r^max = 1 m/s, b = 1 m), so times are in s; time scales are logarithmic
     when they span more than two decades.
     """
