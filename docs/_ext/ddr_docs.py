@@ -22,6 +22,7 @@ import shutil
 from pathlib import Path
 
 from sphinx.application import Sphinx
+from sphinx.pycode import ModuleAnalyzer
 from sphinx.util.nodes import make_refnode
 
 PACKAGE = "ddr_escape"
@@ -76,6 +77,14 @@ def _kind(obj) -> str:
     return "autodata"
 
 
+def _has_doc_comment(modname: str, name: str) -> bool:
+    """Whether ``name`` has a docstring or ``#:`` comment after its assignment in ``modname``."""
+    try:
+        return ("", name) in ModuleAnalyzer.for_module(modname).find_attr_docs()
+    except Exception:  # noqa: BLE001 - no source: no doc comment
+        return False
+
+
 def module_page(modname: str) -> str:
     """The reST of one module's API page."""
     module = importlib.import_module(modname)
@@ -98,6 +107,10 @@ def module_page(modname: str) -> str:
         for name, _ in own:
             obj = getattr(module, name)
             directive = _kind(obj)
+            if directive == "autodata" and not _has_doc_comment(modname, name):
+                # a constant without a doc comment: its value, not the docstring of its type
+                lines += [f".. py:data:: {modname}.{name}", f"   :value: {obj!r}", ""]
+                continue
             lines.append(f".. {directive}:: {modname}.{name}")
             if directive == "autoclass":
                 lines += ["   :members:", "   :show-inheritance:"]
