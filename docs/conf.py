@@ -27,6 +27,7 @@ version = release = ddr_escape.__version__
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # MathJax ships with the site: the pages render math offline too
     "numpydoc",
     "myst_nb",
     "ddr_docs",
@@ -36,7 +37,7 @@ source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-n
 root_doc = "index"
 exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext"]
 
-# No network: no intersphinx mapping; MathJax is the only thing a *reader's* browser fetches.
+# No network: no intersphinx mapping; MathJax is copied into the site (sphinx-mathjax-offline).
 intersphinx_mapping: dict = {}
 
 # -- autodoc / numpydoc --------------------------------------------------------------------
