@@ -24,15 +24,12 @@ from ddr_escape.cli import main
 from ddr_escape.cli import solve as cli_solve
 from ddr_escape.cli.args import number_list
 
+from in_process import run
+
 SUBCOMMANDS = ["demo", "value", "simulate", "figures", "partition", "sweep", "benchmark"]
 GAME_SUBCOMMANDS = ["value", "simulate", "partition"]
 
 
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    """Call ``main`` in-process; return (status, stdout, stderr)."""
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def value_json(capsys: pytest.CaptureFixture[str], *argv: str) -> dict:
@@ -50,12 +47,6 @@ def assert_bad_input(code: int, err: str, *names: str) -> None:
     assert any(name in lines[0] for name in names), (names, err)
 
 
-@pytest.fixture(autouse=True)
-def _in_tmp_cwd(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """Every test runs in a fresh directory, so that nothing is written elsewhere."""
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("DDR_ESCAPE_DEBUG", raising=False)
-    return tmp_path
 
 
 # ---------------------------------------------------------------------- value

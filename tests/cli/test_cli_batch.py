@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.cli import main
 from ddr_escape.model.frames import realistic_to_reduced
 from ddr_escape.solution.feedback import feedback, realistic_feedback
+
+from in_process import run
 
 GAME = Game.paper()
 RNG = np.random.default_rng(7)
@@ -20,15 +21,8 @@ XY = np.vstack([RNG.uniform(-2.5, 2.5, (40, 2)), [[1.5, 0.0], [0.0, 0.0], [5.0, 
 POSES = np.column_stack([RNG.uniform(-2, 2, (30, 4)), RNG.uniform(-4, 4, 30)])
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
-@pytest.fixture(autouse=True)
-def _cwd(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
 
 
 def read_csv_rows(text: str) -> list[dict[str, str]]:

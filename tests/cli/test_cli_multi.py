@@ -11,14 +11,12 @@ import pytest
 from ddr_escape.cli import main
 from ddr_escape.multi import MultiGame
 
+from in_process import run
+
 TWO = ["--region", "0.6", "2", "--region", "0.4", "2.5", "--centre", "0.5", "1",
        "--centre", "-1", "0.2"]
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_bounds_json_matches_the_library(capsys):

@@ -9,25 +9,19 @@ import pytest
 from PIL import Image
 
 from ddr_escape import SimulationResult
-from ddr_escape.cli import main
 from ddr_escape.cli.parser import build_parser
 from ddr_escape.cli.play import result_figure
 from ddr_escape.game import Game
 from ddr_escape.model.frames import reduced_to_realistic
 from ddr_escape.sim.simulator import simulate
 
+from in_process import run
+
 matplotlib.use("Agg")
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
-@pytest.fixture(autouse=True)
-def _cwd(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
 
 
 def test_simulate_help_says_what_each_strategy_does(capsys):

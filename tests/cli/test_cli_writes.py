@@ -16,17 +16,14 @@ from pathlib import Path
 
 import pytest
 
-from ddr_escape.cli import main
 from ddr_escape.cli import play as cli_play
 from ddr_escape.viz import animation
+
+from in_process import run
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def one_line_error(code: int, err: str, *words: str) -> None:
@@ -42,10 +39,6 @@ def listing(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
-@pytest.fixture(autouse=True)
-def _cwd(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("DDR_ESCAPE_DEBUG", raising=False)
 
 
 def _mount(target: Path, options: str) -> None:

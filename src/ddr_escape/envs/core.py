@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model.policy import CIRCLE_ULPS, EPS
+from ..model.policy import EPS
 from ..sim.batch import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
@@ -80,35 +80,7 @@ def optimal_at(
         As :func:`ddr_escape.solution.feedback.feedback` (m/s, m/s, m/s, rad), which
         the tests check this against.
     """
-    vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
-    X, Y = abs(x), abs(y)
-    r = float(np.hypot(X, Y))  # as solution.scalar, which this mirrors
-    over = r > rd * (1 + CIRCLE_ULPS * EPS)
-    if not over:
-        if r > rd:
-            X, Y = X * (rd / r), Y * (rd / r)
-            if float(np.hypot(X, Y)) > rd:
-                X = float(np.nextafter(X, 0.0))
-        value, s, rot_t, _, phi, primary = scalar.solve_folded(game, X, Y)
-        over = value <= 0.0
-    if over:
-        u = -vr if y > 0 else vr
-        return 0.0, 0, u, u, vd, scalar.wrap(math.atan2(-x, -y))
-    region = 1 if primary else (2 if rot_t > 0 else 3)
-    if y == 0.0:
-        region = 4
-    sx = -1.0 if x < 0 else 1.0
-    if dispersal == "upper":
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
-    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
-    v2 = scalar.wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
-    if rot_t > 0:
-        w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
-        return value, region, -w * game.half_axle, w * game.half_axle, vd, v2
-    u = -math.copysign(vr, math.cos(s_un))
-    return value, region, u, u, vd, v2
+    return scalar.play_at(game, x, y, dispersal)
 
 
 def _finite_pair(action: object, what: str) -> tuple[float, float]:

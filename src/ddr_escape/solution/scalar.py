@@ -31,7 +31,7 @@ from .rotation import rotation_range
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["feedback", "solve_folded", "wrap"]
+__all__ = ["feedback", "play_at", "solve_folded", "wrap"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -117,38 +117,50 @@ def _solve_folded_unit(game: Game, X: float, Y: float):
     return tau_s + T, s, T, tau_s, s + k * T, False
 
 
-def feedback(
+def play_at(
     game: Game, x: float, y: float, dispersal: str = "upper"
-) -> tuple[float, float, float, float]:
-    """(u1, u2, v1, v2) at one reduced state; the scalar twin of ``feedback.feedback``."""
+) -> tuple[float, int, float, float, float, float]:
+    """(value, region, u1, u2, v1, v2) at one reduced state, in one solve.
+
+    ``value`` in s (0 where the game is over, NaN for non-finite input); ``region`` a
+    :class:`~ddr_escape.solution.value.Region` code (the measure-zero primary side of
+    the transition surface counts as primary); the controls as :func:`feedback`.
+    """
     vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
     if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, math.nan, math.nan, math.nan
+        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
     X, Y = abs(x), abs(y)
     # np.hypot, as the vectorised path (math.hypot may differ by 1 ulp); a coordinate
     # beyond 2 r_d is far outside, and skipping hypot there keeps huge states from overflowing
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else float(np.hypot(X, Y))
-    if r > rd * (1 + CIRCLE_ULPS * EPS):
+    over = r > rd * (1 + CIRCLE_ULPS * EPS)
+    if not over:
+        if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
+            X, Y = X * (rd / r), Y * (rd / r)
+            if float(np.hypot(X, Y)) > rd:
+                X = float(np.nextafter(X, 0.0))
+        value, s, rot_t, _, phi, primary = solve_folded(game, X, Y)
+        over = value <= 0.0
+    if over:
         u = -vr if y > 0 else vr
-        return u, u, vd, wrap(math.atan2(-x, -y))
-    if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
-        X, Y = X * (rd / r), Y * (rd / r)
-        if float(np.hypot(X, Y)) > rd:
-            X = float(np.nextafter(X, 0.0))
-    value, s, rot_t, _, phi, _ = solve_folded(game, X, Y)
-    if value <= 0.0:
-        u = -vr if y > 0 else vr
-        return u, u, vd, wrap(math.atan2(-x, -y))
+        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y))
+    region = 4 if y == 0.0 else (1 if primary else (2 if rot_t > 0 else 3))
     sx = -1.0 if x < 0 else 1.0
     if dispersal == "upper":
         sy = -1.0 if y < 0 else 1.0
     else:
         sy = 1.0 if y > 0 else -1.0
     s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
-    phi_un = math.atan2(sx * math.sin(phi), sy * math.cos(phi))
-    v2 = wrap(phi_un + math.pi)
+    v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
     if rot_t > 0:
         w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
-        return -w * game.half_axle, w * game.half_axle, vd, v2
+        return value, region, -w * game.half_axle, w * game.half_axle, vd, v2
     u = -math.copysign(vr, math.cos(s_un))
-    return u, u, vd, v2
+    return value, region, u, u, vd, v2
+
+
+def feedback(
+    game: Game, x: float, y: float, dispersal: str = "upper"
+) -> tuple[float, float, float, float]:
+    """(u1, u2, v1, v2) at one reduced state; the scalar twin of ``feedback.feedback``."""
+    return play_at(game, x, y, dispersal)[2:]  # type: ignore[return-value]
