@@ -24,6 +24,8 @@ __all__ = [
     "DEFAULT_GAME",
     "EPS",
     "FIGURE_FORMATS",
+    "KERNEL_CHOICES",
+    "KERNEL_ENV",
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
@@ -40,6 +42,8 @@ __all__ = [
     "NEWTON_ULPS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
+    "WARM_STATES",
+    "WORKER_THREADS",
 ]
 
 # ---------------------------------------------------------------------- defaults
@@ -108,3 +112,15 @@ NEWTON_ULPS = 4
 """The rotation solve stops once a Newton step is below this many ulps of s."""
 NEWTON_ITERATIONS = 60
 """Most iterations of the rotation solve (it needs about 7)."""
+
+# ---------------------------------------------------------------------- kernels and threads
+KERNEL_ENV = "DDR_ESCAPE_KERNEL"
+"""The environment variable that chooses the value's kernel (:mod:`ddr_escape.solution.compiled`)."""
+KERNEL_CHOICES: tuple[str, ...] = ("auto", "numpy", "compiled")
+"""Its values: the compiled kernel once ready (default), always numpy, always compiled."""
+WARM_STATES = 1 << 18
+"""In ``auto``, the compiled kernel is built in the background once a process has asked
+for this many states (262,144: about 50 ms of numpy work), so that one-shot commands
+never pay for the build."""
+WORKER_THREADS = 8
+"""Most threads of the persistent pool that solves large inputs in chunks."""

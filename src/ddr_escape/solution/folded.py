@@ -1,11 +1,16 @@
 """The value of folded states: the closed form and the rotation solve both value paths share.
 
 By the game's two mirror symmetries V(x, y) = V(|x|, |y|), so every state is folded
-into the quadrant x >= 0, y >= 0, whose optimal trajectories end at s in
-(0, arccos ρ_v) with the evader driving backward. :func:`solve_folded` solves 1-D
+into the quadrant x >= 0, y >= 0, whose optimal trajectories end at
+s in (0, arccos ρ_v) with the evader driving backward. :func:`solve_folded` solves 1-D
 arrays of folded states inside the disk in the units of
 :func:`~ddr_escape.model.parameters.unit_game`: the primary region in closed form
-(eq. 18's quadratic), the rotation region by :mod:`.rotation`.
+(eq. 18's quadratic), the rotation region by :mod:`.rotation`, started from the game's
+table of solutions (:mod:`.guess`).
+
+Two kernels do this work and agree to a few ulps (tests/solution/test_kernels.py): the
+numpy path here, and the compiled loop of :mod:`.compiled` (the ``fast`` extra), which
+:func:`solve_folded` uses when it is ready.
 """
 
 from __future__ import annotations
@@ -15,111 +20,145 @@ import numpy as np
 from ..model.parameters import GameParameters as Game
 from ..model.parameters import unit_game
 from ..model.policy import EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
+from . import compiled
 from .compensated import circle_gap, product_difference
-from .rotation import rotation_range, solve_rotation
+from .guess import guess_table, initial_guess
+from .rotation import _solve, rotation_bracket, rotation_range
 
-__all__ = ["onto_circle", "solve_folded"]
+__all__ = ["count_evaluations", "evaluation_counts", "onto_circle", "solve_folded"]
 
-
-def _rotation_value(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
-    """Value, rotation time, switch time and terminal angle of folded rotation-region states."""
-    b, k = game.half_axle, game.turn_rate
-    s_c, s_d = rotation_range(game)
-    beta = np.arctan2(X, Y)
-    # the residual needs b cos s <= r
-    hi = np.full(r.size, s_d)
-    lo = np.minimum(np.maximum(s_c, np.arccos(np.minimum(r / b, 1.0))), hi)
-    s = solve_rotation(game, lo, hi, r, beta)
-    cs, sn = np.cos(s), np.sin(s)
-    T = np.maximum((beta - np.arcsin(np.minimum(b * cs / r, 1.0)) - s) / k, 0.0)
-    tau_s = b * cs / (game.evader_speed * sn)
-    # a rotation shorter than the state's rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r / b), 0.0, T)
-    return tau_s + T, T, tau_s, s
+_COUNTS = [0, 0]  # rotation states, residual evaluations: diagnostics for the benchmarks
 
 
-def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
+def count_evaluations(rotating: int, evaluations: int) -> None:
+    """Add to :func:`evaluation_counts` (the kernels call this once per chunk)."""
+    _COUNTS[0] += rotating
+    _COUNTS[1] += evaluations
+
+
+def evaluation_counts(reset: bool = False) -> tuple[int, int]:
+    """(rotation states solved, residual evaluations) since the last reset, both kernels."""
+    counts = (_COUNTS[0], _COUNTS[1])
+    if reset:
+        _COUNTS[0] = _COUNTS[1] = 0
+    return counts
+
+
+def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, r: np.ndarray | None = None,
+                 full: bool = True):
     """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
 
-    With ``full=False`` only the value is computed (the hot path of
-    :func:`~ddr_escape.solution.value.value`).
-    The work is done in the units of :func:`unit_game`.
+    ``r`` is hypot(X, Y) if the caller has it (m). With ``full=False`` only the value
+    is computed (the hot path of :func:`~ddr_escape.solution.value.value`). Otherwise
+    returns (value, s, rotation time, translation time, φ, μ, primary, transition).
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
-    out = _solve_folded_unit(unit_game(game), X / b, Y / b, full)
+    unit = unit_game(game)
+    Xu, Yu = X / b, Y / b
+    ru = np.sqrt(Xu * Xu + Yu * Yu) if r is None else r / b
+    kern = compiled.fold_many(X.size)
+    if kern is None:
+        out = _numpy_kernel(unit, Xu, Yu, ru, full)
+    else:
+        out = _compiled_kernel(kern, unit, Xu, Yu, ru, full)
     if not full:
         return out * time_unit
-    value, s, rot_t, trans_t, phi, mu, primary, transition = out
+    value, s, rot_t, trans_t, cosine, flags = out
+    with np.errstate(divide="ignore"):
+        # μ = 1/(V_r cos s − V_d), eq. (15) scaled
+        mu = 1.0 / (cosine - unit.pursuer_speed) / game.evader_speed
     return (
-        value * time_unit, s, rot_t * time_unit, trans_t * time_unit, phi,
-        mu / game.evader_speed, primary, transition,
+        value * time_unit, s, rot_t * time_unit, trans_t * time_unit, s + rot_t, mu,
+        (flags & 1) == 1, flags >= 2,
     )
 
 
-def _solve_folded_unit(game: Game, X: np.ndarray, Y: np.ndarray, full: bool):
-    """:func:`solve_folded` for a game with V_r = b = 1."""
-    vr, vd, b, rd = game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius
+def _compiled_kernel(kern, game: Game, X, Y, r, full: bool):
+    s_c, s_d = rotation_range(game)
     n = X.size
-    r = np.hypot(X, Y)
+    value = np.empty(n)
+    if full:
+        outs = [np.empty(n) for _ in range(4)] + [np.empty(n, dtype=np.int8)]
+    else:
+        outs = [np.empty(0) for _ in range(4)] + [np.empty(0, dtype=np.int8)]
+    count_evaluations(*kern(X, Y, r, game.detection_radius, game.pursuer_speed, s_c, s_d,
+                            guess_table(game), value, *outs))
+    return (value, *outs) if full else value
+
+
+def _numpy_kernel(game: Game, X, Y, r, full: bool):
+    """The array form of :func:`ddr_escape.solution.kernel.fold_one` (unit game)."""
+    rho, rd = game.pursuer_speed, game.detection_radius
     # ---- primary candidate: the positive root of the quadratic in τ.
-    A = (vr - vd) * (vr + vd)
-    half_b = Y * vr - rd * vd
+    A = (1.0 - rho) * (1.0 + rho)
+    half_b = Y - rd * rho
     # <= 0, without cancellation; clipped, for states put on the circle up to rounding
     c = np.minimum((r - rd) * (r + rd), 0.0)
     near = np.nonzero(r > NEAR_CIRCLE * rd)[0]
     if near.size:
-        # next to the circle both cancel: compensated arithmetic (V_r = 1 here)
+        # next to the circle both cancel: compensated arithmetic
         c[near] = np.minimum(circle_gap(X[near], Y[near], rd), 0.0)
-        half_b[near] = product_difference(Y[near], rd, vd)
+        half_b[near] = product_difference(Y[near], rd, rho)
     disc = np.sqrt(np.maximum(half_b * half_b - A * c, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         tau_p = np.where(half_b > 0, -c / (half_b + disc), (disc - half_b) / A)
     # On the circle at the boundary of the usable part both c and half_b vanish.
     tau_p = np.where((c == 0) & (half_b >= 0), 0.0, tau_p)
-    reach = rd + tau_p * vd
+    reach = rd + tau_p * rho
     sin_p = X / reach
-    cos_p = (Y + tau_p * vr) / reach
-    # primary iff s in the usable part and τ <= τ_s  <=>  τ V_r sin s <= b cos s
-    slack = b * cos_p - tau_p * vr * sin_p
+    cos_p = (Y + tau_p) / reach
+    # primary iff s in the usable part and τ <= τ_s  <=>  τ sin s <= cos s (unit game)
+    slack = cos_p - tau_p * sin_p
     # states within rounding of the transition surface count as on it (both sides agree)
-    tol = TRANSITION_TOL * (b + rd)
-    primary = ((cos_p > game.rho_v) & (slack >= -tol)) | (tau_p == 0)
-    if not full:
-        value = tau_p
-        todo = np.nonzero(~primary)[0]
-        if todo.size:
-            value[todo] = _rotation_value(game, r[todo], X[todo], Y[todo])[0]
-        return value
-    s = np.arctan2(sin_p, cos_p)
-    rot_t = np.zeros(n)
-    trans_t = tau_p.copy()
-    phi = s.copy()
-    transition = primary & (np.abs(slack) <= tol) & (tau_p > 0)
-    # ---- rotation region: solve G(s) = 0 on the rotation range.
+    tol = TRANSITION_TOL * (1.0 + rd)
+    primary = ((cos_p > rho) & (slack >= -tol)) | (tau_p == 0)
     todo = np.nonzero(~primary)[0]
+    if not full:
+        if todo.size:
+            tau_p[todo] = _rotation(game, r[todo], X[todo], Y[todo])[0]
+        return tau_p
+    s = np.arctan2(sin_p, cos_p)
+    rot_t = np.zeros(X.size)
+    trans_t = tau_p
+    flags = (primary + 2 * (primary & (np.abs(slack) <= tol) & (tau_p > 0))).astype(np.int8)
+    value = tau_p.copy()
+    cosine = cos_p
     if todo.size:
-        T, tau_s, sr = _rotation_value(game, r[todo], X[todo], Y[todo])[1:]
-        transition[todo] = T == 0
+        v, T, tau_s, sr = _rotation(game, r[todo], X[todo], Y[todo])
+        value[todo] = v
+        flags[todo] = np.where(T == 0, 2, 0)
         s[todo] = sr
         rot_t[todo] = T
         trans_t[todo] = tau_s
-        phi[todo] = sr + game.turn_rate * T
-    value = trans_t + rot_t
-    # μ = 1/(V_r cos s − V_d), eq. (15) scaled; in the primary region from cos_p itself,
-    # which is > ρ_v there, while cos(atan2(sin_p, cos_p)) may round onto ρ_v at the BUP
-    cos_s = np.where(primary, cos_p, np.cos(s))
-    with np.errstate(divide="ignore"):
-        mu = 1.0 / (vr * cos_s - vd)
-    return value, s, rot_t, trans_t, phi, mu, primary, transition
+        cosine[todo] = np.cos(sr)
+    return value, s, rot_t, trans_t, cosine, flags
+
+
+def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
+    """Value, rotation time, switch time and terminal angle of rotation-region states."""
+    beta = np.arctan2(X, Y)
+    lo, hi = rotation_bracket(game, r)
+    start = initial_guess(guess_table(game), r, beta, lo, hi)
+    s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
+    count_evaluations(r.size, evals)
+    T = np.maximum(T, 0.0)
+    # a rotation shorter than the state's rounding: the state is on the transition surface
+    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r), 0.0, T)
+    return tau_s + T, T, tau_s, s
 
 
 def onto_circle(X, Y, radius, rd):
-    """Points within 4 ulp outside the circle moved onto it (rounding of r_d (sin s, cos s))."""
+    """Points within 4 ulp outside the circle moved onto it (rounding of r_d (sin s, cos s)).
+
+    Returns (X, Y, radius), the radius recomputed where points moved.
+    """
     out = np.nonzero(radius > rd)[0]
     if out.size:
-        X, Y = X.copy(), Y.copy()
+        X, Y, radius = X.copy(), Y.copy(), radius.copy()
         scale = rd / radius[out]
         xo, yo = X[out] * scale, Y[out] * scale
-        X[out] = np.where(np.hypot(xo, yo) > rd, np.nextafter(xo, 0), xo)
+        ro = np.sqrt(xo * xo + yo * yo)
+        X[out] = np.where(ro > rd, np.nextafter(xo, 0), xo)
         Y[out] = yo
-    return X, Y
+        radius[out] = np.sqrt(X[out] ** 2 + Y[out] ** 2)
+    return X, Y, radius

@@ -21,7 +21,13 @@ from ..model.parameters import GameParameters, unit_game
 from ..model.policy import EPS, NEWTON_ITERATIONS, NEWTON_ULPS
 from .construction import exit_time_primary, intersection_time, switch_time
 
-__all__ = ["rotation_range", "rotation_residual", "rotation_residual_and_slope", "solve_rotation"]
+__all__ = [
+    "rotation_bracket",
+    "rotation_range",
+    "rotation_residual",
+    "rotation_residual_and_slope",
+    "solve_rotation",
+]
 
 
 def rotation_range(game: GameParameters) -> tuple[float, float]:
@@ -116,24 +122,73 @@ def rotation_residual_and_slope(s, r, beta, game: GameParameters):
     return g, slope
 
 
-def solve_rotation(game: GameParameters, lo, hi, r, beta, iterations: int = NEWTON_ITERATIONS):
-    """Root of the monotone G(s) in [lo, hi]: Newton steps kept inside a shrinking bracket.
+def rotation_bracket(game: GameParameters, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bracket [lo, hi] (rad) of G's root for folded states at distance r (unit game).
 
-    A Newton step that leaves the bracket is replaced by bisection, so the
-    iteration converges for every bracketed root; it stops once every step is
-    below :data:`~ddr_escape.model.policy.NEWTON_ULPS` ulps. Points whose bracket
-    holds no sign change end at the end where |G| is smallest (they lie on the
-    edge of the rotation region).
+    ``hi = s_d``; ``lo = s_c``, raised to arccos(r/b) where r < b (the residual needs
+    b cos s <= r).
     """
-    g_lo = rotation_residual(lo, r, beta, game)
-    g_hi = rotation_residual(hi, r, beta, game)
-    rising = g_hi >= g_lo
-    x = 0.5 * (lo + hi)
-    active = np.arange(x.size)
-    lo, hi = lo.copy(), hi.copy()
+    s_c, s_d = rotation_range(game)
+    hi = np.full(np.shape(r), s_d)
+    lo = np.minimum(np.maximum(s_c, np.arccos(np.minimum(r, 1.0))), hi)
+    return lo, hi
+
+
+def _residual_unit(s, r, beta, rd: float, rho: float):
+    """(G, dG/ds, T, τ_s) of :func:`ddr_escape.solution.kernel.residual`, for arrays."""
+    cs, sn = np.cos(s), np.sin(s)
+    root = np.sqrt(np.maximum((r - cs) * (r + cs), 0.0))
+    asin_q = np.arcsin(np.minimum(cs / r, 1.0))
+    tau_s = cs / sn
+    rot_t = beta - asin_q - s
+    g = root - rd + tau_s * (cs - rho) - rho * rot_t
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = (cs - rho) * (sn / root - 1.0 - 1.0 / (sn * sn))
+    return g, slope, rot_t, tau_s
+
+
+def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
+                   iterations: int = NEWTON_ITERATIONS):
+    """Root s (rad) of the monotone G(s) in [lo, hi]: Newton steps inside a shrinking bracket.
+
+    ``r`` in m, ``beta`` in rad (1-D arrays); ``start`` is where Newton starts (default
+    the bracket's midpoint). A Newton step that leaves the bracket is replaced by
+    bisection, so the iteration converges for every bracketed root; it stops once every
+    step is below :data:`~ddr_escape.model.policy.NEWTON_ULPS` ulps. Points whose bracket
+    holds no sign change end at the end where |G| is smallest (they lie on the edge of
+    the rotation region).
+    """
+    r = np.asarray(r, dtype=float) / game.half_axle
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    if start is None:
+        start = 0.5 * (lo + hi)
+    return _solve(unit_game(game), lo, hi, r, np.asarray(beta, dtype=float),
+                  np.asarray(start, dtype=float), iterations)[0]
+
+
+def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_ITERATIONS):
+    """(s, T, τ_s, evaluations) of the rotation solve in the unit game, from the start s.
+
+    The array twin of :func:`ddr_escape.solution.kernel.solve_rotation_one`: the same
+    steps, bracket and stopping rule; T and τ_s (b/V_r) are those of the last iterate.
+    """
+    rd, rho = game.detection_radius, game.pursuer_speed
+    n = r.size
+    lo, hi, x = lo.copy(), hi.copy(), s.copy()
+    rot_t = np.zeros(n)
+    tau_s = np.zeros(n)
+    rising = np.zeros(n, dtype=bool)  # G decreases for r >= b (docs/paper-notes.md)
+    small = np.nonzero(r < 1.0)[0]
+    evals = 2 * small.size
+    if small.size:
+        g_lo = _residual_unit(lo[small], r[small], beta[small], rd, rho)[0]
+        g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho)[0]
+        rising[small] = g_hi >= g_lo
+    active = np.arange(n)
     for _ in range(iterations):
         xa = x[active]
-        g, slope = rotation_residual_and_slope(xa, r[active], beta[active], game)
+        g, slope, ta, tsa = _residual_unit(xa, r[active], beta[active], rd, rho)
+        evals += active.size
         up = (g < 0) == rising[active]  # root lies above xa
         la = np.where(up, xa, lo[active])
         ha = np.where(up, hi[active], xa)
@@ -144,8 +199,14 @@ def solve_rotation(game: GameParameters, lo, hi, r, beta, iterations: int = NEWT
         done = (np.abs(newton - xa) <= tiny) | (g == 0) | ((ha - la) <= tiny)
         ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
         xn = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
+        finished = active[done]
+        rot_t[finished] = ta[done]
+        tau_s[finished] = tsa[done]
         lo[active], hi[active], x[active] = la, ha, xn
         active = active[~done]
         if active.size == 0:
             break
-    return x
+    if active.size:  # out of iterations (never seen): the phases of the last iterate
+        _, _, rot_t[active], tau_s[active] = _residual_unit(
+            x[active], r[active], beta[active], rd, rho)
+    return x, rot_t, tau_s, evals

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import enum
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -28,9 +29,11 @@ import numpy as np
 from ..model.frames import wrap_angle
 from ..model.parameters import GameParameters as Game
 from ..model.parameters import unit_game
-from ..model.policy import CIRCLE_ULPS, EPS
+from ..model.policy import CIRCLE_ULPS, EPS, WORKER_THREADS
 from ..model.validation import as_real_array, broadcast
-from .folded import onto_circle, solve_folded
+from . import compiled
+from .folded import count_evaluations, onto_circle, solve_folded
+from .guess import guess_table
 from .rotation import rotation_range
 
 if TYPE_CHECKING:
@@ -155,14 +158,14 @@ def _solve_chunk(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str, outs)
     X = np.abs(x)
     Y = np.abs(y)
     with np.errstate(invalid="ignore", over="ignore"):  # huge states are outside
-        radius = np.hypot(X, Y)
+        radius = np.sqrt(X * X + Y * Y)  # as the compiled kernel (kernel.radius)
         inside = finite & (radius < rd)
         # within 4 ulp of the circle counts as on it (rounding of r_d (sin s, cos s))
         on_circle = finite & ~inside & (radius <= rd * (1 + CIRCLE_ULPS * EPS))
     # Points on the circle are solved like inside ones: 0 on the usable part,
     # the limit from inside elsewhere.
     todo = inside | on_circle
-    X[todo], Y[todo] = onto_circle(X[todo], Y[todo], radius[todo], rd)
+    X[todo], Y[todo], radius[todo] = onto_circle(X[todo], Y[todo], radius[todo], rd)
     value = np.where(finite, 0.0, np.nan)
     s = np.full(n, np.nan)
     rot_t = np.where(finite, 0.0, np.nan)
@@ -172,7 +175,7 @@ def _solve_chunk(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str, outs)
     reg = np.where(finite, Region.ESCAPED, Region.INVALID).astype(np.int8)
     idx = np.nonzero(todo)[0]
     if idx.size:
-        v, sf, rt, tt, ph, m, prim, trans = solve_folded(game, X[idx], Y[idx])
+        v, sf, rt, tt, ph, m, prim, trans = solve_folded(game, X[idx], Y[idx], radius[idx])
         escaped = v <= 0
         value[idx] = v
         rot_t[idx] = rt
@@ -239,37 +242,61 @@ def value(game: Game, x: ArrayLike, y: ArrayLike) -> np.ndarray:
 
 
 _CHUNK = 1 << 16
-_WORKERS = max(1, min(os.cpu_count() or 1, 8))
+_WORKERS = max(1, min(os.cpu_count() or 1, WORKER_THREADS))
+_pool: ThreadPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def _thread_pool() -> ThreadPoolExecutor:
+    """The process's one pool of worker threads, created on first use."""
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(max_workers=_WORKERS, thread_name_prefix="ddr-escape")
+        return _pool
 
 
 def run_chunks(n: int, work) -> None:
     """Call ``work(i, j)`` on consecutive chunks [i, j) of n states, on a thread pool.
 
-    numpy releases the GIL inside ufuncs: chunks run in parallel, and the
-    temporaries stay small (bounded memory whatever the input size).
+    numpy and the compiled kernel release the GIL: chunks run in parallel, and the
+    temporaries stay small (bounded memory whatever the input size). Inputs of at most
+    two chunks stay on the calling thread, where handing work over costs more than it
+    gains; larger ones go to one persistent pool (not one pool per call).
     """
     starts = range(0, n, _CHUNK)
-    if n <= _CHUNK or _WORKERS == 1:
+    if n <= 2 * _CHUNK or _WORKERS == 1 or threading.current_thread().name.startswith(
+            "ddr-escape"):
         for i in starts:
             work(i, min(i + _CHUNK, n))
         return
-    with ThreadPoolExecutor(max_workers=_WORKERS) as pool:
-        list(pool.map(lambda i: work(i, min(i + _CHUNK, n)), starts))
+    list(_thread_pool().map(lambda i: work(i, min(i + _CHUNK, n)), starts))
 
 
 def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
     """The value of one flat chunk of states, written into ``out``."""
+    kern = compiled.value_many(x.size)
+    if kern is not None:
+        unit = unit_game(game)
+        s_c, s_d = rotation_range(unit)
+        counts = kern(x, y, game.half_axle, game.detection_radius, game.rho_v, s_c, s_d,
+                      guess_table(unit), game.half_axle / game.evader_speed, out)
+        count_evaluations(*counts)
+        return
     X = np.abs(x)
     Y = np.abs(y)
     rd = game.detection_radius
     with np.errstate(invalid="ignore", over="ignore"):  # huge states are outside
-        radius = np.hypot(X, Y)
+        radius = np.sqrt(X * X + Y * Y)
         todo = radius <= rd * (1 + CIRCLE_ULPS * EPS)
     out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
+    if todo.all():
+        out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd), full=False)
+        return
     idx = np.nonzero(todo)[0]
     if idx.size:
-        Xi, Yi = onto_circle(X[idx], Y[idx], radius[idx], rd)
-        out[idx] = solve_folded(game, Xi, Yi, full=False)
+        Xi, Yi, ri = onto_circle(X[idx], Y[idx], radius[idx], rd)
+        out[idx] = solve_folded(game, Xi, Yi, ri, full=False)
 
 
 def value_and_gradient(

@@ -1,0 +1,235 @@
+"""The compiled kernel (the ``fast`` extra): numba's build of :mod:`.kernel`, and when to use it.
+
+With numba installed, :func:`value_many` and :func:`fold_many` are
+:func:`ddr_escape.solution.kernel.value_many` and ``fold_many`` compiled into fused loops
+(``nopython``, ``nogil``, ``cache=True``), and :func:`fold_one` the same for one
+state. Which kernel runs is chosen by the environment variable ``DDR_ESCAPE_KERNEL``
+(:data:`~ddr_escape.model.policy.KERNEL_ENV`):
+
+``auto`` (the default)
+    The compiled kernel once it is ready, numpy until then. Compiling (or loading
+    numba's cache) takes about a second, so it never happens in the foreground: once
+    a process has asked for :data:`~ddr_escape.model.policy.WARM_STATES` states, or
+    when :func:`warm` is called, a background thread builds the kernel; a one-shot
+    command-line call is never slower than with numpy alone.
+``numpy``
+    Always the numpy path (:mod:`.folded`, :mod:`.rotation`).
+``compiled``
+    Always the compiled kernel, built in the foreground on first use; an error
+    (``ValueError``) if numba is not installed.
+
+``python -m ddr_escape.solution.compiled`` builds the kernel and fills numba's cache
+(``make install`` runs it), so that later processes load it instead of compiling it.
+numba is imported only here, and only when the kernel is built.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import threading
+import types
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+
+from ..model.policy import KERNEL_CHOICES, KERNEL_ENV, WARM_STATES
+from . import kernel
+
+__all__ = [
+    "available",
+    "fold_many",
+    "fold_one",
+    "kernel_choice",
+    "status",
+    "use",
+    "value_many",
+    "warm",
+]
+
+_built: dict[str, Any] = {}
+_lock = threading.Lock()
+_thread: threading.Thread | None = None
+_failure: str | None = None
+_requested = 0
+_override: str | None = None
+
+
+def available() -> bool:
+    """Whether numba is installed (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def kernel_choice() -> str:
+    """The kernel asked for: ``"auto"``, ``"numpy"`` or ``"compiled"``.
+
+    Raises
+    ------
+    ValueError
+        If ``DDR_ESCAPE_KERNEL`` holds anything else.
+    """
+    choice = _override or os.environ.get(KERNEL_ENV, "auto").strip().lower() or "auto"
+    if choice not in KERNEL_CHOICES:
+        raise ValueError(
+            f"{KERNEL_ENV} must be one of {', '.join(KERNEL_CHOICES)}, got {choice!r}"
+        )
+    return choice
+
+
+@contextmanager
+def use(choice: str) -> Iterator[None]:
+    """Run a block with the kernel ``choice`` (as ``DDR_ESCAPE_KERNEL``), then restore it."""
+    global _override
+    if choice not in KERNEL_CHOICES:
+        raise ValueError(f"choice must be one of {', '.join(KERNEL_CHOICES)}, got {choice!r}")
+    before, _override = _override, choice
+    try:
+        yield
+    finally:
+        _override = before
+
+
+def _compile() -> dict[str, Any]:
+    """Build (or load from numba's cache) the compiled kernel; idempotent and thread-safe."""
+    global _failure
+    with _lock:
+        if _built:
+            return _built
+        import numba  # deferred: the fast extra, imported only to build the kernel
+
+        jit = numba.njit(cache=True, nogil=True)
+        done: dict[str, Any] = {}
+
+        def build(fn: types.FunctionType) -> Any:
+            # each function of the package that fn calls is compiled first and bound in
+            # a copy of fn's globals, so that numba sees compiled callees
+            if fn.__qualname__ not in done:
+                env = dict(fn.__globals__)
+                for name in fn.__code__.co_names:
+                    target = env.get(name)
+                    if (isinstance(target, types.FunctionType)
+                            and target.__module__.startswith("ddr_escape.")):
+                        env[name] = build(target)
+                clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__)
+                clone.__module__, clone.__qualname__ = fn.__module__, fn.__qualname__
+                clone.__doc__ = fn.__doc__
+                done[fn.__qualname__] = jit(clone)
+            return done[fn.__qualname__]
+
+        try:
+            many, one = build(kernel.fold_many), build(kernel.fold_one)
+            values = build(kernel.value_many)
+            _exercise(many, one, values)
+        except Exception as exc:  # a broken numba install: stay on numpy, say why
+            _failure = f"{type(exc).__name__}: {exc}"
+            raise
+        _built.update(fold_many=many, fold_one=one, value_many=values)
+        return _built
+
+
+def _exercise(many: Any, one: Any, values: Any) -> None:
+    """Compile for the argument types the package passes, on a tiny problem."""
+    table = np.zeros((3, 2))
+    table[0, :2] = (1.0, 1.0)
+    table[1:] = 0.5
+    table.flags.writeable = False
+    x = np.array([0.5, 0.1])
+    y = np.array([0.5, 1.5])
+    r = np.hypot(x, y)
+    out = [np.empty(2) for _ in range(4)] + [np.empty(2, dtype=np.int8)]
+    many(x, y, r, 2.0, 0.6, 0.2, 0.7, table, np.empty(2), *out)
+    many(x, y, r, 2.0, 0.6, 0.2, 0.7, table, np.empty(2), np.empty(0), np.empty(0),
+         np.empty(0), np.empty(0), np.empty(0, dtype=np.int8))
+    one(0.5, 0.5, float(r[0]), 2.0, 0.6, 0.2, 0.7, table)
+    values(x, y, 1.0, 2.0, 0.6, 0.2, 0.7, table, 1.0, np.empty(2))
+
+
+def _background() -> None:
+    try:
+        _compile()
+    except Exception:  # recorded in _failure; numpy goes on serving
+        pass
+
+
+def warm(wait: bool = False) -> bool:
+    """Start building the compiled kernel in the background (or, with ``wait``, now).
+
+    Returns whether the compiled kernel is ready. Does nothing without numba, or when
+    ``DDR_ESCAPE_KERNEL=numpy``.
+    """
+    global _thread
+    if _built:
+        return True
+    if kernel_choice() == "numpy" or not available() or _failure is not None:
+        return False
+    if wait:
+        try:
+            _compile()
+        except Exception:
+            return False
+        return True
+    with _lock:
+        if _thread is None:
+            _thread = threading.Thread(target=_background, name="ddr-escape-kernel",
+                                       daemon=True)
+            _thread.start()
+    return bool(_built)
+
+
+def _select(name: str, states: int) -> Any:
+    """The compiled function ``name`` if it should run now, else None (use numpy)."""
+    global _requested
+    ready = _built.get(name)
+    choice = kernel_choice()
+    if choice == "numpy":
+        return None
+    if ready is not None:
+        return ready
+    if choice == "compiled":
+        if not available():
+            raise ValueError(
+                f"{KERNEL_ENV}=compiled needs numba: install the fast extra "
+                "(pip install 'ddr-escape[fast]')"
+            )
+        return _compile()[name]
+    _requested += states
+    if _requested >= WARM_STATES:
+        warm()
+    return None
+
+
+def fold_many(states: int) -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.fold_many` for ``states`` states, or None."""
+    return _select("fold_many", states)
+
+
+def value_many(states: int) -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.value_many` for ``states``, or None."""
+    return _select("value_many", states)
+
+
+def fold_one() -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.fold_one`, or None (use CPython)."""
+    return _select("fold_one", 1)
+
+
+def status() -> dict[str, object]:
+    """Which kernel runs now, and why: for ``ddr-escape benchmark`` and bug reports."""
+    choice = kernel_choice()
+    ready = bool(_built)
+    if choice == "numpy" or not ready:
+        active = "numpy"
+    else:
+        active = "compiled"
+    return {"choice": choice, "active": active, "numba_installed": available(),
+            "compiled_ready": ready, "failure": _failure}
+
+
+if __name__ == "__main__":  # python -m ddr_escape.solution.compiled: fill numba's cache
+    if not available():
+        print("numba is not installed: the numpy kernel will be used")
+    else:
+        _compile()
+        print("compiled kernel ready (numba's cache is filled)")

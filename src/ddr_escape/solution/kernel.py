@@ -1,0 +1,258 @@
+"""The value's per-state kernel: one folded state at a time, in plain floats and :mod:`math`.
+
+This is the algorithm of :mod:`.folded` and :mod:`.rotation` written once for a single
+state, in the units of :func:`~ddr_escape.model.parameters.unit_game` (V_r = b = 1, so the
+turn rate is 1 and V_d = ρ_v, r_d = ρ_l). It is run two ways:
+
+* by CPython as it is, for one state (:mod:`.scalar`: the feedback of a control loop);
+* compiled by numba, unchanged, into one fused loop over arrays (:mod:`.compiled`, the
+  ``fast`` extra), with no temporaries.
+
+So it uses only what numba compiles: floats, ints, tuples, 1-D and 2-D float arrays,
+``math`` and the functions of this module and of :mod:`.compensated`. It imports nothing
+heavy.
+
+* **Primary region:** the positive root of eq. (18)'s quadratic in τ (closed form).
+* **Rotation region:** the root of the residual G(s) of :mod:`.rotation`, by Newton steps
+  kept inside a shrinking bracket. For r >= b, G is strictly decreasing on the usable
+  part (proof in docs/paper-notes.md, "The rotation residual is monotone"), so the
+  bracket is oriented without evaluating its ends; only states with r < b evaluate them.
+  Newton starts from the game's table of the solution (:mod:`.guess`) and the value is
+  taken from the last iterate.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model.policy import (
+    CIRCLE_ULPS,
+    EPS,
+    NEAR_CIRCLE,
+    NEWTON_ITERATIONS,
+    NEWTON_ULPS,
+    ROTATION_SNAP,
+    TRANSITION_TOL,
+)
+from .compensated import circle_gap, product_difference
+
+__all__ = [
+    "fold_many",
+    "fold_one",
+    "guess_at",
+    "onto_circle_one",
+    "radius",
+    "residual",
+    "solve_rotation_one",
+    "value_many",
+]
+
+
+def residual(s: float, r: float, beta: float, rd: float, rho: float):
+    """(G, dG/ds, T, τ_s) at terminal angle s for the folded state r (sin β, cos β).
+
+    Unit game: G in b, dG/ds in b/rad, T (the rotation time β − asin(cos s / r) − s) and
+    τ_s = cot s (eq. 20) in b/V_r. With c = cos s, the residual is
+    G = √(r² − c²) − r_d + c (c − ρ_v)/sin s − ρ_v T, and its slope
+    dG/ds = (c − ρ_v) (sin s / √(r² − c²) − 1 − 1/sin² s).
+    """
+    cs = math.cos(s)
+    sn = math.sin(s)
+    gap = (r - cs) * (r + cs)
+    root = math.sqrt(gap) if gap > 0.0 else 0.0
+    q = cs / r
+    asin_q = math.asin(q) if q < 1.0 else 0.5 * math.pi
+    tau_s = cs / sn
+    rot_t = beta - asin_q - s
+    g = root - rd + tau_s * (cs - rho) - rho * rot_t
+    if root > 0.0:
+        slope = (cs - rho) * (sn / root - 1.0 - 1.0 / (sn * sn))
+    else:
+        slope = math.inf
+    return g, slope, rot_t, tau_s
+
+
+def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
+    """The table's bilinear estimate of s at (r, β), kept in [lo, hi].
+
+    ``table`` is a 2-D array whose row 0 holds (r_0, 1/Δr, β_0, 1/Δβ) and whose rows
+    1.. hold s on the nodes (r_0 + i Δr, β_0 + j Δβ) (see :mod:`.guess`).
+    """
+    nr = table.shape[0] - 1
+    nb = table.shape[1]
+    u = (r - table[0, 0]) * table[0, 1]
+    v = (beta - table[0, 2]) * table[0, 3]
+    u = min(max(u, 0.0), nr - 1.000001)
+    v = min(max(v, 0.0), nb - 1.000001)
+    i = int(u)
+    j = int(v)
+    fu = u - i
+    fv = v - j
+    a = table[1 + i, j] + fv * (table[1 + i, j + 1] - table[1 + i, j])
+    c = table[2 + i, j] + fv * (table[2 + i, j + 1] - table[2 + i, j])
+    s = a + fu * (c - a)
+    return min(max(s, lo), hi)
+
+
+def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd: float,
+                       rho: float):
+    """(s, T, τ_s, evaluations): the root of G in [lo, hi] from the start s (unit game).
+
+    A Newton step that leaves the bracket is replaced by bisection; the iteration
+    stops once a step is below NEWTON_ULPS ulps of s, and returns that iterate's own T
+    and τ_s. Where the bracket holds no sign change the iterate ends at the end where
+    the root lies beyond (the state is on the edge of the rotation region).
+    """
+    evals = 0
+    if r >= 1.0:
+        rising = False  # G decreases for r >= b (docs/paper-notes.md)
+    else:
+        g_lo = residual(lo, r, beta, rd, rho)[0]
+        g_hi = residual(hi, r, beta, rd, rho)[0]
+        evals += 2
+        rising = g_hi >= g_lo
+    rot_t = 0.0
+    tau_s = 0.0
+    converged = False
+    for _ in range(NEWTON_ITERATIONS):
+        g, slope, rot_t, tau_s = residual(s, r, beta, rd, rho)
+        evals += 1
+        if g == 0.0:
+            converged = True
+            break
+        if (g < 0.0) == rising:
+            lo = s
+        else:
+            hi = s
+        if math.isfinite(slope) and slope != 0.0:
+            newton = s - g / slope
+        else:
+            newton = math.nan
+        tiny = NEWTON_ULPS * EPS * abs(s)
+        if abs(newton - s) <= tiny or hi - lo <= tiny:
+            converged = True
+            break
+        s = newton if lo < newton < hi else 0.5 * (lo + hi)
+    if not converged:  # out of iterations (never seen): the phases of the last iterate
+        rot_t, tau_s = residual(s, r, beta, rd, rho)[2:]
+    return s, rot_t, tau_s, evals
+
+
+def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_d: float,
+             table):
+    """Solve one folded state X, Y >= 0 with r = hypot(X, Y) <= r_d (unit game).
+
+    Returns ``(value, s, rotation time, translation time, cos, flags, evaluations)``:
+    times in b/V_r, s in rad; ``cos`` is cos s (in the primary region the closed form's
+    own, which stays > ρ_v where cos(atan2(...)) may round onto it); ``flags`` is
+    primary + 2 transition; and the number of residual evaluations (0 if primary).
+    """
+    a_coef = (1.0 - rho) * (1.0 + rho)
+    if r > NEAR_CIRCLE * rd:  # both cancel next to the circle: compensated arithmetic
+        half_b = product_difference(Y, rd, rho)
+        c = min(circle_gap(X, Y, rd), 0.0)
+    else:
+        half_b = Y - rd * rho
+        c = min((r - rd) * (r + rd), 0.0)
+    if c == 0.0 and half_b >= 0.0:  # on the circle, at the boundary of the usable part
+        s0 = math.atan2(X, Y)
+        return 0.0, s0, 0.0, 0.0, Y / rd, 1, 0
+    disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
+    tau = -c / (half_b + disc) if half_b > 0.0 else (disc - half_b) / a_coef
+    reach = rd + tau * rho
+    sin_p = X / reach
+    cos_p = (Y + tau) / reach
+    slack = cos_p - tau * sin_p  # >= 0 iff τ <= τ_s
+    tol = TRANSITION_TOL * (1.0 + rd)
+    if (cos_p > rho and slack >= -tol) or tau == 0.0:
+        s = math.atan2(sin_p, cos_p)
+        on = 2 if (abs(slack) <= tol and tau > 0.0) else 0
+        return tau, s, 0.0, tau, cos_p, 1 + on, 0
+    beta = math.atan2(X, Y)
+    lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
+    s0 = guess_at(table, r, beta, lo, s_d)
+    s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, s_d, s0, rd, rho)
+    rot_t = max(rot_t, 0.0)
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # the state's own rounding: on the surface
+        rot_t = 0.0
+    return tau_s + rot_t, s, rot_t, tau_s, math.nan, 2 if rot_t == 0.0 else 0, evals
+
+
+def fold_many(X, Y, R, rd: float, rho: float, s_c: float, s_d: float, table, value, angle,
+              rotation, translation, cosine, flags):
+    """:func:`fold_one` over 1-D arrays, written into the output arrays.
+
+    Returns ``(rotation states, residual evaluations)``. With ``angle`` of size 0 only
+    the value is written (the other outputs are then ignored, and may be empty).
+    """
+    full = angle.size > 0
+    evaluations = 0
+    rotating = 0
+    for n in range(X.size):
+        v, s, rt, tt, cs, fl, ev = fold_one(X[n], Y[n], R[n], rd, rho, s_c, s_d, table)
+        value[n] = v
+        evaluations += ev
+        if fl & 1 == 0:
+            rotating += 1
+        if full:
+            angle[n] = s
+            rotation[n] = rt
+            translation[n] = tt
+            cosine[n] = math.cos(s) if fl & 1 == 0 else cs
+            flags[n] = fl
+    return rotating, evaluations
+
+
+def radius(X: float, Y: float) -> float:
+    """√(X² + Y²), m, as both kernels compute it (an overflow gives inf: far outside)."""
+    return math.sqrt(X * X + Y * Y)
+
+
+def onto_circle_one(X: float, Y: float, r: float, rd: float):
+    """(X, Y, r) of a point within rounding outside the circle, moved onto it."""
+    scale = rd / r
+    X = X * scale
+    Y = Y * scale
+    if radius(X, Y) > rd:
+        X = math.nextafter(X, 0.0)
+    return X, Y, radius(X, Y)
+
+
+def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, table,
+               time_unit: float, out):
+    """V(x, y) in s of 1-D arrays of reduced states (m), from start to end, into ``out``.
+
+    Fold, solve (:func:`fold_one`) and scale, as :func:`ddr_escape.solution.value.value`:
+    NaN for a non-finite state, 0 outside the disk (beyond CIRCLE_ULPS ulps of r_d), and
+    points within rounding outside the circle moved onto it. ``rd`` is r_d in m, ``rho``
+    is ρ_v, ``time_unit`` is b/V_r; ``s_c``, ``s_d`` and ``table`` belong to the game
+    (:mod:`.rotation`, :mod:`.guess`). Returns ``(rotation states, residual evaluations)``.
+    """
+    evaluations = 0
+    rotating = 0
+    rdu = rd / b
+    lim = 2.0 * rd
+    circle = rd * (1.0 + CIRCLE_ULPS * EPS)
+    for n in range(x.size):
+        xn = x[n]
+        yn = y[n]
+        if not (math.isfinite(xn) and math.isfinite(yn)):
+            out[n] = math.nan
+            continue
+        X = abs(xn)
+        Y = abs(yn)
+        if X > lim or Y > lim:
+            out[n] = 0.0
+            continue
+        r = radius(X, Y)
+        if r > circle:
+            out[n] = 0.0
+            continue
+        if r > rd:
+            X, Y, r = onto_circle_one(X, Y, r, rd)
+        v, _, _, _, _, fl, ev = fold_one(X / b, Y / b, r / b, rdu, rho, s_c, s_d, table)
+        out[n] = v * time_unit
+        evaluations += ev
+        if fl & 1 == 0:
+            rotating += 1
+    return rotating, evaluations
