@@ -45,7 +45,7 @@ LAYERS: dict[str, int] = {
 }
 """Rank of each layer (a subpackage or a top-level module); imports go to lower ranks."""
 
-HEAVY = ("matplotlib", "scipy", "jax", "hj_reachability", "dask", "tqdm")
+HEAVY = ("matplotlib", "scipy", "jax", "hj_reachability", "dask", "tqdm", "numba")
 """Third-party packages that a local import may defer."""
 
 MAX_LINES = 400

@@ -17,7 +17,7 @@ import ddr_escape
 from ddr_escape import Game
 from ddr_escape._compat import MOVED
 
-HEAVY = ("scipy", "matplotlib", "jax", "dask", "tqdm", "hj_reachability")
+HEAVY = ("scipy", "matplotlib", "jax", "dask", "tqdm", "hj_reachability", "numba")
 
 
 def loaded_after(code: str) -> list[str]:
