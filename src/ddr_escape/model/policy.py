@@ -38,6 +38,8 @@ __all__ = [
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
     "NEAR_CIRCLE",
+    "NEWTON_ACCEPT_RATIO",
+    "NEWTON_ACCEPT_TOL",
     "NEWTON_ITERATIONS",
     "NEWTON_ULPS",
     "ROTATION_SNAP",
@@ -110,12 +112,19 @@ arithmetic (:mod:`ddr_escape.solution.compensated`); farther in, plain arithmeti
 at most a relative eps r_d / (r_d − r) < 2.3e-14 of them."""
 NEWTON_ULPS = 4
 """The rotation solve stops once a Newton step is below this many ulps of s."""
+NEWTON_ACCEPT_RATIO = 1e-3
+"""A Newton step at most this fraction of the one before shows quadratic convergence..."""
+NEWTON_ACCEPT_TOL = 0.25
+"""...and such a step δ_k after δ_(k-1) is taken as the last when the error it leaves,
+about |δ_k|³/δ_(k-1)², is below this fraction of NEWTON_ULPS ulps of s: it saves the
+evaluation that would only confirm it (docs/benchmarks.md)."""
 NEWTON_ITERATIONS = 60
 """Most iterations of the rotation solve (it needs about 7)."""
 
 # ---------------------------------------------------------------------- kernels and threads
 KERNEL_ENV = "DDR_ESCAPE_KERNEL"
-"""The environment variable that chooses the value's kernel (:mod:`ddr_escape.solution.compiled`)."""
+"""The environment variable that chooses the value's kernel (see
+:mod:`ddr_escape.solution.compiled`)."""
 KERNEL_CHOICES: tuple[str, ...] = ("auto", "numpy", "compiled")
 """Its values: the compiled kernel once ready (default), always numpy, always compiled."""
 WARM_STATES = 1 << 18

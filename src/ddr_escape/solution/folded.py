@@ -105,19 +105,19 @@ def _numpy_kernel(game: Game, X, Y, r, full: bool):
     # On the circle at the boundary of the usable part both c and half_b vanish.
     tau_p = np.where((c == 0) & (half_b >= 0), 0.0, tau_p)
     reach = rd + tau_p * rho
-    sin_p = X / reach
-    cos_p = (Y + tau_p) / reach
-    # primary iff s in the usable part and τ <= τ_s  <=>  τ sin s <= cos s (unit game)
-    slack = cos_p - tau_p * sin_p
+    # primary iff cos s > ρ_v and τ <= τ_s (τ sin s <= cos s), both times reach > 0
+    along = Y + tau_p
+    slack = along - tau_p * X
     # states within rounding of the transition surface count as on it (both sides agree)
-    tol = TRANSITION_TOL * (1.0 + rd)
-    primary = ((cos_p > rho) & (slack >= -tol)) | (tau_p == 0)
+    tol = TRANSITION_TOL * (1.0 + rd) * reach
+    primary = ((along > rho * reach) & (slack >= -tol)) | (tau_p == 0)
     todo = np.nonzero(~primary)[0]
     if not full:
         if todo.size:
             tau_p[todo] = _rotation(game, r[todo], X[todo], Y[todo])[0]
         return tau_p
-    s = np.arctan2(sin_p, cos_p)
+    cos_p = along / reach
+    s = np.arctan2(X / reach, cos_p)
     rot_t = np.zeros(X.size)
     trans_t = tau_p
     flags = (primary + 2 * (primary & (np.abs(slack) <= tol) & (tau_p > 0))).astype(np.int8)

@@ -29,6 +29,8 @@ from ..model.policy import (
     CIRCLE_ULPS,
     EPS,
     NEAR_CIRCLE,
+    NEWTON_ACCEPT_RATIO,
+    NEWTON_ACCEPT_TOL,
     NEWTON_ITERATIONS,
     NEWTON_ULPS,
     ROTATION_SNAP,
@@ -49,12 +51,13 @@ __all__ = [
 
 
 def residual(s: float, r: float, beta: float, rd: float, rho: float):
-    """(G, dG/ds, T, τ_s) at terminal angle s for the folded state r (sin β, cos β).
+    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) at terminal angle s for the state r (sin β, cos β).
 
-    Unit game: G in b, dG/ds in b/rad, T (the rotation time β − asin(cos s / r) − s) and
-    τ_s = cot s (eq. 20) in b/V_r. With c = cos s, the residual is
+    Unit game: G in b, T (the rotation time β − asin(cos s / r) − s) and τ_s = cot s
+    (eq. 20) in b/V_r, derivatives per rad. With c = cos s, the residual is
     G = √(r² − c²) − r_d + c (c − ρ_v)/sin s − ρ_v T, and its slope
-    dG/ds = (c − ρ_v) (sin s / √(r² − c²) − 1 − 1/sin² s).
+    dG/ds = (c − ρ_v) (dT/ds + dτ_s/ds) with dT/ds = sin s / √(r² − c²) − 1 and
+    dτ_s/ds = −1/sin² s.
     """
     cs = math.cos(s)
     sn = math.sin(s)
@@ -62,14 +65,13 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float):
     root = math.sqrt(gap) if gap > 0.0 else 0.0
     q = cs / r
     asin_q = math.asin(q) if q < 1.0 else 0.5 * math.pi
-    tau_s = cs / sn
+    inv_sn = 1.0 / sn
+    tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
     g = root - rd + tau_s * (cs - rho) - rho * rot_t
-    if root > 0.0:
-        slope = (cs - rho) * (sn / root - 1.0 - 1.0 / (sn * sn))
-    else:
-        slope = math.inf
-    return g, slope, rot_t, tau_s
+    d_tau = -inv_sn * inv_sn
+    d_rot = sn / root - 1.0 if root > 0.0 else math.inf
+    return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
 
 
 def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
@@ -114,8 +116,9 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
     rot_t = 0.0
     tau_s = 0.0
     converged = False
+    last = math.inf  # the previous Newton step, or inf after a bisection
     for _ in range(NEWTON_ITERATIONS):
-        g, slope, rot_t, tau_s = residual(s, r, beta, rd, rho)
+        g, slope, rot_t, tau_s, d_rot, d_tau = residual(s, r, beta, rd, rho)
         evals += 1
         if g == 0.0:
             converged = True
@@ -129,23 +132,39 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
         else:
             newton = math.nan
         tiny = NEWTON_ULPS * EPS * abs(s)
-        if abs(newton - s) <= tiny or hi - lo <= tiny:
+        step = abs(newton - s)
+        if step <= tiny or hi - lo <= tiny:
             converged = True
             break
-        s = newton if lo < newton < hi else 0.5 * (lo + hi)
+        if lo < newton < hi:
+            if (last < math.inf and step <= NEWTON_ACCEPT_RATIO * last
+                    and step * step * step <= NEWTON_ACCEPT_TOL * tiny * last * last):
+                # quadratic convergence: this step leaves an error of about step³/last²,
+                # below the tolerance; take it, and carry T and τ_s to first order
+                rot_t += d_rot * (newton - s)
+                tau_s += d_tau * (newton - s)
+                s = newton
+                converged = True
+                break
+            last = step
+            s = newton
+        else:
+            last = math.inf
+            s = 0.5 * (lo + hi)
     if not converged:  # out of iterations (never seen): the phases of the last iterate
-        rot_t, tau_s = residual(s, r, beta, rd, rho)[2:]
+        rot_t, tau_s = residual(s, r, beta, rd, rho)[2:4]
     return s, rot_t, tau_s, evals
 
 
 def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_d: float,
-             table):
-    """Solve one folded state X, Y >= 0 with r = hypot(X, Y) <= r_d (unit game).
+             table, full: bool = True):
+    """Solve one folded state X, Y >= 0 with r = √(X² + Y²) <= r_d (unit game).
 
     Returns ``(value, s, rotation time, translation time, cos, flags, evaluations)``:
     times in b/V_r, s in rad; ``cos`` is cos s (in the primary region the closed form's
     own, which stays > ρ_v where cos(atan2(...)) may round onto it); ``flags`` is
     primary + 2 transition; and the number of residual evaluations (0 if primary).
+    With ``full=False`` a primary state's s and cos are not computed (NaN).
     """
     a_coef = (1.0 - rho) * (1.0 + rho)
     if r > NEAR_CIRCLE * rd:  # both cancel next to the circle: compensated arithmetic
@@ -160,14 +179,16 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
     disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
     tau = -c / (half_b + disc) if half_b > 0.0 else (disc - half_b) / a_coef
     reach = rd + tau * rho
-    sin_p = X / reach
-    cos_p = (Y + tau) / reach
-    slack = cos_p - tau * sin_p  # >= 0 iff τ <= τ_s
-    tol = TRANSITION_TOL * (1.0 + rd)
-    if (cos_p > rho and slack >= -tol) or tau == 0.0:
-        s = math.atan2(sin_p, cos_p)
+    # primary iff cos s > ρ_v and τ <= τ_s (τ sin s <= cos s), both times reach > 0
+    along = Y + tau
+    slack = along - tau * X
+    tol = TRANSITION_TOL * (1.0 + rd) * reach
+    if (along > rho * reach and slack >= -tol) or tau == 0.0:
         on = 2 if (abs(slack) <= tol and tau > 0.0) else 0
-        return tau, s, 0.0, tau, cos_p, 1 + on, 0
+        if not full:
+            return tau, math.nan, 0.0, tau, math.nan, 1 + on, 0
+        cos_p = along / reach
+        return tau, math.atan2(X / reach, cos_p), 0.0, tau, cos_p, 1 + on, 0
     beta = math.atan2(X, Y)
     lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
     s0 = guess_at(table, r, beta, lo, s_d)
@@ -189,7 +210,7 @@ def fold_many(X, Y, R, rd: float, rho: float, s_c: float, s_d: float, table, val
     evaluations = 0
     rotating = 0
     for n in range(X.size):
-        v, s, rt, tt, cs, fl, ev = fold_one(X[n], Y[n], R[n], rd, rho, s_c, s_d, table)
+        v, s, rt, tt, cs, fl, ev = fold_one(X[n], Y[n], R[n], rd, rho, s_c, s_d, table, full)
         value[n] = v
         evaluations += ev
         if fl & 1 == 0:
@@ -250,7 +271,8 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
             continue
         if r > rd:
             X, Y, r = onto_circle_one(X, Y, r, rd)
-        v, _, _, _, _, fl, ev = fold_one(X / b, Y / b, r / b, rdu, rho, s_c, s_d, table)
+        v, _, _, _, _, fl, ev = fold_one(X / b, Y / b, r / b, rdu, rho, s_c, s_d, table,
+                                         False)
         out[n] = v * time_unit
         evaluations += ev
         if fl & 1 == 0:

@@ -18,7 +18,13 @@ from functools import lru_cache
 import numpy as np
 
 from ..model.parameters import GameParameters, unit_game
-from ..model.policy import EPS, NEWTON_ITERATIONS, NEWTON_ULPS
+from ..model.policy import (
+    EPS,
+    NEWTON_ACCEPT_RATIO,
+    NEWTON_ACCEPT_TOL,
+    NEWTON_ITERATIONS,
+    NEWTON_ULPS,
+)
 from .construction import exit_time_primary, intersection_time, switch_time
 
 __all__ = [
@@ -135,16 +141,18 @@ def rotation_bracket(game: GameParameters, r: np.ndarray) -> tuple[np.ndarray, n
 
 
 def _residual_unit(s, r, beta, rd: float, rho: float):
-    """(G, dG/ds, T, τ_s) of :func:`ddr_escape.solution.kernel.residual`, for arrays."""
+    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) of :func:`ddr_escape.solution.kernel.residual`."""
     cs, sn = np.cos(s), np.sin(s)
     root = np.sqrt(np.maximum((r - cs) * (r + cs), 0.0))
     asin_q = np.arcsin(np.minimum(cs / r, 1.0))
-    tau_s = cs / sn
+    inv_sn = 1.0 / sn
+    tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
     g = root - rd + tau_s * (cs - rho) - rho * rot_t
+    d_tau = -inv_sn * inv_sn
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = (cs - rho) * (sn / root - 1.0 - 1.0 / (sn * sn))
-    return g, slope, rot_t, tau_s
+        d_rot = sn / root - 1.0
+    return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
 
 
 def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
@@ -185,9 +193,10 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
         g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho)[0]
         rising[small] = g_hi >= g_lo
     active = np.arange(n)
+    last = np.full(n, np.inf)  # the previous Newton step, inf after a bisection
     for _ in range(iterations):
         xa = x[active]
-        g, slope, ta, tsa = _residual_unit(xa, r[active], beta[active], rd, rho)
+        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, r[active], beta[active], rd, rho)
         evals += active.size
         up = (g < 0) == rising[active]  # root lies above xa
         la = np.where(up, xa, lo[active])
@@ -195,18 +204,30 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = xa - g / slope
         tiny = NEWTON_ULPS * EPS * np.abs(xa)
+        step = np.abs(newton - xa)
         # converged: the Newton step is below a few ulps (it may land on the bracket end)
-        done = (np.abs(newton - xa) <= tiny) | (g == 0) | ((ha - la) <= tiny)
+        done = (step <= tiny) | (g == 0) | ((ha - la) <= tiny)
         ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
+        # quadratic convergence: the step leaves an error of about step³/last², below the
+        # tolerance; take it, with T and τ_s carried to first order (kernel.py)
+        la_st = last[active]
+        accept = ok & ~done & np.isfinite(la_st) & (step <= NEWTON_ACCEPT_RATIO * la_st) & (
+            step * step * step <= NEWTON_ACCEPT_TOL * tiny * la_st * la_st)
+        if accept.any():
+            move = np.where(accept, newton - xa, 0.0)
+            ta = ta + d_rot * move
+            tsa = tsa + d_tau * move
         xn = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
+        done |= accept
         finished = active[done]
         rot_t[finished] = ta[done]
         tau_s[finished] = tsa[done]
         lo[active], hi[active], x[active] = la, ha, xn
+        last[active] = np.where(ok, step, np.inf)
         active = active[~done]
         if active.size == 0:
             break
     if active.size:  # out of iterations (never seen): the phases of the last iterate
-        _, _, rot_t[active], tau_s[active] = _residual_unit(
-            x[active], r[active], beta[active], rd, rho)
+        rot_t[active], tau_s[active] = _residual_unit(
+            x[active], r[active], beta[active], rd, rho)[2:4]
     return x, rot_t, tau_s, evals
