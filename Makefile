@@ -17,7 +17,8 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs,fast]'
+	$(BIN)/python -m ddr_escape.solution.compiled  # fill numba's cache once, not at first use
 	@touch $@ $(STAMP)
 
 $(DOCS_STAMP): $(BIN)/python pyproject.toml
@@ -37,9 +38,13 @@ CHROMIUM := /usr/bin/chromium
 $(CHROMIUM):
 	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 
+# The whole suite with the fast extra (numba), then the layers that compute without it: the
+# tests hide numba (tests/conftest.py), as on a machine without the extra.
 test: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest
+	DDR_ESCAPE_TEST_WITHOUT_FAST=1 $(BIN)/python -m pytest -q -m "not slow" \
+		tests/model tests/solution tests/sim tests/cli tests/envs tests/test_package.py
 
 # The quick loop: everything but the tests marked slow. `make test` stays the CI gate.
 test-fast: $(TEST_STAMP) $(CHROMIUM)

@@ -7,6 +7,9 @@ never switches the user's backend.
 
 from __future__ import annotations
 
+import importlib.abc
+import os
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -21,6 +24,19 @@ from ddr_escape.viz.plays import figure4, figure5, figure6
 from parameter_sets import GAMES
 
 matplotlib.use("Agg")
+
+
+class _WithoutFastExtra(importlib.abc.MetaPathFinder):
+    """Hides numba, as on a machine without the ``fast`` extra (``make test``'s second pass)."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "numba" or name.startswith("numba."):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return None
+
+
+if os.environ.get("DDR_ESCAPE_TEST_WITHOUT_FAST"):
+    sys.meta_path.insert(0, _WithoutFastExtra())
 
 
 @pytest.fixture(params=list(GAMES), ids=list(GAMES))

@@ -25,6 +25,7 @@ numba is imported only here, and only when the kernel is built.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 import threading
@@ -57,9 +58,13 @@ _requested = 0
 _override: str | None = None
 
 
+@functools.cache
 def available() -> bool:
     """Whether numba is installed (without importing it)."""
-    return importlib.util.find_spec("numba") is not None
+    try:
+        return importlib.util.find_spec("numba") is not None
+    except (ImportError, ValueError):
+        return False
 
 
 def kernel_choice() -> str:
@@ -70,7 +75,13 @@ def kernel_choice() -> str:
     ValueError
         If ``DDR_ESCAPE_KERNEL`` holds anything else.
     """
-    choice = _override or os.environ.get(KERNEL_ENV, "auto").strip().lower() or "auto"
+    return _override or _environment_choice()
+
+
+@functools.cache
+def _environment_choice() -> str:
+    """``DDR_ESCAPE_KERNEL``, read once per process (:func:`use` switches in-process)."""
+    choice = os.environ.get(KERNEL_ENV, "auto").strip().lower() or "auto"
     if choice not in KERNEL_CHOICES:
         raise ValueError(
             f"{KERNEL_ENV} must be one of {', '.join(KERNEL_CHOICES)}, got {choice!r}"
@@ -181,10 +192,10 @@ def warm(wait: bool = False) -> bool:
 def _select(name: str, states: int) -> Any:
     """The compiled function ``name`` if it should run now, else None (use numpy)."""
     global _requested
-    ready = _built.get(name)
-    choice = kernel_choice()
+    choice = _override or _environment_choice()
     if choice == "numpy":
         return None
+    ready = _built.get(name)
     if ready is not None:
         return ready
     if choice == "compiled":

@@ -22,8 +22,8 @@ from ..model.parameters import unit_game
 from ..model.policy import EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
 from . import compiled
 from .compensated import circle_gap, product_difference
-from .guess import guess_table, initial_guess
-from .rotation import _solve, rotation_bracket, rotation_range
+from .guess import game_constants, initial_guess
+from .rotation import _solve, rotation_bracket
 
 __all__ = ["count_evaluations", "evaluation_counts", "onto_circle", "solve_folded"]
 
@@ -74,15 +74,14 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, r: np.ndarray | None 
 
 
 def _compiled_kernel(kern, game: Game, X, Y, r, full: bool):
-    s_c, s_d = rotation_range(game)
+    rd, rho, s_c, s_d, table = game_constants(game)
     n = X.size
     value = np.empty(n)
     if full:
         outs = [np.empty(n) for _ in range(4)] + [np.empty(n, dtype=np.int8)]
     else:
         outs = [np.empty(0) for _ in range(4)] + [np.empty(0, dtype=np.int8)]
-    count_evaluations(*kern(X, Y, r, game.detection_radius, game.pursuer_speed, s_c, s_d,
-                            guess_table(game), value, *outs))
+    count_evaluations(*kern(X, Y, r, rd, rho, s_c, s_d, table, value, *outs))
     return (value, *outs) if full else value
 
 
@@ -138,7 +137,7 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     """Value, rotation time, switch time and terminal angle of rotation-region states."""
     beta = np.arctan2(X, Y)
     lo, hi = rotation_bracket(game, r)
-    start = initial_guess(guess_table(game), r, beta, lo, hi)
+    start = initial_guess(game_constants(game)[4], r, beta, lo, hi)
     s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)

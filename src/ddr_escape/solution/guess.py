@@ -25,7 +25,7 @@ from ..model.parameters import GameParameters, unit_game
 from .construction import rotation_state, switch_time, validity
 from .rotation import rotation_bracket, rotation_range, solve_rotation
 
-__all__ = ["GUESS_NODES", "guess_table", "initial_guess"]
+__all__ = ["GUESS_NODES", "game_constants", "guess_table", "initial_guess"]
 
 GUESS_NODES = 128
 """Nodes of the table along r and along β."""
@@ -34,6 +34,26 @@ GUESS_NODES = 128
 def guess_table(game: GameParameters) -> np.ndarray:
     """The table of s (rad) for ``game``, shape (GUESS_NODES + 1, GUESS_NODES); read-only."""
     return _table(unit_game(game))
+
+
+_CONSTANTS: dict[tuple[float, float, float, float], tuple] = {}
+
+
+def game_constants(game: GameParameters) -> tuple[float, float, float, float, np.ndarray]:
+    """(ρ_l, ρ_v, s_c, s_d, table): what the kernels need of a game, cached per game.
+
+    A dictionary keyed by the four parameters (cheaper than hashing the game), so that a
+    one-state call pays about 0.2 µs for it.
+    """
+    key = (game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius)
+    found = _CONSTANTS.get(key)
+    if found is None:
+        unit = unit_game(game)
+        if len(_CONSTANTS) >= 256:
+            _CONSTANTS.clear()
+        found = _CONSTANTS[key] = (unit.detection_radius, unit.pursuer_speed,
+                                   *rotation_range(unit), _table(unit))
+    return found
 
 
 @lru_cache(maxsize=64)

@@ -13,11 +13,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from ..model.parameters import unit_game
 from ..model.policy import CIRCLE_ULPS, EPS
 from . import compiled, kernel
-from .guess import guess_table
-from .rotation import rotation_range
+from .guess import game_constants
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -41,13 +39,10 @@ def solve_folded(game: Game, X: float, Y: float, r: float | None = None):
     the units of :func:`ddr_escape.model.parameters.unit_game`, as the vectorised path.
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
-    unit = unit_game(game)
-    s_c, s_d = rotation_range(unit)
+    rd, rho, s_c, s_d, table = game_constants(game)
     fold = compiled.fold_one() or kernel.fold_one
     r = kernel.radius(X, Y) if r is None else r
-    value, s, rot_t, trans_t, _, flags, _ = fold(
-        X / b, Y / b, r / b, unit.detection_radius, unit.pursuer_speed, s_c, s_d,
-        guess_table(unit))
+    value, s, rot_t, trans_t, _, flags, _ = fold(X / b, Y / b, r / b, rd, rho, s_c, s_d, table)
     return (value * time_unit, s, rot_t * time_unit, trans_t * time_unit, s + rot_t,
             bool(flags & 1))
 

@@ -33,7 +33,7 @@ from ..model.policy import CIRCLE_ULPS, EPS, WORKER_THREADS
 from ..model.validation import as_real_array, broadcast
 from . import compiled
 from .folded import count_evaluations, onto_circle, solve_folded
-from .guess import guess_table
+from .guess import game_constants
 from .rotation import rotation_range
 
 if TYPE_CHECKING:
@@ -277,10 +277,9 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
     """The value of one flat chunk of states, written into ``out``."""
     kern = compiled.value_many(x.size)
     if kern is not None:
-        unit = unit_game(game)
-        s_c, s_d = rotation_range(unit)
-        counts = kern(x, y, game.half_axle, game.detection_radius, game.rho_v, s_c, s_d,
-                      guess_table(unit), game.half_axle / game.evader_speed, out)
+        _, rho, s_c, s_d, table = game_constants(game)
+        counts = kern(x, y, game.half_axle, game.detection_radius, rho, s_c, s_d, table,
+                      game.half_axle / game.evader_speed, out)
         count_evaluations(*counts)
         return
     X = np.abs(x)
