@@ -192,15 +192,15 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
         g_lo = _residual_unit(lo[small], r[small], beta[small], rd, rho)[0]
         g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho)[0]
         rising[small] = g_hi >= g_lo
-    active = np.arange(n)
+    # the unfinished states, compacted: (index, s, lo, hi, r, β, rising, last Newton step)
+    idx, xa, la, ha, ra, ba, rs = np.arange(n), x, lo, hi, r, beta, rising
     last = np.full(n, np.inf)  # the previous Newton step, inf after a bisection
     for _ in range(iterations):
-        xa = x[active]
-        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, r[active], beta[active], rd, rho)
-        evals += active.size
-        up = (g < 0) == rising[active]  # root lies above xa
-        la = np.where(up, xa, lo[active])
-        ha = np.where(up, hi[active], xa)
+        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, ra, ba, rd, rho)
+        evals += xa.size
+        up = (g < 0) == rs  # root lies above xa
+        la = np.where(up, xa, la)
+        ha = np.where(up, ha, xa)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = xa - g / slope
         tiny = NEWTON_ULPS * EPS * np.abs(xa)
@@ -210,24 +210,24 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
         ok = (newton > la) & (newton < ha) & np.isfinite(slope) & (slope != 0)
         # quadratic convergence: the step leaves an error of about step³/last², below the
         # tolerance; take it, with T and τ_s carried to first order (kernel.py)
-        la_st = last[active]
-        accept = ok & ~done & np.isfinite(la_st) & (step <= NEWTON_ACCEPT_RATIO * la_st) & (
-            step * step * step <= NEWTON_ACCEPT_TOL * tiny * la_st * la_st)
+        accept = ok & ~done & np.isfinite(last) & (step <= NEWTON_ACCEPT_RATIO * last) & (
+            step * step * step <= NEWTON_ACCEPT_TOL * tiny * last * last)
         if accept.any():
-            move = np.where(accept, newton - xa, 0.0)
-            ta = ta + d_rot * move
-            tsa = tsa + d_tau * move
-        xn = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
+            move = newton - xa
+            ta = np.where(accept, ta + d_rot * move, ta)
+            tsa = np.where(accept, tsa + d_tau * move, tsa)
+        xa = np.where(done, xa, np.where(ok, newton, 0.5 * (la + ha)))
+        last = np.where(ok, step, np.inf)
         done |= accept
-        finished = active[done]
-        rot_t[finished] = ta[done]
-        tau_s[finished] = tsa[done]
-        lo[active], hi[active], x[active] = la, ha, xn
-        last[active] = np.where(ok, step, np.inf)
-        active = active[~done]
-        if active.size == 0:
-            break
-    if active.size:  # out of iterations (never seen): the phases of the last iterate
-        rot_t[active], tau_s[active] = _residual_unit(
-            x[active], r[active], beta[active], rd, rho)[2:4]
+        if done.any():
+            fin = idx[done]
+            x[fin], rot_t[fin], tau_s[fin] = xa[done], ta[done], tsa[done]
+            keep = ~done
+            idx, xa, la, ha, ra, ba, rs, last = (
+                a[keep] for a in (idx, xa, la, ha, ra, ba, rs, last))
+            if idx.size == 0:
+                break
+    if idx.size:  # out of iterations (never seen): the phases of the last iterate
+        x[idx] = xa
+        rot_t[idx], tau_s[idx] = _residual_unit(xa, ra, ba, rd, rho)[2:4]
     return x, rot_t, tau_s, evals
