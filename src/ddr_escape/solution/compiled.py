@@ -2,9 +2,9 @@
 
 With numba installed, :func:`value_many` and :func:`fold_many` are
 :func:`ddr_escape.solution.kernel.value_many` and ``fold_many`` compiled into fused loops
-(``nopython``, ``nogil``, ``cache=True``), and :func:`fold_one` the same for one
-state. Which kernel runs is chosen by the environment variable ``DDR_ESCAPE_KERNEL``
-(:data:`~ddr_escape.model.policy.KERNEL_ENV`):
+(``nopython``, ``nogil``, ``cache=True``), and :func:`play_one` the one-state play
+of :func:`ddr_escape.solution.scalar.play_at`. Which kernel runs is chosen by
+the environment variable ``DDR_ESCAPE_KERNEL`` (:data:`~ddr_escape.model.policy.KERNEL_ENV`):
 
 ``auto`` (the default)
     The compiled kernel once it is ready, numpy until then. Compiling (or loading
@@ -42,7 +42,7 @@ from . import kernel
 __all__ = [
     "available",
     "fold_many",
-    "fold_one",
+    "play_one",
     "kernel_choice",
     "status",
     "use",
@@ -130,13 +130,13 @@ def _compile() -> dict[str, Any]:
             return done[fn.__qualname__]
 
         try:
-            many, one = build(kernel.fold_many), build(kernel.fold_one)
+            many, one = build(kernel.fold_many), build(kernel.play_one)
             values = build(kernel.value_many)
             _exercise(many, one, values)
         except Exception as exc:  # a broken numba install: stay on numpy, say why
             _failure = f"{type(exc).__name__}: {exc}"
             raise
-        _built.update(fold_many=many, fold_one=one, value_many=values)
+        _built.update(fold_many=many, play_one=one, value_many=values)
         return _built
 
 
@@ -153,7 +153,7 @@ def _exercise(many: Any, one: Any, values: Any) -> None:
     many(x, y, r, 2.0, 0.6, 0.2, 0.7, table, np.empty(2), *out)
     many(x, y, r, 2.0, 0.6, 0.2, 0.7, table, np.empty(2), np.empty(0), np.empty(0),
          np.empty(0), np.empty(0), np.empty(0, dtype=np.int8))
-    one(0.5, 0.5, float(r[0]), 2.0, 0.6, 0.2, 0.7, table)
+    one(0.5, 0.5, 1.0, 0.6, 1.0, 2.0, 0.6, 0.2, 0.7, True, None)
     values(x, y, 1.0, 2.0, 0.6, 0.2, 0.7, table, 1.0, np.empty(2))
 
 
@@ -221,9 +221,9 @@ def value_many(states: int) -> Any:
     return _select("value_many", states)
 
 
-def fold_one() -> Any:
-    """The compiled :func:`~ddr_escape.solution.kernel.fold_one`, or None (use CPython)."""
-    return _select("fold_one", 1)
+def play_one() -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.play_one`, or None (use CPython)."""
+    return _select("play_one", 1)
 
 
 def status() -> dict[str, object]:

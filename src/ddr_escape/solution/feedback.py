@@ -39,6 +39,9 @@ __all__ = [
 ]
 
 
+_F64 = np.float64
+
+
 def _is_plain_number(value: object) -> bool:
     """A Python or numpy real scalar (not bool): eligible for the scalar fast path."""
     return isinstance(value, float | int | np.floating | np.integer) and not isinstance(value, bool)
@@ -64,12 +67,14 @@ def feedback(
     v1, v2 : ndarray
         Pursuer speed (m/s) and reduced-space heading (rad in [0, 2π)), eq. (13).
     """
-    if _is_plain_number(x) and _is_plain_number(y):
-        if dispersal not in ("upper", "lower"):
+    if (type(x) is float and type(y) is float) or (_is_plain_number(x)
+                                                    and _is_plain_number(y)):
+        if dispersal != "upper" and dispersal != "lower":
             raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
         # one state, as a control loop asks: the scalar fast path (same algorithm)
         xf, yf = as_real_float("x", x), as_real_float("y", y)
-        return tuple(np.float64(v) for v in _scalar.feedback(game, xf, yf, dispersal))
+        _, _, u1, u2, v1, v2 = _scalar.play_at(game, xf, yf, dispersal)
+        return _F64(u1), _F64(u2), _F64(v1), _F64(v2)
     if dispersal not in ("upper", "lower"):
         raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
     x, y = broadcast(x=as_real_array("x", x), y=as_real_array("y", y))

@@ -41,12 +41,16 @@ from .compensated import circle_gap, product_difference
 __all__ = [
     "fold_many",
     "fold_one",
+    "play_one",
     "guess_at",
     "onto_circle_one",
+    "primary_one",
     "radius",
     "residual",
+    "rotation_one",
     "solve_rotation_one",
     "value_many",
+    "wrap",
 ]
 
 
@@ -162,10 +166,27 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
 
     Returns ``(value, s, rotation time, translation time, cos, flags, evaluations)``:
     times in b/V_r, s in rad; ``cos`` is cos s (in the primary region the closed form's
-    own, which stays > ρ_v where cos(atan2(...)) may round onto it); ``flags`` is
-    primary + 2 transition; and the number of residual evaluations (0 if primary).
-    With ``full=False`` a primary state's s and cos are not computed (NaN).
+    own, which stays > ρ_v where cos(atan2(...)) may round onto it; NaN in the rotation
+    region); ``flags`` is primary + 2 transition; and the number of residual evaluations
+    (0 if primary). With ``full=False`` a primary state's s and cos are not computed
+    (NaN). Newton starts from the game's ``table`` (:mod:`.guess`), or from the
+    bracket's midpoint if ``table`` is None: for one compiled call, passing an array
+    costs more than the few evaluations the table saves (docs/benchmarks.md).
     """
+    out = primary_one(X, Y, r, rd, rho, full)
+    if out[5] >= 0:
+        return out
+    beta = math.atan2(X, Y)
+    lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
+    if table is None:
+        s0 = 0.5 * (lo + s_d)
+    else:
+        s0 = guess_at(table, r, beta, lo, s_d)
+    return rotation_one(r, beta, lo, s_d, s0, rd, rho)
+
+
+def primary_one(X: float, Y: float, r: float, rd: float, rho: float, full: bool):
+    """:func:`fold_one`'s answer if the state is primary (closed form), else flags = -1."""
     a_coef = (1.0 - rho) * (1.0 + rho)
     if r > NEAR_CIRCLE * rd:  # both cancel next to the circle: compensated arithmetic
         half_b = product_difference(Y, rd, rho)
@@ -174,8 +195,7 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
         half_b = Y - rd * rho
         c = min((r - rd) * (r + rd), 0.0)
     if c == 0.0 and half_b >= 0.0:  # on the circle, at the boundary of the usable part
-        s0 = math.atan2(X, Y)
-        return 0.0, s0, 0.0, 0.0, Y / rd, 1, 0
+        return 0.0, math.atan2(X, Y), 0.0, 0.0, Y / rd, 1, 0
     disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
     tau = -c / (half_b + disc) if half_b > 0.0 else (disc - half_b) / a_coef
     reach = rd + tau * rho
@@ -189,10 +209,13 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
             return tau, math.nan, 0.0, tau, math.nan, 1 + on, 0
         cos_p = along / reach
         return tau, math.atan2(X / reach, cos_p), 0.0, tau, cos_p, 1 + on, 0
-    beta = math.atan2(X, Y)
-    lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
-    s0 = guess_at(table, r, beta, lo, s_d)
-    s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, s_d, s0, rd, rho)
+    return math.nan, math.nan, 0.0, 0.0, math.nan, -1, 0
+
+
+def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: float,
+                 rho: float):
+    """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0."""
+    s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, hi, s0, rd, rho)
     rot_t = max(rot_t, 0.0)
     if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # the state's own rounding: on the surface
         rot_t = 0.0
@@ -278,3 +301,60 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
         if fl & 1 == 0:
             rotating += 1
     return rotating, evaluations
+
+
+def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
+             s_c: float, s_d: float, upper: bool, table):
+    """(value, region, u1, u2, v1, v2) at one reduced state (x, y), m: the optimal play.
+
+    ``vr``, ``vd`` in m/s, ``b`` and ``rd`` in m; ``rho`` = ρ_v; ``upper`` chooses the
+    play on the dispersal surface (see :func:`ddr_escape.solution.value.solve`); ``table``
+    as :func:`fold_one`. ``value`` in s (0 where the game is over, NaN for non-finite
+    input); ``region`` a :class:`~ddr_escape.solution.value.Region` code (the measure-zero
+    primary side of the transition surface counts as primary); the controls as
+    :func:`ddr_escape.solution.feedback.feedback` (m/s, m/s, m/s, rad).
+    """
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
+    X = abs(x)
+    Y = abs(y)
+    # a coordinate beyond 2 r_d is far outside, and skipping the radius there keeps huge
+    # states from overflowing
+    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
+    over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
+    value = 0.0
+    s = 0.0
+    phi = 0.0
+    rot_t = 0.0
+    flags = 0
+    if not over:
+        if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
+            X, Y, r = onto_circle_one(X, Y, r, rd)
+        value, s, rot_t, _, _, flags, _ = fold_one(X / b, Y / b, r / b, rd / b, rho, s_c,
+                                                   s_d, table)
+        phi = s + rot_t  # the costate angle (eq. 21), the turn rate being 1 in these units
+        value *= b / vr
+        rot_t *= b / vr
+        over = value <= 0.0
+    if over:
+        u = -vr if y > 0 else vr
+        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y))
+    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
+    sx = -1.0 if x < 0 else 1.0
+    if upper:
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
+    v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
+    if rot_t > 0:
+        w = -(vr / b) * math.copysign(1.0, math.sin(2 * s_un))
+        return value, region, -w * b, w * b, vd, v2
+    u = -math.copysign(vr, math.cos(s_un))
+    return value, region, u, u, vd, v2
+
+
+def wrap(angle: float) -> float:
+    """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.frames.wrap_angle`."""
+    w = angle % (2.0 * math.pi)
+    return 0.0 if w >= 2.0 * math.pi else w

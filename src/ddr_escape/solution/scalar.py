@@ -10,41 +10,18 @@ few ulps.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
-from ..model.policy import CIRCLE_ULPS, EPS
 from . import compiled, kernel
 from .guess import game_constants
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["feedback", "play_at", "solve_folded", "wrap"]
+__all__ = ["feedback", "play_at", "wrap"]
 
-TWO_PI = 2.0 * math.pi
-
-
-def wrap(angle: float) -> float:
-    """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.frames.wrap_angle`."""
-    w = angle % TWO_PI
-    return 0.0 if w >= TWO_PI else w
-
-
-def solve_folded(game: Game, X: float, Y: float, r: float | None = None):
-    """(value, s, rotation time, translation time, φ, primary) of a folded state X, Y >= 0.
-
-    The state must satisfy r = √(X² + Y²) <= r_d. Solved by
-    :func:`ddr_escape.solution.kernel.fold_one` (compiled, if that kernel is ready) in
-    the units of :func:`ddr_escape.model.parameters.unit_game`, as the vectorised path.
-    """
-    b, time_unit = game.half_axle, game.half_axle / game.evader_speed
-    rd, rho, s_c, s_d, table = game_constants(game)
-    fold = compiled.fold_one() or kernel.fold_one
-    r = kernel.radius(X, Y) if r is None else r
-    value, s, rot_t, trans_t, _, flags, _ = fold(X / b, Y / b, r / b, rd, rho, s_c, s_d, table)
-    return (value * time_unit, s, rot_t * time_unit, trans_t * time_unit, s + rot_t,
-            bool(flags & 1))
+wrap = kernel.wrap
+"""angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.frames.wrap_angle`."""
 
 
 def play_at(
@@ -55,36 +32,17 @@ def play_at(
     ``value`` in s (0 where the game is over, NaN for non-finite input); ``region`` a
     :class:`~ddr_escape.solution.value.Region` code (the measure-zero primary side of
     the transition surface counts as primary); the controls as :func:`feedback`.
+    Runs :func:`ddr_escape.solution.kernel.play_one`, compiled once that kernel is ready.
     """
-    vr, vd, rd = game.evader_speed, game.pursuer_speed, game.detection_radius
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
-    X, Y = abs(x), abs(y)
-    # the radius as the vectorised path computes it; a coordinate beyond 2 r_d is far
-    # outside, and skipping the radius there keeps huge states from overflowing
-    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else kernel.radius(X, Y)
-    over = r > rd * (1 + CIRCLE_ULPS * EPS)
-    if not over:
-        if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
-            X, Y, r = kernel.onto_circle_one(X, Y, r, rd)
-        value, s, rot_t, _, phi, primary = solve_folded(game, X, Y, r)
-        over = value <= 0.0
-    if over:
-        u = -vr if y > 0 else vr
-        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y))
-    region = 4 if y == 0.0 else (1 if primary else (2 if rot_t > 0 else 3))
-    sx = -1.0 if x < 0 else 1.0
-    if dispersal == "upper":
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
-    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
-    v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
-    if rot_t > 0:
-        w = -game.turn_rate * math.copysign(1.0, math.sin(2 * s_un))
-        return value, region, -w * game.half_axle, w * game.half_axle, vd, v2
-    u = -math.copysign(vr, math.cos(s_un))
-    return value, region, u, u, vd, v2
+    _, rho, s_c, s_d, table = game_constants(game)
+    play = compiled.play_one()
+    if play is None:  # CPython: the table saves most of its slow evaluations
+        return kernel.play_one(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
+                               game.detection_radius, rho, s_c, s_d, dispersal == "upper",
+                               table)
+    # compiled: passing no array saves more than the table would (kernel.fold_one)
+    return play(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
+                game.detection_radius, rho, s_c, s_d, dispersal == "upper", None)
 
 
 def feedback(
