@@ -110,7 +110,10 @@ def _compile() -> dict[str, Any]:
             return _built
         import numba  # deferred: the fast extra, imported only to build the kernel
 
-        jit = numba.njit(cache=True, nogil=True)
+        # error_model="numpy": a division by zero gives inf or NaN instead of raising, as
+        # in numpy; the kernel never divides by zero where CPython would raise, and without
+        # the check the first pass of value_many vectorises
+        jit = numba.njit(cache=True, nogil=True, error_model="numpy")
         done: dict[str, Any] = {}
 
         def build(fn: types.FunctionType) -> Any:

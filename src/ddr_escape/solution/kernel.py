@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..model.policy import (
     CIRCLE_ULPS,
     EPS,
@@ -277,7 +279,37 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
     rdu = rd / b
     lim = 2.0 * rd
     circle = rd * (1.0 + CIRCLE_ULPS * EPS)
+    # Pass 1, without branches (so that the compiler can vectorise it): the primary
+    # closed form of fold_one for every state; those that pass its test away from the
+    # circle are done, bit for bit as fold_one would do them.
+    a_coef = (1.0 - rho) * (1.0 + rho)
+    near = NEAR_CIRCLE * rdu
+    tol_base = TRANSITION_TOL * (1.0 + rdu)
+    pending = np.empty(x.size, dtype=np.bool_)
     for n in range(x.size):
+        ax = abs(x[n])
+        ay = abs(y[n])
+        X = ax / b
+        Y = ay / b
+        ru = radius(ax, ay) / b
+        half_b = Y - rdu * rho
+        c = (ru - rdu) * (ru + rdu)  # < 0 for the states this pass keeps
+        disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
+        # both roots' forms, then the stable one (no branch; the 1.0 keeps the unused
+        # form's denominator from vanishing on the circle)
+        far = -c / (half_b + disc + (1.0 if half_b <= 0.0 else 0.0))
+        close = (disc - half_b) / a_coef
+        tau = far if half_b > 0.0 else close
+        reach = rdu + tau * rho
+        along = Y + tau
+        slack = along - tau * X
+        done = (ru <= near) & (along > rho * reach) & (slack >= -tol_base * reach)
+        out[n] = tau * time_unit
+        pending[n] = not done
+    # Pass 2: the rest, one by one (rotation, next to or outside the circle, non-finite).
+    for n in range(x.size):
+        if not pending[n]:
+            continue
         xn = x[n]
         yn = y[n]
         if not (math.isfinite(xn) and math.isfinite(yn)):
