@@ -96,7 +96,8 @@ def test_the_compiled_kernel_is_the_kernel_module_compiled(compiled_ready):
     """The compiled loop runs kernel.py's code: CPython running it gives the same bits."""
     game = GAMES["paper"]
     x, y = _states(game, n=500)
-    rd, rho, s_c, s_d, table = guess.game_constants(game)
+    rd, rho, s_c, s_d = guess.game_constants(game)
+    table = guess.guess_table(game)
     args = (game.half_axle, game.detection_radius, rho, s_c, s_d, table,
             game.half_axle / game.evader_speed)
     out_py, out_c = np.empty(x.size), np.empty(x.size)

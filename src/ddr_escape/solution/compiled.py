@@ -158,6 +158,8 @@ def _exercise(many: Any, one: Any, values: Any) -> None:
          np.empty(0), np.empty(0), np.empty(0, dtype=np.int8))
     one(0.5, 0.5, 1.0, 0.6, 1.0, 2.0, 0.6, 0.2, 0.7, True, None)
     values(x, y, 1.0, 2.0, 0.6, 0.2, 0.7, table, 1.0, np.empty(2))
+    values(x, y, 1.0, 2.0, 0.6, 0.2, 0.7, None, 1.0, np.empty(2))
+    many(x, y, r, 2.0, 0.6, 0.2, 0.7, None, np.empty(2), *out)
 
 
 def _background() -> None:

@@ -22,7 +22,7 @@ from ..model.parameters import unit_game
 from ..model.policy import EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
 from . import compiled
 from .compensated import circle_gap, product_difference
-from .guess import game_constants, initial_guess
+from .guess import game_constants, initial_guess, table_for
 from .rotation import _solve, rotation_bracket
 
 __all__ = ["count_evaluations", "evaluation_counts", "onto_circle", "solve_folded"]
@@ -74,7 +74,8 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, r: np.ndarray | None 
 
 
 def _compiled_kernel(kern, game: Game, X, Y, r, full: bool):
-    rd, rho, s_c, s_d, table = game_constants(game)
+    rd, rho, s_c, s_d = game_constants(game)
+    table = table_for(game, X.size)
     n = X.size
     value = np.empty(n)
     if full:
@@ -137,7 +138,8 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     """Value, rotation time, switch time and terminal angle of rotation-region states."""
     beta = np.arctan2(X, Y)
     lo, hi = rotation_bracket(game, r)
-    start = initial_guess(game_constants(game)[4], r, beta, lo, hi)
+    table = table_for(game, r.size)
+    start = 0.5 * (lo + hi) if table is None else initial_guess(table, r, beta, lo, hi)
     s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)

@@ -8,16 +8,15 @@ stopping rule are the same, so the answer is the same to a few ulps, and a poor
 estimate costs iterations, never accuracy.
 
 The table covers the box r in [r_min, r_d], β in [β_min, π/2] that holds the rotation
-region, found from its trajectories (eq. 22, corrected); it is built on first use for
-each game (in the units of :func:`~ddr_escape.model.parameters.unit_game`, so games with
-the same ρ_v and ρ_l share it) and cached. Row 0 of the array holds
+region, found from its trajectories (eq. 22, corrected); it is built once a call
+has enough states to pay for it (:data:`GUESS_MIN_STATES`; a one-state command never
+builds it), in the units of :func:`~ddr_escape.model.parameters.unit_game` (games with
+the same ρ_v and ρ_l share it), and cached. Row 0 of the array holds
 (r_min, 1/Δr, β_min, 1/Δβ), rows 1.. the terminal angle s at the nodes, as
 :func:`ddr_escape.solution.kernel.guess_at` reads it.
 """
 
 from __future__ import annotations
-
-from functools import lru_cache
 
 import numpy as np
 
@@ -25,22 +24,33 @@ from ..model.parameters import GameParameters, unit_game
 from .construction import rotation_state, switch_time, validity
 from .rotation import rotation_bracket, rotation_range, solve_rotation
 
-__all__ = ["GUESS_NODES", "game_constants", "guess_table", "initial_guess"]
+__all__ = [
+    "GUESS_MIN_STATES",
+    "GUESS_NODES",
+    "game_constants",
+    "guess_table",
+    "initial_guess",
+    "table_for",
+]
 
 GUESS_NODES = 128
 """Nodes of the table along r and along β."""
+GUESS_MIN_STATES = 2048
+"""A call with this many states (or rotation states) builds the game's table."""
+_NODE_ITERATIONS = 12  # the nodes need only be good starts
 
 
 def guess_table(game: GameParameters) -> np.ndarray:
     """The table of s (rad) for ``game``, shape (GUESS_NODES + 1, GUESS_NODES); read-only."""
-    return _table(unit_game(game))
+    return table_for(game, GUESS_MIN_STATES)
 
 
-_CONSTANTS: dict[tuple[float, float, float, float], tuple] = {}
+_CONSTANTS: dict[tuple[float, float, float, float], tuple[float, float, float, float]] = {}
+_TABLES: dict[tuple[float, float], np.ndarray] = {}
 
 
-def game_constants(game: GameParameters) -> tuple[float, float, float, float, np.ndarray]:
-    """(ρ_l, ρ_v, s_c, s_d, table): what the kernels need of a game, cached per game.
+def game_constants(game: GameParameters) -> tuple[float, float, float, float]:
+    """(ρ_l, ρ_v, s_c, s_d): what the kernels need of a game, cached per game.
 
     A dictionary keyed by the four parameters (cheaper than hashing the game), so that a
     one-state call pays about 0.2 µs for it.
@@ -52,11 +62,26 @@ def game_constants(game: GameParameters) -> tuple[float, float, float, float, np
         if len(_CONSTANTS) >= 256:
             _CONSTANTS.clear()
         found = _CONSTANTS[key] = (unit.detection_radius, unit.pursuer_speed,
-                                   *rotation_range(unit), _table(unit))
+                                   *rotation_range(unit))
     return found
 
 
-@lru_cache(maxsize=64)
+def table_for(game: GameParameters, rotation_states: int) -> np.ndarray | None:
+    """The game's table if it pays for ``rotation_states`` states, else None (start midway).
+
+    Building it costs about 10 ms once per game; the table saves about 6 evaluations per
+    rotation state, so it is built once a call brings :data:`GUESS_MIN_STATES` or more,
+    and used by every later call once it exists.
+    """
+    key = (game.rho_v, game.rho_l)
+    table = _TABLES.get(key)
+    if table is None and rotation_states >= GUESS_MIN_STATES:
+        if len(_TABLES) >= 64:
+            _TABLES.clear()
+        table = _TABLES[key] = _table(unit_game(game))
+    return table
+
+
 def _table(game: GameParameters) -> np.ndarray:
     s_c, s_d = rotation_range(game)
     n = GUESS_NODES
@@ -66,7 +91,7 @@ def _table(game: GameParameters) -> np.ndarray:
     r = np.repeat(r_min + dr * np.arange(n), n)
     beta = np.tile(b_min + db * np.arange(n), n)
     lo, hi = rotation_bracket(game, r)
-    s = solve_rotation(game, lo, hi, r, beta, 0.5 * (lo + hi))
+    s = solve_rotation(game, lo, hi, r, beta, 0.5 * (lo + hi), iterations=_NODE_ITERATIONS)
     table = np.empty((n + 1, n))
     table[0, :] = 0.0
     table[0, :4] = (r_min, 1.0 / dr, b_min, 1.0 / db)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from . import compiled, kernel
-from .guess import game_constants
+from .guess import game_constants, table_for
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -34,9 +34,10 @@ def play_at(
     the transition surface counts as primary); the controls as :func:`feedback`.
     Runs :func:`ddr_escape.solution.kernel.play_one`, compiled once that kernel is ready.
     """
-    _, rho, s_c, s_d, table = game_constants(game)
+    _, rho, s_c, s_d = game_constants(game)
     play = compiled.play_one()
-    if play is None:  # CPython: the table saves most of its slow evaluations
+    if play is None:  # CPython: the table (if built) saves most of its slow evaluations
+        table = table_for(game, 1)
         return kernel.play_one(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
                                game.detection_radius, rho, s_c, s_d, dispersal == "upper",
                                table)

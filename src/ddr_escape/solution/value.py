@@ -33,7 +33,7 @@ from ..model.policy import CIRCLE_ULPS, EPS, WORKER_THREADS
 from ..model.validation import as_real_array, broadcast
 from . import compiled
 from .folded import count_evaluations, onto_circle, solve_folded
-from .guess import game_constants
+from .guess import game_constants, table_for
 from .rotation import rotation_range
 
 if TYPE_CHECKING:
@@ -277,7 +277,8 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
     """The value of one flat chunk of states, written into ``out``."""
     kern = compiled.value_many(x.size)
     if kern is not None:
-        _, rho, s_c, s_d, table = game_constants(game)
+        _, rho, s_c, s_d = game_constants(game)
+        table = table_for(game, x.size)
         counts = kern(x, y, game.half_axle, game.detection_radius, rho, s_c, s_d, table,
                       game.half_axle / game.evader_speed, out)
         count_evaluations(*counts)
