@@ -8,6 +8,9 @@ straight line), and the escape is located exactly inside the step:
 
 * :func:`propagate_many`, :func:`escape_many`, :func:`step_many` work on arrays of
   N states (shape (N, 5)) and controls (shape (N, 4)), with numpy;
+  :func:`exit_on_line_many` is the closed-form exit of the segments on which the
+  pursuer-evader offset moves on a straight line (a translation or a rotation in
+  place), as :func:`ddr_escape.sim.escape.escape_in_segment` finds it for one play;
 * :func:`propagate_one`, :func:`escape_one`, :func:`step_one` do the same for one
   play with the ``math`` module (no numpy per call), for control loops such as a
   reinforcement-learning environment.
@@ -46,6 +49,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "escape_many",
+    "exit_on_line_many",
     "escape_one",
     "gap_many",
     "propagate_many",
@@ -326,3 +330,46 @@ def step_many(
     escaped = ~np.isnan(hit)
     elapsed = np.where(escaped, hit, duration)
     return propagate_many(game, s, controls, elapsed), elapsed, escaped
+
+
+def exit_on_line_many(
+    game: Game, states: ArrayLike, controls: ArrayLike, duration: ArrayLike
+) -> np.ndarray:
+    """First exit dt (s) of N segments on which the offset p - e moves on a line; NaN if none.
+
+    The vectorised twin of the closed form of :func:`ddr_escape.sim.escape.escape_in_segment`
+    (same rule, same roundings): with the robot translating (u1 = u2) or rotating in
+    place (u1 = -u2) and the pursuer on a straight line, the offset is d_0 + t w and
+    g(t) = |w|² t² + 2 (d_0·w) t + g(0), whose larger root is the exit. A row that
+    starts outside within rounding and moves out gives 0.
+
+    Parameters
+    ----------
+    game : Game
+    states : array_like, shape (N, 5)
+        Realistic states (m, m, m, m, rad).
+    controls : array_like, shape (N, 4)
+        (u1, u2, v_p, ψ_p) held in each row, each a translation or a rotation in place.
+    duration : float or array_like, shape (N,)
+        The segments' lengths, s.
+    """
+    s = np.asarray(states, dtype=float)
+    c = np.asarray(controls, dtype=float)
+    dur = np.broadcast_to(np.asarray(duration, dtype=float), (s.shape[0],))
+    v = 0.5 * (c[:, 0] + c[:, 1])
+    wx = c[:, 2] * np.cos(c[:, 3]) - v * np.cos(s[:, 4])
+    wy = c[:, 2] * np.sin(c[:, 3]) - v * np.sin(s[:, 4])
+    dx, dy = s[:, 0] - s[:, 2], s[:, 1] - s[:, 3]
+    a = wx * wx + wy * wy
+    half_b = dx * wx + dy * wy
+    g0 = dx**2 + dy**2 - game.detection_radius**2
+    disc = half_b * half_b - a * g0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        root = np.sqrt(disc)
+        t_exit = np.where(half_b <= 0, (root - half_b) / a, -g0 / (half_b + root))
+    moving_out = (g0 > 0) & (t_exit > 0) & (half_b > 0)
+    within = (0.0 <= t_exit) & (t_exit <= dur)
+    just_before = (0.0 > t_exit) & (t_exit > -1e-15 * (1.0 + dur))
+    out = np.where(within, t_exit, np.where(just_before, 0.0, np.nan))
+    out = np.where(moving_out, 0.0, out)
+    return np.where((a != 0.0) & (disc >= 0.0) & (dur > 0.0), out, np.nan)
