@@ -12,7 +12,8 @@ layer                  what it holds
                        terminal conditions (eqs. 4-8), the Hamiltonian (eqs. 9-16)
 :mod:`.solution`       the construction (eqs. 18-24), the value, feedback, surfaces,
                        characteristics, region geometry
-:mod:`.sim`            strategies, the closed-loop simulator, its result
+:mod:`.sim`            strategies, the closed-loop simulator, its result, many plays
+                       at once (:func:`simulate_many`)
 :mod:`.analysis`       the Section VII play, baselines, sweeps, benchmarks
 :mod:`.viz`            the colour code, partitions, the paper's figures, animation
 :mod:`.verify`         the independent HJI cross-check (extra ``hji``)
@@ -35,6 +36,7 @@ from .game import Game
 from .model.frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
 from .model.parameters import GameParameters
 from .sim.controllers import EvaderController, PursuerController
+from .sim.many import BatchPlays, simulate_many
 from .sim.result import SimulationResult
 from .sim.simulator import simulate
 from .sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
@@ -44,6 +46,7 @@ from .solution.rotation import rotation_range
 from .solution.value import Region, Solution, solve, value_and_gradient
 
 __all__ = [
+    "BatchPlays",
     "EVADER_STRATEGIES",
     "EvaderController",
     "PURSUER_STRATEGIES",
@@ -63,6 +66,7 @@ __all__ = [
     "region_fractions",
     "rotation_range",
     "simulate",
+    "simulate_many",
     "solve",
     "sweep",
     "value_and_gradient",

@@ -28,6 +28,7 @@ from gymnasium.vector.utils import batch_space
 from ..model.parameters import GameParameters
 from ..model.policy import EPS
 from ..sim.batch import step_many
+from ..sim.many_strategies import chase_many, reduced_many, stationary_many, straight_many
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
 from .core import REGIONS, world_of_reduced
@@ -200,26 +201,20 @@ class EscapeVectorEnv(VectorEnv):
 
     @staticmethod
     def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
-        sn, cs = np.sin(states[:, 4]), np.cos(states[:, 4])
-        return dx * sn - dy * cs, dx * cs + dy * sn
+        return reduced_many(states)
 
     def _pursuer_now(self) -> np.ndarray:
         g, s = self.game, self.states
         if self.opponent == "optimal":
             return np.column_stack([self._opt[2], np.mod(s[:, 4] - self._opt[3], TWO_PI)])
         if self.opponent == "stationary":
-            return np.zeros((self.num_envs, 2))
-        dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-        on_top = (dx == 0.0) & (dy == 0.0)
-        return np.column_stack([np.where(on_top, 0.0, g.pursuer_speed),
-                                np.where(on_top, 0.0, np.mod(np.arctan2(dy, dx), TWO_PI))])
+            return stationary_many(g, s)
+        return chase_many(g, s)
 
     def _evader_now(self) -> np.ndarray:
         if self.opponent == "optimal":
             return np.column_stack(self._opt[:2])
-        u = np.where(self._y > 0, -self.game.evader_speed, self.game.evader_speed)
-        return np.column_stack([u, u])
+        return straight_many(self.game, self._y)
 
     def _observe(self) -> np.ndarray:
         if self.observation == "reduced":
