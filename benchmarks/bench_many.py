@@ -49,10 +49,16 @@ def starts(game: Game, n: int, seed: int) -> np.ndarray:
     return np.column_stack([xp, yp, np.zeros(n), np.zeros(n), th])
 
 
-def cpu(fn) -> tuple[float, object]:
+def cpu(fn, *args, **kwargs) -> tuple[float, object]:
+    """(CPU seconds of ``fn(*args, **kwargs)``, its result)."""
     t0 = time.process_time()
-    out = fn()
+    out = fn(*args, **kwargs)
     return time.process_time() - t0, out
+
+
+def loop(game, states, ev, pu, period):
+    """The old path: one ``simulate`` per state."""
+    return [simulate(game, s, ev, pu, control_period=period, samples=2) for s in states]
 
 
 def main(argv=None) -> None:
@@ -73,11 +79,10 @@ def main(argv=None) -> None:
         period = args.period if sampled else None
         batch = starts(game, args.states, args.seed)
         few = batch[:args.old]
-        t_old, old = cpu(lambda few=few, game=game, ev=ev, pu=pu, period=period: [
-            simulate(game, s, ev, pu, control_period=period, samples=2) for s in few])
-        t_same = min(cpu(lambda: simulate_many(game, few, ev, pu, control_period=period))[0]
+        t_old, old = cpu(loop, game, few, ev, pu, period)
+        t_same = min(cpu(simulate_many, game, few, ev, pu, control_period=period)[0]
                      for _ in range(args.repeat))
-        runs = [cpu(lambda: simulate_many(game, batch, ev, pu, control_period=period))
+        runs = [cpu(simulate_many, game, batch, ev, pu, control_period=period)
                 for _ in range(args.repeat)]
         t_all = min(t for t, _ in runs)
         plays = runs[0][1]

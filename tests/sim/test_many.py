@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from ddr_escape import Game, simulate, simulate_many
 from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim import integrators, many
+from ddr_escape.sim import batch, integrators, many
 from ddr_escape.sim.strategies import FleeEvader, resolve_strategy
 
 from parameter_sets import GAMES, uniform_disk
@@ -166,6 +166,32 @@ def test_plays_that_start_escaped_end_at_zero():
         np.testing.assert_array_equal(plays.final_states, starts)
         for s in starts:
             assert simulate(game, s, control_period=period).escape_time == 0.0
+
+
+def test_starts_on_the_circle_off_the_usable_part():
+    """On the circle (outside it by rounding at most) but not on the usable part, a play is
+    still on (V > 0). Optimal play goes as in simulate, in both modes; a robot that drives
+    straight out of a stationary region has left it at once (the rule of sim.batch: the
+    crossing counts from the start), in both twins of the batched step."""
+    game = GAMES["paper"]
+    rd = game.detection_radius
+    s = np.linspace(0.95, 2.2, 25)
+    th = np.full(25, 0.7)
+    xp, yp = reduced_to_realistic(rd * np.sin(s), rd * np.cos(s), 0.0, 0.0, th)
+    starts = np.column_stack([xp, yp, np.zeros(25), np.zeros(25), th])
+    assert (game.value(*realistic_to_reduced(*starts.T)) > 0).all()
+    assert (np.hypot(xp, yp) > rd).any()  # some are outside by rounding
+    for period in (None, 0.05):
+        plays = simulate_many(game, starts, max_time=20.0, control_period=period)
+        for i, start in enumerate(starts):
+            assert_same_play(game, plays, i, simulate(game, start, max_time=20.0,
+                                                      control_period=period, samples=2))
+    out = simulate_many(game, starts, "straight", "stationary", control_period=0.05)
+    np.testing.assert_allclose(out.escape_time, 0.0, rtol=0, atol=1e-14)  # 0, or the rounding
+    np.testing.assert_array_equal(out.steps, 1)
+    for start in starts:
+        u = -1.0 if realistic_to_reduced(*start)[1] > 0 else 1.0
+        assert 0.0 <= batch.escape_one(game, tuple(start), (u, u, 0.0, 0.0), 0.05) <= 1e-14
 
 
 # ------------------------------------------------------------------ properties

@@ -21,7 +21,11 @@ that is, the first sign change from <= 0 to > 0 of the gap g(t) = x² + y² - r_
 Against the optimal or a chasing pursuer this crossing is on the usable part
 |y|/r_d > ρ_v (eqs. 4, 7); a pursuer that lets the state cross elsewhere has let
 the robot leave the region, which also ends the game. (A tangential touch of the
-circle without crossing, a set of measure zero, is not an escape.)
+circle without crossing, a set of measure zero, is not an escape.) A play that
+starts a step on the circle but outside it by rounding (g > 0 at the level of the
+roundings of r_d (sin s, cos s)) counts its crossing from there: it escapes at once if
+it moves out, as the closed form of ``escape_in_segment`` says, and stays in play if
+it moves in or stands still.
 
 **How the instant is found.** Along the step |d/dt (p - e)| <= v_p + |v| with v
 the robot's speed, so a step that starts at distance d_0 with
@@ -168,11 +172,13 @@ def escape_one(
         return None
     w = abs(u2 - u1) / (2.0 * game.half_axle)
     n = _grid_count(game, speed, w, duration)
-    g_old = _gap_one(game, state)
+    # a play on the circle, outside by rounding: g is measured from where it starts
+    lift = max(_gap_one(game, state), 0.0)
+    g_old = _gap_one(game, state) - lift
     t_old = 0.0
     for k in range(1, n + 1):
         t = duration if k == n else duration * k / n
-        g = _gap_one(game, propagate_one(game, state, controls, t))
+        g = _gap_one(game, propagate_one(game, state, controls, t)) - lift
         if g_old <= 0.0 < g:
             if g_old == 0.0:
                 return t_old
@@ -306,8 +312,10 @@ def escape_many(
     times[:, -1] = dn
     g = np.empty((near.size, n + 1))
     g[:, 0] = gap_many(game, sn)
+    lift = np.maximum(g[:, 0], 0.0)  # on the circle, outside by rounding: from the start
+    g[:, 0] -= lift
     for k in range(1, n + 1):
-        g[:, k] = gap_many(game, propagate_many(game, sn, cn, times[:, k]))
+        g[:, k] = gap_many(game, propagate_many(game, sn, cn, times[:, k])) - lift
     cross = (g[:, :-1] <= 0.0) & (g[:, 1:] > 0.0)
     hit = cross.any(axis=1)
     if not hit.any():
