@@ -22,7 +22,9 @@ of :mod:`ddr_escape.sim.strategies`) is called in one of two ways:
 
 * if it has an attribute ``vectorized`` that is true, once per step with the time
   t (s) and the read-only states (M, 5) of the plays still running (in the order of
-  the input rows); it must return an array of shape (M, 2);
+  the input rows; ``simulate_many`` steps at most :data:`ddr_escape.sim.many.CHUNK`
+  plays together, so a larger batch makes several calls per step); it must return an
+  array of shape (M, 2);
 * otherwise once per play and step, with one read-only state of shape (5,), as
   :func:`ddr_escape.sim.simulator.simulate` calls it (and with the same checks).
 """
