@@ -11,20 +11,30 @@ the value spreads over threads. The new path is the best of ``--repeat`` runs; t
 path runs once. The last column is the largest difference of the escape times of the
 two paths over the shared states (s).
 
+With ``--accuracy N`` it prints instead, for each parameter set of the tests, the largest
+|escape time - V(x_0)| of the exact mode over N random starts (evaders anywhere, any
+heading) in three bands of the start's distance r from the centre.
+
 Usage::
 
     python benchmarks/bench_many.py [--states 20000] [--old 200] [--period 0.05] [--repeat 3]
+    python benchmarks/bench_many.py --accuracy 100000
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from ddr_escape import Game, simulate, simulate_many
-from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from parameter_sets import GAMES  # noqa: E402  (the parameter sets of the tests)
 
 ROWS = [
     # label, game, evader, pursuer, sampled
@@ -61,6 +71,28 @@ def loop(game, states, ev, pu, period):
     return [simulate(game, s, ev, pu, control_period=period, samples=2) for s in states]
 
 
+def accuracy(n: int, seed: int) -> None:
+    """The table of max |escape time - V| of the exact mode, by band of r / r_d."""
+    rng = np.random.default_rng(seed)
+    bands = ((0.0, 0.99), (0.99, 1 - 1e-6), (1 - 1e-6, 1.0))
+    print(f"max |escape time - V(x_0)| (s) of simulate_many (exact) over {n} starts per band\n")
+    print("| game | " + " | ".join(f"r/r_d in [{lo:g}, {hi:.7g})" for lo, hi in bands) + " |")
+    print("|---|" + "---|" * len(bands))
+    for name, game in GAMES.items():
+        cells = []
+        for lo, hi in bands:
+            r = game.detection_radius * rng.uniform(lo, hi, n)
+            a = rng.uniform(0, 2 * np.pi, n)
+            th = rng.uniform(-7, 7, n)
+            xe, ye = rng.uniform(-10, 10, (2, n))
+            xp, yp = reduced_to_realistic(r * np.sin(a), r * np.cos(a), xe, ye, th)
+            states = np.column_stack([xp, yp, xe, ye, th])
+            plays = simulate_many(game, states)
+            v = game.value(*realistic_to_reduced(*states.T))
+            cells.append(f"{np.max(np.abs(plays.escape_time - v)):.1e}")
+        print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--states", type=int, default=20000, help="batch size of the new path")
@@ -68,7 +100,12 @@ def main(argv=None) -> None:
     p.add_argument("--period", type=float, default=0.05, help="control period T, s")
     p.add_argument("--repeat", type=int, default=3, help="best of this many runs (new path)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--accuracy", type=int, default=0, metavar="N",
+                   help="print the accuracy table over N starts per band instead")
     args = p.parse_args(argv)
+    if args.accuracy:
+        accuracy(args.accuracy, args.seed)
+        return
 
     print(f"{args.old} states for the loop of simulate, {args.states} for the batch; "
           f"T = {args.period} s in the sampled rows; CPU time, one thread\n")

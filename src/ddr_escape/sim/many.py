@@ -16,8 +16,11 @@ plays still running instead of one Python call per play.
   states of all the plays still running at once (:func:`ddr_escape.solution.value.solve`),
   holds the optimal controls for the remaining rotation time (or the translation
   time), and finds the exit of each segment as the root of a quadratic
-  (:func:`ddr_escape.sim.batch.exit_on_line_many`). A play takes two rounds (one in the
-  primary region), so the escape time equals the value to about 1e-13 s.
+  (:func:`ddr_escape.sim.batch.exit_on_line_many`). A play usually takes two rounds (one in the
+  primary region), and the escape time equals the value to about 1e-13 s (measured on
+  10^5 random starts of every parameter set of the tests by ``benchmarks/bench_many.py
+  --accuracy``; up to about 1e-11 s within 1e-6 r_d of the circle, where the exit can
+  be nearly tangential and the rounding of the start shows).
 * ``"sampled"`` (any strategies, ``control_period=T``): zero-order hold. At t = kT
   the controls of every running play are evaluated at once
   (:class:`~ddr_escape.sim.many_strategies.ManyController`) and held for T; the motion
