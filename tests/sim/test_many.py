@@ -235,9 +235,10 @@ def test_a_rigid_motion_of_the_world_changes_no_escape_time(turn, dx, dy, seed, 
         moved[:, k] = c * starts[:, k] - s * starts[:, k + 1] + dx
         moved[:, k + 1] = s * starts[:, k] + c * starts[:, k + 1] + dy
     moved[:, 4] += turn
-    args = dict(evader="flee", pursuer="chase", control_period=0.05) if sampled else {}
-    a, b = simulate_many(game, starts, **args), simulate_many(game, moved, **args)
-    np.testing.assert_array_equal(a.escaped, b.escaped)
+    args = dict(evader="straight", pursuer="chase", control_period=0.05)
+    a, b = (simulate_many(game, starts, **args), simulate_many(game, moved, **args)) if sampled \
+        else (simulate_many(game, starts), simulate_many(game, moved))
+    assert a.escaped.all() and b.escaped.all()
     np.testing.assert_allclose(b.escape_time, a.escape_time, rtol=REL, atol=REL)
     np.testing.assert_allclose(b.rotation_time, a.rotation_time, rtol=REL, atol=1e-6)
 
