@@ -1,4 +1,4 @@
-"""The value's per-state kernel: one folded state at a time, in plain floats and :mod:`math`.
+"""The value's per-state kernel: one folded state at a time, in plain floats and ``math``.
 
 This is the algorithm of :mod:`.folded` and :mod:`.rotation` written once for a single
 state, in the units of :func:`~ddr_escape.model.parameters.unit_game` (V_r = b = 1, so the
