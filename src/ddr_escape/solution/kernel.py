@@ -291,7 +291,7 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
         ay = abs(y[n])
         X = ax / b
         Y = ay / b
-        ru = radius(ax, ay) / b
+        ru = radius(X, Y)  # in the game's units, so that a rescaled game is the same game
         half_b = Y - rdu * rho
         c = (ru - rdu) * (ru + rdu)  # < 0 for the states this pass keeps
         disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
@@ -326,8 +326,9 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
             continue
         if r > rd:
             X, Y, r = onto_circle_one(X, Y, r, rd)
-        v, _, _, _, _, fl, ev = fold_one(X / b, Y / b, r / b, rdu, rho, s_c, s_d, table,
-                                         False)
+        X = X / b
+        Y = Y / b
+        v, _, _, _, _, fl, ev = fold_one(X, Y, radius(X, Y), rdu, rho, s_c, s_d, table, False)
         out[n] = v * time_unit
         evaluations += ev
         if fl & 1 == 0:
@@ -362,8 +363,10 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     if not over:
         if r > rd:  # within rounding outside: onto the circle, as folded.onto_circle
             X, Y, r = onto_circle_one(X, Y, r, rd)
-        value, s, rot_t, _, _, flags, _ = fold_one(X / b, Y / b, r / b, rd / b, rho, s_c,
-                                                   s_d, table)
+        X = X / b
+        Y = Y / b
+        value, s, rot_t, _, _, flags, _ = fold_one(X, Y, radius(X, Y), rd / b, rho, s_c, s_d,
+                                                   table)
         phi = s + rot_t  # the costate angle (eq. 21), the turn rate being 1 in these units
         value *= b / vr
         rot_t *= b / vr

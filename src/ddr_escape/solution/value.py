@@ -175,7 +175,7 @@ def _solve_chunk(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str, outs)
     reg = np.where(finite, Region.ESCAPED, Region.INVALID).astype(np.int8)
     idx = np.nonzero(todo)[0]
     if idx.size:
-        v, sf, rt, tt, ph, m, prim, trans = solve_folded(game, X[idx], Y[idx], radius[idx])
+        v, sf, rt, tt, ph, m, prim, trans = solve_folded(game, X[idx], Y[idx])
         escaped = v <= 0
         value[idx] = v
         rot_t[idx] = rt
@@ -291,12 +291,12 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
         todo = radius <= rd * (1 + CIRCLE_ULPS * EPS)
     out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
     if todo.all():
-        out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd), full=False)
+        out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd)[:2], full=False)
         return
     idx = np.nonzero(todo)[0]
     if idx.size:
-        Xi, Yi, ri = onto_circle(X[idx], Y[idx], radius[idx], rd)
-        out[idx] = solve_folded(game, Xi, Yi, ri, full=False)
+        Xi, Yi, _ = onto_circle(X[idx], Y[idx], radius[idx], rd)
+        out[idx] = solve_folded(game, Xi, Yi, full=False)
 
 
 def value_and_gradient(
