@@ -15,13 +15,13 @@ robot's initial heading +y, in the initial reduced frame (eq. 2).
 
 Optimisation over α (:func:`open_loop_plan`). α in [-π/2, π/2] and the two
 directions cover every straight line (a larger turn is dominated by the
-opposite direction). The escape time T(α) is evaluated exactly at ``samples``
-+ 1 turns per branch (turn sign x direction, endpoints and the kink α = 0
-included); the best sample of each branch brackets a local minimum, which a
-golden-section search narrows to 1e-13 rad. Every evaluated plan is a genuine
-upper bound, so the returned time is certified whatever the optimiser finds;
-the sampling only decides how tight it is (docs/multi.md, "How the bound is
-optimised", and the tests against a dense search).
+opposite direction). The minimum is exact: :mod:`.turn` lists every turn at which
+T(α) can be smallest (the ends, the stationary points of each region's exit
+time, the turns where two regions' intervals meet), each root bracketed by
+certified subdivision and solved to rounding, and T is evaluated at all of
+them. Every evaluated plan is a genuine upper bound, so the returned time is
+certified; the candidates make it the infimum over the family (docs/multi.md,
+"How the bound is optimised", with the proof).
 """
 
 from __future__ import annotations
@@ -34,20 +34,15 @@ from typing import Any
 import numpy as np
 
 from ..solution.value import solve, value
+from .turn import best_turn
 
 MultiGame = Any
 """What the functions here take: a :class:`ddr_escape.multi.game.MultiGame` (not imported,
 game.py imports this module)."""
 
-__all__ = ["DEFAULT_SAMPLES", "OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
+__all__ = ["OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
 
-DEFAULT_SAMPLES = 12
-"""Samples of the turn per branch (α in [0, π/2] or [-π/2, 0], forward or backward)."""
-
-_GOLDEN = 0.5 * (3.0 - np.sqrt(5.0))  # 1 - 1/φ
-_GOLDEN_ITERATIONS = 22  # bracket of width π/samples down to ~1e-6 rad
-_PARABOLA_STEPS = 4  # then superlinear steps to rounding at a smooth minimum
-_CHUNK = 2048  # states per chunk: temporaries of (chunk, 4 (samples + 1), N) floats
+_CHUNK = 1024  # states per chunk (the candidate lists grow with it)
 _WORKERS = max(1, min(os.cpu_count() or 1, 8))
 _EXACT_TOL = 4e-15  # relative: a candidate this close to max_i V_i is optimal
 
@@ -177,96 +172,19 @@ def plan_times(
     return tau + start
 
 
-_BRANCHES = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))  # (turn sign, direction)
-_REFINED = 4  # branches refined per state (all four; sorted by their best sample)
+def _plan_chunk(game: MultiGame, P: np.ndarray, best: np.ndarray):
+    """Best plan of a chunk of states (S, N, 2) that start inside some region.
 
+    :func:`.turn.best_turn` evaluates T at every candidate turn (the ends, the
+    stationary points of each region's exit time, the events) that a certified
+    lower bound does not rule out against ``best``; the smallest is the infimum
+    over the family (docs/multi.md).
+    """
 
-def _parabola_vertex(a, fa, b, fb, c, fc):
-    """Abscissa of the vertex of the parabola through three points (NaN if degenerate)."""
-    p = (b - a) * (fb - fc)
-    q = (b - c) * (fb - fa)
-    den = 2.0 * (p - q)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return b - ((b - a) * p - (b - c) * q) / den
+    def evaluate(state, turn, direction):
+        return plan_times(game, P[state], turn[:, None], direction[:, None])[:, 0]
 
-
-def _plan_chunk(game: MultiGame, P: np.ndarray, samples: int):
-    """Best plan of a chunk of states (S, N, 2) that start inside some region."""
-    S = P.shape[0]
-    grid = np.linspace(0.0, 0.5 * np.pi, samples + 1)
-    nb = len(_BRANCHES)
-    sgn = np.array([s for s, _ in _BRANCHES])
-    dirs = np.array([d for _, d in _BRANCHES])
-    turns = (sgn[:, None] * grid[None, :]).ravel()  # (nb * (samples + 1),)
-    dir_all = np.repeat(dirs, samples + 1)
-    T = plan_times(game, P, np.broadcast_to(turns, (S, turns.size)), dir_all[None, :])
-    T = T.reshape(S, nb, samples + 1)
-    m_all = np.argmin(T, axis=-1)  # (S, nb): best sample of each branch
-    t_all = np.take_along_axis(T, m_all[..., None], axis=-1)[..., 0]
-    # refine the _REFINED most promising branches of each state
-    order = np.argsort(t_all, axis=-1, kind="stable")[:, :_REFINED]
-    m = np.take_along_axis(m_all, order, axis=-1)
-    best_t = np.take_along_axis(t_all, order, axis=-1)
-    sg, dr = sgn[order], dirs[order]
-    best_a = grid[m] * sg
-    rows = np.arange(S)[:, None]
-    lo_i, hi_i = np.maximum(m - 1, 0), np.minimum(m + 1, samples)
-    lo, hi = grid[lo_i], grid[hi_i]
-    f_lo, f_hi = T[rows, order, lo_i], T[rows, order, hi_i]
-
-    def f(mag):
-        return plan_times(game, P, sg * mag, dr)
-
-    def keep(xs, fs, best_t, best_a):
-        better = fs < best_t
-        return np.where(better, fs, best_t), np.where(better, sg * xs, best_a)
-
-    # golden-section search in [lo, hi] (magnitudes of the turn) ...
-    x1 = hi - (1 - _GOLDEN) * (hi - lo)
-    x2 = lo + (1 - _GOLDEN) * (hi - lo)
-    f1, f2 = f(x1), f(x2)
-    best_t, best_a = keep(x1, f1, best_t, best_a)
-    best_t, best_a = keep(x2, f2, best_t, best_a)
-    for _ in range(_GOLDEN_ITERATIONS):
-        left = f1 <= f2  # the minimum lies in [lo, x2]
-        hi, f_hi = np.where(left, x2, hi), np.where(left, f2, f_hi)
-        lo, f_lo = np.where(left, lo, x1), np.where(left, f_lo, f1)
-        new = np.where(left, hi - (1 - _GOLDEN) * (hi - lo), lo + (1 - _GOLDEN) * (hi - lo))
-        fn = f(new)
-        x2, f2, x1, f1 = (
-            np.where(left, x1, new),
-            np.where(left, f1, fn),
-            np.where(left, new, x2),
-            np.where(left, fn, f2),
-        )
-        best_t, best_a = keep(new, fn, best_t, best_a)
-    # ... then successive parabolic interpolation on the best three points
-    left = f1 <= f2
-    a, fa = np.where(left, lo, x1), np.where(left, f_lo, f1)
-    b, fb = np.where(left, x1, x2), np.where(left, f1, f2)
-    c, fc = np.where(left, x2, hi), np.where(left, f2, f_hi)
-    for _ in range(_PARABOLA_STEPS):
-        u = _parabola_vertex(a, fa, b, fb, c, fc)
-        ok = np.isfinite(u) & (u > a) & (u < c)
-        u = np.where(ok, u, b)
-        fu = f(u)
-        best_t, best_a = keep(u, fu, best_t, best_a)
-        # new triple: u and its neighbours among (a, b, c), keeping the bracket order
-        right = u > b
-        lower = fu < fb
-        a, fa, b, fb, c, fc = (
-            np.where(lower, np.where(right, b, a), np.where(right, a, u)),
-            np.where(lower, np.where(right, fb, fa), np.where(right, fa, fu)),
-            np.where(lower, u, b),
-            np.where(lower, fu, fb),
-            np.where(lower, np.where(right, c, b), np.where(right, u, c)),
-            np.where(lower, np.where(right, fc, fb), np.where(right, fu, fc)),
-        )
-    k = np.argmin(best_t, axis=-1)
-    time = np.take_along_axis(best_t, k[:, None], axis=-1)[:, 0]
-    turn = np.take_along_axis(best_a, k[:, None], axis=-1)[:, 0]
-    direction = np.take_along_axis(dr, k[:, None], axis=-1)[:, 0]
-    return time, turn, direction
+    return best_turn(game, P, evaluate, best)
 
 
 def _single_region_candidates(game: MultiGame, P: np.ndarray):
@@ -291,7 +209,7 @@ def _single_region_candidates(game: MultiGame, P: np.ndarray):
 
 
 def open_loop_plan(
-    game: MultiGame, centres: np.ndarray, samples: int | None = None, *, seeds: bool = True
+    game: MultiGame, centres: np.ndarray, *, seeds: bool = True
 ) -> OpenLoopPlan:
     """The best open-loop plan and its guaranteed escape time (the upper bound), s.
 
@@ -300,9 +218,6 @@ def open_loop_plan(
     game : MultiGame
     centres : ndarray, shape (..., N, 2)
         Reduced centres, m (checked by the caller).
-    samples : int, optional
-        Turns sampled per branch before the golden-section refinement (default
-        :data:`DEFAULT_SAMPLES`, >= 2).
     seeds : bool
         Start from each region's single-region optimal play (default). Where the
         best of them meets max_i V_i it is optimal and the search is skipped;
@@ -314,10 +229,6 @@ def open_loop_plan(
         Arrays of shape (...). Where the robot is already strictly outside every
         region the time is 0 (turn 0, direction 0); non-finite input gives NaN.
     """
-    if samples is None:
-        samples = DEFAULT_SAMPLES
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
-        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
     n = game.n_regions
     shape = centres.shape[:-2]
     P = centres.reshape(-1, n, 2)
@@ -348,7 +259,7 @@ def open_loop_plan(
 
     def run(start: int) -> None:
         sel = idx[start : start + _CHUNK]
-        t, a, d = _plan_chunk(game, P[sel], int(samples))
+        t, a, d = _plan_chunk(game, P[sel], time[sel])
         better = t < time[sel]
         time[sel] = np.where(better, t, time[sel])
         turn[sel] = np.where(better, a, turn[sel])

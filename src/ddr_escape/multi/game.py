@@ -155,13 +155,13 @@ class MultiGame:
         """max_i V_i(p_i), s, shape (...): a lower bound on the value (docs/multi.md)."""
         return lower_bound(self, self.check_centres(centres))
 
-    def plan(self, centres: ArrayLike, samples: int | None = None) -> OpenLoopPlan:
+    def plan(self, centres: ArrayLike) -> OpenLoopPlan:
         """The best open-loop plan "turn in place by α, then drive straight at full speed".
 
         Its time is the upper bound on the value; see
         :func:`ddr_escape.multi.bounds.open_loop_plan`.
         """
-        return open_loop_plan(self, self.check_centres(centres), samples=samples)
+        return open_loop_plan(self, self.check_centres(centres))
 
     def upper_bound(self, centres: ArrayLike) -> np.ndarray:
         """The open-loop plan's guaranteed escape time, s, shape (...)."""
