@@ -5,12 +5,14 @@
 * coincident regions: the single-region value;
 * lower <= upper for any game and state (hypothesis);
 * the upper bound is what it says: checked independently, the plan's robot is
-  outside every reachable disc right after the returned time and not right before.
+  outside every reachable disc right after the returned time and not right before;
+* the optimisation over the turn is exact: never worse than a dense search.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -44,7 +46,7 @@ def test_one_region_both_bounds_are_the_exact_value_over_every_parameter_set():
 
 
 def test_one_region_the_search_alone_finds_the_exact_value():
-    """Without the single-region seeds the sampled search + refinement reaches V to 1e-9."""
+    """Without the single-region seeds the certified search reaches V to 1e-9."""
     rng = np.random.default_rng(17)
     for name, game in GAMES.items():
         p = random_inside(rng, game.detection_radius, 2000)
@@ -95,13 +97,18 @@ def test_a_region_strictly_inside_another_one_reachable_disc_changes_nothing():
     np.testing.assert_allclose(up, exact, rtol=1e-9, atol=1e-12)
 
 
-def escaped(mg, centres, plan, t):
-    """Independent check: the plan's robot at time t is outside every reachable disc."""
+def clearance(mg, centres, plan, t):
+    """Independent check: min_i (|R(t) - p_i| - r_i - V_i t) of the plan's robot R, m."""
     sig = np.maximum(t - plan.rotation_time, 0.0)
     u = plan.direction[:, None] * np.stack([np.sin(plan.turn), np.cos(plan.turn)], axis=-1)
     robot = mg.evader_speed * sig[:, None] * u
     dist = np.linalg.norm(robot[:, None, :] - centres, axis=-1)
-    return np.all(dist > mg.radii + mg.speeds * t[:, None], axis=-1)
+    return np.min(dist - (mg.radii + mg.speeds * t[:, None]), axis=-1)
+
+
+def escaped(mg, centres, plan, t):
+    """The plan's robot at time t is outside every reachable disc."""
+    return clearance(mg, centres, plan, t) > 0
 
 
 def test_the_upper_bound_is_the_first_time_the_plan_has_surely_escaped():
@@ -119,33 +126,80 @@ def test_the_upper_bound_is_the_first_time_the_plan_has_surely_escaped():
         lo = mg.lower_bound(c)
         assert np.all(np.abs(plan.time - lo)[plan.exact] <= 1e-12 * (1 + lo[plan.exact]))
         assert plan.exact.mean() > 0.3
-        assert escaped(mg, c[held], sub, t * (1 + 1e-9) + 1e-12).all()
+        # right after t the robot is outside every reachable disc. The optimum may be a
+        # window between two regions' intervals that closes to one instant (a jump of
+        # T(alpha)): there the plan found has a window a few ulp wide, so the
+        # independent check allows rounding.
+        after = np.full(t.size, -np.inf)
+        for delta in np.logspace(-15, -9, 13):
+            after = np.maximum(after, clearance(mg, c[held], sub, t * (1 + delta) + delta))
+        assert np.all(after >= -1e-13 * (1 + t))
+        assert np.mean(after > 0) > 0.95  # measured: 1 % or less are such instants
+        # ... and not right before
         assert not escaped(mg, c[held], sub, t * (1 - 1e-9) - 1e-12).any()
         # and it is the time plan_times gives for the returned plan
         again = plan_times(mg, c[held], sub.turn[:, None], sub.direction[:, None].astype(float))
-        np.testing.assert_allclose(again[:, 0], t, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(again[:, 0], t)
 
 
-def test_the_optimiser_is_within_rounding_of_a_dense_search_almost_everywhere():
-    """Tightness (not validity): against 4001 turns per direction, missed minima are rare.
+DENSE_GAMES = (
+    [(0.6, 2.0), (0.3, 3.0)],
+    [(0.5, 2.0), (0.5, 2.0)],
+    [(0.8, 2.5), (0.2, 1.5)],
+    [(0.2, 1.5), (0.8, 2.5), (0.4, 2.0)],
+)
 
-    For N >= 2 the plan's time T(alpha) is piecewise smooth with kinks and jumps; the
-    sampled bracketing can miss a narrow local minimum (docs/multi.md). The bound stays
-    certified; this test pins how rare that is, so that a worse optimiser fails it.
+
+def dense_best(mg, c, turns):
+    """The best of a dense set of turns, both directions, for each state of c."""
+    best = np.full(len(c), np.inf)
+    for d in (1.0, -1.0):
+        for start in range(0, len(c), 16):
+            block = c[start:start + 16]
+            t = plan_times(mg, block, np.broadcast_to(turns, (len(block), turns.size)), d)
+            best[start:start + 16] = np.minimum(best[start:start + 16], t.min(axis=-1))
+    return best
+
+
+@pytest.mark.parametrize("regions", DENSE_GAMES)
+def test_the_exact_optimiser_is_never_worse_than_a_dense_search(regions):
+    """Against 20,001 turns per direction the optimum is never worse (to 1e-12 relative).
+
+    Both with the single-region seeds and without them (the certified search alone),
+    on random states of random scale; the returned plan's time is its plan_times.
     """
-    rng = np.random.default_rng(2)
-    mg = MultiGame(1.0, 1.0, [(0.6, 2.0), (0.3, 3.0)])
-    c = rng.uniform(-2.5, 2.5, (600, 2, 2))
-    up = mg.upper_bound(c)
-    turns = np.linspace(-np.pi / 2, np.pi / 2, 4001)
+    rng = np.random.default_rng(len(regions) * 7 + int(10 * regions[0][0]))
+    mg = MultiGame(1.0, 1.0, regions)
+    rmax = max(r for _, r in regions)
+    c = rng.uniform(-1.2 * rmax, 1.2 * rmax, (1500, len(regions), 2))
     inside = (np.linalg.norm(c, axis=-1) <= mg.radii).any(axis=-1)
-    dense = np.zeros(len(c))
-    for i in np.nonzero(inside)[0]:
-        t = [plan_times(mg, c[i:i + 1], turns[None, :], d).min() for d in (1.0, -1.0)]
-        dense[i] = min(t)
-    gap = up - dense
-    assert np.mean(gap > 1e-9) <= 0.01  # measured 0.05 % for N = 2
-    assert np.max(gap) < 0.1
+    c = c[inside][:150]
+    dense = dense_best(mg, c, np.linspace(-np.pi / 2, np.pi / 2, 20001))
+    for seeds in (True, False):
+        plan = open_loop_plan(mg, c, seeds=seeds)
+        assert np.all(plan.time <= dense * (1 + 1e-12)), seeds
+        again = plan_times(mg, c, plan.turn[:, None], plan.direction[:, None].astype(float))
+        np.testing.assert_array_equal(again[:, 0], plan.time)
+
+
+def test_a_jump_of_the_escape_time_is_approached_from_the_window_side():
+    """Where the optimum is the limit at a touch lo_j = hi_k, the plan found escapes
+    through the window: it is within rounding of that limit, and the dense search,
+    which cannot land on the jump, is never better."""
+    rng = np.random.default_rng(4)
+    mg = MultiGame(1.0, 1.0, [(0.6, 2.0), (0.3, 3.0)])
+    c = rng.uniform(-2.5, 2.5, (3000, 2, 2))
+    c = c[(np.linalg.norm(c, axis=-1) <= mg.radii).any(axis=-1)]
+    plan = open_loop_plan(mg, c, seeds=False)
+    # a jump: T a little to either side of the returned turn differs by much more than rounding
+    step = 1e-7
+    left = plan_times(mg, c, (plan.turn - step)[:, None], plan.direction[:, None].astype(float))
+    right = plan_times(mg, c, (plan.turn + step)[:, None], plan.direction[:, None].astype(float))
+    jump = np.maximum(left[:, 0], right[:, 0]) > plan.time + 1e-3
+    assert jump.sum() >= 3  # such optima exist ...
+    sel = np.nonzero(jump)[0][:40]
+    dense = dense_best(mg, c[sel], np.linspace(-np.pi / 2, np.pi / 2, 40001))
+    assert np.all(plan.time[sel] <= dense * (1 + 1e-12))  # ... and are found
 
 
 @settings(max_examples=60, deadline=None)
