@@ -59,10 +59,10 @@ _EPS = np.finfo(float).eps
 _ROUND = 64 * _EPS  # a-priori rounding bound, relative to the absolute-value evaluation
 _CELLS = 16  # initial cells per branch and function
 _MAX_DEPTH = 36  # halvings before a cell is given up as undecided
-_NEWTON = 60  # at most this many safeguarded Newton / bisection steps per root
+_NEWTON = 120  # at most this many safeguarded Newton / bisection steps per root
 # Offsets (in units of 2^-52 rad) at which T is evaluated around an event: at a touch
 # lo_j = hi_k T jumps, and its infimum is the limit from the side where the window opens.
-_EVENT_OFFSETS = np.array([0.0, -4.0, 4.0, -64.0, 64.0, -1024.0, 1024.0]) * _EPS
+_EVENT_OFFSETS = np.array([0.0, -4.0, 4.0, -64.0, 64.0, -1024.0, 1024.0, -16384.0, 16384.0]) * _EPS
 
 
 class _Branches:
@@ -306,7 +306,7 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
     cat = np.concatenate
     br, ba, bb, bfa = (cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa))
     br = br.astype(np.intp)
-    x = _solve(fn, br, ba, bb, bfa, _ROUND * m0[br])
+    x = _solve(fn, br, ba, bb, bfa)
     roots_row = cat([br] + exact_row).astype(np.intp) if exact_row else br
     roots = cat([x] + exact_x) if exact_x else x
     if und_row:
@@ -315,16 +315,17 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
     return roots_row, roots, empty.astype(np.intp), empty, empty
 
 
-def _solve(fn, rows, a, b, fa, noise):
+def _solve(fn, rows, a, b, fa):
     """Safeguarded Newton on brackets [a, b] with a sign change (F(a) = fa).
 
-    Stops where |F| is within its rounding bound ``noise`` (then x is a root to
-    rounding), where the bracket is a few ulp wide, or where the step is.
+    Newton steps inside the bracket, every third step a bisection; each
+    evaluation's sign moves one end. It stops where F is exactly 0 or the bracket
+    is 4 ulp wide: the root to rounding.
     """
     x = 0.5 * (a + b)
     active = np.arange(rows.size)
     sa = np.sign(fa)
-    for _ in range(_NEWTON):
+    for step_no in range(_NEWTON):
         if active.size == 0:
             break
         xa, aa, ba = x[active], a[active], b[active]
@@ -332,14 +333,16 @@ def _solve(fn, rows, a, b, fa, noise):
         left = np.sign(F) == sa[active]  # the root lies right of xa
         aa = np.where(left, xa, aa)
         ba = np.where(left, ba, xa)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = xa - F / F1
-        ok = np.isfinite(step) & (step > aa) & (step < ba)
-        new = np.where(ok, step, 0.5 * (aa + ba))
-        ulp = _EPS * np.maximum(np.abs(xa), 1e-300)
-        done = (np.abs(F) <= noise[active]) | ((ba - aa) <= 4 * ulp)
-        done |= ok & (np.abs(new - xa) <= 2 * ulp)
-        x[active] = np.where(np.abs(F) <= noise[active], xa, new)
+        mid = 0.5 * (aa + ba)
+        if step_no % 3 == 2:
+            new = mid
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = xa - F / F1
+            new = np.where(np.isfinite(step) & (step > aa) & (step < ba), step, mid)
+        ulp = _EPS * np.maximum(np.maximum(np.abs(aa), np.abs(ba)), 1e-300)
+        done = (F == 0) | ((ba - aa) <= 4 * ulp)
+        x[active] = np.where(F == 0, xa, np.where(done, mid, new))
         a[active], b[active] = aa, ba
         active = active[~done]
     return x
