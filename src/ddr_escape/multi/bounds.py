@@ -184,7 +184,10 @@ def _plan_chunk(game: MultiGame, P: np.ndarray, best: np.ndarray):
     def evaluate(state, turn, direction):
         return plan_times(game, P[state], turn[:, None], direction[:, None])[:, 0]
 
-    return best_turn(game, P, evaluate, best)
+    def evaluate_grid(turns, directions):
+        return plan_times(game, P, turns, directions)
+
+    return best_turn(game, P, evaluate, evaluate_grid, best)
 
 
 def _single_region_candidates(game: MultiGame, P: np.ndarray):

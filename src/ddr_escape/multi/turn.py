@@ -269,7 +269,7 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
     rows = np.repeat(np.arange(R), cells)
     a = np.tile(edges[:-1], R)
     b = np.tile(edges[1:], R)
-    out_row, out_a, out_b, out_fa = [], [], [], []
+    out_row, out_a, out_b, out_fa, out_fb = [], [], [], [], []
     exact_row, exact_x = [], []
     und_row, und_a, und_b = [], [], []
     if keep is not None:
@@ -293,6 +293,7 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
             out_a.append(ma[inside])
             out_b.append(mb[inside])
             out_fa.append(fa[inside])
+            out_fb.append(fb[inside])
             exact_row += [r[at_a], r[at_b]]
             exact_x += [ma[at_a], mb[at_b]]
         split = ~excluded & ~monotone
@@ -304,9 +305,10 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
         rows = np.concatenate([rows[split], rows[split]])
         a, b = np.concatenate([a[split], c[split]]), np.concatenate([c[split], b[split]])
     cat = np.concatenate
-    br, ba, bb, bfa = (cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa))
+    br, ba, bb, bfa, bfb = (
+        cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa, out_fb))
     br = br.astype(np.intp)
-    x = _solve(fn, br, ba, bb, bfa)
+    x = _solve(fn, br, ba, bb, bfa, bfb)
     roots_row = cat([br] + exact_row).astype(np.intp) if exact_row else br
     roots = cat([x] + exact_x) if exact_x else x
     if und_row:
@@ -315,35 +317,39 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
     return roots_row, roots, empty.astype(np.intp), empty, empty
 
 
-def _solve(fn, rows, a, b, fa):
-    """Safeguarded Newton on brackets [a, b] with a sign change (F(a) = fa).
+def _solve(fn, rows, a, b, fa, fb):
+    """Safeguarded Newton on brackets [a, b] with a sign change (F(a) = fa, F(b) = fb).
 
-    Newton steps inside the bracket, every third step a bisection; each
-    evaluation's sign moves one end. It stops where F is exactly 0 or the bracket
-    is 4 ulp wide: the root to rounding.
+    Newton steps while they stay inside the bracket, Illinois (regula falsi with
+    the stale end's value halved) otherwise; each evaluation's sign moves one end,
+    and a converged Newton step is pushed 4 ulp past the root so that the other
+    end follows. It stops where F is exactly 0 or the bracket is 16 ulp wide: the
+    root to rounding.
     """
     x = 0.5 * (a + b)
     active = np.arange(rows.size)
-    sa = np.sign(fa)
-    for step_no in range(_NEWTON):
+    for _ in range(_NEWTON):
         if active.size == 0:
             break
-        xa, aa, ba = x[active], a[active], b[active]
+        xa, aa, ba, fa_, fb_ = x[active], a[active], b[active], fa[active], fb[active]
         F, F1 = fn(rows[active], xa)
-        left = np.sign(F) == sa[active]  # the root lies right of xa
-        aa = np.where(left, xa, aa)
-        ba = np.where(left, ba, xa)
-        mid = 0.5 * (aa + ba)
-        if step_no % 3 == 2:
-            new = mid
-        else:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = xa - F / F1
-            new = np.where(np.isfinite(step) & (step > aa) & (step < ba), step, mid)
+        left = np.sign(F) == np.sign(fa_)  # the root lies right of xa
+        # Illinois: the end that stays keeps half its value
+        fa_, fb_ = np.where(left, F, 0.5 * fa_), np.where(left, 0.5 * fb_, F)
+        aa, ba = np.where(left, xa, aa), np.where(left, ba, xa)
         ulp = _EPS * np.maximum(np.maximum(np.abs(aa), np.abs(ba)), 1e-300)
-        done = (F == 0) | ((ba - aa) <= 4 * ulp)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = xa - F / F1
+            falsi = (aa * fb_ - ba * fa_) / (fb_ - fa_)
+        # a converged step is pushed 4 ulp past the root, so that the bracket closes
+        push = np.abs(step - xa) < 4 * ulp
+        step = np.where(push, xa + np.where(step >= xa, 4.0, -4.0) * ulp, step)
+        mid = 0.5 * (aa + ba)
+        falsi = np.where(np.isfinite(falsi) & (falsi > aa) & (falsi < ba), falsi, mid)
+        new = np.where(np.isfinite(step) & (step > aa) & (step < ba), step, falsi)
+        done = (F == 0) | ((ba - aa) <= 16 * ulp)
         x[active] = np.where(F == 0, xa, np.where(done, mid, new))
-        a[active], b[active] = aa, ba
+        a[active], b[active], fa[active], fb[active] = aa, ba, fa_, fb_
         active = active[~done]
     return x
 
@@ -379,7 +385,8 @@ def _lower_bound(cf: _Branches, held: np.ndarray, edges: np.ndarray) -> np.ndarr
 
 
 # -------------------------------------------------------------------- the optimum
-def best_turn(game: Any, P: np.ndarray, evaluate, best: np.ndarray | None = None):
+def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
+              best: np.ndarray | None = None):
     """The plan of least escape time, over every turn and direction (docs/multi.md).
 
     Parameters
@@ -390,6 +397,9 @@ def best_turn(game: Any, P: np.ndarray, evaluate, best: np.ndarray | None = None
     evaluate : callable
         ``evaluate(state, turn, direction)`` -> T, the plans' escape times
         (:func:`ddr_escape.multi.bounds.plan_times` on flat candidate lists).
+    evaluate_grid : callable
+        ``evaluate_grid(turns, directions)`` -> T of shape (S, K): the same turns
+        for every state (plan_times on ``P``).
     best : ndarray, shape (S,), optional
         Times already achieved by known plans (e.g. the single-region seeds); cells
         whose certified lower bound exceeds them are pruned.
@@ -428,10 +438,14 @@ def best_turn(game: Any, P: np.ndarray, evaluate, best: np.ndarray | None = None
 
     s_all = np.repeat(np.arange(S), nq)
     q_all = np.tile(np.arange(nq), S)
-    # the ends of every branch
-    offer(np.tile(s_all, 2), np.tile(q_all, 2), np.repeat([0.0, _HALF_PI], s_all.size))
-
+    # the ends of every branch, and the edges of the initial cells (for a good bar early)
     edges = np.linspace(0.0, _HALF_PI, _CELLS + 1)
+    grid_turn = (BRANCH_SIGNS[:, None] * edges[::4]).ravel()
+    grid_dir = np.repeat(BRANCH_DIRECTIONS, edges[::4].size)
+    T = evaluate_grid(np.broadcast_to(grid_turn, (S, grid_turn.size)), grid_dir[None, :])
+    k = np.argmin(T, axis=1)
+    time[:], turn[:], direction[:] = T[np.arange(S), k], grid_turn[k], grid_dir[k]
+    np.minimum(bar, time, out=bar)
     lb = _lower_bound(cf, held, edges) * (1 - 1e-12)  # (S, 4, cells), rounding margin
 
     def pruner(s_idx, q_idx):
@@ -442,9 +456,17 @@ def best_turn(game: Any, P: np.ndarray, evaluate, best: np.ndarray | None = None
     s_idx, q_idx = np.tile(s_all, N), np.tile(q_all, N)
     k_idx = np.repeat(np.arange(N), s_all.size)
     stat = cf.quadratics(s_idx, q_idx, k_idx)
+    # g_k = τ + hi_k grows wherever p_k·u does not fall (hi_k grows with a_k and with
+    # p_k·u): a stationary point needs d(p_k·u)/dm < 0 somewhere in the cell. That
+    # derivative is a sinusoid with at most one zero on [0, π/2], so it is negative
+    # somewhere in a cell if and only if it is at one of the cell's ends.
+    slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
+    margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
+    falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
     rr, x, ur, ua, ub = isolate_roots(
         lambda rows, m: _stationary(_take(stat, rows), cf.w, m),
-        _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI, keep=pruner(s_idx, q_idx),
+        _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI,
+        keep=pruner(s_idx, q_idx) & falling.ravel(),
     )
     offer(np.concatenate([s_idx[rr]] + [s_idx[ur]] * 3),
           np.concatenate([q_idx[rr]] + [q_idx[ur]] * 3),
