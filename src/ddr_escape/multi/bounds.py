@@ -42,7 +42,7 @@ game.py imports this module)."""
 
 __all__ = ["OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
 
-_CHUNK = 1024  # states per chunk (the candidate lists grow with it)
+_CHUNK = 4096  # states per chunk (the candidate lists grow with it)
 _WORKERS = max(1, min(os.cpu_count() or 1, 8))
 _EXACT_TOL = 4e-15  # relative: a candidate this close to max_i V_i is optimal
 
