@@ -2,7 +2,10 @@
 
 Random states: every centre uniform in the square [-1.2 r_max, 1.2 r_max]^2 (most of them
 hold the robot). The lower bound is N exact single-region values; the upper bound is the
-optimised open-loop plan (docs/multi.md).
+exactly optimised open-loop plan (docs/multi.md). Wall-clock rates use the worker threads
+of ddr_escape.multi.bounds; "states per CPU-s" divides by the CPU time of all threads, a
+figure that depends less on what else the machine runs. "seed exact" is the share of
+states where a single-region seed meets the lower bound (no search needed).
 
 Usage::
 
@@ -26,13 +29,15 @@ GAMES = {
 }
 
 
-def best_of(fn, repeats: int) -> float:
-    best = float("inf")
+def best_of(fn, repeats: int) -> tuple[float, float]:
+    """Best wall time and best CPU time (all threads) of ``repeats`` runs, s."""
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
         best = min(best, time.perf_counter() - t0)
-    return best
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    return best, best_cpu
 
 
 def main() -> None:
@@ -47,15 +52,18 @@ def main() -> None:
         half = 1.2 * max(r for _, r in regions)
         c = rng.uniform(-half, half, (args.states, len(regions), 2))
         held = float(np.mean((np.linalg.norm(c, axis=-1) <= mg.radii).any(axis=-1)))
-        t_lo = best_of(lambda mg=mg, c=c: mg.lower_bound(c), args.repeats)
-        t_up = best_of(lambda mg=mg, c=c: mg.upper_bound(c), args.repeats)
-        t_both = best_of(lambda mg=mg, c=c: mg.bounds(c), args.repeats)
+        t_lo, _ = best_of(lambda mg=mg, c=c: mg.lower_bound(c), args.repeats)
+        t_up, cpu_up = best_of(lambda mg=mg, c=c: mg.upper_bound(c), args.repeats)
+        t_both, _ = best_of(lambda mg=mg, c=c: mg.bounds(c), args.repeats)
+        exact = float(np.mean(mg.plan(c).exact))
         rows.append({
             "game": name,
             "held": f"{held:.2f}",
             "lower bound, states/s": f"{args.states / t_lo:,.0f}",
             "upper bound, states/s": f"{args.states / t_up:,.0f}",
             "both, states/s": f"{args.states / t_both:,.0f}",
+            "upper bound, states per CPU-s": f"{args.states / cpu_up:,.0f}",
+            "seed exact": f"{exact:.2f}",
         })
     print(format_table(rows, markdown=True))
 

@@ -3,6 +3,7 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_multi_hji.py [--grid 11 15 17] [--out DIR]
+    .venv/bin/python benchmarks/bench_multi_hji.py --load DIR/hji_31.npz ...   # no re-solve
 
 For each grid it prints the nodes, the solve time (JIT compilation included), and how far
 the solution lies outside the certified bounds at interior nodes (more than 1.5 cells from
@@ -19,7 +20,7 @@ import numpy as np
 
 from ddr_escape.analysis.tables import format_table
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.hji import hji_two_regions, save_solution
+from ddr_escape.multi.hji import hji_two_regions, load_solution, save_solution
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
 
@@ -28,13 +29,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", type=int, nargs="+", default=[11, 15])
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--load", type=Path, nargs="+",
+                        help="compare stored solutions with the bounds instead of solving")
     args = parser.parse_args()
     mg = MultiGame(1.0, 1.0, REGIONS)
     rows = []
-    for n in args.grid:
-        t0 = time.perf_counter()
-        sol = hji_two_regions(mg, n)
-        wall = time.perf_counter() - t0
+    for item in args.load or args.grid:
+        if args.load:
+            sol = load_solution(item)
+            n, wall = sol["metadata"]["grid_points"], float("nan")
+            if sol["metadata"]["game"] != mg.as_dict():
+                raise SystemExit(f"{item}: not a solution of the game {REGIONS}")
+        else:
+            n = item
+            t0 = time.perf_counter()
+            sol = hji_two_regions(mg, n)
+            wall = time.perf_counter() - t0
         axis, v = sol["axis"], sol["values"]
         h = sol["metadata"]["spacing"]
         X1, Y1, X2, Y2 = np.meshgrid(axis, axis, axis, axis, indexing="ij")
@@ -54,7 +64,7 @@ def main() -> None:
             "mean outside (s)": f"{(below + above).mean():.3f}",
             "inside bounds": f"{np.mean((below == 0) & (above == 0)):.2f}",
         })
-        if args.out:
+        if args.out and not args.load:
             args.out.mkdir(parents=True, exist_ok=True)
             save_solution(args.out / f"hji_{n}.npz", sol)
     print(format_table(rows, markdown=True))

@@ -123,7 +123,7 @@ def _majorants_C(c: dict[str, np.ndarray]):
     """Bounds of the absolute values of C and its first two derivatives on [0, π/2]."""
     kap = c["kap"]
     amax = c["r"] + kap * _HALF_PI
-    return np.maximum(c["p2"], amax * amax), 2 * amax * kap, 2 * kap * kap
+    return c["p2"] + amax * amax, 2 * amax * kap, 2 * kap * kap  # p2 + a²: the abs evaluation
 
 
 # -------------------------------------------------------------------- stationary points
