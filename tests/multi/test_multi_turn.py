@@ -116,7 +116,11 @@ def test_isolate_roots_finds_known_roots_to_rounding():
     for row in range(2):
         gap = np.abs(x[rr == row][:, None] - roots[row][None, :])
         assert np.all(gap.min(axis=0) <= 1e-14)  # every root found ...
-        assert np.all(gap.min(axis=1) <= 1e-14)  # ... and nothing else
+        # ... and nothing else, but for cell ends where |F| is within its rounding bound
+        mine = x[rr == row]
+        extra = gap.min(axis=1) > 1e-14
+        value = fn(np.full(extra.sum(), row), mine[extra])[0]
+        assert np.all(np.abs(value) <= 64 * np.finfo(float).eps * maj[0][row])
 
 
 @pytest.mark.parametrize("regions", GAMES)

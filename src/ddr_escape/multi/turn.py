@@ -288,7 +288,7 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
             r, ma, mb = rows[monotone], a[monotone], b[monotone]
             fa, fb, err = fn(r, ma)[0], fn(r, mb)[0], errF[monotone]
             at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
-            inside = (np.sign(fa) * np.sign(fb) < 0) & ~at_a & ~at_b
+            inside = np.sign(fa) * np.sign(fb) < 0  # and an end within rounding of 0 is kept too
             out_row.append(r[inside])
             out_a.append(ma[inside])
             out_b.append(mb[inside])
