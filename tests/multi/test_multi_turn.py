@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from ddr_escape.multi import MultiGame
+from ddr_escape.multi import roots as R
 from ddr_escape.multi import turn as T
 from ddr_escape.multi.bounds import plan_times
 
@@ -79,7 +80,7 @@ def test_every_sign_change_on_a_dense_grid_has_a_root(regions):
     ]
     found_any = 0
     for fn, f, prob, maj in cases:
-        rr, x, ur, _, _ = T.isolate_roots(fn, maj, 0.0, np.pi / 2)
+        rr, x, ur, _, _ = R.isolate_roots(fn, maj, 0.0, np.pi / 2)
         assert ur.size == 0  # no undecided cell on these states
         F = on_grid(f, prob)[0]
         change = np.nonzero(np.sign(F[1:]) * np.sign(F[:-1]) < 0)
@@ -111,7 +112,7 @@ def test_isolate_roots_finds_known_roots_to_rounding():
 
     # |m - r| <= π/2 on [0, π/2]: |F|_abs <= 4, |F'|_abs <= 3 (π/2)² < 8, |F''| <= 6 π/2 < 10
     maj = (np.full(2, 4.0), np.full(2, 8.0), np.full(2, 10.0))
-    rr, x, ur, _, _ = T.isolate_roots(fn, maj, 0.0, np.pi / 2)
+    rr, x, ur, _, _ = R.isolate_roots(fn, maj, 0.0, np.pi / 2)
     assert ur.size == 0
     for row in range(2):
         gap = np.abs(x[rr == row][:, None] - roots[row][None, :])

@@ -22,8 +22,8 @@ T at (or arbitrarily close to) one of
   root of the resultant ``Res_jk = P² - 4 Q R`` of f_j and f_k, with
   P = A_j C_k - A_k C_j, Q = A_j B_k - A_k B_j, R = B_j C_k - B_k C_j.
 
-Both are analytic in m. :func:`best_turn` isolates every root of every one
-of them on [0, π/2] by certified subdivision: on a cell of centre c and
+Both are analytic in m. :func:`best_turn` isolates every root of every one of
+them on [0, π/2] by certified subdivision (:func:`.roots.isolate_roots`): on a cell of centre c and
 half-width h, with a bound M2 >= |F''| over the branch (majorants of the
 coefficients, computed per state), Taylor's theorem gives
 
@@ -35,8 +35,13 @@ otherwise the cell is halved. Each bracketed root is solved to rounding by a
 safeguarded Newton iteration. Rounding is accounted for by the a-priori bound
 64 ε |F|_abs, |F|_abs being F evaluated with every term's absolute value
 (Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1). A cell still
-undecided at width π / 2^(_MAX_DEPTH + 4) (a double root, in practice never)
-gives its centre and ends as candidates.
+undecided at width π / 2^41 (36 halvings of the 16 initial cells: a double
+root, not met in the tests) gives its centre and ends as candidates.
+
+Certified pruning drops the cells that cannot beat the best plan known so far:
+T >= w m0 + hi_i(a_i(m0), min p_i·u) on a cell [m0, m1] for every region i that
+holds the robot (:func:`_lower_bound`), and g_k cannot be stationary where p_k·u
+does not fall.
 
 Angles are the paper's: clockwise from the robot's initial heading +y.
 """
@@ -47,7 +52,10 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BRANCH_DIRECTIONS", "BRANCH_SIGNS", "best_turn", "isolate_roots"]
+from .roots import CELLS as _CELLS
+from .roots import isolate_roots
+
+__all__ = ["BRANCH_DIRECTIONS", "BRANCH_SIGNS", "best_turn"]
 
 BRANCH_SIGNS = np.array([1.0, -1.0, 1.0, -1.0])
 """Sign of the turn α on each of the four branches."""
@@ -56,11 +64,7 @@ BRANCH_DIRECTIONS = np.array([1.0, 1.0, -1.0, -1.0])
 
 _HALF_PI = 0.5 * np.pi
 _EPS = np.finfo(float).eps
-_ROUND = 64 * _EPS  # a-priori rounding bound, relative to the absolute-value evaluation
-_CELLS = 16  # initial cells per branch and function
-_MAX_DEPTH = 36  # halvings before a cell is given up as undecided
-_NEWTON = 120  # at most this many safeguarded Newton / bisection steps per root
-# Offsets (in units of 2^-52 rad) at which T is evaluated around an event: at a touch
+# Offsets (multiples of 2^-52 rad) at which T is evaluated around an event: at a touch
 # lo_j = hi_k T jumps, and its infimum is the limit from the side where the window opens.
 _EVENT_OFFSETS = np.array([0.0, -4.0, 4.0, -64.0, 64.0, -1024.0, 1024.0, -16384.0, 16384.0]) * _EPS
 
@@ -232,126 +236,6 @@ def _resultant_majorants(c: dict[str, np.ndarray], vr: float):
     m2 = (2 * mp[1] * mp[1] + 2 * mp[0] * mp[2]
           + 4 * (mq[2] * mr0 + 2 * mq[1] * mr1 + mq[0] * mr2))
     return m0, m1, m2
-
-
-# -------------------------------------------------------------------- isolation
-def isolate_roots(fn, majorants, lo, hi, cells: int = _CELLS, keep=None):
-    """Every root of F on [lo, hi], bracketed and solved to rounding (vectorised).
-
-    Parameters
-    ----------
-    fn : callable
-        ``fn(rows, m)`` -> (F, F') at m for the problems ``rows`` (int array).
-    majorants : tuple of ndarray, shape (R,) each
-        (M0, M1, M2): bounds over [lo, hi] of F and F' evaluated with every term's
-        absolute value (their rounding errors are at most 64 ε M0 and 64 ε M1) and
-        of |F''|, for each of the R problems.
-    lo, hi : float
-        The interval (the same for every problem).
-    cells : int
-        Initial cells.
-    keep : ndarray of bool, shape (R * cells,), optional
-        False for the initial cells in which no root can matter (the caller's
-        certified pruning); they are dropped.
-
-    Returns
-    -------
-    roots_row, roots : ndarray
-        Problem index and abscissa of every root found (a root at a cell end may
-        appear twice).
-    undecided_row, undecided_lo, undecided_hi : ndarray
-        Cells still undecided after ``_MAX_DEPTH`` halvings (their ends and centre
-        are the caller's candidates).
-    """
-    m0, m1, m2 = majorants
-    R = m2.shape[0]
-    edges = np.linspace(lo, hi, cells + 1)
-    rows = np.repeat(np.arange(R), cells)
-    a = np.tile(edges[:-1], R)
-    b = np.tile(edges[1:], R)
-    out_row, out_a, out_b, out_fa, out_fb = [], [], [], [], []
-    exact_row, exact_x = [], []
-    und_row, und_a, und_b = [], [], []
-    if keep is not None:
-        rows, a, b = rows[keep], a[keep], b[keep]
-    for depth in range(_MAX_DEPTH + 1):
-        if rows.size == 0:
-            break
-        c = 0.5 * (a + b)
-        h = 0.5 * (b - a)
-        F, F1 = fn(rows, c)
-        M, errF, errF1 = m2[rows], _ROUND * m0[rows], _ROUND * m1[rows]
-        aF1 = np.abs(F1)
-        excluded = np.abs(F) > (aF1 + errF1) * h + 0.5 * M * h * h + errF
-        monotone = ~excluded & (aF1 > M * h + errF1)
-        if monotone.any():
-            r, ma, mb = rows[monotone], a[monotone], b[monotone]
-            fa, fb, err = fn(r, ma)[0], fn(r, mb)[0], errF[monotone]
-            at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
-            inside = np.sign(fa) * np.sign(fb) < 0  # and an end within rounding of 0 is kept too
-            out_row.append(r[inside])
-            out_a.append(ma[inside])
-            out_b.append(mb[inside])
-            out_fa.append(fa[inside])
-            out_fb.append(fb[inside])
-            exact_row += [r[at_a], r[at_b]]
-            exact_x += [ma[at_a], mb[at_b]]
-        split = ~excluded & ~monotone
-        if depth == _MAX_DEPTH:
-            und_row.append(rows[split])
-            und_a.append(a[split])
-            und_b.append(b[split])
-            break
-        rows = np.concatenate([rows[split], rows[split]])
-        a, b = np.concatenate([a[split], c[split]]), np.concatenate([c[split], b[split]])
-    cat = np.concatenate
-    br, ba, bb, bfa, bfb = (
-        cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa, out_fb))
-    br = br.astype(np.intp)
-    x = _solve(fn, br, ba, bb, bfa, bfb)
-    roots_row = cat([br] + exact_row).astype(np.intp) if exact_row else br
-    roots = cat([x] + exact_x) if exact_x else x
-    if und_row:
-        return roots_row, roots, cat(und_row).astype(np.intp), cat(und_a), cat(und_b)
-    empty = np.zeros(0)
-    return roots_row, roots, empty.astype(np.intp), empty, empty
-
-
-def _solve(fn, rows, a, b, fa, fb):
-    """Safeguarded Newton on brackets [a, b] with a sign change (F(a) = fa, F(b) = fb).
-
-    Newton steps while they stay inside the bracket, Illinois (regula falsi with
-    the stale end's value halved) otherwise; each evaluation's sign moves one end,
-    and a converged Newton step is pushed 4 ulp past the root so that the other
-    end follows. It stops where F is exactly 0 or the bracket is 16 ulp wide: the
-    root to rounding.
-    """
-    x = 0.5 * (a + b)
-    active = np.arange(rows.size)
-    for _ in range(_NEWTON):
-        if active.size == 0:
-            break
-        xa, aa, ba, fa_, fb_ = x[active], a[active], b[active], fa[active], fb[active]
-        F, F1 = fn(rows[active], xa)
-        left = np.sign(F) == np.sign(fa_)  # the root lies right of xa
-        # Illinois: the end that stays keeps half its value
-        fa_, fb_ = np.where(left, F, 0.5 * fa_), np.where(left, 0.5 * fb_, F)
-        aa, ba = np.where(left, xa, aa), np.where(left, ba, xa)
-        ulp = _EPS * np.maximum(np.maximum(np.abs(aa), np.abs(ba)), 1e-300)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = xa - F / F1
-            falsi = (aa * fb_ - ba * fa_) / (fb_ - fa_)
-        # a converged step is pushed 4 ulp past the root, so that the bracket closes
-        push = np.abs(step - xa) < 4 * ulp
-        step = np.where(push, xa + np.where(step >= xa, 4.0, -4.0) * ulp, step)
-        mid = 0.5 * (aa + ba)
-        falsi = np.where(np.isfinite(falsi) & (falsi > aa) & (falsi < ba), falsi, mid)
-        new = np.where(np.isfinite(step) & (step > aa) & (step < ba), step, falsi)
-        done = (F == 0) | ((ba - aa) <= 16 * ulp)
-        x[active] = np.where(F == 0, xa, np.where(done, mid, new))
-        a[active], b[active], fa[active], fb[active] = aa, ba, fa_, fb_
-        active = active[~done]
-    return x
 
 
 # -------------------------------------------------------------------- pruning

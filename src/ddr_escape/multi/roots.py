@@ -1,0 +1,151 @@
+"""Certified isolation of every root of a smooth function on an interval, vectorised.
+
+:func:`isolate_roots` serves the exact optimisation of the upper bound's turn
+(:mod:`.turn`, docs/multi.md "How the bound is optimised"). For each of many
+problems it takes F and F' at any points and three bounds over the interval:
+M0 and M1 for F and F' evaluated with every term's absolute value, and
+M2 >= |F''|. On a cell of centre c and half-width h, Taylor's theorem gives
+
+* no root if |F(c)| > (|F'(c)| + ε₁) h + M2 h² / 2 + ε₀;
+* F strictly monotone (one root or none, decided by the signs at the ends) if
+  |F'(c)| > M2 h + ε₁;
+
+otherwise the cell is halved. ε₀ = 64 ε M0 and ε₁ = 64 ε M1 bound the rounding
+errors (the a-priori bound of Higham, *Accuracy and Stability of Numerical
+Algorithms*, §3.1). Each bracket is then solved to a 16-ulp bracket by
+safeguarded Newton (:func:`_solve`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CELLS", "MAX_DEPTH", "isolate_roots"]
+
+CELLS = 16
+"""Initial cells of the interval."""
+MAX_DEPTH = 36
+"""Halvings before a cell is given up as undecided (then its ends and centre are candidates)."""
+
+_EPS = np.finfo(float).eps
+_ROUND = 64 * _EPS  # a-priori rounding bound, relative to the absolute-value evaluation
+_NEWTON = 120  # at most this many safeguarded Newton / Illinois steps per root
+
+
+def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
+    """Every root of F on [lo, hi], bracketed and solved to rounding (vectorised).
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(rows, m)`` -> (F, F') at m for the problems ``rows`` (int array).
+    majorants : tuple of ndarray, shape (R,) each
+        (M0, M1, M2): bounds over [lo, hi] of F and F' evaluated with every term's
+        absolute value (their rounding errors are at most 64 ε M0 and 64 ε M1) and
+        of |F''|, for each of the R problems.
+    lo, hi : float
+        The interval (the same for every problem).
+    cells : int
+        Initial cells.
+    keep : ndarray of bool, shape (R * cells,), optional
+        False for the initial cells in which no root can matter (the caller's
+        certified pruning); they are dropped.
+
+    Returns
+    -------
+    roots_row, roots : ndarray
+        Problem index and abscissa of every root found (a root at a cell end may
+        appear twice).
+    undecided_row, undecided_lo, undecided_hi : ndarray
+        Cells still undecided after ``MAX_DEPTH`` halvings (their ends and centre
+        are the caller's candidates).
+    """
+    m0, m1, m2 = majorants
+    R = m2.shape[0]
+    edges = np.linspace(lo, hi, cells + 1)
+    rows = np.repeat(np.arange(R), cells)
+    a = np.tile(edges[:-1], R)
+    b = np.tile(edges[1:], R)
+    out_row, out_a, out_b, out_fa, out_fb = [], [], [], [], []
+    exact_row, exact_x = [], []
+    und_row, und_a, und_b = [], [], []
+    if keep is not None:
+        rows, a, b = rows[keep], a[keep], b[keep]
+    for depth in range(MAX_DEPTH + 1):
+        if rows.size == 0:
+            break
+        c = 0.5 * (a + b)
+        h = 0.5 * (b - a)
+        F, F1 = fn(rows, c)
+        M, errF, errF1 = m2[rows], _ROUND * m0[rows], _ROUND * m1[rows]
+        aF1 = np.abs(F1)
+        excluded = np.abs(F) > (aF1 + errF1) * h + 0.5 * M * h * h + errF
+        monotone = ~excluded & (aF1 > M * h + errF1)
+        if monotone.any():
+            r, ma, mb = rows[monotone], a[monotone], b[monotone]
+            fa, fb, err = fn(r, ma)[0], fn(r, mb)[0], errF[monotone]
+            at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
+            inside = np.sign(fa) * np.sign(fb) < 0  # and an end within rounding of 0 is kept too
+            out_row.append(r[inside])
+            out_a.append(ma[inside])
+            out_b.append(mb[inside])
+            out_fa.append(fa[inside])
+            out_fb.append(fb[inside])
+            exact_row += [r[at_a], r[at_b]]
+            exact_x += [ma[at_a], mb[at_b]]
+        split = ~excluded & ~monotone
+        if depth == MAX_DEPTH:
+            und_row.append(rows[split])
+            und_a.append(a[split])
+            und_b.append(b[split])
+            break
+        rows = np.concatenate([rows[split], rows[split]])
+        a, b = np.concatenate([a[split], c[split]]), np.concatenate([c[split], b[split]])
+    cat = np.concatenate
+    br, ba, bb, bfa, bfb = (
+        cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa, out_fb))
+    br = br.astype(np.intp)
+    x = _solve(fn, br, ba, bb, bfa, bfb)
+    roots_row = cat([br] + exact_row).astype(np.intp) if exact_row else br
+    roots = cat([x] + exact_x) if exact_x else x
+    if und_row:
+        return roots_row, roots, cat(und_row).astype(np.intp), cat(und_a), cat(und_b)
+    empty = np.zeros(0)
+    return roots_row, roots, empty.astype(np.intp), empty, empty
+
+
+def _solve(fn, rows, a, b, fa, fb):
+    """Safeguarded Newton on brackets [a, b] with a sign change (F(a) = fa, F(b) = fb).
+
+    Newton steps while they stay inside the bracket, Illinois (regula falsi with
+    the stale end's value halved) otherwise; each evaluation's sign moves one end,
+    and a converged Newton step is pushed 4 ulp past the root so that the other
+    end follows. It stops where F is exactly 0 or the bracket is 16 ulp wide: the
+    root to rounding.
+    """
+    x = 0.5 * (a + b)
+    active = np.arange(rows.size)
+    for _ in range(_NEWTON):
+        if active.size == 0:
+            break
+        xa, aa, ba, fa_, fb_ = x[active], a[active], b[active], fa[active], fb[active]
+        F, F1 = fn(rows[active], xa)
+        left = np.sign(F) == np.sign(fa_)  # the root lies right of xa
+        # Illinois: the end that stays keeps half its value
+        fa_, fb_ = np.where(left, F, 0.5 * fa_), np.where(left, 0.5 * fb_, F)
+        aa, ba = np.where(left, xa, aa), np.where(left, ba, xa)
+        ulp = _EPS * np.maximum(np.maximum(np.abs(aa), np.abs(ba)), 1e-300)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = xa - F / F1
+            falsi = (aa * fb_ - ba * fa_) / (fb_ - fa_)
+        # a converged step is pushed 4 ulp past the root, so that the bracket closes
+        push = np.abs(step - xa) < 4 * ulp
+        step = np.where(push, xa + np.where(step >= xa, 4.0, -4.0) * ulp, step)
+        mid = 0.5 * (aa + ba)
+        falsi = np.where(np.isfinite(falsi) & (falsi > aa) & (falsi < ba), falsi, mid)
+        new = np.where(np.isfinite(step) & (step > aa) & (step < ba), step, falsi)
+        done = (F == 0) | ((ba - aa) <= 16 * ulp)
+        x[active] = np.where(F == 0, xa, np.where(done, mid, new))
+        a[active], b[active], fa[active], fb[active] = aa, ba, fa_, fb_
+        active = active[~done]
+    return x
