@@ -36,7 +36,8 @@ safeguarded Newton iteration. Rounding is accounted for by the a-priori bound
 64 ε |F|_abs, |F|_abs being F evaluated with every term's absolute value
 (Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1). A cell still
 undecided at width π / 2^41 (36 halvings of the 16 initial cells: a double
-root, not met in the tests) gives its centre and ends as candidates.
+root or two roots closer than that; 35 cells in 10^5 random N = 3 states) gives
+its centre and ends as candidates.
 
 Certified pruning drops the cells that cannot beat the best plan known so far:
 T >= w m0 + hi_i(a_i(m0), min p_i·u) on a cell [m0, m1] for every region i that
