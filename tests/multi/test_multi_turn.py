@@ -129,7 +129,7 @@ def test_the_pruning_bound_never_exceeds_the_escape_time_in_its_cell(regions):
     mg, c, cf, _, _ = problems(regions, 3)
     held = cf.p2 <= cf.r * cf.r
     edges = np.linspace(0.0, np.pi / 2, 17)
-    lb = T._lower_bound(cf, held, edges)  # (S, 4, 16)
+    lb = T._lower_bound(cf, held, T._exit_bound(cf, edges), edges)  # (S, 4, 16)
     m = np.linspace(0.0, np.pi / 2, 1601)
     cell = np.minimum(np.searchsorted(edges, m, side="right") - 1, 15)
     for q in range(4):
@@ -138,3 +138,32 @@ def test_the_pruning_bound_never_exceeds_the_escape_time_in_its_cell(regions):
         assert np.all(lb[:, q, cell] <= t * (1 + 1e-12))
         # and it is not vacuous: it is at least the turning time of the cell's start
         assert np.all(lb[:, q, :] >= mg.half_axle / mg.evader_speed * edges[:-1])
+
+
+@pytest.mark.parametrize("regions", GAMES)
+def test_the_interval_bounds_hold_inside_their_cells(regions):
+    """_exit_bound <= hi_i(m) and _first_point_bound <= min(I_i(m) ∩ [0, ∞)) on every cell."""
+    mg, c, cf, _, _ = problems(regions, 4)
+    edges = np.linspace(0.0, np.pi / 2, 17)
+    exits, first = T._exit_bound(cf, edges), T._first_point_bound(cf, edges)
+    m = np.linspace(0.0, np.pi / 2, 1601)
+    cell = np.minimum(np.searchsorted(edges, m, side="right") - 1, 15)
+    checked = 0
+    for q in range(4):
+        for i in range(2):
+            # the interval of f_i at each turn, directly from the quadratic
+            u = T.BRANCH_DIRECTIONS[q] * np.stack([T.BRANCH_SIGNS[q] * np.sin(m), np.cos(m)])
+            a = mg.radii[i] + mg.speeds[i] * mg.half_axle / mg.evader_speed * m
+            B = mg.evader_speed * (c[:, i, 0, None] * u[0] + c[:, i, 1, None] * u[1])
+            B = B + a * mg.speeds[i]
+            C = np.sum(c[:, i] ** 2, axis=-1)[:, None] - a * a
+            A = mg.evader_speed ** 2 - mg.speeds[i] ** 2
+            D = B * B - A * C
+            ok = D >= 0
+            hi = (B + np.sqrt(np.maximum(D, 0))) / A
+            lo = (B - np.sqrt(np.maximum(D, 0))) / A
+            live = ok & (hi >= 0)
+            assert np.all((exits[:, q, i, cell] <= hi * (1 + 1e-12) + 1e-12)[live])
+            assert np.all((first[:, q, i, cell] <= np.maximum(lo, 0) * (1 + 1e-12) + 1e-12)[live])
+            checked += live.sum()
+    assert checked > 1000

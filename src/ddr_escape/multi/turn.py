@@ -240,33 +240,69 @@ def _resultant_majorants(c: dict[str, np.ndarray], vr: float):
 
 
 # -------------------------------------------------------------------- pruning
-def _lower_bound(cf: _Branches, held: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """A certified lower bound of T on each cell between ``edges``, shape (S, 4, cells).
+def _exit_bound(cf: _Branches, edges: np.ndarray) -> np.ndarray:
+    """A lower bound of each region's exit hi_i(m) over each cell, shape (S, 4, N, cells).
 
-    A region i that holds the robot (|p_i| <= r_i) has C_i <= 0 for every turn, so
-    its interval contains σ = 0 and T >= τ + hi_i. hi_i grows with a_i and with
-    p_i·u (docs/multi.md), so on the cell [m0, m1]
-    T >= w m0 + hi_i(a_i(m0), min over the cell of p_i·u).
+    For σ >= 0, f_i falls as a_i or p_i·u grows (docs/multi.md), so on the cell
+    [m0, m1] the set {σ >= 0 : f_i <= 0} contains the one for a_i(m0) and the
+    smallest p_i·u of the cell, and hi_i(m) >= hi_i(a_i(m0), min p_i·u). 0 where
+    that smallest set is empty.
     """
     m0, m1 = edges[:-1], edges[1:]
     sin, cos = np.sin(edges), np.cos(edges)
-    lb = np.broadcast_to(cf.w * m0, cf.b1.shape[:2] + m0.shape).copy()
-    for i in range(cf.A.size):
-        b1, b2 = cf.b1[:, :, i, None], cf.b2[:, :, i, None]
-        vr_pu = b1 * sin + b2 * cos
-        vr_pu = np.minimum(vr_pu[..., :-1], vr_pu[..., 1:])
-        turn = np.arctan2(-b1, -b2)  # where p·u is smallest: -|p|
-        hyp = cf.vr * np.sqrt(cf.p2[:, None, i, None])
-        vr_pu = np.where((turn >= m0) & (turn <= m1), -hyp, vr_pu)
-        a = cf.r[i] + cf.kappa[i] * m0
-        B = vr_pu + a * cf.V[i]
-        C = np.minimum(cf.p2[:, None, i, None] - a * a, 0.0)
-        root = np.sqrt(B * B - cf.A[i] * C)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hi = np.where(B >= 0, (B + root) / cf.A[i], -C / (root - B))
-        hi = np.nan_to_num(hi, nan=0.0)
-        np.maximum(lb, np.where(held[:, None, i, None], cf.w * m0 + hi, lb), out=lb)
-    return lb
+    vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)
+    vr_pu = np.minimum(vr_pu[..., :-1], vr_pu[..., 1:])
+    turn = np.arctan2(-cf.b1, -cf.b2)[..., None]  # where p·u is smallest: -|p|
+    hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
+    vr_pu = np.where((turn >= m0) & (turn <= m1), -hyp, vr_pu)
+    a = cf.r[:, None] + cf.kappa[:, None] * m0  # (N, cells)
+    B = vr_pu + a * cf.V[:, None]
+    C = cf.p2[:, None, :, None] - a * a
+    A = cf.A[:, None]
+    D = B * B - A * C
+    root = np.sqrt(np.maximum(D, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
+    return np.where(D < 0, 0.0, np.maximum(np.nan_to_num(hi, nan=0.0), 0.0))
+
+
+def _lower_bound(cf: _Branches, held: np.ndarray, exits: np.ndarray, edges) -> np.ndarray:
+    """A certified lower bound of T on each cell, shape (S, 4, cells).
+
+    A region i that holds the robot (|p_i| <= r_i) has C_i <= 0 for every turn, so
+    its interval contains σ = 0 and T >= τ + hi_i >= w m0 + ``exits[..., i, :]``.
+    """
+    bound = np.where(held[:, None, :, None], exits, 0.0).max(axis=2)
+    return cf.w * edges[:-1] + bound
+
+
+def _first_point_bound(cf: _Branches, edges: np.ndarray) -> np.ndarray:
+    """A lower bound of min(I_i(m) ∩ [0, ∞)) over each cell, shape (S, 4, N, cells).
+
+    For σ >= 0, f_i falls as a_i or p_i·u grows, so the set {σ >= 0 : f_i <= 0}
+    only grows with them. With a_i(m1) and the largest p_i·u of the cell it
+    contains the interval of every m of the cell: its first point bounds theirs.
+    inf where that set is empty (no interval, or one in the past, anywhere in the
+    cell).
+    """
+    m0, m1 = edges[:-1], edges[1:]
+    sin, cos = np.sin(edges), np.cos(edges)
+    vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)
+    vr_pu = np.maximum(vr_pu[..., :-1], vr_pu[..., 1:])
+    turn = np.arctan2(cf.b1, cf.b2)[..., None]  # where p·u is largest: +|p|
+    hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
+    vr_pu = np.where((turn >= m0) & (turn <= m1), hyp, vr_pu)
+    a = cf.r[:, None] + cf.kappa[:, None] * m1  # (N, cells)
+    B = vr_pu + a * cf.V[:, None]
+    C = cf.p2[:, None, :, None] - a * a
+    A = cf.A[:, None]
+    D = B * B - A * C
+    root = np.sqrt(np.maximum(D, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
+        lo = np.where(B + root > 0, C / (B + root), -np.inf)
+    first = np.maximum(np.nan_to_num(lo, nan=0.0, neginf=0.0), 0.0)
+    return np.where((D < 0) | (hi < 0), np.inf, first)
 
 
 # -------------------------------------------------------------------- the optimum
@@ -331,7 +367,8 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
     k = np.argmin(T, axis=1)
     time[:], turn[:], direction[:] = T[np.arange(S), k], grid_turn[k], grid_dir[k]
     np.minimum(bar, time, out=bar)
-    lb = _lower_bound(cf, held, edges) * (1 - 1e-12)  # (S, 4, cells), rounding margin
+    exits = _exit_bound(cf, edges)  # (S, 4, N, cells)
+    lb = _lower_bound(cf, held, exits, edges) * (1 - 1e-12)  # (S, 4, cells), rounding margin
 
     def pruner(s_idx, q_idx):
         """Keep the initial cells whose lower bound does not exceed the best time yet."""
@@ -348,10 +385,12 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
     slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
     margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
     falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
+    # a stationary point of g_k only matters where k binds, and there T = g_k
+    own = (cf.w * edges[:-1] + exits[s_idx, q_idx, k_idx]) * (1 - 1e-12) <= bar[s_idx, None]
     rr, x, ur, ua, ub = isolate_roots(
         lambda rows, m: _stationary(_take(stat, rows), cf.w, m),
         _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI,
-        keep=pruner(s_idx, q_idx) & falling.ravel(),
+        keep=(pruner(s_idx, q_idx) & falling.ravel() & own.ravel()),
     )
     offer(np.concatenate([s_idx[rr]] + [s_idx[ur]] * 3),
           np.concatenate([q_idx[rr]] + [q_idx[ur]] * 3),
@@ -370,10 +409,17 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
             k_ev.append(np.full(live.sum(), k))
     if s_ev:
         s_idx, q_idx = np.concatenate(s_ev), np.concatenate(q_ev)
-        pair = _pair(cf, s_idx, q_idx, np.concatenate(j_ev), np.concatenate(k_ev))
+        j_idx, k_idx = np.concatenate(j_ev), np.concatenate(k_ev)
+        pair = _pair(cf, s_idx, q_idx, j_idx, k_idx)
+        # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and σ_e
+        # lies in both intervals (docs/multi.md, "Pruning")
+        first = _first_point_bound(cf, edges)
+        sigma = np.maximum(first[s_idx, q_idx, j_idx], first[s_idx, q_idx, k_idx])
+        reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
         rr, x, ur, ua, ub = isolate_roots(
             lambda rows, m: _resultant(_take(pair, rows), m),
-            _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI, keep=pruner(s_idx, q_idx),
+            _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI,
+            keep=pruner(s_idx, q_idx) & reach.ravel(),
         )
         n_off = _EVENT_OFFSETS.size
         offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
