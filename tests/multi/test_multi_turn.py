@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.multi import MultiGame
+from ddr_escape.multi import MultiGame, pruning
 from ddr_escape.multi import roots as R
 from ddr_escape.multi import turn as T
 from ddr_escape.multi.bounds import plan_times
@@ -129,7 +129,7 @@ def test_the_pruning_bound_never_exceeds_the_escape_time_in_its_cell(regions):
     mg, c, cf, _, _ = problems(regions, 3)
     held = cf.p2 <= cf.r * cf.r
     edges = np.linspace(0.0, np.pi / 2, 17)
-    lb = T._lower_bound(cf, held, T._exit_bound(cf, edges), edges)  # (S, 4, 16)
+    lb = pruning.lower_bound(cf, held, pruning.exit_bound(cf, edges), edges)  # (S, 4, 16)
     m = np.linspace(0.0, np.pi / 2, 1601)
     cell = np.minimum(np.searchsorted(edges, m, side="right") - 1, 15)
     for q in range(4):
@@ -142,10 +142,10 @@ def test_the_pruning_bound_never_exceeds_the_escape_time_in_its_cell(regions):
 
 @pytest.mark.parametrize("regions", GAMES)
 def test_the_interval_bounds_hold_inside_their_cells(regions):
-    """_exit_bound <= hi_i(m) and _first_point_bound <= min(I_i(m) ∩ [0, ∞)) on every cell."""
+    """exit_bound <= hi_i(m) and first_point_bound <= min(I_i(m) ∩ [0, ∞)) on every cell."""
     mg, c, cf, _, _ = problems(regions, 4)
     edges = np.linspace(0.0, np.pi / 2, 17)
-    exits, first = T._exit_bound(cf, edges), T._first_point_bound(cf, edges)
+    exits, first = pruning.exit_bound(cf, edges), pruning.first_point_bound(cf, edges)
     m = np.linspace(0.0, np.pi / 2, 1601)
     cell = np.minimum(np.searchsorted(edges, m, side="right") - 1, 15)
     checked = 0

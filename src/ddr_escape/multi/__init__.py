@@ -6,8 +6,8 @@ least one of them; it escapes when it is outside all of them at once.
 
 * :mod:`.game`: :class:`MultiGame`, the validated parameters, and its bounds;
 * :mod:`.bounds`: the certified lower and upper bounds on the value, vectorised;
-* :mod:`.turn` and :mod:`.roots`: the exact optimisation of the upper bound's turn
-  (every candidate root bracketed by certified subdivision);
+* :mod:`.turn`, :mod:`.roots` and :mod:`.pruning`: the exact optimisation of the
+  upper bound's turn (every candidate root bracketed by certified subdivision);
 * :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
 * :mod:`.simulator`: closed-loop plays with exact motion between control updates;
 * :mod:`.hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;

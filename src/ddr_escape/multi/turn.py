@@ -41,7 +41,7 @@ its centre and ends as candidates.
 
 Certified pruning drops the cells that cannot beat the best plan known so far:
 T >= w m0 + hi_i(a_i(m0), min p_i·u) on a cell [m0, m1] for every region i that
-holds the robot (:func:`_lower_bound`), and g_k cannot be stationary where p_k·u
+holds the robot (:mod:`.pruning`), and g_k cannot be stationary where p_k·u
 does not fall.
 
 Angles are the paper's: clockwise from the robot's initial heading +y.
@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
 from .roots import isolate_roots
 
@@ -239,72 +240,6 @@ def _resultant_majorants(c: dict[str, np.ndarray], vr: float):
     return m0, m1, m2
 
 
-# -------------------------------------------------------------------- pruning
-def _exit_bound(cf: _Branches, edges: np.ndarray) -> np.ndarray:
-    """A lower bound of each region's exit hi_i(m) over each cell, shape (S, 4, N, cells).
-
-    For σ >= 0, f_i falls as a_i or p_i·u grows (docs/multi.md), so on the cell
-    [m0, m1] the set {σ >= 0 : f_i <= 0} contains the one for a_i(m0) and the
-    smallest p_i·u of the cell, and hi_i(m) >= hi_i(a_i(m0), min p_i·u). 0 where
-    that smallest set is empty.
-    """
-    m0, m1 = edges[:-1], edges[1:]
-    sin, cos = np.sin(edges), np.cos(edges)
-    vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)
-    vr_pu = np.minimum(vr_pu[..., :-1], vr_pu[..., 1:])
-    turn = np.arctan2(-cf.b1, -cf.b2)[..., None]  # where p·u is smallest: -|p|
-    hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
-    vr_pu = np.where((turn >= m0) & (turn <= m1), -hyp, vr_pu)
-    a = cf.r[:, None] + cf.kappa[:, None] * m0  # (N, cells)
-    B = vr_pu + a * cf.V[:, None]
-    C = cf.p2[:, None, :, None] - a * a
-    A = cf.A[:, None]
-    D = B * B - A * C
-    root = np.sqrt(np.maximum(D, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
-    return np.where(D < 0, 0.0, np.maximum(np.nan_to_num(hi, nan=0.0), 0.0))
-
-
-def _lower_bound(cf: _Branches, held: np.ndarray, exits: np.ndarray, edges) -> np.ndarray:
-    """A certified lower bound of T on each cell, shape (S, 4, cells).
-
-    A region i that holds the robot (|p_i| <= r_i) has C_i <= 0 for every turn, so
-    its interval contains σ = 0 and T >= τ + hi_i >= w m0 + ``exits[..., i, :]``.
-    """
-    bound = np.where(held[:, None, :, None], exits, 0.0).max(axis=2)
-    return cf.w * edges[:-1] + bound
-
-
-def _first_point_bound(cf: _Branches, edges: np.ndarray) -> np.ndarray:
-    """A lower bound of min(I_i(m) ∩ [0, ∞)) over each cell, shape (S, 4, N, cells).
-
-    For σ >= 0, f_i falls as a_i or p_i·u grows, so the set {σ >= 0 : f_i <= 0}
-    only grows with them. With a_i(m1) and the largest p_i·u of the cell it
-    contains the interval of every m of the cell: its first point bounds theirs.
-    inf where that set is empty (no interval, or one in the past, anywhere in the
-    cell).
-    """
-    m0, m1 = edges[:-1], edges[1:]
-    sin, cos = np.sin(edges), np.cos(edges)
-    vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)
-    vr_pu = np.maximum(vr_pu[..., :-1], vr_pu[..., 1:])
-    turn = np.arctan2(cf.b1, cf.b2)[..., None]  # where p·u is largest: +|p|
-    hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
-    vr_pu = np.where((turn >= m0) & (turn <= m1), hyp, vr_pu)
-    a = cf.r[:, None] + cf.kappa[:, None] * m1  # (N, cells)
-    B = vr_pu + a * cf.V[:, None]
-    C = cf.p2[:, None, :, None] - a * a
-    A = cf.A[:, None]
-    D = B * B - A * C
-    root = np.sqrt(np.maximum(D, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
-        lo = np.where(B + root > 0, C / (B + root), -np.inf)
-    first = np.maximum(np.nan_to_num(lo, nan=0.0, neginf=0.0), 0.0)
-    return np.where((D < 0) | (hi < 0), np.inf, first)
-
-
 # -------------------------------------------------------------------- the optimum
 def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
               best: np.ndarray | None = None):
@@ -367,8 +302,8 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
     k = np.argmin(T, axis=1)
     time[:], turn[:], direction[:] = T[np.arange(S), k], grid_turn[k], grid_dir[k]
     np.minimum(bar, time, out=bar)
-    exits = _exit_bound(cf, edges)  # (S, 4, N, cells)
-    lb = _lower_bound(cf, held, exits, edges) * (1 - 1e-12)  # (S, 4, cells), rounding margin
+    exits = exit_bound(cf, edges)  # (S, 4, N, cells)
+    lb = lower_bound(cf, held, exits, edges) * (1 - 1e-12)  # (S, 4, cells), rounding margin
 
     def pruner(s_idx, q_idx):
         """Keep the initial cells whose lower bound does not exceed the best time yet."""
@@ -413,7 +348,7 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         pair = _pair(cf, s_idx, q_idx, j_idx, k_idx)
         # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and σ_e
         # lies in both intervals (docs/multi.md, "Pruning")
-        first = _first_point_bound(cf, edges)
+        first = first_point_bound(cf, edges)
         sigma = np.maximum(first[s_idx, q_idx, j_idx], first[s_idx, q_idx, k_idx])
         reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
         rr, x, ur, ua, ub = isolate_roots(
