@@ -13,7 +13,7 @@ M2 >= |F''|. On a cell of centre c and half-width h, Taylor's theorem gives
 otherwise the cell is halved. ε₀ = 64 ε M0 and ε₁ = 64 ε M1 bound the rounding
 errors (the a-priori bound of Higham, *Accuracy and Stability of Numerical
 Algorithms*, §3.1). Each bracket is then solved to a 16-ulp bracket by
-safeguarded Newton (:func:`_solve`).
+safeguarded Newton (``_solve``).
 """
 
 from __future__ import annotations
