@@ -35,15 +35,19 @@ def exit_bound(cf: Any, edges: np.ndarray) -> np.ndarray:
     turn = np.arctan2(-cf.b1, -cf.b2)[..., None]  # where p·u is smallest: -|p|
     hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
     vr_pu = np.where((turn >= m0) & (turn <= m1), -hyp, vr_pu)
-    a = cf.r[:, None] + cf.kappa[:, None] * m0  # (N, cells)
+    A, B, C, D, root = _quadratic(cf, vr_pu, cf.r[:, None] + cf.kappa[:, None] * m0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
+    return np.where(D < 0, 0.0, np.maximum(np.nan_to_num(hi, nan=0.0), 0.0))
+
+
+def _quadratic(cf: Any, vr_pu: np.ndarray, a: np.ndarray):
+    """(A, B, C, D, √max(D, 0)) of A σ² − 2 B σ + C with a = r_i + V_i τ, shape (N, cells)."""
     B = vr_pu + a * cf.V[:, None]
     C = cf.p2[:, None, :, None] - a * a
     A = cf.A[:, None]
     D = B * B - A * C
-    root = np.sqrt(np.maximum(D, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
-    return np.where(D < 0, 0.0, np.maximum(np.nan_to_num(hi, nan=0.0), 0.0))
+    return A, B, C, D, np.sqrt(np.maximum(D, 0.0))
 
 
 def lower_bound(cf: Any, held: np.ndarray, exits: np.ndarray, edges) -> np.ndarray:
@@ -72,12 +76,7 @@ def first_point_bound(cf: Any, edges: np.ndarray) -> np.ndarray:
     turn = np.arctan2(cf.b1, cf.b2)[..., None]  # where p·u is largest: +|p|
     hyp = cf.vr * np.sqrt(cf.p2)[:, None, :, None]
     vr_pu = np.where((turn >= m0) & (turn <= m1), hyp, vr_pu)
-    a = cf.r[:, None] + cf.kappa[:, None] * m1  # (N, cells)
-    B = vr_pu + a * cf.V[:, None]
-    C = cf.p2[:, None, :, None] - a * a
-    A = cf.A[:, None]
-    D = B * B - A * C
-    root = np.sqrt(np.maximum(D, 0.0))
+    A, B, C, D, root = _quadratic(cf, vr_pu, cf.r[:, None] + cf.kappa[:, None] * m1)
     with np.errstate(divide="ignore", invalid="ignore"):
         hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
         lo = np.where(B + root > 0, C / (B + root), -np.inf)
