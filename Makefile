@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs,fast]'
-	$(BIN)/python -m ddr_escape.solution.compiled  # fill numba's cache once, not at first use
+	$(BIN)/ddr-escape kernel --build  # fill numba's cache once, not at first use
 	@touch $@ $(STAMP)
 
 $(DOCS_STAMP): $(BIN)/python pyproject.toml

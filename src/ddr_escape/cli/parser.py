@@ -28,6 +28,7 @@ COMMANDS: dict[str, str] = {
     "partition": "draw",
     "sweep": "study",
     "benchmark": "study",
+    "kernel": "kernel",
     "explore": "explore",
     "multi": "multi",
 }
@@ -357,6 +358,20 @@ def build_parser() -> argparse.ArgumentParser:
         help="best of N runs (default 3)",
     )
     p.set_defaults(command_module=COMMANDS["benchmark"])
+
+    p = _sub(
+        subparsers,
+        "kernel",
+        "say which value kernel runs; build the compiled one",
+        "Say which kernel computes the value: numpy, or the compiled one of the fast\n"
+        "extra (numba), as DDR_ESCAPE_KERNEL=auto|numpy|compiled chooses. With --build,\n"
+        "build the compiled kernel now and fill numba's cache, so that later processes\n"
+        "load it instead of compiling it.",
+        "  ddr-escape kernel\n  ddr-escape kernel --build\n",
+    )
+    p.add_argument("--build", action="store_true",
+                   help="build the compiled kernel (needs the fast extra)")
+    p.set_defaults(command_module=COMMANDS["kernel"])
 
     add_explore(subparsers, _sub).set_defaults(command_module=COMMANDS["explore"])
     add_multi(subparsers, _sub).set_defaults(command_module=COMMANDS["multi"])

@@ -18,8 +18,8 @@ the environment variable ``DDR_ESCAPE_KERNEL`` (:data:`~ddr_escape.model.policy.
     Always the compiled kernel, built in the foreground on first use; an error
     (``ValueError``) if numba is not installed.
 
-``python -m ddr_escape.solution.compiled`` builds the kernel and fills numba's cache
-(``make install`` runs it), so that later processes load it instead of compiling it.
+``ddr-escape kernel --build`` (:func:`build`) builds the kernel and fills numba's cache
+(``make test`` runs it), so that later processes load it instead of compiling it.
 numba is imported only here, and only when the kernel is built.
 """
 
@@ -41,6 +41,7 @@ from . import kernel
 
 __all__ = [
     "available",
+    "build",
     "fold_many",
     "play_one",
     "kernel_choice",
@@ -162,6 +163,23 @@ def _exercise(many: Any, one: Any, values: Any) -> None:
     many(x, y, r, 2.0, 0.6, 0.2, 0.7, None, np.empty(2), *out)
 
 
+def build() -> None:
+    """Build the compiled kernel now (or load it from numba's cache), whatever the choice.
+
+    Raises
+    ------
+    ValueError
+        If numba is not installed, or cannot build the kernel (the message says why).
+    """
+    if not available():
+        raise ValueError("numba is not installed: install the fast extra "
+                         "(pip install 'ddr-escape[fast]')")
+    try:
+        _compile()
+    except Exception as exc:
+        raise ValueError(f"numba could not build the compiled kernel: {_failure or exc}") from exc
+
+
 def _background() -> None:
     try:
         _compile()
@@ -241,11 +259,3 @@ def status() -> dict[str, object]:
         active = "compiled"
     return {"choice": choice, "active": active, "numba_installed": available(),
             "compiled_ready": ready, "failure": _failure}
-
-
-if __name__ == "__main__":  # python -m ddr_escape.solution.compiled: fill numba's cache
-    if not available():
-        print("numba is not installed: the numpy kernel will be used")
-    else:
-        _compile()
-        print("compiled kernel ready (numba's cache is filled)")

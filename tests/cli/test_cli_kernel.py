@@ -1,0 +1,44 @@
+"""``ddr-escape kernel``: the kernel status, and building the compiled kernel."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from in_process import run
+
+
+def test_kernel_says_which_kernel_runs(capsys):
+    code, out, err = run(capsys, "kernel")
+    assert code == 0 and err == ""
+    lines = dict(line.split(": ", 1) for line in out.splitlines())
+    assert lines["kernel asked for (DDR_ESCAPE_KERNEL)"] in ("auto", "numpy", "compiled")
+    assert lines["kernel running now"] in ("numpy", "compiled")
+    assert lines["numba installed (extra fast)"] in ("yes", "no")
+
+
+def test_kernel_build_makes_the_compiled_kernel_run(capsys):
+    pytest.importorskip("numba")  # the fast extra; make test installs it
+    code, out, _ = run(capsys, "kernel", "--build")
+    assert code == 0
+    assert "kernel running now: compiled" in out
+    assert "compiled kernel built or loaded from numba's cache in" in out
+
+
+def test_kernel_build_without_numba_is_one_line_and_exit_2():
+    hide = ("import importlib.abc, sys\n"
+            "class H(importlib.abc.MetaPathFinder):\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name.split('.')[0] == 'numba':\n"
+            "            raise ModuleNotFoundError(name)\n"
+            "sys.meta_path.insert(0, H())\n"
+            "from ddr_escape.cli import main\n"
+            "raise SystemExit(main(['kernel', '--build']))\n")
+    proc = subprocess.run([sys.executable, "-c", hide], capture_output=True, text=True,
+                          timeout=120, env=dict(os.environ))
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "numba is not installed" in proc.stderr
+    assert "Traceback" not in proc.stderr
