@@ -108,8 +108,11 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
 
     A Newton step that leaves the bracket is replaced by bisection; the iteration
     stops once a step is below NEWTON_ULPS ulps of s, and returns that iterate's own T
-    and τ_s. Where the bracket holds no sign change the iterate ends at the end where
-    the root lies beyond (the state is on the edge of the rotation region).
+    and τ_s, or takes a step that quadratic convergence shows to be the last
+    (NEWTON_ACCEPT_RATIO, NEWTON_ACCEPT_TOL; docs/paper-notes.md, gap 10) and carries T
+    and τ_s to it to first order. Where the bracket holds no sign change the iterate
+    ends at the end where the root lies beyond (the state is on the edge of the
+    rotation region).
     """
     evals = 0
     if r >= 1.0:
