@@ -98,34 +98,19 @@ def rotation_residual(s, r, beta, game: GameParameters):
     """G(s) for a folded state r (sin β, cos β); zero where the rotation trajectory of s passes.
 
     ``s`` in rad, ``r`` in m, ``beta`` in rad (clockwise from +y); arrays broadcast.
+    G is in m: b times the unit-game residual of
+    :func:`ddr_escape.solution.kernel.residual`.
     """
-    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
-    cs, sn = np.cos(s), np.sin(s)
-    q = np.minimum(b * cs / r, 1.0)
-    tau_s = b * cs / (vr * sn)
-    big_r = game.detection_radius - tau_s * (vr * cs - vd)
-    rot_time = (beta - np.arcsin(q) - s) / k
-    return r * np.sqrt(1.0 - q * q) - big_r - vd * rot_time
+    return rotation_residual_and_slope(s, r, beta, game)[0]
 
 
 def rotation_residual_and_slope(s, r, beta, game: GameParameters):
     """G(s) (m) and dG/ds (m/rad); see :func:`rotation_residual`."""
-    b, vd, vr, k = game.half_axle, game.pursuer_speed, game.evader_speed, game.turn_rate
-    cs, sn = np.cos(s), np.sin(s)
-    q = np.minimum(b * cs / r, 1.0)
-    root = np.sqrt(1.0 - q * q)
-    tau_s = b * cs / (vr * sn)
-    big_r = game.detection_radius - tau_s * (vr * cs - vd)
-    rot_time = (beta - np.arcsin(q) - s) / k
-    g = r * root - big_r - vd * rot_time
+    b, unit = game.half_axle, unit_game(game)
+    s, r, beta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (s, r, beta)))
     with np.errstate(divide="ignore", invalid="ignore"):
-        lean = b * sn / (r * root)  # -dq/ds / sqrt(1 - q²)
-        slope = (
-            q * b * sn / root
-            - b * (cs * (1.0 + sn * sn) - game.rho_v) / (sn * sn)
-            - vd * (lean - 1.0) / k
-        )
-    return g, slope
+        g, slope = _residual_unit(s, r / b, beta, unit.detection_radius, unit.pursuer_speed)[:2]
+    return b * g, b * slope
 
 
 def rotation_bracket(game: GameParameters, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
