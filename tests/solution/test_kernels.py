@@ -230,7 +230,8 @@ def test_without_numba_the_numpy_kernel_serves_and_says_so():
         g = Game(1.0, 0.6, 1.0, 2.0)
         rng = np.random.default_rng(0)
         x, y = rng.uniform(-2, 2, 400_000), rng.uniform(-2, 2, 400_000)
-        v = g.value(x, y)   # more than WARM_STATES: auto would build, but cannot
+        v = g.value(x, y)
+        assert compiled.warm() is False  # auto would build it now, but cannot
         print(compiled.status()["active"], compiled.available(), round(float(np.nanmean(v)), 9))
         with compiled.use("compiled"):
             try:

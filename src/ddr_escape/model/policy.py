@@ -44,6 +44,7 @@ __all__ = [
     "NEWTON_ULPS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
+    "WARM_ONE_STATE",
     "WARM_STATES",
     "WORKER_THREADS",
 ]
@@ -127,9 +128,14 @@ KERNEL_ENV = "DDR_ESCAPE_KERNEL"
 :mod:`ddr_escape.solution.compiled`)."""
 KERNEL_CHOICES: tuple[str, ...] = ("auto", "numpy", "compiled")
 """Its values: the compiled kernel once ready (default), always numpy, always compiled."""
-WARM_STATES = 1 << 18
-"""In ``auto``, the compiled kernel is built in the background once a process has asked
-for this many states (262,144: about 50 ms of numpy work), so that one-shot commands
-never pay for the build."""
+WARM_STATES = 1 << 23
+"""In ``auto``, the compiled kernel is built in the background once a process has done
+this much numpy work: 8,388,608 states (a one-state call counts as
+:data:`WARM_ONE_STATE` states). That is about 0.5 s, what loading the compiled kernel
+from numba's cache costs: the rule of ski rental, which never pays more than twice the
+best choice made in hindsight, and lets a one-shot command finish on numpy alone."""
+WARM_ONE_STATE = 100
+"""What one single-state call counts toward :data:`WARM_STATES` (it costs about as much
+as 100 states of an array call)."""
 WORKER_THREADS = 8
 """Most threads of the persistent pool that solves large inputs in chunks."""

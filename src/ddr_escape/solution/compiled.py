@@ -7,11 +7,11 @@ of :func:`ddr_escape.solution.scalar.play_at`. Which kernel runs is chosen by
 the environment variable ``DDR_ESCAPE_KERNEL`` (:data:`~ddr_escape.model.policy.KERNEL_ENV`):
 
 ``auto`` (the default)
-    The compiled kernel once it is ready, numpy until then. Compiling (or loading
-    numba's cache) takes about a second, so it never happens in the foreground: once
-    a process has asked for :data:`~ddr_escape.model.policy.WARM_STATES` states, or
-    when :func:`warm` is called, a background thread builds the kernel; a one-shot
-    command-line call is never slower than with numpy alone.
+    The compiled kernel once it is ready, numpy until then. Loading it from numba's
+    cache takes about half a second (compiling it, a few seconds), so it never happens
+    in the foreground: once a process has done as much numpy work
+    (:data:`~ddr_escape.model.policy.WARM_STATES`), or when :func:`warm` is called, a
+    background thread builds the kernel. A one-shot command finishes on numpy.
 ``numpy``
     Always the numpy path (:mod:`.folded`, :mod:`.rotation`).
 ``compiled``
@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.policy import KERNEL_CHOICES, KERNEL_ENV, WARM_STATES
+from ..model.policy import KERNEL_CHOICES, KERNEL_ENV, WARM_ONE_STATE, WARM_STATES
 from . import kernel
 
 __all__ = [
@@ -213,7 +213,11 @@ def warm(wait: bool = False) -> bool:
 
 
 def _select(name: str, states: int) -> Any:
-    """The compiled function ``name`` if it should run now, else None (use numpy)."""
+    """The compiled function ``name`` if it should run now, else None (use numpy).
+
+    ``states`` is the work the call brings, counted toward WARM_STATES (0: already
+    counted by the caller).
+    """
     global _requested
     choice = _override or _environment_choice()
     if choice == "numpy":
@@ -234,7 +238,7 @@ def _select(name: str, states: int) -> Any:
     return None
 
 
-def fold_many(states: int) -> Any:
+def fold_many(states: int) -> Any:  # states: see _select
     """The compiled :func:`~ddr_escape.solution.kernel.fold_many` for ``states`` states, or None."""
     return _select("fold_many", states)
 
@@ -246,7 +250,7 @@ def value_many(states: int) -> Any:
 
 def play_one() -> Any:
     """The compiled :func:`~ddr_escape.solution.kernel.play_one`, or None (use CPython)."""
-    return _select("play_one", 1)
+    return _select("play_one", WARM_ONE_STATE)
 
 
 def status() -> dict[str, object]:

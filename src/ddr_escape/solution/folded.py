@@ -44,19 +44,21 @@ def evaluation_counts(reset: bool = False) -> tuple[int, int]:
     return counts
 
 
-def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True):
+def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
+                 counted: bool = False):
     """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
 
     The radius is computed in the game's units (X/b, Y/b), so that a rescaled game gives
     the same play. With ``full=False`` only the value is computed (the hot path of
     :func:`~ddr_escape.solution.value.value`). Otherwise returns (value, s, rotation
-    time, translation time, φ, μ, primary, transition).
+    time, translation time, φ, μ, primary, transition). ``counted``: the caller has
+    already counted these states toward building the compiled kernel.
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
     unit = unit_game(game)
     Xu, Yu = X / b, Y / b
     ru = np.sqrt(Xu * Xu + Yu * Yu)  # as kernel.radius
-    kern = compiled.fold_many(X.size)
+    kern = compiled.fold_many(0 if counted else X.size)
     if kern is None:
         out = _numpy_kernel(unit, Xu, Yu, ru, full)
     else:

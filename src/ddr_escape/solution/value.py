@@ -291,12 +291,13 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
         todo = radius <= rd * (1 + CIRCLE_ULPS * EPS)
     out[:] = np.where(np.isfinite(X) & np.isfinite(Y), 0.0, np.nan)
     if todo.all():
-        out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd)[:2], full=False)
+        out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd)[:2], full=False,
+                              counted=True)
         return
     idx = np.nonzero(todo)[0]
     if idx.size:
         Xi, Yi, _ = onto_circle(X[idx], Y[idx], radius[idx], rd)
-        out[idx] = solve_folded(game, Xi, Yi, full=False)
+        out[idx] = solve_folded(game, Xi, Yi, full=False, counted=True)
 
 
 def value_and_gradient(
