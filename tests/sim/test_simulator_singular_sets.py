@@ -83,3 +83,33 @@ def test_simulation_and_value_agree_on_the_terminal_circle():
     assert v > 0  # on the non-usable arc: the limit from inside
     res = _simulate_from(game, x, y)
     assert res.escape_time == pytest.approx(v, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", ["paper", "fast_region", "large_l"])
+@pytest.mark.parametrize("s", [math.pi / 2, 1.4, 2.0])
+def test_leaving_from_just_outside_the_non_usable_arc_escapes_at_once(name, s):
+    """A start within rounding outside the non-usable arc is still in play (V > 0 there), and
+    a robot that drives away from a stationary region has escaped at t = 0 in every mode.
+
+    Before 0.2.0 simulate never counted it (the closed-form exit, the arc search and the ODE
+    all looked only for a crossing from inside) and reported no escape at all."""
+    from ddr_escape import simulate, simulate_many
+    from ddr_escape.sim.escape import escaped_at_start
+
+    game = GAMES[name]
+    k = game.detection_radius * (1 + 2.3e-16)
+    state = (k * math.sin(s), k * math.cos(s), 0.0, 0.0, math.pi / 2)
+    assert state[0] ** 2 + state[1] ** 2 > game.detection_radius ** 2  # outside, by rounding
+    assert not escaped_at_start(game, np.array(state))
+    horizon = 20 * game.detection_radius / game.evader_speed
+    exact = simulate(game, state, evader="straight", pursuer="stationary", max_time=horizon)
+    held = simulate(game, state, evader="straight", pursuer="stationary", max_time=horizon,
+                    control_period=0.05)
+    many = simulate_many(game, np.array([state]), "straight", "stationary", max_time=horizon,
+                         control_period=0.05)
+    assert exact.escape_time == 0.0
+    assert held.escape_time == 0.0
+    assert many.escape_time[0] == 0.0
+    # the optimal pursuer keeps it in play: the optimal play lasts V, as from inside
+    optimal = simulate(game, state)
+    assert optimal.escape_time == pytest.approx(float(game.value(*state[:2])), rel=1e-9)

@@ -375,9 +375,12 @@ def exit_on_line_many(
     with np.errstate(invalid="ignore", divide="ignore"):
         root = np.sqrt(disc)
         t_exit = np.where(half_b <= 0, (root - half_b) / a, -g0 / (half_b + root))
-    moving_out = (g0 > 0) & (t_exit > 0) & (half_b > 0)
+    # outside within rounding and moving out, or on a line that never enters the disk:
+    # the crossing was at the start
+    moving_out = (g0 > 0) & ((half_b > 0) | (disc < 0))
     within = (0.0 <= t_exit) & (t_exit <= dur)
     just_before = (0.0 > t_exit) & (t_exit > -1e-15 * (1.0 + dur))
     out = np.where(within, t_exit, np.where(just_before, 0.0, np.nan))
+    out = np.where((disc >= 0.0) | moving_out, out, np.nan)
     out = np.where(moving_out, 0.0, out)
-    return np.where((a != 0.0) & (disc >= 0.0) & (dur > 0.0), out, np.nan)
+    return np.where((a != 0.0) & (dur > 0.0), out, np.nan)

@@ -69,12 +69,14 @@ def _first_exit_of_quadratic(game: Game, state: np.ndarray, controls, duration: 
     if a == 0.0:
         return None
     disc = half_b * half_b - a * c
+    if c > 0 and (half_b > 0 or disc < 0):
+        # outside (within rounding: the game is over otherwise) and moving out, or along
+        # a line that never enters the disk: the crossing was at the start
+        return 0.0
     if disc < 0.0:
         return None
     root = math.sqrt(disc)
     t_exit = (root - half_b) / a if half_b <= 0 else -c / (half_b + root)
-    if c > 0 and t_exit > 0 and half_b > 0:
-        return 0.0  # outside and moving out: the crossing was at the start
     if not 0.0 <= t_exit <= duration:
         return 0.0 if 0.0 > t_exit > -1e-15 * (1.0 + duration) else None
     return t_exit
@@ -110,6 +112,8 @@ def escape_in_segment(
         stop = min(n, start + _CHUNK)
         grid = duration * np.arange(start, stop + 1) / n
         g = gap(game, propagate(game, state, controls, grid))
+        if start == 0 and g[0] > 0 and g[1] > g[0]:
+            return 0.0  # outside within rounding and moving out: the crossing was at the start
         out = np.nonzero((g[:-1] <= 0) & (g[1:] > 0))[0]
         if out.size:
             k = int(out[0])

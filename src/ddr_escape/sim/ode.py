@@ -165,6 +165,12 @@ def run_ode(game: Game, state0: np.ndarray, ctrl: Controller, max_time: float):
             if jump:
                 switches.append(t_new)
             g_new = float(gap(game, y_new))
+            if 0 < g_old < g_new:
+                # outside within rounding at the start (still in play: escape.escaped_at_start)
+                # and moving out: the crossing was at the start
+                escape = t = t_old
+                pieces.append(Piece(t_old, t_old, transposed(dense)))
+                break
             if g_old <= 0 < g_new:
                 root = brentq(lambda tt, d=dense: gap_at(d, tt), t_old, t_new,
                               xtol=1e-15 * unit, rtol=4 * np.finfo(float).eps, maxiter=200)
