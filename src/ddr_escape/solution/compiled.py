@@ -1,4 +1,6 @@
-"""The compiled kernel (the ``fast`` extra): numba's build of :mod:`.kernel`, and when to use it.
+"""The compiled kernel (the ``fast`` extra): numba's build of the per-state kernel, and when.
+
+The kernel is :mod:`ddr_escape.solution.kernel`.
 
 With numba installed, :func:`value_many` and :func:`fold_many` are
 :func:`ddr_escape.solution.kernel.value_many` and ``fold_many`` compiled into fused loops

@@ -6,11 +6,11 @@ s in (0, arccos ρ_v) with the evader driving backward. :func:`solve_folded` sol
 arrays of folded states inside the disk in the units of
 :func:`~ddr_escape.model.parameters.unit_game`: the primary region in closed form
 (eq. 18's quadratic), the rotation region by :mod:`.rotation`, started from the game's
-table of solutions (:mod:`.guess`).
+table of solutions (:mod:`ddr_escape.solution.guess`).
 
 Two kernels do this work and agree to a few ulps (tests/solution/test_kernels.py): the
-numpy path here, and the compiled loop of :mod:`.compiled` (the ``fast`` extra), which
-:func:`solve_folded` uses when it is ready.
+numpy path here, and the compiled loop of :mod:`ddr_escape.solution.compiled` (the
+``fast`` extra), which :func:`solve_folded` uses when it is ready.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ state, in the units of :func:`~ddr_escape.model.parameters.unit_game` (V_r = b =
 turn rate is 1 and V_d = ρ_v, r_d = ρ_l). It is run two ways:
 
 * by CPython as it is, for one state (:mod:`.scalar`: the feedback of a control loop);
-* compiled by numba, unchanged, into one fused loop over arrays (:mod:`.compiled`, the
-  ``fast`` extra), with no temporaries.
+* compiled by numba, unchanged, into one fused loop over arrays
+  (:mod:`ddr_escape.solution.compiled`, the ``fast`` extra), with no temporaries.
 
 So it uses only what numba compiles: floats, ints, tuples, 1-D and 2-D float arrays,
 ``math`` and the functions of this module and of :mod:`.compensated`. It imports nothing
@@ -17,8 +17,8 @@ heavy.
   kept inside a shrinking bracket. For r >= b, G is strictly decreasing on the usable
   part (proof in docs/paper-notes.md, "The rotation residual is monotone"), so the
   bracket is oriented without evaluating its ends; only states with r < b evaluate them.
-  Newton starts from the game's table of the solution (:mod:`.guess`) and the value is
-  taken from the last iterate.
+  Newton starts from the game's table of the solution (:mod:`ddr_escape.solution.guess`)
+  and the value is taken from the last iterate.
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
     """The table's bilinear estimate of s at (r, β), kept in [lo, hi].
 
     ``table`` is a 2-D array whose row 0 holds (r_0, 1/Δr, β_0, 1/Δβ) and whose rows
-    1.. hold s on the nodes (r_0 + i Δr, β_0 + j Δβ) (see :mod:`.guess`).
+    1.. hold s on the nodes (r_0 + i Δr, β_0 + j Δβ) (see :mod:`ddr_escape.solution.guess`).
     """
     nr = table.shape[0] - 1
     nb = table.shape[1]
@@ -174,7 +174,7 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
     own, which stays > ρ_v where cos(atan2(...)) may round onto it; NaN in the rotation
     region); ``flags`` is primary + 2 transition; and the number of residual evaluations
     (0 if primary). With ``full=False`` a primary state's s and cos are not computed
-    (NaN). Newton starts from the game's ``table`` (:mod:`.guess`), or from the
+    (NaN). Newton starts from the game's ``table`` (:mod:`ddr_escape.solution.guess`), or from the
     bracket's midpoint if ``table`` is None: for one compiled call, passing an array
     costs more than the few evaluations the table saves (docs/benchmarks.md).
     """
@@ -275,7 +275,8 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
     NaN for a non-finite state, 0 outside the disk (beyond CIRCLE_ULPS ulps of r_d), and
     points within rounding outside the circle moved onto it. ``rd`` is r_d in m, ``rho``
     is ρ_v, ``time_unit`` is b/V_r; ``s_c``, ``s_d`` and ``table`` belong to the game
-    (:mod:`.rotation`, :mod:`.guess`). Returns ``(rotation states, residual evaluations)``.
+    (:mod:`.rotation`, :mod:`ddr_escape.solution.guess`). Returns ``(rotation states,
+    residual evaluations)``.
     """
     evaluations = 0
     rotating = 0

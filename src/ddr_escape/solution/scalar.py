@@ -1,11 +1,11 @@
 """Single-state fast path of :mod:`.value` and :mod:`.feedback`: one state, no numpy arrays.
 
 A control loop asks for one state at a time, where numpy's per-call overhead
-dominates. These functions run the value's per-state kernel (:mod:`.kernel`) on Python
-floats: compiled by numba once that kernel is ready (:mod:`.compiled`), by CPython until
-then. It is the algorithm of the vectorised path, with the same tolerances
-(:mod:`ddr_escape.model.policy`); the tests check that both paths agree to the last
-few ulps.
+dominates. These functions run the value's per-state kernel
+(:mod:`ddr_escape.solution.kernel`) on Python floats: compiled by numba once that kernel
+is ready (:mod:`ddr_escape.solution.compiled`), by CPython until then. It is the
+algorithm of the vectorised path, with the same tolerances (:mod:`ddr_escape.model.policy`);
+the tests check that both paths agree to the last few ulps.
 """
 
 from __future__ import annotations
