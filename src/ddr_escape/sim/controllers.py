@@ -4,7 +4,8 @@
 wheel speeds (u1, u2) or a twist (v, ω), what a ROS ``geometry_msgs/Twist``
 carries; :class:`PursuerController` turns them into the pursuer's world velocity
 (v_x, v_y). Both play the optimal feedback of the paper (Secs. IV-V, eq. 13,
-through :func:`ddr_escape.solution.value.solve`) and add what a real loop needs:
+through the one-state play :func:`ddr_escape.solution.scalar.play_full`, compiled with
+the ``fast`` extra) and add what a real loop needs:
 
 **Dispersal-side memory (hysteresis).** On the dispersal surface y = 0 (the
 reduced x-axis) two plays are optimal: toward the usable arc at y > 0 or at
@@ -61,11 +62,9 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ..model.validation import check_real_scalar
-from ..solution.feedback import solution_controls
-from ..solution.value import Region, solve
+from ..solution.scalar import play_full
+from ..solution.value import Region
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -170,9 +169,9 @@ class _Controller:
         sn, cs = math.sin(th), math.cos(th)
         x, y = dx * sn - dy * cs, dx * cs + dy * sn  # eq. (2)
         y_eff, choice = self._memory.effective(y)
-        sol = solve(self.game, x, y_eff, dispersal=choice)
-        controls = [float(np.asarray(c)) for c in solution_controls(self.game, sol, x, y_eff)]
-        return sol, controls, th
+        # one state: the per-state kernel (compiled when ready), as feedback() does
+        _, region, u1, u2, v1, v2, rotation, terminal = play_full(self.game, x, y_eff, choice)
+        return (region, rotation, terminal), (u1, u2, v1, v2), th
 
 
 class EvaderController(_Controller):
@@ -213,14 +212,13 @@ class EvaderController(_Controller):
         evader_pose : (float, float, float)
             The robot's position (m) and heading (rad, counter-clockwise from world x).
         """
-        sol, (u1, u2, _, _), _ = self._solve(pursuer_xy, evader_pose)
-        tau = float(np.asarray(sol.rotation_time))
+        (region, tau, terminal), (u1, u2, _, _), _ = self._solve(pursuer_xy, evader_pose)
         if self.control_period is None or not tau > 0:
             return u1, u2
-        if int(np.asarray(sol.region)) == Region.ESCAPED:
+        if region == Region.ESCAPED:
             return u1, u2
         vr = self.game.evader_speed
-        u_t = -math.copysign(vr, math.cos(float(np.asarray(sol.terminal_angle))))
+        u_t = -math.copysign(vr, math.cos(terminal))
         alpha = min(tau / self.control_period, 1.0)
         # the time average of rotate-for-tau-then-translate over the period
         return alpha * u1 + (1 - alpha) * u_t, alpha * u2 + (1 - alpha) * u_t

@@ -73,7 +73,7 @@ def feedback(
             raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
         # one state, as a control loop asks: the scalar fast path (same algorithm)
         xf, yf = as_real_float("x", x), as_real_float("y", y)
-        _, _, u1, u2, v1, v2 = _scalar.play_at(game, xf, yf, dispersal)
+        _, _, u1, u2, v1, v2, _, _ = _scalar.play_full(game, xf, yf, dispersal)
         return _F64(u1), _F64(u2), _F64(v1), _F64(v2)
     if dispersal not in ("upper", "lower"):
         raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")

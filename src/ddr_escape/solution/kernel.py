@@ -342,17 +342,18 @@ def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, ta
 
 def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
              s_c: float, s_d: float, upper: bool, table):
-    """(value, region, u1, u2, v1, v2) at one reduced state (x, y), m: the optimal play.
+    """(value, region, u1, u2, v1, v2, T, s) at one reduced state (x, y), m: the optimal play.
 
     ``vr``, ``vd`` in m/s, ``b`` and ``rd`` in m; ``rho`` = ρ_v; ``upper`` chooses the
     play on the dispersal surface (see :func:`ddr_escape.solution.value.solve`); ``table``
     as :func:`fold_one`. ``value`` in s (0 where the game is over, NaN for non-finite
     input); ``region`` a :class:`~ddr_escape.solution.value.Region` code (the measure-zero
     primary side of the transition surface counts as primary); the controls as
-    :func:`ddr_escape.solution.feedback.feedback` (m/s, m/s, m/s, rad).
+    :func:`ddr_escape.solution.feedback.feedback` (m/s, m/s, m/s, rad); T the rotation
+    time still to come (s) and s the terminal angle (rad; NaN where the game is over).
     """
     if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
+        return math.nan, -1, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan
     X = abs(x)
     Y = abs(y)
     # a coordinate beyond 2 r_d is far outside, and skipping the radius there keeps huge
@@ -377,7 +378,7 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         over = value <= 0.0
     if over:
         u = -vr if y > 0 else vr
-        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y))
+        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y)), 0.0, math.nan
     region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
     sx = -1.0 if x < 0 else 1.0
     if upper:
@@ -388,9 +389,9 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
     if rot_t > 0:
         w = -(vr / b) * math.copysign(1.0, math.sin(2 * s_un))
-        return value, region, -w * b, w * b, vd, v2
+        return value, region, -w * b, w * b, vd, v2, rot_t, s_un
     u = -math.copysign(vr, math.cos(s_un))
-    return value, region, u, u, vd, v2
+    return value, region, u, u, vd, v2, rot_t, s_un
 
 
 def wrap(angle: float) -> float:

@@ -18,7 +18,7 @@ from .guess import game_constants, table_for
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["feedback", "play_at", "wrap"]
+__all__ = ["feedback", "play_at", "play_full", "wrap"]
 
 wrap = kernel.wrap
 """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.frames.wrap_angle`."""
@@ -32,7 +32,18 @@ def play_at(
     ``value`` in s (0 where the game is over, NaN for non-finite input); ``region`` a
     :class:`~ddr_escape.solution.value.Region` code (the measure-zero primary side of
     the transition surface counts as primary); the controls as :func:`feedback`.
-    Runs :func:`ddr_escape.solution.kernel.play_one`, compiled once that kernel is ready.
+    """
+    return play_full(game, x, y, dispersal)[:6]  # type: ignore[return-value]
+
+
+def play_full(
+    game: Game, x: float, y: float, dispersal: str = "upper"
+) -> tuple[float, int, float, float, float, float, float, float]:
+    """:func:`play_at` and the phases: (value, region, u1, u2, v1, v2, T, s).
+
+    T is the rotation time still to come (s) and s the terminal angle (rad, NaN where
+    the game is over). Runs :func:`ddr_escape.solution.kernel.play_one`, compiled once
+    that kernel is ready.
     """
     _, rho, s_c, s_d = game_constants(game)
     play = compiled.play_one()
@@ -50,4 +61,4 @@ def feedback(
     game: Game, x: float, y: float, dispersal: str = "upper"
 ) -> tuple[float, float, float, float]:
     """(u1, u2, v1, v2) at one reduced state; the scalar twin of ``feedback.feedback``."""
-    return play_at(game, x, y, dispersal)[2:]  # type: ignore[return-value]
+    return play_full(game, x, y, dispersal)[2:6]  # type: ignore[return-value]
