@@ -3,9 +3,9 @@
 The rotation region's inverse problem (:mod:`.rotation`) is one smooth equation per
 state. Started from the bracket's midpoint it takes 6-15 residual evaluations; started
 from a bilinear estimate on a 128 x 128 table of its own solutions it takes 2-2.5
-(docs/benchmarks.md, with the last-step rule of the solve). The table only chooses where Newton starts: the bracket and the
-stopping rule are the same, so the answer is the same to a few ulps, and a poor
-estimate costs iterations, never accuracy.
+(docs/benchmarks.md, with the last-step rule of the solve). The table only chooses
+where Newton starts: the bracket and the stopping rule are the same, so the answer is
+the same to a few ulps, and a poor estimate costs iterations, never accuracy.
 
 The table covers the box r in [r_min, r_d], β in [β_min, π/2] that holds the rotation
 region, found from its trajectories (eq. 22, corrected); it is built once a call
