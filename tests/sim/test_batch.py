@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from ddr_escape import Game
 from ddr_escape.model.dynamics import propagate
 from ddr_escape.sim import batch
-from ddr_escape.sim.integrators import escape_in_segment
+from ddr_escape.sim.escape import escape_in_segment
 from ddr_escape.sim.simulator import simulate
 from ddr_escape.sim.strategies import ChasePursuer, StraightEvader
 

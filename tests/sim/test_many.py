@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from ddr_escape import Game, simulate, simulate_many
 from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim import batch, integrators, many
+from ddr_escape.sim import batch, engine, many
+from ddr_escape.sim.pair import Pair
 from ddr_escape.sim.strategies import FleeEvader, resolve_strategy
 
 from parameter_sets import GAMES, uniform_disk
@@ -56,13 +57,14 @@ def strategy(game: Game, name: str):
 
 
 def phase_times(game: Game, state, evader, pursuer, max_time, period):
-    """(rotation, translation, other) time of simulate's sampled play, from its segments."""
-    ctrl = integrators.Controller(game, resolve_strategy(game, evader, "evader"),
-                                  resolve_strategy(game, pursuer, "pursuer"))
-    segments, _ = integrators.run_sampled(game, np.asarray(state), ctrl, max_time, period)
+    """(rotation, translation, other) time of the sampled play alone, from its recorded pieces."""
+    pair = Pair(game, resolve_strategy(game, evader, "evader"),
+                resolve_strategy(game, pursuer, "pursuer"))
+    plays = engine.play(game, np.asarray(state, dtype=float)[None, :], pair, max_time=max_time,
+                        control_period=period, record=True)
     out = np.zeros(3)
     tol = 1e-9 * game.evader_speed
-    for seg in segments:
+    for seg in plays.tracks[0].pieces:
         u1, u2 = seg.controls[:2]
         still, straight = abs(u1 + u2) <= tol, abs(u1 - u2) <= tol
         out[0 if still and not straight else 1 if straight and not still else 2] += seg.duration

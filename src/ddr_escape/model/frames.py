@@ -9,25 +9,28 @@ measured clockwise from +y. The reduced x-axis points to the robot's right.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .constants import TWO_PI
 from .validation import as_real_array, broadcast_real
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 __all__ = [
+    "reduced_one",
+    "reduced_rows",
     "wrap_angle",
     "pursuer_heading_from_reduced",
     "realistic_to_reduced",
     "reduced_heading_from_realistic",
     "reduced_to_realistic",
+    "world_of_reduced",
 ]
 
-
-TWO_PI = 2.0 * np.pi
 
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray:
@@ -65,6 +68,36 @@ def realistic_to_reduced(
         dx, dy = xp - xe, yp - ye
         s, c = np.sin(th), np.cos(th)
         return dx * s - dy * c, dx * c + dy * s
+
+
+def reduced_one(state: tuple[float, ...] | np.ndarray) -> tuple[float, float]:
+    """Eq. (2) for one realistic state ``(x_p, y_p, x_e, y_e, θ_e)``: (x, y) in m, ``math`` only.
+
+    The scalar twin of :func:`realistic_to_reduced` (same operations), for one-play paths.
+    """
+    xp, yp, xe, ye, th = state
+    dx, dy = xp - xe, yp - ye
+    s, c = math.sin(th), math.cos(th)
+    return dx * s - dy * c, dx * c + dy * s
+
+
+def reduced_rows(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (2) for the rows of an array of realistic states (M, 5): (x, y), m, shape (M,)."""
+    dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
+    s, c = np.sin(states[:, 4]), np.cos(states[:, 4])
+    return dx * s - dy * c, dx * c + dy * s
+
+
+def world_of_reduced(
+    x: float, y: float, xe: float, ye: float, theta_e: float
+) -> tuple[float, float, float, float, float]:
+    """The realistic state with the evader's pose (x_e, y_e, θ_e) and reduced state (x, y).
+
+    The scalar inverse of :func:`reduced_one`: the pursuer at
+    (x_e + x sin θ_e + y cos θ_e, y_e - x cos θ_e + y sin θ_e), m.
+    """
+    s, c = math.sin(theta_e), math.cos(theta_e)
+    return xe + x * s + y * c, ye - x * c + y * s, xe, ye, theta_e
 
 
 def reduced_to_realistic(

@@ -34,6 +34,7 @@ __all__ = [
     "MAX_RHO_V",
     "MAX_SAMPLES",
     "MAX_SCALE",
+    "MAX_SERVER_PLAY_STEPS",
     "MAX_STATES",
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
@@ -87,6 +88,10 @@ MAX_PLAY_STEPS = 1_000_000
 """Most steps one simulated play may need: ``max_time`` over the ODE's longest step, or
 over the control period. ``simulate`` refuses a longer ``max_time`` up front, and caps its
 default horizon there."""
+MAX_SERVER_PLAY_STEPS = 20_000
+"""Most steps of the play engine's continuous method one play of the explorer's server may
+take (``simulate(..., max_steps=...)``): every built-in pair of strategies finishes within
+it from every start of the explorer (tests/web), and a request costs at most a few seconds."""
 MAX_SAMPLES = 1_000_000
 """Most output samples of one simulated play."""
 MAX_BREAKPOINTS = 10_000

@@ -1,9 +1,9 @@
-"""Closed-loop simulation of the game in realistic space (eq. 1).
+"""Closed-loop simulation of the game in realistic space (eq. 1): one play, sampled.
 
 :func:`simulate` plays an evader strategy against a pursuer strategy from a
 realistic state ``(x_p, y_p, x_e, y_e, θ_e)`` (m, m, m, m, rad) and returns a
-:class:`SimulationResult`. Strategies are names or callables
-(see :mod:`ddr_escape.sim.strategies`).
+:class:`SimulationResult`. Strategies are names, :class:`~.strategies.Strategy`
+objects or callables (see :mod:`ddr_escape.sim.strategies`).
 
 **Escape.** The game ends at the first time the reduced distance
 sqrt(x² + y²) (eq. 2) reaches r_d on the usable part of the circle,
@@ -12,29 +12,19 @@ whatever the pursuer does. Reaching r_d on the non-usable part without leaving
 the disk does not end the game. One extension of the paper's rule: if a
 (non-optimal) pursuer lets the state *cross* the circle outward on the
 non-usable part, the evader has left the detection region and the game also
-ends there; ``SimulationResult.escape_on_usable_part`` is then False. (The
-optimal or chasing pursuer never allows this: against them every outward
-crossing is on the usable part.) A state that starts outside the disk, or on
-its usable part, has escaped at t = 0 (the value is 0 there). The instant is
-located by root-finding on the exact motion (bracketed, to about 1e-14 s), or by
-the ODE solver's event location (to its tolerance), never rounded to a step.
+ends there; ``SimulationResult.escape_on_usable_part`` is then False. A state that
+starts outside the disk, or on its usable part, has escaped at t = 0 (the value is
+0 there). The instant is located on the exact motion (:mod:`.arcs`, :mod:`.events`),
+never rounded to a step.
 
-**Three integrators**, chosen automatically:
-
-* ``"exact"`` (optimal vs optimal, continuous feedback): optimal controls are
-  piecewise constant (rotation in place, then full-speed translation; the
-  pursuer on one straight line), so the play is a chain of closed-form
-  segments. The phase switch comes from :func:`ddr_escape.solution.value.solve`
-  (``rotation_time``); the controls are re-evaluated by feedback at each switch,
-  and the escape is the root of a quadratic, refined by ``brentq``.
-* ``"sampled"`` (any strategies, ``control_period=T``): a sampled-data
-  controller with zero-order hold. Controls are evaluated at t = kT and held;
-  in between, the motion is exact: with constant wheel speeds the robot moves on
-  a circular arc (see :func:`propagate`).
-* ``"ode"`` (general callables, continuous feedback): ``scipy.integrate.solve_ivp``
-  (DOP853, rtol 1e-11, atol 1e-12) with the escape as a terminal event, restarted
-  at the strategies' ``breakpoints``. The local error control resolves the jumps
-  of bang-bang feedback (steps shrink to about 1e-10 s around each switch).
+**The play** is the play engine's (:func:`ddr_escape.sim.engine.play`, one play of
+the N it can run), with one of its three methods, chosen automatically:
+``"exact"`` (optimal against optimal, continuous feedback: closed-form segments),
+``"sampled"`` (``control_period=T``: zero-order hold, exact arcs in between) and
+``"continuous"`` (any other strategies in continuous time: an adaptive Runge-Kutta
+step with switches located exactly and sliding modes followed by Filippov's rule;
+docs/game.md, "The play engine"). This module samples the engine's record of the
+play into the result.
 """
 
 from __future__ import annotations
@@ -45,15 +35,19 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..model.constants import TWO_PI
+from ..model.controls import check_dispersal
 from ..model.dynamics import propagate
-from ..model.frames import realistic_to_reduced
+from ..model.frames import realistic_to_reduced, reduced_one
 from ..model.policy import MAX_PLAY_STEPS, MAX_SAMPLES
 from ..model.validation import check_real_scalar
 from ..solution.value import Region, solve
+from . import engine
 from . import escape as escape_rule
-from . import integrators, ode
+from .continuous import hermite, realistic_rows
+from .flow import MAX_MOVE
+from .pair import Pair
 from .result import SimulationResult
-from .strategies import OptimalEvader, OptimalPursuer, resolve_strategy
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -62,7 +56,7 @@ if TYPE_CHECKING:
 
 __all__ = ["SimulationResult", "propagate", "simulate"]
 
-TWO_PI = 2.0 * np.pi
+
 # ---------------------------------------------------------------------------- validation
 def _check_positive(name: str, value: object) -> float:
     out = check_real_scalar(name, value)
@@ -123,36 +117,57 @@ def _phases(game: Game, controls: np.ndarray, escaped_at_start: bool) -> tuple[s
     return tuple(str(v) for v in labels)
 
 
-def _from_segments(game: Game, segments: list[integrators.Segment], t_end: float, samples: int):
-    starts = np.array([s.t0 for s in segments])
-    changes = [segments[0].t0] if segments else []
-    for prev, seg in zip(segments[:-1], segments[1:], strict=False):
-        if not np.allclose(prev.controls, seg.controls, rtol=0.0, atol=1e-9):
-            changes.append(seg.t0)
-    switch = np.asarray(changes[1:], dtype=float)
+def _sample(game: Game, pair: Pair, track: engine.Track, t_end: float, samples: int,
+            state0: np.ndarray):
+    """Sample a recorded play: (times, states, controls, switch times)."""
+    pieces = track.pieces
+    changes = []
+    for prev, piece in zip(pieces[:-1], pieces[1:], strict=False):
+        if (piece.kind == "arc" and prev.kind == "arc"
+                and not np.allclose(prev.controls, piece.controls, rtol=0.0, atol=1e-9)):
+            changes.append(piece.t0)
+    switch = np.asarray(sorted(set(changes) | set(track.switches)), dtype=float)
+    switch = switch[(switch > 0) & (switch < t_end)]
     times = _sample_times(t_end, samples, np.append(switch, t_end))
-    idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
     states = np.empty((times.size, 5))
     controls = np.empty((times.size, 4))
+    if not pieces:
+        states[:] = state0
+        controls[:] = pair.one(0.0, state0)
+        return times, states, controls, switch
+    starts = np.array([p.t0 for p in pieces])
+    idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(pieces) - 1)
     for k in np.unique(idx):
         sel = idx == k
-        seg = segments[k]
-        states[sel] = propagate(game, seg.state, seg.controls, times[sel] - seg.t0)
-        controls[sel] = seg.controls
+        piece = pieces[k]
+        dt = times[sel] - piece.t0
+        if piece.kind == "arc":
+            states[sel] = propagate(game, piece.state, piece.controls, dt)
+            controls[sel] = piece.controls
+        else:
+            m = int(sel.sum())
+            frac = dt / piece.duration if piece.duration > 0 else np.zeros(m)
+            z = hermite(np.tile(piece.state, (m, 1)), np.tile(piece.end, (m, 1)),
+                        np.tile(piece.rates[0], (m, 1)), np.tile(piece.rates[1], (m, 1)),
+                        np.full(m, piece.duration), frac)
+            states[sel] = realistic_rows(z)
+            for j in np.nonzero(sel)[0]:
+                controls[j] = pair.one(float(times[j]), states[j])
+    states[0] = state0
     return times, states, controls, switch
 
 
-def _default_max_time(game: Game, state0: np.ndarray, dispersal: str) -> float:
-    x, y = escape_rule.reduced_of(state0)
-    v0 = float(solve(game, x, y, dispersal=dispersal).value)
-    return 10.0 * v0 + game.detection_radius / (game.evader_speed - game.pursuer_speed)
-
-
 def _step_length(game: Game, exact: bool, control_period: float | None) -> float | None:
-    """The length (s) of one step of the play's integrator; None for the exact one."""
+    """The shortest step (s) the work limit counts, or None for the exact method.
+
+    A sampled play takes a step per control period; the continuous method moves the
+    reduced state by at most MAX_MOVE r_d per step (:mod:`.flow`).
+    """
     if exact:
         return None
-    return control_period if control_period is not None else ode.ode_max_step(game)
+    if control_period is not None:
+        return control_period
+    return MAX_MOVE * game.detection_radius / (game.evader_speed + game.pursuer_speed)
 
 
 def _check_work(max_time: float, step: float | None, given: bool) -> float:
@@ -179,6 +194,7 @@ def simulate(
     *,
     samples: int = 400,
     dispersal: str = "upper",
+    max_steps: int = MAX_PLAY_STEPS,
 ) -> SimulationResult:
     """Play the game in realistic space (eq. 1) until the escape or ``max_time``.
 
@@ -207,6 +223,10 @@ def simulate(
         exact switch and escape instants are added.
     dispersal : {"upper", "lower"}, optional
         Choice of the named optimal strategies on the dispersal surface y = 0.
+    max_steps : int, optional
+        Work limit of the continuous-time method: steps of its loop (1 to
+        ``MAX_PLAY_STEPS``, the default). A play that needs more raises ``ValueError``:
+        a limit on work, so the same input gives the same answer on any machine.
 
     Returns
     -------
@@ -242,8 +262,11 @@ def simulate(
     True
     """
     state0 = _check_state(initial_state)
-    if dispersal not in ("upper", "lower"):
-        raise ValueError(f"dispersal must be 'upper' or 'lower', got {dispersal!r}")
+    check_dispersal(dispersal)
+    if (isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer)
+            or not 1 <= max_steps <= MAX_PLAY_STEPS):
+        raise ValueError(f"max_steps must be an integer in [1, {MAX_PLAY_STEPS}], "
+                         f"got {max_steps!r}")
     given = max_time is not None
     if given:
         max_time = _check_positive("max_time", max_time)
@@ -252,72 +275,44 @@ def simulate(
     if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
             or not 2 <= samples <= MAX_SAMPLES):
         raise ValueError(f"samples must be an integer in [2, {MAX_SAMPLES}], got {samples!r}")
-    ev = resolve_strategy(game, evader, "evader", dispersal)
-    pu = resolve_strategy(game, pursuer, "pursuer", dispersal)
-    ctrl = integrators.Controller(game, ev, pu)
-
-    exact = (
-        control_period is None
-        and isinstance(ev, OptimalEvader)
-        and isinstance(pu, OptimalPursuer)
-        and ev.game == game
-        and pu.game == game
-        and ev.dispersal == pu.dispersal
-    )
+    pair = Pair(game, evader, pursuer, dispersal)
+    exact = control_period is None and pair.exact
+    method = "exact" if exact else ("sampled" if control_period is not None else "continuous")
     if not given:
-        max_time = _default_max_time(game, state0, dispersal)
+        x0, y0 = reduced_one(state0)
+        v0 = np.asarray(solve(game, x0, y0, dispersal=dispersal).value, dtype=float)
+        max_time = float(engine.default_horizon(game, v0))
     max_time = _check_work(max_time, _step_length(game, exact, control_period), given)
-    phase_dispersal = ev.dispersal if isinstance(ev, OptimalEvader) else dispersal
+    phase_dispersal = pair.dispersal
     extra: dict[str, Any] = {}
-
-    if escape_rule.escaped_at_start(game, state0):
+    plays = engine.play(game, state0[None, :], pair, max_time=max_time,
+                        control_period=control_period, method=method, record=True,
+                        max_steps=max_steps)
+    track = plays.tracks[0]
+    esc = float(plays.escape_time[0])
+    escape: float | None = None if np.isnan(esc) else esc
+    if escape == 0.0 and not track.pieces:
         times = np.zeros(1)
         states = state0[None, :].copy()
-        controls = ctrl(0.0, state0)[None, :]
-        escape: float | None = 0.0
+        controls = np.array(pair.one(0.0, state0))[None, :]
         switch = np.zeros(0)
-        method = "exact" if exact else ("sampled" if control_period else "ode")
-    elif exact or control_period is not None:
-        if exact:
-            segments, escape = integrators.run_exact(game, state0, max_time, ev.dispersal)
-            method = "exact"
-        else:
-            segments, escape = integrators.run_sampled(game, state0, ctrl, max_time, control_period)
-            method = "sampled"
-        extra["steps"] = len(segments)
-        t_end = escape if escape is not None else max_time
-        times, states, controls, switch = _from_segments(game, segments, t_end, samples)
     else:
-        pieces, escape, switch, final, slides = ode.run_ode(game, state0, ctrl, max_time)
-        extra["sliding_windows"] = slides
-        extra["steps"] = len(pieces)
-        method = "ode"
-        t_end = escape if escape is not None else pieces[-1].t1
-        times = _sample_times(t_end, samples, np.append(switch, t_end))
-        states = np.empty((times.size, 5))
-        controls = np.empty((times.size, 4))
-        starts = np.array([p.t0 for p in pieces])
-        idx = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(pieces) - 1)
-        for k in np.unique(idx):
-            sel = idx == k
-            states[sel] = pieces[k].motion(times[sel])
-            if pieces[k].controls is not None:
-                controls[sel] = pieces[k].controls
-            else:
-                for j in np.nonzero(sel)[0]:
-                    controls[j] = ctrl(float(times[j]), states[j])
-        states[0] = state0
-        states[-1] = final  # the exact event state
+        extra["steps"] = int(plays.steps[0])
+        if method == "continuous":
+            extra["switches"] = len(track.switches)
+            extra["sliding_windows"] = track.holds
+        t_end = escape if escape is not None else float(plays.end_time[0])
+        times, states, controls, switch = _sample(game, pair, track, t_end, samples, state0)
+        states[-1] = plays.final[0]
         if escape is not None and times.size > 1:
             controls[-1] = controls[-2]  # the controls in force just before the escape
-
     xr, yr = realistic_to_reduced(states[:, 0], states[:, 1], states[:, 2], states[:, 3],
                                   states[:, 4])
     reduced = np.column_stack([xr, yr])
     angle = usable = None
     if escape is not None:
         last = states[-1]
-        x, y = escape_rule.reduced_of(last)
+        x, y = reduced_one(last)
         angle = float(np.mod(math.atan2(x, y), TWO_PI))
         usable = bool(escape_rule.on_usable_part(game, last))
     return SimulationResult(
@@ -332,8 +327,8 @@ def simulate(
         escape_on_usable_part=usable,
         switch_times=np.asarray(switch, dtype=float),
         game=game,
-        evader=ctrl.evader_name,
-        pursuer=ctrl.pursuer_name,
+        evader=pair.evader_name,
+        pursuer=pair.pursuer_name,
         method=method,
         control_period=control_period,
         max_time=max_time,

@@ -10,7 +10,7 @@ the tests check that both paths agree to the last few ulps.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from . import compiled, kernel
 from .guess import game_constants, table_for
@@ -18,7 +18,31 @@ from .guess import game_constants, table_for
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["feedback", "play_at", "play_full", "wrap"]
+__all__ = ["OptimalPlay", "feedback", "play_at", "play_full", "wrap"]
+
+
+class OptimalPlay(NamedTuple):
+    """The optimal play at one reduced state, from one solve (:func:`play_full`).
+
+    A tuple, so that positional reads of the 8-tuple of 0.2 keep working.
+    """
+
+    value: float
+    """V, s: the time to escape under optimal play (0 where the game is over)."""
+    region: int
+    """The :class:`~ddr_escape.solution.value.Region` code of the state."""
+    u1: float
+    """Left wheel speed, m/s."""
+    u2: float
+    """Right wheel speed, m/s."""
+    v1: float
+    """Pursuer speed, m/s."""
+    v2: float
+    """Pursuer heading in the reduced frame, rad in [0, 2π) (eq. 13)."""
+    rotation_time: float
+    """The rotation in place still to come, s (0 in the primary region)."""
+    terminal_angle: float
+    """s, rad: where the optimal play leaves the disk (NaN where the game is over)."""
 
 wrap = kernel.wrap
 """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.frames.wrap_angle`."""
@@ -36,10 +60,9 @@ def play_at(
     return play_full(game, x, y, dispersal)[:6]  # type: ignore[return-value]
 
 
-def play_full(
-    game: Game, x: float, y: float, dispersal: str = "upper"
-) -> tuple[float, int, float, float, float, float, float, float]:
-    """:func:`play_at` and the phases: (value, region, u1, u2, v1, v2, T, s).
+def play_full(game: Game, x: float, y: float, dispersal: str = "upper") -> OptimalPlay:
+    """:func:`play_at` and the phases, as an :class:`OptimalPlay`: (value, region, u1, u2,
+    v1, v2, T, s).
 
     T is the rotation time still to come (s) and s the terminal angle (rad, NaN where
     the game is over). Runs :func:`ddr_escape.solution.kernel.play_one`, compiled once
@@ -49,12 +72,12 @@ def play_full(
     play = compiled.play_one()
     if play is None:  # CPython: the table (if built) saves most of its slow evaluations
         table = table_for(game, 1)
-        return kernel.play_one(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
-                               game.detection_radius, rho, s_c, s_d, dispersal == "upper",
-                               table)
+        return OptimalPlay(*kernel.play_one(
+            x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
+            game.detection_radius, rho, s_c, s_d, dispersal == "upper", table))
     # compiled: passing no array saves more than the table would (kernel.fold_one)
-    return play(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
-                game.detection_radius, rho, s_c, s_d, dispersal == "upper", None)
+    return OptimalPlay(*play(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
+                             game.detection_radius, rho, s_c, s_d, dispersal == "upper", None))
 
 
 def feedback(

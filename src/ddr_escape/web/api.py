@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import base64
 import math
-import time
 from collections.abc import Callable, Mapping
 from functools import lru_cache
 from typing import Any
@@ -46,8 +45,6 @@ from ..sim.simulator import simulate
 from ..sim.strategies import (
     EVADER_STRATEGIES,
     PURSUER_STRATEGIES,
-    evader_strategy,
-    pursuer_strategy,
 )
 from ..solution.feedback import feedback
 from ..solution.regions import region_fractions, region_polygons
@@ -68,12 +65,9 @@ from .query import (
 )
 
 __all__ = [
-    "CONTINUOUS_BUDGET",
     "ENDPOINTS",
     "MAX_PLAY_LENGTH",
-    "MAX_SAMPLED_PERIODS",
-    "PLAY_BUDGET",
-    "SAMPLED_PERIOD",
+    "MAX_SERVER_STEPS",
     "ApiError",
     "play_horizon",
     "clean",
@@ -86,14 +80,9 @@ __all__ = [
 
 _STATE = ("x", "y", *GAME_PARAMETERS, "dispersal")
 
-CONTINUOUS_BUDGET = 1.5
-"""Wall-clock seconds a play with continuous feedback may take before the sampled-data one."""
-PLAY_BUDGET = 5.0
-"""Most wall-clock seconds the sampled-data play may then take (beyond: HTTP 422)."""
-SAMPLED_PERIOD = 0.01
-"""Control period of the sampled-data fallback, in units of b / V_r (s)."""
-MAX_SAMPLED_PERIODS = 5000
-"""Most periods of the sampled-data fallback (about 1 ms of server time each)."""
+MAX_SERVER_STEPS = policy.MAX_SERVER_PLAY_STEPS
+"""Most steps of the play engine one /api/play request may take
+(:data:`ddr_escape.model.policy.MAX_SERVER_PLAY_STEPS`; beyond: HTTP 422)."""
 MAX_PLAY_LENGTH = 2000.0
 """Most distance, in units of r_d, that the two players may cover together in one play.
 
@@ -190,48 +179,19 @@ def play_horizon(game: Game, value: float) -> float:
     return value + 2.0 * game.detection_radius / (game.evader_speed - game.pursuer_speed)
 
 
-class _OverBudget(RuntimeError):
-    """A play took more than :data:`PLAY_BUDGET` seconds of wall-clock time."""
-
-
-class _Budgeted:
-    """A strategy that stops the simulation once the wall-clock budget is spent."""
-
-    def __init__(self, strategy: Callable, deadline: float) -> None:
-        self._strategy = strategy
-        self._deadline = deadline
-
-    def __call__(self, t: float, state: Any) -> Any:
-        if time.perf_counter() > self._deadline:
-            raise _OverBudget
-        return self._strategy(t, state)
-
-    def __getattr__(self, name: str) -> Any:  # name, breakpoints: the simulator reads them
-        return getattr(self._strategy, name)
-
-
-def _budgeted_play(game: Game, start: tuple[float, ...], evader: str, pursuer: str,
-                   horizon: float, samples: int, dispersal: str) -> Any:
-    """Continuous feedback within :data:`CONTINUOUS_BUDGET`, else sampled-data within the rest."""
-    period = SAMPLED_PERIOD * game.half_axle / game.evader_speed
-    attempts = [(None, CONTINUOUS_BUDGET)]
-    if horizon / period <= MAX_SAMPLED_PERIODS:
-        attempts.append((period, PLAY_BUDGET))
-    for control_period, budget in attempts:
-        deadline = time.perf_counter() + budget
-        ev = _Budgeted(evader_strategy(game, evader, dispersal=dispersal), deadline)
-        pu = _Budgeted(pursuer_strategy(game, pursuer, dispersal=dispersal), deadline)
-        try:
-            return simulate(game, start, evader=ev, pursuer=pu, max_time=horizon,
-                            control_period=control_period, samples=samples,
-                            dispersal=dispersal)
-        except _OverBudget:
-            continue
-    spent = sum(budget for _, budget in attempts)
-    raise ApiError(
-        f"the play of evader {evader!r} against pursuer {pursuer!r} from this state took "
-        f"more than the server's budget of {spent:g} s to simulate; try another "
-        "state or strategy", "evader", 422)
+def _bounded_play(game: Game, start: tuple[float, ...], evader: str, pursuer: str,
+                  horizon: float, samples: int, dispersal: str) -> Any:
+    """The continuous-time play within :data:`MAX_SERVER_STEPS` steps of work (else 422)."""
+    try:
+        return simulate(game, start, evader=evader, pursuer=pursuer, max_time=horizon,
+                        samples=samples, dispersal=dispersal, max_steps=MAX_SERVER_STEPS)
+    except ValueError as exc:
+        if "max_steps" not in str(exc):
+            raise
+        raise ApiError(
+            f"the play of evader {evader!r} against pursuer {pursuer!r} from this state "
+            f"needs more than the server's {MAX_SERVER_STEPS} steps of the play engine; "
+            "try another state or strategy", "evader", 422) from exc
 
 
 def play(query: Mapping[str, str]) -> dict[str, Any]:
@@ -243,19 +203,16 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     (times in s, states in m and rad, controls, phases), V at the start, the
     escape time and its difference from V (s), and per sample whether the robot
     rotates in place (u1 = -u2 != 0). Optimal against optimal is integrated
-    exactly. Other plays follow continuous feedback (the simulator's ODE path)
-    for :func:`play_horizon` seconds of play; one that needs more than
-    :data:`CONTINUOUS_BUDGET` seconds of server time (a strategy chattering along
-    a sliding mode) is played again as a sampled-data loop with period
-    :data:`SAMPLED_PERIOD` b/V_r, exact between samples, if that takes at most
-    :data:`MAX_SAMPLED_PERIODS` periods (``method`` and ``control_period`` of the
-    answer say which).
+    exactly. Other plays follow continuous feedback (the play engine's continuous
+    method, sliding modes included) for :func:`play_horizon` seconds of play, within
+    :data:`MAX_SERVER_STEPS` steps of work: a limit on work, not on time, so that the
+    same request gives the same answer on any machine and under any load.
 
     Raises
     ------
     ApiError
-        Bad input (400); a play longer than :data:`MAX_PLAY_LENGTH`, or over the
-        budget (422).
+        Bad input (400); a play longer than :data:`MAX_PLAY_LENGTH`, or one that needs
+        more than :data:`MAX_SERVER_STEPS` steps (422).
     """
     check_names(query, (*_STATE, "evader", "pursuer", "samples"))
     game = game_from_query(query)
@@ -281,7 +238,7 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     if optimal:
         result = simulate(game, start, max_time=horizon, samples=samples, dispersal=dispersal)
     else:
-        result = _budgeted_play(game, start, evader, pursuer, horizon, samples, dispersal)
+        result = _bounded_play(game, start, evader, pursuer, horizon, samples, dispersal)
     out = result.to_dict()
     u1, u2 = result.controls[:, 0], result.controls[:, 1]
     tiny = 1e-12 * game.evader_speed

@@ -1,0 +1,181 @@
+"""Continuous-time play of any strategies: an adaptive Runge-Kutta step in the reduced frame.
+
+The play is integrated in the coordinates z = (x, y, θ_e, x_e, y_e): the reduced
+state (x, y) of eq. (2), m, and the evader's pose (rad, m, m). With controls
+(u1, u2, v_p, ψ_p), v = (u1 + u2)/2 and ω = (u2 - u1)/(2b) (eqs. 1-3):
+
+    ẋ = ω y + v_p sin(θ_e - ψ_p),   ẏ = -ω x - v + v_p cos(θ_e - ψ_p),
+    θ̇_e = ω,   ẋ_e = v cos θ_e,   ẏ_e = v sin θ_e.
+
+The pursuer's world position is recovered from z
+(:func:`ddr_escape.model.frames.world_of_reduced`) whenever a strategy asks for the
+realistic state. In this frame a play in which the robot turns in place while the
+region circles it is a fixed point, so steps are long where nothing changes.
+
+**The step** is the Dormand-Prince 5(4) pair (coefficients from Dormand and Prince,
+1980), with its error estimate and a per-play step size, on all the running plays at
+once (:func:`rk_step`). The continuous-time engine (:mod:`.engine`) adds the events.
+
+**Dense output** between two accepted steps is the cubic Hermite interpolant of the
+end points and their rates (:func:`hermite`): used to look for the escape inside a
+step and to sample the play for output; every event is then refined on the
+integrator's own steps, so the interpolant's O(h^4) error never reaches a result.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model.frames import world_of_reduced
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+
+__all__ = ["C", "hermite", "rate", "rate_one", "realistic_rows", "reduced_coordinates", "rk_step",
+           "rk_step_one"]
+
+# Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
+# rate at the new point, "first same as last"), and the error weights (5th - 4th order).
+C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = (
+    (),
+    (1 / 5,),
+    (3 / 40, 9 / 40),
+    (44 / 45, -56 / 15, 32 / 9),
+    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+)
+_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+
+
+def realistic_rows(z: np.ndarray) -> np.ndarray:
+    """Realistic states (M, 5) (x_p, y_p, x_e, y_e, θ_e) of reduced coordinates z (M, 5)."""
+    x, y, th, xe, ye = z[:, 0], z[:, 1], z[:, 2], z[:, 3], z[:, 4]
+    s, c = np.sin(th), np.cos(th)
+    out = np.empty(z.shape)
+    out[:, 0] = xe + x * s + y * c
+    out[:, 1] = ye - x * c + y * s
+    out[:, 2], out[:, 3], out[:, 4] = xe, ye, th
+    return out
+
+
+def realistic_one(z: np.ndarray) -> tuple[float, float, float, float, float]:
+    """The realistic state of one row of reduced coordinates."""
+    x, y, th, xe, ye = (float(v) for v in z)
+    return world_of_reduced(x, y, xe, ye, th)
+
+
+def reduced_coordinates(states: np.ndarray) -> np.ndarray:
+    """Reduced coordinates z (M, 5) of realistic states (M, 5) (eq. 2)."""
+    dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
+    s, c = np.sin(states[:, 4]), np.cos(states[:, 4])
+    z = np.empty(states.shape)
+    z[:, 0], z[:, 1] = dx * s - dy * c, dx * c + dy * s
+    z[:, 2], z[:, 3], z[:, 4] = states[:, 4], states[:, 2], states[:, 3]
+    return z
+
+
+def rate(game: Game, z: np.ndarray, controls: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) under controls (M, 4) = (u1, u2, v_p, ψ_p) (module docstring)."""
+    u1, u2, vp, psi = controls[:, 0], controls[:, 1], controls[:, 2], controls[:, 3]
+    v = 0.5 * (u1 + u2)
+    w = (u2 - u1) / (2.0 * game.half_axle)
+    v2 = z[:, 2] - psi
+    out = np.empty(z.shape)
+    out[:, 0] = w * z[:, 1] + vp * np.sin(v2)
+    out[:, 1] = -w * z[:, 0] - v + vp * np.cos(v2)
+    out[:, 2] = w
+    out[:, 3] = v * np.cos(z[:, 2])
+    out[:, 4] = v * np.sin(z[:, 2])
+    return out
+
+
+def rate_one(game: Game, z, c) -> list[float]:
+    """:func:`rate` for one play: z and controls as sequences of floats."""
+    u1, u2, vp, psi = c
+    v = 0.5 * (u1 + u2)
+    w = (u2 - u1) / (2.0 * game.half_axle)
+    v2 = z[2] - psi
+    return [w * z[1] + vp * math.sin(v2), -w * z[0] - v + vp * math.cos(v2), w,
+            v * math.cos(z[2]), v * math.sin(z[2])]
+
+
+def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
+    """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``."""
+    k = [list(f0)]
+    cs = []
+    zi = z
+    for i in range(1, 7):
+        coef = _A[i]
+        zi = [z[d] + h * sum(coef[j] * k[j][d] for j in range(i) if coef[j] != 0.0)
+              for d in range(5)]
+        ci = controls_one(min(t + C[i] * h, t_cap), zi)
+        cs.append(ci)
+        k.append(rate_one(game, zi, ci))
+    err = [h * sum(_E[j] * k[j][d] for j in range(7) if _E[j] != 0.0) for d in range(5)]
+    return zi, err, cs, k[6]
+
+
+def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
+            h: np.ndarray, t_cap: np.ndarray | None = None, controls_one=None):
+    """One Dormand-Prince step of length h (M,) from (t, z) with rate f0 at the start.
+
+    ``controls_at(t (M,), z (M, 5)) -> (M, 4)`` gives the clipped controls (for one
+    play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
+    ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
+
+    Returns
+    -------
+    z_new : ndarray (M, 5)
+        The 5th-order solution at t + h.
+    err : ndarray (M, 5)
+        Its error estimate (5th minus 4th order).
+    controls : ndarray (7, M, 4)
+        The controls at the seven stages (the last at t + h, z_new).
+    f_new : ndarray (M, 5)
+        The rate at z_new (the next step's first stage).
+    """
+    if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
+        def one(tt, zz):
+            if controls_one is not None:
+                return controls_one(tt, zz)
+            return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
+
+        cap = math.inf if t_cap is None else float(t_cap[0])
+        z1, err, cs, f1 = rk_step_one(game, one, float(t[0]), z[0].tolist(), f0[0].tolist(),
+                                      float(h[0]), cap)
+        return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
+                np.array([f1]))
+    k = [f0]
+    cs = []
+    for i in range(1, 7):
+        zi = z.copy()
+        for j, a in enumerate(_A[i]):
+            if a != 0.0:
+                zi += (h * a)[:, None] * k[j]
+        ti = t + C[i] * h
+        if t_cap is not None:
+            ti = np.minimum(ti, t_cap)
+        ci = controls_at(ti, zi)
+        cs.append(ci)
+        k.append(rate(game, zi, ci))
+        if i == 6:
+            z_new = zi
+    err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
+    return z_new, err, cs, k[6]
+
+
+def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
+            h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5)."""
+    th = theta[:, None]
+    hh = h[:, None]
+    h00 = (1 + 2 * th) * (1 - th) ** 2
+    h10 = th * (1 - th) ** 2
+    h01 = th * th * (3 - 2 * th)
+    h11 = th * th * (th - 1)
+    return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1

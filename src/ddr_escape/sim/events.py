@@ -1,0 +1,160 @@
+"""The continuous-time engine's events: control switches, sliding modes, and the escape.
+
+The controls of a play are smooth between *switches* (the bang-bang jumps of the
+optimal feedback on its surfaces, of ``straight`` at y = 0, of a user's relay, the
+time breakpoints of open-loop strategies). A Runge-Kutta step across a switch is
+wrong to O(h) whatever its order, and its error estimate need not see it. So:
+
+1. **Detection.** A step *contains a switch* when the controls at one of its seven
+   stages differ from those at its start by more than :data:`JUMP` of their range
+   (:func:`jumped`). Breakpoints are hit exactly instead (the step ends there).
+2. **Location.** The step length is bisected: a trial step that contains no switch
+   moves the lower end of the bracket, one that does the upper end, down to
+   :data:`LOCATE_TOL` time units. The play then advances by the last switch-free
+   trial (its own accurate step) and crosses the remaining sliver of the bracket at
+   the controls in force (an error of the sliver's length times the jump, about
+   1e-12 of the game's unit). The switch instant is exact to that tolerance, so
+   every transversal crossing of a switching surface is integrated to the
+   integrator's own accuracy: this is exact event handling (the convergence proof is
+   in docs/game.md, "The play engine").
+3. **Sliding modes.** Where the fields on both sides push the state into the
+   surface, the crossings come back at once: :data:`ZENO_COUNT` switches within
+   :data:`ZENO_GAP` time units of each other. The play is then on the surface, and
+   Filippov's solution is the one on which the sampled plays converge: the engine
+   follows a sliding mode on a surface that a strategy declares by Filippov's rule
+   (:mod:`.flow`). On any other surface it falls back on zero-order hold at the short
+   period :data:`HOLD_PERIOD` (exact arcs between samples, :mod:`.arcs`) for
+   :data:`HOLD_STEPS` periods, then tries the Runge-Kutta step again (the period
+   doubling, up to :data:`HOLD_GROWTH` times, while the sliding lasts). The hold's
+   error is O(period) (Filippov 1988, Ch. 2).
+4. **Escape.** The gap g = x² + y² - r_d² is looked at the end of each step and at
+   three points of its Hermite interpolant; a sign change from <= 0 to > 0 brackets
+   the escape, which is then refined by Newton's method on the integrator's own
+   steps from the step's start (:func:`escape_in_step`), inside the bracket.
+
+All thresholds are in the game's units (b and b/V_r), so a rescaled play takes the
+same steps.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .continuous import rk_step
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+
+__all__ = [
+    "HOLD_GROWTH",
+    "HOLD_PERIOD",
+    "HOLD_STEPS",
+    "JUMP",
+    "LOCATE_TOL",
+    "ZENO_COUNT",
+    "ZENO_GAP",
+    "escape_in_step",
+    "gap",
+    "jumped",
+]
+
+JUMP = 0.25
+"""A control moved by more than this fraction of its range between two stages: a switch."""
+LOCATE_TOL = 1e-12
+"""Switches are located to this many time units b/V_r."""
+ZENO_COUNT = 6
+"""This many switches, each within ZENO_GAP of the one before, are a sliding mode."""
+ZENO_GAP = 1e-6
+"""Time units b/V_r between switches that count toward ZENO_COUNT."""
+HOLD_PERIOD = 2e-5
+"""Time units b/V_r: the zero-order-hold period that follows a sliding mode."""
+HOLD_STEPS = 500
+"""Periods of hold per sliding window, after which the Runge-Kutta step is tried again."""
+HOLD_GROWTH = 64
+"""A sliding mode that resumes right after its window gets twice the period, up to this
+factor (the cost of a long sliding mode stays bounded; its error grows to O(64 periods))."""
+_INSIDE = np.array([0.25, 0.5, 0.75])
+_NEWTON = 8
+
+
+def gap(game: Game, z: np.ndarray) -> np.ndarray:
+    """x² + y² - r_d² (m²) of reduced coordinates z (M, 5): < 0 inside the disk."""
+    return z[:, 0] * z[:, 0] + z[:, 1] * z[:, 1] - game.detection_radius ** 2
+
+
+def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """Rows (M,) whose controls at some stage differ from ``before`` (M, 4) by a switch."""
+    vr, vd = game.evader_speed, game.pursuer_speed
+    c = np.stack(stages)
+    d = c - before
+    out = (np.abs(d[..., :2]) > 2 * JUMP * vr).any(axis=(0, 2))
+    if vd > 0:
+        out |= (np.abs(d[..., 2]) > JUMP * vd).any(axis=0)
+    turn = np.abs(np.remainder(d[..., 3] + np.pi, 2 * np.pi) - np.pi)
+    out |= ((turn > JUMP * np.pi) & (c[..., 2] > 0)).any(axis=0) & (before[:, 2] > 0)
+    return out
+
+
+def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,
+                   f0: np.ndarray, f1: np.ndarray, h: np.ndarray,
+                   t_cap: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
+
+    The gap is read at the step's end and at :data:`_INSIDE` fractions of the Hermite
+    interpolant; the first bracket [a, b] of a change from <= 0 to > 0 is refined by
+    Newton's method on g along the integrator's own steps from (t, z0) (the slope
+    from the rate at the trial point), falling back on bisection outside the bracket.
+    A row that starts outside within rounding and moves out escapes at dt = 0.
+    """
+    m = z0.shape[0]
+    g0 = gap(game, z0)
+    fr = np.concatenate([_INSIDE, [1.0]])
+    gs = np.empty((m, fr.size))
+    th = _INSIDE[:, None, None]
+    hh = h[None, :, None]
+    inner = ((1 + 2 * th) * (1 - th) ** 2 * z0[None, :, :2] + th * (1 - th) ** 2 * hh
+             * f0[None, :, :2] + th * th * (3 - 2 * th) * z1[None, :, :2]
+             + th * th * (th - 1) * hh * f1[None, :, :2])  # hermite() at three fractions
+    gs[:, :-1] = (np.sum(inner * inner, axis=2) - game.detection_radius ** 2).T
+    gs[:, -1] = gap(game, z1)
+    prev = np.column_stack([g0, gs[:, :-1]])
+    cross = (prev <= 0.0) & (gs > 0.0)
+    outward_at_start = (g0 > 0.0) & (gs[:, 0] > g0)
+    dt = np.full(m, np.nan)
+    zesc = z1.copy()
+    dt[outward_at_start] = 0.0
+    zesc[outward_at_start] = z0[outward_at_start]
+    rows = np.nonzero(cross.any(axis=1) & ~outward_at_start)[0]
+    if rows.size == 0:
+        return dt, zesc
+    k = np.argmax(cross[rows], axis=1)
+    lo = np.where(k > 0, fr[np.maximum(k - 1, 0)], 0.0) * h[rows]
+    hi = fr[k] * h[rows]
+    tr, zr, fr0 = t[rows], z0[rows], f0[rows]
+    cap = None if t_cap is None else t_cap[rows]
+    # start from the secant of g on the bracket's ends
+    glo = np.where(k > 0, prev[rows, k], g0[rows])
+    ghi = gs[rows, k]
+    tau = lo + (hi - lo) * (-glo) / (ghi - glo)
+    best = zr.copy()
+    for _ in range(_NEWTON):
+        zt, _, _, ft = rk_step(game, controls_at, tr, zr, fr0, tau, cap)
+        g = gap(game, zt)
+        slope = 2.0 * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
+        lo = np.where(g <= 0.0, tau, lo)
+        hi = np.where(g > 0.0, tau, hi)
+        best = zt
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = tau - g / slope
+        new = np.where((new > lo) & (new < hi), new, 0.5 * (lo + hi))
+        done = np.abs(new - tau) <= 4e-16 * np.maximum(tr + tau, 1e-300)
+        tau = new
+        if done.all():
+            break
+    zt, _, _, _ = rk_step(game, controls_at, tr, zr, fr0, tau, cap)
+    best = zt
+    dt[rows] = tau
+    zesc[rows] = best
+    return dt, zesc

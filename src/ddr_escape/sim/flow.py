@@ -1,0 +1,367 @@
+"""The continuous-time loop of the play engine: any strategies, switches and sliding modes.
+
+:class:`Flow` advances a chunk of plays with the adaptive step of :mod:`.continuous`,
+each play with its own step size, until its escape or its horizon. Each loop
+iteration tries one step for every running play; a play is in one of three states:
+
+* **stepping**: a step whose error is within tolerance and that contains no switch
+  is accepted (the escape is looked for inside it, :func:`.events.escape_in_step`);
+* **locating** a switch: the step length is bisected (:mod:`.events`, item 2), then
+  the play advances to the switch and crosses it;
+* **sliding** on a declared surface (:meth:`~.strategies.Strategy.surfaces`): where
+  both sides' fields push into the surface, the play follows Filippov's field (the
+  convex combination of the two one-sided fields tangent to the surface: the
+  evader's wheel speeds and the pursuer's velocity vector are combined with the same
+  weight α), projected back onto the surface after each step. The field is
+  continuous where a side stops pushing in (α reaches 0 or 1), so the play leaves the
+  surface without an event.
+
+Switches that come back at once on a surface that no strategy declared are a sliding
+mode the engine cannot see: it follows it by short holds (:data:`.events.HOLD_PERIOD`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model.frames import world_of_reduced
+from ..model.policy import MAX_PLAY_STEPS
+from . import events
+from .arcs import step_many
+from .continuous import rate, rate_one, realistic_rows, reduced_coordinates, rk_step
+from .record import controls_of
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+    from .pair import Pair
+    from .record import Out
+
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
+
+RTOL = 1e-11
+"""Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
+MAX_TURN = 1.0
+"""rad: the robot's turn in one step at most."""
+MAX_MOVE = 0.1
+"""Of r_d: the reduced state's move in one step at most."""
+SIDE = 1e-9
+"""Of r_d: how far off a surface its one-sided controls are read."""
+_ON_SURFACE = 1e-8  # of r_d: a located switch this close to a declared surface is on it
+
+
+class Flow:
+    """The continuous-time loop on one chunk of plays (module docstring)."""
+
+    def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
+                 out: Out, max_steps: int = MAX_PLAY_STEPS) -> None:
+        self.game, self.pair, self.out = game, pair, out
+        self.max_steps = max_steps
+        self.unit = game.half_axle / game.evader_speed
+        self.horizon = horizon
+        rd = game.detection_radius
+        self.scale = np.array([rd, rd, 1.0, rd, rd])
+        self.breaks = np.array(pair.breakpoints(float(np.max(horizon)) if horizon.size
+                                                else 0.0) + [np.inf])
+        self.z = reduced_coordinates(s0)
+        n = s0.shape[0]
+        self.slide = np.full(n, -1)  # the surface a play slides on, -1 for none
+        self.alpha = np.full(n, np.nan)
+        self.hold_level = np.ones(n)
+        self.hold_end = np.full(n, -np.inf)
+        self.c0 = np.zeros((n, 4))
+        self.f0 = np.zeros((n, 5))
+
+    # ------------------------------------------------------------------ controls
+    def controls_at(self, rows: np.ndarray, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The controls of plays ``rows`` at (t, z): the pair's, or Filippov's where sliding."""
+        sl = self.slide[rows]
+        if not (sl >= 0).any():
+            return controls_of(self.pair, t, realistic_rows(z))
+        out = np.empty((rows.size, 4))
+        free = sl < 0
+        if free.any():
+            out[free] = controls_of(self.pair, t[free], realistic_rows(z[free]))
+        for j in np.unique(sl[~free]):
+            m = sl == j
+            out[m], self.alpha[rows[m]] = self._filippov(j, t[m], z[m])
+        return out
+
+    def controls_one(self, row: int):
+        """The one-play twin of :meth:`controls_at` for play ``row``: (t, z) -> 4 floats."""
+        one = self.pair.one
+        if self.slide[row] >= 0:
+            surface = self.pair.surfaces[self.slide[row]]
+            return lambda t, z: self._filippov_one(row, surface, t, z)
+
+        def controls(t: float, z) -> tuple[float, float, float, float]:
+            x, y, th, xe, ye = z
+            return one(t, world_of_reduced(x, y, xe, ye, th))
+
+        return controls
+
+    def _filippov_one(self, row: int, surface, t: float, z) -> tuple[float, ...]:
+        """:meth:`_filippov` for one play, in floats (the same formulas)."""
+        x, y, th, xe, ye = z
+        sig, gx, gy = (float(v[0]) for v in surface(np.array([x]), np.array([y])))
+        norm = math.hypot(gx, gy)
+        nx, ny = gx / norm, gy / norm
+        d = sig / norm
+        eps = SIDE * self.game.detection_radius
+        one = self.pair.one
+        lo = one(t, world_of_reduced(x - (d + eps) * nx, y - (d + eps) * ny, xe, ye, th))
+        hi = one(t, world_of_reduced(x - (d - eps) * nx, y - (d - eps) * ny, xe, ye, th))
+        f_lo, f_hi = rate_one(self.game, z, lo), rate_one(self.game, z, hi)
+        a = nx * f_lo[0] + ny * f_lo[1]
+        b = nx * f_hi[0] + ny * f_hi[1]
+        if a > 0 > b:
+            alpha = b / (b - a)
+        else:
+            alpha = 1.0 if b < 0 else 0.0 if a > 0 else (1.0 if d <= 0 else 0.0)
+        self.alpha[row] = alpha
+        vx = alpha * lo[2] * math.cos(lo[3]) + (1 - alpha) * hi[2] * math.cos(hi[3])
+        vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
+        return (alpha * lo[0] + (1 - alpha) * hi[0], alpha * lo[1] + (1 - alpha) * hi[1],
+                math.hypot(vx, vy), math.atan2(vy, vx) % (2 * math.pi))
+
+    def _sides(self, j: int, t: np.ndarray, z: np.ndarray):
+        """One-sided controls and the normal rates (a below, b above) on surface j at z."""
+        sig, gx, gy = self.pair.surfaces[j](z[:, 0], z[:, 1])
+        norm = np.hypot(gx, gy)
+        nx, ny = gx / norm, gy / norm
+        d = sig / norm  # signed distance to the surface (first order), m
+        eps = SIDE * self.game.detection_radius
+        below, above = z.copy(), z.copy()
+        below[:, 0] -= (d + eps) * nx
+        below[:, 1] -= (d + eps) * ny
+        above[:, 0] -= (d - eps) * nx
+        above[:, 1] -= (d - eps) * ny
+        c_lo = controls_of(self.pair, t, realistic_rows(below))
+        c_hi = controls_of(self.pair, t, realistic_rows(above))
+        f_lo, f_hi = rate(self.game, z, c_lo), rate(self.game, z, c_hi)
+        a = nx * f_lo[:, 0] + ny * f_lo[:, 1]
+        b = nx * f_hi[:, 0] + ny * f_hi[:, 1]
+        return c_lo, c_hi, a, b, d, nx, ny
+
+    def _filippov(self, j: int, t: np.ndarray, z: np.ndarray):
+        """Filippov's controls on surface j: (controls (M, 4), weight α of the lower side)."""
+        c_lo, c_hi, a, b, d, _, _ = self._sides(j, t, z)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            alpha = np.where((a > 0) & (b < 0), b / (b - a),
+                             np.where(b < 0, 1.0, np.where(a > 0, 0.0,
+                                                           np.where(d <= 0, 1.0, 0.0))))
+        out = np.empty(c_lo.shape)
+        out[:, :2] = alpha[:, None] * c_lo[:, :2] + (1 - alpha)[:, None] * c_hi[:, :2]
+        vx = alpha * c_lo[:, 2] * np.cos(c_lo[:, 3]) + (1 - alpha) * c_hi[:, 2] * np.cos(
+            c_hi[:, 3])
+        vy = alpha * c_lo[:, 2] * np.sin(c_lo[:, 3]) + (1 - alpha) * c_hi[:, 2] * np.sin(
+            c_hi[:, 3])
+        out[:, 2] = np.hypot(vx, vy)
+        out[:, 3] = np.mod(np.arctan2(vy, vx), 2 * np.pi)
+        return out, alpha
+
+    def _project(self, rows: np.ndarray) -> None:
+        """Put sliding plays back on their surface (the drift of one step)."""
+        for j in np.unique(self.slide[rows]):
+            r = rows[self.slide[rows] == j]
+            sig, gx, gy = self.pair.surfaces[j](self.z[r, 0], self.z[r, 1])
+            g2 = gx * gx + gy * gy
+            self.z[r, 0] -= sig * gx / g2
+            self.z[r, 1] -= sig * gy / g2
+
+    def _refresh(self, rows: np.ndarray) -> None:
+        t = self.out.t
+        self.c0[rows] = self.controls_at(rows, t[rows], self.z[rows])
+        self.f0[rows] = rate(self.game, self.z[rows], self.c0[rows])
+
+    def _cap(self, t: np.ndarray, f: np.ndarray):
+        """The longest step (s) of each row: a bounded move and turn, the next breakpoint."""
+        speed = np.hypot(f[:, 0], f[:, 1])
+        turn = np.abs(f[:, 2])
+        with np.errstate(divide="ignore"):
+            cap = np.minimum(MAX_MOVE * self.game.detection_radius / speed, MAX_TURN / turn)
+        nxt = self.breaks[np.searchsorted(self.breaks, t, side="right")]
+        return np.minimum(cap, nxt - t), nxt
+
+    # ------------------------------------------------------------------ the loop
+    def run(self) -> None:
+        game, out, unit = self.game, self.out, self.unit
+        n = self.z.shape[0]
+        rows = np.nonzero(np.isnan(out.escape))[0]
+        t, z = out.t, self.z
+        if rows.size:
+            self._refresh(rows)
+        h = np.full(n, 1e-3 * unit)
+        self.loc = np.zeros(n, dtype=bool)
+        self.lo, self.hi = np.zeros(n), np.zeros(n)
+        self.z_lo, self.f_lo, self.c_lo = z.copy(), self.f0.copy(), self.c0.copy()
+        self.last_switch = np.full(n, -np.inf)
+        self.fast = np.zeros(n, dtype=np.int64)
+        work = np.zeros(n, dtype=np.int64)
+        self.tol_t = events.LOCATE_TOL * unit
+        while rows.size:
+            rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
+            if rows.size == 0:
+                break
+            if np.any(work[rows] >= self.max_steps):
+                raise ValueError(
+                    f"max_steps: a play needs more than {self.max_steps} steps of the "
+                    f"continuous-time engine by t = {float(np.max(t[rows])):.6g} s (at most "
+                    "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
+                    "control_period")
+            work[rows] += 1
+            tr, zr = t[rows], z[rows]
+            cap, nxt = self._cap(tr, self.f0[rows])
+            room = self.horizon[rows] - tr
+            lr = self.loc[rows]
+            h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
+            h_try = np.minimum(h_try, np.minimum(cap, room))
+            at_break = h_try >= nxt - tr
+            t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
+            z1, err, cs, f1 = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
+                                      tr, zr, self.f0[rows], h_try, t_cap,
+                                      self.controls_one(rows[0]) if rows.size == 1 else None)
+            jump = events.jumped(game, self.c0[rows], cs)
+            enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
+            enorm = np.where(np.isfinite(enorm), enorm, np.inf)
+            if lr.any():
+                self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
+                             z1[lr], f1[lr], cs[-1][lr])
+            nr = ~lr
+            accept = nr & (enorm <= 1.0) & ~jump
+            start = nr & (enorm <= 1.0) & jump
+            if start.any():
+                si = rows[start]
+                self.loc[si] = True
+                self.lo[si], self.hi[si] = 0.0, h_try[start]
+                self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
+            if accept.any():
+                self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
+                             cs[-1][accept], at_break[accept], nxt[accept])
+            fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
+            grow = nr & ~start
+            h[rows[grow]] = h_try[grow] * fac[grow]
+            rows = rows[np.isnan(out.escape[rows])]
+        moved = out.steps > 0
+        out.final[moved] = realistic_rows(z[moved])
+
+    def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
+        """One bisection of the switch brackets of plays ``li``; cross those located."""
+        self.lo[li] = np.where(ok, h_try, self.lo[li])
+        self.hi[li] = np.where(ok, self.hi[li], h_try)
+        self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
+        self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
+        self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
+        done = self.hi[li] - self.lo[li] <= self.tol_t
+        if done.any():
+            self._cross(li[done])
+
+    def _accept(self, ai, hh, z1, f1, c1, at_break, nxt) -> None:
+        """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
+        game, out = self.game, self.out
+        t, z = out.t, self.z
+        cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
+        dt, zesc = events.escape_in_step(
+            game, lambda tt, zz, r=ai: self.controls_at(r, tt, zz), t[ai], z[ai], z1,
+            self.f0[ai], f1, hh, cap)
+        esc = ~np.isnan(dt)
+        length = np.where(esc, dt, hh)
+        out.phases(ai, self.c0[ai], length)
+        end = np.where(esc[:, None], zesc, z1)
+        out.rk(ai, t[ai], z[ai], end, self.f0[ai], np.where(esc[:, None], self.f0[ai], f1),
+               length)
+        t[ai] = t[ai] + length
+        t[ai[at_break & ~esc]] = nxt[at_break & ~esc]
+        z[ai] = end
+        out.escape[ai[esc]] = t[ai[esc]]
+        live = ~esc
+        self.c0[ai[live]], self.f0[ai[live]] = c1[live], f1[live]
+        was = live & (self.slide[ai] >= 0)
+        sliding = ai[was]
+        if sliding.size:
+            a = self.alpha[sliding]
+            off = ~((a > 0) & (a < 1))
+            self.slide[sliding[off]] = -1  # a side stopped pushing in: off the surface
+            self._project(sliding[~off])
+        fresh = ai[live & (at_break | was)]
+        if fresh.size:
+            self._refresh(fresh)
+
+    def _cross(self, di) -> None:
+        """Plays whose switch is located: advance to it, then cross it or slide on it."""
+        out = self.out
+        t, z = out.t, self.z
+        part = self.lo[di]
+        moved = part > 0
+        if moved.any():
+            mi = di[moved]
+            self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
+                         np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
+        di = di[np.isnan(out.escape[di])]
+        self.loc[di] = False
+        if di.size == 0:
+            return
+        # the sliver to the switch, at the controls in force, and as much again across it
+        sliver = self.hi[di] - self.lo[di] + self.tol_t
+        z[di] = z[di] + sliver[:, None] * self.f0[di]
+        t[di] = t[di] + sliver
+        if out.tracks is not None:
+            for r in di:
+                out.tracks[r].switches.append(float(t[r]))
+        self._enter_sliding(di)
+        self._refresh(di)
+        free = di[self.slide[di] < 0]
+        quick = t[free] - self.last_switch[free] < events.ZENO_GAP * self.unit
+        self.fast[free] = np.where(quick, self.fast[free] + 1, 0)
+        self.last_switch[free] = t[free]
+        zeno = free[self.fast[free] >= events.ZENO_COUNT]
+        if zeno.size:
+            self.fast[zeno] = 0
+            self._hold(zeno)
+
+    def _enter_sliding(self, di) -> None:
+        """Plays on a declared surface whose both sides push in start sliding on it."""
+        rd = self.game.detection_radius
+        for j in range(len(self.pair.surfaces)):
+            cand = di[self.slide[di] < 0]
+            if cand.size == 0:
+                return
+            _, _, a, b, d, _, _ = self._sides(j, self.out.t[cand], self.z[cand])
+            on = (np.abs(d) <= _ON_SURFACE * rd) & (a > 0) & (b < 0)
+            self.slide[cand[on]] = j
+            self._project(cand[on])
+
+    def _hold(self, si: np.ndarray) -> None:
+        """Follow an undeclared sliding mode by a window of short holds (exact arcs)."""
+        game, out = self.game, self.out
+        t, z = out.t, self.z
+        # a sliding mode that lasts: each window's period doubles, up to HOLD_GROWTH times
+        again = self.out.t[si] - self.hold_end[si] < events.ZENO_GAP * self.unit * 1e3
+        self.hold_level[si] = np.where(again, np.minimum(self.hold_level[si] * 2,
+                                                         events.HOLD_GROWTH), 1)
+        period = events.HOLD_PERIOD * self.unit * self.hold_level[si]
+        rows = si
+        states = realistic_rows(z[rows])
+        if out.tracks is not None:
+            for k, r in enumerate(rows):
+                out.tracks[r].holds.append((float(t[r]), float(period[k])))
+        for _ in range(events.HOLD_STEPS):
+            keep = t[rows] < self.horizon[rows]
+            rows, states, period = rows[keep], states[keep], period[keep]
+            if rows.size == 0:
+                break
+            controls = controls_of(self.pair, t[rows], states)
+            length = np.minimum(period, self.horizon[rows] - t[rows])
+            new, elapsed, hit = step_many(game, states, controls, length)
+            out.phases(rows, controls, elapsed)
+            out.arcs(rows, t[rows], states, controls, elapsed)
+            t[rows] = t[rows] + elapsed
+            z[rows] = reduced_coordinates(new)
+            out.escape[rows[hit]] = t[rows[hit]]
+            rows, states, period = rows[~hit], new[~hit], period[~hit]
+        self.hold_end[si] = t[si]
+        live = si[np.isnan(out.escape[si])]
+        if live.size:
+            self._refresh(live)
