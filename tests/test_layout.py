@@ -7,7 +7,10 @@ ones included) and checked against the layers of ``ddr_escape/__init__.py``:
   layer above or from a sibling layer of the same rank;
 * the import graph of the package's modules has no cycle;
 * an import inside a function (a local import) may only defer a heavy
-  third-party dependency, and says so in a comment on its line or the line above.
+  third-party dependency or, in the command line (whose parser must build without
+  them, each command's ``run_<name>`` importing what it draws with), a module of the
+  package that imports one when it loads; it says so in a comment on its line or
+  the line above.
 
 The checker runs on the real package and on copies with a planted violation of
 each rule, to show that it can fail.
@@ -48,6 +51,10 @@ LAYERS: dict[str, int] = {
 HEAVY = ("matplotlib", "scipy", "jax", "hj_reachability", "dask", "tqdm", "numba")
 """Third-party packages that a local import may defer."""
 
+DEFERS_OWN_HEAVY = ("cli",)
+"""Layers whose local imports may also defer a heavy module of the package (one that
+imports a :data:`HEAVY` package when it loads)."""
+
 MAX_LINES = 400
 
 
@@ -57,6 +64,7 @@ class Import:
     target: str  # dotted name imported (module, or module.attribute)
     line: int
     local: bool  # inside a function or method
+    typing_only: bool = False  # under ``if TYPE_CHECKING:``
 
 
 def module_name(root: Path, path: Path) -> str:
@@ -84,10 +92,17 @@ def read_imports(root: Path) -> tuple[dict[str, Path], list[Import]]:
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
             for sub in ast.walk(node)
         }
+        typing_nodes = {
+            id(sub)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+            for sub in ast.walk(node)
+        }
         for node in ast.walk(tree):
-            local = id(node) in local_nodes
+            local, typing_only = id(node) in local_nodes, id(node) in typing_nodes
             if isinstance(node, ast.Import):
-                found += [Import(name, a.name, node.lineno, local) for a in node.names]
+                found += [Import(name, a.name, node.lineno, local, typing_only)
+                          for a in node.names]
             elif isinstance(node, ast.ImportFrom):
                 if node.level:
                     base = package.split(".")
@@ -99,7 +114,7 @@ def read_imports(root: Path) -> tuple[dict[str, Path], list[Import]]:
                     target = f"{prefix}.{alias.name}"
                     if f"{prefix}.{alias.name}" not in modules:
                         target = prefix  # an attribute of the module ``prefix``
-                    found.append(Import(name, target, node.lineno, local))
+                    found.append(Import(name, target, node.lineno, local, typing_only))
     return modules, found
 
 
@@ -119,10 +134,38 @@ def internal(modules: dict[str, Path], target: str) -> str | None:
     return None
 
 
+def heavy_modules(modules: dict[str, Path], imports: list[Import]) -> set[str]:
+    """The package's modules that import a :data:`HEAVY` package when they load, directly
+    or through other modules of the package (local and ``TYPE_CHECKING`` imports aside)."""
+    loads: dict[str, set[str]] = {m: set() for m in modules}
+    heavy: set[str] = set()
+    for imp in imports:
+        if imp.local or imp.typing_only:
+            continue
+        target = internal(modules, imp.target)
+        if target is None:
+            if imp.target.startswith(HEAVY):
+                heavy.add(imp.source)
+        else:
+            loads[imp.source].add(target)
+            # importing a submodule loads its packages' __init__ first
+            parent = target.rpartition(".")[0]
+            while parent in modules:
+                loads[imp.source].add(parent)
+                parent = parent.rpartition(".")[0]
+    changed = True
+    while changed:
+        grown = {m for m, targets in loads.items() if targets & heavy} - heavy
+        heavy |= grown
+        changed = bool(grown)
+    return heavy
+
+
 def violations(root: Path) -> list[str]:
     """Every broken rule in the package at ``root``, as readable lines."""
     top = root.name
     modules, imports = read_imports(root)
+    heavy = heavy_modules(modules, imports)
     problems: list[str] = []
     graph: dict[str, set[str]] = {m: set() for m in modules}
     for imp in imports:
@@ -138,7 +181,12 @@ def violations(root: Path) -> list[str]:
                     problems.append(f"{where}: local import of {imp.target} without a comment")
             continue
         if imp.local:
-            problems.append(f"{where}: local import of the package's own {target}")
+            lines = modules[imp.source].read_text(encoding="utf-8").splitlines()
+            context = " ".join(lines[max(0, imp.line - 2) : imp.line]).lower()
+            if layer_of(top, imp.source) not in DEFERS_OWN_HEAVY or target not in heavy:
+                problems.append(f"{where}: local import of the package's own {target}")
+            elif "defer" not in context:
+                problems.append(f"{where}: local import of {target} without a comment")
         src_layer, dst_layer = layer_of(top, imp.source), layer_of(top, target)
         if src_layer not in LAYERS:
             problems.append(f"{where}: {src_layer} is in no layer")
@@ -269,3 +317,21 @@ def test_catches_a_local_import_of_an_own_module_or_without_a_comment(copy):
     found = violations(copy)
     assert any("solution.feedback" in p and "local import" in p for p in found), found
     assert any("solution.surfaces" in p and "without a comment" in p for p in found), found
+
+
+def test_the_heavy_modules_are_found():
+    modules, imports = read_imports(PACKAGE)
+    heavy = heavy_modules(modules, imports)
+    assert {"ddr_escape.viz.figures", "ddr_escape.viz.animation", "ddr_escape.web"} <= heavy
+    assert not {"ddr_escape.viz", "ddr_escape.solution.value", "ddr_escape.cli.parser"} & heavy
+
+
+def test_the_cli_may_defer_only_a_heavy_module_of_the_package(copy):
+    plant(copy / "cli" / "kernel.py", "def _a():\n    from .report import fmt  # deferred\n")
+    plant(copy / "cli" / "solve.py", "def _b():\n    from ..viz import figures\n")
+    plant(copy / "web" / "server.py", "def _c():\n    from ..viz import figures  # deferred\n")
+    found = violations(copy)
+    assert any("cli.kernel" in p and "own ddr_escape.cli.report" in p for p in found), found
+    assert any("cli.solve" in p and "without a comment" in p for p in found), found
+    assert any("web.server" in p and "own ddr_escape.viz.figures" in p for p in found), found
+    assert len(found) == 3, found

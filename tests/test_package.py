@@ -36,6 +36,21 @@ def test_import_is_light():
     assert [m for m in HEAVY if m in loaded] == []
 
 
+def test_building_the_parser_is_light():
+    """Every command module is imported to build the parser; none loads what it draws with."""
+    code = ("from ddr_escape.cli import build_parser\nbuild_parser()\n"
+            "import sys, json; print(json.dumps(sorted(sys.modules)))")
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
+    )
+    loaded = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert {f"ddr_escape.cli.{m}" for m in ("demo", "play", "draw", "study", "explore")} <= set(
+        loaded)
+    assert [m for m in HEAVY if m in {name.split(".")[0] for name in loaded}] == []
+    assert [m for m in loaded if m.startswith(("ddr_escape.viz.", "ddr_escape.web", "http.server"))
+            ] == []
+
+
 def test_the_value_command_is_light():
     loaded = loaded_after(
         "from ddr_escape.cli import main\nassert main(['value', '1.7', '0.3', '--json']) == 0"

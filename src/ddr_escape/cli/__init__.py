@@ -38,14 +38,16 @@ Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parame
 and the rule, and exits with status 2. An unexpected failure prints one line and
 exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
 
-The parser (:mod:`.parser`, :mod:`.parser_beyond`, :mod:`.args`), one module per group
-of commands (:mod:`.solve`, :mod:`.batch`, :mod:`.play`, :mod:`.draw`, :mod:`.study`,
-:mod:`.demo`, :mod:`.explore`, :mod:`.multi`),
-report formatting (:mod:`.report`) and output files (:mod:`.files`: checked before the
-work, written atomically, removed again when a command fails).
+The top-level parser (:mod:`.parser`) and the argument helpers every command shares
+(:mod:`.args`); one module per group of commands, each holding its commands' parsers
+(``add_<name>``) beside the functions that run them (``run_<name>``): :mod:`.solve`
+(and :mod:`.batch`), :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`,
+:mod:`.kernel`, :mod:`.explore`, :mod:`.multi`; report formatting (:mod:`.report`) and
+output files (:mod:`.files`: checked before the work, written atomically, removed
+again when a command fails).
 
-May use: every layer and :class:`ddr_escape.Game`; each command's module loads only
-when that command runs.
+May use: every layer and :class:`ddr_escape.Game`; a command's heavy imports
+(matplotlib, the web server) load only when that command runs.
 """
 
 from .app import main

@@ -24,7 +24,7 @@ __all__ = ["main"]
 
 
 def _run(args: argparse.Namespace) -> int:
-    """Import the subcommand's module (only now: drawing ones load matplotlib) and run it."""
+    """Run the subcommand's ``run_<name>`` (only now does a drawing one load matplotlib)."""
     os.environ.setdefault("MPLBACKEND", "Agg")  # draw off-screen: the CLI only writes files
     module = importlib.import_module(f"{__package__}.{args.command_module}")
     return int(getattr(module, f"run_{args.command}")(args) or 0)

@@ -1,8 +1,13 @@
-"""Reading the command line: the parser class, argument types and the game flags.
+"""Reading the command line: the parser class, argument types, the game flags and the
+helpers that every command's parser shares.
 
 Every value is checked where it is parsed or, for the game, by the library's own
 rules (:class:`~ddr_escape.model.parameters.GameParameters`); a mistake becomes a
 :class:`CLIError` whose message names the flag.
+
+Each command module adds its own subcommand with :func:`add_subcommand` (the units
+line, optional notes and the examples as its epilog) and the shared flags with
+:func:`add_animation_options` and :func:`add_output_dir_options`.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ import argparse
 import contextlib
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from ..game import Game
@@ -19,8 +24,12 @@ from ..model import policy
 from .report import error_line
 
 __all__ = [
+    "GAME_EPILOG",
     "CLIError",
     "Parser",
+    "add_animation_options",
+    "add_output_dir_options",
+    "add_subcommand",
     "coordinate",
     "finite",
     "game_from_args",
@@ -145,6 +154,82 @@ def number_list(text: str) -> list[float]:
     if len(items) > most:
         raise argparse.ArgumentTypeError(f"at most {most} values, got {len(items)}")
     return [finite(item.strip()) for item in items]
+
+
+# ---------------------------------------------------------------------- subcommand parsers
+GAME_EPILOG = """\
+units: lengths in m, speeds in m/s, angles in rad, times in s.
+"""
+"""The units line that opens the epilog of the top-level parser and of every subcommand."""
+
+
+def add_subcommand(
+    subparsers: Any,
+    name: str,
+    help_: str,
+    description: str,
+    examples: str,
+    parents: Sequence[argparse.ArgumentParser] = (),
+    notes: str = "",
+) -> argparse.ArgumentParser:
+    """Add subcommand ``name`` to ``subparsers`` and return its parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The top-level parser's subcommands.
+    name, help_, description : str
+        The subcommand's name, its one line in the top-level help, and the text
+        under its usage line.
+    examples : str
+        Example command lines, each indented by two spaces and ending with a newline.
+    parents : sequence of argparse.ArgumentParser
+        Parent parsers whose flags it takes (:func:`game_parent`).
+    notes : str
+        Text between the units line and the examples (empty: none).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The subcommand's parser; its epilog is :data:`GAME_EPILOG`, the notes and
+        the examples, printed as written.
+    """
+    epilog = GAME_EPILOG + ("\n" + notes if notes else "") + "\nexamples:\n" + examples
+    return subparsers.add_parser(
+        name,
+        help=help_,
+        description=description,
+        epilog=epilog,
+        parents=list(parents),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+
+
+def add_animation_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--fps`` and ``--dpi``, the frame rate and resolution of an animation."""
+    p.add_argument("--fps", type=whole_number(1, 100), default=20, metavar="N",
+                   help="frames per second of the animation (default 20)")
+    p.add_argument("--dpi", type=whole_number(20, 600), default=80, metavar="N",
+                   help="resolution of the animation, pixels per inch; the figure is 5 in "
+                   "high (default 80)")
+
+
+def add_output_dir_options(p: argparse.ArgumentParser, default: str) -> None:
+    """Add ``--out DIR`` (default ``./default``), ``--format`` and ``--quiet``: figures to a
+    directory."""
+    p.add_argument(
+        "--out",
+        default=default,
+        metavar="DIR",
+        help=f"output directory, created if needed (default ./{default})",
+    )
+    p.add_argument(
+        "--format",
+        choices=policy.FIGURE_FORMATS,
+        default="png",
+        help="figure file format (default png)",
+    )
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
 
 
 # ---------------------------------------------------------------------- the game

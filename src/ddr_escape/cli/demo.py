@@ -1,26 +1,51 @@
-"""``ddr-escape demo``: the paper's Section VII game, summarised, drawn and animated."""
+"""``ddr-escape demo``: the paper's Section VII game, summarised, drawn and animated.
+
+:func:`add_demo` adds the subcommand's parser; :func:`run_demo` runs it. The figures
+and the animation (matplotlib) are imported only when it runs.
+"""
 
 from __future__ import annotations
 
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..analysis.section7 import PAPER_ESCAPE_TIME, PAPER_TERMINAL_ANGLE, paper_play
 from ..game import Game
-from ..viz.animation import animate
-from ..viz.figures import write_paper_figures
+from .args import add_animation_options, add_output_dir_options, add_subcommand
 from .draw import PAPER_FIGURE_STEPS
 from .files import prepare_dir, writing, writing_into
 from .report import Progress, fmt, game_rows, key_value_table, phase_durations, usable_part_text
 
-__all__ = ["run_demo"]
+__all__ = ["add_demo", "run_demo"]
+
+
+def add_demo(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape demo`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "demo",
+        "solve the paper's Section VII game, print a summary, write figures",
+        "Solve the game of the paper's Section VII (V_r = 1 m/s, V_d = 0.6 m/s, b = 1 m,\n"
+        "r_d = 2 m), print a summary (ratios, usable part, switch time, the escape time\n"
+        "of the Section VII play against the paper's 3.84 s and its phases), and write\n"
+        "the paper's figures and an animation of the play into DIR.",
+        "  ddr-escape demo\n  ddr-escape demo --out results --no-animation\n",
+    )
+    add_output_dir_options(p, "ddr-escape-output")
+    p.add_argument("--no-animation", action="store_true", help="do not write the GIF")
+    add_animation_options(p)
+    return p
 
 
 def run_demo(args: argparse.Namespace) -> int:
     """Print the Section VII summary; write the play (CSV), Figs. 1-6 and the GIF."""
+    from ..viz.animation import animate  # deferred: matplotlib
+    from ..viz.figures import write_paper_figures  # deferred: matplotlib
+
     start = time.perf_counter()
     out = prepare_dir(args.out, "--out")
     game = Game.paper()

@@ -1,4 +1,8 @@
-"""``ddr-escape explore``: serve the interactive explorer (:mod:`ddr_escape.web`) until Ctrl-C."""
+"""``ddr-escape explore``: serve the interactive explorer (:mod:`ddr_escape.web`) until Ctrl-C.
+
+:func:`add_explore` adds the subcommand's parser; :func:`run_explore` runs it. The web
+server (and the matplotlib colours it uses) is imported only when it runs.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +11,41 @@ import errno
 import sys
 import threading
 import webbrowser
+from typing import Any
 
-from ..web import make_server
-from .args import CLIError
+from .args import CLIError, add_subcommand, whole_number
 
-__all__ = ["run_explore"]
+__all__ = ["add_explore", "run_explore"]
+
+
+def add_explore(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape explore`` (the interactive explorer) to ``subparsers``; return its
+    parser."""
+    p = add_subcommand(
+        subparsers,
+        "explore",
+        "an interactive explorer in the browser",
+        "Start a local web server with an interactive page: the partition of the reduced\n"
+        "space, the value as a heat map, a state picked by clicking, its optimal play\n"
+        "animated in reduced and realistic space, and plays of other strategies. Every\n"
+        "number is the library's; the page loads nothing from outside the server. The\n"
+        "address is printed; the page's URL holds the state and the parameters, so a link\n"
+        "reproduces a view. Stop with Ctrl-C.",
+        "  ddr-escape explore\n  ddr-escape explore --port 8080 --no-browser\n",
+    )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to bind (default 127.0.0.1: this machine only)",
+    )
+    p.add_argument(
+        "--port",
+        type=whole_number(0, 65535),
+        default=8050,
+        help="TCP port (default 8050; 0 picks a free one)",
+    )
+    p.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    return p
 
 
 def _open_browser(url: str) -> None:
@@ -30,6 +64,8 @@ def run_explore(args: argparse.Namespace) -> int:
     CLIError
         If the address cannot be bound (the port is in use, the host unknown).
     """
+    from ..web import make_server  # deferred: the web server (http.server, matplotlib)
+
     try:
         server = make_server(args.host, args.port)
     except OSError as exc:

@@ -1,14 +1,36 @@
-"""``ddr-escape kernel``: which value kernel runs here, and building the compiled one."""
+"""``ddr-escape kernel``: which value kernel runs here, and building the compiled one.
+
+:func:`add_kernel` adds the subcommand's parser; :func:`run_kernel` runs it. numba is
+imported only to build the kernel (:func:`ddr_escape.solution.compiled.build`).
+"""
 
 from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 from ..solution import compiled
-from .args import CLIError
+from .args import CLIError, add_subcommand
 
-__all__ = ["run_kernel"]
+__all__ = ["add_kernel", "run_kernel"]
+
+
+def add_kernel(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape kernel`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "kernel",
+        "say which value kernel runs; build the compiled one",
+        "Say which kernel computes the value: numpy, or the compiled one of the fast\n"
+        "extra (numba), as DDR_ESCAPE_KERNEL=auto|numpy|compiled chooses. With --build,\n"
+        "build the compiled kernel now and fill numba's cache, so that later processes\n"
+        "load it instead of compiling it.",
+        "  ddr-escape kernel\n  ddr-escape kernel --build\n",
+    )
+    p.add_argument("--build", action="store_true",
+                   help="build the compiled kernel (needs the fast extra)")
+    return p
 
 
 def run_kernel(args: argparse.Namespace) -> int:

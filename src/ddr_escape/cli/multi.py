@@ -1,8 +1,9 @@
 """``ddr-escape multi {bounds,play}``: several cooperating regions (docs/multi.md).
 
-Every check (the regions, the centres, the strategies, the number of control
-periods, the output file) is done before any long computation, and a mistake is
-one line naming the flag (exit status 2).
+:func:`add_multi` adds the subcommand's parser; :func:`run_multi` runs it. Every check
+(the regions, the centres, the strategies, the number of control periods, the output
+file) is done before any long computation, and a mistake is one line naming the flag
+(exit status 2).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import argparse
 import csv
 import json
 import re
+from typing import Any
 
 import numpy as np
 
@@ -19,13 +21,58 @@ from ..model.atomic import atomic_write
 from ..multi import EVADERS, PURSUERS, MultiGame, play
 from ..multi.hji import HJIValue, load_solution
 from ..multi.strategies import HJIGradientPursuers, HJIGreedyEvader
-from .args import CLIError
+from .args import CLIError, add_subcommand, coordinate, finite
 from .files import prepare_file
 from .report import fmt, json_number, key_value_table
 
-__all__ = ["run_multi"]
+__all__ = ["add_multi", "run_multi"]
 
 _SINGLE = ("independent", "chase", "stationary")
+
+
+def add_multi(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape multi {bounds,play}`` (several cooperating regions, docs/multi.md) to
+    ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "multi",
+        "several detection regions: certified bounds and plays",
+        "Beyond the paper: one robot and N regions (--region SPEED RADIUS, once per\n"
+        "region), centres given in the robot's frame (--centre X Y, once per region,\n"
+        "robot at the origin heading +y). 'bounds' prints the certified lower and upper\n"
+        "bounds on the time to escape and the upper bound's plan (turn in place by\n"
+        "ALPHA rad clockwise, then drive forward or backward at full speed); 'play'\n"
+        "simulates a play and prints the escape time.",
+        "  ddr-escape multi bounds --region 0.6 2 --region 0.4 2.5 --centre 0.5 1 "
+        "--centre -1 0.2\n"
+        "  ddr-escape multi play --region 0.6 2 --region 0.4 2.5 --centre 0.5 1 "
+        "--centre -1 0.2 \\\n      --pursuers guard --evader plan --output play.csv\n",
+    )
+    p.add_argument("action", choices=("bounds", "play"), help="what to compute")
+    p.add_argument("--evader-speed", type=finite, default=1.0, metavar="M_PER_S",
+                   help="V_r, the robot's largest wheel speed, m/s (default 1)")
+    p.add_argument("--half-axle", type=finite, default=1.0, metavar="M",
+                   help="b, the robot's half-axle, m (default 1)")
+    p.add_argument("--region", nargs=2, type=finite, action="append", metavar=("SPEED", "RADIUS"),
+                   help="a region: largest speed V_i (m/s, < evader speed) and radius r_i "
+                   "(m, > half-axle); repeat for each region")
+    p.add_argument("--centre", nargs=2, type=coordinate, action="append", metavar=("X", "Y"),
+                   help="a region's centre in the robot's frame, m; one per --region, in order")
+    p.add_argument("--evader", default="plan", metavar="NAME",
+                   help="play: the robot's strategy, plan, straight or hji (default plan)")
+    p.add_argument("--pursuers", default="independent", metavar="NAME[,NAME...]",
+                   help="play: independent, guard, chase, stationary, hji, or one name per "
+                   "region separated by commas (default independent)")
+    p.add_argument("--control-period", type=finite, default=0.05, metavar="S",
+                   help="play: sample-and-hold period, s (default 0.05)")
+    p.add_argument("--max-time", type=finite, metavar="S",
+                   help="play: horizon, s (default 3 x the upper bound + 10 b / V_r)")
+    p.add_argument("--output", metavar="FILE", help="play: write the trajectory as CSV")
+    p.add_argument("--hji", metavar="NPZ",
+                   help="play: a stored two-region HJI solution (benchmarks/bench_multi_hji.py "
+                   "--out); enables --evader hji and --pursuers hji")
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    return p
 
 
 def _flagged(message: str) -> str:

@@ -1,4 +1,9 @@
-"""``ddr-escape simulate``: play a game with chosen strategies and write what happened."""
+"""``ddr-escape simulate``: play a game with chosen strategies and write what happened.
+
+:func:`add_simulate` adds the subcommand's parser (its epilog lists the strategies,
+:func:`strategy_help`); :func:`run_simulate` runs it. Drawing (matplotlib) is imported
+only when a figure or an animation is written.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +11,8 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
-
-import matplotlib.pyplot as plt
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..analysis.section7 import paper_initial_state
 from ..game import Game
@@ -16,13 +21,126 @@ from ..model.atomic import atomic_path
 from ..model.frames import realistic_to_reduced, reduced_to_realistic
 from ..sim.result import SimulationResult
 from ..sim.simulator import simulate
-from ..viz.animation import animate, check_animation_path
-from ..viz.plays import draw_realistic_play, draw_reduced_play
-from .args import CLIError, game_from_args
+from ..sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from .args import (
+    CLIError,
+    add_animation_options,
+    add_subcommand,
+    coordinate,
+    finite,
+    game_from_args,
+    game_parent,
+)
 from .files import prepare_file, writing
 from .report import escaped_text, fmt, phase_durations
 
-__all__ = ["run_simulate"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["add_simulate", "run_simulate", "strategy_help"]
+
+
+def strategy_help() -> str:
+    """The list of the evader's and the pursuer's strategies, one line each, for ``--help``.
+
+    The names are :data:`~ddr_escape.sim.strategies.EVADER_STRATEGIES` and
+    :data:`~ddr_escape.sim.strategies.PURSUER_STRATEGIES`, in their order; each has a
+    one-line summary here.
+
+    Returns
+    -------
+    str
+        One block per role: a heading line, then ``  name  summary`` lines, the
+        summaries aligned; ends with a newline.
+
+    Raises
+    ------
+    KeyError
+        If a strategy has no summary.
+    """
+    summaries = {
+        ("evader", "optimal"):
+            "the paper's optimal feedback: rotate in place, then translate at full speed",
+        ("evader", "flee"):
+            "turn in place to face away from the region's centre, then drive forward",
+        ("evader", "straight"):
+            "drive along the current heading at full speed (backward if the centre is ahead)",
+        ("pursuer", "optimal"):
+            "the paper's optimal feedback: a straight line at full speed (eq. 13)",
+        ("pursuer", "chase"): "full speed straight at the robot",
+        ("pursuer", "stationary"): "stay put (speed 0)",
+    }
+    roles = (("evader", EVADER_STRATEGIES), ("pursuer", PURSUER_STRATEGIES))
+    width = max(len(name) for _, names in roles for name in names) + 2
+    lines = []
+    for role, names in roles:
+        lines.append(f"{role} strategies (--{role}):")
+        lines += [f"  {name:<{width}}{summaries[role, name]}" for name in names]
+    return "\n".join(lines) + "\n"
+
+
+def add_simulate(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape simulate`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "simulate",
+        "simulate a play and write its trajectory",
+        "Simulate a play from a realistic state (--state) or a reduced state (--reduced,\n"
+        "the robot at the origin heading +y); without either, the paper's Section VII\n"
+        "initial state. Prints the escape time; writes the trajectory (CSV or JSON, by\n"
+        "the suffix of --output), a figure and an animation.",
+        "  ddr-escape simulate --reduced 1.5 0 --output play.csv --figure play.png\n"
+        "  ddr-escape simulate --state 0 0 0.5 1 1.57 --evader flee --pursuer chase\n"
+        "  ddr-escape simulate --reduced 1.5 0.2 --json > play.json\n",
+        parents=[game_parent()],
+        notes=strategy_help(),
+    )
+    p.add_argument(
+        "--state",
+        nargs=5,
+        type=coordinate,
+        metavar=("XP", "YP", "XE", "YE", "THETA"),
+        help="realistic initial state: pursuer (XP, YP) m, evader (XE, YE) m, heading THETA rad",
+    )
+    p.add_argument(
+        "--reduced",
+        nargs=2,
+        type=coordinate,
+        metavar=("X", "Y"),
+        help="reduced initial state (x, y), m",
+    )
+    p.add_argument(
+        "--evader",
+        choices=EVADER_STRATEGIES,
+        default="optimal",
+        help="evader strategy (default optimal; see the list below)",
+    )
+    p.add_argument(
+        "--pursuer",
+        choices=PURSUER_STRATEGIES,
+        default="optimal",
+        help="pursuer strategy (default optimal; see the list below)",
+    )
+    p.add_argument(
+        "--max-time",
+        type=finite,
+        metavar="S",
+        help="stop after S seconds of play, s (default: well past the optimal escape time)",
+    )
+    p.add_argument(
+        "--control-period",
+        type=finite,
+        metavar="S",
+        help="sample-and-hold period of the controls, s (default continuous)",
+    )
+    p.add_argument("--output", metavar="PATH",
+                   help="write the trajectory: PATH.csv, PATH.json or PATH.npz")
+    p.add_argument("--json", action="store_true",
+                   help="print the whole result as JSON on stdout (messages go to stderr)")
+    p.add_argument("--figure", metavar="PATH", help="write a figure: .png, .svg or .pdf")
+    p.add_argument("--gif", metavar="PATH", help="write an animation: .gif (or .mp4, needs ffmpeg)")
+    add_animation_options(p)
+    return p
 
 
 def _initial_state(args: argparse.Namespace) -> tuple[float, float, float, float, float]:
@@ -58,8 +176,12 @@ def _check_period_count(
         )
 
 
-def result_figure(result: SimulationResult) -> plt.Figure:
+def result_figure(result: SimulationResult) -> Figure:
     """A figure of a simulated play: reduced space (left), realistic space (right)."""
+    import matplotlib.pyplot as plt  # deferred: matplotlib
+
+    from ..viz.plays import draw_realistic_play, draw_reduced_play  # deferred: matplotlib
+
     fig, (ax_r, ax_w) = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
     draw_reduced_play(ax_r, result)
     draw_realistic_play(ax_w, result)
@@ -72,6 +194,18 @@ def result_figure(result: SimulationResult) -> plt.Figure:
         ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2,
                   fontsize=9, frameon=False)
     return fig
+
+
+def _write_figure(result: SimulationResult, path: Path) -> None:
+    """Draw the play (:func:`result_figure`) into ``path`` (the ``--figure``), atomically."""
+    import matplotlib.pyplot as plt  # deferred: matplotlib
+
+    fig = result_figure(result)
+    try:
+        with writing(path, "--figure"), atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight")
+    finally:
+        plt.close(fig)
 
 
 def _say(args: argparse.Namespace, message: str) -> None:
@@ -96,6 +230,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     figure = prepare_file(args.figure, "--figure", formats) if args.figure else None
     gif = prepare_file(args.gif, "--gif", (".gif", ".mp4")) if args.gif else None
     if gif is not None:
+        from ..viz.animation import check_animation_path  # deferred: matplotlib
+
         try:
             check_animation_path(gif)
         except ValueError as exc:
@@ -133,14 +269,11 @@ def run_simulate(args: argparse.Namespace) -> int:
                 result.to_csv(output)
         _say(args, f"trajectory written to {output}")
     if figure is not None:
-        fig = result_figure(result)
-        try:
-            with writing(figure, "--figure"), atomic_path(figure) as tmp:
-                fig.savefig(tmp, dpi=150, bbox_inches="tight")
-        finally:
-            plt.close(fig)
+        _write_figure(result, figure)
         _say(args, f"figure written to {figure}")
     if gif is not None:
+        from ..viz.animation import animate  # deferred: matplotlib
+
         with writing(gif, "--gif"):
             animate(result, gif, fps=args.fps, dpi=args.dpi)
         _say(args, f"animation written to {gif}")

@@ -1,6 +1,7 @@
 """``ddr-escape value``: the value, the region and both players' controls at one state.
 
 With ``--input`` it solves a whole file of states instead (:mod:`ddr_escape.cli.batch`).
+:func:`add_value` adds the subcommand's parser; :func:`run_value` runs it.
 """
 
 from __future__ import annotations
@@ -14,11 +15,65 @@ import numpy as np
 from ..model.frames import realistic_to_reduced
 from ..solution.feedback import feedback, realistic_feedback
 from ..solution.value import Region, solve
-from .args import CLIError, game_from_args
+from .args import CLIError, add_subcommand, coordinate, game_from_args, game_parent
 from .batch import run_batch
 from .report import escaped_text, fmt, json_number, key_value_table
 
-__all__ = ["run_value"]
+__all__ = ["add_value", "run_value"]
+
+
+def add_value(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape value`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "value",
+        "value, region and optimal controls at a state",
+        "The value V (time to escape under optimal play, s), the region of the\n"
+        "solution and both players' optimal controls at a reduced state (x, y): the\n"
+        "pursuer's position in the robot's frame (robot at the origin heading +y,\n"
+        "x to its right), in m. Or give a realistic (world) state with --realistic.\n"
+        "Controls: evader wheel speeds u1, u2 (left, right) in m/s; pursuer speed v1\n"
+        "in m/s and heading v2 in rad (in the robot's frame, clockwise from its heading).",
+        "  ddr-escape value 1.5 0.2\n"
+        "  ddr-escape value 0 0 --json --rho-v 0.5\n"
+        "  ddr-escape value --realistic 0 0 0.5 1 1.57   # XP YP XE YE THETA\n"
+        "  ddr-escape value -1e-3 -0.5\n"
+        "  ddr-escape value --input states.csv --output values.csv   # many states\n"
+        "  ddr-escape value --input poses.npy --realistic --output values.npz\n",
+        parents=[game_parent()],
+    )
+    p.add_argument("x", nargs="?", type=coordinate, metavar="X", help="reduced x, m")
+    p.add_argument("y", nargs="?", type=coordinate, metavar="Y", help="reduced y, m")
+    p.add_argument(
+        "--realistic",
+        nargs="*",
+        type=coordinate,
+        metavar="XP YP XE YE THETA",
+        help="realistic state instead: pursuer (XP, YP) m, evader (XE, YE) m, "
+        "evader heading THETA rad (counter-clockwise from world x); with --input, no "
+        "numbers: the input rows are world poses xp, yp, xe, ye, theta_e",
+    )
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.add_argument(
+        "--input",
+        metavar="PATH",
+        help="many states: a .csv (columns x,y or, with --realistic, xp,yp,xe,ye,theta_e; "
+        "header row and '#' comments optional), a .npy array of shape (N, 2) or (N, 5), "
+        "or a .npz with one such array (or one array per column)",
+    )
+    p.add_argument(
+        "--output",
+        metavar="PATH",
+        help="with --input: write value, region and both players' controls per row to "
+        "a .csv or .npz (default: CSV on stdout)",
+    )
+    p.add_argument(
+        "--dispersal",
+        choices=("upper", "lower"),
+        default="upper",
+        help="which optimal play on the dispersal surface y = 0 (default upper)",
+    )
+    return p
 
 
 def _state(args: argparse.Namespace, game: Any) -> tuple[float, float, Any]:

@@ -1,4 +1,9 @@
-"""``ddr-escape sweep`` and ``ddr-escape benchmark``: the solution over many games, timed."""
+"""``ddr-escape sweep`` and ``ddr-escape benchmark``: the solution over many games, timed.
+
+:func:`add_sweep` and :func:`add_benchmark` add the subcommands' parsers;
+:func:`run_sweep` and :func:`run_benchmark` run them. The heatmaps (matplotlib) are
+imported only when a sweep runs, Dask only for ``--scheduler``.
+"""
 
 from __future__ import annotations
 
@@ -7,22 +12,73 @@ import contextlib
 import os
 from typing import Any
 
-import matplotlib.pyplot as plt
-
 from ..analysis.benchmarking import run_benchmarks, table_rows
 from ..analysis.sweep import sweep, write_csv
 from ..analysis.tables import format_table
 from ..model import policy
 from ..model.atomic import atomic_path
-from ..viz.sweep_plots import sweep_figures
-from .args import CLIError, game_from_args
+from .args import (
+    CLIError,
+    add_output_dir_options,
+    add_subcommand,
+    game_from_args,
+    game_parent,
+    number_list,
+    whole_number,
+)
 from .files import prepare_dir, writing
 from .report import Progress
 
-__all__ = ["SWEEP_FIGURE_NAMES", "run_benchmark", "run_sweep"]
+__all__ = ["SWEEP_FIGURE_NAMES", "add_benchmark", "add_sweep", "run_benchmark", "run_sweep"]
 
 SWEEP_FIGURE_NAMES = ("sweep_regions", "sweep_saved_flee", "sweep_saved_straight")
 """File stems of the three heatmaps of :func:`~ddr_escape.viz.sweep_plots.sweep_figures`."""
+
+
+def add_sweep(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape sweep`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "sweep",
+        "characterize the solution over (rho_v, rho_l)",
+        "Solve the game for every pair of ratios rho_v = V_d/V_r (in [0, 1)) and\n"
+        "rho_l = r_d/b (> 1), with V_r = 1 m/s and b = 1 m (so times are in units of\n"
+        "b/V_r, s), and write a CSV table (sweep.csv) and heatmaps into DIR.\n"
+        "A LIST is A,B,C or START:STOP:COUNT (COUNT evenly spaced values).",
+        "  ddr-escape sweep --rho-v 0:0.9:10 --rho-l 1.5,2,4 --out sweep\n",
+    )
+    p.add_argument(
+        "--rho-v",
+        dest="rho_v_values",
+        type=number_list,
+        default=[0.2, 0.4, 0.6, 0.8],
+        metavar="LIST",
+        help="values of rho_v, dimensionless (default 0.2,0.4,0.6,0.8)",
+    )
+    p.add_argument(
+        "--rho-l",
+        dest="rho_l_values",
+        type=number_list,
+        default=[1.5, 2.0, 4.0],
+        metavar="LIST",
+        help="values of rho_l, dimensionless (default 1.5,2,4)",
+    )
+    p.add_argument(
+        "--n-states",
+        type=whole_number(2, policy.MAX_STATES),
+        default=20_000,
+        metavar="N",
+        help="sample states of the disk per game for the mean/max columns "
+        "(default 20000; about 0.03 s per game)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask cluster: its scheduler's address, e.g. tcp://127.0.0.1:8786, "
+        "or 'local' for a cluster on this machine (needs dask.distributed)",
+    )
+    add_output_dir_options(p, "ddr-escape-sweep")
+    return p
 
 
 def _dask_client(address: str, stack: contextlib.ExitStack) -> Any:
@@ -64,6 +120,10 @@ def _check_ratios(args: argparse.Namespace) -> None:
 
 def run_sweep(args: argparse.Namespace) -> int:
     """Solve a grid of games; write the CSV table and the heatmaps into ``--out``."""
+    import matplotlib.pyplot as plt  # deferred: matplotlib
+
+    from ..viz.sweep_plots import sweep_figures  # deferred: matplotlib
+
     _check_ratios(args)
     out = prepare_dir(args.out, "--out")
     progress = Progress(2 + len(SWEEP_FIGURE_NAMES), enabled=not args.quiet)
@@ -98,6 +158,38 @@ def run_sweep(args: argparse.Namespace) -> int:
     for path in written:
         print(f"written: {path}")
     return 0
+
+
+def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``ddr-escape benchmark`` to ``subparsers`` and return its parser."""
+    p = add_subcommand(
+        subparsers,
+        "benchmark",
+        "time the solver and print a table",
+        "Time the value on many random states of the disk (s, and ns per state) and\n"
+        "the feedback latency for one state (microseconds), and print a table.",
+        "  ddr-escape benchmark --n-states 100000 --repeats 1\n",
+        parents=[game_parent()],
+    )
+    p.add_argument(
+        "--n-states",
+        type=whole_number(100, policy.MAX_STATES),
+        metavar="N",
+        help="random states for the vectorised value, >= 100 (default 1000000)",
+    )
+    p.add_argument(
+        "--latency-calls",
+        type=whole_number(1, 1_000_000),
+        metavar="N",
+        help="calls averaged for each single-state latency (default 2000)",
+    )
+    p.add_argument(
+        "--repeats",
+        type=whole_number(1, 100),
+        metavar="N",
+        help="best of N runs (default 3)",
+    )
+    return p
 
 
 def run_benchmark(args: argparse.Namespace) -> int:
