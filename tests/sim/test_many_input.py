@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ddr_escape import BatchPlays, Game, simulate, simulate_many
-from ddr_escape.sim import many
+from ddr_escape.sim import engine, many
 from ddr_escape.sim.strategies import OptimalEvader, OptimalPursuer
 
 GAME = Game.paper()
@@ -51,15 +51,20 @@ def test_bad_dispersal_and_strategy_names_are_named():
         simulate_many(GAME, STARTS, evader=3)
 
 
-def test_continuous_feedback_is_only_for_optimal_play():
-    with pytest.raises(ValueError, match="control_period is needed.*'flee'.*'chase'"):
-        simulate_many(GAME, STARTS, "flee", "chase")
-    # two optimal players that disagree on the dispersal surface are not optimal play either
-    with pytest.raises(ValueError, match="control_period is needed"):
-        simulate_many(GAME, STARTS, OptimalEvader(GAME, "lower"), OptimalPursuer(GAME, "upper"))
-    # the players of another game are not this game's optimal play
-    with pytest.raises(ValueError, match="control_period is needed"):
-        simulate_many(GAME, STARTS, OptimalEvader(Game(1.0, 0.5, 1.0, 2.0)))
+def test_continuous_feedback_of_any_strategies_is_simulates():
+    """Since the play engine, every pair plays in continuous time, as simulate plays it."""
+    plays = simulate_many(GAME, STARTS, "flee", "chase")
+    assert plays.method == "continuous"
+    for i, start in enumerate(STARTS):
+        res = simulate(GAME, start, "flee", "chase")
+        assert res.method == "continuous"
+        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=1e-9)
+    # two optimal players that disagree on the dispersal surface are not optimal play
+    mixed = simulate_many(GAME, STARTS, OptimalEvader(GAME, "lower"), OptimalPursuer(GAME, "upper"))
+    assert mixed.method == "continuous"
+    # the players of another game are not this game's optimal play either
+    assert simulate_many(GAME, STARTS, OptimalEvader(Game(1.0, 0.5, 1.0, 2.0))).method \
+        == "continuous"
     plays = simulate_many(GAME, STARTS, OptimalEvader(GAME, "lower"),
                           OptimalPursuer(GAME, "lower"))
     assert plays.method == "exact" and plays.dispersal == "lower"
@@ -67,6 +72,7 @@ def test_continuous_feedback_is_only_for_optimal_play():
 
 def test_the_work_limit_of_one_play(monkeypatch):
     monkeypatch.setattr(many, "MAX_PLAY_STEPS", 40)
+    monkeypatch.setattr(engine, "MAX_PLAY_STEPS", 40)  # where the default horizon is capped
     with pytest.raises(ValueError, match="max_time must be at most 40 steps.*MAX_PLAY_STEPS"):
         simulate_many(GAME, STARTS, max_time=4.1, control_period=0.1)
     plays = simulate_many(GAME, STARTS, control_period=0.01)  # the default horizon is capped

@@ -40,7 +40,8 @@ def _same(a: SimulationResult, b: SimulationResult) -> None:
 PLAYS = {
     "exact": lambda: simulate(GAME, _world(1.2, 0.5)),
     "sampled": lambda: simulate(GAME, _world(0.3, -1.1), "flee", "chase", control_period=0.05),
-    "ode": lambda: simulate(GAME, _world(1.5, 0.3), OptimalEvader(GAME), OptimalPursuer(GAME)),
+    "continuous": lambda: simulate(GAME, _world(1.5, 0.3), OptimalEvader(GAME),
+                                   OptimalPursuer(GAME, "lower")),
     "no escape": lambda: simulate(GAME, _world(0.5, 0.5), "straight", "chase", max_time=0.7),
     "escaped at start": lambda: simulate(GAME, _world(3.0, 1.0)),
 }

@@ -91,12 +91,12 @@ def test_optimal_play_structure_in_rotation_region():
 
 
 def test_ode_path_matches_value():
-    """Optimal strategies as plain callables take the ODE path; still within 1e-6 s."""
+    """Optimal strategies as plain callables take the continuous path; still within 1e-6 s."""
     ev, pu = OptimalEvader(GAME), OptimalPursuer(GAME)
     for x, y in [(1.2, 0.5), (0.3, 1.0), (0.2, -0.3), (-1.5, 0.05)]:
         res = simulate(GAME, world_state(GAME, x, y), evader=lambda t, s: ev(t, s),
                        pursuer=lambda t, s: pu(t, s), samples=20)
-        assert res.method == "ode"
+        assert res.method == "continuous"
         assert abs(res.escape_time - float(GAME.value(x, y))) <= 1e-6
 
 

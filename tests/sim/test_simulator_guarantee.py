@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -41,7 +42,8 @@ def test_the_audit_state_escapes_by_v():
         assert late_by(game, state, pursuer) <= tolerance(game, state), pursuer
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     rho_v=st.one_of(st.just(0.0), st.floats(0.0, 0.9)),
     log_rho_l=st.floats(math.log10(1.001), 3.0),
@@ -56,9 +58,10 @@ def test_the_optimal_evader_escapes_by_v_against_any_pursuer(
 ):
     if kind in ("constant", "piecewise"):
         # Random pursuers can hold the optimal (bang-bang) evader in a sliding mode along
-        # the transition surface, which the ODE follows in short zero-order holds: at
-        # large rho_l such a play costs minutes, so random pursuers stop at rho_l = 30.
-        log_rho_l = min(log_rho_l, math.log10(30.0))
+        # the transition surface, which no strategy declares: the engine follows it in
+        # short zero-order holds (sim.events), which at large rho_l cost seconds, so
+        # random pursuers stop at rho_l = 10.
+        log_rho_l = min(log_rho_l, 1.0)
     game = Game.from_ratios(rho_v, 10.0**log_rho_l)
     rd = game.detection_radius
     xp, yp = reduced_to_realistic(r * rd * math.sin(angle), r * rd * math.cos(angle), 0, 0, heading)

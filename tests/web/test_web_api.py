@@ -145,13 +145,12 @@ def reference_play(game, x, y, evader, pursuer, **kwargs):
 
 @pytest.mark.parametrize(("evader", "pursuer"), [("flee", "optimal"), ("optimal", "chase"),
                                                  ("straight", "stationary")])
-def test_other_plays_are_the_simulators(server, evader, pursuer, monkeypatch):
-    monkeypatch.setattr(web_api, "CONTINUOUS_BUDGET", 120.0)  # a loaded machine stays on the ODE
+def test_other_plays_are_the_simulators(server, evader, pursuer):
     game = GAMES["paper"]
     status, _, data = request(server, "/api/play", {"x": "1.0", "y": "-0.5", "evader": evader,
                                                     "pursuer": pursuer})
     assert status == 200
-    assert data["method"] == "ode" and data["control_period"] is None
+    assert data["method"] == "continuous" and data["control_period"] is None
     ref = reference_play(game, 1.0, -0.5, evader, pursuer)
     assert data["escape_time"] == pytest.approx(ref.escape_time, rel=1e-12)
     assert data["max_time"] == pytest.approx(play_horizon(game, float(game.value(1.0, -0.5))))
@@ -164,24 +163,20 @@ def test_other_plays_are_the_simulators(server, evader, pursuer, monkeypatch):
     assert (data["evader"], data["pursuer"]) == (evader, pursuer)
 
 
-def test_a_play_over_the_budget_falls_back_to_sampled_data_then_to_a_422(server, monkeypatch):
+def test_a_play_is_limited_in_work_not_in_time(server, monkeypatch):
+    """The same request gives the same answer on any machine: a 422 only beyond the steps."""
     game = GAMES["paper"]
     params = {"x": "1.0", "y": "-0.5", "evader": "flee", "pursuer": "chase"}
-    monkeypatch.setattr(web_api, "CONTINUOUS_BUDGET", 0.0)
+    status, _, first = request(server, "/api/play", params)
+    assert status == 200 and first["method"] == "continuous"
+    ref = reference_play(game, 1.0, -0.5, "flee", "chase", max_steps=web_api.MAX_SERVER_STEPS)
+    assert first["escape_time"] == ref.escape_time  # bit for bit: no clock decides anything
+    status, _, again = request(server, "/api/play", params)
+    assert again["escape_time"] == first["escape_time"]
+    monkeypatch.setattr(web_api, "MAX_SERVER_STEPS", 20)
     status, _, data = request(server, "/api/play", params)
-    assert status == 200 and data["method"] == "sampled"
-    period = web_api.SAMPLED_PERIOD * game.half_axle / game.evader_speed
-    assert data["control_period"] == period
-    ref = reference_play(game, 1.0, -0.5, "flee", "chase", control_period=period)
-    assert data["escape_time"] == pytest.approx(ref.escape_time, rel=1e-12)
-    monkeypatch.setattr(web_api, "PLAY_BUDGET", 0.0)
-    status, _, data = request(server, "/api/play", params)
-    assert status == 422 and data["parameter"] == "evader" and "budget" in data["error"]
-    monkeypatch.setattr(web_api, "PLAY_BUDGET", 60.0)
-    monkeypatch.setattr(web_api, "MAX_SAMPLED_PERIODS", 1000)  # the horizon needs 1344
-    status, _, data = request(server, "/api/play", params)
-    assert status == 422 and f"budget of {web_api.CONTINUOUS_BUDGET:g} s" in data["error"]
-    # optimal against optimal is exact and never budgeted
+    assert status == 422 and data["parameter"] == "evader" and "20 steps" in data["error"]
+    # optimal against optimal is exact and takes no steps of the continuous method
     status, _, data = request(server, "/api/play", {"x": "1.0", "y": "-0.5"})
     assert status == 200 and data["method"] == "exact"
 

@@ -21,7 +21,7 @@ from ..model.atomic import atomic_path
 from ..model.frames import realistic_to_reduced, reduced_to_realistic
 from ..sim.result import SimulationResult
 from ..sim.simulator import simulate
-from ..sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from ..sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES, summaries
 from .args import (
     CLIError,
     add_animation_options,
@@ -43,39 +43,22 @@ __all__ = ["add_simulate", "run_simulate", "strategy_help"]
 def strategy_help() -> str:
     """The list of the evader's and the pursuer's strategies, one line each, for ``--help``.
 
-    The names are :data:`~ddr_escape.sim.strategies.EVADER_STRATEGIES` and
-    :data:`~ddr_escape.sim.strategies.PURSUER_STRATEGIES`, in their order; each has a
-    one-line summary here.
+    The built-in strategies of :mod:`ddr_escape.sim.strategies`, in their order, each
+    with the ``summary`` of its class (:func:`~ddr_escape.sim.strategies.summaries`):
+    a new built-in strategy shows here without a change to the command line.
 
     Returns
     -------
     str
         One block per role: a heading line, then ``  name  summary`` lines, the
         summaries aligned; ends with a newline.
-
-    Raises
-    ------
-    KeyError
-        If a strategy has no summary.
     """
-    summaries = {
-        ("evader", "optimal"):
-            "the paper's optimal feedback: rotate in place, then translate at full speed",
-        ("evader", "flee"):
-            "turn in place to face away from the region's centre, then drive forward",
-        ("evader", "straight"):
-            "drive along the current heading at full speed (backward if the centre is ahead)",
-        ("pursuer", "optimal"):
-            "the paper's optimal feedback: a straight line at full speed (eq. 13)",
-        ("pursuer", "chase"): "full speed straight at the robot",
-        ("pursuer", "stationary"): "stay put (speed 0)",
-    }
-    roles = (("evader", EVADER_STRATEGIES), ("pursuer", PURSUER_STRATEGIES))
-    width = max(len(name) for _, names in roles for name in names) + 2
+    roles = (("evader", summaries("evader")), ("pursuer", summaries("pursuer")))
+    width = max(len(name) for _, found in roles for name in found) + 2
     lines = []
-    for role, names in roles:
+    for role, found in roles:
         lines.append(f"{role} strategies (--{role}):")
-        lines += [f"  {name:<{width}}{summaries[role, name]}" for name in names]
+        lines += [f"  {name:<{width}}{line}" for name, line in found.items()]
     return "\n".join(lines) + "\n"
 
 

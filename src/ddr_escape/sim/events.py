@@ -73,8 +73,9 @@ HOLD_PERIOD = 2e-5
 HOLD_STEPS = 500
 """Periods of hold per sliding window, after which the Runge-Kutta step is tried again."""
 HOLD_GROWTH = 64
-"""A sliding mode that resumes right after its window gets twice the period, up to this
-factor (the cost of a long sliding mode stays bounded; its error grows to O(64 periods))."""
+"""A sliding mode that resumes right after its window gets twice the period and twice the
+window, up to this factor (a long sliding mode costs O(log) windows; its error grows to
+O(64 periods))."""
 _INSIDE = np.array([0.25, 0.5, 0.75])
 _NEWTON = 8
 
@@ -109,7 +110,15 @@ def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: n
     A row that starts outside within rounding and moves out escapes at dt = 0.
     """
     m = z0.shape[0]
+    dt = np.full(m, np.nan)
     g0 = gap(game, z0)
+    g1 = gap(game, z1)
+    # |d/dt (x, y)| <= V_r + V_d: a step that ends and starts well inside cannot get out
+    rd = game.detection_radius
+    reach = 0.5 * h * (game.evader_speed + game.pursuer_speed)
+    near = np.sqrt(np.maximum(np.maximum(g0, g1) + rd * rd, 0.0)) + reach >= rd
+    if not near.any():
+        return dt, z1
     fr = np.concatenate([_INSIDE, [1.0]])
     gs = np.empty((m, fr.size))
     th = _INSIDE[:, None, None]
@@ -118,11 +127,10 @@ def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: n
              * f0[None, :, :2] + th * th * (3 - 2 * th) * z1[None, :, :2]
              + th * th * (th - 1) * hh * f1[None, :, :2])  # hermite() at three fractions
     gs[:, :-1] = (np.sum(inner * inner, axis=2) - game.detection_radius ** 2).T
-    gs[:, -1] = gap(game, z1)
+    gs[:, -1] = g1
     prev = np.column_stack([g0, gs[:, :-1]])
-    cross = (prev <= 0.0) & (gs > 0.0)
+    cross = (prev <= 0.0) & (gs > 0.0) & near[:, None]
     outward_at_start = (g0 > 0.0) & (gs[:, 0] > g0)
-    dt = np.full(m, np.nan)
     zesc = z1.copy()
     dt[outward_at_start] = 0.0
     zesc[outward_at_start] = z0[outward_at_start]

@@ -337,7 +337,8 @@ class Flow:
         """Follow an undeclared sliding mode by a window of short holds (exact arcs)."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        # a sliding mode that lasts: each window's period doubles, up to HOLD_GROWTH times
+        # a sliding mode that lasts: each window's period and length double, up to
+        # HOLD_GROWTH times
         again = self.out.t[si] - self.hold_end[si] < events.ZENO_GAP * self.unit * 1e3
         self.hold_level[si] = np.where(again, np.minimum(self.hold_level[si] * 2,
                                                          events.HOLD_GROWTH), 1)
@@ -347,7 +348,7 @@ class Flow:
         if out.tracks is not None:
             for k, r in enumerate(rows):
                 out.tracks[r].holds.append((float(t[r]), float(period[k])))
-        for _ in range(events.HOLD_STEPS):
+        for _ in range(int(events.HOLD_STEPS * np.max(self.hold_level[si]))):
             keep = t[rows] < self.horizon[rows]
             rows, states, period = rows[keep], states[keep], period[keep]
             if rows.size == 0:

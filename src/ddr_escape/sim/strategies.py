@@ -375,8 +375,13 @@ class StraightEvader(Strategy):
 
 # ---------------------------------------------------------------------------- pursuers
 class ChasePursuer(Strategy):
-    """Full speed V_d^max straight at the robot (pure pursuit); speed 0 on top of it
-    (within 1e-9 b, as :class:`FleeEvader` counts it)."""
+    """Full speed V_d^max straight at the robot (pure pursuit).
+
+    On top of the robot (within 1e-9 b, as :class:`FleeEvader` counts it), where the
+    direction "at the robot" is rounding, it runs along the robot's heading: the limit of
+    pure pursuit of a robot that drives forward (the centre falls in straight behind it),
+    and the play's Filippov solution at the coincidence (docs/game.md, "The play engine").
+    """
 
     role = "pursuer"
     key = "chase"
@@ -390,14 +395,14 @@ class ChasePursuer(Strategy):
         xp, yp, xe, ye, _ = (float(v) for v in state)
         dx, dy = xe - xp, ye - yp
         if dx * dx + dy * dy <= (_ON_TOP * self.game.half_axle) ** 2:
-            return 0.0, 0.0
+            return self.game.pursuer_speed, wrap_two_pi(float(state[4]))
         return self.game.pursuer_speed, wrap_two_pi(math.atan2(dy, dx))
 
     def many(self, t: float, states: np.ndarray) -> np.ndarray:
         dx, dy = states[:, 2] - states[:, 0], states[:, 3] - states[:, 1]
         on_top = dx * dx + dy * dy <= (_ON_TOP * self.game.half_axle) ** 2
-        return np.column_stack([np.where(on_top, 0.0, self.game.pursuer_speed),
-                                np.where(on_top, 0.0, wrap_angle(np.arctan2(dy, dx)))])
+        return np.column_stack([np.full(states.shape[0], self.game.pursuer_speed),
+                                wrap_angle(np.where(on_top, states[:, 4], np.arctan2(dy, dx)))])
 
 
 class StationaryPursuer(Strategy):

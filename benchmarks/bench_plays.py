@@ -1,0 +1,125 @@
+"""Benchmark of the play engine: every pair of built-in strategies, one play and many.
+
+For each game (the paper's, ρ_v = 0.95, ρ_l = 100) and each pair of built-in strategies
+(evaders optimal, flee, straight; pursuers optimal, chase, stationary), the same
+``--starts`` seeded starts (reduced states uniform in the disk, any heading) are played
+in continuous time (no control period) to the escape or to the default horizon:
+
+* through ``simulate`` one at a time: the worst and the mean CPU time per play
+  (``time.process_time``, this process, one thread) and how many escaped;
+* through ``simulate_many`` all at once: plays per CPU-second.
+
+With ``--compare DIR`` (the ``src`` folder of an older checkout, e.g. made by
+``git worktree add /tmp/old <commit>``) the same plays also run through that version's
+``simulate``, each in a child process limited to ``--old-cap`` CPU-seconds
+(``RLIMIT_CPU``); a play over the cap is shown as "> cap". Only the first
+``--old-starts`` starts are played by the old version.
+
+Usage::
+
+    python benchmarks/bench_plays.py [--starts 20] [--compare /tmp/old/src]
+        [--old-starts 3] [--old-cap 5] [--kernel auto|numpy|compiled]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+GAMES = {"paper": (1.0, 0.6, 1.0, 2.0), "ρ_v 0.95": (1.0, 0.95, 1.0, 2.0),
+         "ρ_l 100": (1.0, 0.6, 1.0, 100.0)}
+EVADERS = ("optimal", "flee", "straight")
+PURSUERS = ("optimal", "chase", "stationary")
+
+_CHILD = """
+import json, resource, sys, time
+sys.path.insert(0, sys.argv[1])
+resource.setrlimit(resource.RLIMIT_CPU, (int(sys.argv[2]), int(sys.argv[2]) + 1))
+from ddr_escape import Game
+from ddr_escape.sim.simulator import simulate
+game = Game(*json.loads(sys.argv[3]))
+t0 = time.process_time()
+res = simulate(game, json.loads(sys.argv[4]), sys.argv[5], sys.argv[6], samples=2)
+print(json.dumps([time.process_time() - t0, res.escape_time]))
+"""
+
+
+def starts(game, n: int, seed: int = 7) -> np.ndarray:
+    """n seeded realistic starts: reduced states uniform in the disk, any heading."""
+    from ddr_escape.model.frames import reduced_to_realistic
+
+    rng = np.random.default_rng(seed)
+    r = game.detection_radius * np.sqrt(rng.uniform(0.0, 1.0, n))
+    a = rng.uniform(0.0, 2 * np.pi, n)
+    th = rng.uniform(0.0, 2 * np.pi, n)
+    xp, yp = reduced_to_realistic(r * np.sin(a), r * np.cos(a), 0.0, 0.0, th)
+    return np.column_stack([xp, yp, np.zeros(n), np.zeros(n), th])
+
+
+def old_play(src: str, cap: int, params, state, ev: str, pu: str) -> tuple[float, float | None]:
+    """CPU time (s) and escape time of the older version's simulate, or (inf, None) over cap."""
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD, src, str(cap), json.dumps(params),
+         json.dumps([float(v) for v in state]), ev, pu],
+        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": src})
+    if out.returncode != 0:
+        return float("inf"), None
+    cpu, esc = json.loads(out.stdout.strip().splitlines()[-1])
+    return cpu, esc
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--starts", type=int, default=20)
+    ap.add_argument("--compare", default=None, metavar="DIR")
+    ap.add_argument("--old-starts", type=int, default=3)
+    ap.add_argument("--old-cap", type=int, default=5)
+    ap.add_argument("--kernel", choices=("auto", "numpy", "compiled"), default=None)
+    args = ap.parse_args()
+    if args.kernel:
+        os.environ["DDR_ESCAPE_KERNEL"] = args.kernel
+    from ddr_escape import Game, simulate, simulate_many
+    from ddr_escape.solution import compiled
+
+    kernel = compiled.status()["active"]
+    print(f"# {args.starts} seeded starts per pair; continuous time; kernel {kernel}; "
+          f"CPU s per play (process_time)")
+    head = "| game | evader | pursuer | simulate worst s | mean s | escaped | simulate_many plays/s |"
+    if args.compare:
+        head += f" old worst s (first {args.old_starts}, cap {args.old_cap} s) |"
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
+    for gname, params in GAMES.items():
+        game = Game(*params)
+        s0 = starts(game, args.starts)
+        for ev in EVADERS:
+            for pu in PURSUERS:
+                simulate(game, s0[0], ev, pu, samples=2)  # warm the game's caches
+                times, escaped = [], 0
+                for s in s0:
+                    t0 = time.process_time()
+                    res = simulate(game, s, ev, pu, samples=2)
+                    times.append(time.process_time() - t0)
+                    escaped += res.escape_time is not None
+                t0 = time.process_time()
+                simulate_many(game, s0, ev, pu)
+                rate = len(s0) / max(time.process_time() - t0, 1e-9)
+                row = (f"| {gname} | {ev} | {pu} | {max(times):.3f} | {np.mean(times):.3f} | "
+                       f"{escaped}/{len(s0)} | {rate:,.0f} |")
+                if args.compare:
+                    old = [old_play(args.compare, args.old_cap, params, s, ev, pu)[0]
+                           for s in s0[:args.old_starts]]
+                    worst = max(old)
+                    row += (f" > {args.old_cap} |" if not np.isfinite(worst)
+                            else f" {worst:.3f} |")
+                print(row, flush=True)
+
+
+if __name__ == "__main__":
+    main()
