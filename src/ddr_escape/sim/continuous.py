@@ -40,6 +40,7 @@ __all__ = ["C", "hermite", "rate", "rate_one", "realistic_rows", "reduced_coordi
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
 # rate at the new point, "first same as last"), and the error weights (5th - 4th order).
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_C = [float(c) for c in C]
 _A = (
     (),
     (1 / 5,),
@@ -50,6 +51,8 @@ _A = (
     (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
 )
 _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+_NONZERO = [[(j, a) for j, a in enumerate(row) if a != 0.0] for row in _A]
+_NONZERO_E = [(j, float(e)) for j, e in enumerate(_E) if e != 0.0]
 
 
 def realistic_rows(z: np.ndarray) -> np.ndarray:
@@ -110,14 +113,27 @@ def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: floa
     cs = []
     zi = z
     for i in range(1, 7):
-        coef = _A[i]
-        zi = [z[d] + h * sum(coef[j] * k[j][d] for j in range(i) if coef[j] != 0.0)
-              for d in range(5)]
-        ci = controls_one(min(t + C[i] * h, t_cap), zi)
+        a0 = a1 = a2 = a3 = a4 = 0.0
+        for j, a in _NONZERO[i]:
+            kj = k[j]
+            a0 += a * kj[0]
+            a1 += a * kj[1]
+            a2 += a * kj[2]
+            a3 += a * kj[3]
+            a4 += a * kj[4]
+        zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+        ci = controls_one(min(t + _C[i] * h, t_cap), zi)
         cs.append(ci)
         k.append(rate_one(game, zi, ci))
-    err = [h * sum(_E[j] * k[j][d] for j in range(7) if _E[j] != 0.0) for d in range(5)]
-    return zi, err, cs, k[6]
+    e0 = e1 = e2 = e3 = e4 = 0.0
+    for j, e in _NONZERO_E:
+        kj = k[j]
+        e0 += e * kj[0]
+        e1 += e * kj[1]
+        e2 += e * kj[2]
+        e3 += e * kj[3]
+        e4 += e * kj[4]
+    return zi, [h * e0, h * e1, h * e2, h * e3, h * e4], cs, k[6]
 
 
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,

@@ -31,8 +31,15 @@ from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS
 from . import events
 from .arcs import step_many
-from .continuous import rate, rate_one, realistic_rows, reduced_coordinates, rk_step
-from .record import controls_of
+from .continuous import (
+    rate,
+    rate_one,
+    realistic_rows,
+    reduced_coordinates,
+    rk_step,
+    rk_step_one,
+)
+from .record import Piece, controls_of
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -187,20 +194,23 @@ class Flow:
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> None:
+        """Play every running play to its escape or its horizon (module docstring)."""
         game, out, unit = self.game, self.out, self.unit
         n = self.z.shape[0]
+        if n == 1 and np.isnan(out.escape[0]):
+            self._setup(n)
+            self._refresh(np.array([0]))
+            self._run_one()
+            if out.steps[0] > 0:
+                out.final[0] = realistic_rows(self.z)[0]
+            return
         rows = np.nonzero(np.isnan(out.escape))[0]
         t, z = out.t, self.z
         if rows.size:
             self._refresh(rows)
         h = np.full(n, 1e-3 * unit)
-        self.loc = np.zeros(n, dtype=bool)
-        self.lo, self.hi = np.zeros(n), np.zeros(n)
-        self.z_lo, self.f_lo, self.c_lo = z.copy(), self.f0.copy(), self.c0.copy()
-        self.last_switch = np.full(n, -np.inf)
-        self.fast = np.zeros(n, dtype=np.int64)
+        self._setup(n)
         work = np.zeros(n, dtype=np.int64)
-        self.tol_t = events.LOCATE_TOL * unit
         while rows.size:
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
@@ -246,6 +256,103 @@ class Flow:
             rows = rows[np.isnan(out.escape[rows])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
+
+    def _setup(self, n: int) -> None:
+        self.loc = np.zeros(n, dtype=bool)
+        self.lo, self.hi = np.zeros(n), np.zeros(n)
+        self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
+        self.last_switch = np.full(n, -np.inf)
+        self.fast = np.zeros(n, dtype=np.int64)
+        self.tol_t = events.LOCATE_TOL * self.unit
+
+    def _run_one(self) -> None:
+        """:meth:`run` for one play: the same loop, its hot path in floats.
+
+        Stepping, the error test, the switch test and the bisection run on Python floats
+        (numpy's per-call cost would be most of a one-play step); the rare events (an
+        escape near the circle, a located switch, sliding, a breakpoint, a hold) go
+        through the same methods as many plays, on one row.
+        """
+        game, out = self.game, self.out
+        row = np.array([0])
+        horizon = float(self.horizon[0])
+        scale = [RTOL * v for v in self.scale]
+        rd = game.detection_radius
+        speed_max = game.evader_speed + game.pursuer_speed
+        vr2, vd = 2 * events.JUMP * game.evader_speed, events.JUMP * game.pursuer_speed
+        turn_max = events.JUMP * math.pi
+        h = 1e-3 * self.unit
+        lo = hi = 0.0
+        locating = False
+        z_lo = f_lo = c_lo = None
+        work = 0
+        while np.isnan(out.escape[0]):
+            t = float(out.t[0])
+            if t >= horizon * (1 - 4e-16):
+                break
+            work += 1
+            if work >= self.max_steps:
+                raise ValueError(
+                    f"max_steps: a play needs more than {self.max_steps} steps of the "
+                    f"continuous-time engine by t = {t:.6g} s (at most "
+                    "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
+                    "control_period")
+            z = self.z[0].tolist()
+            f0 = self.f0[0].tolist()
+            c0 = self.c0[0].tolist()
+            move = math.hypot(f0[0], f0[1])
+            cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
+                      MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
+            nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
+            cap = min(cap, nxt - t)
+            h_try = min(0.5 * (lo + hi) if locating else h, cap, horizon - t)
+            at_break = h_try >= nxt - t
+            t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
+            z1, err, cs, f1 = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
+            jump = False
+            for c in cs:
+                turn = abs((c[3] - c0[3] + math.pi) % (2 * math.pi) - math.pi)
+                if (abs(c[0] - c0[0]) > vr2 or abs(c[1] - c0[1]) > vr2
+                        or (vd > 0 and abs(c[2] - c0[2]) > vd)
+                        or (turn > turn_max and c[2] > 0 and c0[2] > 0)):
+                    jump = True
+                    break
+            enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
+            if not math.isfinite(enorm):
+                enorm = math.inf
+            ok = enorm <= 1.0
+            if locating:
+                if ok and not jump:
+                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                else:
+                    hi = h_try
+                if hi - lo <= self.tol_t:
+                    locating = False
+                    self.lo[0], self.hi[0] = lo, hi
+                    self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
+                    self._cross(row)
+                    lo = hi = 0.0
+                continue
+            if ok and jump:
+                locating, lo, hi = True, 0.0, h_try
+                z_lo, f_lo, c_lo = z, f0, c0
+                continue
+            if ok:
+                r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
+                if (max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break
+                        or self.slide[0] >= 0):
+                    self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
+                                 np.array([cs[-1]]), np.array([at_break]), np.array([nxt]))
+                else:  # the common step: no escape possible, no event
+                    out.phase_one(0, c0, h_try)
+                    if out.tracks is not None:
+                        out.tracks[0].pieces.append(Piece(
+                            "rk", t, h_try, np.array(z), None, np.array(z1),
+                            (np.array(f0), np.array(f1))))
+                    out.t[0] = t + h_try
+                    self.z[0], self.c0[0], self.f0[0] = z1, cs[-1], f1
+            fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
+            h = h_try * min(max(fac, 0.2), 5.0)
 
     def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""

@@ -96,6 +96,19 @@ class Out:
         self.other[rows] += np.where(rotating | translating, 0.0, length)
         self.steps[rows] += 1
 
+    def phase_one(self, row: int, controls, length: float) -> None:
+        """:meth:`phases` for one play, in floats (the same rule)."""
+        tol = 1e-9 * self.game.evader_speed
+        still = abs(controls[0] + controls[1]) <= tol
+        straight = abs(controls[0] - controls[1]) <= tol
+        if still and not straight:
+            self.rot[row] += length
+        elif straight and not still:
+            self.trans[row] += length
+        else:
+            self.other[row] += length
+        self.steps[row] += 1
+
     def arcs(self, rows, t, states, controls, length) -> None:
         if self.tracks is not None:
             for i, r in enumerate(rows):

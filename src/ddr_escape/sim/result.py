@@ -115,7 +115,6 @@ class SimulationResult:
         The strategies' names.
     method : {"exact", "sampled", "continuous"}
         The play engine's method ("ode" in files written before 0.3).
-        The integrator used (see the module docstring).
     control_period : float or None
         The zero-order-hold period T (s), None for continuous feedback.
     max_time : float
