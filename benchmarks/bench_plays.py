@@ -90,7 +90,8 @@ def main() -> None:
     kernel = compiled.status()["active"]
     print(f"# {args.starts} seeded starts per pair; continuous time; kernel {kernel}; "
           f"CPU s per play (process_time)")
-    head = "| game | evader | pursuer | simulate worst s | mean s | escaped | simulate_many plays/s |"
+    head = ("| game | evader | pursuer | simulate worst s | mean s | escaped "
+            "| simulate_many plays/s |")
     if args.compare:
         head += f" old worst s (first {args.old_starts}, cap {args.old_cap} s) |"
     print(head)
