@@ -7,7 +7,8 @@ in continuous time (no control period) to the escape or to the default horizon:
 
 * through ``simulate`` one at a time: the worst and the mean CPU time per play
   (``time.process_time``, this process, one thread) and how many escaped;
-* through ``simulate_many`` all at once: plays per CPU-second.
+* through ``simulate_many`` all at once, on ``--many`` seeded starts (the first
+  ``--starts`` of them are the same): plays per CPU-second.
 
 With ``--compare DIR`` (the ``src`` folder of an older checkout, e.g. made by
 ``git worktree add /tmp/old <commit>``) the same plays also run through that version's
@@ -17,7 +18,7 @@ With ``--compare DIR`` (the ``src`` folder of an older checkout, e.g. made by
 
 Usage::
 
-    python benchmarks/bench_plays.py [--starts 20] [--compare /tmp/old/src]
+    python benchmarks/bench_plays.py [--starts 20] [--many 1024] [--compare /tmp/old/src]
         [--old-starts 3] [--old-cap 5] [--kernel auto|numpy|compiled]
 """
 
@@ -78,6 +79,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--starts", type=int, default=20)
     ap.add_argument("--compare", default=None, metavar="DIR")
+    ap.add_argument("--many", type=int, default=1024)
     ap.add_argument("--old-starts", type=int, default=3)
     ap.add_argument("--old-cap", type=int, default=5)
     ap.add_argument("--kernel", choices=("auto", "numpy", "compiled"), default=None)
@@ -108,9 +110,10 @@ def main() -> None:
                     res = simulate(game, s, ev, pu, samples=2)
                     times.append(time.process_time() - t0)
                     escaped += res.escape_time is not None
+                batch = starts(game, args.many)
                 t0 = time.process_time()
-                simulate_many(game, s0, ev, pu)
-                rate = len(s0) / max(time.process_time() - t0, 1e-9)
+                simulate_many(game, batch, ev, pu)
+                rate = len(batch) / max(time.process_time() - t0, 1e-9)
                 row = (f"| {gname} | {ev} | {pu} | {max(times):.3f} | {np.mean(times):.3f} | "
                        f"{escaped}/{len(s0)} | {rate:,.0f} |")
                 if args.compare:

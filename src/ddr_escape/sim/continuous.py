@@ -107,33 +107,31 @@ def rate_one(game: Game, z, c) -> list[float]:
             v * math.cos(z[2]), v * math.sin(z[2])]
 
 
+def _combine(pairs, k) -> tuple[float, float, float, float, float]:
+    """The five components of sum(a k[j]) over ``pairs`` (j, a), in floats."""
+    a0 = a1 = a2 = a3 = a4 = 0.0
+    for j, a in pairs:
+        kj = k[j]
+        a0 += a * kj[0]
+        a1 += a * kj[1]
+        a2 += a * kj[2]
+        a3 += a * kj[3]
+        a4 += a * kj[4]
+    return a0, a1, a2, a3, a4
+
+
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
     """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``."""
     k = [list(f0)]
     cs = []
     zi = z
     for i in range(1, 7):
-        a0 = a1 = a2 = a3 = a4 = 0.0
-        for j, a in _NONZERO[i]:
-            kj = k[j]
-            a0 += a * kj[0]
-            a1 += a * kj[1]
-            a2 += a * kj[2]
-            a3 += a * kj[3]
-            a4 += a * kj[4]
+        a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
         zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
         ci = controls_one(min(t + _C[i] * h, t_cap), zi)
         cs.append(ci)
         k.append(rate_one(game, zi, ci))
-    e0 = e1 = e2 = e3 = e4 = 0.0
-    for j, e in _NONZERO_E:
-        kj = k[j]
-        e0 += e * kj[0]
-        e1 += e * kj[1]
-        e2 += e * kj[2]
-        e3 += e * kj[3]
-        e4 += e * kj[4]
-    return zi, [h * e0, h * e1, h * e2, h * e3, h * e4], cs, k[6]
+    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6]
 
 
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,

@@ -98,7 +98,7 @@ def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarr
     return out
 
 
-def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,
+def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,
                    f0: np.ndarray, f1: np.ndarray, h: np.ndarray,
                    t_cap: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
@@ -107,6 +107,8 @@ def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: n
     interpolant; the first bracket [a, b] of a change from <= 0 to > 0 is refined by
     Newton's method on g along the integrator's own steps from (t, z0) (the slope
     from the rate at the trial point), falling back on bisection outside the bracket.
+    ``controls_for(rows)`` gives the controls function ``(t, z) -> (M, 4)`` of the
+    given rows (indices into the step's rows).
     A row that starts outside within rounding and moves out escapes at dt = 0.
     """
     m = z0.shape[0]
@@ -141,6 +143,7 @@ def escape_in_step(game: Game, controls_at, t: np.ndarray, z0: np.ndarray, z1: n
     lo = np.where(k > 0, fr[np.maximum(k - 1, 0)], 0.0) * h[rows]
     hi = fr[k] * h[rows]
     tr, zr, fr0 = t[rows], z0[rows], f0[rows]
+    controls_at = controls_for(rows)
     cap = None if t_cap is None else t_cap[rows]
     # start from the secant of g on the bracket's ends
     glo = np.where(k > 0, prev[rows, k], g0[rows])

@@ -371,8 +371,8 @@ class Flow:
         t, z = out.t, self.z
         cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
         dt, zesc = events.escape_in_step(
-            game, lambda tt, zz, r=ai: self.controls_at(r, tt, zz), t[ai], z[ai], z1,
-            self.f0[ai], f1, hh, cap)
+            game, lambda k: (lambda tt, zz, r=ai[k]: self.controls_at(r, tt, zz)), t[ai],
+            z[ai], z1, self.f0[ai], f1, hh, cap)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
