@@ -345,25 +345,40 @@ def _escape_on_grid(
     # the finest grid any row needs (as _grid_count, row by row)
     rate = np.maximum(speed[near] / (0.01 * game.detection_radius), w / 0.05)
     n = max(1, math.ceil(float(np.max(dn * rate))))
-    times = dn[:, None] * np.arange(n + 1) / n
-    times[:, -1] = dn
-    g = np.empty((near.size, n + 1))
-    g[:, 0] = gap_many(game, sn)
-    lift = np.maximum(g[:, 0], 0.0)  # on the circle, outside by rounding: from the start
-    g[:, 0] -= lift
-    for k in range(1, n + 1):
-        g[:, k] = gap_many(game, propagate_many(game, sn, cn, times[:, k])) - lift
-    cross = (g[:, :-1] <= 0.0) & (g[:, 1:] > 0.0)
-    hit = cross.any(axis=1)
-    if not hit.any():
-        return out
-    rows = np.nonzero(hit)[0]
-    k = np.argmax(cross[rows], axis=1)
-    a, b = times[rows, k], times[rows, k + 1]
-    at_zero = g[rows, k] == 0.0
-    root = _refine_many(game, sn[rows], cn[rows], a.copy(), b.copy())
-    out[near[rows]] = np.where(at_zero, a, root)
+    g0 = gap_many(game, sn)
+    lift = np.maximum(g0, 0.0)  # on the circle, outside by rounding: from the start
+    # the grid in chunks of _CHUNK points, stopping once every row has its bracket, so
+    # that the memory does not grow with the segment (a 1e6 s arc is fine)
+    left = np.arange(near.size)
+    g_prev = g0 - lift
+    t_prev = np.zeros(near.size)
+    for start in range(1, n + 1, _CHUNK):
+        if left.size == 0:
+            break
+        ks = np.arange(start, min(n, start + _CHUNK - 1) + 1)
+        times = dn[left, None] * ks / n
+        times[:, ks == n] = dn[left, None]
+        g = np.empty(times.shape)
+        for j in range(ks.size):
+            g[:, j] = gap_many(game, propagate_many(game, sn[left], cn[left], times[:, j]))
+        g -= lift[left, None]
+        before = np.column_stack([g_prev[left], g[:, :-1]])
+        t_before = np.column_stack([t_prev[left], times[:, :-1]])
+        cross = (before <= 0.0) & (g > 0.0)
+        hit = cross.any(axis=1)
+        if hit.any():
+            rows = left[hit]
+            k = np.argmax(cross[hit], axis=1)
+            a, b = t_before[hit, k], times[hit, k]
+            at_zero = before[hit, k] == 0.0
+            root = _refine_many(game, sn[rows], cn[rows], a.copy(), b.copy())
+            out[near[rows]] = np.where(at_zero, a, root)
+        g_prev[left], t_prev[left] = g[:, -1], times[:, -1]
+        left = left[~hit]
     return out
+
+
+_CHUNK = 4096
 
 
 def step_many(
