@@ -3,7 +3,7 @@
 Each sub-environment is an :class:`~ddr_escape.envs.EscapeEnv` (same settings,
 spaces, rewards and ``info`` keys, as arrays of shape (N,)); the N plays are held
 as one (N, 5) array of realistic states and stepped together by
-:func:`ddr_escape.sim.batch.step_many` (exact arcs, the escape located inside the
+:func:`ddr_escape.sim.arcs.step_many` (exact arcs, the escape located inside the
 step); the optimal play at the N new states comes from one vectorised
 :func:`ddr_escape.solution.value.solve`. Sub-environment i is seeded with
 ``seed + i`` and draws its starts exactly as an ``EscapeEnv`` reset with that
@@ -25,10 +25,11 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..model.frames import reduced_rows
 from ..model.parameters import GameParameters
 from ..model.policy import EPS
-from ..sim.batch import step_many
-from ..sim.many_strategies import chase_many, reduced_many, stationary_many, straight_many
+from ..sim.arcs import step_many
+from ..sim.strategies import as_strategy, builtin_names
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
 from .core import REGIONS, world_of_reduced
@@ -46,7 +47,8 @@ from .spaces import (
 __all__ = ["EscapeVectorEnv"]
 
 TWO_PI = 2.0 * math.pi
-_OPPONENTS = {"evader": ("optimal", "chase", "stationary"), "pursuer": ("optimal", "straight")}
+_OPPONENTS = {"evader": builtin_names("pursuer"), "pursuer": builtin_names("evader")}
+"""The opponents of each role: every built-in strategy of the other role."""
 _NAMES = np.array(REGIONS)
 _CODE = np.array([0, 1, 2, 3, 4, 0], dtype=np.int8)  # Region codes; INVALID (-1) -> escaped
 
@@ -87,6 +89,8 @@ class EscapeVectorEnv(VectorEnv):
                                                           max_episode_time, dispersal)
         self.role = check_choice("role", role, ROLES)
         self.opponent = check_choice("opponent", opponent, _OPPONENTS[self.role])
+        other = "pursuer" if self.role == "evader" else "evader"
+        self._opponent = as_strategy(game, self.opponent, other, dispersal)
         self.observation = check_choice("observation", observation, OBSERVATIONS)
         self.region = check_choice("region", region, START_REGIONS)
         self.game, self.period, self.max_time, self.dispersal = game, period, horizon, dispersal
@@ -201,20 +205,18 @@ class EscapeVectorEnv(VectorEnv):
 
     @staticmethod
     def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return reduced_many(states)
+        return reduced_rows(states)
 
     def _pursuer_now(self) -> np.ndarray:
-        g, s = self.game, self.states
-        if self.opponent == "optimal":
+        s = self.states
+        if self.opponent == "optimal":  # from the solve every step does anyway
             return np.column_stack([self._opt[2], np.mod(s[:, 4] - self._opt[3], TWO_PI)])
-        if self.opponent == "stationary":
-            return stationary_many(g, s)
-        return chase_many(g, s)
+        return self._opponent.many(0.0, s)
 
     def _evader_now(self) -> np.ndarray:
         if self.opponent == "optimal":
             return np.column_stack(self._opt[:2])
-        return straight_many(self.game, self._y)
+        return self._opponent.many(0.0, self.states)
 
     def _observe(self) -> np.ndarray:
         if self.observation == "reduced":

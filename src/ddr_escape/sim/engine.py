@@ -16,10 +16,11 @@ integrators (the *method*):
   discontinuous feedback located exactly, sliding modes followed, and the escape
   refined on the integrator's own steps (:mod:`.events`).
 
-Every play ends by the one escape rule (:mod:`.escape`), clips its controls by the
+Every play ends by the one escape rule (:mod:`ddr_escape.sim.escape`), clips its controls by the
 one rule (:mod:`ddr_escape.model.controls`), and is limited in *work* (steps),
 never in wall-clock time: the same input gives the same play on any machine.
-With ``record=True`` each play's pieces of motion are kept (:class:`Track`), from
+With ``record=True`` each play's pieces of motion are kept
+(:class:`~ddr_escape.sim.record.Track`), from
 which :func:`~.simulator.simulate` samples its trajectory.
 """
 
@@ -140,7 +141,7 @@ def play(game: Game, s0: np.ndarray, pair: Pair, *, max_time: float | None = Non
         Default: "sampled" with a period, else "exact" for the optimal pair, else
         "continuous".
     record : bool
-        Keep each play's pieces (:class:`Track`).
+        Keep each play's pieces (:class:`~ddr_escape.sim.record.Track`).
     max_steps : int
         The work limit of the continuous method: iterations of its loop (a ``ValueError``
         beyond; the same input stops at the same step on any machine).

@@ -103,7 +103,7 @@ def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: 
                    t_cap: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
 
-    The gap is read at the step's end and at :data:`_INSIDE` fractions of the Hermite
+    The gap is read at the step's end and at three fractions (1/4, 1/2, 3/4) of the Hermite
     interpolant; the first bracket [a, b] of a change from <= 0 to > 0 is refined by
     Newton's method on g along the integrator's own steps from (t, z0) (the slope
     from the rate at the trial point), falling back on bisection outside the bracket.

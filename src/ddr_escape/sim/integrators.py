@@ -8,9 +8,14 @@ clipped controls). The integrators themselves are the play engine's
 from __future__ import annotations
 
 from .pair import Pair, breakpoints
-from .strategies import _name_of as name_of
+from .strategies import _name_of
 
 __all__ = ["Controller", "breakpoints", "name_of"]
 
 Controller = Pair
 """One play's controls of both strategies, clipped: :class:`~ddr_escape.sim.pair.Pair`."""
+
+
+def name_of(strategy: object) -> str:
+    """A strategy's label: its ``name`` attribute, else its ``__name__`` or its type's."""
+    return _name_of(strategy)

@@ -26,7 +26,7 @@ reduced_many = reduced_rows
 
 
 def flee_many(game: Game, states: np.ndarray, band: float = 0.01) -> np.ndarray:
-    """:meth:`FleeEvader.many <ddr_escape.sim.strategies.FleeEvader.many>`."""
+    """The ``many`` of :class:`~ddr_escape.sim.strategies.FleeEvader`: wheel speeds (M, 2)."""
     return FleeEvader(game, band).many(0.0, states)
 
 
@@ -37,12 +37,12 @@ def straight_many(game: Game, y: np.ndarray) -> np.ndarray:
 
 
 def chase_many(game: Game, states: np.ndarray) -> np.ndarray:
-    """:meth:`ChasePursuer.many <ddr_escape.sim.strategies.ChasePursuer.many>`."""
+    """The ``many`` of :class:`~ddr_escape.sim.strategies.ChasePursuer`: (M, 2)."""
     return ChasePursuer(game).many(0.0, states)
 
 
 def stationary_many(game: Game, states: np.ndarray) -> np.ndarray:
-    """:meth:`StationaryPursuer.many <ddr_escape.sim.strategies.StationaryPursuer.many>`."""
+    """The ``many`` of :class:`~ddr_escape.sim.strategies.StationaryPursuer`: zeros (M, 2)."""
     return StationaryPursuer(game).many(0.0, states)
 
 

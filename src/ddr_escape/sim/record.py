@@ -53,7 +53,7 @@ class Track:
 
 @dataclass
 class Plays:
-    """What :func:`play` returns: arrays with one entry per play."""
+    """What :func:`~ddr_escape.sim.engine.play` returns: arrays with one entry per play."""
 
     escape_time: np.ndarray  # s, NaN where none
     end_time: np.ndarray  # s
