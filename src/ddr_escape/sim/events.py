@@ -6,9 +6,11 @@ time breakpoints of open-loop strategies). A Runge-Kutta step across a switch is
 wrong to O(h) whatever its order, and its error estimate need not see it. So:
 
 1. **Detection.** A step *contains a switch* when the controls at one of its seven
-   stages differ from those at its start by more than :data:`JUMP` of their range
-   (:func:`jumped`). Breakpoints are hit exactly instead (the step ends there).
-2. **Location.** The step length is bisected: a trial step that contains no switch
+   stages differ from those at its start by more than :data:`JUMP` of their range: a
+   wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`jumped`).
+   Breakpoints are hit exactly instead (the step ends there).
+2. **Location.** The step length is bisected (on a declared surface, one play's
+   bracket is narrowed by regula falsi on σ instead): a trial step that contains no switch
    moves the lower end of the bracket, one that does the upper end, down to
    :data:`LOCATE_TOL` time units. The play then advances by the last switch-free
    trial (its own accurate step) and crosses the remaining sliver of the bracket at
@@ -38,6 +40,7 @@ same steps.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -58,6 +61,7 @@ __all__ = [
     "escape_in_step",
     "gap",
     "jumped",
+    "jumped_one",
 ]
 
 JUMP = 0.25
@@ -86,16 +90,34 @@ def gap(game: Game, z: np.ndarray) -> np.ndarray:
 
 
 def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
-    """Rows (M,) whose controls at some stage differ from ``before`` (M, 4) by a switch."""
+    """Rows (M,) whose controls at some stage differ from ``before`` (M, 4) by a switch.
+
+    A wheel speed that moves by more than :data:`JUMP` of its range (2 V_r), or the
+    pursuer's velocity vector by more than :data:`JUMP` of V_d (so that a heading that
+    turns while the speed is nearly 0, as a Filippov combination's can, is no switch).
+    """
     vr, vd = game.evader_speed, game.pursuer_speed
     c = np.stack(stages)
-    d = c - before
-    out = (np.abs(d[..., :2]) > 2 * JUMP * vr).any(axis=(0, 2))
+    out = (np.abs(c[..., :2] - before[:, :2]) > 2 * JUMP * vr).any(axis=(0, 2))
     if vd > 0:
-        out |= (np.abs(d[..., 2]) > JUMP * vd).any(axis=0)
-    turn = np.abs(np.remainder(d[..., 3] + np.pi, 2 * np.pi) - np.pi)
-    out |= ((turn > JUMP * np.pi) & (c[..., 2] > 0)).any(axis=0) & (before[:, 2] > 0)
+        dvx = c[..., 2] * np.cos(c[..., 3]) - before[:, 2] * np.cos(before[:, 3])
+        dvy = c[..., 2] * np.sin(c[..., 3]) - before[:, 2] * np.sin(before[:, 3])
+        out |= (dvx * dvx + dvy * dvy > (JUMP * vd) ** 2).any(axis=0)
     return out
+
+
+def jumped_one(game: Game, before, stages) -> bool:
+    """:func:`jumped` for one play, in floats (the same rule)."""
+    vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
+    for c in stages:
+        if abs(c[0] - before[0]) > vr2 or abs(c[1] - before[1]) > vr2:
+            return True
+        if vd > 0:
+            dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
+            if dvx * dvx + dvy * dvy > vd * vd:
+                return True
+    return False
 
 
 def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,

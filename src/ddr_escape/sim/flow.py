@@ -279,12 +279,11 @@ class Flow:
         scale = [RTOL * v for v in self.scale]
         rd = game.detection_radius
         speed_max = game.evader_speed + game.pursuer_speed
-        vr2, vd = 2 * events.JUMP * game.evader_speed, events.JUMP * game.pursuer_speed
-        turn_max = events.JUMP * math.pi
         h = 1e-3 * self.unit
         lo = hi = 0.0
         locating = False
         z_lo = f_lo = c_lo = None
+        guide = None
         work = 0
         while np.isnan(out.escape[0]):
             t = float(out.t[0])
@@ -305,18 +304,11 @@ class Flow:
                       MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
             cap = min(cap, nxt - t)
-            h_try = min(0.5 * (lo + hi) if locating else h, cap, horizon - t)
+            h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
             z1, err, cs, f1 = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
-            jump = False
-            for c in cs:
-                turn = abs((c[3] - c0[3] + math.pi) % (2 * math.pi) - math.pi)
-                if (abs(c[0] - c0[0]) > vr2 or abs(c[1] - c0[1]) > vr2
-                        or (vd > 0 and abs(c[2] - c0[2]) > vd)
-                        or (turn > turn_max and c[2] > 0 and c0[2] > 0)):
-                    jump = True
-                    break
+            jump = events.jumped_one(game, c0, cs)
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
             if not math.isfinite(enorm):
                 enorm = math.inf
@@ -326,6 +318,7 @@ class Flow:
                     lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
                 else:
                     hi = h_try
+                guide = self._guide(guide, z1, ok and not jump)
                 if hi - lo <= self.tol_t:
                     locating = False
                     self.lo[0], self.hi[0] = lo, hi
@@ -336,11 +329,11 @@ class Flow:
             if ok and jump:
                 locating, lo, hi = True, 0.0, h_try
                 z_lo, f_lo, c_lo = z, f0, c0
+                guide = self._start_guide(z, z1)
                 continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
-                if (max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break
-                        or self.slide[0] >= 0):
+                if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
                                  np.array([cs[-1]]), np.array([at_break]), np.array([nxt]))
                 else:  # the common step: no escape possible, no event
@@ -351,8 +344,60 @@ class Flow:
                             (np.array(f0), np.array(f1))))
                     out.t[0] = t + h_try
                     self.z[0], self.c0[0], self.f0[0] = z1, cs[-1], f1
+                    if self.slide[0] >= 0:  # on the surface still, or off it (_accept's rule)
+                        a = self.alpha[0]
+                        if 0 < a < 1:
+                            self._project(row)
+                        else:
+                            self.slide[0] = -1
+                        c = self.controls_one(0)(t + h_try, self.z[0].tolist())
+                        self.c0[0] = c
+                        self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
             h = h_try * min(max(fac, 0.2), 5.0)
+
+    # -- the one-play location of a switch on a declared surface: regula falsi (Illinois)
+    def _sigma(self, j: int, z) -> float:
+        return float(self.pair.surfaces[j](np.array([z[0]]), np.array([z[1]]))[0][0])
+
+    def _start_guide(self, z0, z1):
+        """[j, σ(lo), σ(hi), lo, hi, side kept twice] if surface j changes sign in the step."""
+        for j in range(len(self.pair.surfaces)):
+            a, b = self._sigma(j, z0), self._sigma(j, z1)
+            if (a < 0) != (b < 0):
+                return [j, a, b, None]
+        return None
+
+    def _probe(self, lo: float, hi: float, guide) -> float:
+        """The next trial step length inside [lo, hi]: regula falsi on σ, else bisection."""
+        if guide is None:
+            return 0.5 * (lo + hi)
+        _, a, b, _ = guide
+        tau = lo + (hi - lo) * a / (a - b) if a != b else 0.5 * (lo + hi)
+        width = hi - lo
+        return min(max(tau, lo + 1e-3 * width), hi - 1e-3 * width)
+
+    def _guide(self, guide, z_end, moved_lo: bool):
+        """Update the regula falsi after a trial (Illinois: halve the end kept twice)."""
+        if guide is None:
+            return None
+        j, a, b, kept = guide
+        sig = self._sigma(j, z_end)
+        if moved_lo:
+            if (sig < 0) != (a < 0):
+                return None  # σ and the controls disagree: bisect instead
+            a = sig
+            if kept == "hi":
+                b *= 0.5
+            kept = "hi"
+        else:
+            if (sig < 0) != (b < 0):
+                return None
+            b = sig
+            if kept == "lo":
+                a *= 0.5
+            kept = "lo"
+        return [j, a, b, kept]
 
     def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
