@@ -37,6 +37,10 @@ Newton iteration on g (derivative in closed form, bisection when Newton leaves
 the bracket) until g is at its rounding level (|g| <= 4 ε r_d²) or t stops
 moving by more than 2 ulps. The tests check both twins against
 ``escape_in_segment`` and against each other.
+
+The module is a little over 400 lines because it is one concept, the exit of held
+controls, with its one-play and many-play twins side by side (the same rule in floats
+and in numpy), as the value's kernels are.
 """
 
 from __future__ import annotations

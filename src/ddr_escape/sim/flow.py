@@ -18,6 +18,7 @@ iteration tries one step for every running play; a play is in one of three state
 
 Switches that come back at once on a surface that no strategy declared are a sliding
 mode the engine cannot see: it follows it by short holds (:data:`.events.HOLD_PERIOD`).
+Filippov's rule and the holds are in :mod:`.sliding`.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ import numpy as np
 from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS
 from . import events
-from .arcs import step_many
 from .continuous import (
     rate,
     rate_one,
@@ -40,6 +40,7 @@ from .continuous import (
     rk_step_one,
 )
 from .record import Piece, controls_of
+from .sliding import SIDE, Sliding
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -54,12 +55,9 @@ MAX_TURN = 1.0
 """rad: the robot's turn in one step at most."""
 MAX_MOVE = 0.1
 """Of r_d: the reduced state's move in one step at most."""
-SIDE = 1e-9
-"""Of r_d: how far off a surface its one-sided controls are read."""
-_ON_SURFACE = 1e-8  # of r_d: a located switch this close to a declared surface is on it
 
 
-class Flow:
+class Flow(Sliding):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
@@ -108,75 +106,6 @@ class Flow:
             return one(t, world_of_reduced(x, y, xe, ye, th))
 
         return controls
-
-    def _filippov_one(self, row: int, surface, t: float, z) -> tuple[float, ...]:
-        """:meth:`_filippov` for one play, in floats (the same formulas)."""
-        x, y, th, xe, ye = z
-        sig, gx, gy = (float(v[0]) for v in surface(np.array([x]), np.array([y])))
-        norm = math.hypot(gx, gy)
-        nx, ny = gx / norm, gy / norm
-        d = sig / norm
-        eps = SIDE * self.game.detection_radius
-        one = self.pair.one
-        lo = one(t, world_of_reduced(x - (d + eps) * nx, y - (d + eps) * ny, xe, ye, th))
-        hi = one(t, world_of_reduced(x - (d - eps) * nx, y - (d - eps) * ny, xe, ye, th))
-        f_lo, f_hi = rate_one(self.game, z, lo), rate_one(self.game, z, hi)
-        a = nx * f_lo[0] + ny * f_lo[1]
-        b = nx * f_hi[0] + ny * f_hi[1]
-        if a > 0 > b:
-            alpha = b / (b - a)
-        else:
-            alpha = 1.0 if b < 0 else 0.0 if a > 0 else (1.0 if d <= 0 else 0.0)
-        self.alpha[row] = alpha
-        vx = alpha * lo[2] * math.cos(lo[3]) + (1 - alpha) * hi[2] * math.cos(hi[3])
-        vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
-        return (alpha * lo[0] + (1 - alpha) * hi[0], alpha * lo[1] + (1 - alpha) * hi[1],
-                math.hypot(vx, vy), math.atan2(vy, vx) % (2 * math.pi))
-
-    def _sides(self, j: int, t: np.ndarray, z: np.ndarray):
-        """One-sided controls and the normal rates (a below, b above) on surface j at z."""
-        sig, gx, gy = self.pair.surfaces[j](z[:, 0], z[:, 1])
-        norm = np.hypot(gx, gy)
-        nx, ny = gx / norm, gy / norm
-        d = sig / norm  # signed distance to the surface (first order), m
-        eps = SIDE * self.game.detection_radius
-        below, above = z.copy(), z.copy()
-        below[:, 0] -= (d + eps) * nx
-        below[:, 1] -= (d + eps) * ny
-        above[:, 0] -= (d - eps) * nx
-        above[:, 1] -= (d - eps) * ny
-        c_lo = controls_of(self.pair, t, realistic_rows(below))
-        c_hi = controls_of(self.pair, t, realistic_rows(above))
-        f_lo, f_hi = rate(self.game, z, c_lo), rate(self.game, z, c_hi)
-        a = nx * f_lo[:, 0] + ny * f_lo[:, 1]
-        b = nx * f_hi[:, 0] + ny * f_hi[:, 1]
-        return c_lo, c_hi, a, b, d, nx, ny
-
-    def _filippov(self, j: int, t: np.ndarray, z: np.ndarray):
-        """Filippov's controls on surface j: (controls (M, 4), weight α of the lower side)."""
-        c_lo, c_hi, a, b, d, _, _ = self._sides(j, t, z)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            alpha = np.where((a > 0) & (b < 0), b / (b - a),
-                             np.where(b < 0, 1.0, np.where(a > 0, 0.0,
-                                                           np.where(d <= 0, 1.0, 0.0))))
-        out = np.empty(c_lo.shape)
-        out[:, :2] = alpha[:, None] * c_lo[:, :2] + (1 - alpha)[:, None] * c_hi[:, :2]
-        vx = alpha * c_lo[:, 2] * np.cos(c_lo[:, 3]) + (1 - alpha) * c_hi[:, 2] * np.cos(
-            c_hi[:, 3])
-        vy = alpha * c_lo[:, 2] * np.sin(c_lo[:, 3]) + (1 - alpha) * c_hi[:, 2] * np.sin(
-            c_hi[:, 3])
-        out[:, 2] = np.hypot(vx, vy)
-        out[:, 3] = np.mod(np.arctan2(vy, vx), 2 * np.pi)
-        return out, alpha
-
-    def _project(self, rows: np.ndarray) -> None:
-        """Put sliding plays back on their surface (the drift of one step)."""
-        for j in np.unique(self.slide[rows]):
-            r = rows[self.slide[rows] == j]
-            sig, gx, gy = self.pair.surfaces[j](self.z[r, 0], self.z[r, 1])
-            g2 = gx * gx + gy * gy
-            self.z[r, 0] -= sig * gx / g2
-            self.z[r, 1] -= sig * gy / g2
 
     def _refresh(self, rows: np.ndarray) -> None:
         t = self.out.t
@@ -356,49 +285,6 @@ class Flow:
             fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
             h = h_try * min(max(fac, 0.2), 5.0)
 
-    # -- the one-play location of a switch on a declared surface: regula falsi (Illinois)
-    def _sigma(self, j: int, z) -> float:
-        return float(self.pair.surfaces[j](np.array([z[0]]), np.array([z[1]]))[0][0])
-
-    def _start_guide(self, z0, z1):
-        """[j, σ(lo), σ(hi), lo, hi, side kept twice] if surface j changes sign in the step."""
-        for j in range(len(self.pair.surfaces)):
-            a, b = self._sigma(j, z0), self._sigma(j, z1)
-            if (a < 0) != (b < 0):
-                return [j, a, b, None]
-        return None
-
-    def _probe(self, lo: float, hi: float, guide) -> float:
-        """The next trial step length inside [lo, hi]: regula falsi on σ, else bisection."""
-        if guide is None:
-            return 0.5 * (lo + hi)
-        _, a, b, _ = guide
-        tau = lo + (hi - lo) * a / (a - b) if a != b else 0.5 * (lo + hi)
-        width = hi - lo
-        return min(max(tau, lo + 1e-3 * width), hi - 1e-3 * width)
-
-    def _guide(self, guide, z_end, moved_lo: bool):
-        """Update the regula falsi after a trial (Illinois: halve the end kept twice)."""
-        if guide is None:
-            return None
-        j, a, b, kept = guide
-        sig = self._sigma(j, z_end)
-        if moved_lo:
-            if (sig < 0) != (a < 0):
-                return None  # σ and the controls disagree: bisect instead
-            a = sig
-            if kept == "hi":
-                b *= 0.5
-            kept = "hi"
-        else:
-            if (sig < 0) != (b < 0):
-                return None
-            b = sig
-            if kept == "lo":
-                a *= 0.5
-            kept = "lo"
-        return [j, a, b, kept]
-
     def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
@@ -473,48 +359,3 @@ class Flow:
             self.fast[zeno] = 0
             self._hold(zeno)
 
-    def _enter_sliding(self, di) -> None:
-        """Plays on a declared surface whose both sides push in start sliding on it."""
-        rd = self.game.detection_radius
-        for j in range(len(self.pair.surfaces)):
-            cand = di[self.slide[di] < 0]
-            if cand.size == 0:
-                return
-            _, _, a, b, d, _, _ = self._sides(j, self.out.t[cand], self.z[cand])
-            on = (np.abs(d) <= _ON_SURFACE * rd) & (a > 0) & (b < 0)
-            self.slide[cand[on]] = j
-            self._project(cand[on])
-
-    def _hold(self, si: np.ndarray) -> None:
-        """Follow an undeclared sliding mode by a window of short holds (exact arcs)."""
-        game, out = self.game, self.out
-        t, z = out.t, self.z
-        # a sliding mode that lasts: each window's period and length double, up to
-        # HOLD_GROWTH times
-        again = self.out.t[si] - self.hold_end[si] < events.ZENO_GAP * self.unit * 1e3
-        self.hold_level[si] = np.where(again, np.minimum(self.hold_level[si] * 2,
-                                                         events.HOLD_GROWTH), 1)
-        period = events.HOLD_PERIOD * self.unit * self.hold_level[si]
-        rows = si
-        states = realistic_rows(z[rows])
-        if out.tracks is not None:
-            for k, r in enumerate(rows):
-                out.tracks[r].holds.append((float(t[r]), float(period[k])))
-        for _ in range(int(events.HOLD_STEPS * np.max(self.hold_level[si]))):
-            keep = t[rows] < self.horizon[rows]
-            rows, states, period = rows[keep], states[keep], period[keep]
-            if rows.size == 0:
-                break
-            controls = controls_of(self.pair, t[rows], states)
-            length = np.minimum(period, self.horizon[rows] - t[rows])
-            new, elapsed, hit = step_many(game, states, controls, length)
-            out.phases(rows, controls, elapsed)
-            out.arcs(rows, t[rows], states, controls, elapsed)
-            t[rows] = t[rows] + elapsed
-            z[rows] = reduced_coordinates(new)
-            out.escape[rows[hit]] = t[rows[hit]]
-            rows, states, period = rows[~hit], new[~hit], period[~hit]
-        self.hold_end[si] = t[si]
-        live = si[np.isnan(out.escape[si])]
-        if live.size:
-            self._refresh(live)

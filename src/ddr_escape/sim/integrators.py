@@ -8,7 +8,7 @@ clipped controls). The integrators themselves are the play engine's
 from __future__ import annotations
 
 from .pair import Pair, breakpoints
-from .strategies import _name_of
+from .strategy import _name_of
 
 __all__ = ["Controller", "breakpoints", "name_of"]
 
