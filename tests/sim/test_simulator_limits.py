@@ -132,3 +132,15 @@ def test_a_strategy_cannot_change_the_state_it_is_given():
 
     with pytest.raises(ValueError, match="read-only"):
         simulate(PAPER, START, evader=meddler, max_time=0.1)
+
+
+@pytest.mark.parametrize("play", ["simulate", "simulate_many"])
+def test_a_control_period_below_rounding_is_refused_at_once(play):
+    """Issue 21: control_period=1e-300 ran for minutes; now a ValueError names the rule."""
+    from ddr_escape import simulate, simulate_many
+
+    start = (1.0, 0.5, 0.0, 0.0, 1.2)
+    call = (lambda: simulate(PAPER, start, control_period=1e-300)) if play == "simulate" else (
+        lambda: simulate_many(PAPER, [start], control_period=1e-300))
+    with pytest.raises(ValueError, match="control_period must be at least 1e-09 s.*MIN_CONTROL"):
+        call()

@@ -35,6 +35,7 @@ __all__ = [
     "MAX_SAMPLES",
     "MAX_SCALE",
     "MAX_SERVER_PLAY_STEPS",
+    "MIN_CONTROL_PERIOD",
     "MAX_STATES",
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
@@ -88,6 +89,9 @@ MAX_PLAY_STEPS = 1_000_000
 """Most steps one simulated play may need: ``max_time`` over the ODE's longest step, or
 over the control period. ``simulate`` refuses a longer ``max_time`` up front, and caps its
 default horizon there."""
+MIN_CONTROL_PERIOD = 1e-9
+"""Shortest control period of a play, in the game's time unit b/V_r: shorter periods are
+below the rounding of the play's clock over its horizon (``simulate`` refuses them)."""
 MAX_SERVER_PLAY_STEPS = 20_000
 """Most steps of the play engine's continuous method one play of the explorer's server may
 take (``simulate(..., max_steps=...)``): every built-in pair of strategies finishes within

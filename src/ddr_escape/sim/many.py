@@ -33,7 +33,7 @@ from . import engine
 from .continuous import reduced_coordinates
 from .many_result import BatchPlays
 from .pair import Pair
-from .simulator import _check_positive
+from .simulator import _check_period, _check_positive
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -142,7 +142,7 @@ def simulate_many(
     if max_time is not None:
         max_time = _check_positive("max_time", max_time)
     if control_period is not None:
-        control_period = _check_positive("control_period", control_period)
+        control_period = _check_period(game, control_period)
         if max_time is not None and max_time / control_period > MAX_PLAY_STEPS:
             raise ValueError(
                 f"max_time must be at most {MAX_PLAY_STEPS} steps of {control_period:.6g} s "

@@ -39,7 +39,7 @@ from ..model.constants import TWO_PI
 from ..model.controls import check_dispersal
 from ..model.dynamics import propagate
 from ..model.frames import realistic_to_reduced, reduced_one
-from ..model.policy import MAX_PLAY_STEPS, MAX_SAMPLES
+from ..model.policy import MAX_PLAY_STEPS, MAX_SAMPLES, MIN_CONTROL_PERIOD
 from ..model.validation import check_real_scalar
 from ..solution.value import Region, solve
 from . import engine
@@ -58,6 +58,17 @@ __all__ = ["SimulationResult", "propagate", "simulate"]
 
 
 # ---------------------------------------------------------------------------- validation
+def _check_period(game: Game, value: object) -> float:
+    """A control period (s): finite, > 0 and at least MIN_CONTROL_PERIOD b/V_r."""
+    period = _check_positive("control_period", value)
+    least = MIN_CONTROL_PERIOD * game.half_axle / game.evader_speed
+    if period < least:
+        raise ValueError(
+            f"control_period must be at least {least:.6g} s ({MIN_CONTROL_PERIOD:g} b/V_r; "
+            f"ddr_escape.model.policy.MIN_CONTROL_PERIOD), got {value!r}")
+    return period
+
+
 def _check_positive(name: str, value: object) -> float:
     out = check_real_scalar(name, value)
     if out <= 0:
@@ -216,8 +227,9 @@ def simulate(
         Horizon, s (> 0, finite). Default: 10 V(x_0) + r_d / (V_r - V_d), with V
         the value of the initial reduced state.
     control_period : float, optional
-        Zero-order-hold period T, s (> 0, finite): controls are evaluated at
-        t = kT and held. None (default) for continuous feedback.
+        Zero-order-hold period T, s (finite, at least ``MIN_CONTROL_PERIOD`` b/V_r):
+        controls are evaluated at t = kT and held. None (default) for continuous
+        feedback.
     samples : int, optional
         Number of evenly spaced output samples (>= 2, default 400), to which the
         exact switch and escape instants are added.
@@ -271,7 +283,7 @@ def simulate(
     if given:
         max_time = _check_positive("max_time", max_time)
     if control_period is not None:
-        control_period = _check_positive("control_period", control_period)
+        control_period = _check_period(game, control_period)
     if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
             or not 2 <= samples <= MAX_SAMPLES):
         raise ValueError(f"samples must be an integer in [2, {MAX_SAMPLES}], got {samples!r}")
