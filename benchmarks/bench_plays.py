@@ -19,7 +19,7 @@ With ``--compare DIR`` (the ``src`` folder of an older checkout, e.g. made by
 Usage::
 
     python benchmarks/bench_plays.py [--starts 20] [--many 1024] [--compare /tmp/old/src]
-        [--old-starts 3] [--old-cap 5] [--kernel auto|numpy|compiled]
+        [--old-starts 3] [--old-cap 5] [--kernel auto|numpy|compiled] [--games "paper,ρ_l 100"]
 """
 
 from __future__ import annotations
@@ -80,6 +80,8 @@ def main() -> None:
     ap.add_argument("--starts", type=int, default=20)
     ap.add_argument("--compare", default=None, metavar="DIR")
     ap.add_argument("--many", type=int, default=1024)
+    ap.add_argument("--games", default=",".join(GAMES),
+                    help="comma-separated games of " + ", ".join(GAMES))
     ap.add_argument("--old-starts", type=int, default=3)
     ap.add_argument("--old-cap", type=int, default=5)
     ap.add_argument("--kernel", choices=("auto", "numpy", "compiled"), default=None)
@@ -98,7 +100,8 @@ def main() -> None:
         head += f" old worst s (first {args.old_starts}, cap {args.old_cap} s) |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
-    for gname, params in GAMES.items():
+    for gname in args.games.split(","):
+        params = GAMES[gname]
         game = Game(*params)
         s0 = starts(game, args.starts)
         for ev in EVADERS:
