@@ -8,7 +8,7 @@ iteration tries one step for every running play; a play is in one of three state
   is accepted (the escape is looked for inside it, :func:`.events.escape_in_step`);
 * **locating** a switch: the step length is bisected (:mod:`.events`, item 2), then
   the play advances to the switch and crosses it;
-* **sliding** on a declared surface (:meth:`~.strategies.Strategy.surfaces`): where
+* **sliding** on a declared surface (:meth:`~ddr_escape.sim.strategy.Strategy.surfaces`): where
   both sides' fields push into the surface, the play follows Filippov's field (the
   convex combination of the two one-sided fields tangent to the surface: the
   evader's wheel speeds and the pursuer's velocity vector are combined with the same

@@ -1,12 +1,12 @@
 """Both players of a play: their controls for one play and for many, on the admissible sets.
 
-A :class:`Pair` holds the evader's and the pursuer's :class:`~.strategies.Strategy`
+A :class:`Pair` holds the evader's and the pursuer's :class:`~ddr_escape.sim.strategy.Strategy`
 and answers the one question every integrator asks: the controls
 ``(u1, u2, v_p, ψ_p)`` (m/s, m/s, m/s, rad) at a time and state, clipped by
 :mod:`ddr_escape.model.controls`. :meth:`Pair.one` serves one play (plain floats),
 :meth:`Pair.many` M plays ((M, 5) states in, (M, 4) controls out). Two strategies
 that can compute their controls together (the optimal pair: one solve for both)
-say so through :meth:`~.strategies.Strategy.joint`.
+say so through :meth:`~ddr_escape.sim.strategy.Strategy.joint`.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ class Pair:
     ----------
     game : Game
     evader, pursuer : str, Strategy or callable
-        See :func:`~.strategies.as_strategy`.
+        See :func:`~ddr_escape.sim.strategy.as_strategy`.
     dispersal : {"upper", "lower"}
         The built-in optimal strategies' choice on the dispersal surface.
 
@@ -62,7 +62,7 @@ class Pair:
             if fn not in found:
                 found.append(fn)
         self.surfaces: tuple = tuple(found)
-        """Both strategies' switching surfaces (:meth:`~.strategies.Strategy.surfaces`)."""
+        """Both strategies' switching surfaces (:meth:`~ddr_escape.sim.strategy.Strategy.surfaces`)."""
 
     @property
     def evader_name(self) -> str:

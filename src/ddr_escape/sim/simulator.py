@@ -2,7 +2,7 @@
 
 :func:`simulate` plays an evader strategy against a pursuer strategy from a
 realistic state ``(x_p, y_p, x_e, y_e, θ_e)`` (m, m, m, m, rad) and returns a
-:class:`SimulationResult`. Strategies are names, :class:`~.strategies.Strategy`
+:class:`SimulationResult`. Strategies are names, :class:`~ddr_escape.sim.strategy.Strategy`
 objects or callables (see :mod:`ddr_escape.sim.strategies`).
 
 **Escape.** The game ends at the first time the reduced distance
