@@ -62,7 +62,8 @@ class Pair:
             if fn not in found:
                 found.append(fn)
         self.surfaces: tuple = tuple(found)
-        """Both strategies' switching surfaces (:meth:`~ddr_escape.sim.strategy.Strategy.surfaces`)."""
+        """Both strategies' switching surfaces
+        (:meth:`~ddr_escape.sim.strategy.Strategy.surfaces`)."""
 
     @property
     def evader_name(self) -> str:
