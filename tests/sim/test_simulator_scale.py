@@ -66,10 +66,14 @@ def test_power_of_two_rescaling_is_the_same_play(k, m):
 @pytest.mark.slow
 @pytest.mark.parametrize("k", [10.0, 100.0])
 def test_decimal_rescaling_gives_the_same_escape_time(k):
-    """The audit's play at b = 1, 10, 100: 4.46602 vs 4.46630 before the fix, in units of b."""
+    """The audit's play at b = 1, 10, 100: 4.46602 vs 4.46630 before the fix, in units of b.
+
+    A decimal rescaling changes the roundings, and so the continuous method's steps: the
+    times agree to its accuracy, 1e-8 relative (measured 1.4e-9 at b = 100).
+    """
     base, _ = scaled_play(1.0, 1.0, UNIT_STATE)
     result, unit = scaled_play(k, 1.0, UNIT_STATE)
-    assert result.escape_time / unit == pytest.approx(base.escape_time, rel=1e-9)
+    assert result.escape_time / unit == pytest.approx(base.escape_time, rel=1e-8)
     assert result.extra["steps"] <= 2 * base.extra["steps"] + 10
 
 

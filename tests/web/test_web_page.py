@@ -297,8 +297,8 @@ def test_the_layers_can_be_switched_off(page, artifacts):
 
 
 # ---------------------------------------------------------------------- plays
-def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page, monkeypatch):
-    monkeypatch.setattr(web_api, "CONTINUOUS_BUDGET", 120.0)  # a loaded machine stays on the ODE
+def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page):
+    # the server's play is limited in steps, not in time: the same answer under any load
     game = Game.paper()
     page.open("?x=1&y=-0.5")
     page.tab.select_option("#evader", "flee")
@@ -306,7 +306,7 @@ def test_a_chosen_strategy_shows_its_escape_time_next_to_v(page, monkeypatch):
     value = float(game.value(1.0, -0.5))
     xp, yp = reduced_to_realistic(1.0, -0.5, 0.0, 0.0, math.pi / 2)
     ref = simulate(game, (float(xp), float(yp), 0.0, 0.0, math.pi / 2), evader="flee",
-                   max_time=play_horizon(game, value))
+                   max_time=play_horizon(game, value), max_steps=web_api.MAX_SERVER_STEPS)
     assert shown_equals(page.text("#escape-time"), ref.escape_time)
     assert shown_equals(page.text("#play-value"), value)
     difference = page.text("#difference")
