@@ -10,7 +10,7 @@ optimal action at every step.
 * :func:`parallel_env` (:mod:`.parallel`), a PettingZoo ``ParallelEnv`` with
   agents "evader" and "pursuer";
 * :class:`EscapeVectorEnv` (:mod:`.vector`), a ``gymnasium.vector.VectorEnv``
-  stepping N plays at once in numpy (:mod:`ddr_escape.sim.batch`).
+  stepping N plays at once in numpy (:mod:`ddr_escape.sim.arcs`).
 
 The engine (:mod:`.core`), observation forms and starts (:mod:`.spaces`) and
 frames (:mod:`.render`) are shared.
@@ -18,7 +18,7 @@ frames (:mod:`.render`) are shared.
 **Why the regret is exact.** Inside a step the controls are constant, so the
 motion is the closed-form arc of :func:`ddr_escape.model.dynamics.propagate`, not
 an integration; the escape is located inside the step to a few ulps
-(:mod:`ddr_escape.sim.batch`), and the escaping step is rewarded only for the time
+(:mod:`ddr_escape.sim.arcs`), and the escaping step is rewarded only for the time
 before the escape. The return is then minus the true escape time of the
 sampled-data play to rounding, and V(s_0) is exact to rounding
 (:mod:`ddr_escape.solution.value`). What remains in the regret is the policy's

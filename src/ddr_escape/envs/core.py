@@ -2,7 +2,7 @@
 
 :class:`Play` holds one realistic state ``(x_p, y_p, x_e, y_e, θ_e)`` (m, m, m, m,
 rad, eq. 1) as Python floats, steps it with the scalar exact step of
-:mod:`ddr_escape.sim.batch` (controls held for the period, closed-form arcs, the
+:mod:`ddr_escape.sim.arcs` (controls held for the period, closed-form arcs, the
 escape located inside the step) and keeps the optimal play at the current state
 (:func:`optimal_at`: value, region, both players' optimal controls), which the
 optimal opponent and the ``info`` dict both read, so that each step solves the
@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.policy import EPS
-from ..sim.batch import step_one
+from ..sim.arcs import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
 

@@ -319,18 +319,7 @@ def escape_many(
 def _escape_on_grid(
     game: Game, states: ArrayLike, controls: ArrayLike, duration: ArrayLike
 ) -> np.ndarray:
-    """The grid-and-Newton exit of held arcs (module docstring), NaN where none.
-
-    Parameters
-    ----------
-    game : Game
-    states : array_like, shape (N, 5)
-        Realistic states, each with g <= 0.
-    controls : array_like, shape (N, 4)
-        (u1, u2, v_p, ψ_p) held in each row.
-    duration : float or array_like, shape (N,)
-        The step, s (one for all rows, or one per row).
-    """
+    """:func:`escape_many` on arcs that are not lines: the grid, then Newton (module docstring)."""
     s = np.asarray(states, dtype=float)
     c = np.asarray(controls, dtype=float)
     n_rows = s.shape[0]
