@@ -8,7 +8,10 @@ wrong to O(h) whatever its order, and its error estimate need not see it. So:
 1. **Detection.** A step *contains a switch* when the controls at one of its seven
    stages differ from those at its start by more than :data:`JUMP` of their range: a
    wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`jumped`).
-   Breakpoints are hit exactly instead (the step ends there).
+   Breakpoints are hit exactly instead (the step ends there). Controls that change
+   smoothly move by O(h) in a step: each switch-free step limits the next one so that
+   they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
+   a smooth change is never taken for a switch (a false alarm would cost a location).
 2. **Location.** The step length is bisected (on a declared surface, one play's
    bracket is narrowed by regula falsi on σ instead): a trial step that contains no switch
    moves the lower end of the bracket, one that does the upper end, down to
@@ -57,11 +60,15 @@ __all__ = [
     "JUMP",
     "LOCATE_TOL",
     "ZENO_COUNT",
+    "SMOOTH_SHARE",
     "ZENO_GAP",
+    "change",
+    "change_one",
     "escape_in_step",
     "gap",
     "jumped",
     "jumped_one",
+    "smooth_cap",
 ]
 
 JUMP = 0.25
@@ -80,6 +87,9 @@ HOLD_GROWTH = 64
 """A sliding mode that resumes right after its window gets twice the period and twice the
 window, up to this factor (a long sliding mode costs O(log) windows; its error grows to
 O(64 periods))."""
+SMOOTH_SHARE = 0.5
+"""A switch-free step limits the next one so that smooth controls move by at most this
+share of the switch threshold (:func:`smooth_cap`)."""
 _INSIDE = np.array([0.25, 0.5, 0.75])
 _NEWTON = 8
 
@@ -89,35 +99,54 @@ def gap(game: Game, z: np.ndarray) -> np.ndarray:
     return z[:, 0] * z[:, 0] + z[:, 1] * z[:, 1] - game.detection_radius ** 2
 
 
-def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
-    """Rows (M,) whose controls at some stage differ from ``before`` (M, 4) by a switch.
+def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """How far (M,) the controls at the stages moved from ``before`` (M, 4), in thresholds.
 
-    A wheel speed that moves by more than :data:`JUMP` of its range (2 V_r), or the
-    pursuer's velocity vector by more than :data:`JUMP` of V_d (so that a heading that
-    turns while the speed is nearly 0, as a Filippov combination's can, is no switch).
+    The largest, over the stages, of a wheel speed's move over :data:`JUMP` of its range
+    (2 V_r) and of the pursuer's velocity vector's move over :data:`JUMP` of V_d (so that a
+    heading that turns while the speed is nearly 0, as a Filippov combination's can, is no
+    switch). Above 1 the step contains a switch (:func:`jumped`).
     """
     vr, vd = game.evader_speed, game.pursuer_speed
     c = np.stack(stages)
-    out = (np.abs(c[..., :2] - before[:, :2]) > 2 * JUMP * vr).any(axis=(0, 2))
+    out = np.max(np.abs(c[..., :2] - before[:, :2]), axis=(0, 2)) / (2 * JUMP * vr)
     if vd > 0:
         dvx = c[..., 2] * np.cos(c[..., 3]) - before[:, 2] * np.cos(before[:, 3])
         dvy = c[..., 2] * np.sin(c[..., 3]) - before[:, 2] * np.sin(before[:, 3])
-        out |= (dvx * dvx + dvy * dvy > (JUMP * vd) ** 2).any(axis=0)
+        out = np.maximum(out, np.sqrt(np.max(dvx * dvx + dvy * dvy, axis=0)) / (JUMP * vd))
     return out
+
+
+def change_one(game: Game, before, stages) -> float:
+    """:func:`change` for one play, in floats (the same rule)."""
+    vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
+    worst = 0.0
+    for c in stages:
+        worst = max(worst, abs(c[0] - before[0]) / vr2, abs(c[1] - before[1]) / vr2)
+        if vd > 0:
+            dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
+            worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
+    return worst
+
+
+def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """Rows (M,) whose controls at some stage moved from ``before`` (M, 4) by a switch."""
+    return change(game, before, stages) > 1.0
 
 
 def jumped_one(game: Game, before, stages) -> bool:
     """:func:`jumped` for one play, in floats (the same rule)."""
-    vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
-    bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
-    for c in stages:
-        if abs(c[0] - before[0]) > vr2 or abs(c[1] - before[1]) > vr2:
-            return True
-        if vd > 0:
-            dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
-            if dvx * dvx + dvy * dvy > vd * vd:
-                return True
-    return False
+    return change_one(game, before, stages) > 1.0
+
+
+def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """The next step's longest length after a switch-free step of length h that moved
+    the controls by ``moved`` thresholds (:func:`change`): :data:`SMOOTH_SHARE` / moved
+    of it, so that controls that change smoothly (a pursuer's heading that turns with
+    the robot) never reach the threshold and are never taken for a switch."""
+    with np.errstate(divide="ignore"):
+        return np.where(moved > 0, h * (SMOOTH_SHARE / moved), np.inf)
 
 
 def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,

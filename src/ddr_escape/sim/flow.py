@@ -162,7 +162,8 @@ class Flow(Sliding):
             z1, err, cs, f1 = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
                                       tr, zr, self.f0[rows], h_try, t_cap,
                                       self.controls_one(rows[0]) if rows.size == 1 else None)
-            jump = events.jumped(game, self.c0[rows], cs)
+            moved = events.change(game, self.c0[rows], cs)
+            jump = moved > 1.0
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
@@ -181,7 +182,9 @@ class Flow(Sliding):
                              cs[-1][accept], at_break[accept], nxt[accept])
             fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
             grow = nr & ~start
-            h[rows[grow]] = h_try[grow] * fac[grow]
+            h_new = h_try * fac
+            h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
+            h[rows[grow]] = h_new[grow]
             rows = rows[np.isnan(out.escape[rows])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
@@ -237,7 +240,8 @@ class Flow(Sliding):
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
             z1, err, cs, f1 = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
-            jump = events.jumped_one(game, c0, cs)
+            moved = events.change_one(game, c0, cs)
+            jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
             if not math.isfinite(enorm):
                 enorm = math.inf
@@ -284,6 +288,8 @@ class Flow(Sliding):
                         self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
             h = h_try * min(max(fac, 0.2), 5.0)
+            if ok and moved > 0:  # smooth controls stay below the switch threshold
+                h = min(h, h_try * (events.SMOOTH_SHARE / moved))
 
     def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
