@@ -79,7 +79,9 @@ def test_public_api():
 
 @pytest.mark.parametrize("old", sorted(MOVED))
 def test_old_module_paths_still_work(old):
-    module = importlib.import_module(f"ddr_escape.{old}")
+    sys.modules.pop(f"ddr_escape.{old}", None)  # as in a fresh process
+    with pytest.warns(DeprecationWarning, match=rf"ddr_escape\.{old} is the 0\.1 path"):
+        module = importlib.import_module(f"ddr_escape.{old}")
     moved = MOVED[old]
     if isinstance(moved, str):
         assert module is importlib.import_module(f"ddr_escape.{moved}")
@@ -91,10 +93,15 @@ def test_old_module_paths_still_work(old):
 
 
 def test_old_paths_the_readme_and_benchmarks_used():
-    from ddr_escape.feedback import feedback, realistic_feedback
-    from ddr_escape.section7 import paper_initial_state, paper_play
-    from ddr_escape.simulation import SimulationResult, propagate, simulate
-    from ddr_escape.value import rotation_range, solve
+    for old in ("feedback", "section7", "simulation", "value"):
+        sys.modules.pop(f"ddr_escape.{old}", None)
+    with pytest.warns(DeprecationWarning) as warned:
+        from ddr_escape.feedback import feedback, realistic_feedback
+        from ddr_escape.section7 import paper_initial_state, paper_play
+        from ddr_escape.simulation import SimulationResult, propagate, simulate
+        from ddr_escape.value import rotation_range, solve
+    assert len(warned) == 4
+    assert all(w.filename == __file__ for w in warned)  # the warning points at the import
 
     assert feedback is ddr_escape.feedback and realistic_feedback is ddr_escape.realistic_feedback
     assert callable(ddr_escape.feedback)  # the function, as in 0.1, not the module

@@ -6,6 +6,10 @@ private helpers included, are the ones the package uses. The two 0.1 modules
 that were split (``characterization``, ``plotting``) become a module that holds
 the public names of their parts. New code should import from the new paths;
 CHANGELOG.md lists the moves.
+
+Each old path warns (:class:`DeprecationWarning`, once per path and process) the first
+time it is imported: the paths go in the release after 0.3. Nothing is aliased ahead of
+use, so an import of an old path always goes through the finder here and always warns.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import importlib
 import importlib.abc
 import importlib.util
 import sys
+import warnings
 from types import ModuleType
 
 __all__ = ["MOVED", "install"]
@@ -50,6 +55,11 @@ class _Alias(importlib.abc.Loader):
         self.targets = targets
 
     def exec_module(self, module: ModuleType) -> None:
+        old = module.__name__
+        warnings.warn(
+            f"{old} is the 0.1 path of {', '.join(self.targets)}; import it from there "
+            "(the 0.1 paths go in the release after 0.3)", DeprecationWarning,
+            stacklevel=2)  # the import system's own frames are skipped
         parts = [importlib.import_module(t) for t in self.targets]
         if len(parts) == 1:
             sys.modules[module.__name__] = parts[0]  # the import system returns this one
@@ -76,16 +86,25 @@ class _Finder(importlib.abc.MetaPathFinder):
         )
 
 
-def install() -> None:
-    """Put the finder on ``sys.meta_path`` (once), and alias the moved modules already loaded.
+class _Package(ModuleType):
+    """The package's module type: an old path's import does not rebind a 0.1 attribute.
 
-    The eager aliases keep the package's attributes as 0.1 had them: ``ddr_escape.feedback``
-    stays the function even after ``import ddr_escape.feedback`` (which would otherwise
-    bind the module to that name).
+    ``import ddr_escape.feedback`` would bind the module to ``ddr_escape.feedback``, the
+    function of that name in 0.1 and now; the import system's binding of a moved
+    name is ignored where the package already holds a name that is not a module.
     """
-    for old, new in MOVED.items():
-        name = f"{__package__}.{new}" if isinstance(new, str) else None
-        if name in sys.modules:
-            sys.modules.setdefault(f"{__package__}.{old}", sys.modules[name])
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if (name in MOVED and isinstance(value, ModuleType)
+                and not isinstance(self.__dict__.get(name, value), ModuleType)):
+            return
+        super().__setattr__(name, value)
+
+
+def install() -> None:
+    """Put the finder on ``sys.meta_path`` (once) and guard the package's 0.1 names."""
+    package = sys.modules[__package__]
+    if type(package) is ModuleType:
+        package.__class__ = _Package
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.append(_Finder())

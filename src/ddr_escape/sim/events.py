@@ -87,7 +87,7 @@ HOLD_GROWTH = 64
 """A sliding mode that resumes right after its window gets twice the period and twice the
 window, up to this factor (a long sliding mode costs O(log) windows; its error grows to
 O(64 periods))."""
-SMOOTH_SHARE = 0.5
+SMOOTH_SHARE = 0.8
 """A switch-free step limits the next one so that smooth controls move by at most this
 share of the switch threshold (:func:`smooth_cap`)."""
 _INSIDE = np.array([0.25, 0.5, 0.75])

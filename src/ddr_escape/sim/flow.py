@@ -51,7 +51,7 @@ __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
-MAX_TURN = 1.0
+MAX_TURN = 2.0
 """rad: the robot's turn in one step at most."""
 MAX_MOVE = 0.1
 """Of r_d: the reduced state's move in one step at most."""
