@@ -16,10 +16,12 @@ region circles it is a fixed point, so steps are long where nothing changes.
 1980), with its error estimate and a per-play step size, on all the running plays at
 once (:func:`rk_step`). The continuous-time engine (:mod:`.engine`) adds the events.
 
-**Dense output** between two accepted steps is the cubic Hermite interpolant of the
-end points and their rates (:func:`hermite`): used to look for the escape inside a
-step and to sample the play for output; every event is then refined on the
-integrator's own steps, so the interpolant's O(h^4) error never reaches a result.
+**Dense output.** Inside a step, the escape is looked for and located on Dormand and
+Prince's continuous extension of the step (:func:`dense`, Shampine 1986): a quartic in
+the fraction of the step, built from the step's own seven stage rates, so it costs no
+evaluation of the strategies; its error is of the order of the step's controlled local
+error. Samples of a play for output use the cubic Hermite interpolant of the end points
+and their rates (:func:`hermite`).
 """
 
 from __future__ import annotations
@@ -34,7 +36,8 @@ from ..model.frames import world_of_reduced
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["C", "hermite", "rate", "rate_one", "realistic_rows", "reduced_coordinates", "rk_step",
+__all__ = ["C", "dense", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
+           "reduced_coordinates", "rk_step",
            "rk_step_one"]
 
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
@@ -51,6 +54,19 @@ _A = (
     (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
 )
 _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+# The continuous extension: z(t + θh) = z + h Σ_i k_i Σ_j P[i, j] θ^(j+1) (Shampine 1986);
+# at θ = 1 the weights are the 5th-order ones.
+_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
+     87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+     701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
 _NONZERO = [[(j, a) for j, a in enumerate(row) if a != 0.0] for row in _A]
 _NONZERO_E = [(j, float(e)) for j, e in enumerate(_E) if e != 0.0]
 
@@ -121,7 +137,10 @@ def _combine(pairs, k) -> tuple[float, float, float, float, float]:
 
 
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
-    """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``."""
+    """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
+
+    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates.
+    """
     k = [list(f0)]
     cs = []
     zi = z
@@ -131,7 +150,7 @@ def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: floa
         ci = controls_one(min(t + _C[i] * h, t_cap), zi)
         cs.append(ci)
         k.append(rate_one(game, zi, ci))
-    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6]
+    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
 
 
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
@@ -152,6 +171,8 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         The controls at the seven stages (the last at t + h, z_new).
     f_new : ndarray (M, 5)
         The rate at z_new (the next step's first stage).
+    k : ndarray (M, 7, 5)
+        The seven stage rates, for the continuous extension (:func:`dense`).
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
         def one(tt, zz):
@@ -160,10 +181,10 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
             return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
 
         cap = math.inf if t_cap is None else float(t_cap[0])
-        z1, err, cs, f1 = rk_step_one(game, one, float(t[0]), z[0].tolist(), f0[0].tolist(),
-                                      float(h[0]), cap)
+        z1, err, cs, f1, k1 = rk_step_one(game, one, float(t[0]), z[0].tolist(),
+                                          f0[0].tolist(), float(h[0]), cap)
         return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
-                np.array([f1]))
+                np.array([f1]), np.array([k1]))
     k = [f0]
     cs = []
     for i in range(1, 7):
@@ -180,7 +201,24 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         if i == 6:
             z_new = zi
     err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
-    return z_new, err, cs, k[6]
+    return z_new, err, cs, k[6], np.stack(k, axis=1)
+
+
+def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The continuous extension of steps at fractions ``theta`` (M,) of them: (M, 5).
+
+    ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
+    ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
+    """
+    w = _P @ np.stack([theta, theta ** 2, theta ** 3, theta ** 4])  # (7, M)
+    return z0 + h[:, None] * np.einsum("im,mic->mc", w, k)
+
+
+def dense_rate(k: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``."""
+    one = np.ones_like(theta)
+    w = _P @ np.stack([one, 2 * theta, 3 * theta ** 2, 4 * theta ** 3])
+    return np.einsum("im,mic->mc", w, k)
 
 
 def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,

@@ -33,9 +33,9 @@ wrong to O(h) whatever its order, and its error estimate need not see it. So:
    doubling, up to :data:`HOLD_GROWTH` times, while the sliding lasts). The hold's
    error is O(period) (Filippov 1988, Ch. 2).
 4. **Escape.** The gap g = x² + y² - r_d² is looked at the end of each step and at
-   three points of its Hermite interpolant; a sign change from <= 0 to > 0 brackets
-   the escape, which is then refined by Newton's method on the integrator's own
-   steps from the step's start (:func:`escape_in_step`), inside the bracket.
+   three points of the step's continuous extension; a sign change from <= 0 to > 0
+   brackets the escape, which is then refined by Newton's method on that extension
+   (:func:`escape_in_step`), inside the bracket: no strategy is called again.
 
 All thresholds are in the game's units (b and b/V_r), so a rescaled play takes the
 same steps.
@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .continuous import rk_step
+from .continuous import dense, dense_rate
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -91,7 +91,7 @@ SMOOTH_SHARE = 0.8
 """A switch-free step limits the next one so that smooth controls move by at most this
 share of the switch threshold (:func:`smooth_cap`)."""
 _INSIDE = np.array([0.25, 0.5, 0.75])
-_NEWTON = 8
+_NEWTON = 30  # Newton's iterations on the extension (cheap: no strategy calls)
 
 
 def gap(game: Game, z: np.ndarray) -> np.ndarray:
@@ -149,17 +149,16 @@ def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
         return np.where(moved > 0, h * (SMOOTH_SHARE / moved), np.inf)
 
 
-def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: np.ndarray,
-                   f0: np.ndarray, f1: np.ndarray, h: np.ndarray,
-                   t_cap: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k: np.ndarray,
+                   h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
 
-    The gap is read at the step's end and at three fractions (1/4, 1/2, 3/4) of the Hermite
-    interpolant; the first bracket [a, b] of a change from <= 0 to > 0 is refined by
-    Newton's method on g along the integrator's own steps from (t, z0) (the slope
-    from the rate at the trial point), falling back on bisection outside the bracket.
-    ``controls_for(rows)`` gives the controls function ``(t, z) -> (M, 4)`` of the
-    given rows (indices into the step's rows).
+    ``z0``, ``z1`` (M, 5) are the steps' ends, ``k`` (M, 7, 5) their stage rates and ``h``
+    (M,) their lengths. The gap g = x² + y² - r_d² is read at the step's end and at three
+    fractions (1/4, 1/2, 3/4) of its continuous extension (:func:`.continuous.dense`); the
+    first bracket of a change from <= 0 to > 0 is refined by Newton's method on g along
+    the extension (its slope from the extension's rate), falling back on bisection outside
+    the bracket. No strategy is called: the extension is the step's own polynomial.
     A row that starts outside within rounding and moves out escapes at dt = 0.
     """
     m = z0.shape[0]
@@ -174,12 +173,8 @@ def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: 
         return dt, z1
     fr = np.concatenate([_INSIDE, [1.0]])
     gs = np.empty((m, fr.size))
-    th = _INSIDE[:, None, None]
-    hh = h[None, :, None]
-    inner = ((1 + 2 * th) * (1 - th) ** 2 * z0[None, :, :2] + th * (1 - th) ** 2 * hh
-             * f0[None, :, :2] + th * th * (3 - 2 * th) * z1[None, :, :2]
-             + th * th * (th - 1) * hh * f1[None, :, :2])  # hermite() at three fractions
-    gs[:, :-1] = (np.sum(inner * inner, axis=2) - game.detection_radius ** 2).T
+    for j, f in enumerate(_INSIDE):
+        gs[:, j] = gap(game, dense(z0, k, h, np.full(m, f)))
     gs[:, -1] = g1
     prev = np.column_stack([g0, gs[:, :-1]])
     cross = (prev <= 0.0) & (gs > 0.0) & near[:, None]
@@ -190,33 +185,28 @@ def escape_in_step(game: Game, controls_for, t: np.ndarray, z0: np.ndarray, z1: 
     rows = np.nonzero(cross.any(axis=1) & ~outward_at_start)[0]
     if rows.size == 0:
         return dt, zesc
-    k = np.argmax(cross[rows], axis=1)
-    lo = np.where(k > 0, fr[np.maximum(k - 1, 0)], 0.0) * h[rows]
-    hi = fr[k] * h[rows]
-    tr, zr, fr0 = t[rows], z0[rows], f0[rows]
-    controls_at = controls_for(rows)
-    cap = None if t_cap is None else t_cap[rows]
+    kk = np.argmax(cross[rows], axis=1)
+    lo = np.where(kk > 0, fr[np.maximum(kk - 1, 0)], 0.0)  # fractions of the step
+    hi = fr[kk]
+    zr, kr, hr, tr = z0[rows], k[rows], h[rows], t[rows]
     # start from the secant of g on the bracket's ends
-    glo = np.where(k > 0, prev[rows, k], g0[rows])
-    ghi = gs[rows, k]
-    tau = lo + (hi - lo) * (-glo) / (ghi - glo)
-    best = zr.copy()
+    glo = np.where(kk > 0, prev[rows, kk], g0[rows])
+    ghi = gs[rows, kk]
+    th = lo + (hi - lo) * (-glo) / (ghi - glo)
     for _ in range(_NEWTON):
-        zt, _, _, ft = rk_step(game, controls_at, tr, zr, fr0, tau, cap)
+        zt = dense(zr, kr, hr, th)
+        ft = dense_rate(kr, th)
         g = gap(game, zt)
-        slope = 2.0 * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
-        lo = np.where(g <= 0.0, tau, lo)
-        hi = np.where(g > 0.0, tau, hi)
-        best = zt
+        slope = 2.0 * hr * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
+        lo = np.where(g <= 0.0, th, lo)
+        hi = np.where(g > 0.0, th, hi)
         with np.errstate(divide="ignore", invalid="ignore"):
-            new = tau - g / slope
+            new = th - g / slope
         new = np.where((new > lo) & (new < hi), new, 0.5 * (lo + hi))
-        done = np.abs(new - tau) <= 4e-16 * np.maximum(tr + tau, 1e-300)
-        tau = new
+        done = np.abs(new - th) * hr <= 4e-16 * np.maximum(tr + th * hr, 1e-300)
+        th = new
         if done.all():
             break
-    zt, _, _, _ = rk_step(game, controls_at, tr, zr, fr0, tau, cap)
-    best = zt
-    dt[rows] = tau
-    zesc[rows] = best
+    dt[rows] = th * hr
+    zesc[rows] = dense(zr, kr, hr, th)
     return dt, zesc

@@ -159,7 +159,7 @@ class Flow(Sliding):
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            z1, err, cs, f1 = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
+            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
                                       tr, zr, self.f0[rows], h_try, t_cap,
                                       self.controls_one(rows[0]) if rows.size == 1 else None)
             moved = events.change(game, self.c0[rows], cs)
@@ -168,7 +168,7 @@ class Flow(Sliding):
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
                 self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
-                             z1[lr], f1[lr], cs[-1][lr])
+                             z1[lr], f1[lr], cs[-1][lr], ks[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
             start = nr & (enorm <= 1.0) & jump
@@ -179,7 +179,7 @@ class Flow(Sliding):
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
-                             cs[-1][accept], at_break[accept], nxt[accept])
+                             cs[-1][accept], ks[accept], at_break[accept], nxt[accept])
             fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
             grow = nr & ~start
             h_new = h_try * fac
@@ -193,6 +193,7 @@ class Flow(Sliding):
         self.loc = np.zeros(n, dtype=bool)
         self.lo, self.hi = np.zeros(n), np.zeros(n)
         self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
+        self.k_lo = np.repeat(self.f0[:, None, :], 7, axis=1)
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
@@ -214,7 +215,7 @@ class Flow(Sliding):
         h = 1e-3 * self.unit
         lo = hi = 0.0
         locating = False
-        z_lo = f_lo = c_lo = None
+        z_lo = f_lo = c_lo = k_lo = None
         guide = None
         work = 0
         while np.isnan(out.escape[0]):
@@ -239,7 +240,7 @@ class Flow(Sliding):
             h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            z1, err, cs, f1 = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
+            z1, err, cs, f1, ks = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
             moved = events.change_one(game, c0, cs)
             jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
@@ -248,7 +249,7 @@ class Flow(Sliding):
             ok = enorm <= 1.0
             if locating:
                 if ok and not jump:
-                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                    lo, z_lo, f_lo, c_lo, k_lo = h_try, z1, f1, cs[-1], ks
                 else:
                     hi = h_try
                 guide = self._guide(guide, z1, ok and not jump)
@@ -256,19 +257,22 @@ class Flow(Sliding):
                     locating = False
                     self.lo[0], self.hi[0] = lo, hi
                     self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
+                    if k_lo is not None:
+                        self.k_lo[0] = k_lo
                     self._cross(row)
                     lo = hi = 0.0
                 continue
             if ok and jump:
                 locating, lo, hi = True, 0.0, h_try
-                z_lo, f_lo, c_lo = z, f0, c0
+                z_lo, f_lo, c_lo, k_lo = z, f0, c0, None
                 guide = self._start_guide(z, z1)
                 continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
                 if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([at_break]), np.array([nxt]))
+                                 np.array([cs[-1]]), np.array([ks]), np.array([at_break]),
+                                 np.array([nxt]))
                 else:  # the common step: no escape possible, no event
                     out.phase_one(0, c0, h_try)
                     if out.tracks is not None:
@@ -291,25 +295,23 @@ class Flow(Sliding):
             if ok and moved > 0:  # smooth controls stay below the switch threshold
                 h = min(h, h_try * (events.SMOOTH_SHARE / moved))
 
-    def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
+    def _bisect(self, li, h_try, ok, z1, f1, c1, k1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
         self.hi[li] = np.where(ok, self.hi[li], h_try)
         self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
         self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
         self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
+        self.k_lo[li] = np.where(ok[:, None, None], k1, self.k_lo[li])
         done = self.hi[li] - self.lo[li] <= self.tol_t
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, at_break, nxt) -> None:
+    def _accept(self, ai, hh, z1, f1, c1, k1, at_break, nxt) -> None:
         """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-        dt, zesc = events.escape_in_step(
-            game, lambda k: (lambda tt, zz, r=ai[k]: self.controls_at(r, tt, zz)), t[ai],
-            z[ai], z1, self.f0[ai], f1, hh, cap)
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, k1, hh)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
@@ -342,6 +344,7 @@ class Flow(Sliding):
         if moved.any():
             mi = di[moved]
             self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
+                         self.k_lo[mi],
                          np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
         di = di[np.isnan(out.escape[di])]
         self.loc[di] = False
