@@ -170,15 +170,17 @@ def escape_one(
     if duration <= 0.0:
         return None
     u1, u2, vp, _ = controls
-    if u1 == u2 or u1 == -u2:  # the offset moves on a line: the closed form
-        hit = float(exit_on_line_many(game, np.array([state], dtype=float),
-                                      np.array([controls], dtype=float), duration)[0])
-        return None if math.isnan(hit) else hit
+    # the offset p - e moves at most at |v| + v_p: a segment that cannot reach the circle
+    # needs no search (the common case, and the cheap one)
     speed = 0.5 * abs(u1 + u2) + vp
     dx, dy = state[0] - state[2], state[1] - state[3]
     rd = game.detection_radius
     if math.sqrt(dx * dx + dy * dy) + speed * duration < rd * (1.0 - _REJECT):
         return None
+    if u1 == u2 or u1 == -u2:  # the offset moves on a line: the closed form
+        hit = float(exit_on_line_many(game, np.array([state], dtype=float),
+                                      np.array([controls], dtype=float), duration)[0])
+        return None if math.isnan(hit) else hit
     w = abs(u2 - u1) / (2.0 * game.half_axle)
     n = _grid_count(game, speed, w, duration)
     # a play on the circle, outside by rounding: g is measured from where it starts

@@ -193,6 +193,7 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
     glo = np.where(kk > 0, prev[rows, kk], g0[rows])
     ghi = gs[rows, kk]
     th = lo + (hi - lo) * (-glo) / (ghi - glo)
+    unit = game.half_axle / game.evader_speed
     for _ in range(_NEWTON):
         zt = dense(zr, kr, hr, th)
         ft = dense_rate(kr, th)
@@ -202,8 +203,12 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
         hi = np.where(g > 0.0, th, hi)
         with np.errstate(divide="ignore", invalid="ignore"):
             new = th - g / slope
-        new = np.where((new > lo) & (new < hi), new, 0.5 * (lo + hi))
-        done = np.abs(new - th) * hr <= 4e-16 * np.maximum(tr + th * hr, 1e-300)
+        # Newton's step where it stays in the bracket (its ends included: at the root
+        # the step is 0 and th is an end), else bisection
+        new = np.where((new >= lo) & (new <= hi), new, 0.5 * (lo + hi))
+        # to rounding: g is known to a few ulps of r_d², the time to about 1e-15 of itself
+        tol = 2e-15 * np.maximum(tr + th * hr, unit)
+        done = (np.abs(new - th) * hr <= tol) | ((hi - lo) * hr <= tol)
         th = new
         if done.all():
             break
