@@ -255,7 +255,8 @@ function showTime(t) {
 function drawColorbar() {
   colorbar($("colorbar"), reduced.heat, {
     show: $("show-heatmap").checked, shade: $("show-regions").checked,
-    step: reduced.levelStep, label: $("contour-step"),
+    step: reduced.levelStep, label: $("contour-step"), colors: app.config.colors,
+    texts: { min: $("colorbar-min"), max: $("colorbar-max"), title: $("colorbar-label") },
   });
 }
 

@@ -1,6 +1,6 @@
 // ddr-escape explorer: texts and the colour bar that explain what the panels show.
 
-import { SHADE_MIN, SHADE_SPAN } from "./reduced.js";
+import { shadeAt } from "./reduced.js";
 import { fmt, viridis } from "./view.js";
 
 // One line about the game: its ratios, the usable part, the regions' areas, V at the origin.
@@ -24,8 +24,15 @@ export function playNote(play) {
   return `${who}: continuous feedback, integrated by the simulator (DOP853).${end}`;
 }
 
-// The heat map's colour scale, 0 to the largest V: grey shading over the regions, or viridis.
-export function drawColorbar(canvas, heat, { show, shade, step, label }) {
+// The heat map's colour scale, 0 to the largest V, on the canvas; its tick labels and title are
+// elements of the page (#colorbar-min, #colorbar-max, #colorbar-label), laid out by the style
+// sheet in a grid so that they never overlap at any width. Over the regions: the shading over
+// each region's colour (primary above, rotation below); the heat map alone: viridis.
+export function drawColorbar(canvas, heat, { show, shade, step, label, colors, texts }) {
+  const box = canvas.parentElement;
+  box.hidden = !heat || !show;
+  label.textContent = step ? `contours of V every ${fmt(step)} s` : "contours of V";
+  if (box.hidden) return;
   const dpr = window.devicePixelRatio || 1;
   const w = canvas.clientWidth;
   const h = canvas.clientHeight;
@@ -34,30 +41,29 @@ export function drawColorbar(canvas, heat, { show, shade, step, label }) {
   const ctx = canvas.getContext("2d");
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   ctx.clearRect(0, 0, w, h);
-  if (!heat || !show) return;
-  const x0 = 44;
-  const x1 = w - 10;
-  for (let u = x0; u < x1; u++) {
-    const t = (u - x0) / (x1 - x0);
-    if (shade) {
-      const g = Math.round(255 * (1 - (SHADE_MIN + SHADE_SPAN * t)));
-      ctx.fillStyle = `rgb(${g},${g},${g})`;
-    } else {
-      const [r, gg, b] = viridis(t);
-      ctx.fillStyle = `rgb(${r},${gg},${b})`;
-    }
-    ctx.fillRect(u, 2, 1, 12);
+  const bands = shade ? [colors.primary, colors.rotation] : [null];
+  const bh = h / bands.length;
+  for (let u = 0; u < w; u++) {
+    const t = w > 1 ? u / (w - 1) : 0;
+    bands.forEach((base, i) => {
+      if (base) {
+        ctx.fillStyle = base;
+        ctx.fillRect(u, i * bh, 1, bh);
+        const [grey, alpha] = shadeAt(t);
+        ctx.fillStyle = `rgba(${grey},${grey},${grey},${alpha})`;
+      } else {
+        const [r, g, b] = viridis(t);
+        ctx.fillStyle = `rgb(${r},${g},${b})`;
+      }
+      ctx.fillRect(u, i * bh, 1, bh);
+    });
   }
-  ctx.fillStyle = "#444";
-  ctx.font = "11px system-ui, sans-serif";
-  ctx.textBaseline = "top";
-  ctx.textAlign = "left";
-  ctx.fillText("0", x0, 17);
-  ctx.textAlign = "right";
-  ctx.fillText(`${fmt(heat.vmax, 4)} s`, x1, 17);
-  ctx.textAlign = "center";
-  ctx.fillText(`V, time to escape${shade ? " (darker: longer)" : ""}`, (x0 + x1) / 2, 17);
-  ctx.textAlign = "right";
-  ctx.fillText("V", x0 - 6, 2);
-  label.textContent = step ? `contours of V every ${fmt(step)} s` : "contours of V";
+  ctx.strokeStyle = "rgba(0,0,0,0.3)";
+  ctx.lineWidth = 1;
+  ctx.strokeRect(0.5, 0.5, w - 1, h - 1);
+  texts.min.textContent = "0";
+  texts.max.textContent = `${fmt(heat.vmax, 4)} s`;
+  texts.title.textContent = shade
+    ? "V, time to escape: lighter is shorter, darker longer"
+    : "V, time to escape (viridis)";
 }

@@ -6,9 +6,18 @@ import { contourSegments, niceLevels } from "./contours.js";
 import { sampleAt } from "./player.js";
 import { View, viridis } from "./view.js";
 
-// The heat map over the region colours: black with this opacity at V = 0 and at V = max.
-export const SHADE_MIN = 0.03;
-export const SHADE_SPAN = 0.37;
+// The heat map over the region colours: white at V = 0 fading out at V = max/2, then black
+// fading in to V = max. At most LIGHTEN (white) and DARKEN (black) of opacity, so that each
+// region keeps its colour of the paper's code at every value and whatever the game (at r_d = 10
+// the longest values cover the whole centre of the disk, which a darkening alone turned brown).
+export const LIGHTEN = 0.4;
+export const DARKEN = 0.22;
+
+// The overlay for a value t = V / max V in [0, 1]: [grey level 0 or 255, opacity in [0, 1]].
+export function shadeAt(t) {
+  const u = Math.min(1, Math.max(0, t));
+  return u < 0.5 ? [255, LIGHTEN * (1 - 2 * u)] : [0, DARKEN * (2 * u - 1)];
+}
 
 export class ReducedPanel {
   constructor(canvas, colors, widths, { onPick, onHover, layers }) {
@@ -103,7 +112,11 @@ export class ReducedPanel {
       if (Number.isNaN(v)) continue; // transparent outside the disk
       const t = vmax > 0 ? v / vmax : 0;
       if (shade) {
-        data.data[4 * k + 3] = Math.round(255 * (SHADE_MIN + SHADE_SPAN * t));
+        const [grey, alpha] = shadeAt(t);
+        data.data[4 * k] = grey;
+        data.data[4 * k + 1] = grey;
+        data.data[4 * k + 2] = grey;
+        data.data[4 * k + 3] = Math.round(255 * alpha);
       } else {
         const [r, g, b] = viridis(t);
         data.data[4 * k] = r;
@@ -160,7 +173,13 @@ export class ReducedPanel {
           ctx.lineTo(a1, b1);
         }
       }
-      v.stroke(show.heatmap && !show.regions ? "rgba(255,255,255,0.7)" : "rgba(0,0,0,0.5)", 0.8);
+      if (show.heatmap && !show.regions) {
+        v.stroke("rgba(255,255,255,0.7)", 0.8);
+      } else {
+        // a light casing under a dark line: visible over the light and the dark end of the shading
+        v.stroke("rgba(255,255,255,0.45)", 2.2);
+        v.stroke("rgba(0,0,0,0.62)", 0.9);
+      }
     }
     ctx.restore();
     // the singular surfaces
@@ -205,13 +224,20 @@ export class ReducedPanel {
     const play = this.play;
     if (play && play.reduced.length > 1) {
       const pts = play.reduced;
-      // a white halo, then the path: golden where the robot rotates in place, blue elsewhere
+      const ctx = v.ctx;
+      ctx.save();
+      ctx.lineCap = "round";
+      ctx.lineJoin = "round";
+      // a white halo and a dark casing, then the path: golden where the robot rotates in place,
+      // blue elsewhere (the casing keeps the golden leg apart from the golden region under it)
       v.path(pts.map((q) => q[0]), pts.map((q) => q[1]));
-      v.stroke("rgba(255,255,255,0.9)", 5);
+      v.stroke("rgba(255,255,255,0.95)", 6.5);
+      v.stroke("rgba(20,20,20,0.85)", 4.3);
       for (let k = 0; k < pts.length - 1; k++) {
         v.path([pts[k][0], pts[k + 1][0]], [pts[k][1], pts[k + 1][1]]);
         v.stroke(play.rotating[k] ? c.rotation : c.primary_line, 2.5);
       }
+      ctx.restore();
       const last = pts[pts.length - 1];
       if (play.escaped) v.marker(last[0], last[1], "cross", 10, null, "#000");
       const now = sampleAt(play, this.t);
