@@ -364,3 +364,157 @@ def test_everything_comes_from_the_server(page):
     assert {"/", "/static/app.js", "/static/explorer.css", "/api/config", "/api/partition",
             "/api/heatmap", "/api/solve", "/api/play"} <= paths
     assert all(u.startswith(page.base) for u in page.requests)
+
+
+# ---------------------------------------------------------------------- phone, tablet, desktop
+WIDTHS = {"phone": (390, 844), "tablet": (1024, 768), "desktop": (1440, 900)}
+
+# Every control of the page, its box after scrolling it into view, and the viewport's size.
+CONTROL_BOXES = """() => {
+  const out = [];
+  for (const el of document.querySelectorAll("main input, main select, main button")) {
+    if (el.offsetParent === null) continue;  // a hidden field (the other parameter mode)
+    el.scrollIntoView({ block: "center", inline: "nearest" });
+    const r = el.getBoundingClientRect();
+    out.push({ id: el.id || el.name || el.type, left: r.left, right: r.right, top: r.top,
+               bottom: r.bottom, width: r.width });
+  }
+  window.scrollTo(0, 0);
+  return { controls: out, width: innerWidth, height: innerHeight,
+           scroll: document.documentElement.scrollWidth };
+}"""
+
+# The boxes of the colour bar's tick labels and title: of their text itself (a Range), not of
+# their grid cells, so that a text running out of its cell would show.
+COLORBAR_TEXT_BOXES = """() => Object.fromEntries(
+  ["colorbar-min", "colorbar-label", "colorbar-max", "colorbar"].map((id) => {
+    const el = document.getElementById(id);
+    let r = el.getBoundingClientRect();
+    if (id !== "colorbar") {
+      const range = document.createRange();
+      range.selectNodeContents(el);
+      r = range.getBoundingClientRect();
+    }
+    return [id, { left: r.left, right: r.right, top: r.top, bottom: r.bottom }];
+  }))"""
+
+
+def _overlap(a: dict, b: dict) -> bool:
+    return a["left"] < b["right"] and b["left"] < a["right"] and a["top"] < b["bottom"] \
+        and b["top"] < a["bottom"]
+
+
+@pytest.mark.parametrize("layout", list(WIDTHS))
+def test_the_page_fits_phone_tablet_and_desktop_widths(page, artifacts, layout):
+    width, height = WIDTHS[layout]
+    page.tab.set_viewport_size({"width": width, "height": height})
+    page.open(PAPER_LINK)
+    page.tab.screenshot(path=str(artifacts / f"layout-{width}.png"), full_page=True)
+    boxes = page.tab.evaluate(CONTROL_BOXES)
+    # no sideways scrolling
+    assert boxes["scroll"] <= boxes["width"] == width
+    # every control (the four parameters, the state, the strategies, the player) whole on screen
+    ids = {c["id"] for c in boxes["controls"]}
+    assert {"evader_speed", "detection_radius", "state-x", "state-y", "evader", "pursuer",
+            "play-pause", "time-slider", "speed", "show-contours"} <= ids
+    for c in boxes["controls"]:
+        assert c["width"] > 0, c
+        assert 0 <= c["left"] and c["right"] <= width, c
+        assert 0 <= c["top"] and c["bottom"] <= height, c
+    # the colour bar: its 0, its title and its maximum apart, on the bar's width
+    text = page.tab.evaluate(COLORBAR_TEXT_BOXES)
+    bar = text.pop("colorbar")
+    assert text["colorbar-max"]["right"] > text["colorbar-max"]["left"]  # not empty
+    for a, b in [("colorbar-min", "colorbar-label"), ("colorbar-label", "colorbar-max"),
+                 ("colorbar-min", "colorbar-max")]:
+        assert not _overlap(text[a], text[b]), (a, b, text)
+    for name, box in text.items():
+        assert bar["left"] - 0.5 <= box["left"] and box["right"] <= bar["right"] + 0.5, (name, box)
+    assert page.text("#colorbar-max") == f"{float(page.text('#colorbar-max').split()[0]):g} s"
+    # the layout itself: one column on a phone, the panels side by side from a tablet on, and
+    # the controls beside the panels on a desktop
+    box = {name: page.tab.locator(f"#{name}").bounding_box()
+           for name in ("controls", "reduced-panel", "realistic-panel")}
+    reduced, realistic = box["reduced-panel"], box["realistic-panel"]
+    if layout == "phone":
+        assert realistic["y"] >= reduced["y"] + reduced["height"]
+        assert reduced["y"] >= box["controls"]["y"] + box["controls"]["height"]
+    else:
+        assert realistic["y"] == pytest.approx(reduced["y"], abs=1)
+        assert realistic["x"] >= reduced["x"] + reduced["width"]
+        beside = box["controls"]["x"] + box["controls"]["width"] <= reduced["x"]
+        assert beside == (layout == "desktop")
+
+
+# ---------------------------------------------------------------------- contrast at r_d = 10
+RD10 = "?x=3&y=-2&detection_radius=10"
+
+# Pixels of the reduced canvas (RGB, 0-255) in a square of half-side `half` CSS px about (u, v).
+PATCH = """([u, v, half]) => {
+  const canvas = document.getElementById("reduced");
+  const k = canvas.width / canvas.clientWidth;
+  const ctx = canvas.getContext("2d");
+  const s = Math.max(1, Math.round(2 * half * k));
+  const d = ctx.getImageData(Math.round((u - half) * k), Math.round((v - half) * k), s, s).data;
+  const out = [];
+  for (let i = 0; i < d.length; i += 4) out.push([d[i], d[i + 1], d[i + 2]]);
+  return out;
+}"""
+
+
+def reduced_px(page: Page, r: float, x: float, y: float) -> tuple[float, float]:
+    """CSS pixel of the reduced canvas at (x, y) m: the page's view (reduced.js, view.js) shows
+    [-1.1 r, 1.1 r]^2 with margins 44, 10, 10, 34 px (left, right, top, bottom), centred."""
+    w, h = page.tab.evaluate("[document.getElementById('reduced').clientWidth, "
+                             "document.getElementById('reduced').clientHeight]")
+    k = min((w - 54) / (2.2 * r), (h - 44) / (2.2 * r))
+    return 44 + (w - 54) / 2 + x * k, 10 + (h - 44) / 2 - y * k
+
+
+def luminance(rgb) -> float:
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+
+
+def test_at_a_large_detection_radius_the_regions_contours_and_golden_leg_keep_contrast(
+        page, artifacts, server):
+    import colorsys
+    import json
+    from urllib.request import urlopen
+
+    page.open(RD10)
+    page.tab.locator("#reduced-panel").screenshot(path=str(artifacts / "reduced-rd10.png"))
+    game = Game(1.0, 0.6, 1.0, 10.0)
+    golden = (0xda, 0xa5, 0x20)
+    # the rotation region at its longest values (next to the centre) keeps the golden colour
+    # of the paper's code: the same hue and at least 3/4 of its brightness
+    x, y = 2.6, 0.9
+    assert region_name(game, x, y) == "rotation"
+    u, v = reduced_px(page, 10.0, x, y)
+    with_contours = page.tab.evaluate(PATCH, [u, v, 6])
+    page.tab.uncheck("#show-contours")
+    page.settle()
+    without = page.tab.evaluate(PATCH, [u, v, 6])
+    background = sorted(without, key=luminance)[len(without) // 2]
+    hue, _, val = colorsys.rgb_to_hsv(*(c / 255 for c in background))
+    g_hue, _, g_val = colorsys.rgb_to_hsv(*(c / 255 for c in golden))
+    assert abs(hue - g_hue) * 360 < 6 and val >= 0.75 * g_val, background
+    # the contours there stand out of it: a contour pixel differs from the region by a quarter
+    # of the luminance range at least
+    contrast = max(abs(luminance(a) - luminance(b)) for a, b in zip(with_contours, without))
+    assert contrast >= 64, contrast
+    # the golden leg of the play (the rotation in place) is cased in dark: next to its golden
+    # pixels lie pixels of at most half the luminance of both the leg and the region under it
+    with urlopen(server.url + "api/play" + RD10) as answer:
+        play = json.load(answer)
+    legs = [k for k, rot in enumerate(play["rotating"][:-1]) if rot]
+    assert legs
+    k = legs[len(legs) // 2]
+    (x0, y0), (x1, y1) = play["reduced"][k], play["reduced"][k + 1]
+    assert region_name(game, (x0 + x1) / 2, (y0 + y1) / 2) == "rotation"
+    u, v = reduced_px(page, 10.0, (x0 + x1) / 2, (y0 + y1) / 2)
+    patch = page.tab.evaluate(PATCH, [u, v, 4])
+    leg = [p for p in patch if abs(colorsys.rgb_to_hsv(*(c / 255 for c in p))[0] - g_hue) * 360 < 8
+           and colorsys.rgb_to_hsv(*(c / 255 for c in p))[2] >= 0.75 * g_val]
+    assert leg, patch
+    darkest = min(luminance(p) for p in patch)
+    assert darkest <= 0.5 * min(luminance(background), min(luminance(p) for p in leg)), darkest

@@ -177,8 +177,8 @@ export class ReducedPanel {
         v.stroke("rgba(255,255,255,0.7)", 0.8);
       } else {
         // a light casing under a dark line: visible over the light and the dark end of the shading
-        v.stroke("rgba(255,255,255,0.45)", 2.2);
-        v.stroke("rgba(0,0,0,0.62)", 0.9);
+        v.stroke("rgba(255,255,255,0.5)", 2.6);
+        v.stroke("rgba(0,0,0,0.72)", 1);
       }
     }
     ctx.restore();
@@ -232,7 +232,7 @@ export class ReducedPanel {
       // blue elsewhere (the casing keeps the golden leg apart from the golden region under it)
       v.path(pts.map((q) => q[0]), pts.map((q) => q[1]));
       v.stroke("rgba(255,255,255,0.95)", 6.5);
-      v.stroke("rgba(20,20,20,0.85)", 4.3);
+      v.stroke("rgba(17,17,17,0.9)", 4.3);
       for (let k = 0; k < pts.length - 1; k++) {
         v.path([pts[k][0], pts[k + 1][0]], [pts[k][1], pts[k + 1][1]]);
         v.stroke(play.rotating[k] ? c.rotation : c.primary_line, 2.5);
