@@ -1,11 +1,14 @@
 """Timing of the exact solution: the numbers behind docs/benchmarks.md.
 
-Measurements only: no test asserts a time. ``benchmarks/bench_value.py`` and
-``ddr-escape benchmark`` print the table that :func:`run_benchmarks` returns.
+Measurements only: no test asserts a time. ``ddr-escape benchmark`` prints the table
+that :func:`run_benchmarks` returns: for each row the target, the measured figure, the
+verdict (``meets`` / ``misses``) and the kernel that ran it; :func:`conditions` says
+under which load and with which kernel choice the figures were taken.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -13,22 +16,75 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.parameters import GameParameters as Game
+from ..sim.controllers import EvaderController
+from ..solution import compiled
 from ..solution.feedback import feedback, realistic_feedback
 from ..solution.value import Region, solve, value
 from .tables import format_number
 from .tables import format_table as _format_table
 
-__all__ = ["BenchmarkRow", "format_table", "random_disk_states", "run_benchmarks", "table_rows"]
+__all__ = [
+    "BenchmarkRow",
+    "conditions",
+    "format_table",
+    "load_average",
+    "random_disk_states",
+    "run_benchmarks",
+    "table_rows",
+]
+
+#: The one-state targets: a control-loop call (feedback, controllers), µs.
+ONE_STATE_TARGET_US = 50.0
+#: The vectorised value: s per 10^6 states.
+VALUE_TARGET_S_PER_MILLION = 0.5
 
 
 @dataclass(frozen=True)
 class BenchmarkRow:
-    """One measured quantity: ``measured`` in ``unit``, best of the repeats."""
+    """One measured quantity: ``measured`` in ``unit``, best of the repeats.
+
+    ``limit`` is the target in the same unit (None: no target), ``kernel`` the value
+    kernel that ran the row (``numpy`` or ``compiled``, :func:`compiled.status`).
+    """
 
     name: str
     measured: float
     unit: str
     target: str
+    limit: float | None = None
+    kernel: str = ""
+
+    @property
+    def verdict(self) -> str:
+        """``meets`` if the measured figure is at most the limit, ``misses`` if above it,
+        ``no target`` without a limit."""
+        if self.limit is None:
+            return "no target"
+        return "meets" if self.measured <= self.limit else "misses"
+
+
+def load_average() -> float | None:
+    """The 1-minute load average of the machine, or None where the OS does not give it."""
+    try:
+        return float(os.getloadavg()[0])
+    except (AttributeError, OSError):
+        return None
+
+
+def conditions() -> dict[str, object]:
+    """What the figures depend on besides the code: the kernel choice and the machine's load.
+
+    ``kernel_choice`` (``DDR_ESCAPE_KERNEL``), ``kernel_active`` (what runs now),
+    ``numba_installed``, ``load_average`` (1 min, None if unknown) and ``cpus``.
+    """
+    status = compiled.status()
+    return {
+        "kernel_choice": status["choice"],
+        "kernel_active": status["active"],
+        "numba_installed": status["numba_installed"],
+        "load_average": load_average(),
+        "cpus": os.cpu_count(),
+    }
 
 
 def _best_time(fn: Callable[[], object], repeats: int) -> float:
@@ -53,19 +109,31 @@ def run_benchmarks(
     n_states: int = 1_000_000,
     latency_calls: int = 2000,
     repeats: int = 3,
+    progress: Callable[[str], object] | None = None,
 ) -> list[BenchmarkRow]:
-    """Time the value on many states and the feedback latency for one state.
+    """Time the value on many states and the one-state calls of a control loop.
 
     Parameters
     ----------
     game : Game, optional
         Default: the paper's Section VII game.
     n_states : int
-        States for the vectorised value (uniform over the disk).
+        States for the vectorised value (uniform over the disk, seed 0).
     latency_calls : int
-        Calls averaged for each single-state latency.
+        Back-to-back calls averaged for each single-state latency.
     repeats : int
         Best of this many runs.
+    progress : callable(str), optional
+        Called with a line before each row is measured (``ddr-escape benchmark``
+        prints them on stderr).
+
+    Returns
+    -------
+    list of BenchmarkRow
+        The value per state (wall time, all threads; target 500 ns, that is 0.5 s for
+        10^6 states), the full solve per state (no target), the feedback latency of one
+        primary and one rotation state, ``realistic_feedback`` and
+        ``EvaderController.wheels`` from world poses (target 50 µs each).
     """
     if int(n_states) < 1:
         raise ValueError(f"n_states must be >= 1, got {n_states!r}")
@@ -74,43 +142,63 @@ def run_benchmarks(
     if int(repeats) < 1:
         raise ValueError(f"repeats must be >= 1, got {repeats!r}")
     game = Game.paper() if game is None else game
-    x, y = random_disk_states(game, int(n_states))
+    n = int(n_states)
+    calls = int(latency_calls)
+
+    def say(message: str) -> None:
+        if progress is not None:
+            progress(message)
+
+    def kernel_now() -> str:
+        return str(compiled.status()["active"])
+
+    x, y = random_disk_states(game, n)
     value(game, x[:10], y[:10])  # warm the cached rotation range
+    say(f"timing the value on {n:,} states, best of {repeats}")
     t_value = _best_time(lambda: value(game, x, y), repeats)
+    rows = [BenchmarkRow(f"value on {n:,} states, per state", t_value / n * 1e9, "ns",
+                         f"<= {VALUE_TARGET_S_PER_MILLION:g} s for 10^6 states",
+                         VALUE_TARGET_S_PER_MILLION * 1e3, kernel_now())]
+    say(f"timing solve (all outputs) on {n:,} states, best of {repeats}")
     t_solve = _best_time(lambda: solve(game, x, y), repeats)
-    rows = [
-        BenchmarkRow(f"value on {n_states:,} states", t_value, "s", "<= 0.5 s for 10^6"),
-        BenchmarkRow(f"solve (all outputs) on {n_states:,} states", t_solve, "s", ""),
-        BenchmarkRow("value per state", t_value / n_states * 1e9, "ns", ""),
-    ]
+    rows.append(BenchmarkRow(f"solve (all outputs) on {n:,} states, per state",
+                             t_solve / n * 1e9, "ns", "", None, kernel_now()))
     xs, ys = random_disk_states(game, 2000, seed=1)
     sol = solve(game, xs, ys)
     cases = [("primary", 0.0, 0.0)]  # the origin is always primary
     rot = np.nonzero(sol.region == Region.ROTATION)[0]
     if rot.size:
         cases.append(("rotation", float(xs[rot[0]]), float(ys[rot[0]])))
-    for label, xs, ys in cases:
-        def call(xs=xs, ys=ys):
-            for _ in range(int(latency_calls)):
-                feedback(game, xs, ys)
+    target = f"<= {ONE_STATE_TARGET_US:g} µs"
 
-        t = _best_time(call, repeats) / int(latency_calls)
-        rows.append(BenchmarkRow(f"feedback latency, one {label} state", t * 1e6, "µs", "<= 50 µs"))
+    def latency(label: str, one: Callable[[], object]) -> None:
+        say(f"timing {label}: {calls:,} calls, best of {repeats}")
 
-    def call_world():
-        for _ in range(int(latency_calls)):
-            realistic_feedback(game, 1.0, 2.0, 0.3, 0.1, 0.7)
+        def loop() -> None:
+            for _ in range(calls):
+                one()
 
-    t = _best_time(call_world, repeats) / int(latency_calls)
-    rows.append(BenchmarkRow("realistic_feedback latency (world poses)", t * 1e6, "µs", "<= 50 µs"))
+        t = _best_time(loop, repeats) / calls
+        rows.append(BenchmarkRow(label, t * 1e6, "µs", target, ONE_STATE_TARGET_US,
+                                 kernel_now()))
+
+    for label, xc, yc in cases:
+        latency(f"feedback latency, one {label} state",
+                lambda xc=xc, yc=yc: feedback(game, xc, yc))
+    latency("realistic_feedback latency (world poses)",
+            lambda: realistic_feedback(game, 1.0, 2.0, 0.3, 0.1, 0.7))
+    controller = EvaderController(game)
+    latency("EvaderController.wheels (world poses)",
+            lambda: controller.wheels((1.0, 2.0), (0.3, 0.1, 0.7)))
     return rows
 
 
 def table_rows(rows: list[BenchmarkRow]) -> list[dict[str, str]]:
-    """Benchmark rows as table rows: quantity, measured (with its unit), target."""
+    """Benchmark rows as table rows: quantity, measured (with its unit), target, verdict, kernel."""
     return [
         {"quantity": r.name, "measured": f"{format_number(r.measured, 4)} {r.unit}",
-         "target": r.target}
+         "target": r.target or "–", "verdict": r.verdict,
+         "kernel": r.kernel or "–"}
         for r in rows
     ]
 

@@ -12,7 +12,7 @@ import contextlib
 import os
 from typing import Any
 
-from ..analysis.benchmarking import run_benchmarks, table_rows
+from ..analysis.benchmarking import conditions, load_average, run_benchmarks, table_rows
 from ..analysis.sweep import sweep, write_csv
 from ..analysis.tables import format_table
 from ..model import policy
@@ -166,9 +166,14 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         subparsers,
         "benchmark",
         "time the solver and print a table",
-        "Time the value on many random states of the disk (s, and ns per state) and\n"
-        "the feedback latency for one state (microseconds), and print a table.",
-        "  ddr-escape benchmark --n-states 100000 --repeats 1\n",
+        "Time the value on many random states of the disk (ns per state) and the\n"
+        "one-state calls of a control loop (feedback, realistic_feedback,\n"
+        "EvaderController.wheels; microseconds), and print a table: for each row\n"
+        "the measured figure, the target, the verdict (meets / misses) and the\n"
+        "kernel that ran it. Below the table: the kernel choice, the machine's load\n"
+        "and the command that reproduces the run. Progress lines go to stderr.",
+        "  ddr-escape benchmark --n-states 100000 --repeats 1\n"
+        "  DDR_ESCAPE_KERNEL=numpy ddr-escape benchmark\n",
         parents=[game_parent()],
     )
     p.add_argument(
@@ -189,15 +194,50 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         metavar="N",
         help="best of N runs (default 3)",
     )
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     return p
 
 
 def run_benchmark(args: argparse.Namespace) -> int:
-    """Time the solver and print the table."""
+    """Time the solver and print the table, the conditions and the command that reproduces it."""
     game = game_from_args(args)
     kwargs: dict[str, Any] = {"game": game}
     for name in ("n_states", "latency_calls", "repeats"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)
-    print(format_table(table_rows(run_benchmarks(**kwargs))))
+    before = conditions()
+    progress = Progress(6, enabled=not args.quiet)
+    rows = run_benchmarks(**kwargs, progress=progress.step)
+    after = load_average()
+    print(format_table(table_rows(rows)))
+    print()
+    targets = [r for r in rows if r.limit is not None]
+    met = sum(r.verdict == "meets" for r in targets)
+    print(f"verdict: {met} of {len(targets)} targets met"
+          + ("" if met == len(targets) else
+             f" (missed: {'; '.join(r.name for r in targets if r.verdict == 'misses')})"))
+    kernels = sorted({r.kernel for r in rows})
+    print(f"kernel: asked for {before['kernel_choice']} (DDR_ESCAPE_KERNEL); ran "
+          f"{' then '.join(kernels) if len(kernels) > 1 else kernels[0]}; numba "
+          f"{'installed' if before['numba_installed'] else 'not installed'} (extra fast)")
+    cpus = before["cpus"] or 1
+    start = before["load_average"]
+    if start is None or after is None:
+        print(f"load: unknown on this system ({cpus} CPUs)")
+    else:
+        busy = max(start, after) > 0.75 * cpus
+        print(f"load: 1-minute load average {start:.2f} at the start, {after:.2f} at the end, "
+              f"on {cpus} CPUs" + ("; the machine was busy, the figures are pessimistic"
+                                   if busy else ""))
+    n = kwargs.get("n_states", 1_000_000)
+    calls = kwargs.get("latency_calls", 2000)
+    repeats = kwargs.get("repeats", 3)
+    print(f"how: states uniform over the disk (seed 0), wall time with the thread pool; "
+          f"latencies: mean of {calls:,} back-to-back calls; best of {repeats} runs")
+    flags = ""
+    if {k: getattr(game, k) for k in policy.DEFAULT_GAME} != policy.DEFAULT_GAME:
+        flags = (f" --evader-speed {game.evader_speed!r} --pursuer-speed {game.pursuer_speed!r}"
+                 f" --half-axle {game.half_axle!r} --detection-radius {game.detection_radius!r}")
+    print(f"reproduce: DDR_ESCAPE_KERNEL={before['kernel_choice']} ddr-escape benchmark "
+          f"--n-states {n} --latency-calls {calls} --repeats {repeats}{flags}")
     return 0
