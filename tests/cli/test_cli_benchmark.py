@@ -31,7 +31,7 @@ def table(out: str) -> list[dict[str, str]]:
             break
         cells = [line[a:b if k < len(spans) - 1 else None].strip()
                  for k, (a, b) in enumerate(spans)]
-        rows.append(dict(zip(names, cells)))
+        rows.append(dict(zip(names, cells, strict=True)))
     return rows
 
 

@@ -500,7 +500,8 @@ def test_at_a_large_detection_radius_the_regions_contours_and_golden_leg_keep_co
     assert abs(hue - g_hue) * 360 < 6 and val >= 0.75 * g_val, background
     # the contours there stand out of it: a contour pixel differs from the region by a quarter
     # of the luminance range at least
-    contrast = max(abs(luminance(a) - luminance(b)) for a, b in zip(with_contours, without))
+    contrast = max(abs(luminance(a) - luminance(b)) for a, b in
+                   zip(with_contours, without, strict=True))
     assert contrast >= 64, contrast
     # the golden leg of the play (the rotation in place) is cased in dark: next to its golden
     # pixels lie pixels of at most half the luminance of both the leg and the region under it
