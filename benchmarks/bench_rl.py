@@ -17,9 +17,14 @@ Prints two tables for the paper's game (Sec. VII parameters, control period 0.05
   An episode not escaped within the horizon (``--horizon`` s) counts with
   horizon - V(s_0), a lower bound of its regret; the table says how many.
 
+The speed table says which action was played (a fixed action, uniform random actions,
+``info["optimal_action"]``): a fixed full-speed action escapes in a few steps and is the
+fastest; random actions rarely escape. Below it: the kernel that ran and the load.
+
 Usage::
 
     python benchmarks/bench_rl.py [--starts 1000] [--cem-iterations 20] [--horizon 30]
+    python benchmarks/bench_rl.py --speed-only        # the speed table alone
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape import Game
+from ddr_escape.analysis.benchmarking import conditions
 from ddr_escape.envs import EscapeEnv, EscapeVectorEnv
 from ddr_escape.sim.strategies import FleeEvader, StraightEvader
 
@@ -146,15 +152,22 @@ def main(argv=None):
     p.add_argument("--horizon", type=float, default=30.0)
     p.add_argument("--cem-iterations", type=int, default=20)
     p.add_argument("--speed-steps", type=int, default=100_000)
+    p.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = p.parse_args(argv)
     game = Game.paper()
+    before = conditions()
 
     print("| environment | steps/s |\n|---|---:|")
     fixed = np.array([1.0, 1.0])
     env = EscapeEnv(game, control_period=PERIOD)
+    actions = np.random.default_rng(0).uniform(-1, 1, (args.speed_steps, 2))
+    count = iter(range(10**12))
     rows = [
-        ("EscapeEnv, optimal pursuer, fixed action", single_speed(env, args.speed_steps,
-                                                                  lambda info: fixed)),
+        ("EscapeEnv, optimal pursuer, fixed action (1, 1)",
+         single_speed(env, args.speed_steps, lambda info: fixed)),
+        ("EscapeEnv, optimal pursuer, uniform random actions",
+         single_speed(env, args.speed_steps,
+                      lambda info: actions[next(count) % args.speed_steps])),
         ("EscapeEnv, optimal pursuer, info['optimal_action']",
          single_speed(env, args.speed_steps, lambda info: info["optimal_action"])),
         ("EscapeEnv, chase pursuer, fixed action",
@@ -168,6 +181,16 @@ def main(argv=None):
         rate = vector_speed(4096, 40, opponent, opt)
         what = "info['optimal_action']" if opt else "random actions"
         print(f"| EscapeVectorEnv N = 4096, {opponent} pursuer, {what} | {rate:,.0f} |")
+    after = conditions()
+    load = (f"load average {before['load_average']:.2f} at the start, "
+            f"{after['load_average']:.2f} at the end, on {after['cpus']} CPUs"
+            if before["load_average"] is not None and after["load_average"] is not None
+            else "load unknown")
+    print(f"\nkernel asked for {before['kernel_choice']} (DDR_ESCAPE_KERNEL), running "
+          f"{before['kernel_active']} at the start and {after['kernel_active']} at the end; "
+          f"{load}; best of {REPEATS} runs of {args.speed_steps:,} steps")
+    if args.speed_only:
+        return
 
     t0 = time.perf_counter()
     print(f"\ntraining the CEM policy ({args.cem_iterations} iterations):")
