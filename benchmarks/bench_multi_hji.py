@@ -8,11 +8,15 @@ Usage::
 For each grid it prints the nodes, the solve time (JIT compilation included), and how far
 the solution lies outside the certified bounds at interior nodes (more than 1.5 cells from
 both circles, off the box faces). With --out it stores each solution as DIR/hji_<n>.npz.
+Progress goes to stderr: a line per grid, and during each solve (a 31^4 solve takes about
+10 minutes on 2 cores) the retro-time stepped and the share of nodes reached, every 10 s;
+--quiet turns it off.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -31,10 +35,29 @@ def main() -> None:
     parser.add_argument("--out", type=Path)
     parser.add_argument("--load", type=Path, nargs="+",
                         help="compare stored solutions with the bounds instead of solving")
+    parser.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     args = parser.parse_args()
     mg = MultiGame(1.0, 1.0, REGIONS)
     rows = []
-    for item in args.load or args.grid:
+    items = args.load or args.grid
+    start = time.perf_counter()
+
+    def say(message: str) -> None:
+        if not args.quiet:
+            print(f"{message} ({time.perf_counter() - start:.0f} s)", file=sys.stderr, flush=True)
+
+    shown = [0.0]
+
+    def progress(tau: float, horizon: float, unreached: int, nodes: int) -> None:
+        now = time.perf_counter()
+        if now - shown[0] >= 10.0 or unreached == 0:
+            shown[0] = now
+            say(f"      retro-time {tau:.2f} of at most {horizon:.2f} s, "
+                f"{1 - unreached / max(nodes, 1):.1%} of the {nodes:,} inner nodes reached")
+
+    for k, item in enumerate(items, 1):
+        say(f"[{k}/{len(items)}] {'comparing ' + str(item) if args.load else f'solving {item}^4'}"
+            f"{'' if args.load else f' = {item**4:,} nodes'}")
         if args.load:
             sol = load_solution(item)
             n, wall = sol["metadata"]["grid_points"], float("nan")
@@ -43,7 +66,7 @@ def main() -> None:
         else:
             n = item
             t0 = time.perf_counter()
-            sol = hji_two_regions(mg, n)
+            sol = hji_two_regions(mg, n, progress=None if args.quiet else progress)
             wall = time.perf_counter() - t0
         axis, v = sol["axis"], sol["values"]
         h = sol["metadata"]["spacing"]

@@ -17,6 +17,7 @@ from ddr_escape.solution.value import value
 MG = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.5, 2.0)])
 N = 11
 _CACHE: dict[str, dict] = {}
+_PROGRESS: list[tuple[float, float, int, int]] = []
 
 
 def solution():
@@ -25,7 +26,7 @@ def solution():
     from ddr_escape.multi.hji import hji_two_regions
 
     if "sol" not in _CACHE:
-        _CACHE["sol"] = hji_two_regions(MG, N)
+        _CACHE["sol"] = hji_two_regions(MG, N, progress=lambda *a: _PROGRESS.append(a))
     return _CACHE["sol"]
 
 
@@ -40,6 +41,20 @@ def interior(c, h):
     near = (np.abs(d - MG.radii) < 1.5 * h).any(axis=-1)
     face = (np.abs(c) >= np.abs(c).max() - 1e-9).any(axis=(-1, -2))
     return ~near & ~face
+
+
+@pytest.mark.slow
+def test_the_solve_reports_its_progress_to_the_last_node():
+    sol = solution()
+    assert _PROGRESS, "no progress reported"
+    times = [p[0] for p in _PROGRESS]
+    assert times == sorted(times) and 0 < times[0]
+    c = grid_states(sol["axis"])
+    inside = int((np.linalg.norm(c, axis=-1) < MG.radii).any(axis=-1).sum())
+    assert {p[1] for p in _PROGRESS} == {sol["metadata"]["horizon"]}
+    assert {p[3] for p in _PROGRESS} == {inside}
+    unreached = [p[2] for p in _PROGRESS]
+    assert unreached == sorted(unreached, reverse=True) and unreached[-1] == 0
 
 
 @pytest.mark.slow

@@ -25,9 +25,11 @@ float64 on the CPU, inside context managers (JAX's global settings untouched).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
+from collections.abc import Callable
 from numbers import Integral
 from typing import Any
 
@@ -35,7 +37,7 @@ import numpy as np
 
 from ..model.atomic import atomic_path
 from ..model.validation import check_real_scalar
-from ..verify.hji import _crossing_time_solver, _import_jax_and_hj, _x64_context
+from ..verify.hji import _crossing_time_solver, _import_jax_and_hj, _reporting, _x64_context
 from .bounds import open_loop_plan
 
 __all__ = ["HJIValue", "hji_two_regions", "load_solution", "save_solution"]
@@ -113,6 +115,7 @@ def hji_two_regions(
     margin: float = 0.05,
     accuracy: str = "very_high",
     cfl_number: float = 0.75,
+    progress: Callable[[float, float, int, int], object] | None = None,
 ) -> dict[str, Any]:
     """Time to escape of the two-region game on a 4-D grid (numerical HJI solution).
 
@@ -128,6 +131,11 @@ def hji_two_regions(
         hj_reachability's preset (spatial order 1 / 2 / 3 / 5).
     cfl_number : float
         In (0, 1].
+    progress : callable(time, horizon, unreached, nodes), optional
+        Called during the solve, at most every 2 s of wall time and at its end, with
+        the retro-time stepped so far and the horizon (s), the nodes inside a region
+        not reached yet and all of them (``benchmarks/bench_multi_hji.py`` prints it).
+        The solution is the same with or without it.
 
     Returns
     -------
@@ -187,12 +195,16 @@ def hji_two_regions(
             CFL_number=cfl_number,
             hamiltonian_postprocessor=hj.solver.backwards_reachable_tube,
         )
-        solver = _crossing_time_solver(jax, jnp, hj)
-        crossing, _ = solver(
-            settings, Dyn(vr, b, v1, v2), grid, values0, jnp.asarray(dt), jnp.asarray(t_max),
-            values0 > 0.0,
-        )
-        values = np.asarray(crossing, dtype=np.float64)
+        solver = _crossing_time_solver(jax, jnp, hj, report=progress is not None)
+        need = values0 > 0.0
+        with contextlib.ExitStack() as stack:
+            if progress is not None:
+                stack.enter_context(_reporting(progress, t_max, int(np.sum(np.asarray(need)))))
+            crossing, _ = solver(
+                settings, Dyn(vr, b, v1, v2), grid, values0, jnp.asarray(dt),
+                jnp.asarray(t_max), need,
+            )
+            values = np.asarray(crossing, dtype=np.float64)
     elapsed = time.perf_counter() - start
     gradient = np.stack(np.gradient(values, spacing, edge_order=1), axis=0)
     return {

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import time
 from numbers import Integral
 from typing import Any
 
@@ -245,11 +246,24 @@ def _outflow_below_away_above(hj, jnp):
 
 
 _SOLVERS: dict[str, Any] = {}
+_REPORTER: list[Any] = []  # the progress callback of the solve under way (at most one)
 
 
-def _crossing_time_solver(jax, jnp, hj):
-    """Jitted loop: step the HJI tube backward and record each node's crossing time."""
-    solver = _SOLVERS.get("solver")
+def _report(tau: Any, unreached: Any) -> None:
+    """Host side of the reporting loop: hand (time stepped, s; nodes not reached) on."""
+    if _REPORTER:
+        _REPORTER[-1](float(tau), int(unreached))
+
+
+def _crossing_time_solver(jax, jnp, hj, report: bool = False):
+    """Jitted loop: step the HJI tube backward and record each node's crossing time.
+
+    With ``report``, each step also calls back to the host (``jax.debug.callback``) with
+    the time stepped and the number of needed nodes not reached yet, for
+    :func:`_reporting`; compiled once, apart from the silent loop.
+    """
+    key = "reporting" if report else "solver"
+    solver = _SOLVERS.get(key)
     if solver is not None:
         return solver
 
@@ -271,6 +285,8 @@ def _crossing_time_solver(jax, jnp, hj):
             hit = jnp.isnan(crossing) & (new <= 0.0) & (values > 0.0)
             frac = values / jnp.where(hit, values - new, 1.0)
             crossing = jnp.where(hit, tau + h * frac, crossing)
+            if report:
+                jax.debug.callback(_report, tau + h, jnp.sum(need & jnp.isnan(crossing)))
             return tau + h, new, crossing
 
         tau, _, crossing = jax.lax.while_loop(
@@ -279,8 +295,34 @@ def _crossing_time_solver(jax, jnp, hj):
         return crossing, tau
 
     solver = jax.jit(run, static_argnames=("dynamics",))
-    _SOLVERS["solver"] = solver
+    _SOLVERS[key] = solver
     return solver
+
+
+class _reporting:
+    """Route the reporting loop's callbacks to ``progress(time, horizon, unreached, nodes)``.
+
+    ``progress`` is called at most every ``every`` seconds of wall time (and at the last
+    step), with the time stepped and the horizon (s), the needed nodes not reached yet and
+    all needed nodes.
+    """
+
+    def __init__(self, progress: Any, horizon: float, nodes: int, every: float = 2.0) -> None:
+        self.progress, self.horizon, self.nodes, self.every = progress, horizon, nodes, every
+        self.last = -math.inf
+
+    def __call__(self, tau: float, unreached: int) -> None:
+        now = time.perf_counter()
+        if now - self.last >= self.every or unreached == 0 or tau >= self.horizon:
+            self.last = now
+            self.progress(tau, self.horizon, unreached, self.nodes)
+
+    def __enter__(self) -> _reporting:
+        _REPORTER.append(self)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        _REPORTER.remove(self)
 
 
 def hji_time_to_escape(
