@@ -54,7 +54,7 @@ def test_every_row_has_a_target_a_measured_figure_and_its_verdict(capsys):
     code, out, err = run(capsys, *TINY)
     assert code == 0, err
     rows = table(out)
-    assert list(rows[0]) == ["quantity", "measured", "target", "verdict", "kernel"]
+    assert list(rows[0]) == ["quantity", "measured", "target", "verdict", "kernel", "CPU"]
     names = [r["quantity"] for r in rows]
     assert names == [
         "value on 100 states, per state", "solve (all outputs) on 100 states, per state",
@@ -72,6 +72,7 @@ def test_every_row_has_a_target_a_measured_figure_and_its_verdict(capsys):
                 assert r["verdict"] == ("meets" if measured <= limit else "misses"), r
             assert r["verdict"] in ("meets", "misses")
         assert r["kernel"] in ("numpy", "compiled")
+        assert seconds(r["CPU"]) >= 0
     # below the table: the count of targets met, the conditions and the command
     met = sum(r["verdict"] == "meets" for r in rows)
     assert f"verdict: {met} of 5 targets met" in out

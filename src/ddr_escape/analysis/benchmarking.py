@@ -53,6 +53,7 @@ class BenchmarkRow:
     target: str
     limit: float | None = None
     kernel: str = ""
+    cpu: float | None = None
 
     @property
     def verdict(self) -> str:
@@ -87,13 +88,21 @@ def conditions() -> dict[str, object]:
     }
 
 
-def _best_time(fn: Callable[[], object], repeats: int) -> float:
-    best = np.inf
+def _best_time(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """(wall, CPU) seconds of the run with the least wall time among ``repeats``.
+
+    CPU time is the process's (all threads): under load it stays near the quiet
+    machine's figure while the wall time grows with the time spent waiting for a core.
+    """
+    best, cpu = np.inf, np.inf
     for _ in range(repeats):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+        wall = time.perf_counter() - t0
+        if wall < best:
+            best, cpu = wall, time.process_time() - c0
+    return best, cpu
 
 
 def random_disk_states(game: Game, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -155,14 +164,14 @@ def run_benchmarks(
     x, y = random_disk_states(game, n)
     value(game, x[:10], y[:10])  # warm the cached rotation range
     say(f"timing the value on {n:,} states, best of {repeats}")
-    t_value = _best_time(lambda: value(game, x, y), repeats)
+    t_value, c_value = _best_time(lambda: value(game, x, y), repeats)
     rows = [BenchmarkRow(f"value on {n:,} states, per state", t_value / n * 1e9, "ns",
                          f"<= {VALUE_TARGET_S_PER_MILLION:g} s for 10^6 states",
-                         VALUE_TARGET_S_PER_MILLION * 1e3, kernel_now())]
+                         VALUE_TARGET_S_PER_MILLION * 1e3, kernel_now(), c_value / n * 1e9)]
     say(f"timing solve (all outputs) on {n:,} states, best of {repeats}")
-    t_solve = _best_time(lambda: solve(game, x, y), repeats)
+    t_solve, c_solve = _best_time(lambda: solve(game, x, y), repeats)
     rows.append(BenchmarkRow(f"solve (all outputs) on {n:,} states, per state",
-                             t_solve / n * 1e9, "ns", "", None, kernel_now()))
+                             t_solve / n * 1e9, "ns", "", None, kernel_now(), c_solve / n * 1e9))
     xs, ys = random_disk_states(game, 2000, seed=1)
     sol = solve(game, xs, ys)
     cases = [("primary", 0.0, 0.0)]  # the origin is always primary
@@ -178,9 +187,9 @@ def run_benchmarks(
             for _ in range(calls):
                 one()
 
-        t = _best_time(loop, repeats) / calls
-        rows.append(BenchmarkRow(label, t * 1e6, "µs", target, ONE_STATE_TARGET_US,
-                                 kernel_now()))
+        t, c = _best_time(loop, repeats)
+        rows.append(BenchmarkRow(label, t / calls * 1e6, "µs", target, ONE_STATE_TARGET_US,
+                                 kernel_now(), c / calls * 1e6))
 
     for label, xc, yc in cases:
         latency(f"feedback latency, one {label} state",
@@ -194,11 +203,13 @@ def run_benchmarks(
 
 
 def table_rows(rows: list[BenchmarkRow]) -> list[dict[str, str]]:
-    """Benchmark rows as table rows: quantity, measured (with its unit), target, verdict, kernel."""
+    """Benchmark rows as table rows: quantity, measured (wall, with its unit), target, verdict,
+    kernel, CPU time (with its unit)."""
     return [
         {"quantity": r.name, "measured": f"{format_number(r.measured, 4)} {r.unit}",
          "target": r.target or "–", "verdict": r.verdict,
-         "kernel": r.kernel or "–"}
+         "kernel": r.kernel or "–",
+         "CPU": "–" if r.cpu is None else f"{format_number(r.cpu, 4)} {r.unit}"}
         for r in rows
     ]
 

@@ -232,8 +232,9 @@ def run_benchmark(args: argparse.Namespace) -> int:
     n = kwargs.get("n_states", 1_000_000)
     calls = kwargs.get("latency_calls", 2000)
     repeats = kwargs.get("repeats", 3)
-    print(f"how: states uniform over the disk (seed 0), wall time with the thread pool; "
-          f"latencies: mean of {calls:,} back-to-back calls; best of {repeats} runs")
+    print(f"how: states uniform over the disk (seed 0); measured: wall time (the value with "
+          f"its thread pool), CPU: the process's CPU time in the same run; latencies: mean of "
+          f"{calls:,} back-to-back calls; best of {repeats} runs")
     flags = ""
     if {k: getattr(game, k) for k in policy.DEFAULT_GAME} != policy.DEFAULT_GAME:
         flags = (f" --evader-speed {game.evader_speed!r} --pursuer-speed {game.pursuer_speed!r}"
