@@ -104,3 +104,22 @@ def test_the_verdict_is_measured_against_the_limit(measured, verdict):
     assert row.verdict == verdict
     assert table_rows([row])[0]["verdict"] == verdict
     assert BenchmarkRow("solve", 1.0, "ns", "").verdict == "no target"  # the 0.3 signature
+
+
+def test_a_control_loop_rate_adds_the_controller_called_at_that_rate(capsys):
+    code, out, err = run(capsys, "benchmark", "--n-states", "100", "--latency-calls", "3",
+                         "--repeats", "1", "--loop-hz", "1000")
+    assert code == 0, err
+    row = table(out)[-1]
+    assert row["quantity"] == "EvaderController.wheels in a 1000 Hz loop, median"
+    assert row["target"] == "<= 50 µs" and row["verdict"] in ("meets", "misses")
+    assert "verdict: " in out and " of 6 targets met" in out
+    assert out.rstrip().endswith("--repeats 1 --loop-hz 1000")
+    assert "[7/7] timing EvaderController.wheels in a 1000 Hz loop" in err
+
+
+@pytest.mark.parametrize("rate", ["0", "-5", "nan", "1e9"])
+def test_a_loop_rate_out_of_range_is_one_line_and_exit_2(capsys, rate):
+    code, out, err = run(capsys, "benchmark", "--loop-hz", rate)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "--loop-hz must be in [0.1, 10000]" in err

@@ -119,6 +119,7 @@ def run_benchmarks(
     latency_calls: int = 2000,
     repeats: int = 3,
     progress: Callable[[str], object] | None = None,
+    loop_hz: float | None = None,
 ) -> list[BenchmarkRow]:
     """Time the value on many states and the one-state calls of a control loop.
 
@@ -135,6 +136,10 @@ def run_benchmarks(
     progress : callable(str), optional
         Called with a line before each row is measured (``ddr-escape benchmark``
         prints them on stderr).
+    loop_hz : float, optional
+        Also time ``EvaderController.wheels`` as a control loop at this rate calls it:
+        ``latency_calls`` calls, one per period (the process sleeps in between, so the
+        caches are cold at each call), median per call. Takes ``latency_calls / loop_hz`` s.
 
     Returns
     -------
@@ -199,6 +204,25 @@ def run_benchmarks(
     controller = EvaderController(game)
     latency("EvaderController.wheels (world poses)",
             lambda: controller.wheels((1.0, 2.0), (0.3, 0.1, 0.7)))
+    if loop_hz is not None:
+        if not loop_hz > 0:
+            raise ValueError(f"loop_hz must be > 0, got {loop_hz!r}")
+        label = f"EvaderController.wheels in a {loop_hz:g} Hz loop, median"
+        say(f"timing {label}: {calls:,} calls, {calls / loop_hz:.0f} s")
+        period = 1.0 / loop_hz
+        walls, cpus = [], []
+        next_call = time.perf_counter()
+        for _ in range(calls):
+            next_call += period
+            c0 = time.process_time()
+            t0 = time.perf_counter()
+            controller.wheels((1.0, 2.0), (0.3, 0.1, 0.7))
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
+            time.sleep(max(0.0, next_call - time.perf_counter()))
+        rows.append(BenchmarkRow(label, float(np.median(walls)) * 1e6, "µs", target,
+                                 ONE_STATE_TARGET_US, kernel_now(),
+                                 float(np.median(cpus)) * 1e6))
     return rows
 
 

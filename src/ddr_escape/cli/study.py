@@ -194,6 +194,13 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         metavar="N",
         help="best of N runs (default 3)",
     )
+    p.add_argument(
+        "--loop-hz",
+        type=float,
+        metavar="HZ",
+        help="also time EvaderController.wheels called at HZ calls per second, as a control "
+             "loop does (--latency-calls calls: 2000 at 50 Hz take 40 s)",
+    )
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     return p
 
@@ -205,8 +212,14 @@ def run_benchmark(args: argparse.Namespace) -> int:
     for name in ("n_states", "latency_calls", "repeats"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)
+    if args.loop_hz is not None:
+        if not 0.1 <= args.loop_hz <= 10_000:
+            raise CLIError(
+                f"--loop-hz must be in [0.1, 10000] calls per second, got {args.loop_hz!r}"
+            )
+        kwargs["loop_hz"] = args.loop_hz
     before = conditions()
-    progress = Progress(6, enabled=not args.quiet)
+    progress = Progress(6 + (args.loop_hz is not None), enabled=not args.quiet)
     rows = run_benchmarks(**kwargs, progress=progress.step)
     after = load_average()
     print(format_table(table_rows(rows)))
@@ -239,6 +252,8 @@ def run_benchmark(args: argparse.Namespace) -> int:
     if {k: getattr(game, k) for k in policy.DEFAULT_GAME} != policy.DEFAULT_GAME:
         flags = (f" --evader-speed {game.evader_speed!r} --pursuer-speed {game.pursuer_speed!r}"
                  f" --half-axle {game.half_axle!r} --detection-radius {game.detection_radius!r}")
+    if args.loop_hz is not None:
+        flags += f" --loop-hz {args.loop_hz:g}"
     print(f"reproduce: DDR_ESCAPE_KERNEL={before['kernel_choice']} ddr-escape benchmark "
           f"--n-states {n} --latency-calls {calls} --repeats {repeats}{flags}")
     return 0
