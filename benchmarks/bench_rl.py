@@ -48,32 +48,47 @@ PERIOD = 0.05
 REPEATS = 3  # best of: the machine is shared, and the best run is the least disturbed
 
 
-def single_speed(env, steps, action_of):
-    obs, info = env.reset(seed=0)
-    best = 0.0
+def _timed(run, count):
+    """(count per wall s, count per CPU s of the process) of the best of REPEATS runs."""
+    best, per_cpu = 0.0, 0.0
     for _ in range(REPEATS):
+        c0 = time.process_time()
         t0 = time.perf_counter()
+        run()
+        rate = count / (time.perf_counter() - t0)
+        if rate > best:
+            best, per_cpu = rate, count / max(time.process_time() - c0, 1e-9)
+    return best, per_cpu
+
+
+def single_speed(env, steps, action_of):
+    state = {"info": env.reset(seed=0)[1]}
+
+    def run():
+        info = state["info"]
         for _ in range(steps):
             obs, r, te, tr, info = env.step(action_of(info))
             if te or tr:
                 obs, info = env.reset()
-        best = max(best, steps / (time.perf_counter() - t0))
-    return best
+        state["info"] = info
+
+    return _timed(run, steps)
 
 
 def vector_speed(n, steps, opponent, optimal_actions):
     vec = EscapeVectorEnv(n, opponent=opponent, control_period=PERIOD)
-    obs, info = vec.reset(seed=0)
+    state = {"info": vec.reset(seed=0)[1]}
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (n, 2))
-    best = 0.0
-    for _ in range(REPEATS):
-        t0 = time.perf_counter()
+
+    def run():
+        info = state["info"]
         for _ in range(steps):
             obs, r, te, tr, info = vec.step(info["optimal_action"] if optimal_actions
                                             else actions)
-        best = max(best, n * steps / (time.perf_counter() - t0))
-    return best
+        state["info"] = info
+
+    return _timed(run, n * steps)
 
 
 # ---------------------------------------------------------------------------- policies
@@ -157,7 +172,7 @@ def main(argv=None):
     game = Game.paper()
     before = conditions()
 
-    print("| environment | steps/s |\n|---|---:|")
+    print("| environment | steps/s (wall) | steps per CPU s |\n|---|---:|---:|")
     fixed = np.array([1.0, 1.0])
     env = EscapeEnv(game, control_period=PERIOD)
     actions = np.random.default_rng(0).uniform(-1, 1, (args.speed_steps, 2))
@@ -175,12 +190,13 @@ def main(argv=None):
         ("gymnasium.make (checker wrappers), optimal pursuer",
          single_speed(gym.make(ddr_escape.envs.ENV_ID), args.speed_steps, lambda info: fixed)),
     ]
-    for name, rate in rows:
-        print(f"| {name} | {rate:,.0f} |")
+    for name, (rate, per_cpu) in rows:
+        print(f"| {name} | {rate:,.0f} | {per_cpu:,.0f} |")
     for opponent, opt in (("optimal", False), ("optimal", True), ("chase", False)):
-        rate = vector_speed(4096, 40, opponent, opt)
+        rate, per_cpu = vector_speed(4096, 40, opponent, opt)
         what = "info['optimal_action']" if opt else "random actions"
-        print(f"| EscapeVectorEnv N = 4096, {opponent} pursuer, {what} | {rate:,.0f} |")
+        print(f"| EscapeVectorEnv N = 4096, {opponent} pursuer, {what} | {rate:,.0f} | "
+              f"{per_cpu:,.0f} |")
     after = conditions()
     load = (f"load average {before['load_average']:.2f} at the start, "
             f"{after['load_average']:.2f} at the end, on {after['cpus']} CPUs"
