@@ -154,8 +154,10 @@ def main() -> None:
     paths = {"compiled": None, "numpy": None}
     if args.compare:
         paths = {"old": args.compare, **paths}
+    load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"{args.states:,} states uniform over the disk, best of {args.rounds} rounds")
+          f"{args.states:,} states uniform over the disk, best of {args.rounds} rounds; "
+          f"load average {load0:.2f} at the start")
     best: dict[tuple[str, str], dict] = {}
     for _ in range(args.rounds):
         for game, params in GAMES.items():
@@ -190,6 +192,8 @@ def main() -> None:
         lat = best[(game, name)]["latency"]
         print(f"| {name} | {lat['primary'][0]:.2f} / {lat['primary'][1]:.2f} | "
               f"{lat['rotation'][0]:.2f} / {lat['rotation'][1]:.2f} |")
+    load1 = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"\n# load average {load1:.2f} at the end, on {os.cpu_count()} CPUs")
 
 
 if __name__ == "__main__":
