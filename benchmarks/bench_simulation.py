@@ -55,8 +55,12 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     res = paper_play()
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    paper_play()
     print(f"Section VII: escape {res.escape_time:.6f} s (paper 3.84 s), "
-          f"switch {res.switch_times[0]:.6f} s, {time.perf_counter() - t0:.3f} s wall")
+          f"switch {res.switch_times[0]:.6f} s, {first:.3f} s wall for the first play of the "
+          f"process (its imports included), {time.perf_counter() - t0:.4f} s for the next")
 
     states = random_states(game, args.states, rng)
     errs = []
