@@ -22,7 +22,11 @@ def test_the_python_tour_runs():
     for code in blocks:
         exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
     game = namespace["game"]
-    assert game.value(0.0, 0.0) == pytest.approx(5.0)
+    assert game.value(0.0, 0.0) == 5.0  # the closed form r_d / (V_r - V_d), exactly
+    # the RL tour counts the episodes that never escaped (NaN regret) instead of dropping them
+    regrets, failed = namespace["regrets"], namespace["failed"]
+    assert failed.tolist() == np.isnan(regrets).tolist() and failed.size == 30
+    assert "nanmean" not in README.read_text(encoding="utf-8")
     assert float(game.switch_time(0.3)) == pytest.approx(3.23, abs=0.005)
     assert float(game.end_of_validity(0.3)) == pytest.approx(3.837, abs=0.0005)
     a = np.arccos(0.6)

@@ -101,7 +101,6 @@ def test_csv_to_stdout_for_pipelines(capsys, tmp_path):
     ("content", "argv", "words"),
     [
         ("1,2,3\n", [], ["2 columns"]),
-        ("x,y\n1,nan\n", [], ["row 1", "not finite"]),
         ("x,y\n1,abc\n", [], ["not a table of numbers"]),
         ("", [], ["no rows"]),
         ("1,2\n", ["--realistic"], ["5 columns"]),
@@ -118,6 +117,39 @@ def test_bad_batch_input_is_one_line(capsys, tmp_path, content, argv, words):
     for w in words:
         assert w in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.csv"]
+
+
+@pytest.mark.parametrize("suffix", ["csv", "npz"])
+def test_invalid_rows_give_nan_and_valid_0_and_one_note(capsys, tmp_path, suffix):
+    (tmp_path / "s.csv").write_text("x,y\n1.2,0.5\n1,nan\n2e300,0\ninf,1\n0,0\n")
+    code, _, err = run(capsys, "value", "--input", "s.csv", "--output", f"v.{suffix}")
+    assert code == 0, err
+    notes = [ln for ln in err.splitlines() if "invalid" in ln]
+    assert len(notes) == 1 and "3 of 5 rows are invalid" in notes[0] and "row 2" in notes[0]
+    if suffix == "csv":
+        rows = read_csv_rows((tmp_path / "v.csv").read_text())
+        valid = [int(r["valid"]) for r in rows]
+        values = [float(r["value"]) for r in rows]
+        regions = [r["region"] for r in rows]
+        xs = [float(r["x"]) for r in rows]
+    else:
+        with np.load(tmp_path / "v.npz") as z:
+            valid, values = z["valid"].tolist(), z["value"].tolist()
+            regions, xs = [str(r) for r in z["region"]], z["x"].tolist()
+    assert valid == [1, 0, 0, 0, 1]
+    assert values[0] == float(GAME.value(1.2, 0.5)) and values[4] == 5.0
+    assert all(math.isnan(v) for v in values[1:4])
+    assert regions[1:4] == ["invalid"] * 3
+    assert xs[2] == 2e300  # the input as read
+
+
+def test_invalid_world_poses_give_nan(capsys, tmp_path):
+    (tmp_path / "p.csv").write_text("1,0.5,0,0,0\n1,nan,0,0,1\n")
+    code, out, err = run(capsys, "value", "--input", "p.csv", "--realistic")
+    assert code == 0, err
+    rows = read_csv_rows(out)
+    assert [r["valid"] for r in rows] == ["1", "0"] and "1 of 2 rows are invalid" in err
+    assert rows[1]["region"] == "invalid" and math.isnan(float(rows[1]["pursuer_heading"]))
 
 
 def test_missing_input_and_output_without_input(capsys):

@@ -87,6 +87,9 @@ def test_simulate_json_is_the_result(capsys, tmp_path):
     back = SimulationResult.from_npz(tmp_path / "p.npz")
     assert back.times.tobytes() == res.times.tobytes()
     assert res.escape_time == pytest.approx(float(Game.paper().value(1.2, 0.5)), abs=1e-12)
+    # indented as value --json: one key per line, not one long line
+    lines = out.splitlines()
+    assert len(lines) > 20 and lines[1].startswith('  "') and max(map(len, lines[:5])) < 200
 
 
 @pytest.mark.parametrize("reduced", [(1.5, 0.0), (-0.6, 1.85), (1.9, -0.3), (0.2, -1.9)])

@@ -119,6 +119,10 @@ def test_trajectories_and_world_frame():
     assert np.all(step <= MG.speeds * np.diff(result.times)[:, None] + 1e-12)
     again = play(MG, world, robot=robot, evader="plan", pursuers="guard", control_period=0.05)
     assert again.escape_time == pytest.approx(result.escape_time, abs=1e-12)
+    # the repr is one short line, as SimulationResult's: no arrays
+    text = repr(result)
+    assert text.startswith("MultiPlay(plan vs guard, escape_time=") and "\n" not in text
+    assert f"{m} samples, 2 regions" in text and len(text) < 150 and "array" not in text
 
 
 @pytest.mark.parametrize(

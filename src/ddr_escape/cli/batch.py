@@ -4,7 +4,9 @@ Reads reduced states (x, y) in m, or world poses (xp, yp, xe, ye, θ_e) with
 ``--realistic``, from a CSV, ``.npy`` or ``.npz`` file; solves them all at once
 (:func:`ddr_escape.solution.value.solve` and
 :func:`ddr_escape.solution.feedback.solution_controls`) and writes one row per
-state: the input, the value, the region and both players' optimal controls. The
+state: the input, the value, the region and both players' optimal controls, and
+``valid`` (1, or 0 for a row that is not finite or lies beyond the supported range:
+its outputs are NaN and its region ``invalid``; stderr says how many). The
 CSV starts with ``#`` comment lines holding the game's parameters and the units;
 the NPZ holds one array per column and a JSON ``metadata`` block with the same.
 Files are written atomically.
@@ -31,7 +33,7 @@ from ..solution.value import Region, solve
 from .args import CLIError, game_from_args
 from .files import prepare_file, writing
 
-__all__ = ["BATCH_UNITS", "read_states", "run_batch", "solve_rows", "write_rows"]
+__all__ = ["BATCH_UNITS", "invalid_rows", "read_states", "run_batch", "solve_rows", "write_rows"]
 
 REDUCED_COLUMNS = ("x", "y")
 WORLD_COLUMNS = ("xp", "yp", "xe", "ye", "theta_e")
@@ -49,6 +51,8 @@ BATCH_UNITS: dict[str, str] = {
     "v1": "m/s (pursuer speed)",
     "v2": "rad (pursuer heading in the robot's frame, clockwise from its heading)",
     "pursuer_heading": "rad (world, counter-clockwise from x, in [0, 2 pi))",
+    "valid": "1, or 0 for an input row that is not finite or beyond the supported range "
+             "(its outputs NaN)",
 }
 """Units of every column the batch writes."""
 
@@ -112,8 +116,9 @@ def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
     Raises
     ------
     CLIError
-        For a missing or unreadable file, a wrong layout, a non-numeric or non-finite
-        entry, or more than :data:`~ddr_escape.model.policy.MAX_STATES` rows.
+        For a missing or unreadable file, a wrong layout, a non-numeric entry, or more
+        than :data:`~ddr_escape.model.policy.MAX_STATES` rows. Rows that are not finite
+        or lie beyond the supported range are kept: :func:`invalid_rows` finds them.
     """
     path = Path(path)
     want = WORLD_COLUMNS if realistic else REDUCED_COLUMNS
@@ -137,29 +142,37 @@ def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
     data = np.asarray(data, dtype=float)
     if data.shape[0] > policy.MAX_STATES:
         raise CLIError(f"--input: at most {policy.MAX_STATES} rows, got {data.shape[0]}")
-    bad = ~np.all(np.isfinite(data), axis=1)
-    if bad.any():
-        raise CLIError(f"--input: row {int(np.argmax(bad)) + 1} of '{path}' is not finite")
-    big = np.abs(data) > policy.MAX_COORDINATE
-    if big.any():
-        raise CLIError(f"--input: row {int(np.argmax(big.any(axis=1))) + 1} of '{path}' is "
-                       f"beyond +-{policy.MAX_COORDINATE:g} (the supported range)")
     return data
+
+
+def invalid_rows(data: np.ndarray) -> np.ndarray:
+    """Rows (bool, one per row) with an entry that is not finite or beyond
+    ±:data:`~ddr_escape.model.policy.MAX_COORDINATE` m (the supported range)."""
+    with np.errstate(invalid="ignore"):
+        return ~np.all(np.isfinite(data) & (np.abs(data) <= policy.MAX_COORDINATE), axis=1)
 
 
 def solve_rows(game: GameParameters, data: np.ndarray, realistic: bool, dispersal: str
                ) -> dict[str, np.ndarray]:
-    """One array per output column (:data:`BATCH_UNITS`), for every input row."""
+    """One array per output column (:data:`BATCH_UNITS`), for every input row.
+
+    An invalid row (:func:`invalid_rows`) keeps its input columns as read and gives
+    NaN outputs (the reduced x, y too, for world poses), region ``invalid`` and
+    ``valid`` 0.
+    """
     out: dict[str, np.ndarray] = {}
+    bad = invalid_rows(data)
     if realistic:
         for k, name in enumerate(WORLD_COLUMNS):
             out[name] = data[:, k]
-        x, y = realistic_to_reduced(*(data[:, k] for k in range(5)))
+        poses = np.where(bad[:, None], np.nan, data)  # solved as NaN: region INVALID
+        x, y = realistic_to_reduced(*(poses[:, k] for k in range(5)))
     else:
         x, y = data[:, 0], data[:, 1]
     out["x"], out["y"] = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    sol = solve(game, out["x"], out["y"], dispersal=dispersal)
-    u1, u2, v1, v2 = solution_controls(game, sol, out["x"], out["y"])
+    xs, ys = np.where(bad, np.nan, out["x"]), np.where(bad, np.nan, out["y"])
+    sol = solve(game, xs, ys, dispersal=dispersal)
+    u1, u2, v1, v2 = solution_controls(game, sol, xs, ys)
     out["value"] = sol.value
     out["region"] = _REGION_NAMES[sol.region.astype(int) + 1]
     out["terminal_angle"] = sol.terminal_angle
@@ -168,6 +181,7 @@ def solve_rows(game: GameParameters, data: np.ndarray, realistic: bool, dispersa
     out.update(u1=u1, u2=u2, v1=v1, v2=v2)
     if realistic:
         out["pursuer_heading"] = wrap_angle(data[:, 4] - v2)
+    out["valid"] = (~bad).astype(np.int8)
     return out
 
 
@@ -194,7 +208,7 @@ def write_rows(rows: dict[str, np.ndarray], game: GameParameters, dispersal: str
         "# units: " + "; ".join(f"{c} {BATCH_UNITS[c]}" for c in columns),
         ",".join(columns),
     ]
-    fmt = ",".join("%s" if c == "region" else "%r" for c in columns)
+    fmt = ",".join("%s" if c in ("region", "valid") else "%r" for c in columns)
     numeric = {c: rows[c].tolist() for c in columns}
 
     def emit(fh) -> None:
@@ -234,6 +248,12 @@ def run_batch(args: argparse.Namespace) -> int:
     else:
         with writing(output, "--output"):
             write_rows(rows, game, args.dispersal, output)
+    invalid = int(np.count_nonzero(rows["valid"] == 0))
+    if invalid:
+        first = int(np.argmin(rows["valid"])) + 1
+        print(f"note: {invalid} of {data.shape[0]} rows are invalid (not finite, or beyond "
+              f"+-{policy.MAX_COORDINATE:g} m), first row {first}: their outputs are NaN and "
+              "valid is 0", file=sys.stderr)
     over = int(np.count_nonzero(rows["region"] == "escaped"))
     if over:
         print(f"note: {over} of {data.shape[0]} states have already escaped (value 0): outside "

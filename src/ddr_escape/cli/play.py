@@ -240,7 +240,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     if phases:
         _say(args, f"phases (from the applied controls): {phases}")
     if args.json:
-        print(result.to_json())
+        print(result.to_json(indent=2))  # as value --json
     if output is not None:
         with writing(output, "--output"):
             suffix = output.suffix.lower()

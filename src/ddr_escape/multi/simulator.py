@@ -63,6 +63,15 @@ class MultiPlay:
         """Whether the robot escaped within the horizon."""
         return not math.isnan(self.escape_time)
 
+    def __repr__(self) -> str:
+        """One line, as :class:`~ddr_escape.sim.result.SimulationResult`'s: no arrays."""
+        end = "no escape" if not self.escaped else f"escape_time={self.escape_time:.6g} s"
+        regions = self.centres.shape[1] if self.centres.ndim == 3 else 0
+        segments = self.extra.get("segments")
+        seg = "" if segments is None else f", {segments} segments"
+        return (f"MultiPlay({self.evader} vs {self.pursuers}, {end}, {self.times.size} samples, "
+                f"{regions} regions{seg})")
+
 
 def initial_world_state(centres: Any) -> tuple[np.ndarray, np.ndarray]:
     """Robot pose (0, 0, π/2) and the world centres of reduced ``centres`` (N, 2), m."""

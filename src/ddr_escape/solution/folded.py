@@ -25,7 +25,14 @@ from .compensated import circle_gap, product_difference
 from .guess import game_constants, initial_guess, table_for
 from .rotation import _solve, rotation_bracket
 
-__all__ = ["count_evaluations", "evaluation_counts", "onto_circle", "solve_folded"]
+__all__ = [
+    "at_centre",
+    "centre_value",
+    "count_evaluations",
+    "evaluation_counts",
+    "onto_circle",
+    "solve_folded",
+]
 
 _COUNTS = [0, 0]  # rotation states, residual evaluations: diagnostics for the benchmarks
 
@@ -42,6 +49,33 @@ def evaluation_counts(reset: bool = False) -> tuple[int, int]:
     if reset:
         _COUNTS[0] = _COUNTS[1] = 0
     return counts
+
+
+def centre_value(game: Game) -> float:
+    """V(0, 0) = r_d / (V_r - V_d), s: the value where the pursuer stands on the robot.
+
+    The closed form, one subtraction and one division: it is the correctly rounded
+    value whenever V_r - V_d is exact (by Sterbenz' lemma when V_d >= V_r / 2, as in
+    the paper's game, where it gives 5.0 for 2 / (1 - 0.6)), and within about 1.5 ulp
+    otherwise; the quadratic of eq. (18) at the centre loses a few more ulps
+    (4.999999999999999 for the paper's game).
+
+    Why it is the value (docs/game.md, "The value at the centre"): the distance
+    between the two players grows at most at V_r - V_d while the pursuer heads at
+    the robot, so no escape takes less than r_d / (V_r - V_d); and a robot that
+    drives straight (forward or backward, no rotation: it starts on its own axis)
+    gains at least V_r - V_d per second whatever the pursuer does.
+    """
+    return game.detection_radius / (game.evader_speed - game.pursuer_speed)
+
+
+def at_centre(game: Game, x: np.ndarray, y: np.ndarray, *outs: np.ndarray) -> None:
+    """Write :func:`centre_value` into ``outs`` where (x, y) is exactly (0, 0)."""
+    centre = (x == 0) & (y == 0)
+    if centre.any():
+        v = centre_value(game)
+        for out in outs:
+            out[centre] = v
 
 
 def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, NamedTuple
 
 from . import compiled, kernel
+from .folded import centre_value
 from .guess import game_constants, table_for
 
 if TYPE_CHECKING:
@@ -72,12 +73,16 @@ def play_full(game: Game, x: float, y: float, dispersal: str = "upper") -> Optim
     play = compiled.play_one()
     if play is None:  # CPython: the table (if built) saves most of its slow evaluations
         table = table_for(game, 1)
-        return OptimalPlay(*kernel.play_one(
+        out = OptimalPlay(*kernel.play_one(
             x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
             game.detection_radius, rho, s_c, s_d, dispersal == "upper", table))
-    # compiled: passing no array saves more than the table would (kernel.fold_one)
-    return OptimalPlay(*play(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
-                             game.detection_radius, rho, s_c, s_d, dispersal == "upper", None))
+    else:  # compiled: passing no array saves more than the table would (kernel.fold_one)
+        out = OptimalPlay(*play(x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
+                                game.detection_radius, rho, s_c, s_d, dispersal == "upper",
+                                None))
+    if x == 0 and y == 0:  # the closed form r_d / (V_r - V_d), as value() gives
+        return out._replace(value=centre_value(game))
+    return out
 
 
 def feedback(

@@ -32,7 +32,7 @@ from ..model.parameters import unit_game
 from ..model.policy import CIRCLE_ULPS, EPS, WORKER_THREADS
 from ..model.validation import as_real_array, broadcast
 from . import compiled
-from .folded import count_evaluations, onto_circle, solve_folded
+from .folded import at_centre, count_evaluations, onto_circle, solve_folded
 from .guess import game_constants, table_for
 from .rotation import rotation_range
 
@@ -72,15 +72,15 @@ class Region(enum.IntEnum):
 class Solution:
     """Optimal play from reduced states (all arrays of the broadcast input shape).
 
-    For scalar input every field is a numpy scalar (``np.float64``, ``np.int8``), as
-    numpy's ufuncs give.
+    For scalar input every field is a numpy scalar (``np.float64``), as numpy's ufuncs
+    give, except ``region``, a :class:`Region` (an ``int`` subclass).
 
     Attributes
     ----------
     value : ndarray
         V, the time to escape under optimal play, s.
-    region : ndarray of int8
-        :class:`Region` codes.
+    region : ndarray of int8 or Region
+        :class:`Region` codes; a :class:`Region` for one state.
     terminal_angle : ndarray
         s, rad in [0, 2π): where the optimal play meets the usable part. NaN
         where the game is over or the input is not finite.
@@ -143,6 +143,8 @@ def solve(game: Game, x: ArrayLike, y: ArrayLike, *, dispersal: str = "upper") -
         game, xf[i:j], yf[i:j], dispersal, [o[i:j] for o in outs]
     ))
     fields = dict(zip(_FIELDS, (o.reshape(shape)[()] for o in outs), strict=True))
+    if not shape:  # one state: a Region, as region() gives
+        fields["region"] = Region(int(fields["region"]))
     return Solution(**fields)
 
 
@@ -195,6 +197,7 @@ def _solve_chunk(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str, outs)
         lab = np.where(y[idx] == 0, Region.DISPERSAL, lab)
         lab = np.where(escaped, Region.ESCAPED, lab)
         reg[idx] = lab
+        at_centre(game, x, y, value, trans_t)  # r_d / (V_r - V_d): translation only
     # Rotation direction (eqs. 21-24): -V_r/b sgn(sin 2s) for a rotation to come.
     with np.errstate(invalid="ignore"):
         w = np.where(rot_t > 0, -game.turn_rate * np.sign(np.sin(2 * s)), 0.0)
@@ -282,6 +285,7 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
         counts = kern(x, y, game.half_axle, game.detection_radius, rho, s_c, s_d, table,
                       game.half_axle / game.evader_speed, out)
         count_evaluations(*counts)
+        at_centre(game, x, y, out)
         return
     X = np.abs(x)
     Y = np.abs(y)
@@ -293,11 +297,12 @@ def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> N
     if todo.all():
         out[:] = solve_folded(game, *onto_circle(X, Y, radius, rd)[:2], full=False,
                               counted=True)
-        return
-    idx = np.nonzero(todo)[0]
-    if idx.size:
-        Xi, Yi, _ = onto_circle(X[idx], Y[idx], radius[idx], rd)
-        out[idx] = solve_folded(game, Xi, Yi, full=False, counted=True)
+    else:
+        idx = np.nonzero(todo)[0]
+        if idx.size:
+            Xi, Yi, _ = onto_circle(X[idx], Y[idx], radius[idx], rd)
+            out[idx] = solve_folded(game, Xi, Yi, full=False, counted=True)
+    at_centre(game, x, y, out)  # the closed form r_d / (V_r - V_d), exact in floating point
 
 
 def value_and_gradient(
