@@ -58,4 +58,4 @@ docs: $(DOCS_STAMP)
 	grep -q 'id="ddr_escape.game.Game.value"' site/api/generated/ddr_escape.game.html
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated .docs-cache

@@ -1,14 +1,30 @@
 """Sphinx configuration of the ddr-escape documentation (``make docs`` builds it into site/).
 
 The build is strict (``-W --keep-going -n``) and offline: no intersphinx, no downloads. The
-notebooks in tutorials/ are executed on every build.
+notebooks (tutorials/ and the pages with code cells) are executed, and their outputs cached
+in ``.docs-cache/`` (outside site/): a notebook runs again when its code cells change
+(jupyter-cache's key) or when the library's source does (the cache directory's name is a
+hash of ``src/``). ``make clean`` empties the cache.
+
+Quiet under ``-q``: a root logging handler at WARNING is installed first, so that a
+dependency calling ``logging.basicConfig(level=INFO)`` on import (accessible-pygments,
+loaded by the theme's Pygments styles) changes nothing, and the notebooks' kernel runs with
+its own IPython directory whose configuration keeps the kernel application's start-up
+warning about unencrypted local TCP sockets out of the build's output.
 """
 
+import hashlib
+import logging
 import os
+import shutil
 import sys
 from pathlib import Path
 
+# Before any extension or theme is imported: their basicConfig calls are then no-ops.
+logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(HERE.parent / "src"))
 # The gallery hook draws with Agg itself; the notebooks' kernel must keep its inline backend.
@@ -18,6 +34,34 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
     filter(None, [str(HERE.parent / "src"), os.environ.get("PYTHONPATH")]))
 
 import ddr_escape  # noqa: E402
+
+# -- the notebooks' cache and kernel ---------------------------------------------------------
+CACHE = ROOT / ".docs-cache"
+
+
+def _source_digest() -> str:
+    """A hash of the library's files (their paths and bytes): the notebooks' other input."""
+    digest = hashlib.sha256()
+    for path in sorted((ROOT / "src").rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts:
+            digest.update(path.relative_to(ROOT).as_posix().encode() + b"\0")
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+NOTEBOOK_CACHE = CACHE / f"notebooks-{_source_digest()}"
+for stale in CACHE.glob("notebooks-*"):  # caches of other sources can never be hit again
+    if stale != NOTEBOOK_CACHE:
+        shutil.rmtree(stale, ignore_errors=True)
+_ipython = CACHE / "ipython" / "profile_default"
+_ipython.mkdir(parents=True, exist_ok=True)
+(_ipython / "ipython_kernel_config.py").write_text(
+    "# written by docs/conf.py: the documentation's notebook kernel\n"
+    "c.IPKernelApp.log_level = 'ERROR'  # not the warning about local TCP without encryption\n"
+    "c.HistoryManager.enabled = False\n",
+    encoding="utf-8",
+)
+os.environ["IPYTHONDIR"] = str(_ipython.parent)  # the kernel is a subprocess: it inherits it
 
 project = "ddr-escape"
 author = "ddr-escape developers"
@@ -35,7 +79,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 root_doc = "index"
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext"]
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext", "_static"]
 
 # No network: no intersphinx mapping; MathJax is copied into the site (sphinx-mathjax-offline).
 intersphinx_mapping: dict = {}
@@ -64,7 +108,8 @@ nitpick_ignore_regex = [
 # -- MyST and notebooks --------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
-nb_execution_mode = "force"
+nb_execution_mode = "cache"
+nb_execution_cache_path = str(NOTEBOOK_CACHE)
 nb_execution_raise_on_error = True
 nb_execution_timeout = 180
 nb_execution_show_tb = True
@@ -73,5 +118,6 @@ nb_merge_streams = True
 # -- HTML ----------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"ddr-escape {release}"
-html_static_path: list = []
+html_static_path = ["_static"]
+html_css_files = ["ddr.css"]  # code blocks wrap instead of hiding their ends; wider text on wide screens
 html_show_sourcelink = False

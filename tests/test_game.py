@@ -41,3 +41,22 @@ def test_from_ratios_round_trips(rho_v, rho_l, vr, b):
 def test_from_ratios_validates(rho_v, rho_l):
     with pytest.raises(ValueError, match="rho_"):
         Game.from_ratios(rho_v, rho_l)
+
+
+def test_every_method_documents_its_parameters_and_returns_in_place():
+    import inspect
+
+    from numpydoc.docscrape import FunctionDoc
+
+    own = {name: fn for name, fn in vars(Game).items()
+           if inspect.isfunction(fn) and not name.startswith("_")}
+    assert len(own) >= 15
+    for name, fn in own.items():
+        doc = FunctionDoc(fn)
+        params = [p for p in inspect.signature(fn).parameters if p != "self"]
+        documented = [n.strip() for p in doc["Parameters"] for n in p.name.split(",")]
+        assert documented == params, (name, documented, params)
+        assert doc["Returns"], name
+        summary = " ".join(doc["Summary"])
+        assert summary and not summary.startswith("See "), name
+        assert "Computed by" in " ".join(doc["Notes"]), name  # and where it lives

@@ -44,6 +44,7 @@ __all__ = [
     "NEWTON_ACCEPT_TOL",
     "NEWTON_ITERATIONS",
     "NEWTON_ULPS",
+    "NODE_DEFAULTS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
     "WARM_ONE_STATE",
@@ -59,6 +60,15 @@ DEFAULT_GAME: dict[str, float] = {
     "detection_radius": 2.0,  # r_d, m
 }
 """The game of the paper's Section VII, the default everywhere a game is optional."""
+
+NODE_DEFAULTS: dict[str, float | str] = {
+    **DEFAULT_GAME,
+    "rate_hz": 20.0,  # control rate, Hz: the command is held for 1 / rate_hz s
+    "pose_timeout": 0.5,  # s: a pose older than this (by its stamp) stops the robot
+    "frame_id": "map",  # the one world frame both poses must be in ("" accepts any one frame)
+}
+"""The robot node's parameters and their defaults (:mod:`ddr_escape.sim.escape_node`, and the
+ROS 2 package in ros2/ddr_escape_ros, whose parameter file repeats them)."""
 
 # ---------------------------------------------------------------------- supported ranges
 MIN_SCALE = 1e-50

@@ -51,9 +51,10 @@ for symmetry and reports it.
 
 Both controllers are also strategies of the simulator: calling one with
 ``(t, state)`` returns its command (wheel speeds, or speed and world heading).
-:func:`twist_from_poses` is the part of a ROS 2 node that is not ROS: pose
-messages' fields in, the Twist's (linear.x, angular.z) out (see
-``examples/ros2_node.py``).
+:func:`twist_from_poses` turns pose messages' fields into the Twist's (linear.x,
+angular.z); the whole node without ROS (stale poses, frames, the stop after the escape) is
+:class:`ddr_escape.sim.escape_node.EscapeNodeLogic`, under the ROS 2 package
+``ros2/ddr_escape_ros``.
 """
 
 from __future__ import annotations
