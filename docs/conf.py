@@ -6,26 +6,21 @@ in ``.docs-cache/`` (outside site/): a notebook runs again when its code cells c
 (jupyter-cache's key) or when the library's source does (the cache directory's name is a
 hash of ``src/``). ``make clean`` empties the cache.
 
-Quiet under ``-q``: a root logging handler at WARNING is installed first, so that a
-dependency calling ``logging.basicConfig(level=INFO)`` on import (accessible-pygments,
-loaded by the theme's Pygments styles) changes nothing, and the notebooks' kernel runs with
-its own IPython directory whose configuration keeps the kernel application's start-up
-warning about unencrypted local TCP sockets out of the build's output.
+Quiet under ``-q`` (no INFO lines of matplotlib or nbclient, no kernel warning):
+docs/_ext/ddr_build.py says how.
 """
 
-import hashlib
-import logging
 import os
-import shutil
 import sys
 from pathlib import Path
 
-# Before any extension or theme is imported: their basicConfig calls are then no-ops.
-logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+sys.path.insert(0, str(Path(__file__).resolve().parent / "_ext"))
+import ddr_build  # noqa: E402  (docs/_ext: standard library only)
+
+ddr_build.quiet_logging()  # before any extension or theme is imported
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(HERE.parent / "src"))
 # The gallery hook draws with Agg itself; the notebooks' kernel must keep its inline backend.
 os.environ.pop("MPLBACKEND", None)
@@ -35,33 +30,10 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
 
 import ddr_escape  # noqa: E402
 
-# -- the notebooks' cache and kernel ---------------------------------------------------------
+# -- the notebooks' cache (outside site/) and kernel -----------------------------------------
 CACHE = ROOT / ".docs-cache"
-
-
-def _source_digest() -> str:
-    """A hash of the library's files (their paths and bytes): the notebooks' other input."""
-    digest = hashlib.sha256()
-    for path in sorted((ROOT / "src").rglob("*")):
-        if path.is_file() and "__pycache__" not in path.parts:
-            digest.update(path.relative_to(ROOT).as_posix().encode() + b"\0")
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
-
-
-NOTEBOOK_CACHE = CACHE / f"notebooks-{_source_digest()}"
-for stale in CACHE.glob("notebooks-*"):  # caches of other sources can never be hit again
-    if stale != NOTEBOOK_CACHE:
-        shutil.rmtree(stale, ignore_errors=True)
-_ipython = CACHE / "ipython" / "profile_default"
-_ipython.mkdir(parents=True, exist_ok=True)
-(_ipython / "ipython_kernel_config.py").write_text(
-    "# written by docs/conf.py: the documentation's notebook kernel\n"
-    "c.IPKernelApp.log_level = 'ERROR'  # not the warning about local TCP without encryption\n"
-    "c.HistoryManager.enabled = False\n",
-    encoding="utf-8",
-)
-os.environ["IPYTHONDIR"] = str(_ipython.parent)  # the kernel is a subprocess: it inherits it
+NOTEBOOK_CACHE = ddr_build.notebook_cache(CACHE, ROOT / "src")
+ddr_build.quiet_kernel(CACHE)
 
 project = "ddr-escape"
 author = "ddr-escape developers"

@@ -8,15 +8,16 @@ publishes :meth:`EscapeNodeLogic.shutdown`'s zero twist. Everything that can go 
 robot is decided here, where the tests reach it:
 
 * **Stop after the escape.** Once the robot is out of the detection region (distance to the
-  centre >= r_d), the command is a zero twist, and stays one until :meth:`reset`: the game
+  centre >= r_d), the command is a zero twist, and stays one until
+  :meth:`EscapeNodeLogic.reset`: the game
   is over, and driving on is no part of the optimal play.
 * **Stop on stale poses.** A pose is used only while its stamp is within ``pose_timeout``
   seconds of the node's clock (either way: a stamp from the future by more than that is a
   clock fault). Until both poses are fresh the command is a zero twist.
 * **Frame ids.** Both poses must be in ``frame_id`` (or, with ``frame_id`` empty, in one
   common frame). A pose in another frame is refused, counted and reported; it is not used.
-* **Reset between plays.** :meth:`reset` forgets the poses, the escape and the controller's
-  dispersal side (:meth:`ddr_escape.sim.controllers.EvaderController.reset`).
+* **Reset between plays.** :meth:`EscapeNodeLogic.reset` forgets the poses, the escape and
+  the dispersal side of the :class:`~ddr_escape.sim.controllers.EvaderController`.
 * **Parameters.** :meth:`EscapeNodeSettings.from_parameters` takes integers or floats for
   every number (``-p rate_hz:=20`` gives an integer) and refuses anything else with a
   ``ValueError`` naming the parameter.
