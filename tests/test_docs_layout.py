@@ -157,3 +157,16 @@ MEASURE = """() => {
     const content = document.querySelector('.content').getBoundingClientRect().width;
     return [blocks, end, content];
 }"""
+
+
+def test_multi_page_writes_its_mathematics_as_math():
+    import re
+
+    text = (DOCS / "multi.md").read_text(encoding="utf-8")
+    assert text.count("$$") >= 12 and "$\\max_i V_i(p_i)$" in text
+    prose = re.sub(r"\$\$.*?\$\$", "", text, flags=re.S)
+    prose = re.sub(r"```.*?```", "", prose, flags=re.S)
+    prose = re.sub(r"\$[^$\n]+\$|`[^`\n]*`", "", prose)
+    # what plain-text mathematics looks like: x_i, <=, >=, powers, Greek letters
+    plain = re.findall(r"\b[A-Za-z]_[A-Za-z0-9]\b|<=|>=|\w\^\w|[στανρπε√±]", prose)
+    assert plain == [], plain[:10]
