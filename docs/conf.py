@@ -33,6 +33,7 @@ import ddr_escape  # noqa: E402
 # -- the notebooks' cache (outside site/) and kernel -----------------------------------------
 CACHE = ROOT / ".docs-cache"
 NOTEBOOK_CACHE = ddr_build.notebook_cache(CACHE, ROOT / "src")
+ddr_gallery_cache = str(ddr_build.notebook_cache(CACHE, ROOT / "src", "gallery"))
 ddr_build.quiet_kernel(CACHE)
 
 project = "ddr-escape"
@@ -91,5 +92,6 @@ nb_merge_streams = True
 html_theme = "furo"
 html_title = f"ddr-escape {release}"
 html_static_path = ["_static"]
-html_css_files = ["ddr.css"]  # code blocks wrap instead of hiding their ends; wider text on wide screens
+# code blocks wrap instead of hiding their ends; a wider text column on wide screens
+html_css_files = ["ddr.css"]
 html_show_sourcelink = False

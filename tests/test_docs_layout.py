@@ -77,6 +77,10 @@ def test_the_notebook_cache_follows_the_library_source(tmp_path):
     second = ddr_build.notebook_cache(cache, src)
     assert second != first and not first.exists()  # changed: a new cache, the old one gone
     assert "site" not in second.parts
+    gallery = ddr_build.notebook_cache(cache, src, "gallery")  # a kind of its own
+    gallery.mkdir()
+    assert gallery.name.startswith("gallery-") and gallery.name[8:] == second.name[10:]
+    assert ddr_build.notebook_cache(cache, src) == second and gallery.is_dir()
 
 
 @pytest.fixture(scope="module")

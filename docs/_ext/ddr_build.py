@@ -13,6 +13,7 @@ tests/test_docs_layout.py, which shows each one's effect on a real build or kern
 * :func:`notebook_cache`: myst-nb's execution cache (jupyter-cache) keys a notebook on its
   code cells; the notebooks' other input is the library, so the cache directory is named by a
   hash of ``src/``. A notebook runs again when its cells or the library change, and only then.
+  The gallery's figures (drawn from the library alone) are kept the same way.
 """
 
 from __future__ import annotations
@@ -61,13 +62,15 @@ def source_digest(src: Path) -> str:
     return digest.hexdigest()[:16]
 
 
-def notebook_cache(cache: Path, src: Path) -> Path:
-    """The execution cache for the library in ``src``: ``cache/notebooks-<digest>``.
+def notebook_cache(cache: Path, src: Path, kind: str = "notebooks") -> Path:
+    """The cache of ``kind`` for the library in ``src``: ``cache/<kind>-<digest>``.
 
-    Caches of other digests can never be hit again and are removed.
+    ``notebooks`` is myst-nb's execution cache; ``gallery`` holds the paper's figures that the
+    gallery hook (docs/_ext/ddr_docs.py) draws from the library. Caches of other digests can
+    never be hit again and are removed.
     """
-    here = Path(cache) / f"notebooks-{source_digest(src)}"
-    for stale in Path(cache).glob("notebooks-*"):
+    here = Path(cache) / f"{kind}-{source_digest(src)}"
+    for stale in Path(cache).glob(f"{kind}-*"):
         if stale != here:
             shutil.rmtree(stale, ignore_errors=True)
     return here

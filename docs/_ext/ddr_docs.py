@@ -135,15 +135,30 @@ def write_api(app: Sphinx) -> None:
 
 
 def write_gallery(app: Sphinx) -> None:
-    """Regenerate the paper's Figs. 1-6 into ``_generated/gallery/`` (Agg backend)."""
+    """Regenerate the paper's Figs. 1-6 into ``_generated/gallery/`` (Agg backend).
+
+    With ``ddr_gallery_cache`` set (docs/conf.py: a directory named by a hash of the
+    library's source) the figures are drawn once per source and copied from there.
+    """
+    out = Path(app.srcdir) / "_generated" / "gallery"
+    out.mkdir(parents=True, exist_ok=True)
+    cache = Path(app.config.ddr_gallery_cache) if app.config.ddr_gallery_cache else None
+    done = cache / "complete" if cache else None
+    if done is not None and done.is_file():
+        for png in cache.glob("*.png"):
+            shutil.copy2(png, out / png.name)
+        return
     import matplotlib  # deferred: the documentation build only
 
     matplotlib.use("Agg")
     from ddr_escape.viz.figures import write_paper_figures  # deferred: imports matplotlib
 
-    out = Path(app.srcdir) / "_generated" / "gallery"
-    out.mkdir(parents=True, exist_ok=True)
     write_paper_figures(out, "png", dpi=110)
+    if done is not None:
+        cache.mkdir(parents=True, exist_ok=True)
+        for png in out.glob("*.png"):
+            shutil.copy2(png, cache / png.name)
+        done.write_text("the figures of this source are all here\n", encoding="utf-8")
 
 
 def canonical(target: str) -> str | None:
@@ -224,6 +239,7 @@ def escape_bars(app: Sphinx, what, name, obj, options, lines: list[str]) -> None
 
 
 def setup(app: Sphinx) -> dict:
+    app.add_config_value("ddr_gallery_cache", "", "env")
     app.connect("builder-inited", write_api)
     app.connect("builder-inited", write_gallery)
     app.connect("missing-reference", resolve_reexport)

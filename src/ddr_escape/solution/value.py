@@ -97,7 +97,7 @@ class Solution:
     """
 
     value: np.ndarray
-    region: np.ndarray
+    region: np.ndarray | Region
     terminal_angle: np.ndarray
     rotation_time: np.ndarray
     translation_time: np.ndarray
