@@ -17,12 +17,12 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs,fast]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,docs,fast]'
 	$(BIN)/ddr-escape kernel --build  # fill numba's cache once, not at first use
 	@touch $@ $(STAMP)
 
 $(DOCS_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl,web]'
+	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl]'
 	@touch $@ $(STAMP)
 
 install: $(STAMP)
@@ -58,4 +58,4 @@ docs: $(DOCS_STAMP)
 	grep -q 'id="ddr_escape.game.Game.value"' site/api/generated/ddr_escape.game.html
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated .docs-cache

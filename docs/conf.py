@@ -1,15 +1,26 @@
 """Sphinx configuration of the ddr-escape documentation (``make docs`` builds it into site/).
 
 The build is strict (``-W --keep-going -n``) and offline: no intersphinx, no downloads. The
-notebooks in tutorials/ are executed on every build.
+notebooks (tutorials/ and the pages with code cells) are executed, and their outputs cached
+in ``.docs-cache/`` (outside site/): a notebook runs again when its code cells change
+(jupyter-cache's key) or when the library's source does (the cache directory's name is a
+hash of ``src/``). ``make clean`` empties the cache.
+
+Quiet under ``-q`` (no INFO lines of matplotlib or nbclient, no kernel warning):
+docs/_ext/ddr_build.py says how.
 """
 
 import os
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent / "_ext"))
+import ddr_build  # noqa: E402  (docs/_ext: standard library only)
+
+ddr_build.quiet_logging()  # before any extension or theme is imported
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE / "_ext"))
+ROOT = HERE.parent
 sys.path.insert(0, str(HERE.parent / "src"))
 # The gallery hook draws with Agg itself; the notebooks' kernel must keep its inline backend.
 os.environ.pop("MPLBACKEND", None)
@@ -18,6 +29,12 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
     filter(None, [str(HERE.parent / "src"), os.environ.get("PYTHONPATH")]))
 
 import ddr_escape  # noqa: E402
+
+# -- the notebooks' cache (outside site/) and kernel -----------------------------------------
+CACHE = ROOT / ".docs-cache"
+NOTEBOOK_CACHE = ddr_build.notebook_cache(CACHE, ROOT / "src")
+ddr_gallery_cache = str(ddr_build.notebook_cache(CACHE, ROOT / "src", "gallery"))
+ddr_build.quiet_kernel(CACHE)
 
 project = "ddr-escape"
 author = "ddr-escape developers"
@@ -35,7 +52,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 root_doc = "index"
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext"]
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints", "_ext", "_static"]
 
 # No network: no intersphinx mapping; MathJax is copied into the site (sphinx-mathjax-offline).
 intersphinx_mapping: dict = {}
@@ -64,7 +81,8 @@ nitpick_ignore_regex = [
 # -- MyST and notebooks --------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
-nb_execution_mode = "force"
+nb_execution_mode = "cache"
+nb_execution_cache_path = str(NOTEBOOK_CACHE)
 nb_execution_raise_on_error = True
 nb_execution_timeout = 180
 nb_execution_show_tb = True
@@ -73,5 +91,7 @@ nb_merge_streams = True
 # -- HTML ----------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"ddr-escape {release}"
-html_static_path: list = []
+html_static_path = ["_static"]
+# code blocks wrap instead of hiding their ends; a wider text column on wide screens
+html_css_files = ["ddr.css"]
 html_show_sourcelink = False
