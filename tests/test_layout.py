@@ -30,6 +30,7 @@ import ddr_escape
 PACKAGE = Path(ddr_escape.__file__).parent
 
 LAYERS: dict[str, int] = {
+    "_lazy": -1,
     "_version": 0,
     "model": 0,
     "solution": 1,

@@ -113,3 +113,28 @@ def test_old_paths_the_readme_and_benchmarks_used():
 def test_an_unknown_old_path_is_still_an_error():
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("ddr_escape.no_such_module")
+
+
+SUBPACKAGES = ("model", "solution", "sim", "analysis", "viz", "verify", "envs", "multi")
+
+
+@pytest.mark.parametrize("sub", SUBPACKAGES)
+def test_each_subpackage_lists_its_public_names(sub):
+    package = importlib.import_module(f"ddr_escape.{sub}")
+    assert package.__all__ and len(set(package.__all__)) == len(package.__all__)
+    for name in package.__all__:
+        obj = getattr(package, name)
+        if callable(obj) or isinstance(obj, type):
+            assert obj.__doc__, f"ddr_escape.{sub}.{name} has no docstring"
+        assert name in dir(package)
+    with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
+        package.no_such_name  # noqa: B018
+
+
+def test_the_public_lists_load_nothing_heavy():
+    code = ("import sys, ddr_escape, ddr_escape.viz, ddr_escape.verify, ddr_escape.analysis;"
+            "from ddr_escape.solution import solve;"
+            "print(sorted(m for m in ('matplotlib', 'jax', 'scipy.integrate')"
+            " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

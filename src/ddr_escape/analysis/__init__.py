@@ -8,3 +8,20 @@ May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`,
 :mod:`ddr_escape.sim`; tqdm and dask only where deferred (extras ``progress``,
 ``distributed``).
 """
+
+from .._lazy import public
+
+_PUBLIC = {
+    "flee_time": ".baselines",
+    "paper_game": ".section7",
+    "paper_initial_state": ".section7",
+    "paper_play": ".section7",
+    "run_benchmarks": ".benchmarking",
+    "straight_time": ".baselines",
+    "time_saved": ".baselines",
+    "write_csv": ".sweep",
+}
+"""The subpackage's public names and the modules that define them (loaded on first use)."""
+
+__all__ = sorted(_PUBLIC)
+__getattr__, __dir__ = public(__name__, _PUBLIC)

@@ -9,3 +9,28 @@ the Hamiltonian (:mod:`.hamiltonian`, eqs. 9-16).
 
 May use: numpy only. Nothing else of the package.
 """
+
+from .._lazy import public
+
+_PUBLIC = {
+    "GameParameters": ".parameters",
+    "TWO_PI": ".constants",
+    "in_usable_part": ".terminal",
+    "minmax_hamiltonian": ".hamiltonian",
+    "optimal_evader_controls": ".hamiltonian",
+    "optimal_pursuer_controls": ".hamiltonian",
+    "propagate": ".dynamics",
+    "realistic_dynamics": ".dynamics",
+    "realistic_to_reduced": ".frames",
+    "reduced_dynamics": ".dynamics",
+    "reduced_to_realistic": ".frames",
+    "terminal_point": ".terminal",
+    "unit_game": ".parameters",
+    "usable_part": ".terminal",
+    "usable_part_boundary": ".terminal",
+    "wrap_angle": ".frames",
+}
+"""The subpackage's public names and the modules that define them (loaded on first use)."""
+
+__all__ = sorted(_PUBLIC)
+__getattr__, __dir__ = public(__name__, _PUBLIC)

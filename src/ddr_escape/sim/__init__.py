@@ -13,6 +13,28 @@ May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`; numpy; scipy only
 where deferred.
 """
 
-from .many import BatchPlays, simulate_many
+from .._lazy import public
 
-__all__ = ["BatchPlays", "simulate_many"]
+_PUBLIC = {
+    "BatchPlays": ".many_result",
+    "CallableStrategy": ".strategy",
+    "EscapeNodeLogic": ".escape_node",
+    "EvaderController": ".controllers",
+    "METHODS": ".engine",
+    "Pair": ".pair",
+    "PursuerController": ".controllers",
+    "SimulationResult": ".result",
+    "Strategy": ".strategy",
+    "as_strategy": ".strategy",
+    "builtin_names": ".strategy",
+    "escape_many": ".arcs",
+    "play": ".engine",
+    "propagate_many": ".arcs",
+    "simulate": ".simulator",
+    "simulate_many": ".many",
+    "step_many": ".arcs",
+}
+"""The subpackage's public names and the modules that define them (loaded on first use)."""
+
+__all__ = sorted(_PUBLIC)
+__getattr__, __dir__ = public(__name__, _PUBLIC)

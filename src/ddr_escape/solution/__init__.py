@@ -9,3 +9,34 @@ geometry of Section VI (:mod:`.regions`).
 
 May use: :mod:`ddr_escape.model`; numpy; scipy only where deferred.
 """
+
+from .._lazy import public
+
+_PUBLIC = {
+    "Barrier": ".surfaces",
+    "Characteristic": ".characteristics",
+    "OptimalPlay": ".scalar",
+    "Region": ".value",
+    "Solution": ".value",
+    "barrier": ".surfaces",
+    "dispersal_segments": ".surfaces",
+    "end_of_validity": ".construction",
+    "evader_control": ".feedback",
+    "integrate_characteristic": ".characteristics",
+    "play_at": ".scalar",
+    "pursuer_control": ".feedback",
+    "realistic_feedback": ".feedback",
+    "region": ".value",
+    "region_fractions": ".regions",
+    "region_polygons": ".regions",
+    "retro_state": ".construction",
+    "rotation_range": ".rotation",
+    "solve": ".value",
+    "switch_time": ".construction",
+    "transition_surface": ".surfaces",
+    "value_and_gradient": ".value",
+}
+"""The subpackage's public names and the modules that define them (loaded on first use)."""
+
+__all__ = sorted(_PUBLIC)
+__getattr__, __dir__ = public(__name__, _PUBLIC)

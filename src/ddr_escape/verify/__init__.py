@@ -5,3 +5,14 @@ imported only when it runs).
 
 May use: every layer below the pictures (model, solution, sim, analysis).
 """
+
+from .._lazy import public
+
+_PUBLIC = {
+    "hji_time_to_escape": ".hji",
+    "time_to_escape_upper_bound": ".hji",
+}
+"""The subpackage's public names and the modules that define them (loaded on first use)."""
+
+__all__ = sorted(_PUBLIC)
+__getattr__, __dir__ = public(__name__, _PUBLIC)
