@@ -1,0 +1,406 @@
+"""The optimal opponent's continuous-time reply to a control held for one period.
+
+The learner holds its control for a control period T; the environment's built-in
+optimal opponent does not: it plays its optimal *state feedback in continuous time*
+inside the period. With that information structure the saddle point holds for every
+policy of the learner (docs/environments.md, "Why the regret is never negative"):
+escape time >= V(s_0) against the optimal pursuer, <= V(s_0) against the optimal
+evader.
+
+Two twins compute the same reply:
+
+* :func:`reply_one`, one play: the play engine's continuous method
+  (:func:`ddr_escape.sim.engine.play`, ``method="continuous"``) with the learner as an
+  open-loop constant strategy and the opponent "optimal" for one period;
+* :func:`reply_many`, N plays in numpy (the vector environment), each with its own
+  held control:
+
+  - **held wheels, optimal pursuer.** With (u1, u2) fixed, the robot's pose is the
+    closed-form arc and only the reduced state (x, y) of eq. (2) needs integrating:
+    ẋ = ω y + V_d sin v2*(x, y), ẏ = -ω x - v + V_d cos v2*(x, y) (v2* of eq. 13).
+    Dormand-Prince 5(4) steps (:func:`ddr_escape.sim.continuous.rk_step`) with a local
+    error below :data:`RTOL` r_d; the escape and the crossings of the dispersal
+    surface y = 0 are located on the integrator's own steps (regula falsi on the step
+    length). On y = 0 the pursuer's feedback jumps (v2* of the two branches are mirror
+    images: the same sin, opposite cos, and both push into the surface). Where the
+    robot's normal rate -ω x - v is smaller than V_d |cos v2*| the state slides on the
+    surface: the pursuer's Filippov velocity (V_d sin v2*, ω x + v) in the reduced
+    frame, admissible because (ω x + v)² <= V_d² cos² v2*; elsewhere the state crosses.
+  - **held pursuer velocity, optimal evader.** The evader's optimal feedback is
+    piecewise constant (a rotation in place or a full-speed translation), so the play
+    is a chain of exact arcs (:mod:`ddr_escape.sim.arcs`): on each, the feedback is
+    sampled on the arc's grid (a displacement <= r_d/100 and a turn <= 0.05 rad
+    apart) and a change is located by bisection to a few ulps; the escape is that of
+    :func:`ddr_escape.sim.arcs.escape_many`. A play that switches more than
+    :data:`MAX_SWITCHES` times in one period (a sliding mode on the transition
+    surface) finishes its period with :func:`reply_one`.
+
+The tests check the twins against each other and the bound at every period.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model.frames import wrap_angle
+from ..sim.arcs import escape_many, propagate_many
+from ..sim.continuous import rate, realistic_rows, reduced_coordinates, rk_step
+from ..sim.engine import play
+from ..sim.open_loop import ConstantPursuer, PiecewiseConstantEvader
+from ..sim.pair import Pair
+from ..solution import scalar as _scalar
+from ..solution.feedback import solution_controls
+from ..solution.value import solve
+
+if TYPE_CHECKING:
+    from ..model.parameters import GameParameters as Game
+
+__all__ = ["MAX_SWITCHES", "RTOL", "reply_many", "reply_one"]
+
+RTOL = 1e-12
+"""Local error of one Runge-Kutta step of :func:`reply_many`, relative to r_d."""
+MAX_SWITCHES = 32
+"""Switches of the optimal evader in one period before :func:`reply_one` takes over."""
+_MAX_ITER = 100_000  # steps of one call of the held-wheels integrator at most (work limit)
+_LOCATE = 64  # regula falsi / bisection iterations at most
+_EPS = 2.220446049250313e-16
+_TINY = 1e-300  # of r_d: just off the dispersal surface, on the side the state goes
+
+
+# ---------------------------------------------------------------------------- one play
+def reply_one(game: Game, state: tuple[float, ...], held: tuple[float, float], role: str,
+              duration: float, dispersal: str = "upper"
+              ) -> tuple[tuple[float, ...], float, bool]:
+    """One period of the learner's held control against the optimal opponent's feedback.
+
+    Parameters
+    ----------
+    game : Game
+    state : tuple of 5 floats
+        Realistic state (m, m, m, m, rad).
+    held : (float, float)
+        The learner's clipped control: wheel speeds (u1, u2) in m/s for ``role`` =
+        "evader", (speed m/s, world heading rad) for "pursuer".
+    role : {"evader", "pursuer"}
+        The learner's role; the opponent is the other role's optimal feedback.
+    duration : float
+        The period, s.
+
+    Returns
+    -------
+    (state, elapsed s, escaped)
+    """
+    if role == "evader":
+        pair = Pair(game, PiecewiseConstantEvader([], [held]), "optimal", dispersal)
+    else:
+        pair = Pair(game, "optimal", ConstantPursuer(*held), dispersal)
+    res = play(game, np.array([state], dtype=float), pair, max_time=duration,
+               method="continuous")
+    esc = float(res.escape_time[0])
+    if math.isnan(esc):
+        return tuple(float(v) for v in res.final[0]), duration, False
+    return tuple(float(v) for v in res.final[0]), esc, True
+
+
+# ---------------------------------------------------------------------------- many plays
+def reply_many(game: Game, states: np.ndarray, held: np.ndarray, role: str,
+               duration: np.ndarray, dispersal: str = "upper"
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`reply_one` for N plays: states (N, 5), held (N, 2), duration (N,) s.
+
+    Returns (states (N, 5), elapsed (N,) s, escaped (N,) bool).
+    """
+    states = np.asarray(states, dtype=float)
+    duration = np.broadcast_to(np.asarray(duration, dtype=float), (states.shape[0],)).copy()
+    if role == "evader":
+        return _HeldWheels(game, states, held, duration).run()
+    return _held_pursuer(game, states, held, duration, dispersal)
+
+
+_FEW = 8  # at most this many rows: the scalar solve, row by row (no numpy per call)
+
+
+def _solve_controls(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str = "upper"):
+    """Both players' optimal (u1, u2, v1, v2) at reduced states (x, y) (M,)."""
+    if x.size <= _FEW:
+        out = np.array([_scalar.play_at(game, float(a), float(b), dispersal)[2:]
+                        for a, b in zip(x, y, strict=True)]).reshape(-1, 4)
+        return out[:, 0], out[:, 1], out[:, 2], out[:, 3]
+    sol = solve(game, x, y, dispersal=dispersal)
+    return solution_controls(game, sol, x, y)
+
+
+def _pursuer_reduced(game: Game, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The optimal pursuer's velocity in the reduced frame (m/s): V_d (sin v2*, cos v2*)."""
+    _, _, v1, v2 = _solve_controls(game, x, y)
+    return v1 * np.sin(v2), v1 * np.cos(v2)
+
+
+class _HeldWheels:
+    """Held wheels against the optimal pursuer's continuous feedback (module docstring)."""
+
+    def __init__(self, game: Game, states: np.ndarray, wheels: np.ndarray,
+                 duration: np.ndarray) -> None:
+        self.game = game
+        self.n = states.shape[0]
+        self.states0 = states
+        self.z = reduced_coordinates(states)
+        self.wheels = np.asarray(wheels, dtype=float)
+        self.v = 0.5 * (self.wheels[:, 0] + self.wheels[:, 1])
+        self.w = (self.wheels[:, 1] - self.wheels[:, 0]) / (2.0 * game.half_axle)
+        self.duration = duration
+        self.t = np.zeros(self.n)
+        self.slide = np.zeros(self.n, dtype=bool)
+        self.side = np.ones(self.n)
+        self.escaped = np.zeros(self.n, dtype=bool)
+        self.rd = game.detection_radius
+        self.f0 = np.zeros((self.n, 5))
+        self.fresh = np.zeros(self.n, dtype=bool)  # f0 is the rate at z (first same as last)
+
+    def controls(self, rows: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The controls (u1, u2, v_p, ψ_p) of ``rows`` at reduced coordinates z (M, 5)."""
+        x, y, th = z[:, 0], z[:, 1], z[:, 2]
+        sl = self.slide[rows]
+        # each row reads the pursuer's branch of the side it starts the step on (the
+        # stages of a step that reaches y = 0 may overshoot it by a little)
+        side = np.where(sl, 1.0, self.side[rows])
+        px, py = _pursuer_reduced(self.game, x, side * np.maximum(np.abs(y), _TINY * self.rd))
+        # sliding: the Filippov velocity that keeps y = 0
+        py = np.where(sl, self.w[rows] * x + self.v[rows], py)
+        out = np.empty((rows.size, 4))
+        out[:, :2] = self.wheels[rows]
+        out[:, 2] = np.hypot(px, py)
+        out[:, 3] = wrap_angle(th - np.arctan2(px, py))
+        return out
+
+    def step(self, rows: np.ndarray, z: np.ndarray, h: np.ndarray, f0=None):
+        """One Dormand-Prince step of rows from z with lengths h: (z1, error (M,) of r_d, f1)."""
+        if f0 is None:
+            f0 = rate(self.game, z, self.controls(rows, z))
+        z1, err, _, f1 = rk_step(self.game, lambda tt, zz: self.controls(rows, zz),
+                                 np.zeros(rows.size), z, f0, h)
+        z1[:, 1] = np.where(self.slide[rows], 0.0, z1[:, 1])
+        return z1, np.max(np.abs(err[:, :2]), axis=1) / self.rd, f1
+
+    def classify(self, rows: np.ndarray) -> None:
+        """Rows on y = 0: slide, or start just off the surface on the side they go."""
+        z = self.z[rows]
+        x = z[:, 0]
+        _, py = _pursuer_reduced(self.game, x, np.full(rows.size, _TINY * self.rd))
+        robot = -self.w[rows] * x - self.v[rows]
+        up = robot + py  # the normal rate with the upper branch (py <= 0: it pushes down)
+        down = robot - py  # with the lower branch (its mirror image)
+        self.slide[rows] = (up <= 0.0) & (down >= 0.0)
+        z[:, 1] = np.where(up > 0, _TINY * self.rd, np.where(down < 0, -_TINY * self.rd, 0.0))
+        self.z[rows] = z
+        self.fresh[rows] = False
+
+    def slack(self, rows: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """V_d |cos v2*| - |ω x + v| on y = 0 (m/s): >= 0 while the sliding lasts."""
+        x = z[:, 0]
+        _, py = _pursuer_reduced(self.game, x, np.full(rows.size, _TINY * self.rd))
+        return np.abs(py) - np.abs(self.w[rows] * x + self.v[rows])
+
+    def locate(self, rows, z0, f0, h, fn, floor: float) -> np.ndarray:
+        """The step length in (0, h] where fn (< 0 at 0, >= 0 at h) reaches 0 (Illinois)."""
+        lo, hi = np.zeros(rows.size), h.copy()
+        f_lo = fn(rows, z0)
+        f_hi = fn(rows, self.step(rows, z0, hi, f0)[0])
+        live = np.ones(rows.size, dtype=bool)
+        for _ in range(_LOCATE):
+            live &= (hi - lo > 4e-16 * hi) & (np.abs(f_hi) > floor)
+            if not live.any():
+                break
+            k = np.nonzero(live)[0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tau = lo[k] - f_lo[k] * (hi[k] - lo[k]) / (f_hi[k] - f_lo[k])
+            mid = 0.5 * (lo[k] + hi[k])
+            tau = np.where(np.isfinite(tau) & (tau > lo[k]) & (tau < hi[k]), tau, mid)
+            f = fn(rows[k], self.step(rows[k], z0[k], tau, f0[k])[0])
+            neg = f < 0
+            kn, kp = k[neg], k[~neg]
+            lo[kn], f_lo[kn] = tau[neg], f[neg]
+            f_hi[kn] *= 0.5  # Illinois: halve the end that stayed
+            hi[kp], f_hi[kp] = tau[~neg], f[~neg]
+            f_lo[kp] *= 0.5
+        return hi
+
+    def gap(self, rows, z) -> np.ndarray:
+        return z[:, 0] ** 2 + z[:, 1] ** 2 - self.rd**2
+
+    def run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        game = self.game
+        unit = game.half_axle / game.evader_speed
+        h = np.minimum(self.duration, 0.05 * unit)
+        live = np.nonzero(self.duration > 0)[0]
+        floors = (4 * _EPS * self.rd, 4 * _EPS * self.rd**2, 4 * _EPS * game.evader_speed)
+        for _ in range(_MAX_ITER):
+            live = live[(self.t[live] < self.duration[live]) & ~self.escaped[live]]
+            if live.size == 0:
+                break
+            on = live[(self.z[live, 1] == 0.0) & ~self.slide[live]]
+            if on.size:
+                self.classify(on)
+            rows = live
+            z0 = self.z[rows]
+            self.side[rows] = np.where(z0[:, 1] < 0, -1.0, 1.0)
+            stale = ~self.fresh[rows]
+            if stale.any():
+                r = rows[stale]
+                self.f0[r] = rate(game, z0[stale], self.controls(r, z0[stale]))
+            f0 = self.f0[rows]
+            h_try = np.minimum(h[rows], self.duration[rows] - self.t[rows])
+            z1, enorm, f1 = self.step(rows, z0, h_try, f0)
+            enorm = enorm / RTOL
+            sl = self.slide[rows]
+            y0, y1 = z0[:, 1], z1[:, 1]
+            # a crossing of the dispersal surface, or the end of a sliding mode: located
+            # whatever the error (the one-sided field is smooth up to the surface)
+            cross = ~sl & (y0 != 0.0) & ((y1 == 0.0) | ((y0 > 0) != (y1 > 0)))
+            stop = np.zeros(rows.size, dtype=bool)
+            if sl.any():
+                stop[sl] = self.slack(rows[sl], z1[sl]) < 0.0
+            ev = cross | stop
+            length = h_try.copy()
+            if ev.any():
+                ei = rows[ev]
+                sign = np.where(y0[ev] > 0, 1.0, -1.0)
+                slid = sl[ev]
+
+                def fn(r, zz, sign=sign, slid=slid, ei=ei):
+                    pick = np.searchsorted(ei, r)
+                    return np.where(slid[pick], -self.slack(r, zz), -sign[pick] * zz[:, 1])
+
+                floor = np.where(slid, floors[2], floors[0])
+                tau = self.locate(ei, z0[ev], f0[ev], h_try[ev], fn, float(np.min(floor)))
+                z_ev, e_ev, f_ev = self.step(ei, z0[ev], tau, f0[ev])
+                length[ev] = tau
+                z1[ev], f1[ev] = z_ev, f_ev
+                enorm[ev] = e_ev / RTOL
+            ok = enorm <= 1.0
+            fac = np.clip(0.9 * np.maximum(enorm, 1e-10) ** -0.2, 0.2, 5.0)
+            h[rows] = np.maximum(np.where(ok & ev, h_try, length) * fac, 1e-14 * unit)
+            if not ok.any():
+                continue
+            acc, z0, z1, f0, f1 = rows[ok], z0[ok], z1[ok], f0[ok], f1[ok]
+            length, ev, cross, stop = length[ok], ev[ok], cross[ok], stop[ok]
+            z1[cross, 1] = 0.0  # on the surface: classified at the next step
+            # the escape inside the (possibly shortened) step
+            out = self.gap(acc, z1) > 0.0
+            if out.any():
+                oi = acc[out]
+                tau = self.locate(oi, z0[out], f0[out], length[out], self.gap, floors[1])
+                length[out] = tau
+                z1[out] = self.step(oi, z0[out], tau, f0[out])[0]
+                self.escaped[oi] = True
+            if stop.any():
+                self.slide[acc[stop]] = False
+                z1[stop, 1] = 0.0  # leaves the surface: classified at the next step
+            self.z[acc] = z1
+            self.f0[acc] = f1
+            self.fresh[acc] = ~(ev | out)
+            t = self.t[acc] + length
+            end = ~self.escaped[acc] & (t >= self.duration[acc] * (1 - 4e-16))
+            self.t[acc] = np.where(end, self.duration[acc], t)
+        else:
+            raise ValueError(f"the optimal pursuer's reply needs more than {_MAX_ITER} steps")
+        elapsed = np.where(self.escaped, self.t, self.duration)
+        # the robot's pose in closed form (the arc of the held wheels), the pursuer at the
+        # integrated reduced (x, y) from it
+        robot = propagate_many(self.game, self.states0, np.column_stack(
+            [self.wheels, np.zeros((self.n, 2))]), elapsed)
+        z = self.z.copy()
+        z[:, 2], z[:, 3], z[:, 4] = robot[:, 4], robot[:, 2], robot[:, 3]
+        return realistic_rows(z), elapsed, self.escaped.copy()
+
+
+def _held_pursuer(game: Game, states: np.ndarray, held: np.ndarray, duration: np.ndarray,
+                  dispersal: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Held pursuer velocity against the optimal evader: exact arcs between switches."""
+    n = states.shape[0]
+    s = states.copy()
+    t = np.zeros(n)
+    escaped = np.zeros(n, dtype=bool)
+    switches = np.zeros(n, dtype=np.int64)
+    vp, psi = held[:, 0], held[:, 1]
+    vr, rd = game.evader_speed, game.detection_radius
+    tol = 1e-12 * vr
+    live = np.nonzero(duration > 0)[0]
+    while live.size:
+        live = live[(t[live] < duration[live]) & ~escaped[live]]
+        slow = live[switches[live] > MAX_SWITCHES]
+        for i in slow:  # a sliding mode: the engine finishes the period
+            st, el, hit = reply_one(game, tuple(s[i]), (float(vp[i]), float(psi[i])),
+                                    "pursuer", float(duration[i] - t[i]), dispersal)
+            s[i], t[i], escaped[i] = st, t[i] + el, hit
+            if not hit:
+                t[i] = duration[i]
+        live = live[switches[live] <= MAX_SWITCHES]
+        if live.size == 0:
+            break
+        x, y = _xy(s[live])
+        u1, u2, _, _ = _solve_controls(game, x, y, dispersal)
+        c = np.column_stack([u1, u2, vp[live], psi[live]])
+        rest = duration[live] - t[live]
+        # the grid on which the feedback is sampled along the arc
+        speed = 0.5 * np.abs(u1 + u2) + vp[live]
+        w = np.abs(u2 - u1) / (2.0 * game.half_axle)
+        rate = np.maximum(speed / (0.01 * rd), w / 0.05)
+        k = np.maximum(1, np.ceil(rest * rate)).astype(np.int64)
+        kmax = int(k.max())
+        end = rest.copy()  # the first switch on the arc (or the end of the period)
+        found = np.zeros(live.size, dtype=bool)
+        prev = np.zeros(live.size)
+        for j in range(1, kmax + 1):
+            todo = ~found & (j <= k)
+            if not todo.any():
+                break
+            tj = np.where(j == k, rest, rest * j / k)[todo]
+            sj = propagate_many(game, s[live[todo]], c[todo], tj)
+            changed = _changed(game, sj, c[todo, :2], dispersal, tol)
+            idx = np.nonzero(todo)[0]
+            hit_rows = idx[changed]
+            if hit_rows.size:
+                a, b = prev[hit_rows], tj[changed]
+                end[hit_rows] = _bisect(game, s[live[hit_rows]], c[hit_rows], a, b, dispersal,
+                                        tol)
+                found[hit_rows] = True
+            prev[idx[~changed]] = tj[~changed]
+        esc = escape_many(game, s[live], c, end)
+        got = ~np.isnan(esc)
+        length = np.where(got, esc, end)
+        s[live] = propagate_many(game, s[live], c, length)
+        t[live] = np.where(got | found, t[live] + length, duration[live])
+        escaped[live[got]] = True
+        switches[live[found & ~got]] += 1
+    return s, np.where(escaped, t, duration), escaped
+
+
+def _xy(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    z = reduced_coordinates(states)
+    return z[:, 0], z[:, 1]
+
+
+def _changed(game: Game, states: np.ndarray, wheels: np.ndarray, dispersal: str,
+             tol: float) -> np.ndarray:
+    """Whether the optimal evader's wheels at ``states`` differ from ``wheels``."""
+    x, y = _xy(states)
+    u1, u2, _, _ = _solve_controls(game, x, y, dispersal)
+    return (np.abs(u1 - wheels[:, 0]) > tol) | (np.abs(u2 - wheels[:, 1]) > tol)
+
+
+def _bisect(game: Game, states, controls, a, b, dispersal, tol) -> np.ndarray:
+    """The switch time in (a, b] along held arcs (unchanged at a, changed at b), to ulps."""
+    for _ in range(_LOCATE):
+        live = b - a > 4e-16 * b
+        if not live.any():
+            break
+        mid = 0.5 * (a + b)
+        ch = _changed(game, propagate_many(game, states, controls, mid), controls[:, :2],
+                      dispersal, tol)
+        a = np.where(live & ~ch, mid, a)
+        b = np.where(live & ch, mid, b)
+    return b
