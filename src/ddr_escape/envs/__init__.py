@@ -8,22 +8,25 @@ optimal action at every step.
 * :class:`EscapeEnv` (:mod:`.escape`), a ``gymnasium.Env``, registered as
   ``"ddr_escape/Escape-v0"`` when this package is imported;
 * :func:`parallel_env` (:mod:`.parallel`), a PettingZoo ``ParallelEnv`` with
-  agents "evader" and "pursuer";
+  agents "evader" and "pursuer", and :func:`env`, its AEC form;
 * :class:`EscapeVectorEnv` (:mod:`.vector`), a ``gymnasium.vector.VectorEnv``
-  stepping N plays at once in numpy (:mod:`ddr_escape.sim.arcs`).
+  stepping N plays at once in numpy (:mod:`ddr_escape.sim.arcs`), which
+  ``gymnasium.make_vec("ddr_escape/Escape-v0", num_envs=N)`` returns.
 
 The engine (:mod:`.core`), observation forms and starts (:mod:`.spaces`) and
 frames (:mod:`.render`) are shared.
 
-**Why the regret is exact.** Inside a step the controls are constant, so the
-motion is the closed-form arc of :func:`ddr_escape.model.dynamics.propagate`, not
-an integration; the escape is located inside the step to a few ulps
-(:mod:`ddr_escape.sim.arcs`), and the escaping step is rewarded only for the time
-before the escape. The return is then minus the true escape time of the
-sampled-data play to rounding, and V(s_0) is exact to rounding
-(:mod:`ddr_escape.solution.value`). What remains in the regret is the policy's
-own loss (and, for a policy that plays the optimal action, the loss of holding
-it for the control period, which vanishes with the period).
+**Why the regret is exact and never negative.** The agent holds its action for the
+control period; the built-in optimal opponent plays its optimal feedback in
+continuous time inside the period (:mod:`.reply`), so the saddle point holds for
+every policy: escape time >= V(s_0) for any evader agent against the optimal
+pursuer, <= V(s_0) for the optimal evader against any pursuer agent
+(docs/environments.md has the proof). The escape is located inside the step and
+the escaping step is rewarded only for the time before it; V(s_0) is exact to
+rounding (:mod:`ddr_escape.solution.value`). What remains in the regret is the
+policy's own loss (for a policy that plays the optimal action, the loss of holding
+it, which vanishes with the period). The opponent "held-optimal" (sampled and
+held, as in 0.2) gives no such bound.
 
 Needs the extra ``rl`` (gymnasium, pettingzoo); ``import ddr_escape`` does not
 import this package. May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`,
@@ -36,13 +39,15 @@ from __future__ import annotations
 import gymnasium
 
 from .escape import EscapeEnv
-from .parallel import EscapeParallelEnv, parallel_env
+from .parallel import EscapeParallelEnv, env, parallel_env
 from .vector import EscapeVectorEnv
 
-__all__ = ["ENV_ID", "EscapeEnv", "EscapeParallelEnv", "EscapeVectorEnv", "parallel_env"]
+__all__ = ["ENV_ID", "EscapeEnv", "EscapeParallelEnv", "EscapeVectorEnv", "env",
+           "parallel_env"]
 
 ENV_ID = "ddr_escape/Escape-v0"
 """The Gymnasium id of :class:`EscapeEnv`."""
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="ddr_escape.envs.escape:EscapeEnv")
+    gymnasium.register(id=ENV_ID, entry_point="ddr_escape.envs.escape:EscapeEnv",
+                       vector_entry_point="ddr_escape.envs.vector:EscapeVectorEnv")

@@ -5,8 +5,9 @@ rad, eq. 1) as Python floats, steps it with the scalar exact step of
 :mod:`ddr_escape.sim.arcs` (controls held for the period, closed-form arcs, the
 escape located inside the step) and keeps the optimal play at the current state
 (:func:`optimal_at`: value, region, both players' optimal controls), which the
-optimal opponent and the ``info`` dict both read, so that each step solves the
-game once. Everything here is plain ``math``: the hot path of
+``info`` dict reads. Against the optimal opponent a step is the opponent's
+continuous-time reply to the learner's held control (:meth:`Play.reply`,
+:mod:`.reply`), so that the regret is never negative. Everything here is plain ``math``: the hot path of
 :class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
 
 **Actions** (both in [-1, 1]²):
@@ -31,11 +32,13 @@ from ..model.policy import EPS
 from ..sim.arcs import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
+from .reply import reply_one
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
 __all__ = [
+    "HELD_OPTIMAL",
     "REGIONS",
     "Play",
     "evader_action",
@@ -47,6 +50,9 @@ __all__ = [
 ]
 
 TWO_PI = 2.0 * math.pi
+HELD_OPTIMAL = "held-optimal"
+"""The opponent that samples its optimal feedback at each step and holds it for the period
+(the 0.2 opponent): the learner can gain from the hold, so its regret is not bounded."""
 REGIONS: tuple[str, ...] = ("escaped", "primary", "rotation", "transition", "dispersal")
 """Region names of ``info["region"]``, indexed as :class:`ddr_escape.solution.value.Region`."""
 
@@ -83,16 +89,31 @@ def optimal_at(
     return scalar.play_at(game, x, y, dispersal)
 
 
+def check_actions(actions: object, shape: tuple[int, ...], what: str) -> np.ndarray:
+    """``actions`` as a float array of exactly ``shape``: real and finite, or a ValueError.
+
+    No reshape (a (2, 1) action for shape (2,) is refused), no complex, no bool, no
+    string; integers are accepted as reals.
+    """
+    rule = f"{what} must be a real, finite array of shape {shape}"
+    if type(actions) is np.ndarray and actions.dtype.kind == "f":
+        arr = actions  # the common case, without a copy
+    else:
+        try:
+            arr = np.asarray(actions)
+        except (TypeError, ValueError) as exc:  # ragged sequences
+            raise ValueError(f"{rule}, got {actions!r}") from exc
+        if arr.dtype.kind not in "iuf":
+            raise ValueError(f"{rule}, got dtype {arr.dtype} ({actions!r})")
+    if arr.shape != shape:
+        raise ValueError(f"{rule}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{rule}, got non-finite values {actions!r}")
+    return arr.astype(float, copy=False)
+
+
 def _finite_pair(action: object, what: str) -> tuple[float, float]:
-    try:
-        if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f":
-            a, b = action.tolist()  # the common case, without a copy
-        else:
-            a, b = (float(v) for v in np.asarray(action, dtype=float).reshape(2))
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be two real numbers, got {action!r}") from exc
-    if not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{what} must be finite, got {action!r}")
+    a, b = check_actions(action, (2,), what).tolist()
     return a, b
 
 
@@ -116,11 +137,15 @@ def pursuer_action(game: Game, action: object, theta_e: float) -> tuple[float, f
 def resolve_opponent(game: Game, role: str, spec: object, dispersal: str) -> Callable | None:
     """None for the optimal opponent (read from the cached solve), else a strategy callable.
 
-    ``role`` is the opponent's role ("evader" or "pursuer"); ``spec`` a name of
-    :mod:`ddr_escape.sim.strategies` or a callable ``(t, state) -> pair``.
+    ``role`` is the opponent's role ("evader" or "pursuer"); ``spec`` "optimal" (the
+    continuous-time reply of :mod:`.reply`), :data:`HELD_OPTIMAL` (the optimal feedback
+    sampled and held), a name of :mod:`ddr_escape.sim.strategies` or a callable
+    ``(t, state) -> pair``.
     """
     if spec == "optimal":
         return None
+    if spec == HELD_OPTIMAL:
+        return resolve_strategy(game, "optimal", role, dispersal, what="opponent")
     return resolve_strategy(game, spec, role, dispersal, what="opponent")
 
 
@@ -192,6 +217,17 @@ class Play:
         """Hold the controls for one period: returns (elapsed s, terminated, truncated)."""
         duration = min(self.period, self.max_time - self.time)
         self.state, elapsed, hit = step_one(self.game, self.state, (u1, u2, vp, psi), duration)
+        return self._moved(elapsed, hit)
+
+    def reply(self, role: str, held: tuple[float, float]) -> tuple[float, bool, bool]:
+        """One period of ``role``'s held control against the optimal opponent's continuous
+        feedback (:func:`.reply.reply_one`): returns (elapsed s, terminated, truncated)."""
+        duration = min(self.period, self.max_time - self.time)
+        self.state, elapsed, hit = reply_one(self.game, self.state, held, role, duration,
+                                             self.dispersal)
+        return self._moved(elapsed, hit)
+
+    def _moved(self, elapsed: float, hit: bool) -> tuple[float, bool, bool]:
         self.time += elapsed
         self.escaped = hit
         self._solve()

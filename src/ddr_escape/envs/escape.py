@@ -70,10 +70,15 @@ class EscapeEnv(Rendering, gym.Env):
         V_r (a_1, a_2); the pursuer's a velocity V_d (a_x, a_y) in the robot's
         body frame, norm clipped to V_d (see :mod:`ddr_escape.envs.core`).
     opponent : str or callable
-        The other side: "optimal" (default); for an evader agent "chase" or
-        "stationary", for a pursuer agent "flee" or "straight"; or a strategy
-        callable ``(t, state) -> pair`` of :mod:`ddr_escape.sim.strategies`
-        (outputs clipped to the admissible sets).
+        The other side: "optimal" (default): the optimal feedback played in
+        continuous time inside each period against the agent's held action
+        (:mod:`ddr_escape.envs.reply`), so that the regret is >= 0 for an evader agent
+        and <= 0 for a pursuer agent, for every policy (docs/environments.md);
+        "held-optimal": the optimal feedback sampled at each step and held for the
+        period, whose regret is *not* bounded (an agent gains from the hold); for an
+        evader agent "chase" or "stationary", for a pursuer agent "flee" or "straight";
+        or a strategy callable ``(t, state) -> pair`` of :mod:`ddr_escape.sim.strategies`
+        (outputs clipped to the admissible sets, held for the period).
     observation : {"reduced", "normalized", "world"}
         The observation form (:mod:`ddr_escape.envs.spaces`, with units).
     control_period : float
@@ -92,9 +97,8 @@ class EscapeEnv(Rendering, gym.Env):
     the start, s), ``value`` (V now, s), ``region`` (name of the region now),
     ``optimal_action`` (the agent's optimal action now, action units), ``time``
     (s) and, when the episode ends, ``escape_time`` (s, NaN if truncated) and
-    ``regret`` = escape time - optimal time (s, NaN if truncated): >= 0 up to
-    sampling against the optimal pursuer, <= 0 up to sampling against the
-    optimal evader.
+    ``regret`` = escape time - optimal time (s, NaN if truncated): >= 0 against
+    the optimal pursuer, <= 0 against the optimal evader, whatever the policy.
 
     ``reset(options=...)``: ``{"state": s}`` starts at ``s`` (reduced (x, y) or
     realistic 5 numbers, V(s) > 0); ``{"region": "primary" | "rotation"}`` draws
@@ -157,11 +161,17 @@ class EscapeEnv(Rendering, gym.Env):
         play, game = self.play, self.game
         if self.role == "evader":
             u1, u2 = evader_action(game, action)
-            vp, psi = self._pursuer_now()
+            if self._opponent is None:
+                out = play.reply("evader", (u1, u2))
+            else:
+                out = play.advance(u1, u2, *self._pursuer_now())
         else:
             vp, psi = pursuer_action(game, action, play.state[4])
-            u1, u2 = self._evader_now()
-        elapsed, terminated, truncated = play.advance(u1, u2, vp, psi)
+            if self._opponent is None:
+                out = play.reply("pursuer", (vp, psi))
+            else:
+                out = play.advance(*self._evader_now(), vp, psi)
+        elapsed, terminated, truncated = out
         self._done = terminated or truncated
         if self.render_mode is not None:
             self._trail.append(play.reduced)
@@ -178,14 +188,10 @@ class EscapeEnv(Rendering, gym.Env):
 
     # ------------------------------------------------------------------ helpers
     def _pursuer_now(self) -> tuple[float, float]:
-        if self._opponent is None:
-            return self.play.optimal_controls[2:]
         vp, psi = _pair(self._opponent(self.play.time, np.array(self.play.state)), "pursuer")
         return min(max(vp, 0.0), self.game.pursuer_speed), psi % (2 * math.pi)
 
     def _evader_now(self) -> tuple[float, float]:
-        if self._opponent is None:
-            return self.play.optimal_controls[:2]
         u1, u2 = _pair(self._opponent(self.play.time, np.array(self.play.state)), "evader")
         vr = self.game.evader_speed
         return min(max(u1, -vr), vr), min(max(u2, -vr), vr)

@@ -1,10 +1,14 @@
 """The two-player environment: :func:`parallel_env`, a PettingZoo ``ParallelEnv``.
 
-Agents "evader" and "pursuer" act at the same sampling instants; the stepping,
+Agents "evader" and "pursuer" act at the same sampling instants (:func:`env` gives the
+AEC form, PettingZoo's ``parallel_to_aec`` of it); the stepping,
 observations and ``info`` are those of :class:`~ddr_escape.envs.EscapeEnv` (each
 agent's ``optimal_action`` in its own action units). The rewards are zero-sum:
 minus the elapsed time (s) for the evader, plus for the pursuer, only the time up
-to the escape on the escaping step.
+to the escape on the escaping step. Both players are learners here and both hold their
+actions for the period, so neither bound of the regret holds (each can gain from the
+other's hold); for the bound, play one side against the optimal opponent of
+:class:`~ddr_escape.envs.EscapeEnv`.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from .spaces import (
     start_from_option,
 )
 
-__all__ = ["EscapeParallelEnv", "parallel_env"]
+__all__ = ["EscapeParallelEnv", "env", "parallel_env"]
 
 AGENTS = ("evader", "pursuer")
 
@@ -91,9 +95,16 @@ class EscapeParallelEnv(Rendering, ParallelEnv):
     def step(self, actions: dict[str, Any]):
         if not self.agents:
             raise RuntimeError("the episode is over: call reset() before step()")
+        if not isinstance(actions, dict):
+            raise ValueError(f"actions must be a dict {{agent: action}} for the agents "
+                             f"{list(AGENTS)}, got {type(actions).__name__}")
         missing = [a for a in AGENTS if a not in actions]
         if missing:
             raise ValueError(f"actions must hold an action for each agent, missing {missing}")
+        unknown = [a for a in actions if a not in AGENTS]
+        if unknown:
+            raise ValueError(f"actions has unknown agents {unknown}; the agents are "
+                             f"{list(AGENTS)}")
         play = self.play
         u1, u2 = evader_action(self.game, actions["evader"])
         vp, psi = pursuer_action(self.game, actions["pursuer"], play.state[4])
@@ -143,3 +154,12 @@ class EscapeParallelEnv(Rendering, ParallelEnv):
 def parallel_env(**kwargs: Any) -> EscapeParallelEnv:
     """A new :class:`EscapeParallelEnv`; keyword arguments as its constructor."""
     return EscapeParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any):
+    """The same game as a PettingZoo AEC environment (agents act in turn: the evader, then
+    the pursuer; the play advances once both have acted), by PettingZoo's own
+    ``parallel_to_aec``; keyword arguments as :class:`EscapeParallelEnv`."""
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    return parallel_to_aec(parallel_env(**kwargs))

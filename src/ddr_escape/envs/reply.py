@@ -66,7 +66,7 @@ MAX_SWITCHES = 32
 """Switches of the optimal evader in one period before :func:`reply_one` takes over."""
 _MAX_ITER = 100_000  # steps of one call of the held-wheels integrator at most (work limit)
 _LOCATE = 64  # regula falsi / bisection iterations at most
-_EPS = 2.220446049250313e-16
+_FLOOR = 1e-14  # a located event: |y| <= this r_d, |x² + y² - r_d²| <= this r_d²
 _TINY = 1e-300  # of r_d: just off the dispersal surface, on the side the state goes
 
 
@@ -205,38 +205,53 @@ class _HeldWheels:
         return np.abs(py) - np.abs(self.w[rows] * x + self.v[rows])
 
     def locate(self, rows, z0, f0, h, fn, floor: float) -> np.ndarray:
-        """The step length in (0, h] where fn (< 0 at 0, >= 0 at h) reaches 0 (Illinois)."""
+        """The step length in (0, h] at which fn (< 0 at 0, >= 0 at h) reaches 0.
+
+        ``fn(rows, z, f) -> (value, d value/dt)`` (the derivative NaN if unknown). Newton's
+        method on the integrator's own steps, kept inside the bracket (regula falsi, then
+        bisection, when it leaves it), until |value| <= ``floor``.
+        """
         lo, hi = np.zeros(rows.size), h.copy()
-        f_lo = fn(rows, z0)
-        f_hi = fn(rows, self.step(rows, z0, hi, f0)[0])
-        live = np.ones(rows.size, dtype=bool)
+        f_lo = fn(rows, z0, f0)[0]
+        z1, _, f1 = self.step(rows, z0, hi, f0)
+        f_hi, d_hi = fn(rows, z1, f1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tau = np.where(np.isfinite(d_hi) & (d_hi > 0), hi - f_hi / d_hi, np.nan)
+        live = np.abs(f_hi) > floor
+        out = hi.copy()
         for _ in range(_LOCATE):
-            live &= (hi - lo > 4e-16 * hi) & (np.abs(f_hi) > floor)
+            live &= hi - lo > 4e-16 * hi
             if not live.any():
                 break
             k = np.nonzero(live)[0]
             with np.errstate(divide="ignore", invalid="ignore"):
-                tau = lo[k] - f_lo[k] * (hi[k] - lo[k]) / (f_hi[k] - f_lo[k])
-            mid = 0.5 * (lo[k] + hi[k])
-            tau = np.where(np.isfinite(tau) & (tau > lo[k]) & (tau < hi[k]), tau, mid)
-            f = fn(rows[k], self.step(rows[k], z0[k], tau, f0[k])[0])
-            neg = f < 0
-            kn, kp = k[neg], k[~neg]
-            lo[kn], f_lo[kn] = tau[neg], f[neg]
-            f_hi[kn] *= 0.5  # Illinois: halve the end that stayed
-            hi[kp], f_hi[kp] = tau[~neg], f[~neg]
-            f_lo[kp] *= 0.5
-        return hi
+                secant = lo[k] - f_lo[k] * (hi[k] - lo[k]) / (f_hi[k] - f_lo[k])
+            tk = np.where((tau[k] > lo[k]) & (tau[k] < hi[k]), tau[k], secant)
+            tk = np.where((tk > lo[k]) & (tk < hi[k]), tk, 0.5 * (lo[k] + hi[k]))
+            zk, _, fk = self.step(rows[k], z0[k], tk, f0[k])
+            val, der = fn(rows[k], zk, fk)
+            neg = val < 0
+            lo[k] = np.where(neg, tk, lo[k])
+            f_lo[k] = np.where(neg, val, f_lo[k])
+            hi[k] = np.where(neg, hi[k], tk)
+            f_hi[k] = np.where(neg, f_hi[k], val)
+            out[k] = tk
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tau[k] = np.where(np.isfinite(der) & (der != 0), tk - val / der, np.nan)
+            live[k] = np.abs(val) > floor
+        return out
 
-    def gap(self, rows, z) -> np.ndarray:
-        return z[:, 0] ** 2 + z[:, 1] ** 2 - self.rd**2
+    def gap(self, rows, z, f):
+        """x² + y² - r_d² (m²) and its rate."""
+        return (z[:, 0] ** 2 + z[:, 1] ** 2 - self.rd**2,
+                2.0 * (z[:, 0] * f[:, 0] + z[:, 1] * f[:, 1]))
 
     def run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         game = self.game
         unit = game.half_axle / game.evader_speed
         h = np.minimum(self.duration, 0.05 * unit)
         live = np.nonzero(self.duration > 0)[0]
-        floors = (4 * _EPS * self.rd, 4 * _EPS * self.rd**2, 4 * _EPS * game.evader_speed)
+        floors = (_FLOOR * self.rd, _FLOOR * self.rd**2, _FLOOR * game.evader_speed)
         for _ in range(_MAX_ITER):
             live = live[(self.t[live] < self.duration[live]) & ~self.escaped[live]]
             if live.size == 0:
@@ -270,9 +285,13 @@ class _HeldWheels:
                 sign = np.where(y0[ev] > 0, 1.0, -1.0)
                 slid = sl[ev]
 
-                def fn(r, zz, sign=sign, slid=slid, ei=ei):
+                def fn(r, zz, ff, sign=sign, slid=slid, ei=ei):
                     pick = np.searchsorted(ei, r)
-                    return np.where(slid[pick], -self.slack(r, zz), -sign[pick] * zz[:, 1])
+                    sp, sg = slid[pick], sign[pick]
+                    val = -sg * zz[:, 1]
+                    if sp.any():
+                        val[sp] = -self.slack(r[sp], zz[sp])
+                    return val, np.where(sp, np.nan, -sg * ff[:, 1])
 
                 floor = np.where(slid, floors[2], floors[0])
                 tau = self.locate(ei, z0[ev], f0[ev], h_try[ev], fn, float(np.min(floor)))
@@ -289,7 +308,7 @@ class _HeldWheels:
             length, ev, cross, stop = length[ok], ev[ok], cross[ok], stop[ok]
             z1[cross, 1] = 0.0  # on the surface: classified at the next step
             # the escape inside the (possibly shortened) step
-            out = self.gap(acc, z1) > 0.0
+            out = self.gap(acc, z1, f1)[0] > 0.0
             if out.any():
                 oi = acc[out]
                 tau = self.locate(oi, z0[out], f0[out], length[out], self.gap, floors[1])

@@ -11,8 +11,10 @@ seed, so the trajectories are those of N separate environments (tested).
 
 Autoreset is Gymnasium's default "next step" mode: the step after a
 sub-environment ends resets it (reward 0, its action ignored). Opponents are the
-built-in names only ("optimal", and "chase" or "stationary" against an evader
-agent, "straight" against a pursuer agent).
+built-in names only: "optimal" (the continuous-time reply of
+:func:`ddr_escape.envs.reply.reply_many`: the regret is never negative),
+"held-optimal" (sampled and held, the regret not bounded, about ten times faster),
+and the other built-in strategies of the opponent's role (held for the period).
 """
 
 from __future__ import annotations
@@ -27,13 +29,14 @@ from gymnasium.vector.utils import batch_space
 
 from ..model.frames import reduced_rows
 from ..model.parameters import GameParameters
-from ..model.policy import EPS
+from ..model.policy import EPS, MAX_ENVS
 from ..sim.arcs import step_many
 from ..sim.strategies import as_strategy, builtin_names
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
-from .core import REGIONS, world_of_reduced
+from .core import HELD_OPTIMAL, REGIONS, check_actions, world_of_reduced
 from .escape import ROLES, check_settings
+from .reply import reply_many
 from .spaces import (
     OBSERVATIONS,
     START_REGIONS,
@@ -47,8 +50,10 @@ from .spaces import (
 __all__ = ["EscapeVectorEnv"]
 
 TWO_PI = 2.0 * math.pi
-_OPPONENTS = {"evader": builtin_names("pursuer"), "pursuer": builtin_names("evader")}
-"""The opponents of each role: every built-in strategy of the other role."""
+_OPPONENTS = {"evader": (*builtin_names("pursuer"), HELD_OPTIMAL),
+              "pursuer": (*builtin_names("evader"), HELD_OPTIMAL)}
+"""The opponents of each role: every built-in strategy of the other role, and the held
+optimal feedback."""
 _NAMES = np.array(REGIONS)
 _CODE = np.array([0, 1, 2, 3, 4, 0], dtype=np.int8)  # Region codes; INVALID (-1) -> escaped
 
@@ -83,14 +88,17 @@ class EscapeVectorEnv(VectorEnv):
         dispersal: str = "upper",
         region: str = "any",
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if (isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer)
+                or not 1 <= num_envs <= MAX_ENVS):
+            raise ValueError(f"num_envs must be an integer in [1, {MAX_ENVS}] "
+                             f"(ddr_escape.model.policy.MAX_ENVS), got {num_envs!r}")
         game, period, horizon, dispersal = check_settings(game, control_period,
                                                           max_episode_time, dispersal)
         self.role = check_choice("role", role, ROLES)
         self.opponent = check_choice("opponent", opponent, _OPPONENTS[self.role])
         other = "pursuer" if self.role == "evader" else "evader"
-        self._opponent = as_strategy(game, self.opponent, other, dispersal)
+        self._opponent = as_strategy(
+            game, "optimal" if self.opponent == HELD_OPTIMAL else self.opponent, other, dispersal)
         self.observation = check_choice("observation", observation, OBSERVATIONS)
         self.region = check_choice("region", region, START_REGIONS)
         self.game, self.period, self.max_time, self.dispersal = game, period, horizon, dispersal
@@ -131,10 +139,7 @@ class EscapeVectorEnv(VectorEnv):
         return self._observe(), self._info()
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=float).reshape(self.num_envs, 2)
-        if not np.all(np.isfinite(a)):
-            raise ValueError("actions must be finite")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
         g = self.game
         s = self.states
         controls = np.empty((self.num_envs, 4))
@@ -149,7 +154,15 @@ class EscapeVectorEnv(VectorEnv):
             controls[:, :2] = self._evader_now()
         duration = np.minimum(self.period, self.max_time - self.times)
         live = ~self._done
-        new, elapsed, escaped = step_many(g, s, controls, duration)
+        if self.opponent == "optimal":  # the continuous-time reply to the held actions
+            rows = np.nonzero(live)[0]
+            new, elapsed, escaped = s.copy(), np.zeros(self.num_envs), np.zeros(
+                self.num_envs, dtype=bool)
+            held = controls[rows, :2] if self.role == "evader" else controls[rows, 2:]
+            new[rows], elapsed[rows], escaped[rows] = reply_many(
+                g, s[rows], held, self.role, duration[rows], self.dispersal)
+        else:
+            new, elapsed, escaped = step_many(g, s, controls, duration)
         self.states = np.where(live[:, None], new, s)
         elapsed = np.where(live, elapsed, 0.0)
         self.times = self.times + elapsed
@@ -209,12 +222,16 @@ class EscapeVectorEnv(VectorEnv):
 
     def _pursuer_now(self) -> np.ndarray:
         s = self.states
-        if self.opponent == "optimal":  # from the solve every step does anyway
+        if self.opponent == "optimal":  # replaced by the reply (reply_many)
+            return np.zeros((self.num_envs, 2))
+        if self.opponent == HELD_OPTIMAL:  # from the solve every step does anyway
             return np.column_stack([self._opt[2], np.mod(s[:, 4] - self._opt[3], TWO_PI)])
         return self._opponent.many(0.0, s)
 
     def _evader_now(self) -> np.ndarray:
-        if self.opponent == "optimal":
+        if self.opponent == "optimal":  # replaced by the reply (reply_many)
+            return np.zeros((self.num_envs, 2))
+        if self.opponent == HELD_OPTIMAL:
             return np.column_stack(self._opt[:2])
         return self._opponent.many(0.0, self.states)
 

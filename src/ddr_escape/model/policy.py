@@ -29,6 +29,7 @@ __all__ = [
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
+    "MAX_ENVS",
     "MAX_RHO_L",
     "MAX_PLAY_STEPS",
     "MAX_RHO_V",
@@ -98,6 +99,9 @@ take (``simulate(..., max_steps=...)``): every built-in pair of strategies finis
 it from every start of the explorer (tests/web), and a request costs at most a few seconds."""
 MAX_SAMPLES = 1_000_000
 """Most output samples of one simulated play."""
+MAX_ENVS = 1_000_000
+"""Sub-environments of one :class:`ddr_escape.envs.EscapeVectorEnv` at most (about 100 MB
+of state and per-step arrays); checked before anything is allocated."""
 MAX_BREAKPOINTS = 10_000
 """Most breakpoints a strategy may declare for one play."""
 
