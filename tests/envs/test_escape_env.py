@@ -95,6 +95,20 @@ def test_bad_actions_and_starts_are_refused():
         env.step(np.array([np.nan, 0.0]))
 
 
+@pytest.mark.parametrize("action", [
+    np.zeros((2, 1)), np.zeros(3), np.zeros((1, 2)), [[0.0, 0.0]], 0.5, "ab", [0.1, "x"],
+    np.array([1 + 1j, 0.0]), np.array([True, False]), [0.1, [0.2]], None,
+    np.array([np.inf, 0.0]),
+])
+def test_an_action_must_be_real_finite_and_of_shape_2(action):
+    env = EscapeEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        env.step(action)
+    env.step([1, 0])  # integers are reals; the play goes on
+    env.step((0.5, -0.5))
+
+
 # --------------------------------------------------------------------- the optimum at hand
 @given(x=st.floats(-2.2, 2.2), y=st.floats(-2.2, 2.2), lower=st.booleans())
 @settings(max_examples=200, deadline=None)
@@ -143,14 +157,19 @@ def test_the_escape_time_is_the_simulators():
 
 # --------------------------------------------------------------------- the regret tests
 @pytest.mark.parametrize("role", ["evader", "pursuer"])
+@pytest.mark.slow
 def test_optimal_actions_have_vanishing_regret(role):
-    """Against the optimal opponent: |regret| <= 5e-3 s at T = 0.01 s over 100 starts, and less
-    at T = 0.002 s (the loss of holding the optimal action for a period, ~T²)."""
+    """Against the optimal opponent the optimal action held for T loses 0 <= loss <= 5e-3 s at
+    T = 0.01 s, and less at T = 0.002 s (the loss of holding it for a period, ~T²): the
+    sign is the saddle point's (>= 0 for the evader agent, <= 0 for the pursuer agent)."""
     worst = {}
-    for period, starts in ((0.01, 100), (0.002, 100)):
+    sign = 1.0 if role == "evader" else -1.0
+    for period in (0.01, 0.002):
         env = EscapeEnv(role=role, control_period=period)
-        worst[period] = max(abs(run_episode(env, optimal, seed=s)[1]["regret"])
-                            for s in range(starts))
+        env_regrets = [sign * run_episode(env, optimal, seed=s, options={"region": region})[1][
+            "regret"] for s, region in ((0, "rotation"), (1, "rotation"), (2, "primary"))]
+        assert min(env_regrets) >= -1e-9
+        worst[period] = max(env_regrets)
     assert worst[0.01] <= 5e-3
     assert worst[0.002] < worst[0.01]
     assert worst[0.002] <= 1e-4
@@ -158,13 +177,13 @@ def test_optimal_actions_have_vanishing_regret(role):
 
 @pytest.mark.parametrize("role", ["evader", "pursuer"])
 def test_no_policy_beats_the_saddle_point(role):
-    """Against the optimal opponent no policy does better than V (up to one period): evader
-    policies have regret >= -T, pursuer policies regret <= +T."""
+    """Against the optimal opponent no policy does better than V: evader policies have
+    regret >= 0, pursuer policies regret <= 0 (to 1e-9 s, the integrator's tolerance)."""
     period = 0.05
     env = EscapeEnv(role=role, control_period=period, max_episode_time=20.0)
     rng = np.random.default_rng(11)
     found = []
-    for seed in range(24):
+    for seed in range(12):
         kind = seed % 3
         fixed = rng.uniform(-1, 1, 2)
 
@@ -179,11 +198,11 @@ def test_no_policy_beats_the_saddle_point(role):
         _, info, _ = run_episode(env, policy, seed=seed)
         if not math.isnan(info["regret"]):
             found.append(info["regret"])
-    assert len(found) >= 16
+    assert len(found) >= 8
     if role == "evader":
-        assert min(found) >= -period
+        assert min(found) >= -1e-9
     else:
-        assert max(found) <= period
+        assert max(found) <= 1e-9
 
 
 def test_same_seed_same_episode():

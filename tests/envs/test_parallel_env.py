@@ -37,9 +37,10 @@ def test_zero_sum_and_the_optimal_pair_plays_the_value():
         assert abs(info["regret"]) <= 5e-3 and infos["pursuer"]["regret"] == info["regret"]
 
 
-def test_same_play_as_the_single_agent_env_against_the_optimal_pursuer():
+def test_same_play_as_the_single_agent_env_against_the_held_optimal_pursuer():
+    """Both agents hold their actions: the single env's "held-optimal" pursuer."""
     par = parallel_env(observation="world")
-    single = EscapeEnv(observation="world")
+    single = EscapeEnv(observation="world", opponent="held-optimal")
     rng = np.random.default_rng(2)
     obs, infos = par.reset(seed=4)
     obs1, info1 = single.reset(seed=4)
@@ -54,8 +55,22 @@ def test_same_play_as_the_single_agent_env_against_the_optimal_pursuer():
         assert (terms["evader"], truncs["evader"]) == (te1, tr1)
 
 
-def test_needs_both_actions():
+def test_needs_both_actions_and_no_others():
     env = parallel_env()
     env.reset(seed=0)
     with pytest.raises(ValueError, match="pursuer"):
         env.step({"evader": np.zeros(2)})
+    with pytest.raises(ValueError, match="unknown agents.*'Pursuer'"):
+        env.step({"evader": np.zeros(2), "pursuer": np.zeros(2), "Pursuer": np.zeros(2)})
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        env.step({"evader": np.zeros((2, 1)), "pursuer": np.zeros(2)})
+    with pytest.raises(ValueError, match="dict"):
+        env.step([np.zeros(2), np.zeros(2)])
+
+
+def test_the_aec_form_passes_pettingzoos_api_test():
+    from pettingzoo.test import api_test
+
+    from ddr_escape.envs import env as aec_env
+
+    api_test(aec_env(), num_cycles=50)

@@ -12,7 +12,7 @@ from ddr_escape.envs import EscapeEnv, EscapeVectorEnv  # noqa: E402
 N = 6
 
 
-def compare(n_steps=250, policy="optimal", **kwargs):
+def compare(n_steps=250, policy="optimal", tol=1e-12, **kwargs):
     """Step a vector env and N single envs side by side; returns (episode ends, worst diff)."""
     region = kwargs.pop("region", "any")
     vec = EscapeVectorEnv(N, region=region, **kwargs)
@@ -40,27 +40,40 @@ def compare(n_steps=250, policy="optimal", **kwargs):
                 if done[i]:
                     ends += 1
                     assert info["_regret"][i]
-                    assert np.allclose(info["regret"][i], inf["regret"], atol=1e-12,
+                    assert np.allclose(info["regret"][i], inf["regret"], atol=tol,
                                        equal_nan=True)
             assert (bool(terms[i]), bool(truncs[i])) == (te, tr)
             worst = max(worst, float(np.max(np.abs(o - obs[i]))), abs(r - rewards[i]))
             assert info["region"][i] == inf["region"]
-            assert abs(info["value"][i] - inf["value"]) <= 1e-12
-            assert np.allclose(info["optimal_action"][i], inf["optimal_action"], atol=1e-12)
+            assert abs(info["value"][i] - inf["value"]) <= tol
+            assert np.allclose(info["optimal_action"][i], inf["optimal_action"],
+                               atol=max(tol, 1e-12 if tol <= 1e-12 else 1e-6))
     return ends, worst
 
 
 @pytest.mark.parametrize("kwargs", [
-    {},
-    {"role": "pursuer", "observation": "world"},
+    {"opponent": "held-optimal"},
+    {"role": "pursuer", "observation": "world", "opponent": "held-optimal"},
     {"opponent": "chase", "observation": "normalized", "max_episode_time": 3.0},
-    {"region": "rotation", "control_period": 0.02},
+    {"region": "rotation", "control_period": 0.02, "opponent": "held-optimal"},
 ])
 def test_matches_separate_environments(kwargs):
     policy = "random" if kwargs.get("opponent") == "chase" else "optimal"
     ends, worst = compare(policy=policy, **kwargs)
     assert ends >= N  # every sub-environment ended at least once on average
     assert worst <= 1e-12
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"control_period": 0.1},
+    {"role": "pursuer", "observation": "world", "control_period": 0.1},
+])
+def test_matches_separate_environments_against_the_optimal_reply(kwargs):
+    """Against the optimal opponent (the continuous-time reply, reply_many on N rows or on
+    one): the same plays to 1e-9 (the step-size control may decide differently at ulps)."""
+    ends, worst = compare(n_steps=80, tol=1e-9, **kwargs)
+    assert ends >= 2
+    assert worst <= 1e-9
 
 
 def test_spaces_seeds_and_autoreset():
@@ -98,3 +111,29 @@ def test_bad_arguments():
     vec.reset(seed=0)
     with pytest.raises(ValueError, match="finite"):
         vec.step(np.full((2, 2), np.nan))
+    for bad in (np.zeros((2, 2, 1)), np.zeros(4), np.zeros((4, 2)), np.zeros((2, 2)) + 0j,
+                np.zeros((2, 2), dtype=bool), [[0.0, 0.0], [0.0]]):
+        with pytest.raises(ValueError, match=r"shape \(2, 2\)"):
+            vec.step(bad)
+    vec.step(np.zeros((2, 2), dtype=int))
+
+
+@pytest.mark.parametrize("n", [10**12, 2**40, -1, 1.5, True])
+def test_num_envs_is_checked_against_its_limit_before_allocation(n):
+    from ddr_escape.model.policy import MAX_ENVS
+
+    with pytest.raises(ValueError, match=f"num_envs.*{MAX_ENVS}"):
+        EscapeVectorEnv(n)
+
+
+def test_make_vec_returns_the_native_vector_env():
+    import gymnasium as gym
+
+    import ddr_escape.envs
+
+    vec = gym.make_vec(ddr_escape.envs.ENV_ID, num_envs=3, control_period=0.1, role="pursuer")
+    assert isinstance(vec, EscapeVectorEnv)
+    assert vec.num_envs == 3 and vec.period == 0.1 and vec.role == "pursuer"
+    obs, _ = vec.reset(seed=1)
+    assert obs.shape == (3, 2)
+    vec.step(vec.action_space.sample())

@@ -32,7 +32,7 @@ from ..model.policy import EPS
 from ..sim.arcs import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
-from .reply import reply_one
+from .reply import reply_many
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -221,11 +221,13 @@ class Play:
 
     def reply(self, role: str, held: tuple[float, float]) -> tuple[float, bool, bool]:
         """One period of ``role``'s held control against the optimal opponent's continuous
-        feedback (:func:`.reply.reply_one`): returns (elapsed s, terminated, truncated)."""
+        feedback (:func:`.reply.reply_many` on one row, whose local error, 1e-12 r_d, is ten
+        times below the play engine's): returns (elapsed s, terminated, truncated)."""
         duration = min(self.period, self.max_time - self.time)
-        self.state, elapsed, hit = reply_one(self.game, self.state, held, role, duration,
-                                             self.dispersal)
-        return self._moved(elapsed, hit)
+        new, elapsed, hit = reply_many(self.game, np.array([self.state]), np.array([held]),
+                                       role, np.array([duration]), self.dispersal)
+        self.state = tuple(new[0].tolist())
+        return self._moved(float(elapsed[0]), bool(hit[0]))
 
     def _moved(self, elapsed: float, hit: bool) -> tuple[float, bool, bool]:
         self.time += elapsed
