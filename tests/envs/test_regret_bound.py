@@ -49,17 +49,20 @@ GAMES = {
 
 def starts(game, rng, n, v_max):
     """n realistic starts with 0 < V <= v_max (s), headings uniform; and their values."""
-    out, values = [], []
     rd = game.detection_radius
-    while len(out) < n:
-        r = rd * math.sqrt(rng.random())
-        b, th = 2 * math.pi * rng.random(), 2 * math.pi * rng.random()
-        x, y = r * math.sin(b), r * math.cos(b)
-        v = float(solve(game, np.array([x]), np.array([y])).value[0])
-        if 0 < v <= v_max:
-            out.append(world_of_reduced(x, y, th))
-            values.append(v)
-    return np.array(out), np.array(values)
+    xs, ys, vs = [], [], []
+    while sum(len(v) for v in vs) < n:  # candidates in batches, kept where V fits
+        r = rd * np.sqrt(rng.random(4096))
+        b = 2 * np.pi * rng.random(4096)
+        x, y = r * np.sin(b), r * np.cos(b)
+        v = solve(game, x, y).value
+        keep = (v > 0) & (v <= v_max)
+        xs.append(x[keep])
+        ys.append(y[keep])
+        vs.append(v[keep])
+    x, y, v = (np.concatenate(a)[:n] for a in (xs, ys, vs))
+    th = 2 * np.pi * rng.random(n)
+    return np.array([world_of_reduced(x[i], y[i], th[i]) for i in range(n)]), v
 
 
 def play_rows(game, s0, policy, role, period, max_steps):

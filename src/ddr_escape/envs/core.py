@@ -7,8 +7,8 @@ escape located inside the step) and keeps the optimal play at the current state
 (:func:`optimal_at`: value, region, both players' optimal controls), which the
 ``info`` dict reads. Against the optimal opponent a step is the opponent's
 continuous-time reply to the learner's held control (:meth:`Play.reply`,
-:mod:`.reply`), so that the regret is never negative. Everything here is plain ``math``: the hot path of
-:class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
+:mod:`.reply`), so that the regret is never negative. The rest is plain ``math``:
+the hot path of :class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
 
 **Actions** (both in [-1, 1]²):
 
