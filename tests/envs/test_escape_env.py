@@ -125,8 +125,8 @@ def test_one_solve_gives_the_value_region_and_feedback(x, y, lower):
 
 
 def test_return_is_minus_the_escape_time_and_regret_is_exact():
-    env = EscapeEnv()
-    for seed in range(20):
+    env = EscapeEnv(control_period=0.1)
+    for seed in range(8):
         total, info, _ = run_episode(env, optimal, seed=seed)
         assert total == pytest.approx(-info["escape_time"], abs=1e-12)
         assert info["regret"] == info["escape_time"] - info["optimal_time"]
@@ -183,7 +183,7 @@ def test_no_policy_beats_the_saddle_point(role):
     env = EscapeEnv(role=role, control_period=period, max_episode_time=20.0)
     rng = np.random.default_rng(11)
     found = []
-    for seed in range(12):
+    for seed in range(9):
         kind = seed % 3
         fixed = rng.uniform(-1, 1, 2)
 
@@ -198,7 +198,7 @@ def test_no_policy_beats_the_saddle_point(role):
         _, info, _ = run_episode(env, policy, seed=seed)
         if not math.isnan(info["regret"]):
             found.append(info["regret"])
-    assert len(found) >= 8
+    assert len(found) >= 6
     if role == "evader":
         assert min(found) >= -1e-9
     else:

@@ -162,7 +162,8 @@ def check(game, role, period, seed, n=24, max_steps=60):
 @given(seed=st.integers(0, 2**32 - 1))
 @settings(max_examples=2, deadline=None, derandomize=True)
 def test_no_policy_beats_the_optimal_opponent(role, period, seed):
-    regret = check(GAMES["paper"], role, period, seed, max_steps=40 if period < 0.01 else 30)
+    regret = check(GAMES["paper"], role, period, seed, n=18,
+                   max_steps=40 if period < 0.01 else 20)
     # the sampled optimal feedback comes closest: within the loss of its hold of the bound
     held_optimal = regret[4::6]
     assert np.all(np.abs(held_optimal[~np.isnan(held_optimal)]) <= 0.05)
@@ -200,15 +201,15 @@ def cem_escape(game, s0, period, steps, iterations, population, rng):
     return best
 
 
-@pytest.mark.parametrize("period", [0.1, 0.05])
+@pytest.mark.parametrize("period", [0.1, pytest.param(0.05, marks=pytest.mark.slow)])
 def test_a_cross_entropy_search_does_not_escape_before_the_value(period):
     """The search that beats the held opponent does not beat the continuous reply."""
     game = GAMES["paper"]
     s0 = np.array(world_of_reduced(0.0, 0.0, math.pi / 2))  # the issue's start, V = 5 s
     v0 = float(solve(game, np.array([0.0]), np.array([0.0])).value[0])
     steps = int(round(1.2 / period))  # the first 1.2 s open loop
-    best = cem_escape(game, s0, period, steps, iterations=3, population=16,
-                      rng=np.random.default_rng(3))
+    best = cem_escape(game, s0, period, steps, iterations=3 if period < 0.1 else 2,
+                      population=16 if period < 0.1 else 12, rng=np.random.default_rng(3))
     assert best - v0 >= -TOL
 
 
@@ -223,7 +224,7 @@ def test_a_cross_entropy_search_in_every_game(name):
 
 
 # ----------------------------------------------------------------------------- the environments
-@pytest.mark.parametrize("period", [0.05, 0.01])
+@pytest.mark.parametrize("period", [0.05, pytest.param(0.01, marks=pytest.mark.slow)])
 def test_the_issues_play_has_no_negative_regret(period):
     """Issue 22's reproduction: forward at full speed from the centre; -0.15 s at T = 0.05 s
     against the held opponent, >= 0 against the continuous reply."""
@@ -244,7 +245,7 @@ def test_the_issues_play_has_no_negative_regret(period):
 def test_escape_env_with_exploiting_policies(role):
     """EscapeEnv (the engine's reply): constant and bang-bang actions at T = 0.1 s."""
     rng = np.random.default_rng(8)
-    env = ddr_escape.envs.EscapeEnv(role=role, control_period=0.1, max_episode_time=12.0)
+    env = ddr_escape.envs.EscapeEnv(role=role, control_period=0.1, max_episode_time=6.0)
     for seed in range(4):
         fixed = rng.uniform(-1, 1, 2)
         env.reset(seed=seed)

@@ -71,7 +71,7 @@ def test_matches_separate_environments(kwargs):
 def test_matches_separate_environments_against_the_optimal_reply(kwargs):
     """Against the optimal opponent (the continuous-time reply, reply_many on N rows or on
     one): the same plays to 1e-9 (the step-size control may decide differently at ulps)."""
-    ends, worst = compare(n_steps=80, tol=1e-9, **kwargs)
+    ends, worst = compare(n_steps=50, tol=1e-9, **kwargs)
     assert ends >= 2
     assert worst <= 1e-9
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
 
 from ..model.parameters import GameParameters
 from .core import REGIONS, Play, evader_action, pursuer_action
@@ -160,6 +161,4 @@ def env(**kwargs: Any):
     """The same game as a PettingZoo AEC environment (agents act in turn: the evader, then
     the pursuer; the play advances once both have acted), by PettingZoo's own
     ``parallel_to_aec``; keyword arguments as :class:`EscapeParallelEnv`."""
-    from pettingzoo.utils.conversions import parallel_to_aec
-
     return parallel_to_aec(parallel_env(**kwargs))
