@@ -70,14 +70,19 @@ def test_the_robot_moves_on_its_closed_form_arc():
 
 def test_the_dispersal_surface_is_a_ridge_with_mirror_branches():
     """Fact 3 of the proof: on y = 0 the pursuer's two branches have the same x-component and
-    opposite y-components, pushing into the surface (cos v2 < 0 above, > 0 below), and V is
-    larger on the surface than just off it."""
+    opposite y-components, pushing into the surface (cos v2 < 0 above, > 0 below), V is
+    larger on the surface than just off it, and the optimal evader drives away from it."""
     for game in (GAME, Game.from_ratios(0.95, 2.0), Game.from_ratios(0.6, 10.0)):
         rd = game.detection_radius
         x = np.linspace(-0.99 * rd, 0.99 * rd, 41)
         eps = 1e-7 * rd
-        _, _, _, up = feedback(game, x, np.full(x.size, eps))
-        _, _, _, down = feedback(game, x, np.full(x.size, -eps))
+        u1, u2, _, up = feedback(game, x, np.full(x.size, eps))
+        l1, l2, _, down = feedback(game, x, np.full(x.size, -eps))
+        # the robot's part of the normal rate, -ω x - v: away from the surface on both sides
+        # (theorem 2: the optimal evader does not slide on it)
+        b = game.half_axle
+        assert np.all(-(u2 - u1) / (2 * b) * x - (u1 + u2) / 2 > 0)
+        assert np.all(-(l2 - l1) / (2 * b) * x - (l1 + l2) / 2 < 0)
         assert np.allclose(np.sin(up), np.sin(down), atol=1e-5)
         assert np.all(np.cos(up) < 0) and np.all(np.cos(down) > 0)
         assert np.allclose(np.cos(up), -np.cos(down), atol=1e-5)
