@@ -42,7 +42,7 @@ _FLOOR = 1e-14  # a located event: |y| <= this r_d, |x² + y² - r_d²| <= this 
 _TINY = 1e-300  # of r_d: just off the dispersal surface, on the side the state goes
 
 
-_FEW = 8  # at most this many rows: the scalar solve, row by row (no numpy per call)
+_FEW = 64  # at most this many rows: the scalar solve, row by row (numpy's fixed cost is more)
 
 
 def solve_controls(game: Game, x: np.ndarray, y: np.ndarray, dispersal: str = "upper"):
