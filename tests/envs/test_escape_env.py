@@ -161,7 +161,9 @@ def test_the_escape_time_is_the_simulators():
 def test_optimal_actions_have_vanishing_regret(role):
     """Against the optimal opponent the optimal action held for T loses 0 <= loss <= 5e-3 s at
     T = 0.01 s, and less at T = 0.002 s (the loss of holding it for a period, ~T²): the
-    sign is the saddle point's (>= 0 for the evader agent, <= 0 for the pursuer agent)."""
+    sign is the saddle point's (>= 0 for the evader agent, <= 0 for the pursuer agent). The
+    pursuer's optimal play is a straight line in the world (eq. 13), which a hold keeps: its
+    loss is 0."""
     worst = {}
     sign = 1.0 if role == "evader" else -1.0
     for period in (0.01, 0.002):
@@ -170,6 +172,9 @@ def test_optimal_actions_have_vanishing_regret(role):
             "regret"] for s, region in ((0, "rotation"), (1, "rotation"), (2, "primary"))]
         assert min(env_regrets) >= -1e-9
         worst[period] = max(env_regrets)
+    if role == "pursuer":  # the optimal pursuer runs a straight line: holding it costs nothing
+        assert max(worst.values()) <= 1e-9
+        return
     assert worst[0.01] <= 5e-3
     assert worst[0.002] < worst[0.01]
     assert worst[0.002] <= 1e-4
