@@ -13,7 +13,8 @@ Autoreset is Gymnasium's default "next step" mode: the step after a
 sub-environment ends resets it (reward 0, its action ignored). Opponents are the
 built-in names only: "optimal" (the continuous-time reply of
 :func:`ddr_escape.envs.reply.reply_many`: the regret is never negative),
-"held-optimal" (sampled and held, the regret not bounded, about ten times faster),
+"held-optimal" (sampled and held, the regret not bounded, 40 times faster or more:
+docs/benchmarks.md),
 and the other built-in strategies of the opponent's role (held for the period).
 """
 
