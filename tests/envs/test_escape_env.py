@@ -295,3 +295,15 @@ def test_human_mode_draws_without_returning_a_frame():
     assert len(plt.get_fignums()) == before + 1
     env.close()
     assert len(plt.get_fignums()) == before
+
+
+@pytest.mark.parametrize("role", ["evader", "pursuer"])
+def test_passes_stable_baselines3s_checker_without_warnings(role):
+    """Stable-Baselines3's own check_env, warnings as errors (only where SB3 is installed: it
+    pulls torch, so the rl extra does not; Gymnasium's checker above runs everywhere)."""
+    import warnings
+
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_checker.check_env(EscapeEnv(role=role), warn=True)
