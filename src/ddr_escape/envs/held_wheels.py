@@ -106,7 +106,7 @@ class HeldWheels:
         """One Dormand-Prince step of rows from z with lengths h: (z1, error (M,) of r_d, f1)."""
         if f0 is None:
             f0 = rate(self.game, z, self.controls(rows, z))
-        z1, err, _, f1 = rk_step(self.game, lambda tt, zz: self.controls(rows, zz),
+        z1, err, _, f1, _ = rk_step(self.game, lambda tt, zz: self.controls(rows, zz),
                                  np.zeros(rows.size), z, f0, h)
         z1[:, 1] = np.where(self.slide[rows], 0.0, z1[:, 1])
         return z1, np.max(np.abs(err[:, :2]), axis=1) / self.rd, f1

@@ -76,6 +76,9 @@ class Flow(Sliding):
         self.alpha = np.full(n, np.nan)
         self.hold_level = np.ones(n)
         self.hold_end = np.full(n, -np.inf)
+        self.hold_left = np.zeros(n, dtype=np.int64)  # periods left in a window of holds
+        self.hold_period = np.zeros(n)
+        self.hold_state = np.zeros((n, 5))  # the realistic state of a held play
         self.c0 = np.zeros((n, 4))
         self.f0 = np.zeros((n, 5))
 
@@ -144,6 +147,14 @@ class Flow(Sliding):
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
                 break
+            running = rows
+            held = self.hold_left[rows] > 0
+            if held.any():  # plays in a window of holds take one period, all at once
+                self._hold_period(rows[held])
+                rows = rows[~held]
+                if rows.size == 0:
+                    rows = running[np.isnan(out.escape[running])]
+                    continue
             if np.any(work[rows] >= self.max_steps):
                 raise ValueError(
                     f"max_steps: a play needs more than {self.max_steps} steps of the "
@@ -185,7 +196,7 @@ class Flow(Sliding):
             h_new = h_try * fac
             h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
             h[rows[grow]] = h_new[grow]
-            rows = rows[np.isnan(out.escape[rows])]
+            rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
 

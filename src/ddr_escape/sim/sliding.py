@@ -121,38 +121,50 @@ class Sliding:
             self._project(cand[on])
 
     def _hold(self, si: np.ndarray) -> None:
-        """Follow an undeclared sliding mode by a window of short holds (exact arcs)."""
-        game, out = self.game, self.out
-        t, z = out.t, self.z
-        # a sliding mode that lasts: each window's period and length double, up to
-        # HOLD_GROWTH times
-        again = self.out.t[si] - self.hold_end[si] < events.ZENO_GAP * self.unit * 1e3
+        """Start a window of short holds for plays ``si`` (exact arcs, :meth:`_hold_period`).
+
+        Each play's window is its own: :data:`~.events.HOLD_STEPS` periods of
+        :data:`~.events.HOLD_PERIOD` times its level, the level doubling (up to
+        :data:`~.events.HOLD_GROWTH`) for a sliding mode that resumes right after its
+        window. Many plays take their periods in the main loop, together; one play takes
+        its window here, at once.
+        """
+        out = self.out
+        again = out.t[si] - self.hold_end[si] < events.ZENO_GAP * self.unit * 1e3
         self.hold_level[si] = np.where(again, np.minimum(self.hold_level[si] * 2,
                                                          events.HOLD_GROWTH), 1)
-        period = events.HOLD_PERIOD * self.unit * self.hold_level[si]
-        rows = si
-        states = realistic_rows(z[rows])
+        self.hold_period[si] = events.HOLD_PERIOD * self.unit * self.hold_level[si]
+        self.hold_left[si] = (events.HOLD_STEPS * self.hold_level[si]).astype(np.int64)
+        self.hold_state[si] = realistic_rows(self.z[si])
         if out.tracks is not None:
-            for k, r in enumerate(rows):
-                out.tracks[r].holds.append((float(t[r]), float(period[k])))
-        for _ in range(int(events.HOLD_STEPS * np.max(self.hold_level[si]))):
-            keep = t[rows] < self.horizon[rows]
-            rows, states, period = rows[keep], states[keep], period[keep]
-            if rows.size == 0:
-                break
-            controls = controls_of(self.pair, t[rows], states)
-            length = np.minimum(period, self.horizon[rows] - t[rows])
-            new, elapsed, hit = step_many(game, states, controls, length)
-            out.phases(rows, controls, elapsed)
-            out.arcs(rows, t[rows], states, controls, elapsed)
-            t[rows] = t[rows] + elapsed
-            z[rows] = reduced_coordinates(new)
-            out.escape[rows[hit]] = t[rows[hit]]
-            rows, states, period = rows[~hit], new[~hit], period[~hit]
-        self.hold_end[si] = t[si]
-        live = si[np.isnan(out.escape[si])]
-        if live.size:
-            self._refresh(live)
+            for r in si:
+                out.tracks[r].holds.append((float(out.t[r]), float(self.hold_period[r])))
+        if self.z.shape[0] == 1:
+            while self.hold_left[0] > 0:
+                self._hold_period(si)
+
+    def _hold_period(self, rows: np.ndarray) -> None:
+        """One period of hold for plays ``rows``; a window's end refreshes their controls."""
+        game, out = self.game, self.out
+        t, z = out.t, self.z
+        states = self.hold_state[rows]
+        controls = controls_of(self.pair, t[rows], states)
+        length = np.minimum(self.hold_period[rows], self.horizon[rows] - t[rows])
+        new, elapsed, hit = step_many(game, states, controls, length)
+        out.phases(rows, controls, elapsed)
+        out.arcs(rows, t[rows], states, controls, elapsed)
+        t[rows] = t[rows] + elapsed
+        self.hold_state[rows] = new
+        z[rows] = reduced_coordinates(new)
+        out.escape[rows[hit]] = t[rows[hit]]
+        self.hold_left[rows] -= 1
+        end = rows[hit | (self.hold_left[rows] <= 0) | (t[rows] >= self.horizon[rows])]
+        if end.size:
+            self.hold_left[end] = 0
+            self.hold_end[end] = t[end]
+            live = end[np.isnan(out.escape[end])]
+            if live.size:
+                self._refresh(live)
 
     # -- the one-play location of a switch on a declared surface: regula falsi (Illinois)
     def _sigma(self, j: int, z) -> float:
