@@ -40,10 +40,11 @@ $(CHROMIUM):
 
 # The whole suite with the fast extra (numba), then the layers that compute without it: the
 # tests hide numba (tests/conftest.py), as on a machine without the extra.
+# Both run on every core (pytest-xdist, `-n auto`); the tests do not depend on the load.
 test: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/python -m pytest
-	DDR_ESCAPE_TEST_WITHOUT_FAST=1 $(BIN)/python -m pytest -q -m "not slow" \
+	$(BIN)/python -m pytest -n auto
+	DDR_ESCAPE_TEST_WITHOUT_FAST=1 $(BIN)/python -m pytest -n auto -q -m "not slow" \
 		tests/model tests/solution tests/sim tests/cli tests/envs tests/test_package.py
 
 # The quick loop: everything but the tests marked slow. `make test` stays the CI gate.
