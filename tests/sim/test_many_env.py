@@ -1,9 +1,11 @@
 """simulate_many and the RL vector environment share their batched step: the same plays.
 
 An :class:`~ddr_escape.envs.EscapeVectorEnv` whose agent takes the optimal action
-against the optimal opponent plays optimal against optimal under zero-order hold, so
-its episodes must end at the escape times of ``simulate_many`` in the sampled mode
-from the same starts (and of a chasing or stationary opponent likewise).
+against the sampled optimal opponent ("held-optimal") plays optimal against optimal under
+zero-order hold, so its episodes must end at the escape times of ``simulate_many`` in the
+sampled mode from the same starts (and of a chasing or stationary opponent likewise). The
+environment's default optimal opponent replies in continuous time inside each period
+(issue 22): its episodes are tested in tests/envs.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ N = 16
 
 
 @pytest.mark.parametrize("name, opponent, period", [
-    ("paper", "optimal", 0.05), ("small_l", "optimal", 0.02), ("paper", "chase", 0.05),
+    ("paper", "held-optimal", 0.05), ("small_l", "held-optimal", 0.02), ("paper", "chase", 0.05),
     ("stationary", "stationary", 0.1),
 ])
 def test_optimal_episodes_of_the_vector_env_are_simulate_many_plays(name, opponent, period):
@@ -40,6 +42,7 @@ def test_optimal_episodes_of_the_vector_env_are_simulate_many_plays(name, oppone
         if not np.isnan(ended).any():
             break
     assert np.isfinite(ended).all()  # every episode ended in an escape
-    plays = simulate_many(game, starts, "optimal", opponent, env.max_time, period)
+    pursuer = "optimal" if opponent == "held-optimal" else opponent
+    plays = simulate_many(game, starts, "optimal", pursuer, env.max_time, period)
     assert plays.escaped.all()
     np.testing.assert_allclose(ended, plays.escape_time, rtol=1e-9, atol=1e-12)
