@@ -61,6 +61,17 @@ _requested = 0
 _override: str | None = None
 
 
+def _reset_in_child() -> None:
+    """After ``fork``, in the child: new locks, no builder thread (it did not come along)."""
+    global _lock, _thread
+    _lock = threading.Lock()
+    _thread = None
+
+
+if hasattr(os, "register_at_fork"):  # POSIX
+    os.register_at_fork(after_in_child=_reset_in_child)
+
+
 @functools.cache
 def available() -> bool:
     """Whether numba is installed (without importing it)."""

@@ -256,6 +256,22 @@ def _thread_pool() -> ThreadPoolExecutor:
         return _pool
 
 
+def _forget_pool_in_child() -> None:
+    """After ``fork``, in the child: drop the parent's pool, whose threads did not come along.
+
+    A forked child inherits the pool object but none of its threads, so work handed to it
+    would wait forever (multiprocessing's default start method on Linux). The child builds
+    its own pool on first use; the lock is new too, in case a parent's thread held it.
+    """
+    global _pool, _pool_lock
+    _pool = None
+    _pool_lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):  # POSIX
+    os.register_at_fork(after_in_child=_forget_pool_in_child)
+
+
 def run_chunks(n: int, work) -> None:
     """Call ``work(i, j)`` on consecutive chunks [i, j) of n states, on a thread pool.
 
