@@ -91,7 +91,7 @@ def main() -> None:
     from ddr_escape import Game, simulate, simulate_many
     from ddr_escape.solution import compiled
 
-    kernel = compiled.status()["active"]
+    kernel = compiled.status(decide=True)["active"]
     print(f"# {args.starts} seeded starts per pair; continuous time; kernel {kernel}; "
           f"CPU s per play (process_time)")
     head = ("| game | evader | pursuer | simulate worst s | mean s | escaped "

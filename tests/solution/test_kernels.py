@@ -52,7 +52,7 @@ def _time_scale(game: Game) -> float:
 @pytest.fixture(scope="module")
 def compiled_ready():
     pytest.importorskip("numba")  # the fast extra; make test installs it
-    assert compiled.warm(wait=True), compiled.status()
+    compiled.build()  # and fills numba's cache (auto's choice in the subprocesses below)
     return True
 
 

@@ -43,7 +43,7 @@ def run_kernel(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise CLIError(str(exc)) from None
         took = time.perf_counter() - t0
-    status = compiled.status()
+    status = compiled.status(decide=True)
     print(f"kernel asked for (DDR_ESCAPE_KERNEL): {status['choice']}")
     print(f"kernel running now: {status['active']}")
     print(f"numba installed (extra fast): {'yes' if status['numba_installed'] else 'no'}")

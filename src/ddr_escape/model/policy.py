@@ -46,8 +46,6 @@ __all__ = [
     "NEWTON_ULPS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
-    "WARM_ONE_STATE",
-    "WARM_STATES",
     "WORKER_THREADS",
 ]
 
@@ -136,15 +134,7 @@ KERNEL_ENV = "DDR_ESCAPE_KERNEL"
 """The environment variable that chooses the value's kernel (see
 :mod:`ddr_escape.solution.compiled`)."""
 KERNEL_CHOICES: tuple[str, ...] = ("auto", "numpy", "compiled")
-"""Its values: the compiled kernel once ready (default), always numpy, always compiled."""
-WARM_STATES = 1 << 23
-"""In ``auto``, the compiled kernel is built in the background once a process has done
-this much numpy work: 8,388,608 states (a one-state call counts as
-:data:`WARM_ONE_STATE` states). That is about 0.5 s, what loading the compiled kernel
-from numba's cache costs: the rule of ski rental, which never pays more than twice the
-best choice made in hindsight, and lets a one-shot command finish on numpy alone."""
-WARM_ONE_STATE = 100
-"""What one single-state call counts toward :data:`WARM_STATES` (it costs about as much
-as 100 states of an array call)."""
+"""Its values: ``auto`` (the default: chosen once per process, before its first result,
+compiled if numba's cache holds the kernel, else numpy), always numpy, always compiled."""
 WORKER_THREADS = 8
 """Most threads of the persistent pool that solves large inputs in chunks."""

@@ -9,20 +9,26 @@ of :func:`ddr_escape.solution.scalar.play_at`. Which kernel runs is chosen by
 the environment variable ``DDR_ESCAPE_KERNEL`` (:data:`~ddr_escape.model.policy.KERNEL_ENV`):
 
 ``auto`` (the default)
-    The compiled kernel once it is ready, numpy until then. Loading it from numba's
-    cache takes about half a second (compiling it, a few seconds), so it never happens
-    in the foreground: once a process has done as much numpy work
-    (:data:`~ddr_escape.model.policy.WARM_STATES`), or when :func:`warm` is called, a
-    background thread builds the kernel. A one-shot command finishes on numpy.
+    **Chosen once per process, before its first result, and never changed.** The first
+    call that needs a kernel (or :func:`warm`, or :func:`status` with ``decide=True``)
+    decides: the compiled kernel if numba is installed and numba's cache holds the kernel
+    for this source (``ddr-escape kernel --build`` and ``make install`` fill it), loaded
+    then in the foreground (about half a second, most of it importing numba); numpy
+    otherwise, for the rest of the process. :func:`warm` before that first call chooses
+    the compiled kernel even with an empty cache (compiling it: a few seconds). The two
+    kernels agree to about 1e-15 s times the game's scale but not bit for bit, so a
+    process that switched would return other bits for the same call; with one choice per
+    process, each call's result does not depend on what the process did before.
 ``numpy``
     Always the numpy path (:mod:`.folded`, :mod:`.rotation`).
 ``compiled``
     Always the compiled kernel, built in the foreground on first use; an error
     (``ValueError``) if numba is not installed.
 
-``ddr-escape kernel --build`` (:func:`build`) builds the kernel and fills numba's cache
-(``make test`` runs it), so that later processes load it instead of compiling it.
-numba is imported only here, and only when the kernel is built.
+:func:`use` switches the kernel for a block (an explicit choice, for comparisons).
+``ddr-escape kernel --build`` (:func:`build`) builds the kernel and fills numba's cache,
+so that later processes load it instead of compiling it. numba is imported only here, and
+only when the kernel is built or its cache is looked up.
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.policy import KERNEL_CHOICES, KERNEL_ENV, WARM_ONE_STATE, WARM_STATES
+from ..model.policy import KERNEL_CHOICES, KERNEL_ENV
 from . import kernel
 
 __all__ = [
@@ -57,14 +63,16 @@ _built: dict[str, Any] = {}
 _lock = threading.Lock()
 _thread: threading.Thread | None = None
 _failure: str | None = None
-_requested = 0
 _override: str | None = None
+_auto: bool | None = None  # auto's choice for this process: compiled (True), numpy (False)
+_decision_lock = threading.Lock()
 
 
 def _reset_in_child() -> None:
     """After ``fork``, in the child: new locks, no builder thread (it did not come along)."""
-    global _lock, _thread
+    global _lock, _thread, _decision_lock
     _lock = threading.Lock()
+    _decision_lock = threading.Lock()
     _thread = None
 
 
@@ -122,6 +130,8 @@ def _compile() -> dict[str, Any]:
     with _lock:
         if _built:
             return _built
+        if _failure is not None:
+            raise RuntimeError(_failure)
         import numba  # deferred: the fast extra, imported only to build the kernel
 
         # error_model="numpy": a division by zero gives inf or NaN instead of raising, as
@@ -196,25 +206,69 @@ def build() -> None:
 def _background() -> None:
     try:
         _compile()
-    except Exception:  # recorded in _failure; numpy goes on serving
+    except Exception:  # recorded in _failure; the first call then falls back to numpy
         pass
 
 
-def warm(wait: bool = False) -> bool:
-    """Start building the compiled kernel in the background (or, with ``wait``, now).
+def _cache_holds_kernel() -> bool:
+    """Whether numba's cache holds the compiled kernel for this source (fresh, this numba).
 
-    Returns whether the compiled kernel is ready. Does nothing without numba, or when
-    ``DDR_ESCAPE_KERNEL=numpy``.
+    Reads numba's cache index of the three entry points, as numba would before loading
+    them; any trouble reading it counts as no.
     """
-    global _thread
+    try:
+        from numba.core.caching import FunctionCache  # deferred: the fast extra
+
+        return all(FunctionCache(fn)._cache_file._load_index()
+                   for fn in (kernel.value_many, kernel.fold_many, kernel.play_one))
+    except Exception:
+        return False
+
+
+def _auto_compiled() -> bool:
+    """``auto``'s choice for this process, made on the first call (see the module docstring)."""
+    global _auto
+    if _auto is None:
+        with _decision_lock:
+            if _auto is None:
+                chosen = available() and _failure is None and (
+                    bool(_built) or _cache_holds_kernel())
+                if chosen:
+                    try:
+                        _compile()  # load it now, before the first result
+                    except Exception:
+                        chosen = False
+                _auto = chosen
+    return _auto
+
+
+def warm(wait: bool = False) -> bool:
+    """Choose the compiled kernel for ``auto`` now, and build it (in the background, or now).
+
+    Before a process's first value, this makes ``auto`` choose the compiled kernel even if
+    numba's cache does not hold it yet; without ``wait``, a background thread builds it
+    and the first call waits for it. Once ``auto`` has chosen numpy (the first call found
+    no cached kernel), the process stays on numpy: this returns False (``build()`` fills
+    the cache for later processes). Returns whether the compiled kernel is ready. Does
+    nothing without numba, or when ``DDR_ESCAPE_KERNEL=numpy``.
+    """
+    global _thread, _auto
+    choice = kernel_choice()
+    if choice == "numpy" or not available() or _failure is not None:
+        return False
+    if choice == "auto":
+        with _decision_lock:
+            if _auto is False:
+                return False
+            _auto = True
     if _built:
         return True
-    if kernel_choice() == "numpy" or not available() or _failure is not None:
-        return False
     if wait:
         try:
             _compile()
         except Exception:
+            if choice == "auto":
+                _auto = False  # no compiled result was given: numpy from the first result on
             return False
         return True
     with _lock:
@@ -225,54 +279,66 @@ def warm(wait: bool = False) -> bool:
     return bool(_built)
 
 
-def _select(name: str, states: int) -> Any:
-    """The compiled function ``name`` if it should run now, else None (use numpy).
-
-    ``states`` is the work the call brings, counted toward WARM_STATES (0: already
-    counted by the caller).
-    """
-    global _requested
+def _select(name: str) -> Any:
+    """The compiled function ``name`` if it should run, else None (use numpy)."""
+    global _auto
     choice = _override or _environment_choice()
     if choice == "numpy":
         return None
-    ready = _built.get(name)
-    if ready is not None:
-        return ready
     if choice == "compiled":
+        ready = _built.get(name)
+        if ready is not None:
+            return ready
         if not available():
             raise ValueError(
                 f"{KERNEL_ENV}=compiled needs numba: install the fast extra "
                 "(pip install 'ddr-escape[fast]')"
             )
         return _compile()[name]
-    _requested += states
-    if _requested >= WARM_STATES:
-        warm()
-    return None
+    if not _auto_compiled():
+        return None
+    try:
+        return _compile()[name]  # at once when built; waits for warm()'s background build
+    except Exception:
+        # only a background build started by warm() can fail here, before any compiled
+        # result: numpy from the first result on
+        _auto = False
+        return None
 
 
-def fold_many(states: int) -> Any:  # states: see _select
-    """The compiled :func:`~ddr_escape.solution.kernel.fold_many` for ``states`` states, or None."""
-    return _select("fold_many", states)
+def fold_many(states: int = 0) -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.fold_many`, or None (use numpy).
+
+    ``states`` is not used (until 0.3 it counted toward building the kernel).
+    """
+    return _select("fold_many")
 
 
-def value_many(states: int) -> Any:
-    """The compiled :func:`~ddr_escape.solution.kernel.value_many` for ``states``, or None."""
-    return _select("value_many", states)
+def value_many(states: int = 0) -> Any:
+    """The compiled :func:`~ddr_escape.solution.kernel.value_many`, or None (``states``: unused)."""
+    return _select("value_many")
 
 
 def play_one() -> Any:
     """The compiled :func:`~ddr_escape.solution.kernel.play_one`, or None (use CPython)."""
-    return _select("play_one", WARM_ONE_STATE)
+    return _select("play_one")
 
 
-def status() -> dict[str, object]:
-    """Which kernel runs now, and why: for ``ddr-escape benchmark`` and bug reports."""
+def status(decide: bool = False) -> dict[str, object]:
+    """Which kernel runs, and why: for ``ddr-escape kernel``, benchmarks and bug reports.
+
+    ``active`` is ``"numpy"`` or ``"compiled"``; in ``auto`` before the process's first
+    value it is ``"undecided"``, unless ``decide`` makes the choice now (as the first call
+    would, loading the compiled kernel if it is chosen).
+    """
     choice = kernel_choice()
-    ready = bool(_built)
-    if choice == "numpy" or not ready:
+    if choice == "numpy":
         active = "numpy"
+    elif choice == "compiled":
+        active = "compiled" if _built else "compiled (built on first use)"
     else:
-        active = "compiled"
+        if decide:
+            _auto_compiled()
+        active = {None: "undecided", True: "compiled", False: "numpy"}[_auto]
     return {"choice": choice, "active": active, "numba_installed": available(),
-            "compiled_ready": ready, "failure": _failure}
+            "compiled_ready": bool(_built), "failure": _failure}

@@ -51,14 +51,14 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
     The radius is computed in the game's units (X/b, Y/b), so that a rescaled game gives
     the same play. With ``full=False`` only the value is computed (the hot path of
     :func:`~ddr_escape.solution.value.value`). Otherwise returns (value, s, rotation
-    time, translation time, φ, μ, primary, transition). ``counted``: the caller has
-    already counted these states toward building the compiled kernel.
+    time, translation time, φ, μ, primary, transition). ``counted`` is not used (until
+    0.3 it counted the states toward building the compiled kernel).
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
     unit = unit_game(game)
     Xu, Yu = X / b, Y / b
     ru = np.sqrt(Xu * Xu + Yu * Yu)  # as kernel.radius
-    kern = compiled.fold_many(0 if counted else X.size)
+    kern = compiled.fold_many()
     if kern is None:
         out = _numpy_kernel(unit, Xu, Yu, ru, full)
     else:

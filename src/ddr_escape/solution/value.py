@@ -291,7 +291,7 @@ def run_chunks(n: int, work) -> None:
 
 def _value_chunk(game: Game, x: np.ndarray, y: np.ndarray, out: np.ndarray) -> None:
     """The value of one flat chunk of states, written into ``out``."""
-    kern = compiled.value_many(x.size)
+    kern = compiled.value_many()
     if kern is not None:
         _, rho, s_c, s_d = game_constants(game)
         table = table_for(game, x.size)
