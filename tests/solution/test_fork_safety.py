@@ -59,7 +59,10 @@ def test_a_multiprocessing_pool_answers_after_the_thread_pool_started(method, st
     with multiprocessing.get_context(method).Pool(2) as pool:
         got = pool.map_async(child_value, [1, 2]).get(timeout=DEADLINE)
     for a, b in zip(got, expected, strict=True):
-        assert np.array_equal(a, b, equal_nan=True)
+        if method == "fork":  # the parent's copy: its kernel too, bit for bit
+            assert np.array_equal(a, b, equal_nan=True)
+        else:  # a fresh interpreter makes its own choice of kernel (numba hidden or not)
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("kernel", _kernels())

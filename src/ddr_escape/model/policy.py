@@ -29,6 +29,8 @@ __all__ = [
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
+    "MAX_FILE_NUMBERS",
+    "MAX_INPUT_LINE",
     "MAX_RHO_L",
     "MAX_PLAY_STEPS",
     "MAX_RHO_V",
@@ -77,6 +79,13 @@ MAX_COORDINATE = 1e100
 """Largest magnitude of a position (m) or angle (rad) the command line accepts."""
 MAX_STATES = 10_000_000
 """Most sample states one command-line call may solve."""
+MAX_FILE_NUMBERS = 50_000_000
+"""Most numbers one array of a file the package reads may hold (400 MB of float64): a batch
+input (:data:`MAX_STATES` rows of five columns) or an array of a result file. ``.npy`` and
+``.npz`` headers (and a zip member's declared size) are checked against it before anything
+is read or inflated (:mod:`ddr_escape.model.arrayfiles`)."""
+MAX_INPUT_LINE = 10_000
+"""Longest line, in characters, of a CSV input file (a row of five numbers takes about 130)."""
 MAX_SWEEP_VALUES = 1000
 """Most values of ρ_v (or ρ_l) in one sweep."""
 MAX_CONTROL_PERIODS = 200_000

@@ -20,8 +20,11 @@ from typing import Any
 
 import numpy as np
 
+from ..model.arrayfiles import read_npz
 from ..model.atomic import atomic_path, atomic_write
 from ..model.parameters import GameParameters as Game
+from ..model.policy import MAX_FILE_NUMBERS
+from .result_schema import result_fields
 
 __all__ = ["FORMAT", "PHASES", "UNITS", "SimulationResult"]
 
@@ -185,32 +188,19 @@ class SimulationResult:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SimulationResult:
-        """The result of :meth:`to_dict` (exactly)."""
-        if data.get("format") != FORMAT:
-            raise ValueError(f"not a {FORMAT} result (format {data.get('format')!r})")
-        g = data["game"]
-        arrays = {}
-        for name in _ARRAYS:
-            arr = np.array(_unjson(data[name]), dtype=float)
-            arrays[name] = arr.reshape((-1, 5) if name == "states" else
-                                       (-1, 2) if name == "reduced" else
-                                       (-1, 4) if name == "controls" else (-1,))
-        return cls(
-            **arrays,
-            phases=tuple(data["phases"]),
-            regions=tuple(data.get("regions", ())),
-            escape_time=data["escape_time"],
-            escape_angle=data["escape_angle"],
-            escape_on_usable_part=data["escape_on_usable_part"],
-            game=Game(g["evader_speed"], g["pursuer_speed"], g["half_axle"],
-                      g["detection_radius"]),
-            evader=data["evader"],
-            pursuer=data["pursuer"],
-            method=data["method"],
-            control_period=data["control_period"],
-            max_time=data["max_time"],
-            extra=data.get("extra", {}),
-        )
+        """The result of :meth:`to_dict` (exactly).
+
+        Raises
+        ------
+        ValueError
+            If ``data`` is not such a dict: a wrong format, a missing field, a field of the
+            wrong type or not finite, times not finite or decreasing, arrays whose lengths
+            disagree (:mod:`ddr_escape.sim.result_schema`; the message names the field).
+        """
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            got = data.get("format") if isinstance(data, dict) else type(data).__name__
+            raise ValueError(f"not a {FORMAT} result (format {got!r})")
+        return cls(**result_fields(data, PHASES))
 
     def to_json(self, path: str | os.PathLike[str] | None = None, *, indent: int | None = None
                 ) -> str | None:
@@ -224,12 +214,21 @@ class SimulationResult:
 
     @classmethod
     def from_json(cls, source: str | os.PathLike[str]) -> SimulationResult:
-        """Read a result written by :meth:`to_json`: a path, or the JSON text itself."""
+        """Read a result written by :meth:`to_json`: a path, or the JSON text itself.
+
+        Raises
+        ------
+        ValueError
+            If the text is not JSON (or nested deeper than the parser allows), or not a
+            valid result (:meth:`from_dict`).
+        OSError
+            If the file cannot be read.
+        """
         text = str(source)
-        if not text.lstrip().startswith("{"):
+        if not text.lstrip().startswith(("{", "[")):
             with open(source, encoding="utf-8") as fh:
                 text = fh.read()
-        return cls.from_dict(json.loads(text))
+        return cls.from_dict(_parse_json(text, "result file"))
 
     # ------------------------------------------------------------------ NPZ
     def to_npz(self, path: str | os.PathLike[str]) -> None:
@@ -248,17 +247,34 @@ class SimulationResult:
 
     @classmethod
     def from_npz(cls, path: str | os.PathLike[str]) -> SimulationResult:
-        """Read a result written by :meth:`to_npz` (exactly; no pickles)."""
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["metadata"]))
-            meta.update({name: data[name] for name in _ARRAYS})
-            meta["phases"] = [str(p) for p in data["phases"]]
-            meta["regions"] = [str(p) for p in data["regions"]]
-        arrays = {name: meta.pop(name) for name in _ARRAYS}
-        out = cls.from_dict({**meta, **{k: [] for k in _ARRAYS}})
-        for name, arr in arrays.items():
-            object.__setattr__(out, name, np.array(arr, dtype=float))
-        return out
+        """Read a result written by :meth:`to_npz` (exactly; no pickles).
+
+        Every array's header is checked before it is read (at most
+        :data:`~ddr_escape.model.policy.MAX_FILE_NUMBERS` numbers each, no decompression
+        bomb: :mod:`ddr_escape.model.arrayfiles`).
+
+        Raises
+        ------
+        ValueError
+            If the file is not a zip of arrays, misses an array, or is not a valid result
+            (:meth:`from_dict`).
+        OSError
+            If the file cannot be read.
+        """
+        text_kinds = {"metadata": "U", "phases": "U", "regions": "U"}
+        data = read_npz(path, MAX_FILE_NUMBERS, text_kinds)
+        for name in ("metadata", "phases", *_ARRAYS):
+            if name not in data:
+                raise ValueError(f"result file: '{path}' has no array {name!r}")
+        if data["metadata"].ndim != 0:
+            raise ValueError(f"result file: array 'metadata' of '{path}' must be one string")
+        meta = _parse_json(str(data["metadata"]), "result file: array 'metadata'")
+        if not isinstance(meta, dict):
+            raise ValueError("result file: array 'metadata' must hold a JSON object")
+        meta.update({name: data[name] for name in _ARRAYS})
+        meta["phases"] = data["phases"]
+        meta["regions"] = data.get("regions", np.array([], dtype=str))
+        return cls.from_dict(meta)
 
     # ------------------------------------------------------------------ CSV
     def header_lines(self) -> list[str]:
@@ -323,14 +339,11 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _unjson(value: Any) -> Any:
-    """The inverse of :func:`_jsonable` for numeric lists."""
-    if isinstance(value, list):
-        return [_unjson(v) for v in value]
-    if value is None:
-        return math.nan
-    if value == "Infinity":
-        return math.inf
-    if value == "-Infinity":
-        return -math.inf
-    return value
+def _parse_json(text: str, where: str) -> Any:
+    """``json.loads``, with a nesting too deep for the parser as a ``ValueError``."""
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise ValueError(f"{where}: JSON nested too deeply") from None
+    except ValueError as exc:
+        raise ValueError(f"{where}: not valid JSON ({exc})") from None
