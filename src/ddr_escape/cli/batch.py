@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..model import policy
+from ..model.arrayfiles import read_npy, read_npz
 from ..model.atomic import atomic_path, atomic_write
 from ..model.frames import realistic_to_reduced, wrap_angle
 from ..model.parameters import GameParameters
@@ -69,41 +70,88 @@ def _columns_from_table(names: list[str] | None, data: np.ndarray, want: tuple[s
     return data
 
 
+_CSV_CHUNK = 1 << 16  # rows parsed at a time: the text in memory stays small
+
+
 def _read_csv(path: Path, want: tuple[str, ...]) -> np.ndarray:
-    lines = [ln for ln in path.read_text(encoding="utf-8").splitlines()
-             if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise CLIError(f"--input: '{path}' has no rows")
+    """The rows of a CSV, read and parsed in chunks of lines, each line bounded in length.
+
+    Stops at the first row beyond MAX_STATES, before reading the rest of the file.
+    """
     names = None
-    first = [c.strip() for c in lines[0].split(",")]
-    try:
-        [float(c) for c in first]
-    except ValueError:
-        names, lines = first, lines[1:]
-    if not lines:
-        raise CLIError(f"--input: '{path}' has a header but no rows")
-    try:
-        data = np.loadtxt(io.StringIO("\n".join(lines)), delimiter=",", ndmin=2, dtype=float)
-    except ValueError as exc:
-        raise CLIError(f"--input: '{path}' is not a table of numbers: {exc}") from None
-    return _columns_from_table(names, data, want, f"'{path}'")
+    chunks: list[np.ndarray] = []
+    pending: list[str] = []
+    rows = 0
+    width = None
+
+    def parse() -> None:
+        nonlocal width
+        try:
+            data = np.loadtxt(io.StringIO("\n".join(pending)), delimiter=",", ndmin=2,
+                              dtype=float)
+        except ValueError as exc:
+            raise CLIError(f"--input: '{path}' is not a table of numbers: {exc}") from None
+        if width is not None and data.shape[1] != width:
+            raise CLIError(f"--input: '{path}' is not a table of numbers: rows of "
+                           f"{width} and {data.shape[1]} columns")
+        width = data.shape[1]
+        chunks.append(data)
+        pending.clear()
+
+    with open(path, encoding="utf-8", newline="") as fh:
+        number = 0
+        while True:
+            line = fh.readline(policy.MAX_INPUT_LINE + 2)
+            if not line:
+                break
+            number += 1
+            if len(line.rstrip("\r\n")) > policy.MAX_INPUT_LINE:
+                raise CLIError(f"--input: line {number} of '{path}' is longer than "
+                               f"{policy.MAX_INPUT_LINE} characters")
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            if names is None and rows == 0 and not chunks and not pending:
+                first = [c.strip() for c in text.split(",")]
+                try:
+                    [float(c) for c in first]
+                except ValueError:
+                    names = first
+                    continue
+            rows += 1
+            if rows > policy.MAX_STATES:
+                raise CLIError(f"--input: at most {policy.MAX_STATES} rows, '{path}' has more")
+            pending.append(text)
+            if len(pending) >= _CSV_CHUNK:
+                parse()
+    if pending:
+        parse()
+    if not chunks:
+        raise CLIError(f"--input: '{path}' has a header but no rows" if names else
+                       f"--input: '{path}' has no rows")
+    return _columns_from_table(names, np.concatenate(chunks), want, f"'{path}'")
+
+
+def _max_items(want: tuple[str, ...]) -> int:
+    """Most numbers an input array may hold: MAX_STATES rows of the columns wanted."""
+    return policy.MAX_STATES * len(want)
 
 
 def _read_npz(path: Path, want: tuple[str, ...]) -> np.ndarray:
-    with np.load(path, allow_pickle=False) as data:
-        keys = list(data.keys())
-        if all(w in keys for w in want):
-            cols = [np.asarray(data[w], dtype=float).ravel() for w in want]
-            if len({c.size for c in cols}) != 1:
-                raise CLIError(f"--input: the arrays {', '.join(want)} of '{path}' differ "
-                               "in length")
-            return np.column_stack(cols)
-        arrays = [k for k in keys if np.asarray(data[k]).ndim == 2]
-        if len(arrays) != 1:
-            raise CLIError(f"--input: '{path}' must hold arrays named {', '.join(want)} or "
-                           f"one array of shape (N, {len(want)}); it holds {keys}")
-        return _columns_from_table(None, np.asarray(data[arrays[0]]), want,
-                                   f"array {arrays[0]!r} of '{path}'")
+    data = read_npz(path, _max_items(want))
+    keys = list(data)
+    if all(w in keys for w in want):
+        cols = [np.asarray(data[w], dtype=float).ravel() for w in want]
+        if len({c.size for c in cols}) != 1:
+            raise CLIError(f"--input: the arrays {', '.join(want)} of '{path}' differ "
+                           "in length")
+        return np.column_stack(cols)
+    arrays = [k for k in keys if np.asarray(data[k]).ndim == 2]
+    if len(arrays) != 1:
+        raise CLIError(f"--input: '{path}' must hold arrays named {', '.join(want)} or "
+                       f"one array of shape (N, {len(want)}); it holds {keys}")
+    return _columns_from_table(None, np.asarray(data[arrays[0]]), want,
+                               f"array {arrays[0]!r} of '{path}'")
 
 
 def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
@@ -124,13 +172,17 @@ def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
         if suffix == ".csv":
             data = _read_csv(path, want)
         elif suffix == ".npy":
-            data = _columns_from_table(None, np.load(path, allow_pickle=False), want,
+            data = _columns_from_table(None, read_npy(path, _max_items(want)), want,
                                        f"'{path}'")
         else:
             data = _read_npz(path, want)
     except OSError as exc:
         raise CLIError(f"--input: cannot read '{path}': {exc.strerror or exc}") from None
-    except (ValueError, TypeError) as exc:
+    except UnicodeDecodeError:
+        raise CLIError(f"--input: '{path}' is not UTF-8 text") from None
+    except ValueError as exc:  # model.arrayfiles: the message names the file and the rule
+        raise CLIError(f"--input: {exc}") from None
+    except TypeError as exc:
         raise CLIError(f"--input: cannot read '{path}': {exc}") from None
     if data.dtype.kind not in "iuf":
         raise CLIError(f"--input: '{path}' must hold real numbers, got dtype {data.dtype}")

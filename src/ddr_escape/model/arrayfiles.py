@@ -24,7 +24,7 @@ from numpy.lib import format as npy_format
 
 __all__ = ["read_npy", "read_npz"]
 
-_HEADER_BYTES = 1 << 16  # numpy's headers are a few hundred bytes; more is not a .npy
+_HEADER_BYTES = 4096  # what a member may declare beyond its data: the .npy header (~128 bytes)
 
 
 def _read_array(fh: IO[bytes], where: str, max_items: int, kinds: str,
@@ -94,9 +94,9 @@ def read_npz(path: str | os.PathLike[str], max_items: int,
     """Every array of the ``.npz`` file ``path``, each refused before reading if too large.
 
     ``kinds`` maps an array name to its accepted dtype kinds (others: ``default_kinds``).
-    A member's declared uncompressed size must not exceed what its header's shape needs
-    (plus the header), and the shape at most ``max_items`` elements: a decompression bomb
-    is refused before it is inflated.
+    Each member's shape may hold at most ``max_items`` elements, and the members' declared
+    uncompressed sizes at most 8 bytes per element in all (plus their headers): a
+    decompression bomb is refused before it is inflated.
 
     Raises
     ------
@@ -107,6 +107,7 @@ def read_npz(path: str | os.PathLike[str], max_items: int,
     """
     kinds = kinds or {}
     out: dict[str, np.ndarray] = {}
+    total = 0
     try:
         zf = zipfile.ZipFile(path)
     except (zipfile.BadZipFile, EOFError, ValueError) as exc:
@@ -122,6 +123,10 @@ def read_npz(path: str | os.PathLike[str], max_items: int,
             if info.file_size > limit:
                 raise ValueError(f"{where}: declares {info.file_size} bytes, more than "
                                  f"{max_items} elements need (refused before inflating it)")
+            total += info.file_size
+            if total > 8 * max_items + _HEADER_BYTES * (len(out) + 1):
+                raise ValueError(f"'{path}': its arrays declare {total} bytes or more, more "
+                                 f"than {max_items} elements in all (refused before reading)")
             try:
                 with zf.open(info) as fh:
                     out[name] = _read_array(fh, where, max_items, ok, info.file_size)
