@@ -2,7 +2,9 @@
 
 Exit status 0 on success, 2 on bad input (one line ``ddr-escape: error: ...`` on
 stderr naming the parameter and the rule), 1 on an unexpected failure (one line;
-``DDR_ESCAPE_DEBUG=1`` shows its traceback instead), 130 on Ctrl-C.
+``DDR_ESCAPE_DEBUG=1`` shows its traceback instead), 130 on Ctrl-C (SIGINT), 143 on
+SIGTERM. An interrupted command cleans up as a failed one does: the files it wrote and
+the directories it created are removed.
 """
 
 from __future__ import annotations
@@ -11,7 +13,9 @@ import argparse
 import contextlib
 import importlib
 import os
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Sequence
 
@@ -20,7 +24,15 @@ from .args import CLIError
 from .parser import build_parser
 from .report import error_line
 
-__all__ = ["main"]
+__all__ = ["Terminated", "main"]
+
+
+class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt
+    """SIGTERM, raised in the main thread while a command runs, so that it cleans up."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -38,6 +50,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     (:func:`ddr_escape.cli.files.undo`).
     """
     status = 1
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         status = _main(argv)
     finally:
@@ -45,6 +60,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             files.forget()
         else:
             files.undo()
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return status
 
 
@@ -77,6 +94,9 @@ def _main(argv: Sequence[str] | None) -> int:
     except KeyboardInterrupt:
         error_line("interrupted")
         return 130
+    except Terminated:
+        error_line("terminated (SIGTERM)")
+        return 143
     except BrokenPipeError:
         with contextlib.suppress(Exception):
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115

@@ -17,7 +17,7 @@ from ..analysis.section7 import PAPER_ESCAPE_TIME, PAPER_TERMINAL_ANGLE, paper_p
 from ..game import Game
 from .args import add_animation_options, add_output_dir_options, add_subcommand
 from .draw import PAPER_FIGURE_STEPS
-from .files import prepare_dir, writing, writing_into
+from .files import prepare_dir, writing_into
 from .report import Progress, fmt, game_rows, key_value_table, phase_durations, usable_part_text
 
 __all__ = ["add_demo", "run_demo"]
@@ -88,18 +88,17 @@ def run_demo(args: argparse.Namespace) -> int:
     print(key_value_table(rows))
     print(flush=True)
 
-    csv_path = out / "section7_play.csv"
-    with writing(csv_path, "--out"):
-        result.to_csv(csv_path)
-    written: list[Path] = [csv_path]
-    with writing_into(out, "--out"):
-        written += write_paper_figures(out, fmt=args.format, progress=progress.figure_callback,
-                                       result=result)
-    if not args.no_animation:
-        gif = out / "section7.gif"
-        progress.step(f"writing {gif.name}")
-        with writing(gif, "--out"):
-            written.append(animate(result, gif, fps=args.fps, dpi=args.dpi))
+    # every file goes through a staging directory: an interrupted demo leaves out as it was
+    with writing_into(out, "--out") as stage:
+        result.to_csv(stage / "section7_play.csv")
+        staged = [stage / "section7_play.csv"]
+        staged += write_paper_figures(stage, fmt=args.format,
+                                      progress=progress.figure_callback, result=result)
+        if not args.no_animation:
+            progress.step("writing section7.gif")
+            staged.append(Path(animate(result, stage / "section7.gif", fps=args.fps,
+                                       dpi=args.dpi)))
+    written = [out / p.name for p in staged]
 
     print(f"files written to {out}/:")
     for path in written:

@@ -42,8 +42,9 @@ def run_figures(args: argparse.Namespace) -> int:
 
     out = prepare_dir(args.out, "--out")
     progress = Progress(PAPER_FIGURE_STEPS, enabled=not args.quiet)
-    with writing_into(out, "--out"):
-        written = write_paper_figures(out, fmt=args.format, progress=progress.figure_callback)
+    with writing_into(out, "--out") as stage:
+        staged = write_paper_figures(stage, fmt=args.format, progress=progress.figure_callback)
+    written = [out / p.name for p in staged]
     for path in written:
         print(f"written: {path}")
     return 0

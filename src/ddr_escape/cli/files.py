@@ -7,7 +7,10 @@ system, and a directory that cannot be written to (they create and remove a prob
 file there, the way :mod:`ddr_escape.model.atomic` will). Writes then go through
 the library's atomic writers inside :func:`writing` or :func:`writing_into`,
 which turn a failed write (a full disk, a permission error) into a
-:class:`~ddr_escape.cli.args.CLIError` (one line, exit status 2).
+:class:`~ddr_escape.cli.args.CLIError` (one line, exit status 2). A command that
+writes several files (``figures``, ``demo``) writes them into a staging directory
+first (:func:`writing_into`), so that a failed or interrupted run (Ctrl-C, SIGTERM)
+leaves the directory as it was.
 
 The module remembers what this run created: directories made by the checks and
 new files written. :func:`undo` (called by :func:`ddr_escape.cli.app.main` when a
@@ -19,6 +22,8 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import shutil
+import signal
 import tempfile
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -136,19 +141,53 @@ def writing(path: str | os.PathLike[str], flag: str) -> Iterator[Path]:
 
 
 @contextlib.contextmanager
-def writing_into(directory: str | os.PathLike[str], flag: str) -> Iterator[Path]:
-    """Run writes into ``directory``; on an OSError remove the new files and raise CLIError."""
-    out = Path(directory)
-    before = set(out.iterdir()) if out.is_dir() else set()
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back for a short block (delivered when it ends), where possible."""
+    held = {signal.SIGINT, signal.SIGTERM}
     try:
-        yield out
+        before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):  # not POSIX, or not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
+@contextlib.contextmanager
+def writing_into(directory: str | os.PathLike[str], flag: str) -> Iterator[Path]:
+    """Run writes into ``directory`` through a hidden staging directory inside it.
+
+    Yields the staging directory: the block writes its files there. When the block
+    succeeds they are moved into ``directory`` (each ``os.replace`` is atomic, and SIGINT
+    and SIGTERM are held back while they move) and remembered for :func:`undo`. When it
+    fails or is interrupted (an OSError, Ctrl-C, SIGTERM, anything), the staging directory
+    is removed: ``directory`` holds what it held before. An OSError becomes a CLIError.
+    """
+    out = Path(directory)
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=".ddr-escape-staging-", dir=out))
     except OSError as exc:
-        for p in set(out.iterdir()) - before:
-            with contextlib.suppress(OSError):
-                if p.is_file():
-                    p.unlink()
         raise CLIError(f"{flag}: cannot write into '{out}': {_reason(exc)}") from None
-    _NEW_FILES.extend(sorted(set(out.iterdir()) - before))
+    try:
+        try:
+            yield stage
+        except OSError as exc:
+            raise CLIError(f"{flag}: cannot write into '{out}': {_reason(exc)}") from None
+        names = sorted(p.name for p in stage.iterdir() if p.is_file())
+        with _signals_held():
+            for name in names:
+                target = out / name
+                existed = target.exists()
+                try:
+                    os.replace(stage / name, target)
+                except OSError as exc:
+                    raise CLIError(f"{flag}: cannot write '{target}': {_reason(exc)}") from None
+                if not existed:
+                    _NEW_FILES.append(target)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 def undo() -> None:
