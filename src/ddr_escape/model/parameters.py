@@ -86,13 +86,16 @@ class GameParameters:
                     f"{name} must be between {lo:g} and {hi:g} (the supported range), "
                     f"got {value!r}"
                 )
-        if self.rho_v > policy.MAX_RHO_V:
+        # a ratio at its limit, built as limit x scale (from_ratios, the --rho-v flags),
+        # reads back a few ulps off: within LIMIT_ULPS ulps counts as at the limit
+        slack = 1.0 + policy.LIMIT_ULPS * policy.EPS
+        if self.rho_v > policy.MAX_RHO_V * slack:
             raise ValueError(
                 f"rho_v = pursuer_speed / evader_speed must be <= {policy.MAX_RHO_V!r} (the "
                 "supported range: closer to 1 the times, ~1/(1 - rho_v), lose their "
                 f"precision), got {self.rho_v!r}"
             )
-        if self.rho_l > policy.MAX_RHO_L:
+        if self.rho_l > policy.MAX_RHO_L * slack:
             raise ValueError(
                 f"rho_l = detection_radius / half_axle must be <= {policy.MAX_RHO_L:g} (the "
                 f"supported range), got {self.rho_l!r}"

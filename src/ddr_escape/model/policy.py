@@ -26,6 +26,7 @@ __all__ = [
     "FIGURE_FORMATS",
     "KERNEL_CHOICES",
     "KERNEL_ENV",
+    "LIMIT_ULPS",
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
@@ -69,6 +70,10 @@ MAX_RHO_V = 1.0 - 1e-9
 """Largest supported ρ_v = V_d/V_r: times grow like 1/(1 - ρ_v) and lose precision beyond."""
 MAX_RHO_L = 1e6
 """Largest supported ρ_l = r_d/b: the rotation solve keeps full precision up to here."""
+LIMIT_ULPS = 4
+"""A ratio within this many ulps beyond :data:`MAX_RHO_V` or :data:`MAX_RHO_L` counts as at
+the limit: a game built from the limit itself (V_d = ρ_v V_r, then ρ_v = V_d / V_r) reads it
+back up to two roundings off, and must not be refused for it."""
 
 # ---------------------------------------------------------------------- outputs
 FIGURE_FORMATS: tuple[str, ...] = ("png", "svg", "pdf")
