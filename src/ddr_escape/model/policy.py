@@ -20,6 +20,7 @@ This module imports nothing: it is the bottom of the house.
 from __future__ import annotations
 
 __all__ = [
+    "BOUND_ULPS",
     "CIRCLE_ULPS",
     "DEFAULT_GAME",
     "EPS",
@@ -116,6 +117,11 @@ MAX_BREAKPOINTS = 10_000
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16
 """Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""
+BOUND_ULPS = 64
+"""The several-regions bounds (``MultiGame.bounds``) are rounded outward by this many ulps of
+max(t, b/V_r): the lower bound down, the upper bound up. Where the best plan is a region's
+own optimum the two computed times are the same number up to the rounding of each (seen: 13
+ulps), and the margin keeps lower <= upper."""
 CIRCLE_ULPS = 4
 """States within this many ulps of r_d outside the circle count as on it (rounding of
 r_d (sin s, cos s))."""

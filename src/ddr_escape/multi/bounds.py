@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.policy import BOUND_ULPS, EPS
 from ..solution.value import solve, value
 from .turn import best_turn
 
@@ -40,7 +41,7 @@ MultiGame = Any
 """What the functions here take: a :class:`ddr_escape.multi.game.MultiGame` (not imported,
 game.py imports this module)."""
 
-__all__ = ["OpenLoopPlan", "lower_bound", "open_loop_plan", "plan_times"]
+__all__ = ["OpenLoopPlan", "certified_bounds", "lower_bound", "open_loop_plan", "plan_times"]
 
 _CHUNK = 4096  # states per chunk (the candidate lists grow with it)
 _WORKERS = max(1, min(os.cpu_count() or 1, 8))
@@ -95,6 +96,29 @@ def lower_bound(game: MultiGame, centres: np.ndarray, reduce: bool = True) -> np
         axis=-1,
     )
     return values.max(axis=-1) if reduce else values
+
+
+def certified_bounds(game: MultiGame, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) in s: :func:`lower_bound` and :func:`open_loop_plan`, rounded outward.
+
+    Each is moved BOUND_ULPS ulps of max(t, b/V_r) in its safe direction (down for the
+    lower bound, never below 0; up for the upper one), which covers the rounding of the
+    single-region value and of the plan's time; where a region's optimum is the plan the
+    two computed times agree to a few ulps only, and without the margin the lower bound
+    came out above the upper one in 13-ulp steps (issue 23). Finally upper >= lower (the
+    value lies between them). 0 stays 0 where the robot is outside every region; NaN
+    stays NaN. ``centres`` (..., N, 2) is checked by the caller.
+    """
+    lower = lower_bound(game, centres)
+    upper = open_loop_plan(game, centres).time
+    unit = game.half_axle / game.evader_speed
+    slack = BOUND_ULPS * EPS
+    with np.errstate(invalid="ignore"):
+        lower = np.where(lower > 0, np.maximum(lower - slack * np.maximum(lower, unit), 0.0),
+                         lower)
+        upper = np.where(upper > 0, upper + slack * np.maximum(upper, unit), upper)
+        upper = np.maximum(upper, lower)
+    return lower, upper
 
 
 def plan_times(

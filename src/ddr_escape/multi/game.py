@@ -22,7 +22,7 @@ import numpy as np
 
 from ..model.parameters import GameParameters
 from ..model.validation import as_real_array, check_real_scalar
-from .bounds import OpenLoopPlan, lower_bound, open_loop_plan
+from .bounds import OpenLoopPlan, certified_bounds, lower_bound, open_loop_plan
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -181,7 +181,9 @@ class MultiGame:
             ``lower = max_i V_i(p_i)`` (the regions playing their single-region
             optima guarantee it) and ``upper`` (the open-loop plan of
             :meth:`plan` guarantees it against any regions). NaN for non-finite
-            input. Proofs in docs/multi.md.
+            input. Both are rounded outward by
+            :data:`~ddr_escape.model.policy.BOUND_ULPS` ulps, so that
+            ``lower <= upper`` always holds (:func:`.bounds.certified_bounds`).
+            Proofs in docs/multi.md.
         """
-        arr = self.check_centres(centres)
-        return lower_bound(self, arr), open_loop_plan(self, arr).time
+        return certified_bounds(self, self.check_centres(centres))
