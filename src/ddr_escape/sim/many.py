@@ -10,7 +10,8 @@ plays still running instead of one Python call per play.
 
 **The play engine** (:func:`ddr_escape.sim.engine.play`) plays them, with the method
 ``simulate`` would choose: ``"exact"`` (both optimal, continuous feedback: closed-form
-segments, the escape time equal to the value to about 1e-13 s), ``"sampled"``
+segments, the escape time equal to the value to about 1e-13 s times b/V_r, for ρ_v
+away from 1: docs/benchmarks.md, "Accuracy at the edges"), ``"sampled"``
 (``control_period=T``: zero-order hold, exact arcs, the same batched step as the
 reinforcement-learning vector environment's) or ``"continuous"`` (any other
 strategies in continuous time; docs/game.md, "The play engine"). Each step is one

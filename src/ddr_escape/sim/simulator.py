@@ -261,7 +261,8 @@ def simulate(
     Controls outside the admissible sets are clipped: wheel speeds to
     [-V_r^max, V_r^max], the pursuer's speed to [0, V_d^max]. With both
     players optimal and continuous feedback the play is integrated exactly
-    (escape time equal to ``game.value`` to about 1e-13 s); see the module
+    (escape time equal to ``game.value`` to about 1e-13 s times b/V_r, for ρ_v away from
+    1; at ρ_v = 1 − 1e-9 to about 1e-7 of V, docs/benchmarks.md); see the module
     docstring for the escape rule and the other integrators.
 
     Examples

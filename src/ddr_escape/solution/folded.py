@@ -145,9 +145,11 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)
-    # a rotation shorter than the state's rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r), 0.0, T)
-    return tau_s + T, T, tau_s, s
+    V = tau_s + T
+    # a rotation shorter than the state's rounding: the state is on the transition surface,
+    # the play translates at once; the value keeps the short rotation's time (as kernel)
+    snap = T <= ROTATION_SNAP * EPS * (1.0 + r)
+    return V, np.where(snap, 0.0, T), np.where(snap, V, tau_s), s
 
 
 def onto_circle(X, Y, radius, rd):
