@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import policy
 from ..model.parameters import GameParameters as Game
 from ..solution.feedback import feedback, realistic_feedback
 from ..solution.value import Region, solve, value
@@ -73,6 +74,12 @@ def run_benchmarks(
         raise ValueError(f"latency_calls must be >= 1, got {latency_calls!r}")
     if int(repeats) < 1:
         raise ValueError(f"repeats must be >= 1, got {repeats!r}")
+    if int(n_states) * int(repeats) > policy.MAX_BENCHMARK_STATES:
+        raise ValueError(f"n_states x repeats must be <= {policy.MAX_BENCHMARK_STATES} (the work "
+                         f"limit), got {int(n_states)} x {int(repeats)}")
+    if int(latency_calls) * int(repeats) > policy.MAX_BENCHMARK_CALLS:
+        raise ValueError(f"latency_calls x repeats must be <= {policy.MAX_BENCHMARK_CALLS} (the "
+                         f"work limit), got {int(latency_calls)} x {int(repeats)}")
     game = Game.paper() if game is None else game
     x, y = random_disk_states(game, int(n_states))
     value(game, x[:10], y[:10])  # warm the cached rotation range

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model import policy
 from ..model.atomic import atomic_write
 from ..model.parameters import GameParameters as Game
 from ..solution.regions import region_fractions, usable_fraction
@@ -125,7 +126,9 @@ def sweep(
     Raises
     ------
     ValueError
-        If a ratio is out of range or a grid is empty.
+        If a ratio is out of range, a grid is empty, or the sweep is larger than
+        :data:`~ddr_escape.model.policy.MAX_SWEEP_GAMES` games or
+        :data:`~ddr_escape.model.policy.MAX_SWEEP_STATES` states in all.
     """
     rvs = [float(v) for v in rho_v_values]
     rls = [float(v) for v in rho_l_values]
@@ -139,6 +142,13 @@ def sweep(
     n_states = int(n_states)
     if n_states < 2:
         raise ValueError(f"n_states must be >= 2, got {n_states!r}")
+    games = len(rvs) * len(rls)
+    if games > policy.MAX_SWEEP_GAMES:
+        raise ValueError(f"rho_v_values and rho_l_values: at most {policy.MAX_SWEEP_GAMES} games "
+                         f"(values of rho_v times values of rho_l), got {len(rvs)} x {len(rls)}")
+    if games * n_states > policy.MAX_SWEEP_STATES:
+        raise ValueError(f"n_states: at most {policy.MAX_SWEEP_STATES} states in all (games "
+                         f"times n_states), got {games} x {n_states}")
     bar = _progress_bar(len(rvs), progress, float(len(rvs) * len(rls) * n_states))
     rows: list[list[tuple]] = [[] for _ in rvs]
     try:

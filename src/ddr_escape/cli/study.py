@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import inspect
 import os
 from typing import Any
 
@@ -118,6 +119,17 @@ def _check_ratios(args: argparse.Namespace) -> None:
             raise CLIError(f"{flag}: every value must be {rule}, got {bad[0]!r}")
 
 
+def _check_sweep_size(args: argparse.Namespace) -> None:
+    """The sweep's work limits (policy.MAX_SWEEP_GAMES, MAX_SWEEP_STATES), before any work."""
+    n_v, n_l = len(args.rho_v_values), len(args.rho_l_values)
+    if n_v * n_l > policy.MAX_SWEEP_GAMES:
+        raise CLIError(f"--rho-v, --rho-l: at most {policy.MAX_SWEEP_GAMES} games (values of "
+                       f"rho_v times values of rho_l), got {n_v} x {n_l}")
+    if n_v * n_l * args.n_states > policy.MAX_SWEEP_STATES:
+        raise CLIError(f"--n-states: at most {policy.MAX_SWEEP_STATES} states in all (games "
+                       f"times --n-states), got {n_v * n_l} x {args.n_states}")
+
+
 def run_sweep(args: argparse.Namespace) -> int:
     """Solve a grid of games; write the CSV table and the heatmaps into ``--out``."""
     import matplotlib.pyplot as plt  # deferred: matplotlib
@@ -125,6 +137,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     from ..viz.sweep_plots import sweep_figures  # deferred: matplotlib
 
     _check_ratios(args)
+    _check_sweep_size(args)
     out = prepare_dir(args.out, "--out")
     progress = Progress(2 + len(SWEEP_FIGURE_NAMES), enabled=not args.quiet)
     n_games = len(args.rho_v_values) * len(args.rho_l_values)
@@ -175,13 +188,15 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         "--n-states",
         type=whole_number(100, policy.MAX_STATES),
         metavar="N",
-        help="random states for the vectorised value, >= 100 (default 1000000)",
+        help="random states for the vectorised value, >= 100 (default 1000000); "
+        f"--n-states x --repeats <= {policy.MAX_BENCHMARK_STATES:,}",
     )
     p.add_argument(
         "--latency-calls",
         type=whole_number(1, 1_000_000),
         metavar="N",
-        help="calls averaged for each single-state latency (default 2000)",
+        help="calls averaged for each single-state latency (default 2000); "
+        f"--latency-calls x --repeats <= {policy.MAX_BENCHMARK_CALLS:,}",
     )
     p.add_argument(
         "--repeats",
@@ -199,5 +214,13 @@ def run_benchmark(args: argparse.Namespace) -> int:
     for name in ("n_states", "latency_calls", "repeats"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)
+    # the work limits, blamed on the flags (the library checks them too)
+    given = {**{k: p.default for k, p in inspect.signature(run_benchmarks).parameters.items()},
+             **kwargs}
+    for flag, name, limit in (("--n-states", "n_states", policy.MAX_BENCHMARK_STATES),
+                              ("--latency-calls", "latency_calls", policy.MAX_BENCHMARK_CALLS)):
+        if given[name] * given["repeats"] > limit:
+            raise CLIError(f"{flag}, --repeats: {flag} times --repeats must be <= {limit} "
+                           f"(the work limit), got {given[name]} x {given['repeats']}")
     print(format_table(table_rows(run_benchmarks(**kwargs))))
     return 0

@@ -28,6 +28,8 @@ __all__ = [
     "KERNEL_CHOICES",
     "KERNEL_ENV",
     "LIMIT_ULPS",
+    "MAX_BENCHMARK_CALLS",
+    "MAX_BENCHMARK_STATES",
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
@@ -41,6 +43,8 @@ __all__ = [
     "MAX_SERVER_PLAY_STEPS",
     "MIN_CONTROL_PERIOD",
     "MAX_STATES",
+    "MAX_SWEEP_GAMES",
+    "MAX_SWEEP_STATES",
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
     "NEAR_CIRCLE",
@@ -94,6 +98,17 @@ MAX_INPUT_LINE = 10_000
 """Longest line, in characters, of a CSV input file (a row of five numbers takes about 130)."""
 MAX_SWEEP_VALUES = 1000
 """Most values of ρ_v (or ρ_l) in one sweep."""
+MAX_SWEEP_GAMES = 10_000
+"""Most games of one sweep: the number of ρ_v values times the number of ρ_l values (each game
+costs about 10 ms besides its states, so this is a couple of minutes)."""
+MAX_SWEEP_STATES = 100_000_000
+"""Most sample states of one sweep in all: games times ``n_states`` (about two minutes)."""
+MAX_BENCHMARK_STATES = 50_000_000
+"""Most states ``benchmark`` times in all: ``n_states`` times ``repeats`` (the value and
+``solve`` on each, about a minute; the default is 3·10^6)."""
+MAX_BENCHMARK_CALLS = 1_000_000
+"""Most single-state calls ``benchmark`` times for each latency: ``latency_calls`` times
+``repeats`` (three latencies of about 20 µs each: about a minute; the default is 6,000)."""
 MAX_CONTROL_PERIODS = 200_000
 """Most sample-and-hold periods in one simulated play of the command line."""
 
