@@ -7,6 +7,7 @@ import importlib
 import importlib.metadata
 import inspect
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -20,12 +21,13 @@ from ddr_escape._compat import MOVED
 HEAVY = ("scipy", "matplotlib", "jax", "dask", "tqdm", "hj_reachability", "numba")
 
 
-def loaded_after(code: str) -> list[str]:
+def loaded_after(code: str, **env: str) -> list[str]:
     """Top-level packages in ``sys.modules`` after running ``code`` in a fresh interpreter."""
     listing = "sorted({m.split('.')[0] for m in sys.modules})"
     probe = f"{code}\nimport sys, json; print(json.dumps({listing}))"
     proc = subprocess.run(
-        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True,
+        env={**os.environ, **env},
     )
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
@@ -52,10 +54,13 @@ def test_building_the_parser_is_light():
 
 
 def test_the_value_command_is_light():
-    loaded = loaded_after(
-        "from ddr_escape.cli import main\nassert main(['value', '1.7', '0.3', '--json']) == 0"
-    )
+    """Nothing heavy; numba only as auto's choice (numba's cache holds the kernel, issue 25)."""
+    code = "from ddr_escape.cli import main\nassert main(['value', '1.7', '0.3', '--json']) == 0"
+    loaded = loaded_after(code, DDR_ESCAPE_KERNEL="numpy")
     assert [m for m in HEAVY if m in loaded] == []
+    loaded = loaded_after(code, DDR_ESCAPE_KERNEL="auto")
+    allowed = ("numba", "scipy") if "numba" in loaded else ()  # numba imports scipy itself
+    assert [m for m in HEAVY if m in loaded and m not in allowed] == []
 
 
 def test_one_version():

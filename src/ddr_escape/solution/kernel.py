@@ -222,13 +222,9 @@ def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: flo
     """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0."""
     s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, hi, s0, rd, rho)
     rot_t = max(rot_t, 0.0)
-    value = tau_s + rot_t
-    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):
-        # within rounding of the transition surface: the play translates at once (no
-        # rotation), but the value keeps the short rotation's time (dropping it cost up to
-        # 3e-9 of V at large rho_l, issue 23)
-        return value, s, 0.0, value, math.nan, 2, evals
-    return value, s, rot_t, tau_s, math.nan, 0, evals
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates at
+        return tau_s + rot_t, s, 0.0, tau_s + rot_t, math.nan, 2, evals  # once; V keeps T
+    return tau_s + rot_t, s, rot_t, tau_s, math.nan, 0, evals
 
 
 def fold_many(X, Y, R, rd: float, rho: float, s_c: float, s_d: float, table, value, angle,
