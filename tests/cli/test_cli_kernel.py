@@ -20,12 +20,15 @@ def test_kernel_says_which_kernel_runs(capsys):
     assert lines["numba installed (extra fast)"] in ("yes", "no")
 
 
-def test_kernel_build_makes_the_compiled_kernel_run(capsys):
+def test_kernel_build_makes_the_compiled_kernel_run():
+    """In a fresh process (auto chooses once per process: this one may have chosen already)."""
     pytest.importorskip("numba")  # the fast extra; make test installs it
-    code, out, _ = run(capsys, "kernel", "--build")
-    assert code == 0
-    assert "kernel running now: compiled" in out
-    assert "compiled kernel built or loaded from numba's cache in" in out
+    proc = subprocess.run([sys.executable, "-m", "ddr_escape", "kernel", "--build"],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "DDR_ESCAPE_KERNEL": "auto"})
+    assert proc.returncode == 0, proc.stderr
+    assert "kernel running now: compiled" in proc.stdout
+    assert "compiled kernel built or loaded from numba's cache in" in proc.stdout
 
 
 def test_kernel_build_without_numba_is_one_line_and_exit_2():
