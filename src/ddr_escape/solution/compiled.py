@@ -297,6 +297,9 @@ def _select(name: str) -> Any:
         return _compile()[name]
     if not _auto_compiled():
         return None
+    ready = _built.get(name)
+    if ready is not None:
+        return ready
     try:
         return _compile()[name]  # at once when built; waits for warm()'s background build
     except Exception:
