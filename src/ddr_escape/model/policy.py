@@ -20,16 +20,22 @@ This module imports nothing: it is the bottom of the house.
 from __future__ import annotations
 
 __all__ = [
+    "BOUND_ULPS",
     "CIRCLE_ULPS",
     "DEFAULT_GAME",
     "EPS",
     "FIGURE_FORMATS",
     "KERNEL_CHOICES",
     "KERNEL_ENV",
+    "LIMIT_ULPS",
+    "MAX_BENCHMARK_CALLS",
+    "MAX_BENCHMARK_STATES",
     "MAX_BREAKPOINTS",
     "MAX_CONTROL_PERIODS",
     "MAX_COORDINATE",
     "MAX_ENVS",
+    "MAX_FILE_NUMBERS",
+    "MAX_INPUT_LINE",
     "MAX_RHO_L",
     "MAX_PLAY_STEPS",
     "MAX_RHO_V",
@@ -38,6 +44,8 @@ __all__ = [
     "MAX_SERVER_PLAY_STEPS",
     "MIN_CONTROL_PERIOD",
     "MAX_STATES",
+    "MAX_SWEEP_GAMES",
+    "MAX_SWEEP_STATES",
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
     "NEAR_CIRCLE",
@@ -48,8 +56,6 @@ __all__ = [
     "NODE_DEFAULTS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
-    "WARM_ONE_STATE",
-    "WARM_STATES",
     "WORKER_THREADS",
 ]
 
@@ -80,6 +86,10 @@ MAX_RHO_V = 1.0 - 1e-9
 """Largest supported ρ_v = V_d/V_r: times grow like 1/(1 - ρ_v) and lose precision beyond."""
 MAX_RHO_L = 1e6
 """Largest supported ρ_l = r_d/b: the rotation solve keeps full precision up to here."""
+LIMIT_ULPS = 4
+"""A ratio within this many ulps beyond :data:`MAX_RHO_V` or :data:`MAX_RHO_L` counts as at
+the limit: a game built from the limit itself (V_d = ρ_v V_r, then ρ_v = V_d / V_r) reads it
+back up to two roundings off, and must not be refused for it."""
 
 # ---------------------------------------------------------------------- outputs
 FIGURE_FORMATS: tuple[str, ...] = ("png", "svg", "pdf")
@@ -90,8 +100,26 @@ MAX_COORDINATE = 1e100
 """Largest magnitude of a position (m) or angle (rad) the command line accepts."""
 MAX_STATES = 10_000_000
 """Most sample states one command-line call may solve."""
+MAX_FILE_NUMBERS = 50_000_000
+"""Most numbers one array of a file the package reads may hold (400 MB of float64): a batch
+input (:data:`MAX_STATES` rows of five columns) or an array of a result file. ``.npy`` and
+``.npz`` headers (and a zip member's declared size) are checked against it before anything
+is read or inflated (:mod:`ddr_escape.model.arrayfiles`)."""
+MAX_INPUT_LINE = 10_000
+"""Longest line, in characters, of a CSV input file (a row of five numbers takes about 130)."""
 MAX_SWEEP_VALUES = 1000
 """Most values of ρ_v (or ρ_l) in one sweep."""
+MAX_SWEEP_GAMES = 10_000
+"""Most games of one sweep: the number of ρ_v values times the number of ρ_l values (each game
+costs about 10 ms besides its states, so this is a couple of minutes)."""
+MAX_SWEEP_STATES = 100_000_000
+"""Most sample states of one sweep in all: games times ``n_states`` (about two minutes)."""
+MAX_BENCHMARK_STATES = 50_000_000
+"""Most states ``benchmark`` times in all: ``n_states`` times ``repeats`` (the value and
+``solve`` on each, about a minute; the default is 3·10^6)."""
+MAX_BENCHMARK_CALLS = 1_000_000
+"""Most single-state calls ``benchmark`` times for each latency: ``latency_calls`` times
+``repeats`` (three latencies of about 20 µs each: about a minute; the default is 6,000)."""
 MAX_CONTROL_PERIODS = 200_000
 """Most sample-and-hold periods in one simulated play of the command line."""
 
@@ -118,6 +146,11 @@ MAX_BREAKPOINTS = 10_000
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16
 """Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""
+BOUND_ULPS = 64
+"""The several-regions bounds (``MultiGame.bounds``) are rounded outward by this many ulps of
+max(t, b/V_r): the lower bound down, the upper bound up. Where the best plan is a region's
+own optimum the two computed times are the same number up to the rounding of each (seen: 13
+ulps), and the margin keeps lower <= upper."""
 CIRCLE_ULPS = 4
 """States within this many ulps of r_d outside the circle count as on it (rounding of
 r_d (sin s, cos s))."""
@@ -150,15 +183,7 @@ KERNEL_ENV = "DDR_ESCAPE_KERNEL"
 """The environment variable that chooses the value's kernel (see
 :mod:`ddr_escape.solution.compiled`)."""
 KERNEL_CHOICES: tuple[str, ...] = ("auto", "numpy", "compiled")
-"""Its values: the compiled kernel once ready (default), always numpy, always compiled."""
-WARM_STATES = 1 << 23
-"""In ``auto``, the compiled kernel is built in the background once a process has done
-this much numpy work: 8,388,608 states (a one-state call counts as
-:data:`WARM_ONE_STATE` states). That is about 0.5 s, what loading the compiled kernel
-from numba's cache costs: the rule of ski rental, which never pays more than twice the
-best choice made in hindsight, and lets a one-shot command finish on numpy alone."""
-WARM_ONE_STATE = 100
-"""What one single-state call counts toward :data:`WARM_STATES` (it costs about as much
-as 100 states of an array call)."""
+"""Its values: ``auto`` (the default: chosen once per process, before its first result,
+compiled if numba's cache holds the kernel, else numpy), always numpy, always compiled."""
 WORKER_THREADS = 8
 """Most threads of the persistent pool that solves large inputs in chunks."""

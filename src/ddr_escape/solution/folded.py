@@ -85,14 +85,14 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
     The radius is computed in the game's units (X/b, Y/b), so that a rescaled game gives
     the same play. With ``full=False`` only the value is computed (the hot path of
     :func:`~ddr_escape.solution.value.value`). Otherwise returns (value, s, rotation
-    time, translation time, φ, μ, primary, transition). ``counted``: the caller has
-    already counted these states toward building the compiled kernel.
+    time, translation time, φ, μ, primary, transition). ``counted`` is not used (until
+    0.3 it counted the states toward building the compiled kernel).
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
     unit = unit_game(game)
     Xu, Yu = X / b, Y / b
     ru = np.sqrt(Xu * Xu + Yu * Yu)  # as kernel.radius
-    kern = compiled.fold_many(0 if counted else X.size)
+    kern = compiled.fold_many()
     if kern is None:
         out = _numpy_kernel(unit, Xu, Yu, ru, full)
     else:
@@ -179,9 +179,11 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)
-    # a rotation shorter than the state's rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r), 0.0, T)
-    return tau_s + T, T, tau_s, s
+    V = tau_s + T
+    # a rotation shorter than the state's rounding: the state is on the transition surface,
+    # the play translates at once; the value keeps the short rotation's time (as kernel)
+    snap = T <= ROTATION_SNAP * EPS * (1.0 + r)
+    return V, np.where(snap, 0.0, T), np.where(snap, V, tau_s), s
 
 
 def onto_circle(X, Y, radius, rd):
