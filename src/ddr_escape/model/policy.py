@@ -101,6 +101,28 @@ MAX_SAMPLES = 1_000_000
 MAX_BREAKPOINTS = 10_000
 """Most breakpoints a strategy may declare for one play."""
 
+# ---------------------------------------------------------------------- work limits (web server)
+__all__ += [
+    "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS", "SERVER_MAX_HEAD",
+    "SERVER_RETRY_AFTER", "SERVER_WRITE_TIMEOUT",
+]
+SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (2, 256), "work": (2, 16)}
+"""The explorer server's lanes, (worker threads, most queued requests) each (docs/optional/
+explorer.md): ``fast`` the page, its files, ``/api/config`` and every refusal; ``solve`` one
+state (``/api/solve``, about 1 ms); ``work`` ``/api/play`` (at most MAX_SERVER_PLAY_STEPS steps),
+``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once."""
+SERVER_MAX_CONNECTIONS = 256
+"""Most connections the explorer's server holds open; beyond, the one that has waited longest
+for its request is dropped (or, if every one is being answered, the new one is answered 503)."""
+SERVER_MAX_HEAD = 16_384
+"""Longest request line and headers the explorer's server reads, bytes (longer: HTTP 431)."""
+SERVER_HEAD_TIMEOUT = 10.0
+"""Seconds a connection may take to send its request line and headers (I/O, not results)."""
+SERVER_WRITE_TIMEOUT = 30.0
+"""Seconds a client may take to read its answer before the connection is dropped (I/O)."""
+SERVER_RETRY_AFTER = 1
+"""The ``Retry-After`` of the server's 503 answers, s."""
+
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16
 """Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""

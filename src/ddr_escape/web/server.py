@@ -1,6 +1,6 @@
-"""The explorer's HTTP server: the standard library's ``ThreadingHTTPServer``.
+"""The explorer's HTTP server: the standard library's ``http.server``, with bounded work.
 
-Routes (GET only; every other method answers 405):
+Routes (GET only; every other method answers 405 with a JSON body):
 
 * ``/`` — the page (``static/index.html``), whatever its query string: the page
   reads the state and the parameters from it;
@@ -9,28 +9,44 @@ Routes (GET only; every other method answers 405):
 * ``/api/...`` — the JSON API of :mod:`ddr_escape.web.api`.
 
 Bad input answers 4xx with a JSON body ``{"error": message, "parameter": name,
-"status": code}``; an unexpected failure answers 500 with one line, never a
-traceback. Every answer says ``Cache-Control: no-store`` and carries a
-Content-Security-Policy that lets the page load nothing from outside the server.
-API answers carry ``Server-Timing: app;dur=MS``, the time spent computing them.
+"status": code}``, and so do the standard library's own refusals (a malformed
+request line, too many headers); an unexpected failure answers 500 with one
+line, never a traceback. Every answer says ``Cache-Control: no-store``,
+``X-Content-Type-Options: nosniff`` and carries a Content-Security-Policy that
+lets the page load nothing from outside the server. API answers carry
+``Server-Timing: app;dur=MS``, the time spent computing them.
+
+A request whose ``Host`` (or ``Origin``, when the browser sends one) is not the
+server's own address — ``localhost``, ``127.0.0.1`` or ``[::1]`` with the served
+port, the host the server was bound to, or the address the client connected to —
+answers 403: a page from elsewhere that points its own name at this machine (DNS
+rebinding) cannot use the server.
+
+Connections, lanes and limits are :mod:`ddr_escape.web.connections`'s: one I/O
+thread, a fixed number of workers in lanes (:data:`LANE_OF_PATH`), 503 with
+``Retry-After`` when a lane is full.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import socket
+import socketserver
 import threading
 import time
 from http import HTTPStatus
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from http.server import BaseHTTPRequestHandler
 from importlib import resources
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
 from .api import ENDPOINTS
+from .connections import SECURITY_HEADERS, ConnectionLoop
 from .query import MAX_QUERY_LENGTH, ApiError
 
-__all__ = ["STATIC_FILES", "ExplorerHandler", "ExplorerServer", "make_server", "serve_in_thread"]
+__all__ = ["LANE_OF_PATH", "STATIC_FILES", "ExplorerHandler", "ExplorerServer", "lane_of",
+           "make_server", "serve_in_thread"]
 
 STATIC_FILES: dict[str, str] = {
     "index.html": "text/html; charset=utf-8",
@@ -47,22 +63,74 @@ STATIC_FILES: dict[str, str] = {
 }
 """The files under ``static/`` that the server serves, and their content types."""
 
-_CSP = (
-    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; "
-    "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
-)
+LANE_OF_PATH: dict[str, str] = {
+    "/api/solve": "solve",
+    "/api/play": "work",
+    "/api/heatmap": "work",
+    "/api/partition": "work",
+}
+"""The lane (:data:`~ddr_escape.model.policy.SERVER_LANES`) of each path that computes;
+every other request (the page, its files, ``/api/config``, refusals) is ``fast``."""
+
+
+def _route_path(target: str) -> str:
+    """The path the handler routes on, from a request's target (as ``http.server`` reads it)."""
+    if target.startswith("//"):
+        target = "/" + target.lstrip("/")
+    return urlsplit(target).path
+
+
+def lane_of(request_line: bytes) -> str:
+    """The lane of a request, from its first line: the one its handler will route it to."""
+    words = str(request_line, "iso-8859-1").rstrip("\r\n").split()
+    if 2 <= len(words) <= 3 and words[0] == "GET":
+        return LANE_OF_PATH.get(_route_path(words[1]), "fast")
+    return "fast"
 
 
 def _read_static(name: str) -> bytes:
     return resources.files(__package__).joinpath("static", name).read_bytes()
 
 
+def _bracket(host: str) -> str:
+    return f"[{host}]" if ":" in host and not host.startswith("[") else host
+
+
 class ExplorerHandler(BaseHTTPRequestHandler):
-    """Answers one request: the page, its static files or the JSON API."""
+    """Answers one request: the page, its static files or the JSON API.
+
+    It runs on a worker of the server's lanes and never touches the socket: its
+    ``request`` is the pair (the request's line and headers, the address the client
+    connected to), and the answer is left in ``wfile`` (a buffer) for the I/O thread.
+    """
 
     server: ExplorerServer
     server_version = "ddr-escape-explorer"
-    timeout = 30  # s: a client that stops sending is dropped, not waited for forever
+    default_request_version = "HTTP/1.0"  # the version of answers to unparsable requests
+
+    def setup(self) -> None:
+        """Read from the request's bytes, write to a buffer."""
+        head, self.local_address = self.request
+        self.rfile = io.BytesIO(head)
+        self.wfile = io.BytesIO()
+
+    def handle(self) -> None:
+        """Answer the one request of the connection."""
+        self.close_connection = True
+        self.handle_one_request()
+
+    def finish(self) -> None:
+        """Keep the buffer: the I/O thread sends it."""
+
+    def parse_request(self) -> bool:
+        """The standard parse, refusing HTTP/0.9 (its answers have no headers)."""
+        if not super().parse_request():
+            return False
+        if len(self.requestline.split()) == 2:
+            self.send_error(HTTPStatus.BAD_REQUEST, "HTTP/0.9 requests are not served; "
+                            "give the version, e.g. GET / HTTP/1.1")
+            return False
+        return True
 
     # ------------------------------------------------------------------ responses
     def _send(self, status: int, body: bytes, content_type: str,
@@ -70,10 +138,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
         self.send_response(status)
         self.send_header("Content-Type", content_type)
         self.send_header("Content-Length", str(len(body)))
-        self.send_header("Cache-Control", "no-store")
-        self.send_header("Content-Security-Policy", _CSP)
-        self.send_header("X-Content-Type-Options", "nosniff")
-        for key, value in (extra or {}).items():
+        self.send_header("Connection", "close")
+        for key, value in {**SECURITY_HEADERS, **(extra or {})}.items():
             self.send_header(key, value)
         self.end_headers()
         if self.command != "HEAD":
@@ -86,10 +152,44 @@ class ExplorerHandler(BaseHTTPRequestHandler):
     def _error(self, error: ApiError) -> None:
         self._json(error.status, error.to_dict())
 
+    def send_error(self, code: int, message: str | None = None,
+                   explain: str | None = None) -> None:
+        """The standard library's refusals, as JSON with this server's headers.
+
+        A method without a ``do_`` function (the library's 501) answers 405.
+        """
+        if code == HTTPStatus.NOT_IMPLEMENTED and self.command:
+            self._not_allowed()
+            return
+        self.log_error("code %d, message %s", code, message)
+        self.close_connection = True
+        text = message or HTTPStatus(code).phrase
+        self._json(int(code), {"error": text if explain is None else f"{text}: {explain}",
+                               "parameter": None, "status": int(code)})
+
     # ------------------------------------------------------------------ methods
+    def _refusal(self) -> ApiError | None:
+        """A 400 or 403 if the request's Host or Origin is not this server's address."""
+        hosts = self.headers.get_all("Host") or []
+        if len(hosts) != 1:
+            return ApiError("give one Host header, the server's address", None, 400)
+        allowed = self.server.allowed_hosts(self.local_address)
+        host = hosts[0].strip().lower()
+        if host not in allowed:
+            return ApiError(f"Host {host[:100]!r} is not this server's address "
+                            f"({self.server.url}); refused (DNS rebinding)", None, 403)
+        origins = self.headers.get_all("Origin") or []
+        if any(o.strip().lower() not in {f"http://{h}" for h in allowed} for o in origins):
+            return ApiError(f"Origin {origins[0][:100]!r} is not this server's address "
+                            f"({self.server.url}); refused", None, 403)
+        return None
+
     def do_GET(self) -> None:  # noqa: N802 (the name http.server calls)
         """Route a GET request."""
         try:
+            refusal = self._refusal()
+            if refusal is not None:
+                raise refusal
             parts = urlsplit(self.path)
             if len(parts.query) > MAX_QUERY_LENGTH:
                 raise ApiError(f"the query string must be at most {MAX_QUERY_LENGTH} "
@@ -111,10 +211,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                                f"{', '.join(ENDPOINTS)}", None, HTTPStatus.NOT_FOUND)
         except ApiError as exc:
             self._error(exc)
-        except (BrokenPipeError, ConnectionResetError):
-            pass  # the client went away
         except Exception as exc:  # never a traceback to the client
-            self.server.failures += 1
+            self.server.failed(exc)
             self._json(500, {"error": f"internal error: {type(exc).__name__}: {exc}",
                              "parameter": None, "status": 500})
 
@@ -135,11 +233,16 @@ class ExplorerHandler(BaseHTTPRequestHandler):
         except ApiError:
             raise
         except ValueError as exc:  # the library's validation, naming the parameter
-            raise ApiError(str(exc)) from None
+            head = str(exc).split(" ", 1)[0]
+            raise ApiError(str(exc), head if head in query else None) from None
         ms = (time.perf_counter() - start) * 1e3
         self._json(200, payload, {"Server-Timing": f"app;dur={ms:.3f}"})
 
     def _not_allowed(self) -> None:
+        refusal = self._refusal() if getattr(self, "headers", None) is not None else None
+        if refusal is not None:
+            self._error(refusal)
+            return
         self._json(405, {"error": f"method {self.command} is not allowed; use GET",
                          "parameter": None, "status": 405}, {"Allow": "GET"})
 
@@ -151,8 +254,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             super().log_message(format, *args)
 
 
-class ExplorerServer(ThreadingHTTPServer):
-    """The explorer's server: one thread per request, the static files read once.
+class ExplorerServer(socketserver.TCPServer):
+    """The explorer's server: one I/O thread, bounded lanes of workers, the files read once.
 
     Parameters
     ----------
@@ -160,19 +263,56 @@ class ExplorerServer(ThreadingHTTPServer):
         Host and port to bind; port 0 picks a free one (see :attr:`url`).
     verbose : bool
         Log every request on stderr.
+    lanes, max_connections, head_timeout :
+        The limits of :class:`~ddr_escape.web.connections.ConnectionLoop`, by default
+        those of :mod:`ddr_escape.model.policy` (``SERVER_*``).
     """
 
-    daemon_threads = True
     allow_reuse_address = True
-    request_queue_size = 256  # the listen backlog: a burst of clients waits, is not refused
+    request_queue_size = 512  # the listen backlog: a burst of clients waits to be accepted
 
-    def __init__(self, address: tuple[str, int], verbose: bool = False) -> None:
+    def __init__(self, address: tuple[str, int], verbose: bool = False, *,
+                 lanes: dict[str, tuple[int, int]] | None = None,
+                 max_connections: int | None = None,
+                 head_timeout: float | None = None) -> None:
         self.verbose = verbose
         self.failures = 0
+        self._lock = threading.Lock()
+        self.host = str(address[0]).lower()
         self._static: dict[str, bytes] = {name: _read_static(name) for name in STATIC_FILES}
-        if ":" in str(address[0]):
+        if ":" in self.host:
             self.address_family = socket.AF_INET6  # an IPv6 host such as ::1
         super().__init__(address, ExplorerHandler)
+        limits: dict[str, Any] = {"lanes": lanes}
+        if max_connections is not None:
+            limits["max_connections"] = max_connections
+        if head_timeout is not None:
+            limits["head_timeout"] = head_timeout
+        self.loop = ConnectionLoop(self.socket, self._answer, lane_of, on_failure=self.failed,
+                                   **limits)
+
+    def _answer(self, head: bytes, client: tuple[Any, ...], local: tuple[Any, ...]) -> bytes:
+        handler = ExplorerHandler((head, local), client, self)
+        return handler.wfile.getvalue()
+
+    def failed(self, exc: BaseException) -> None:
+        """Count a request that ended in an internal error (500)."""
+        with self._lock:
+            self.failures += 1
+
+    def serve_forever(self, poll_interval: float = 0.5) -> None:
+        """Serve until :meth:`shutdown` (or Ctrl-C in the thread that runs it)."""
+        self.loop.serve_forever(poll_interval)
+
+    def shutdown(self) -> None:
+        """Stop :meth:`serve_forever` and wait until it has returned."""
+        self.loop.shutdown()
+
+    def server_close(self) -> None:
+        """Stop serving, stop the workers and close the listening socket."""
+        self.loop.shutdown()
+        self.loop.close()
+        super().server_close()
 
     def static(self, name: str) -> bytes:
         """The bytes of a file of :data:`STATIC_FILES`."""
@@ -182,8 +322,20 @@ class ExplorerServer(ThreadingHTTPServer):
     def url(self) -> str:
         """The page's address, e.g. ``http://127.0.0.1:8050/``."""
         host, port = self.server_address[:2]
-        host = host if ":" not in str(host) else f"[{host}]"
-        return f"http://{host}:{port}/"
+        return f"http://{_bracket(str(host))}:{port}/"
+
+    def allowed_hosts(self, local: tuple[Any, ...] = ()) -> set[str]:
+        """The ``Host`` values of this server: loopback names, the bound host, ``local``'s.
+
+        ``local`` is the address a client connected to (a server bound to every
+        interface is reached by the machine's own addresses).
+        """
+        port = self.server_address[1]
+        names = {"localhost", "127.0.0.1", "[::1]", _bracket(self.host)}
+        if local:
+            names.add(_bracket(str(local[0]).lower()))
+        names.discard("")
+        return {f"{n}:{port}" for n in names} | (names if port == 80 else set())
 
     def warm_up(self) -> None:
         """Solve and play once, so that the first click does not pay for imports."""
