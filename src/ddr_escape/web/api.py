@@ -179,13 +179,33 @@ def play_horizon(game: Game, value: float) -> float:
     return value + 2.0 * game.detection_radius / (game.evader_speed - game.pursuer_speed)
 
 
-def _bounded_play(game: Game, start: tuple[float, ...], evader: str, pursuer: str,
-                  horizon: float, samples: int, dispersal: str) -> Any:
-    """The continuous-time play within :data:`MAX_SERVER_STEPS` steps of work (else 422)."""
+def _too_long(game: Game, query: Mapping[str, str], duration: float) -> ApiError:
+    """The 422 of a play too long to simulate, naming the query's speed parameter."""
+    length = (game.evader_speed + game.pursuer_speed) * duration / game.detection_radius
+    return ApiError(
+        f"this play would last up to {duration:.6g} s, in which the players cover "
+        f"{length:.3g} r_d; the explorer plays at most {MAX_PLAY_LENGTH:g} r_d (as rho_v "
+        f"= {game.rho_v!r} nears 1 the plays grow like 1 / (1 - rho_v)). V, the region "
+        "and the controls are exact still", "pursuer_speed" if "rho_v" not in query
+        else "rho_v", 422)
+
+
+def _bounded_play(game: Game, query: Mapping[str, str], start: tuple[float, ...], evader: str,
+                  pursuer: str, horizon: float, samples: int, dispersal: str) -> Any:
+    """The play within :data:`MAX_SERVER_STEPS` steps of work (else 422).
+
+    The simulator's own refusals name its arguments (``max_time``, ``max_steps``), not
+    the query's: they become 422 answers naming a query parameter.
+    """
+    optimal = (evader, pursuer) == ("optimal", "optimal")
     try:
+        if optimal:
+            return simulate(game, start, max_time=horizon, samples=samples, dispersal=dispersal)
         return simulate(game, start, evader=evader, pursuer=pursuer, max_time=horizon,
                         samples=samples, dispersal=dispersal, max_steps=MAX_SERVER_STEPS)
     except ValueError as exc:
+        if str(exc).startswith("max_time"):  # more steps than the library plays at all
+            raise _too_long(game, query, horizon) from exc
         if "max_steps" not in str(exc):
             raise
         raise ApiError(
@@ -229,16 +249,8 @@ def play(query: Mapping[str, str]) -> dict[str, Any]:
     duration = value if optimal else horizon  # the optimal play ends at V
     length = (game.evader_speed + game.pursuer_speed) * duration / game.detection_radius
     if length > MAX_PLAY_LENGTH:
-        raise ApiError(
-            f"this play would last up to {duration:.6g} s, in which the players cover "
-            f"{length:.3g} r_d; the explorer plays at most {MAX_PLAY_LENGTH:g} r_d (as rho_v "
-            f"= {game.rho_v:.6g} nears 1 the plays grow like 1 / (1 - rho_v)). V, the region "
-            "and the controls are exact still", "pursuer_speed" if "rho_v" not in query
-            else "rho_v", 422)
-    if optimal:
-        result = simulate(game, start, max_time=horizon, samples=samples, dispersal=dispersal)
-    else:
-        result = _bounded_play(game, start, evader, pursuer, horizon, samples, dispersal)
+        raise _too_long(game, query, duration)
+    result = _bounded_play(game, query, start, evader, pursuer, horizon, samples, dispersal)
     out = result.to_dict()
     u1, u2 = result.controls[:, 0], result.controls[:, 1]
     tiny = 1e-12 * game.evader_speed

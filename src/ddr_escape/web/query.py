@@ -16,6 +16,7 @@ The game is given by its four parameters (``evader_speed``, ``pursuer_speed``,
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Mapping
 
 from ..game import Game
@@ -51,6 +52,12 @@ MAX_QUERY_LENGTH = 4096
 """Longest accepted query string, characters (longer: HTTP 414)."""
 MAX_VALUE_LENGTH = 64
 """Longest accepted value of one parameter, characters."""
+
+
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+"""A decimal number in ASCII: digits, a point, an exponent (not ``1_0``, not ``٣٣``)."""
+_NOT_FINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+_WHOLE = re.compile(r"[+-]?[0-9]+")
 
 
 class ApiError(ValueError):
@@ -97,10 +104,11 @@ def number(query: Mapping[str, str], name: str, default: float | None = None) ->
     text = _text(query, name)
     if text is None:
         return default
-    try:
-        value = float(text)
-    except ValueError:
-        raise ApiError(f"{name} must be a number, got {text!r}", name) from None
+    if not (_NUMBER.fullmatch(text) or _NOT_FINITE.fullmatch(text)):
+        # float() also reads "1_0" and other scripts' digits: the API reads ASCII decimals
+        raise ApiError(f"{name} must be a number (ASCII digits, e.g. 1.5 or -2e-3), "
+                       f"got {text!r}", name)
+    value = float(text)
     try:
         return check_real_scalar(name, value)
     except ValueError as exc:
@@ -112,10 +120,7 @@ def whole_number(query: Mapping[str, str], name: str, default: int, lo: int, hi:
     text = _text(query, name)
     if text is None:
         return default
-    try:
-        value = int(text)
-    except ValueError:
-        value = None
+    value = int(text) if _WHOLE.fullmatch(text) else None  # ASCII digits only (not "1_0")
     if value is None or not lo <= value <= hi:
         raise ApiError(f"{name} must be a whole number in [{lo}, {hi}], got {text!r}", name)
     return value
@@ -217,7 +222,7 @@ def state_from_query(query: Mapping[str, str], game: Game) -> tuple[float, float
     if not r < game.detection_radius:
         raise ApiError(
             f"x, y must lie inside the detection region, x^2 + y^2 < r_d^2: got "
-            f"|(x, y)| = {r:.6g} m >= r_d = {game.detection_radius:.6g} m",
+            f"|(x, y)| = {r!r} m >= r_d = {game.detection_radius!r} m",
             "x",
         )
     return x, y
