@@ -200,6 +200,31 @@ def test_a_play_too_long_to_simulate_is_a_422_but_its_value_is_served(server, pa
     assert data["value"] == pytest.approx(float(game.value(0.6, 0.4)), rel=1e-12)
 
 
+def test_the_422_of_a_long_play_prints_the_ratio_it_was_given(server):
+    """Issue 23: with .6g, rho_v = 0.9999999 read "rho_v = 1 nears 1"."""
+    status, _, data = request(server, "/api/play", {"x": "0.6", "y": "0.4",
+                                                    "rho_v": "0.9999999"})
+    assert status == 422 and data["parameter"] == "rho_v"
+    assert "rho_v = 0.9999999 nears 1" in data["error"], data
+
+
+def test_a_play_the_simulator_refuses_names_a_query_parameter(server, monkeypatch):
+    """Issue 23: the audit's 400 named the simulator's ``max_time``, with parameter null."""
+    params = {"x": "1.99999", "y": "0", "rho_l": "1000000", "evader": "straight",
+              "pursuer": "stationary"}
+    status, _, data = request(server, "/api/play", params)
+    assert status == 200 or (status == 422 and data["parameter"] in params), data
+    assert "max_time" not in json.dumps(data.get("error", ""))
+    # without the API's own bound on the length of a play, the simulator refuses the
+    # horizon (more than MAX_PLAY_STEPS steps): a 422 in the API's terms still
+    monkeypatch.setattr(web_api, "MAX_PLAY_LENGTH", 1e300)
+    for extra in ({"rho_v": "0.9999999"}, {"pursuer_speed": "0.9999999"}):
+        query = {"x": "0.6", "y": "0.4", "evader": "straight", "pursuer": "stationary", **extra}
+        status, _, data = request(server, "/api/play", query)
+        assert status == 422 and data["parameter"] == next(iter(extra)), data
+        assert "max_time" not in data["error"] and "nears 1" in data["error"]
+
+
 @pytest.mark.parametrize("name", ["paper", "still"])
 def test_partition_is_the_librarys_geometry(server, name):
     game = GAMES[name]
@@ -292,6 +317,14 @@ BAD = [
     ("/api/heatmap", {"n": str(MAX_HEATMAP + 1)}, "n", f"[2, {MAX_HEATMAP}]"),
     ("/api/heatmap", {"n": "1e3"}, "n", "whole number"),
     ("/api/heatmap", {"n": "-5"}, "n", "whole number"),
+    # issue 23: float() and int() read other scripts' digits and underscores; the API does not
+    ("/api/heatmap", {"n": "\u0663\u0663"}, "n", "whole number"),
+    ("/api/heatmap", {"n": "1_0"}, "n", "whole number"),
+    ("/api/solve", {"x": "1_0", "y": "0"}, "x", "must be a number"),
+    ("/api/solve", {"x": "\u0663", "y": "0"}, "x", "must be a number"),
+    ("/api/solve", {"x": "0", "y": "\uff11"}, "y", "must be a number"),  # a full-width 1
+    ("/api/solve", {"x": "0x1", "y": "0"}, "x", "must be a number"),
+    ("/api/solve", {"x": "2.0000001", "y": "0"}, "x", "2.0000001 m >= r_d = 2.0 m"),
     ("/api/partition", {"rho_v": "0.99999999999"}, "rho_v", "supported range"),
     ("/api/partition", {"half_axle": "1e60", "detection_radius": "2e60"}, "half_axle",
      "supported range"),
