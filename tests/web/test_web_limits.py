@@ -270,7 +270,7 @@ def test_a_client_that_does_not_read_holds_no_worker():
             sock.sendall(get(f"/api/heatmap?n=400&rho_v=0.{k + 1}", h))
             idle.append(sock)
             wait_until(lambda: srv.loop.queues["work"].qsize() == 0
-                       and sum(r.state == "writing" for r in srv.loop._open.values()) == k + 1,
+                       and sum(r.state == "writing" for r in srv.loop._open.values()) == k + 1,  # noqa: B023
                        "the heat map computed, its answer waiting to be read")
         status, _, data = raw(srv, get("/api/heatmap?n=10", h))
         assert status == 200 and data["n"] == 10
@@ -283,7 +283,7 @@ def test_a_client_that_does_not_read_holds_no_worker():
 # ---------------------------------------------------------------------- connections
 def test_idle_connections_hold_no_thread_and_the_oldest_is_dropped():
     """Slowloris: 60 silent sockets on a server capped at 16; a real request is served."""
-    with running(max_connections=16) as srv:
+    with running(max_connections=16, evict_after=0.0) as srv:
         threads = threading.active_count()
         silent = [connect(srv) for _ in range(60)]
         for sock in silent[:30]:
@@ -300,6 +300,24 @@ def test_idle_connections_hold_no_thread_and_the_oldest_is_dropped():
             except ConnectionResetError:
                 pass
         for sock in silent:
+            sock.close()
+
+
+def test_young_connections_are_not_dropped_for_new_ones():
+    """At the cap, a connection younger than evict_after stays; the new one is a 503."""
+    with running(max_connections=4, evict_after=60.0) as srv:
+        silent = [connect(srv) for _ in range(4)]
+        wait_until(lambda: srv.loop.open_connections == 4, "four accepted")
+        for _ in range(3):
+            status, headers, data = raw(srv, get("/api/config", host_of(srv)))
+            assert status == 503 and headers["retry-after"] == "1" and secure(headers)
+            assert "4 open connections" in data["error"]
+        assert srv.loop.counts["evicted"] == 0 and srv.loop.counts["refused"] == 3
+        silent[0].sendall(get("/api/config", host_of(srv)))  # still open, still served
+        assert answer(silent[0])[0] == 200
+        wait_until(lambda: srv.loop.open_connections <= 3, "the answered one closed")
+        assert raw(srv, get("/api/config", host_of(srv)))[0] == 200
+        for sock in silent[1:]:
             sock.close()
 
 

@@ -103,8 +103,8 @@ MAX_BREAKPOINTS = 10_000
 
 # ---------------------------------------------------------------------- work limits (web server)
 __all__ += [
-    "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS", "SERVER_MAX_HEAD",
-    "SERVER_RETRY_AFTER", "SERVER_WRITE_TIMEOUT",
+    "SERVER_EVICT_AFTER", "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS",
+    "SERVER_MAX_HEAD", "SERVER_RETRY_AFTER", "SERVER_WRITE_TIMEOUT",
 ]
 SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (2, 256), "work": (2, 16)}
 """The explorer server's lanes, (worker threads, most queued requests) each (docs/optional/
@@ -112,8 +112,11 @@ explorer.md): ``fast`` the page, its files, ``/api/config`` and every refusal; `
 state (``/api/solve``, about 1 ms); ``work`` ``/api/play`` (at most MAX_SERVER_PLAY_STEPS steps),
 ``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once."""
 SERVER_MAX_CONNECTIONS = 256
-"""Most connections the explorer's server holds open; beyond, the one that has waited longest
-for its request is dropped (or, if every one is being answered, the new one is answered 503)."""
+"""Most connections the explorer's server holds open. Beyond, a new one closes the oldest that
+has its answer, else the oldest without a request after SERVER_EVICT_AFTER, else is answered 503."""
+SERVER_EVICT_AFTER = 1.0
+"""Seconds after which a connection that has not sent its request may be dropped for a new one
+(a slowloris socket; a client sends its request at once)."""
 SERVER_MAX_HEAD = 16_384
 """Longest request line and headers the explorer's server reads, bytes (longer: HTTP 431)."""
 SERVER_HEAD_TIMEOUT = 10.0

@@ -115,8 +115,17 @@ def _dispersal(query: Mapping[str, str]) -> str:
 
 # ---------------------------------------------------------------------- /api/config
 def config(query: Mapping[str, str]) -> dict[str, Any]:
-    """The page's defaults, the built-in strategies, the limits and the colour code."""
+    """The page's defaults, the built-in strategies, the limits and the colour code.
+
+    The answer is the same for every request: computed once (it costs milliseconds, and
+    it is what the page asks first), it answers in the server's fast lane.
+    """
     check_names(query, ())
+    return _config()
+
+
+@lru_cache(maxsize=1)
+def _config() -> dict[str, Any]:
     return clean(
         {
             "game": dict(policy.DEFAULT_GAME),

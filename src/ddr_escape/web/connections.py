@@ -88,6 +88,8 @@ class Request:
     state: str = "head"  # head -> queued -> writing -> lingering
     out: memoryview | None = None
     drained: int = 0
+    arrived: float = 0.0
+    refusal: bool = False
 
 
 class ConnectionLoop:
@@ -116,6 +118,7 @@ class ConnectionLoop:
                  head_timeout: float = policy.SERVER_HEAD_TIMEOUT,
                  write_timeout: float = policy.SERVER_WRITE_TIMEOUT,
                  retry_after: int = policy.SERVER_RETRY_AFTER,
+                 evict_after: float = policy.SERVER_EVICT_AFTER,
                  on_failure: Callable[[BaseException], None] | None = None) -> None:
         self.listener = listener
         self.answer = answer
@@ -125,6 +128,8 @@ class ConnectionLoop:
         self.head_timeout = head_timeout
         self.write_timeout = write_timeout
         self.retry_after = retry_after
+        self.evict_after = evict_after
+        self._refusals = 0  # connections open only to be answered 503
         self.on_failure = on_failure
         self.counts: dict[str, int] = {"accepted": 0, "evicted": 0, "refused": 0,
                                        "busy": 0, "timed_out": 0}
@@ -238,23 +243,48 @@ class ConnectionLoop:
                 return
             sock.setblocking(False)
             self.counts["accepted"] += 1
-            if len(self._open) >= self.max_connections:
-                oldest = next((r for r in self._open.values() if r.state == "head"), None)
-                if oldest is None:
-                    self.counts["refused"] += 1
-                    self._refuse_now(sock, 503, "the server is at its limit of "
-                                     f"{self.max_connections} open connections; retry later")
+            full = len(self._open) - self._refusals >= self.max_connections
+            refuse = full and not self._make_room()
+            message = (f"the server is at its limit of {self.max_connections} open "
+                       "connections; retry later")
+            if refuse:
+                self.counts["refused"] += 1
+                if self._refusals >= max(16, self.max_connections // 4):
+                    self._refuse_now(sock, 503, message)  # too many refusals in flight
                     continue
-                self.counts["evicted"] += 1
-                self._close(oldest)
             try:
                 local = sock.getsockname()
             except OSError:
                 sock.close()
                 continue
-            req = Request(sock, client, local, time.monotonic() + self.head_timeout)
+            now = time.monotonic()
+            req = Request(sock, client, local, now + self.head_timeout, arrived=now)
             self._open[sock] = req
             self._sel.register(sock, selectors.EVENT_READ, req)
+            if refuse:  # answered like any other (its request read and dropped), not reset
+                req.refusal = True
+                self._refusals += 1
+                self._reply(req, canned(503, message, self._retry()), timeout=_LINGER)
+
+    def _make_room(self) -> bool:
+        """Close a connection to make room for a new one: True if one was closed.
+
+        First the oldest that has its whole answer (it is only waiting for the client to
+        close), then the oldest that has not sent its request within SERVER_EVICT_AFTER
+        seconds of connecting (a slowloris socket). A young connection is never dropped:
+        the new one is answered 503 instead.
+        """
+        lingering = next((r for r in self._open.values()
+                          if r.state == "lingering" and not r.refusal), None)
+        if lingering is None:
+            limit = time.monotonic() - self.evict_after
+            lingering = next((r for r in self._open.values()
+                              if r.state == "head" and r.arrived < limit), None)
+            if lingering is None:
+                return False
+            self.counts["evicted"] += 1
+        self._close(lingering)
+        return True
 
     def _retry(self) -> dict[str, str]:
         return {"Retry-After": str(self.retry_after)}
@@ -357,6 +387,8 @@ class ConnectionLoop:
     def _close(self, req: Request) -> None:
         if self._open.pop(req.sock, None) is None:
             return
+        if req.refusal:
+            self._refusals -= 1
         if req.state != "queued":
             try:
                 self._sel.unregister(req.sock)

@@ -263,18 +263,16 @@ class ExplorerServer(socketserver.TCPServer):
         Host and port to bind; port 0 picks a free one (see :attr:`url`).
     verbose : bool
         Log every request on stderr.
-    lanes, max_connections, head_timeout :
-        The limits of :class:`~ddr_escape.web.connections.ConnectionLoop`, by default
-        those of :mod:`ddr_escape.model.policy` (``SERVER_*``).
+    **limits
+        Limits of :class:`~ddr_escape.web.connections.ConnectionLoop` (``lanes``,
+        ``max_connections``, ``head_timeout``, ``evict_after``, ...), by default those of
+        :mod:`ddr_escape.model.policy` (``SERVER_*``).
     """
 
     allow_reuse_address = True
     request_queue_size = 512  # the listen backlog: a burst of clients waits to be accepted
 
-    def __init__(self, address: tuple[str, int], verbose: bool = False, *,
-                 lanes: dict[str, tuple[int, int]] | None = None,
-                 max_connections: int | None = None,
-                 head_timeout: float | None = None) -> None:
+    def __init__(self, address: tuple[str, int], verbose: bool = False, **limits: Any) -> None:
         self.verbose = verbose
         self.failures = 0
         self._lock = threading.Lock()
@@ -283,13 +281,12 @@ class ExplorerServer(socketserver.TCPServer):
         if ":" in self.host:
             self.address_family = socket.AF_INET6  # an IPv6 host such as ::1
         super().__init__(address, ExplorerHandler)
-        limits: dict[str, Any] = {"lanes": lanes}
-        if max_connections is not None:
-            limits["max_connections"] = max_connections
-        if head_timeout is not None:
-            limits["head_timeout"] = head_timeout
-        self.loop = ConnectionLoop(self.socket, self._answer, lane_of, on_failure=self.failed,
-                                   **limits)
+        try:
+            self.loop = ConnectionLoop(self.socket, self._answer, lane_of,
+                                       on_failure=self.failed, **limits)
+        except BaseException:
+            self.socket.close()
+            raise
 
     def _answer(self, head: bytes, client: tuple[Any, ...], local: tuple[Any, ...]) -> bytes:
         handler = ExplorerHandler((head, local), client, self)

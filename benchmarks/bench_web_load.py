@@ -1,0 +1,222 @@
+"""Load test of the explorer's server: many concurrent clients with a mix of requests.
+
+Starts the server in a process of its own (as ``ddr-escape explore`` does, warmed
+up), then ``--clients`` client threads that start together, each making
+``--requests`` requests one after the other (a new connection each: the server
+answers HTTP/1.0), drawn from :data:`MIX`:
+
+* ``config``: ``/api/config``; ``page``: ``/`` or one of its static files;
+* ``solve``: ``/api/solve`` at a random state of the Section VII game (the answer is
+  checked against ``Game.value``);
+* ``play``: ``/api/play``, optimal against optimal, from a random state;
+* ``play flee/chase``: ``/api/play?evader=flee&pursuer=chase`` (the continuous method);
+* ``heatmap``: ``/api/heatmap?n=240`` (what the page asks) of a random game (ρ_v drawn from
+  900 values: the server's cache of 16 rarely helps);
+* ``partition``: ``/api/partition`` of a random game.
+
+Prints, per kind of request, how many were made, answered 200 and 503, and
+otherwise (a status or an exception), with the latency the client saw (p50, p95,
+max, over every answer); then the answers by status, the wrong values, and the
+server's memory (resident set before the load, its peak (``VmHWM``) and after) and
+its most threads during the load.
+
+Usage::
+
+    python benchmarks/bench_web_load.py [--clients 200] [--requests 5] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import http.client
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+MIX: tuple[tuple[str, float], ...] = (
+    ("config", 0.25), ("page", 0.10), ("solve", 0.25), ("play", 0.15),
+    ("play flee/chase", 0.05), ("heatmap", 0.10), ("partition", 0.10),
+)
+"""The kinds of request and their shares of the load."""
+
+STATIC = ("app.js", "api.js", "explorer.css", "view.js", "favicon.svg")
+
+SERVER = (
+    "from ddr_escape.web import make_server\n"
+    "server = make_server('127.0.0.1', 0)\n"
+    "server.warm_up()\n"
+    "print(server.server_address[1], flush=True)\n"
+    "server.serve_forever()\n"
+)
+
+
+@dataclass
+class Record:
+    """One request: its kind, the answer's status (or the exception's name), latency (s)."""
+
+    kind: str
+    status: int | str
+    latency: float
+    retry_after: bool
+    wrong: bool = False
+
+
+def _state(rng: np.random.Generator, r_d: float = 2.0) -> tuple[float, float]:
+    r = r_d * math.sqrt(rng.uniform(0.0, 0.98))
+    a = rng.uniform(0.0, 2.0 * math.pi)
+    return r * math.sin(a), r * math.cos(a)
+
+
+def build(kind: str, rng: np.random.Generator) -> tuple[str, tuple[float, float] | None]:
+    """The path of one request of ``kind`` (and its state, for a solve)."""
+    if kind == "config":
+        return "/api/config", None
+    if kind == "page":
+        k = int(rng.integers(len(STATIC) + 1))
+        return ("/" if k == len(STATIC) else f"/static/{STATIC[k]}"), None
+    x, y = _state(rng)
+    if kind == "solve":
+        return f"/api/solve?x={x!r}&y={y!r}", (x, y)
+    if kind == "play":
+        return f"/api/play?x={x!r}&y={y!r}", None
+    if kind == "play flee/chase":
+        return f"/api/play?x={x!r}&y={y!r}&evader=flee&pursuer=chase", None
+    rho_v = f"{rng.integers(50, 950) / 1000:g}"
+    if kind == "heatmap":
+        return f"/api/heatmap?n=240&rho_v={rho_v}", None
+    return f"/api/partition?rho_v={rho_v}&rho_l={rng.integers(12, 100) / 10:g}", None
+
+
+def one(host: str, port: int, kind: str, path: str, state, timeout: float) -> Record:
+    """Make one request and time it."""
+    t0 = time.perf_counter()
+    conn = http.client.HTTPConnection(host, port, timeout=timeout)
+    try:
+        conn.request("GET", path)
+        resp = conn.getresponse()
+        body = resp.read()
+        latency = time.perf_counter() - t0
+        wrong = False
+        if state is not None and resp.status == 200:
+            from ddr_escape import Game
+
+            exact = float(Game.paper().value(*state))
+            wrong = not math.isclose(json.loads(body)["value"], exact, rel_tol=1e-12,
+                                     abs_tol=1e-12)
+        return Record(kind, resp.status, latency, resp.getheader("Retry-After") is not None,
+                      wrong)
+    except (OSError, http.client.HTTPException) as exc:
+        return Record(kind, type(exc).__name__, time.perf_counter() - t0, False)
+    finally:
+        conn.close()
+
+
+def run_load(host: str, port: int, clients: int, requests: int, seed: int = 0,
+             timeout: float = 120.0) -> tuple[list[Record], float]:
+    """``clients`` threads, started together, each making ``requests`` requests of the mix.
+
+    Returns the records and the wall time (s).
+    """
+    kinds = [k for k, _ in MIX]
+    weights = np.array([w for _, w in MIX])
+    records: list[list[Record]] = [[] for _ in range(clients)]
+    barrier = threading.Barrier(clients + 1)
+
+    def client(c: int) -> None:
+        rng = np.random.default_rng([seed, c])
+        draws = rng.choice(len(kinds), size=requests, p=weights / weights.sum())
+        plan = [(kinds[int(k)], *build(kinds[int(k)], rng)) for k in draws]
+        barrier.wait()
+        for kind, path, state in plan:
+            records[c].append(one(host, port, kind, path, state, timeout))
+
+    threads = [threading.Thread(target=client, args=(c,), daemon=True) for c in range(clients)]
+    for t in threads:
+        t.start()
+    barrier.wait()
+    t0 = time.perf_counter()
+    for t in threads:
+        t.join()
+    return [r for rs in records for r in rs], time.perf_counter() - t0
+
+
+def table(records: list[Record]) -> list[str]:
+    """The per-kind table, as Markdown lines."""
+    lines = ["| request | n | 200 | 503 | other | p50 (ms) | p95 (ms) | max (ms) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for kind, _ in MIX:
+        rs = [r for r in records if r.kind == kind]
+        if not rs:
+            continue
+        lat = np.array([r.latency for r in rs]) * 1e3
+        ok = sum(r.status == 200 for r in rs)
+        busy = sum(r.status == 503 for r in rs)
+        lines.append(f"| {kind} | {len(rs)} | {ok} | {busy} | {len(rs) - ok - busy} | "
+                     f"{np.percentile(lat, 50):.0f} | {np.percentile(lat, 95):.0f} | "
+                     f"{lat.max():.0f} |")
+    return lines
+
+
+def _status(pid: int) -> dict[str, str]:
+    with open(f"/proc/{pid}/status", encoding="ascii") as f:
+        return dict(line.split(":", 1) for line in f if ":" in line)
+
+
+def _mb(field: str) -> float:
+    return int(field.split()[0]) / 1024  # kB -> MB
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--clients", type=int, default=200)
+    p.add_argument("--requests", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args(argv)
+    proc = subprocess.Popen([sys.executable, "-c", SERVER], stdout=subprocess.PIPE, text=True)
+    try:
+        port = int(proc.stdout.readline())
+        before = _status(proc.pid)
+        peak_threads = [int(before["Threads"])]
+        done = threading.Event()
+
+        def sample() -> None:
+            while not done.wait(0.05):
+                peak_threads.append(int(_status(proc.pid)["Threads"]))
+
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
+        load = os.getloadavg()[0]
+        records, wall = run_load("127.0.0.1", port, args.clients, args.requests, args.seed)
+        done.set()
+        sampler.join()
+        after = _status(proc.pid)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    print(f"{args.clients} clients x {args.requests} requests (seed {args.seed}) on "
+          f"{os.cpu_count()} cores, load average {load:.1f} before; {len(records)} requests "
+          f"in {wall:.1f} s ({len(records) / wall:.0f} per s)")
+    print()
+    print("\n".join(table(records)))
+    print()
+    statuses = Counter(r.status for r in records)
+    print("answers by status:", ", ".join(f"{k}: {v}" for k, v in sorted(
+        statuses.items(), key=lambda kv: str(kv[0]))))
+    busy = [r for r in records if r.status == 503]
+    print(f"503 with Retry-After: {sum(r.retry_after for r in busy)} of {len(busy)}; "
+          f"wrong values: {sum(r.wrong for r in records)}")
+    print(f"server: resident {_mb(before['VmRSS']):.0f} MB before, peak "
+          f"{_mb(after['VmHWM']):.0f} MB, {_mb(after['VmRSS']):.0f} MB after; threads "
+          f"{before['Threads'].strip()} before, at most {max(peak_threads)} during the load")
+
+
+if __name__ == "__main__":
+    main()
