@@ -22,7 +22,10 @@ its most threads during the load.
 
 Usage::
 
-    python benchmarks/bench_web_load.py [--clients 200] [--requests 5] [--seed 0]
+    python benchmarks/bench_web_load.py [--clients 200] [--requests 5] [--seed 0] [--processes 4]
+
+The clients run in ``--processes`` processes (threads of one Python process share its
+GIL, and would measure the client more than the server).
 """
 
 from __future__ import annotations
@@ -31,12 +34,14 @@ import argparse
 import http.client
 import json
 import math
+import multiprocessing
 import os
 import subprocess
 import sys
 import threading
 import time
 from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,10 +125,12 @@ def one(host: str, port: int, kind: str, path: str, state, timeout: float) -> Re
 
 
 def run_load(host: str, port: int, clients: int, requests: int, seed: int = 0,
-             timeout: float = 120.0) -> tuple[list[Record], float]:
+             timeout: float = 120.0, first: int = 0,
+             start_at: float | None = None) -> tuple[list[Record], float]:
     """``clients`` threads, started together, each making ``requests`` requests of the mix.
 
-    Returns the records and the wall time (s).
+    Client ``first + c`` draws its requests from the seed ``[seed, first + c]``; with
+    ``start_at`` (``time.time()``), they start then. Returns the records and the wall time (s).
     """
     kinds = [k for k, _ in MIX]
     weights = np.array([w for _, w in MIX])
@@ -131,7 +138,7 @@ def run_load(host: str, port: int, clients: int, requests: int, seed: int = 0,
     barrier = threading.Barrier(clients + 1)
 
     def client(c: int) -> None:
-        rng = np.random.default_rng([seed, c])
+        rng = np.random.default_rng([seed, first + c])
         draws = rng.choice(len(kinds), size=requests, p=weights / weights.sum())
         plan = [(kinds[int(k)], *build(kinds[int(k)], rng)) for k in draws]
         barrier.wait()
@@ -141,11 +148,29 @@ def run_load(host: str, port: int, clients: int, requests: int, seed: int = 0,
     threads = [threading.Thread(target=client, args=(c,), daemon=True) for c in range(clients)]
     for t in threads:
         t.start()
+    if start_at is not None:
+        time.sleep(max(0.0, start_at - time.time()))
     barrier.wait()
     t0 = time.perf_counter()
     for t in threads:
         t.join()
     return [r for rs in records for r in rs], time.perf_counter() - t0
+
+
+def load_in_processes(port: int, clients: int, requests: int, seed: int,
+                      processes: int) -> tuple[list[Record], float]:
+    """:func:`run_load` split over client processes (a client's threads share its GIL)."""
+    if processes <= 1:
+        return run_load("127.0.0.1", port, clients, requests, seed)
+    shares = [clients // processes + (k < clients % processes) for k in range(processes)]
+    firsts = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int).tolist()
+    start_at = time.time() + 5.0  # once every process has imported and built its plan
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(processes, mp_context=ctx) as pool:
+        futures = [pool.submit(run_load, "127.0.0.1", port, n, requests, seed, 120.0, f,
+                               start_at) for n, f in zip(shares, firsts, strict=True)]
+        parts = [f.result() for f in futures]
+    return [r for rs, _ in parts for r in rs], max(w for _, w in parts)
 
 
 def table(records: list[Record]) -> list[str]:
@@ -179,6 +204,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--clients", type=int, default=200)
     p.add_argument("--requests", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--processes", type=int, default=4,
+                   help="client processes the clients are split over (default 4)")
     args = p.parse_args(argv)
     proc = subprocess.Popen([sys.executable, "-c", SERVER], stdout=subprocess.PIPE, text=True)
     try:
@@ -194,14 +221,16 @@ def main(argv: list[str] | None = None) -> None:
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
         load = os.getloadavg()[0]
-        records, wall = run_load("127.0.0.1", port, args.clients, args.requests, args.seed)
+        records, wall = load_in_processes(port, args.clients, args.requests, args.seed,
+                                          args.processes)
         done.set()
         sampler.join()
         after = _status(proc.pid)
     finally:
         proc.terminate()
         proc.wait(timeout=10)
-    print(f"{args.clients} clients x {args.requests} requests (seed {args.seed}) on "
+    print(f"{args.clients} clients x {args.requests} requests (seed {args.seed}; "
+          f"{args.processes} client processes) on "
           f"{os.cpu_count()} cores, load average {load:.1f} before; {len(records)} requests "
           f"in {wall:.1f} s ({len(records) / wall:.0f} per s)")
     print()
