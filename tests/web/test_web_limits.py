@@ -347,3 +347,17 @@ def test_a_head_that_never_ends_is_a_408():
         status, headers, data = answer(sock)  # the I/O timeout, not a limit on results
         assert status == 408 and secure(headers) and "0.3 s" in data["error"]
         assert srv.loop.counts["timed_out"] == 1
+
+
+def test_the_switch_interval_is_fine_only_while_serving():
+    import sys
+
+    from ddr_escape.model import policy
+
+    before = sys.getswitchinterval()
+    with running() as first:
+        wait_until(lambda: sys.getswitchinterval() == policy.SERVER_SWITCH_INTERVAL, "set")
+        with running():
+            assert raw(first, get("/api/config", host_of(first)))[0] == 200
+        assert sys.getswitchinterval() == policy.SERVER_SWITCH_INTERVAL  # one still serves
+    assert sys.getswitchinterval() == before

@@ -104,13 +104,14 @@ MAX_BREAKPOINTS = 10_000
 # ---------------------------------------------------------------------- work limits (web server)
 __all__ += [
     "SERVER_EVICT_AFTER", "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS",
-    "SERVER_MAX_HEAD", "SERVER_RETRY_AFTER", "SERVER_WRITE_TIMEOUT",
+    "SERVER_MAX_HEAD", "SERVER_RETRY_AFTER", "SERVER_SWITCH_INTERVAL", "SERVER_WRITE_TIMEOUT",
 ]
-SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (2, 256), "work": (2, 16)}
+SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (1, 256), "work": (1, 16)}
 """The explorer server's lanes, (worker threads, most queued requests) each (docs/optional/
 explorer.md): ``fast`` the page, its files, ``/api/config`` and every refusal; ``solve`` one
 state (``/api/solve``, about 1 ms); ``work`` ``/api/play`` (at most MAX_SERVER_PLAY_STEPS steps),
-``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once."""
+``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once.
+One computing worker per lane: under the GIL a second one adds little, and delays the others."""
 SERVER_MAX_CONNECTIONS = 256
 """Most connections the explorer's server holds open. Beyond, a new one closes the oldest that
 has its answer, else the oldest without a request after SERVER_EVICT_AFTER, else is answered 503."""
@@ -125,6 +126,10 @@ SERVER_WRITE_TIMEOUT = 30.0
 """Seconds a client may take to read its answer before the connection is dropped (I/O)."""
 SERVER_RETRY_AFTER = 1
 """The ``Retry-After`` of the server's 503 answers, s."""
+SERVER_SWITCH_INTERVAL = 0.001
+"""The interpreter's thread switch interval (``sys.setswitchinterval``, s) while a server serves
+(5 ms by default): after each system call the I/O thread waits up to this long for the GIL
+while a worker computes. Only scheduling changes: no result does."""
 
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16

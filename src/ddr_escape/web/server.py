@@ -33,6 +33,7 @@ import io
 import json
 import socket
 import socketserver
+import sys
 import threading
 import time
 from http import HTTPStatus
@@ -41,6 +42,7 @@ from importlib import resources
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
+from ..model import policy
 from .api import ENDPOINTS
 from .connections import SECURITY_HEADERS, ConnectionLoop
 from .query import MAX_QUERY_LENGTH, ApiError
@@ -86,6 +88,24 @@ def lane_of(request_line: bytes) -> str:
     if 2 <= len(words) <= 3 and words[0] == "GET":
         return LANE_OF_PATH.get(_route_path(words[1]), "fast")
     return "fast"
+
+
+_SWITCHING = threading.Lock()
+_serving: list[Any] = [0, None]  # servers serving in this process, the switch interval before
+
+
+def _fine_switching(on: bool) -> None:
+    """Set :data:`~ddr_escape.model.policy.SERVER_SWITCH_INTERVAL` while any server serves."""
+    with _SWITCHING:
+        if on:
+            if _serving[0] == 0:
+                _serving[1] = sys.getswitchinterval()
+                sys.setswitchinterval(min(_serving[1], policy.SERVER_SWITCH_INTERVAL))
+            _serving[0] += 1
+        else:
+            _serving[0] -= 1
+            if _serving[0] == 0:
+                sys.setswitchinterval(_serving[1])
 
 
 def _read_static(name: str) -> bytes:
@@ -298,8 +318,18 @@ class ExplorerServer(socketserver.TCPServer):
             self.failures += 1
 
     def serve_forever(self, poll_interval: float = 0.5) -> None:
-        """Serve until :meth:`shutdown` (or Ctrl-C in the thread that runs it)."""
-        self.loop.serve_forever(poll_interval)
+        """Serve until :meth:`shutdown` (or Ctrl-C in the thread that runs it).
+
+        While it serves, the interpreter's switch interval is
+        :data:`~ddr_escape.model.policy.SERVER_SWITCH_INTERVAL` (restored when the last
+        server of the process stops): the I/O thread gets the GIL back quickly from a
+        computing worker.
+        """
+        _fine_switching(True)
+        try:
+            self.loop.serve_forever(poll_interval)
+        finally:
+            _fine_switching(False)
 
     def shutdown(self) -> None:
         """Stop :meth:`serve_forever` and wait until it has returned."""
