@@ -195,6 +195,13 @@ def _status(pid: int) -> dict[str, str]:
         return dict(line.split(":", 1) for line in f if ":" in line)
 
 
+def _cpu(pid: int) -> float:
+    """User plus system CPU time of a process so far, s."""
+    with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _mb(field: str) -> float:
     return int(field.split()[0]) / 1024  # kB -> MB
 
@@ -221,11 +228,13 @@ def main(argv: list[str] | None = None) -> None:
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
         load = os.getloadavg()[0]
+        cpu0 = _cpu(proc.pid)
         records, wall = load_in_processes(port, args.clients, args.requests, args.seed,
                                           args.processes)
         done.set()
         sampler.join()
         after = _status(proc.pid)
+        cpu = _cpu(proc.pid) - cpu0
     finally:
         proc.terminate()
         proc.wait(timeout=10)
@@ -244,7 +253,8 @@ def main(argv: list[str] | None = None) -> None:
           f"wrong values: {sum(r.wrong for r in records)}")
     print(f"server: resident {_mb(before['VmRSS']):.0f} MB before, peak "
           f"{_mb(after['VmHWM']):.0f} MB, {_mb(after['VmRSS']):.0f} MB after; threads "
-          f"{before['Threads'].strip()} before, at most {max(peak_threads)} during the load")
+          f"{before['Threads'].strip()} before, at most {max(peak_threads)} during the load; "
+          f"CPU {cpu:.1f} s in {wall:.1f} s")
 
 
 if __name__ == "__main__":

@@ -15,12 +15,14 @@ from __future__ import annotations
 import http.client
 import json
 import socket
+import sys
 import threading
 import time
 from contextlib import contextmanager
 
 import pytest
 
+from ddr_escape.model import policy
 from ddr_escape.web import api as web_api
 from ddr_escape.web.server import ExplorerServer, lane_of
 
@@ -350,10 +352,6 @@ def test_a_head_that_never_ends_is_a_408():
 
 
 def test_the_switch_interval_is_fine_only_while_serving():
-    import sys
-
-    from ddr_escape.model import policy
-
     before = sys.getswitchinterval()
     with running() as first:
         wait_until(lambda: sys.getswitchinterval() == policy.SERVER_SWITCH_INTERVAL, "set")
