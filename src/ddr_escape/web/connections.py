@@ -32,7 +32,6 @@ than a reset.
 
 from __future__ import annotations
 
-import json
 import queue
 import selectors
 import socket
@@ -40,40 +39,16 @@ import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from http import HTTPStatus
 from typing import Any
 
 from ..model import policy
+from .guard import canned
 
-__all__ = ["SECURITY_HEADERS", "ConnectionLoop", "Request", "canned"]
-
-SECURITY_HEADERS: dict[str, str] = {
-    "Cache-Control": "no-store",
-    "Content-Security-Policy": (
-        "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; "
-        "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
-    ),
-    "X-Content-Type-Options": "nosniff",
-}
-"""Headers on every answer of the server: nothing cached, nothing loaded from outside the
-server, no content type guessed."""
+__all__ = ["ConnectionLoop", "Request"]
 
 _LINGER = 2.0  # s: how long the server reads (and drops) what a client sends after its answer
 _LINGER_BYTES = 1 << 20  # and at most this much of it
 _READ = 65_536
-
-
-def canned(status: int, message: str, extra: Mapping[str, str] | None = None) -> bytes:
-    """A whole HTTP/1.0 answer with a JSON error body, for refusals made without a worker."""
-    body = json.dumps({"error": message, "parameter": None, "status": int(status)},
-                      separators=(",", ":")).encode("utf-8")
-    lines = [f"HTTP/1.0 {int(status)} {HTTPStatus(status).phrase}",
-             "Server: ddr-escape-explorer",
-             "Content-Type: application/json; charset=utf-8",
-             f"Content-Length: {len(body)}",
-             "Connection: close"]
-    lines += [f"{k}: {v}" for k, v in {**SECURITY_HEADERS, **(extra or {})}.items()]
-    return ("\r\n".join(lines) + "\r\n\r\n").encode("latin-1") + body
 
 
 @dataclass(eq=False)

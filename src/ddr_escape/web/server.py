@@ -44,7 +44,8 @@ from urllib.parse import parse_qs, urlsplit
 
 from ..model import policy
 from .api import ENDPOINTS
-from .connections import SECURITY_HEADERS, ConnectionLoop
+from .connections import ConnectionLoop
+from .guard import SECURITY_HEADERS, allowed_hosts, bracket, host_refusal
 from .query import MAX_QUERY_LENGTH, ApiError
 
 __all__ = ["LANE_OF_PATH", "STATIC_FILES", "ExplorerHandler", "ExplorerServer", "lane_of",
@@ -110,10 +111,6 @@ def _fine_switching(on: bool) -> None:
 
 def _read_static(name: str) -> bytes:
     return resources.files(__package__).joinpath("static", name).read_bytes()
-
-
-def _bracket(host: str) -> str:
-    return f"[{host}]" if ":" in host and not host.startswith("[") else host
 
 
 class ExplorerHandler(BaseHTTPRequestHandler):
@@ -190,19 +187,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
     # ------------------------------------------------------------------ methods
     def _refusal(self) -> ApiError | None:
         """A 400 or 403 if the request's Host or Origin is not this server's address."""
-        hosts = self.headers.get_all("Host") or []
-        if len(hosts) != 1:
-            return ApiError("give one Host header, the server's address", None, 400)
-        allowed = self.server.allowed_hosts(self.local_address)
-        host = hosts[0].strip().lower()
-        if host not in allowed:
-            return ApiError(f"Host {host[:100]!r} is not this server's address "
-                            f"({self.server.url}); refused (DNS rebinding)", None, 403)
-        origins = self.headers.get_all("Origin") or []
-        if any(o.strip().lower() not in {f"http://{h}" for h in allowed} for o in origins):
-            return ApiError(f"Origin {origins[0][:100]!r} is not this server's address "
-                            f"({self.server.url}); refused", None, 403)
-        return None
+        return host_refusal(self.headers, self.server.allowed_hosts(self.local_address),
+                            self.server.url)
 
     def do_GET(self) -> None:  # noqa: N802 (the name http.server calls)
         """Route a GET request."""
@@ -305,7 +291,7 @@ class ExplorerServer(socketserver.TCPServer):
             self.loop = ConnectionLoop(self.socket, self._answer, lane_of,
                                        on_failure=self.failed, **limits)
         except BaseException:
-            self.socket.close()
+            super().server_close()
             raise
 
     def _answer(self, head: bytes, client: tuple[Any, ...], local: tuple[Any, ...]) -> bytes:
@@ -337,8 +323,10 @@ class ExplorerServer(socketserver.TCPServer):
 
     def server_close(self) -> None:
         """Stop serving, stop the workers and close the listening socket."""
-        self.loop.shutdown()
-        self.loop.close()
+        loop = getattr(self, "loop", None)  # None when binding failed (TCPServer closes then)
+        if loop is not None:
+            loop.shutdown()
+            loop.close()
         super().server_close()
 
     def static(self, name: str) -> bytes:
@@ -349,20 +337,11 @@ class ExplorerServer(socketserver.TCPServer):
     def url(self) -> str:
         """The page's address, e.g. ``http://127.0.0.1:8050/``."""
         host, port = self.server_address[:2]
-        return f"http://{_bracket(str(host))}:{port}/"
+        return f"http://{bracket(str(host))}:{port}/"
 
     def allowed_hosts(self, local: tuple[Any, ...] = ()) -> set[str]:
-        """The ``Host`` values of this server: loopback names, the bound host, ``local``'s.
-
-        ``local`` is the address a client connected to (a server bound to every
-        interface is reached by the machine's own addresses).
-        """
-        port = self.server_address[1]
-        names = {"localhost", "127.0.0.1", "[::1]", _bracket(self.host)}
-        if local:
-            names.add(_bracket(str(local[0]).lower()))
-        names.discard("")
-        return {f"{n}:{port}" for n in names} | (names if port == 80 else set())
+        """The ``Host`` values of this server (:func:`~ddr_escape.web.guard.allowed_hosts`)."""
+        return allowed_hosts(self.host, self.server_address[1], local)
 
     def warm_up(self) -> None:
         """Solve and play once, so that the first click does not pay for imports."""
