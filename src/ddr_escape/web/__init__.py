@@ -4,7 +4,9 @@
 and opens the page. The server (:mod:`.server`, ``http.server``) serves the
 page's files, shipped with the package under ``static/``, and a JSON API whose
 every number comes from the library (:mod:`.api`); the query parameters are read
-and checked by :mod:`.query` with the library's own rules and messages. The page
+and checked by :mod:`.query` with the library's own rules and messages. It runs on a
+fixed set of threads with bounded queues (:mod:`.connections`) and answers only requests
+addressed to this machine (:mod:`.guard`; limits in docs/optional/explorer.md). The page
 is plain JavaScript drawing on ``<canvas>``: nothing is loaded from outside the
 server, and nothing of the solution is computed in the browser (it only draws,
 interpolates the samples of a play for the animation and traces contour lines

@@ -188,8 +188,13 @@ class ConnectionLoop:
     def close(self) -> None:
         """Stop the workers and close the loop's own sockets (after :meth:`shutdown`)."""
         for name, q in self.queues.items():
+            while True:  # their connections are closed: drop what was queued
+                try:
+                    q.get_nowait()
+                except queue.Empty:
+                    break
             for _ in range(self.lanes[name][0]):
-                q.put(None)  # after the requests queued before it
+                q.put(None)
         for t in self.workers:
             t.join(timeout=5)
         self._wake_r.close()

@@ -106,8 +106,7 @@ def number(query: Mapping[str, str], name: str, default: float | None = None) ->
         return default
     if not (_NUMBER.fullmatch(text) or _NOT_FINITE.fullmatch(text)):
         # float() also reads "1_0" and other scripts' digits: the API reads ASCII decimals
-        raise ApiError(f"{name} must be a number (ASCII digits, e.g. 1.5 or -2e-3), "
-                       f"got {text!r}", name)
+        raise ApiError(f"{name} must be a number, got {text!r}", name)
     value = float(text)
     try:
         return check_real_scalar(name, value)
