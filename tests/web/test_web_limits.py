@@ -24,6 +24,7 @@ import pytest
 
 from ddr_escape.model import policy
 from ddr_escape.web import api as web_api
+from ddr_escape.web.guard import allowed_hosts
 from ddr_escape.web.server import ExplorerServer, lane_of
 
 SECURITY = {"cache-control": "no-store", "x-content-type-options": "nosniff"}
@@ -189,6 +190,16 @@ def test_host_and_origin_must_be_the_servers_address(server):
     # the page's own API calls (a browser sends its Host; the play costs a worker)
     status, _, data = raw(server, get("/api/play?x=1&y=0.5", "evil.example:80"))
     assert status == 403
+
+
+def test_the_hosts_of_a_server_bound_to_every_interface():
+    hosts = allowed_hosts("0.0.0.0", 8050, ("192.168.1.5", 8050))
+    assert {"localhost:8050", "127.0.0.1:8050", "[::1]:8050", "192.168.1.5:8050"} <= hosts
+    assert "192.168.1.6:8050" not in hosts and "localhost" not in hosts
+    hosts = allowed_hosts("::", 8050, ("::ffff:192.168.1.5", 8050, 0, 0))
+    assert {"192.168.1.5:8050", "[::ffff:192.168.1.5]:8050"} <= hosts
+    assert {"localhost", "localhost:80"} <= allowed_hosts("127.0.0.1", 80)  # the default port
+    assert allowed_hosts("MyHost.Local", 9000) >= {"myhost.local:9000"}
 
 
 def test_a_missing_or_doubled_host_is_a_400(server):

@@ -63,7 +63,10 @@ def allowed_hosts(bound: str, port: int, local: tuple[Any, ...] = ()) -> set[str
     """
     names = {*LOOPBACK_NAMES, bracket(bound.lower())}
     if local:
-        names.add(bracket(str(local[0]).lower()))
+        ip = str(local[0]).lower()
+        names.add(bracket(ip))
+        if ip.startswith("::ffff:") and "." in ip:  # IPv4 on a dual-stack socket
+            names.add(ip.removeprefix("::ffff:"))
     names.discard("")
     return {f"{n}:{port}" for n in names} | (names if port == 80 else set())
 
