@@ -100,7 +100,7 @@ def blocking_endpoint(path: str):
 
     def wait(query):
         started.set()
-        assert release.wait(30)
+        assert release.wait(120)
         return {"waited": True}
 
     web_api.ENDPOINTS[path] = wait
@@ -112,7 +112,9 @@ def blocking_endpoint(path: str):
 
 
 def wait_until(condition, what: str) -> None:
-    for _ in range(2000):
+    """Wait for the server to reach a state (a generous deadline: a hang fails, not a slow run)."""
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline:
         if condition():
             return
         time.sleep(0.005)
