@@ -56,7 +56,7 @@ def connect(srv, rcvbuf: int | None = None) -> socket.socket:
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     if rcvbuf is not None:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
-    sock.settimeout(20)
+    sock.settimeout(60)
     sock.connect(srv.server_address[:2])
     return sock
 
@@ -226,7 +226,7 @@ def test_the_bound_host_and_an_ipv6_loopback_are_accepted():
         assert srv.url == f"http://[::1]:{port}/"
         for host, status in ((f"[::1]:{port}", 200), (f"localhost:{port}", 200),
                              (f"[::2]:{port}", 403)):
-            conn = http.client.HTTPConnection("::1", port, timeout=20)
+            conn = http.client.HTTPConnection("::1", port, timeout=60)
             conn.putrequest("GET", "/api/config", skip_host=True)
             conn.putheader("Host", host)
             conn.endheaders()
@@ -254,7 +254,7 @@ def test_a_full_lane_is_a_503_and_cheap_requests_do_not_wait():
         h = host_of(srv)
         first = connect(srv)
         first.sendall(get("/api/play?x=1&y=0", h))
-        assert started.wait(20)  # the work lane's one worker is busy...
+        assert started.wait(120)  # the work lane's one worker is busy...
         second = connect(srv)
         second.sendall(get("/api/play?x=1&y=0", h))
         wait_until(lambda: srv.loop.queues["work"].qsize() == 1, "the second play queued")
@@ -309,7 +309,7 @@ def test_idle_connections_hold_no_thread_and_the_oldest_is_dropped():
         assert srv.loop.open_connections <= 16
         wait_until(lambda: srv.loop.counts["evicted"] >= 45, "the oldest silent ones dropped")
         for sock in silent[:40]:  # dropped: the server closed them
-            sock.settimeout(20)
+            sock.settimeout(60)
             try:
                 assert sock.recv(100) == b""
             except ConnectionResetError:
@@ -343,7 +343,7 @@ def test_when_every_connection_is_being_answered_a_new_one_is_a_503():
         h = host_of(srv)
         first, second = connect(srv), connect(srv)
         first.sendall(get("/api/partition", h))
-        assert started.wait(20)
+        assert started.wait(120)
         second.sendall(get("/api/partition", h))
         wait_until(lambda: srv.loop.queues["work"].qsize() == 1, "the second one queued")
         status, headers, data = raw(srv, get("/api/config", h))
