@@ -23,6 +23,7 @@ its most threads during the load.
 Usage::
 
     python benchmarks/bench_web_load.py [--clients 200] [--requests 5] [--seed 0] [--processes 4]
+        [--slowloris 0]
 
 The clients run in ``--processes`` processes (threads of one Python process share its
 GIL, and would measure the client more than the server).
@@ -36,6 +37,7 @@ import json
 import math
 import multiprocessing
 import os
+import socket
 import subprocess
 import sys
 import threading
@@ -206,6 +208,33 @@ def _mb(field: str) -> float:
     return int(field.split()[0]) / 1024  # kB -> MB
 
 
+def open_slowloris(port: int, n: int) -> list[socket.socket]:
+    """``n`` connections that send the start of a request's headers, then nothing."""
+    out = []
+    for _ in range(n):
+        sock = socket.create_connection(("127.0.0.1", port), timeout=10)
+        try:
+            sock.sendall(b"GET / HTTP/1.1\r\nHost: ")
+        except OSError:  # already answered (503) and closed
+            pass
+        out.append(sock)
+    return out
+
+
+def _closed(sock: socket.socket) -> bool:
+    """Whether the server has closed (or answered and closed) a connection."""
+    sock.setblocking(False)
+    try:
+        sock.recv(1 << 16)  # an answer (503, 408) or the end: the server let go
+        closed = True
+    except BlockingIOError:
+        closed = False
+    except OSError:
+        closed = True
+    sock.close()
+    return closed
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--clients", type=int, default=200)
@@ -213,6 +242,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--processes", type=int, default=4,
                    help="client processes the clients are split over (default 4)")
+    p.add_argument("--slowloris", type=int, default=0,
+                   help="sockets opened first that send part of a request and then nothing")
     args = p.parse_args(argv)
     proc = subprocess.Popen([sys.executable, "-c", SERVER], stdout=subprocess.PIPE, text=True)
     try:
@@ -227,6 +258,7 @@ def main(argv: list[str] | None = None) -> None:
 
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
+        silent = open_slowloris(port, args.slowloris)
         load = os.getloadavg()[0]
         cpu0 = _cpu(proc.pid)
         records, wall = load_in_processes(port, args.clients, args.requests, args.seed,
@@ -235,6 +267,7 @@ def main(argv: list[str] | None = None) -> None:
         sampler.join()
         after = _status(proc.pid)
         cpu = _cpu(proc.pid) - cpu0
+        dropped = sum(_closed(sock) for sock in silent)
     finally:
         proc.terminate()
         proc.wait(timeout=10)
@@ -255,6 +288,9 @@ def main(argv: list[str] | None = None) -> None:
           f"{_mb(after['VmHWM']):.0f} MB, {_mb(after['VmRSS']):.0f} MB after; threads "
           f"{before['Threads'].strip()} before, at most {max(peak_threads)} during the load; "
           f"CPU {cpu:.1f} s in {wall:.1f} s")
+    if args.slowloris:
+        print(f"slowloris: {args.slowloris} silent sockets opened before the load, {dropped} "
+              "of them closed by the server by its end")
 
 
 if __name__ == "__main__":
