@@ -25,7 +25,7 @@ import pytest
 from ddr_escape.model import policy
 from ddr_escape.web import api as web_api
 from ddr_escape.web.guard import allowed_hosts
-from ddr_escape.web.server import ExplorerServer, lane_of
+from ddr_escape.web.server import LANE_OF_PATH, ExplorerServer, lane_of
 
 SECURITY = {"cache-control": "no-store", "x-content-type-options": "nosniff"}
 
@@ -239,6 +239,8 @@ def test_the_bound_host_and_an_ipv6_loopback_are_accepted():
 
 # ---------------------------------------------------------------------- lanes
 def test_lanes_route_as_the_handler_does():
+    # every endpoint that computes has a computing lane: only the config is "fast"
+    assert set(web_api.ENDPOINTS) - set(LANE_OF_PATH) == {"/api/config"}
     assert lane_of(b"GET /api/play?x=1&y=0 HTTP/1.1\r") == "work"
     assert lane_of(b"GET //api/heatmap?n=3 HTTP/1.1") == "work"  # the handler's "//" -> "/"
     assert lane_of(b"GET http://localhost:8050/api/partition HTTP/1.1") == "work"
