@@ -37,6 +37,7 @@ import json
 import math
 import multiprocessing
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -57,11 +58,15 @@ MIX: tuple[tuple[str, float], ...] = (
 STATIC = ("app.js", "api.js", "explorer.css", "view.js", "favicon.svg")
 
 SERVER = (
+    "import sys\n"
     "from ddr_escape.web import make_server\n"
-    "server = make_server('127.0.0.1', 0)\n"
+    "server = make_server('127.0.0.1', 0, processes=sys.argv[1] == 'processes')\n"
     "server.warm_up()\n"
     "print(server.server_address[1], flush=True)\n"
-    "server.serve_forever()\n"
+    "try:\n"
+    "    server.serve_forever()\n"
+    "except KeyboardInterrupt:\n"
+    "    server.server_close()\n"
 )
 
 
@@ -192,20 +197,38 @@ def table(records: list[Record]) -> list[str]:
     return lines
 
 
-def _status(pid: int) -> dict[str, str]:
-    with open(f"/proc/{pid}/status", encoding="ascii") as f:
-        return dict(line.split(":", 1) for line in f if ":" in line)
+def _tree(pid: int) -> list[int]:
+    """``pid`` and its child processes (the server's worker processes)."""
+    out = [pid]
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as f:
+                    if int(f.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(entry))
+            except OSError:
+                pass
+    return out
 
 
-def _cpu(pid: int) -> float:
-    """User plus system CPU time of a process so far, s."""
-    with open(f"/proc/{pid}/stat", encoding="ascii") as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _mb(field: str) -> float:
-    return int(field.split()[0]) / 1024  # kB -> MB
+def _status(pid: int) -> dict[str, float]:
+    """Resident memory now and its peak (MB), threads and CPU time (s), summed over
+    the server's process and its worker processes."""
+    total = {"VmRSS": 0.0, "VmHWM": 0.0, "Threads": 0.0, "cpu": 0.0, "processes": 0.0}
+    for p in _tree(pid):
+        try:
+            with open(f"/proc/{p}/status", encoding="ascii") as f:
+                fields = dict(line.split(":", 1) for line in f if ":" in line)
+            with open(f"/proc/{p}/stat", encoding="ascii") as f:
+                stat = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total["VmRSS"] += int(fields["VmRSS"].split()[0]) / 1024
+        total["VmHWM"] += int(fields["VmHWM"].split()[0]) / 1024
+        total["Threads"] += int(fields["Threads"])
+        total["cpu"] += (int(stat[11]) + int(stat[12])) / os.sysconf("SC_CLK_TCK")
+        total["processes"] += 1
+    return total
 
 
 def open_slowloris(port: int, n: int) -> list[socket.socket]:
@@ -244,33 +267,39 @@ def main(argv: list[str] | None = None) -> None:
                    help="client processes the clients are split over (default 4)")
     p.add_argument("--slowloris", type=int, default=0,
                    help="sockets opened first that send part of a request and then nothing")
+    p.add_argument("--in-process", action="store_true",
+                   help="the server computes on its threads (default: in worker processes, "
+                        "as make_server and ddr-escape explore do)")
     args = p.parse_args(argv)
-    proc = subprocess.Popen([sys.executable, "-c", SERVER], stdout=subprocess.PIPE, text=True)
+    mode = "threads" if args.in_process else "processes"
+    proc = subprocess.Popen([sys.executable, "-c", SERVER, mode], stdout=subprocess.PIPE,
+                            text=True)
     try:
         port = int(proc.stdout.readline())
         before = _status(proc.pid)
-        peak_threads = [int(before["Threads"])]
+        peak_threads = [before["Threads"]]
         done = threading.Event()
 
         def sample() -> None:
             while not done.wait(0.05):
-                peak_threads.append(int(_status(proc.pid)["Threads"]))
+                peak_threads.append(_status(proc.pid)["Threads"])
 
         sampler = threading.Thread(target=sample, daemon=True)
         sampler.start()
         silent = open_slowloris(port, args.slowloris)
         load = os.getloadavg()[0]
-        cpu0 = _cpu(proc.pid)
+        cpu0 = _status(proc.pid)["cpu"]
         records, wall = load_in_processes(port, args.clients, args.requests, args.seed,
                                           args.processes)
         done.set()
         sampler.join()
         after = _status(proc.pid)
-        cpu = _cpu(proc.pid) - cpu0
+        cpu = after["cpu"] - cpu0
         dropped = sum(_closed(sock) for sock in silent)
     finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+        proc.send_signal(signal.SIGINT)  # the server closes (its workers too)
+        proc.wait(timeout=60)
+    print(f"server computing in {mode}: {after['processes']:.0f} processes")
     print(f"{args.clients} clients x {args.requests} requests (seed {args.seed}; "
           f"{args.processes} client processes) on "
           f"{os.cpu_count()} cores, load average {load:.1f} before; {len(records)} requests "
@@ -284,9 +313,9 @@ def main(argv: list[str] | None = None) -> None:
     busy = [r for r in records if r.status == 503]
     print(f"503 with Retry-After: {sum(r.retry_after for r in busy)} of {len(busy)}; "
           f"wrong values: {sum(r.wrong for r in records)}")
-    print(f"server: resident {_mb(before['VmRSS']):.0f} MB before, peak "
-          f"{_mb(after['VmHWM']):.0f} MB, {_mb(after['VmRSS']):.0f} MB after; threads "
-          f"{before['Threads'].strip()} before, at most {max(peak_threads)} during the load; "
+    print(f"server: resident {before['VmRSS']:.0f} MB before, peak "
+          f"{after['VmHWM']:.0f} MB, {after['VmRSS']:.0f} MB after; threads "
+          f"{before['Threads']:.0f} before, at most {max(peak_threads):.0f} during the load; "
           f"CPU {cpu:.1f} s in {wall:.1f} s")
     if args.slowloris:
         print(f"slowloris: {args.slowloris} silent sockets opened before the load, {dropped} "

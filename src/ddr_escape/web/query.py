@@ -79,6 +79,10 @@ class ApiError(ValueError):
         self.parameter = parameter
         self.status = status
 
+    def __reduce__(self) -> tuple[type, tuple[str, str | None, int]]:
+        """Pickled whole (from a worker process), not as its message alone."""
+        return (type(self), (self.message, self.parameter, self.status))
+
     def to_dict(self) -> dict[str, object]:
         """The JSON body of the error response."""
         return {"error": self.message, "parameter": self.parameter, "status": self.status}

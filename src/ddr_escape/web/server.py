@@ -35,7 +35,6 @@ import socket
 import socketserver
 import sys
 import threading
-import time
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler
 from importlib import resources
@@ -44,6 +43,7 @@ from urllib.parse import parse_qs, urlsplit
 
 from ..model import policy
 from .api import ENDPOINTS
+from .compute import Computer, compute
 from .connections import ConnectionLoop
 from .guard import SECURITY_HEADERS, allowed_hosts, bracket, host_refusal
 from .query import MAX_QUERY_LENGTH, ApiError
@@ -233,16 +233,17 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             if len(values) > 1:
                 raise ApiError(f"{name} is given {len(values)} times; give it once", name)
             query[name] = values[0]
-        start = time.perf_counter()
+        lane = LANE_OF_PATH.get(path)
         try:
-            payload = ENDPOINTS[path](query)
+            body, ms = (compute(path, query) if lane is None
+                        else self.server.computers[lane].call(path, query))
         except ApiError:
             raise
         except ValueError as exc:  # the library's validation, naming the parameter
             head = str(exc).split(" ", 1)[0]
             raise ApiError(str(exc), head if head in query else None) from None
-        ms = (time.perf_counter() - start) * 1e3
-        self._json(200, payload, {"Server-Timing": f"app;dur={ms:.3f}"})
+        self._send(200, body, "application/json; charset=utf-8",
+                   {"Server-Timing": f"app;dur={ms:.3f}"})
 
     def _not_allowed(self) -> None:
         refusal = self._refusal() if getattr(self, "headers", None) is not None else None
@@ -269,6 +270,9 @@ class ExplorerServer(socketserver.TCPServer):
         Host and port to bind; port 0 picks a free one (see :attr:`url`).
     verbose : bool
         Log every request on stderr.
+    processes : bool
+        Compute in worker processes, one per computing worker
+        (:class:`~ddr_escape.web.compute.Computer`), instead of on the lanes' threads.
     **limits
         Limits of :class:`~ddr_escape.web.connections.ConnectionLoop` (``lanes``,
         ``max_connections``, ``head_timeout``, ``evict_after``, ...), by default those of
@@ -278,7 +282,8 @@ class ExplorerServer(socketserver.TCPServer):
     allow_reuse_address = True
     request_queue_size = 512  # the listen backlog: a burst of clients waits to be accepted
 
-    def __init__(self, address: tuple[str, int], verbose: bool = False, **limits: Any) -> None:
+    def __init__(self, address: tuple[str, int], verbose: bool = False, *,
+                 processes: bool = False, **limits: Any) -> None:
         self.verbose = verbose
         self.failures = 0
         self._lock = threading.Lock()
@@ -293,6 +298,9 @@ class ExplorerServer(socketserver.TCPServer):
         except BaseException:
             super().server_close()
             raise
+        self.computers = {lane: Computer(processes, threads)
+                          for lane, (threads, _) in self.loop.lanes.items()
+                          if lane in LANE_OF_PATH.values()}
 
     def _answer(self, head: bytes, client: tuple[Any, ...], local: tuple[Any, ...]) -> bytes:
         handler = ExplorerHandler((head, local), client, self)
@@ -327,6 +335,8 @@ class ExplorerServer(socketserver.TCPServer):
         if loop is not None:
             loop.shutdown()
             loop.close()
+            for computer in self.computers.values():
+                computer.close()
         super().server_close()
 
     def static(self, name: str) -> bytes:
@@ -344,32 +354,49 @@ class ExplorerServer(socketserver.TCPServer):
         return allowed_hosts(self.host, self.server_address[1], local)
 
     def warm_up(self) -> None:
-        """Solve and play once, so that the first click does not pay for imports."""
-        ENDPOINTS["/api/play"]({"x": "1.0", "y": "0.5"})
-        ENDPOINTS["/api/play"]({"x": "1.0", "y": "0.5", "evader": "flee"})
-        ENDPOINTS["/api/partition"]({})
+        """Solve and play once, so that the first click does not pay for imports.
+
+        With worker processes, starts them and warms them up. It gives up quietly if the
+        server closes meanwhile (``ddr-escape explore`` warms up in the background).
+        """
+        try:
+            for query in ({"x": "1.0", "y": "0.5"},
+                          {"x": "1.0", "y": "0.5", "evader": "flee"}):
+                self._computer("/api/play").call("/api/play", query)
+            self._computer("/api/partition").call("/api/partition", {})
+            self._computer("/api/solve").call("/api/solve", {"x": "1.0", "y": "0.5"})
+        except Exception:  # noqa: BLE001 (closed while warming up: nothing to warm)
+            if not any(c.closed for c in self.computers.values()):
+                raise
+
+    def _computer(self, path: str) -> Computer:
+        return self.computers.get(LANE_OF_PATH[path]) or Computer()
 
 
 def make_server(host: str = "127.0.0.1", port: int = 8050, *,
-                verbose: bool = False) -> ExplorerServer:
+                verbose: bool = False, processes: bool = True) -> ExplorerServer:
     """A bound explorer server (not yet serving: call ``serve_forever``).
+
+    It computes in worker processes unless ``processes=False``
+    (:class:`ExplorerServer`); :func:`serve_in_thread` computes on its own threads.
 
     Raises
     ------
     OSError
         If the address cannot be bound (the port is in use, the host unknown).
     """
-    return ExplorerServer((host, port), verbose=verbose)
+    return ExplorerServer((host, port), verbose=verbose, processes=processes)
 
 
 def serve_in_thread(
-    host: str = "127.0.0.1", port: int = 0
+    host: str = "127.0.0.1", port: int = 0, *, processes: bool = False
 ) -> tuple[ExplorerServer, threading.Thread]:
     """Start a server in a daemon thread (port 0: a free one).
 
+    It computes on its lanes' threads, in this process, unless ``processes=True``.
     Stop it with ``server.shutdown(); server.server_close()``.
     """
-    server = make_server(host, port)
+    server = make_server(host, port, processes=processes)
     thread = threading.Thread(target=server.serve_forever, name="ddr-escape-explorer",
                               daemon=True)
     thread.start()
