@@ -111,7 +111,7 @@ SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (1, 256),
 explorer.md): ``fast`` the page, its files, ``/api/config`` and every refusal; ``solve`` one
 state (``/api/solve``, about 1 ms); ``work`` ``/api/play`` (at most MAX_SERVER_PLAY_STEPS steps),
 ``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once.
-One computing worker per lane: under the GIL a second one adds little, and delays the others."""
+One computing worker per lane (a thread, or a process: ``web.compute``)."""
 SERVER_MAX_CONNECTIONS = 256
 """Most connections the explorer's server holds open. Beyond, a new one closes the oldest that
 has its answer, else the oldest without a request after SERVER_EVICT_AFTER, else is answered 503."""
