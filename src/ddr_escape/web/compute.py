@@ -8,7 +8,9 @@ With ``processes=True`` it runs in a process of the lane's own (started with
 lane's thread waits for it without holding the GIL: then a computation never
 holds the interpreter lock of the process that reads, routes and writes, and a
 cheap request is not delayed by one, however loaded the machine. Answers are the
-same bits either way (the same functions on the same strings).
+same bits either way (the same functions on the same strings). While a server
+serves, :func:`fine_switching` shortens the interpreter's switch interval, for the
+case where a computing thread does share the GIL with the I/O thread.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import multiprocessing
 import multiprocessing.connection
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Mapping
@@ -25,9 +28,10 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from ..model import policy
 from .api import ENDPOINTS
 
-__all__ = ["Computer", "compute"]
+__all__ = ["Computer", "compute", "fine_switching"]
 
 
 def compute(path: str, query: Mapping[str, str]) -> tuple[bytes, float]:
@@ -119,3 +123,21 @@ class Computer:
             pool, self._pool = self._pool, None
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+_SWITCHING = threading.Lock()
+_serving: list[Any] = [0, None]  # servers serving in this process, the switch interval before
+
+
+def fine_switching(on: bool) -> None:
+    """Set :data:`~ddr_escape.model.policy.SERVER_SWITCH_INTERVAL` while any server serves."""
+    with _SWITCHING:
+        if on:
+            if _serving[0] == 0:
+                _serving[1] = sys.getswitchinterval()
+                sys.setswitchinterval(min(_serving[1], policy.SERVER_SWITCH_INTERVAL))
+            _serving[0] += 1
+        else:
+            _serving[0] -= 1
+            if _serving[0] == 0:
+                sys.setswitchinterval(_serving[1])

@@ -33,7 +33,6 @@ import io
 import json
 import socket
 import socketserver
-import sys
 import threading
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler
@@ -41,9 +40,8 @@ from importlib import resources
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
-from ..model import policy
 from .api import ENDPOINTS
-from .compute import Computer, compute
+from .compute import Computer, compute, fine_switching
 from .connections import ConnectionLoop
 from .guard import SECURITY_HEADERS, allowed_hosts, bracket, host_refusal
 from .query import MAX_QUERY_LENGTH, ApiError
@@ -89,24 +87,6 @@ def lane_of(request_line: bytes) -> str:
     if 2 <= len(words) <= 3 and words[0] == "GET":
         return LANE_OF_PATH.get(_route_path(words[1]), "fast")
     return "fast"
-
-
-_SWITCHING = threading.Lock()
-_serving: list[Any] = [0, None]  # servers serving in this process, the switch interval before
-
-
-def _fine_switching(on: bool) -> None:
-    """Set :data:`~ddr_escape.model.policy.SERVER_SWITCH_INTERVAL` while any server serves."""
-    with _SWITCHING:
-        if on:
-            if _serving[0] == 0:
-                _serving[1] = sys.getswitchinterval()
-                sys.setswitchinterval(min(_serving[1], policy.SERVER_SWITCH_INTERVAL))
-            _serving[0] += 1
-        else:
-            _serving[0] -= 1
-            if _serving[0] == 0:
-                sys.setswitchinterval(_serving[1])
 
 
 def _read_static(name: str) -> bytes:
@@ -319,11 +299,11 @@ class ExplorerServer(socketserver.TCPServer):
         server of the process stops): the I/O thread gets the GIL back quickly from a
         computing worker.
         """
-        _fine_switching(True)
+        fine_switching(True)
         try:
             self.loop.serve_forever(poll_interval)
         finally:
-            _fine_switching(False)
+            fine_switching(False)
 
     def shutdown(self) -> None:
         """Stop :meth:`serve_forever` and wait until it has returned."""
