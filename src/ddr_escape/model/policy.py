@@ -143,6 +143,36 @@ of state and per-step arrays); checked before anything is allocated."""
 MAX_BREAKPOINTS = 10_000
 """Most breakpoints a strategy may declare for one play."""
 
+# ---------------------------------------------------------------------- work limits (web server)
+__all__ += [
+    "SERVER_EVICT_AFTER", "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS",
+    "SERVER_MAX_HEAD", "SERVER_RETRY_AFTER", "SERVER_SWITCH_INTERVAL", "SERVER_WRITE_TIMEOUT",
+]
+SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (1, 256), "work": (1, 16)}
+"""The explorer server's lanes, (worker threads, most queued requests) each (docs/optional/
+explorer.md): ``fast`` the page, its files, ``/api/config`` and every refusal; ``solve`` one
+state (``/api/solve``, about 1 ms); ``work`` ``/api/play`` (at most MAX_SERVER_PLAY_STEPS steps),
+``/api/heatmap`` and ``/api/partition``. A request whose lane is full is answered 503 at once.
+One computing worker per lane (a thread, or a process: ``web.compute``)."""
+SERVER_MAX_CONNECTIONS = 256
+"""Most connections the explorer's server holds open. Beyond, a new one closes the oldest that
+has its answer, else the oldest without a request after SERVER_EVICT_AFTER, else is answered 503."""
+SERVER_EVICT_AFTER = 1.0
+"""Seconds after which a connection that has not sent its request may be dropped for a new one
+(a slowloris socket; a client sends its request at once)."""
+SERVER_MAX_HEAD = 16_384
+"""Longest request line and headers the explorer's server reads, bytes (longer: HTTP 431)."""
+SERVER_HEAD_TIMEOUT = 10.0
+"""Seconds a connection may take to send its request line and headers (I/O, not results)."""
+SERVER_WRITE_TIMEOUT = 30.0
+"""Seconds a client may take to read its answer before the connection is dropped (I/O)."""
+SERVER_RETRY_AFTER = 1
+"""The ``Retry-After`` of the server's 503 answers, s."""
+SERVER_SWITCH_INTERVAL = 0.001
+"""The interpreter's thread switch interval (``sys.setswitchinterval``, s) while a server serves
+(5 ms by default): after each system call the I/O thread waits up to this long for the GIL
+while a worker computes. Only scheduling changes: no result does."""
+
 # ---------------------------------------------------------------------- tolerances
 EPS = 2.220446049250313e-16
 """Machine epsilon of float64 (``numpy.finfo(float).eps``), without importing numpy."""
