@@ -1,0 +1,321 @@
+"""The numerical value of the several-regions game (N = 1 or 2), inside the certified bounds.
+
+:func:`numerical_value` solves the minimum escape time on a uniform grid of the
+reduced state (the centres in the robot's frame of eq. 2) with the monotone
+semi-Lagrangian scheme of :mod:`.semi_lagrangian`, using what is known exactly:
+
+* **Dirichlet data** where the certified bounds agree (lower = upper, about half
+  of the states: there the value is one region's single-region value, exact);
+* **projection** of every other node into [lower, upper] after each step (the
+  value lies there, proved in docs/multi.md; the projection is monotone);
+* outside every region (the target), the signed extension
+  T = -min_i (|p_i| - r_i) / (V_r - V_i), the time since the last exit at the
+  fastest relative speed, which removes the O(Δt) bias of the last step.
+
+Only the nodes with a positive gap are updated. The result
+(:class:`NumericalValue`) interpolates the grid multilinearly and clips the
+result into the bounds computed exactly at the query (so it is exact where the
+bounds agree and never outside them). Its ``error`` is the stated error of the
+default grid, measured by the convergence study of docs/multi.md
+(``benchmarks/bench_multi_value.py``). numpy and scipy only; CPU.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from numbers import Integral
+from typing import Any
+
+import numpy as np
+
+from ..model.validation import check_real_scalar
+from .semi_lagrangian import iterate, rotation_matrix, scheme_step
+
+__all__ = ["DEFAULT_GRID_POINTS", "STATED_ERROR", "NumericalValue", "grid_bounds", "numerical_value"]
+
+DEFAULT_GRID_POINTS = 41
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value")."""
+
+STATED_ERROR = 0.05
+"""The stated error of the default grid, s (the measured self-convergence study)."""
+
+_BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
+
+
+def _states(axis: np.ndarray, planes: int, index: np.ndarray) -> np.ndarray:
+    """Reduced centres (S, planes, 2) of flat node indices of the (n,)*(2 planes) grid."""
+    n = axis.size
+    sub = np.unravel_index(index, (n,) * (2 * planes))
+    return np.stack([axis[s] for s in sub], axis=-1).reshape(-1, planes, 2)
+
+
+def grid_bounds(game: Any, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Certified (lower, upper) at every node of the grid ``axis``^(2N), s.
+
+    The game is symmetric under the mirror x -> -x of every centre (with the
+    turn's sense reversed), so the bounds are computed on the half x_1 >= 0 and
+    mirrored; nodes outside every region have value 0 and are not computed.
+    """
+    n = axis.size
+    planes = game.n_regions
+    shape = (n,) * (2 * planes)
+    lower = np.zeros(shape)
+    upper = np.zeros(shape)
+    mid = n // 2
+    half = np.arange(mid * n ** (2 * planes - 1), n ** (2 * planes))  # x_1 index >= mid
+    radii = game.radii
+    for start in range(0, half.size, _BOUNDS_CHUNK):
+        idx = half[start : start + _BOUNDS_CHUNK]
+        P = _states(axis, planes, idx)
+        inside = (np.hypot(P[..., 0], P[..., 1]) <= radii).any(axis=-1)
+        idx, P = idx[inside], P[inside]
+        if idx.size == 0:
+            continue
+        lo, up = game.bounds(P)
+        lower.flat[idx] = lo
+        upper.flat[idx] = up
+    # mirror: node (i1, j1, i2, j2) <-> (n-1-i1, j1, n-1-i2, j2)
+    flip = tuple(range(0, 2 * planes, 2))
+    mirrored_lower = np.flip(lower, axis=flip)
+    mirrored_upper = np.flip(upper, axis=flip)
+    left = (slice(0, mid),)
+    lower[left] = mirrored_lower[left]
+    upper[left] = mirrored_upper[left]
+    return lower, upper
+
+
+def _exit_extension(game: Any, axis: np.ndarray) -> np.ndarray:
+    """-min_i (|p_i| - r_i)/(V_r - V_i) at every node (negative outside every region)."""
+    n = axis.size
+    planes = game.n_regions
+    X, Y = np.meshgrid(axis, axis, indexing="ij")
+    R = np.hypot(X, Y)
+    out = None
+    for i, (speed, radius) in enumerate(game.regions):
+        t = (R - radius) / (game.evader_speed - speed)
+        shape = [1] * (2 * planes)
+        shape[2 * i], shape[2 * i + 1] = n, n
+        t = t.reshape(shape)
+        out = t if out is None else np.minimum(out, t)
+    return -np.broadcast_to(out, (n,) * (2 * planes))
+
+
+@dataclass(frozen=True)
+class NumericalValue:
+    """A grid solution of the several-regions game and its interpolation.
+
+    Attributes
+    ----------
+    game : MultiGame
+    axis : ndarray (n,)
+        Node coordinates of every axis, m.
+    values : ndarray (n,)*(2N)
+        The solution at the nodes, s (``values[i1, j1, i2, j2]`` at
+        (x1, y1, x2, y2) = axis[i1], axis[j1], axis[i2], axis[j2]); 0 outside
+        every region.
+    lower, upper : ndarray (n,)*(2N)
+        The certified bounds at the nodes, s.
+    error : float
+        The stated error, s (docs/multi.md): the error of the default grid
+        measured by the convergence study; for other grids it is scaled with the
+        spacing (first order).
+    metadata : dict
+        Grid, time step, iterations, last change, solve time (CPU and wall).
+    """
+
+    game: Any
+    axis: np.ndarray
+    values: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    error: float
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def spacing(self) -> float:
+        """h, the grid spacing, m."""
+        return float(self.axis[1] - self.axis[0])
+
+    def interpolate(self, centres: Any) -> np.ndarray:
+        """Multilinear interpolation of the nodes at reduced centres (..., N, 2), s.
+
+        Centres outside the box are moved onto it; no projection into the bounds.
+        """
+        arr = self.game.check_centres(centres)
+        shape = arr.shape[:-2]
+        n = self.axis.size
+        pts = arr.reshape(-1, 2 * self.game.n_regions)
+        f = (np.clip(pts, self.axis[0], self.axis[-1]) - self.axis[0]) / self.spacing
+        base = np.clip(np.floor(f).astype(np.int64), 0, n - 2)
+        frac = np.clip(f - base, 0.0, 1.0)
+        dims = pts.shape[1]
+        out = np.zeros(pts.shape[0])
+        for corner in range(1 << dims):
+            w = np.ones(pts.shape[0])
+            idx = []
+            for d in range(dims):
+                up = (corner >> d) & 1
+                w *= frac[:, d] if up else 1.0 - frac[:, d]
+                idx.append(base[:, d] + up)
+            out += w * self.values[tuple(idx)]
+        return out.reshape(shape)
+
+    def value(self, centres: Any) -> np.ndarray:
+        """The numerical value at reduced centres of shape (..., N, 2), s, shape (...).
+
+        The interpolated grid solution clipped into the certified bounds computed
+        exactly at ``centres``: exact where the bounds agree, never outside them.
+        NaN for non-finite input.
+        """
+        arr = self.game.check_centres(centres)
+        lower, upper = self.game.bounds(arr)
+        with np.errstate(invalid="ignore"):
+            interp = self.interpolate(np.nan_to_num(arr))
+            out = np.minimum(np.maximum(interp, lower), upper)
+        return np.where(np.isfinite(lower) & np.isfinite(upper), out, np.nan)
+
+
+def numerical_value(
+    game: Any,
+    grid_points: int | None = None,
+    *,
+    margin: float = 0.05,
+    use_bounds: bool = True,
+    start: str = "upper",
+    tolerance: float = 1e-9,
+    max_iterations: int = 5000,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> NumericalValue:
+    """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
+
+    Parameters
+    ----------
+    game : MultiGame
+        One or two regions.
+    grid_points : int, optional
+        Nodes per axis, odd, >= 7; default :data:`DEFAULT_GRID_POINTS` for N = 2
+        and 201 for N = 1.
+    margin : float
+        Relative padding of the box [-L, L] beyond the largest radius, L = (1 + margin) max r_i.
+    use_bounds : bool
+        True (default): Dirichlet data where the bounds agree and projection into
+        them elsewhere. False: the scheme alone (only the target data), for the
+        independent checks of docs/multi.md.
+    start : {"upper", "lower"}
+        The iteration's start with ``use_bounds`` (the certified bound; from the
+        upper the iterates decrease, from the lower they increase: both tend to
+        a fixed point). Without bounds the start is 0.
+    tolerance : float
+        Stop when the largest change of an iteration is at most this, s.
+    max_iterations : int
+        A limit on work.
+    bounds : (lower, upper), optional
+        Precomputed :func:`grid_bounds` for the same grid (they take most of
+        the set-up time).
+
+    Returns
+    -------
+    NumericalValue
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter and the rule.
+    """
+    planes = game.n_regions
+    if planes not in (1, 2):
+        raise ValueError(f"game must have 1 or 2 regions, got {planes}")
+    if grid_points is None:
+        grid_points = DEFAULT_GRID_POINTS if planes == 2 else 201
+    if isinstance(grid_points, bool) or not isinstance(grid_points, Integral):
+        raise ValueError(f"grid_points must be an integer, got {grid_points!r}")
+    n = int(grid_points)
+    if n < 7 or n % 2 == 0:
+        raise ValueError(f"grid_points must be odd and >= 7, got {n}")
+    margin = check_real_scalar("margin", margin)
+    if margin < 0:
+        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    if start not in ("upper", "lower"):
+        raise ValueError(f"start must be 'upper' or 'lower', got {start!r}")
+    tolerance = check_real_scalar("tolerance", tolerance)
+    if not tolerance > 0:
+        raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, Integral) or (
+        max_iterations < 1
+    ):
+        raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    vr, b = game.evader_speed, game.half_axle
+    half_width = float(np.max(game.radii)) * (1.0 + margin)
+    axis = np.linspace(-half_width, half_width, n)
+    h = float(axis[1] - axis[0])
+    dt = h / vr
+    rotations = (rotation_matrix(axis, dt * vr / b), rotation_matrix(axis, -dt * vr / b))
+    rhos = tuple(float(v) * dt for v in game.speeds)
+    if bounds is None:
+        lower, upper = grid_bounds(game, axis)
+    else:
+        lower, upper = bounds
+        if lower.shape != (n,) * (2 * planes) or upper.shape != lower.shape:
+            raise ValueError(f"bounds must have shape {(n,) * (2 * planes)}, got {lower.shape}")
+    setup = time.process_time() - cpu0
+    extension = _exit_extension(game, axis)
+    target = extension < 0
+    if use_bounds:
+        fixed = upper - lower <= 1e-12 * np.maximum(1.0, upper)
+        data = np.where(target, extension, lower)
+        fixed |= target
+        lo = np.where(fixed, data, lower)
+        hi = np.where(fixed, data, upper)
+
+        def project(T: np.ndarray) -> np.ndarray:
+            np.maximum(T, lo, out=T)
+            np.minimum(T, hi, out=T)
+            return T
+
+        first = hi.copy() if start == "upper" else lo.copy()
+    else:
+        data = np.where(target, extension, 0.0)
+
+        def project(T: np.ndarray) -> np.ndarray:
+            T[target] = data[target]
+            return T
+
+        first = data.copy()
+
+    def step(T: np.ndarray) -> np.ndarray:
+        return scheme_step(T, dt, rhos, h, rotations)
+
+    T, iterations, change = iterate(
+        first, step, project, tolerance=tolerance, max_iterations=max_iterations
+    )
+    values = np.where(target, 0.0, T)
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
+    error = STATED_ERROR * h / h_default if planes == 2 else math.nan
+    return NumericalValue(
+        game=game,
+        axis=axis,
+        values=values,
+        lower=lower,
+        upper=upper,
+        error=float(error),
+        metadata={
+            "game": game.as_dict(),
+            "grid_points": n,
+            "half_width": half_width,
+            "spacing": h,
+            "time_step": dt,
+            "use_bounds": bool(use_bounds),
+            "start": start,
+            "iterations": iterations,
+            "last_change": change,
+            "converged": bool(change <= tolerance),
+            "cpu_seconds": cpu,
+            "bounds_cpu_seconds": setup,
+            "wall_seconds": wall,
+        },
+    )
