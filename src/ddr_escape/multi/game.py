@@ -27,6 +27,8 @@ from .bounds import OpenLoopPlan, lower_bound, open_loop_plan
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
+    from .numerical import NumericalValue
+
 __all__ = ["MultiGame"]
 
 
@@ -185,3 +187,19 @@ class MultiGame:
         """
         arr = self.check_centres(centres)
         return lower_bound(self, arr), open_loop_plan(self, arr).time
+
+    # ------------------------------------------------------------------ value
+    def numerical_value(self, grid_points: int | None = None) -> NumericalValue:
+        """The numerical value on a grid, inside the certified bounds (N = 1 or 2).
+
+        A thin call of :func:`ddr_escape.multi.numerical.numerical_value` (monotone
+        semi-Lagrangian scheme, Dirichlet data where the bounds agree, projection
+        into them elsewhere; docs/multi.md, "The numerical value"). ``grid_points``
+        is the number of nodes per axis (odd); None is the default grid, the one
+        that meets the targets of the convergence study. The result's
+        ``value(centres)`` takes centres of shape (..., N, 2) and its ``error`` is
+        the stated error, s.
+        """
+        from .numerical import numerical_value
+
+        return numerical_value(self, grid_points)

@@ -41,6 +41,7 @@ DEFAULT_GRID_POINTS = 41
 STATED_ERROR = 0.05
 """The stated error of the default grid, s (the measured self-convergence study)."""
 
+_AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 _BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
 
 
@@ -173,7 +174,10 @@ class NumericalValue:
         lower, upper = self.game.bounds(arr)
         with np.errstate(invalid="ignore"):
             interp = self.interpolate(np.nan_to_num(arr))
-            out = np.minimum(np.maximum(interp, lower), upper)
+            # where the bounds agree (to rounding: they may cross by a few ulp) the value
+            # is the lower bound, one region's exact single-region value
+            agree = upper - lower <= _AGREE * np.maximum(1.0, upper)
+            out = np.where(agree, lower, np.minimum(np.maximum(interp, lower), upper))
         return np.where(np.isfinite(lower) & np.isfinite(upper), out, np.nan)
 
 
@@ -184,6 +188,7 @@ def numerical_value(
     margin: float = 0.05,
     use_bounds: bool = True,
     start: str = "upper",
+    informed: str = "regions",
     tolerance: float = 1e-9,
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
@@ -207,6 +212,10 @@ def numerical_value(
         The iteration's start with ``use_bounds`` (the certified bound; from the
         upper the iterates decrease, from the lower they increase: both tend to
         a fixed point). Without bounds the start is 0.
+    informed : {"regions", "robot"}
+        Who answers the other's move within a step: the regions (the discrete
+        upper value, default) or the robot (the discrete lower value). Both tend
+        to the value; their difference is an O(h) error estimate.
     tolerance : float
         Stop when the largest change of an iteration is at most this, s.
     max_iterations : int
@@ -239,6 +248,8 @@ def numerical_value(
         raise ValueError(f"margin must be >= 0, got {margin!r}")
     if start not in ("upper", "lower"):
         raise ValueError(f"start must be 'upper' or 'lower', got {start!r}")
+    if informed not in ("regions", "robot"):
+        raise ValueError(f"informed must be 'regions' or 'robot', got {informed!r}")
     tolerance = check_real_scalar("tolerance", tolerance)
     if not tolerance > 0:
         raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
@@ -265,11 +276,10 @@ def numerical_value(
     extension = _exit_extension(game, axis)
     target = extension < 0
     if use_bounds:
-        fixed = upper - lower <= 1e-12 * np.maximum(1.0, upper)
-        data = np.where(target, extension, lower)
-        fixed |= target
-        lo = np.where(fixed, data, lower)
-        hi = np.where(fixed, data, upper)
+        fixed = upper - lower <= _AGREE * np.maximum(1.0, upper)
+        lo = np.where(target, extension, lower)
+        hi = np.where(fixed | target, lo, upper)
+        del fixed
 
         def project(T: np.ndarray) -> np.ndarray:
             np.maximum(T, lo, out=T)
@@ -287,7 +297,7 @@ def numerical_value(
         first = data.copy()
 
     def step(T: np.ndarray) -> np.ndarray:
-        return scheme_step(T, dt, rhos, h, rotations)
+        return scheme_step(T, dt, rhos, h, rotations, informed)
 
     T, iterations, change = iterate(
         first, step, project, tolerance=tolerance, max_iterations=max_iterations
@@ -311,6 +321,7 @@ def numerical_value(
             "time_step": dt,
             "use_bounds": bool(use_bounds),
             "start": start,
+            "informed": informed,
             "iterations": iterations,
             "last_change": change,
             "converged": bool(change <= tolerance),

@@ -150,14 +150,32 @@ def robot_step(W: np.ndarray, rotations: tuple[sparse.csr_matrix, ...]) -> np.nd
     return out
 
 
-def scheme_step(
-    T: np.ndarray, dt: float, rhos: tuple[float, ...], h: float, rotations: tuple
-) -> np.ndarray:
-    """One step S[T] = Δt + min_u I[M_N ... M_1 T](Φ_u(p)) (not yet projected)."""
-    W = T
+def _regions(T: np.ndarray, rhos: tuple[float, ...], h: float) -> np.ndarray:
     for plane, rho in enumerate(rhos):
-        W = region_move(W, plane, rho, h)
-    out = robot_step(W, rotations)
+        T = region_move(T, plane, rho, h)
+    return T
+
+
+def scheme_step(
+    T: np.ndarray,
+    dt: float,
+    rhos: tuple[float, ...],
+    h: float,
+    rotations: tuple,
+    informed: str = "regions",
+) -> np.ndarray:
+    """One step of the scheme (not yet projected).
+
+    ``informed="regions"``: S[T](p) = Δt + min_u I[M_N ... M_1 T](Φ_u(p)), the
+    robot moves and the regions answer (the discrete upper value).
+    ``informed="robot"``: S[T] = Δt + M_N ... M_1[min_u I[T](Φ_u(.))], the
+    regions move and the robot answers (the discrete lower value).
+    """
+    if informed == "regions":
+        out = robot_step(_regions(T, rhos, h), rotations)
+    else:
+        out = _regions(robot_step(T, rotations), rhos, h)
+        out = out.copy() if out is T else out
     out += dt
     return out
 
