@@ -26,6 +26,7 @@ single-region value (ddr_escape.solution.value) of the game (0.5, 2).
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import os
 import resource
@@ -83,8 +84,8 @@ def solve(mg: MultiGame, n: int, out: Path | None, load: Path | None) -> dict:
 def four_d(grids: list[int], out: Path | None, load: Path | None) -> None:
     mg = MultiGame(1.0, 1.0, REGIONS)
     sols = {n: solve(mg, n, out, load) for n in grids}
-    diffs: dict[int, tuple[float, float]] = {}
-    for coarse, fine in zip(grids, grids[1:]):
+    diffs: dict[int, tuple[float, float, float]] = {}
+    for coarse, fine in itertools.pairwise(grids):
         if fine - 1 != 2 * (coarse - 1):
             continue
         a, b = sols[coarse], sols[fine]
@@ -119,7 +120,7 @@ def four_d(grids: list[int], out: Path | None, load: Path | None) -> None:
         rows.append(row)
     print(format_table(rows, markdown=True))
     keys = [n for n in grids if n in diffs]
-    for a, b in zip(keys, keys[1:]):
+    for a, b in itertools.pairwise(keys):
         p_all = math.log2(diffs[a][0] / diffs[b][0])
         p_gap = math.log2(diffs[a][1] / diffs[b][1])
         fine = 2 * b - 1

@@ -33,7 +33,13 @@ import numpy as np
 from ..model.validation import check_real_scalar
 from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
-__all__ = ["DEFAULT_GRID_POINTS", "STATED_ERROR", "NumericalValue", "grid_bounds", "numerical_value"]
+__all__ = [
+    "DEFAULT_GRID_POINTS",
+    "STATED_ERROR",
+    "NumericalValue",
+    "grid_bounds",
+    "numerical_value",
+]
 
 DEFAULT_GRID_POINTS = 41
 """Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value")."""
