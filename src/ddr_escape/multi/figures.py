@@ -45,9 +45,13 @@ def _slice_grid(game: Any, second: np.ndarray, axis: np.ndarray) -> np.ndarray:
     return c
 
 
-def slice_figure(game: Any, second: Any, hji: Any = None, n: int = 161) -> plt.Figure:
-    """Lower bound, HJI value (if ``hji``, an :class:`~ddr_escape.multi.hji.HJIValue`) and
-    upper bound over the first centre (x1, y1), with the second centre fixed at ``second``.
+def slice_figure(
+    game: Any, second: Any, hji: Any = None, n: int = 161, label: str = "HJI (numerical)"
+) -> plt.Figure:
+    """Lower bound, a numerical value (if ``hji``: an :class:`~ddr_escape.multi.hji.HJIValue`,
+    a :class:`~ddr_escape.multi.numerical.NumericalValue` or anything with ``value(centres)``,
+    titled ``label``) and upper bound over the first centre (x1, y1), with the second centre
+    fixed at ``second``.
 
     Time to escape in s on a shared colour scale; dashed circle: region 2 at its
     fixed centre; the robot at the origin heading +y (red arrow).
@@ -59,7 +63,7 @@ def slice_figure(game: Any, second: Any, hji: Any = None, n: int = 161) -> plt.F
     lower, upper = game.bounds(c)
     panels = [("lower bound max_i V_i", lower)]
     if hji is not None:
-        panels.append(("HJI (numerical)", hji.value(c)))
+        panels.append((label, hji.value(c)))
     panels.append(("upper bound (open-loop plan)", upper))
     vmax = float(np.nanmax(upper))
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.0), sharey=True)

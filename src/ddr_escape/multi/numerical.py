@@ -22,6 +22,7 @@ default grid, measured by the convergence study of docs/multi.md
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -30,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.atomic import atomic_path
 from ..model.validation import check_real_scalar
 from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
@@ -38,6 +40,7 @@ __all__ = [
     "STATED_ERROR",
     "NumericalValue",
     "grid_bounds",
+    "load_numerical",
     "numerical_value",
 ]
 
@@ -169,6 +172,14 @@ class NumericalValue:
             out += w * self.values[tuple(idx)]
         return out.reshape(shape)
 
+    def save(self, path: Any) -> None:
+        """Write the nodes, bounds, error and metadata as .npz (atomically)."""
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez_compressed(
+                fh, axis=self.axis, values=self.values, lower=self.lower, upper=self.upper,
+                error=np.array(self.error), metadata=np.array(json.dumps(self.metadata)),
+            )
+
     def value(self, centres: Any) -> np.ndarray:
         """The numerical value at reduced centres of shape (..., N, 2), s, shape (...).
 
@@ -185,6 +196,18 @@ class NumericalValue:
             agree = upper - lower <= _AGREE * np.maximum(1.0, upper)
             out = np.where(agree, lower, np.minimum(np.maximum(interp, lower), upper))
         return np.where(np.isfinite(lower) & np.isfinite(upper), out, np.nan)
+
+
+def load_numerical(game: Any, path: Any) -> NumericalValue:
+    """Read a :meth:`NumericalValue.save` file; ``ValueError`` if it is of another game."""
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["metadata"]))
+        if meta.get("game") != game.as_dict():
+            raise ValueError(f"path: {path} holds a solution of another game ({meta.get('game')})")
+        return NumericalValue(
+            game=game, axis=data["axis"], values=data["values"], lower=data["lower"],
+            upper=data["upper"], error=float(data["error"]), metadata=meta,
+        )
 
 
 def numerical_value(
