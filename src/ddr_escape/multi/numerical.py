@@ -172,6 +172,25 @@ class NumericalValue:
             out += w * self.values[tuple(idx)]
         return out.reshape(shape)
 
+    def gradient(self, centres: Any) -> np.ndarray:
+        """∇ of the grid interpolant at reduced centres (..., N, 2) -> (..., N, 2), s/m.
+
+        Central differences of :meth:`interpolate` over ±h/2 along each axis (for the
+        feedback strategies of :mod:`.strategies`, which take any object with
+        ``gradient``).
+        """
+        arr = self.game.check_centres(centres)
+        d = 0.5 * self.spacing
+        out = np.empty(arr.shape)
+        for i in range(arr.shape[-2]):
+            for k in range(2):
+                step = np.zeros(arr.shape[-2:])
+                step[i, k] = d
+                out[..., i, k] = (self.interpolate(arr + step) - self.interpolate(arr - step)) / (
+                    2 * d
+                )
+        return out
+
     def save(self, path: Any) -> None:
         """Write the nodes, bounds, error and metadata as .npz (atomically)."""
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
