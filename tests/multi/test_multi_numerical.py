@@ -240,3 +240,25 @@ def test_multigame_numerical_value_and_bad_arguments():
         numerical_value(MultiGame(1.0, 1.0, [(0.5, 2.0)] * 3), 9)
     with pytest.raises(ValueError, match="centres"):
         nv.value(np.zeros((3, 2)))
+
+
+def test_save_load_round_trip_and_gradient(tmp_path):
+    from ddr_escape.multi.numerical import load_numerical
+
+    nv = solved(13)
+    path = tmp_path / "nv.npz"
+    nv.save(path)
+    back = load_numerical(MG, path)
+    np.testing.assert_array_equal(back.values, nv.values)
+    assert back.error == nv.error and back.metadata == nv.metadata
+    with pytest.raises(ValueError, match="another game"):
+        load_numerical(MultiGame(1.0, 1.0, [(0.5, 2.0)] * 2), path)
+    # on an affine field the interpolant is exact, and so is its gradient
+    axis = nv.axis
+    coef = np.array([[0.3, -0.2], [0.5, 0.1]])
+    field = np.einsum("...ij,ij->...", states(axis, 2), coef) + 1.0
+    affine = NumericalValue(MG, axis, field, nv.lower, nv.upper, nv.error)
+    c = np.random.default_rng(2).uniform(-2.0, 2.0, (5, 2, 2))
+    np.testing.assert_allclose(affine.interpolate(c), np.einsum("...ij,ij->...", c, coef) + 1.0,
+                               atol=1e-12)
+    np.testing.assert_allclose(affine.gradient(c), np.broadcast_to(coef, c.shape), atol=1e-9)
