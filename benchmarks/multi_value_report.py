@@ -10,8 +10,8 @@ and regions of different speeds (0.5, 2), (0.3, 2.5), V_r = b = 1. It prints V w
 error bar, [max(lower, V - e), min(upper, V + e)] for the stated error e, and the certified
 bounds, at centres `separation` m apart with the robot at their midpoint: side by side (on
 the x axis) and one ahead of the other (on the y axis). Three regions in a triangle are
-beyond the 4-D grid: their row holds the bounds only. The figure is the slice of
-docs/multi.md (region 2 fixed at (1.5, 0) m): lower bound, numerical value, upper bound.
+beyond the 4-D grid: their row holds the bounds only. The figure is a slice with region 2
+fixed (default (0, -1.5) m, behind the robot): lower bound, numerical value, upper bound.
 """
 
 from __future__ import annotations
@@ -56,6 +56,8 @@ def main() -> None:
     parser.add_argument("--grid", type=int, default=None)
     parser.add_argument("--store", type=Path)
     parser.add_argument("--out", type=Path, default=Path("docs/multi"))
+    parser.add_argument("--second", type=float, nargs=2, default=[0.0, -1.5],
+                        help="region 2's fixed centre in the slice figure, m")
     args = parser.parse_args()
     t0 = time.process_time()
     rows = []
@@ -90,7 +92,7 @@ def main() -> None:
     print(format_table(rows, markdown=True))
     nv = sols["(0.5, 2), (0.3, 2.5)"]
     args.out.mkdir(parents=True, exist_ok=True)
-    fig = slice_figure(nv.game, [1.5, 0.0], hji=nv,
+    fig = slice_figure(nv.game, args.second, hji=nv,
                        label=f"numerical value ({nv.axis.size}^4, ± {nv.error:.3f} s)")
     save(fig, args.out / "value_slice.png")
     print(f"\ngrid {nv.axis.size}^4, stated error {nv.error:.4f} s; "
