@@ -112,6 +112,7 @@ def four_d(grids: list[int], out: Path | None, load: Path | None) -> None:
             "alone: mean err exact (s)": f"{err.mean():.4f}",
             "alone: share in bounds ±0.05": f"{np.mean(outside <= 0.05):.3f}",
             "alone: mean outside (s)": f"{outside.mean():.4f}",
+            "gap: at upper": f"{np.mean((up - s['values'])[m & gap] <= 1e-9):.2f}",
         }
         if n in diffs:
             row["|T_h - T_h/2| mean (s)"] = f"{diffs[n][0]:.4f}"
