@@ -126,7 +126,8 @@ def four_d(grids: list[int], out: Path | None, load: Path | None) -> None:
         p_gap = math.log2(diffs[a][1] / diffs[b][1])
         fine = 2 * b - 1
         print(
-            f"order {a}->{b}: {p_all:.2f} (interior), {p_gap:.2f} (gap); Richardson error "
+            f"order from {a}^4, {b}^4, {fine}^4: {p_all:.2f} (interior), {p_gap:.2f} (gap); "
+            f"Richardson error "
             f"of {fine}^4: mean {diffs[b][0] / (2 ** p_all - 1):.4f} s (interior), "
             f"{diffs[b][1] / (2 ** p_gap - 1):.4f} s (gap)"
         )

@@ -37,6 +37,7 @@ from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
+    "SELF_CONVERGENCE_ORDER",
     "STATED_ERROR",
     "NumericalValue",
     "grid_bounds",
@@ -44,11 +45,18 @@ __all__ = [
     "numerical_value",
 ]
 
-DEFAULT_GRID_POINTS = 41
-"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value")."""
+DEFAULT_GRID_POINTS = 65
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 300 CPU s
+and 2.1 GB for the game (0.5, 2), (0.3, 2.5)."""
 
-STATED_ERROR = 0.05
-"""The stated error of the default grid, s (the measured self-convergence study)."""
+STATED_ERROR = 0.07
+"""The stated error of the default grid, s: the Richardson estimate of its mean error at the
+interior nodes where the bounds differ, from the self-convergence of 17^4, 33^4 and 65^4
+(docs/multi.md). An estimate, not a certificate: the certified pointwise bound is the gap."""
+
+SELF_CONVERGENCE_ORDER = 0.32
+"""The measured order of the mean self-convergence (gap nodes); scales the stated error to
+other grids, error = STATED_ERROR (h / h_default)^order."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 _BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
@@ -128,9 +136,9 @@ class NumericalValue:
     lower, upper : ndarray (n,)*(2N)
         The certified bounds at the nodes, s.
     error : float
-        The stated error, s (docs/multi.md): the error of the default grid
-        measured by the convergence study; for other grids it is scaled with the
-        spacing (first order).
+        The stated error, s (docs/multi.md): :data:`STATED_ERROR` for the default
+        grid, scaled by (h / h_default)^:data:`SELF_CONVERGENCE_ORDER` for others;
+        an estimate of the mean error where the bounds differ (NaN for N = 1).
     metadata : dict
         Grid, time step, iterations, last change, solve time (CPU and wall).
     """
@@ -353,7 +361,7 @@ def numerical_value(
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
-    error = STATED_ERROR * h / h_default if planes == 2 else math.nan
+    error = STATED_ERROR * (h / h_default) ** SELF_CONVERGENCE_ORDER if planes == 2 else math.nan
     return NumericalValue(
         game=game,
         axis=axis,
