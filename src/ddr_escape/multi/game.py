@@ -23,11 +23,10 @@ import numpy as np
 from ..model.parameters import GameParameters
 from ..model.validation import as_real_array, check_real_scalar
 from .bounds import OpenLoopPlan, lower_bound, open_loop_plan
+from .numerical import NumericalValue, numerical_value
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
-
-    from .numerical import NumericalValue
 
 __all__ = ["MultiGame"]
 
@@ -200,6 +199,4 @@ class MultiGame:
         ``value(centres)`` takes centres of shape (..., N, 2) and its ``error`` is
         the stated error, s.
         """
-        from .numerical import numerical_value
-
         return numerical_value(self, grid_points)

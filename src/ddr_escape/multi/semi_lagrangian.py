@@ -36,23 +36,26 @@ numpy and scipy only.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
-from scipy import sparse
 
 __all__ = ["rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"]
 
 _ROWS_PER_CHUNK = 256  # plane-1 rows per chunk of the robot step (bounds temporaries)
 
 
-def rotation_matrix(axis: np.ndarray, angle: float) -> sparse.csr_matrix:
+def rotation_matrix(axis: np.ndarray, angle: float) -> Any:
     """Bilinear interpolation at the nodes of one plane rotated clockwise by ``angle``.
 
     Row q (node (axis[i], axis[j]), q = i n + j) holds the weights of the value at
     (x cos θ + y sin θ, -x sin θ + y cos θ), the position of a still point after
     the robot turns by θ = ``angle`` in place (rad, clockwise, eq. 3 with v = 0).
     Points outside the box are moved onto it. Non-negative weights summing to 1.
+    Returns a ``scipy.sparse.csr_matrix`` of shape (n², n²).
     """
+    from scipy import sparse  # deferred: scipy (heavy), only when a solve runs
+
     n = axis.size
     h = axis[1] - axis[0]
     X, Y = np.meshgrid(axis, axis, indexing="ij")
@@ -122,7 +125,7 @@ def _shift_y(W: np.ndarray, step: int) -> np.ndarray:
     return out
 
 
-def robot_step(W: np.ndarray, rotations: tuple[sparse.csr_matrix, ...]) -> np.ndarray:
+def robot_step(W: np.ndarray, rotations: tuple[Any, ...]) -> np.ndarray:
     """min over the robot's four vertex controls of W at the departure point, shape of W.
 
     Forward (v = V_r, ω = 0): every centre moves by -h in y, node index - 1;
