@@ -262,3 +262,13 @@ def test_save_load_round_trip_and_gradient(tmp_path):
     np.testing.assert_allclose(affine.interpolate(c), np.einsum("...ij,ij->...", c, coef) + 1.0,
                                atol=1e-12)
     np.testing.assert_allclose(affine.gradient(c), np.broadcast_to(coef, c.shape), atol=1e-9)
+
+
+def test_the_grid_bounds_mirror_is_the_direct_computation():
+    """grid_bounds computes half the grid and mirrors x -> -x; the mirrored half equals the
+    bounds computed directly at those nodes."""
+    axis = np.linspace(-2.625, 2.625, 9)
+    lower, upper = grid_bounds(MG, axis)
+    lo, up = MG.bounds(states(axis, 2))
+    np.testing.assert_allclose(lower, lo, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(upper, up, rtol=1e-12, atol=1e-12)
