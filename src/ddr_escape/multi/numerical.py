@@ -70,7 +70,7 @@ def _states(axis: np.ndarray, planes: int, index: np.ndarray) -> np.ndarray:
 
 
 def grid_bounds(game: Any, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Certified (lower, upper) at every node of the grid ``axis``^(2N), s.
+    """Certified (lower, upper) at every node of the grid, s (``axis`` on each of the 2N axes).
 
     The game is symmetric under the mirror x -> -x of every centre (with the
     turn's sense reversed), so the bounds are computed on the half x_1 >= 0 and
@@ -184,7 +184,7 @@ class NumericalValue:
         """∇ of the grid interpolant at reduced centres (..., N, 2) -> (..., N, 2), s/m.
 
         Central differences of :meth:`interpolate` over ±h/2 along each axis (for the
-        feedback strategies of :mod:`.strategies`, which take any object with
+        feedback strategies of :mod:`ddr_escape.multi.strategies`, which take any object with
         ``gradient``).
         """
         arr = self.game.check_centres(centres)
