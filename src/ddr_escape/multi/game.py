@@ -23,6 +23,7 @@ import numpy as np
 from ..model.parameters import GameParameters
 from ..model.validation import as_real_array, check_real_scalar
 from .bounds import OpenLoopPlan, certified_bounds, lower_bound, open_loop_plan
+from .numerical import NumericalValue, numerical_value
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -187,3 +188,17 @@ class MultiGame:
             Proofs in docs/multi.md.
         """
         return certified_bounds(self, self.check_centres(centres))
+
+    # ------------------------------------------------------------------ value
+    def numerical_value(self, grid_points: int | None = None) -> NumericalValue:
+        """The numerical value on a grid, inside the certified bounds (N = 1 or 2).
+
+        A thin call of :func:`ddr_escape.multi.numerical.numerical_value` (monotone
+        semi-Lagrangian scheme, Dirichlet data where the bounds agree, projection
+        into them elsewhere; docs/multi.md, "The numerical value"). ``grid_points``
+        is the number of nodes per axis (odd); None is the default grid, the one
+        that meets the targets of the convergence study. The result's
+        ``value(centres)`` takes centres of shape (..., N, 2) and its ``error`` is
+        the stated error, s.
+        """
+        return numerical_value(self, grid_points)
