@@ -49,7 +49,7 @@ test: $(TEST_STAMP) $(CHROMIUM)
 
 # The quick loop: everything but the tests marked slow. `make test` stays the CI gate.
 test-fast: $(TEST_STAMP) $(CHROMIUM)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -n auto -q -m "not slow"
 
 # The documentation site: strict (warnings are errors, nitpicky references) and offline; the
 # tutorials in docs/tutorials are executed. Open site/index.html.
