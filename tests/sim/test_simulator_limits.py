@@ -144,3 +144,22 @@ def test_a_control_period_below_rounding_is_refused_at_once(play):
         lambda: simulate_many(PAPER, [start], control_period=1e-300))
     with pytest.raises(ValueError, match="control_period must be at least 1e-09 s.*MIN_CONTROL"):
         call()
+
+
+@pytest.mark.parametrize("period", [None, 0.01])
+def test_a_long_play_reports_its_progress_by_steps(monkeypatch, period):
+    from ddr_escape.sim import engine, flow
+
+    monkeypatch.setattr(engine, "PROGRESS_STEPS", 10)
+    monkeypatch.setattr(flow, "PROGRESS_STEPS", 10)
+    game = Game(1.0, 0.6, 1.0, 2.0)
+    runs = []
+    for _ in range(2):
+        seen: list[tuple[float, float]] = []
+        result = simulate(game, (1.0, 0.5, 0.0, 0.0, 1.2), "optimal", "chase",
+                          control_period=period, progress=lambda t, h: seen.append((t, h)))
+        runs.append(seen)
+        assert result.escape_time is not None
+    assert runs[0] and runs[0] == runs[1]  # the same points on any machine: counted in steps
+    times = [t for t, _ in runs[0]]
+    assert times == sorted(times) and all(0 < t < h for t, h in runs[0])

@@ -196,6 +196,11 @@ def _say(args: argparse.Namespace, message: str) -> None:
     print(message, file=sys.stderr if args.json else sys.stdout)
 
 
+def _progress(t: float, horizon: float) -> None:
+    """A long play's progress, on stderr (every ``policy.PROGRESS_STEPS`` engine steps)."""
+    print(f"playing: t = {fmt(t)} s of at most {fmt(horizon)} s", file=sys.stderr, flush=True)
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     """Simulate one play; print the escape time (or the JSON) and write the requested files."""
     game = game_from_args(args)
@@ -226,6 +231,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         pursuer=args.pursuer,
         max_time=args.max_time,
         control_period=args.control_period,
+        progress=_progress,
     )
     who = f"(evader {args.evader}, pursuer {args.pursuer})"
     if result.escape_time == 0.0 and result.times.size == 1:

@@ -54,6 +54,7 @@ __all__ = [
     "NEWTON_ITERATIONS",
     "NEWTON_ULPS",
     "NODE_DEFAULTS",
+    "PROGRESS_STEPS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
     "WORKER_THREADS",
@@ -135,6 +136,10 @@ MAX_SERVER_PLAY_STEPS = 20_000
 """Most steps of the play engine's continuous method one play of the explorer's server may
 take (``simulate(..., max_steps=...)``): every built-in pair of strategies finishes within
 it from every start of the explorer (tests/web), and a request costs at most a few seconds."""
+PROGRESS_STEPS = 20_000
+"""Steps of the play engine between two progress reports of a long play (``simulate(...,
+progress=...)``; the command line's ``simulate`` prints them on stderr): a count of work, so
+the same play reports at the same points on any machine."""
 MAX_SAMPLES = 1_000_000
 """Most output samples of one simulated play."""
 MAX_ENVS = 1_000_000

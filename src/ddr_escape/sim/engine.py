@@ -26,11 +26,12 @@ which :func:`~.simulator.simulate` samples its trajectory.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model.policy import MAX_PLAY_STEPS
+from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from ..solution.value import solve
 from .arcs import exit_on_line_many, propagate_many, step_many
 from .continuous import reduced_coordinates
@@ -97,7 +98,7 @@ def _play_exact(game: Game, s0: np.ndarray, horizon: np.ndarray, pair: Pair,
 
 # ---------------------------------------------------------------------------- sampled
 def _play_sampled(game: Game, s0: np.ndarray, horizon: np.ndarray, pair: Pair,
-                  period: float, out: Out) -> None:
+                  period: float, out: Out, progress=None) -> None:
     state = s0.copy()
     rows = np.nonzero(np.isnan(out.escape))[0]
     k = 0
@@ -117,12 +118,15 @@ def _play_sampled(game: Game, s0: np.ndarray, horizon: np.ndarray, pair: Pair,
         out.escape[rows[hit]] = out.t[rows[hit]]
         rows = rows[~hit]
         k += 1
+        if progress is not None and k % PROGRESS_STEPS == 0 and rows.size:
+            progress(k * period, float(np.max(horizon[rows])))
     out.final[:] = state
 
 
 def play(game: Game, s0: np.ndarray, pair: Pair, *, max_time: float | None = None,
          control_period: float | None = None, method: str | None = None,
-         record: bool = False, max_steps: int = MAX_PLAY_STEPS) -> Plays:
+         record: bool = False, max_steps: int = MAX_PLAY_STEPS,
+         progress: Callable[[float, float], None] | None = None) -> Plays:
     """Play N games from realistic states ``s0`` (N, 5) to their escape or horizon.
 
     Parameters
@@ -145,6 +149,10 @@ def play(game: Game, s0: np.ndarray, pair: Pair, *, max_time: float | None = Non
     max_steps : int
         The work limit of the continuous method: iterations of its loop (a ``ValueError``
         beyond; the same input stops at the same step on any machine).
+    progress : callable, optional
+        ``progress(t, horizon)`` (s, s) every :data:`~ddr_escape.model.policy.PROGRESS_STEPS`
+        steps of a long play (continuous and sampled methods): the earliest time of the
+        plays still running and their latest horizon.
     """
     if method is None:
         method = ("sampled" if control_period is not None
@@ -163,7 +171,8 @@ def play(game: Game, s0: np.ndarray, pair: Pair, *, max_time: float | None = Non
     if method == "exact":
         _play_exact(game, s0, horizon, pair, out)
     elif method == "sampled":
-        _play_sampled(game, s0, horizon, pair, float(control_period), out)  # type: ignore
+        _play_sampled(game, s0, horizon, pair, float(control_period), out,  # type: ignore
+                      progress)
     else:
-        Flow(game, pair, s0, horizon, out, max_steps).run()
+        Flow(game, pair, s0, horizon, out, max_steps, progress).run()
     return out.result(horizon)

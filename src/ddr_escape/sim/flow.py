@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import world_of_reduced
-from ..model.policy import MAX_PLAY_STEPS
+from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import events
 from .continuous import (
     rate,
@@ -61,9 +61,10 @@ class Flow(Sliding):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
-                 out: Out, max_steps: int = MAX_PLAY_STEPS) -> None:
+                 out: Out, max_steps: int = MAX_PLAY_STEPS, progress=None) -> None:
         self.game, self.pair, self.out = game, pair, out
         self.max_steps = max_steps
+        self.progress = progress  # progress(t, horizon) every PROGRESS_STEPS steps
         self.unit = game.half_axle / game.evader_speed
         self.horizon = horizon
         rd = game.detection_radius
@@ -162,6 +163,8 @@ class Flow(Sliding):
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
             work[rows] += 1
+            if self.progress is not None and work[rows[0]] % PROGRESS_STEPS == 0:
+                self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
             cap, nxt = self._cap(tr, self.f0[rows])
             room = self.horizon[rows] - tr
@@ -240,6 +243,8 @@ class Flow(Sliding):
                     f"continuous-time engine by t = {t:.6g} s (at most "
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
+            if self.progress is not None and work % PROGRESS_STEPS == 0:
+                self.progress(t, horizon)
             z = self.z[0].tolist()
             f0 = self.f0[0].tolist()
             c0 = self.c0[0].tolist()

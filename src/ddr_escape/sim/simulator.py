@@ -206,6 +206,7 @@ def simulate(
     samples: int = 400,
     dispersal: str = "upper",
     max_steps: int = MAX_PLAY_STEPS,
+    progress: Callable[[float, float], None] | None = None,
 ) -> SimulationResult:
     """Play the game in realistic space (eq. 1) until the escape or ``max_time``.
 
@@ -239,6 +240,10 @@ def simulate(
         Work limit of the continuous-time method: steps of its loop (1 to
         ``MAX_PLAY_STEPS``, the default). A play that needs more raises ``ValueError``:
         a limit on work, so the same input gives the same answer on any machine.
+    progress : callable, optional
+        ``progress(t, horizon)`` (s, s), called every
+        :data:`~ddr_escape.model.policy.PROGRESS_STEPS` steps of a long play with the
+        play's time and its horizon (the command line prints it on stderr).
 
     Returns
     -------
@@ -300,7 +305,7 @@ def simulate(
     extra: dict[str, Any] = {}
     plays = engine.play(game, state0[None, :], pair, max_time=max_time,
                         control_period=control_period, method=method, record=True,
-                        max_steps=max_steps)
+                        max_steps=max_steps, progress=progress)
     track = plays.tracks[0]
     esc = float(plays.escape_time[0])
     escape: float | None = None if np.isnan(esc) else esc
