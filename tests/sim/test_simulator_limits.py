@@ -157,7 +157,7 @@ def test_a_long_play_reports_its_progress_by_steps(monkeypatch, period):
     for _ in range(2):
         seen: list[tuple[float, float]] = []
         result = simulate(game, (1.0, 0.5, 0.0, 0.0, 1.2), "optimal", "chase",
-                          control_period=period, progress=lambda t, h: seen.append((t, h)))
+                          control_period=period, progress=lambda t, h, s=seen: s.append((t, h)))
         runs.append(seen)
         assert result.escape_time is not None
     assert runs[0] and runs[0] == runs[1]  # the same points on any machine: counted in steps
