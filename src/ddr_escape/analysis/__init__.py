@@ -2,7 +2,8 @@
 
 The paper's Section VII play (:mod:`.section7`), closed-form baselines
 (:mod:`.baselines`), parameter sweeps (:mod:`.sweep`), timing
-(:mod:`.benchmarking`) and tables of results (:mod:`.tables`).
+(:mod:`.benchmarking`), tables of results (:mod:`.tables`) and the regret
+leaderboard of a policy in the environments (:mod:`.leaderboard`).
 
 May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`,
 :mod:`ddr_escape.sim`; tqdm and dask only where deferred (extras ``progress``,
