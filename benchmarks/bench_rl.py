@@ -15,7 +15,8 @@ Prints two tables for the paper's game (Sec. VII parameters, control period 0.05
   small policy a = tanh(W φ(x/r_d, y/r_d)) (φ: 1, x, y, xy, signs, |x|; 2 × 8 weights) trained for
   ``--cem-iterations`` iterations of the cross-entropy method, in numpy.
   An episode not escaped within the horizon (``--horizon`` s) counts with
-  horizon - V(s_0), a lower bound of its regret; the table says how many.
+  horizon - V(s_0), a lower bound of its regret; the table says how many, and marks
+  the statistics that are lower bounds with ">=" (:mod:`ddr_escape.analysis.leaderboard`).
 
 Usage::
 
@@ -32,6 +33,7 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape import Game
+from ddr_escape.analysis.leaderboard import Episodes, leaderboard_table, summarize
 from ddr_escape.envs import EscapeEnv, EscapeVectorEnv
 from ddr_escape.sim.strategies import FleeEvader, StraightEvader
 
@@ -87,11 +89,13 @@ def linear_actions(weights: np.ndarray, obs: np.ndarray) -> np.ndarray:
 
 
 def play_first_episodes(vec, policy, seed):
-    """Run every sub-env's first episode: (regret or lower bound, escaped, start region)."""
+    """Run every sub-env's first episode: an Episodes of :mod:`ddr_escape.analysis.leaderboard`
+    (regret, or its lower bound horizon - V(s_0) if not escaped; start region)."""
     obs, info = vec.reset(seed=seed)
     regions = info["region"].copy()
     v0 = info["optimal_time"].copy()
     regret = np.full(vec.num_envs, np.nan)
+    end_time = np.full(vec.num_envs, np.nan)
     escaped = np.zeros(vec.num_envs, dtype=bool)
     live = np.ones(vec.num_envs, dtype=bool)
     while live.any():
@@ -101,9 +105,11 @@ def play_first_episodes(vec, policy, seed):
             continue
         regret[end & te] = info["regret"][end & te]
         regret[end & tr] = info["time"][end & tr] - v0[end & tr]
+        end_time[end] = info["time"][end]
         escaped |= end & te
         live &= ~end
-    return regret, escaped, regions
+    seeds = np.arange(vec.num_envs) + seed if np.isscalar(seed) else np.asarray(seed)
+    return Episodes(seeds, regions, v0, end_time, escaped, regret)
 
 
 def train_cem(game, iterations, population=32, elite=6, starts=48, horizon=15.0, seed=0):
@@ -121,7 +127,7 @@ def train_cem(game, iterations, population=32, elite=6, starts=48, horizon=15.0,
         def policy(vec, obs, info, per_row=per_row):
             return linear_actions(per_row, obs)
 
-        regret, _, _ = play_first_episodes(vec, policy, seeds)
+        regret = play_first_episodes(vec, policy, seeds).regret
         score = regret.reshape(population, starts).mean(axis=1)
         best = cands[np.argsort(score)[:elite]]
         mean, std = best.mean(axis=0), best.std(axis=0) + 0.05 / (it + 1)
@@ -189,15 +195,10 @@ def main(argv=None):
     }
     print(f"\nregret (s) against the optimal pursuer, {args.starts} seeded starts "
           f"(seeds 0..{args.starts - 1}), T = {PERIOD} s, horizon {args.horizon:g} s")
-    print("| evader | start region | starts | mean | 95th pct | not escaped |")
-    print("|---|---|---:|---:|---:|---:|")
+    rows = []
     for name, policy in policies.items():
-        regret, escaped, regions = play_first_episodes(vec, policy, seed=0)
-        for region in ("all", "primary", "rotation"):
-            m = np.ones(len(regret), dtype=bool) if region == "all" else regions == region
-            r = regret[m]
-            print(f"| {name} | {region} | {m.sum()} | {r.mean():.4f} | "
-                  f"{np.percentile(r, 95):.4f} | {(~escaped[m]).sum()} |")
+        rows += summarize(play_first_episodes(vec, policy, seed=0), evader=name)
+    print(leaderboard_table(rows))
 
 
 if __name__ == "__main__":

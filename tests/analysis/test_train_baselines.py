@@ -76,8 +76,9 @@ def test_bad_arguments_exit_2_before_any_training(script, argv, word, capsys):
 
 def test_smoke_run_with_stable_baselines3(script, tmp_path):
     pytest.importorskip("stable_baselines3")
-    result = script.main(["--seeds", "0", "--steps", "64", "--eval-every", "32", "--curve-starts", "3",
-                          "--starts", "4", "--horizon", "3", "--out", str(tmp_path)])
+    result = script.main(["--seeds", "0", "--steps", "64", "--eval-every", "32",
+                          "--curve-starts", "3", "--starts", "4", "--horizon", "3",
+                          "--out", str(tmp_path)])
     rows = result["rows"]
     # two references and one run of each algorithm, three rows each (all, primary, rotation)
     assert [r["algorithm"] for r in rows[::3]] == ["optimal", "straight", "PPO", "SAC"]

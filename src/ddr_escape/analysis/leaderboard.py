@@ -88,8 +88,8 @@ class Episodes:
                              "time - optimal_time)")
 
 
-def evaluate_policy(make_env: Callable[[], Any], policy: Callable[..., Any], seeds: Iterable[int], *,
-                    max_steps: int = 1_000_000) -> Episodes:
+def evaluate_policy(make_env: Callable[[], Any], policy: Callable[..., Any],
+                    seeds: Iterable[int], *, max_steps: int = 1_000_000) -> Episodes:
     """Play one episode per seed and record its exact regret.
 
     Parameters
