@@ -15,7 +15,7 @@ Two reference rows need no training: ``optimal`` plays ``info["optimal_action"]`
 (the loss of holding it for a period) and ``straight`` translates at full speed
 away from the centre along its heading (optimal in the primary region).
 
-Writes, in ``--out``: ``leaderboard.md`` (the Markdown table: algorithm, seed,
+Writes, in ``--out``: ``leaderboard.txt`` (the Markdown table: algorithm, seed,
 steps, start region, starts, mean and 95th-percentile regret, not escaped),
 ``learning_curve.png`` and ``learning_curve.json`` (the curve's numbers). Prints
 the table and the wall time.
@@ -240,7 +240,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
     conditions = (f"T = {args.period:g} s, optimal pursuer, paper's game; {args.starts} "
                   f"starts (seeds {EVAL_SEED0}..{EVAL_SEED0 + args.starts - 1}), horizon "
                   f"{args.horizon:g} s; {PERCENTILE:g}th percentile; wall time {wall:.0f} s")
-    with atomic_write(args.out / "leaderboard.md") as fh:
+    with atomic_write(args.out / "leaderboard.txt") as fh:
         fh.write(table + "\n\n" + conditions + "\n")
     with atomic_write(args.out / "learning_curve.json") as fh:
         json.dump({"conditions": conditions, "references": references, "curves": curves},

@@ -85,7 +85,7 @@ def test_smoke_run_with_stable_baselines3(script, tmp_path):
     assert all(r["starts"] == 4 for r in rows[::3])
     sac = result["curves"][1]
     assert sac["algorithm"] == "sac" and [p["steps"] for p in sac["points"]] == [0, 32, 64]
-    table = (tmp_path / "leaderboard.md").read_text()
+    table = (tmp_path / "leaderboard.txt").read_text()
     assert table.startswith("| algorithm | seed | steps | start region |")
     assert "| SAC | 0 | 64 | all | 4 |" in table
     assert json.loads((tmp_path / "learning_curve.json").read_text())["curves"][0]["points"]

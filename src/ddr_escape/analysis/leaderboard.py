@@ -2,7 +2,7 @@
 
 :func:`evaluate_policy` plays one episode per seed of an environment of
 :mod:`ddr_escape.envs` (any Gymnasium-style environment whose ``info`` carries the
-keys of :class:`ddr_escape.envs.EscapeEnv`: ``optimal_time`` and ``region`` at
+keys of :class:`ddr_escape.envs.escape.EscapeEnv`: ``optimal_time`` and ``region`` at
 reset, ``time`` at every step and ``regret`` at the end), the episodes stepped in
 lockstep so that a policy sees all the live observations at once (one forward
 pass of a neural network per step, not one per episode). :func:`summarize` turns
