@@ -114,8 +114,11 @@ def train(algorithm: str, seed: int, steps: int, args: argparse.Namespace, game:
 
         def _on_step(self) -> bool:
             if self.num_timesteps % args.eval_every == 0:
-                self.points.append(curve_point(self.num_timesteps,
-                                               evaluate_curve(model_policy(self.model))))
+                point = curve_point(self.num_timesteps, evaluate_curve(model_policy(self.model)))
+                self.points.append(point)
+                print(f"  {algorithm.upper()} seed {seed}, {point['steps']} steps: mean regret "
+                      f"{point['mean']:.4f} s, {point['not escaped']} of {point['starts']} "
+                      f"not escaped", flush=True)
             return True
 
     env = EscapeEnv(game, observation="normalized", control_period=args.period,
