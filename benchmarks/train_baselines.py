@@ -5,9 +5,10 @@ default hyperparameters and ``MlpPolicy``) with each seed of ``--seeds`` for
 ``--steps`` environment steps on :class:`ddr_escape.envs.EscapeEnv`: the robot
 against the optimal pursuer in the paper's game, control period ``--period`` s,
 the normalized observation (x, y) / r_d, training episodes truncated at
-``--train-horizon`` s. Every ``--eval-every`` steps the deterministic policy is
-evaluated on ``--curve-starts`` fixed seeded starts (the learning curve); at the
-end on ``--starts`` others (the leaderboard). Evaluation episodes are truncated at
+``--train-horizon`` s (``--opponent`` names another pursuer). Every
+``--eval-every`` steps the deterministic policy is evaluated on ``--curve-starts``
+fixed seeded starts (the learning curve); at the end on ``--starts`` others (the
+leaderboard). Evaluation episodes are truncated at
 ``--horizon`` s; a start not escaped counts with horizon - V(s_0), a lower bound
 of its regret (:mod:`ddr_escape.analysis.leaderboard`).
 
@@ -79,10 +80,11 @@ def model_policy(model: Any) -> Callable[[np.ndarray, list[dict[str, Any]]], np.
 
 
 # ---------------------------------------------------------------------------- evaluation
-def make_env_factory(game: Game, period: float, horizon: float) -> Callable[[], EscapeEnv]:
+def make_env_factory(game: Game, period: float, horizon: float,
+                     opponent: str = "optimal") -> Callable[[], EscapeEnv]:
     def make() -> EscapeEnv:
-        return EscapeEnv(game, observation="normalized", control_period=period,
-                         max_episode_time=horizon)
+        return EscapeEnv(game, opponent=opponent, observation="normalized",
+                         control_period=period, max_episode_time=horizon)
     return make
 
 
@@ -121,8 +123,7 @@ def train(algorithm: str, seed: int, steps: int, args: argparse.Namespace, game:
                       f"not escaped", flush=True)
             return True
 
-    env = EscapeEnv(game, observation="normalized", control_period=args.period,
-                    max_episode_time=args.train_horizon)
+    env = make_env_factory(game, args.period, args.train_horizon, args.opponent)()
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[algorithm]
     t0 = time.perf_counter()
     model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0)
@@ -187,6 +188,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     p.add_argument("--period", type=float, default=0.05, help="control period T, s")
     p.add_argument("--train-horizon", type=float, default=15.0, help="s")
     p.add_argument("--horizon", type=float, default=30.0, help="evaluation horizon, s")
+    p.add_argument("--opponent", default="optimal",
+                   help="the pursuer, a name EscapeEnv accepts (default optimal)")
     p.add_argument("--out", type=Path, default=Path("docs/figures/rl-baselines"))
     args = p.parse_args(argv)
     for name in ("steps", "eval_every", "curve_starts", "starts"):
@@ -196,6 +199,10 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
         value = getattr(args, name)
         if not (math.isfinite(value) and value > 0):
             p.error(f"--{name.replace('_', '-')} must be finite and > 0 (s), got {value}")
+    try:
+        EscapeEnv(opponent=args.opponent)
+    except ValueError as exc:
+        p.error(f"--opponent: {exc}")
     if not args.out.is_dir():
         p.error(f"--out must be an existing directory, got {str(args.out)!r}")
     return args
@@ -212,8 +219,8 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
     t_start = time.perf_counter()
 
     def evaluate(policy: Callable, first: int, count: int) -> Episodes:
-        return evaluate_policy(make_env_factory(game, args.period, args.horizon), policy,
-                               seeds_from(first, count))
+        return evaluate_policy(make_env_factory(game, args.period, args.horizon, args.opponent),
+                               policy, seeds_from(first, count))
 
     def evaluate_curve(policy: Callable) -> Episodes:
         return evaluate(policy, CURVE_SEED0, args.curve_starts)
@@ -240,7 +247,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
                   f"{rows[-3]['not escaped']} of {args.starts} not escaped", flush=True)
     wall = time.perf_counter() - t_start
     table = leaderboard_table(rows)
-    conditions = (f"T = {args.period:g} s, optimal pursuer, paper's game; {args.starts} "
+    conditions = (f"T = {args.period:g} s, pursuer {args.opponent!r}, paper's game; {args.starts} "
                   f"starts (seeds {EVAL_SEED0}..{EVAL_SEED0 + args.starts - 1}), horizon "
                   f"{args.horizon:g} s; {PERCENTILE:g}th percentile; wall time {wall:.0f} s")
     with atomic_write(args.out / "leaderboard.txt") as fh:

@@ -117,28 +117,37 @@ def test_lockstep_evaluation_is_one_at_a_time_play():
 
 
 def test_the_straight_evader_is_optimal_in_the_primary_region_and_bounded_elsewhere():
-    """Independent closed form: against any pursuer the straight evader escapes no later than
-    against the best response, ``straight_time``, which is V in the primary region."""
+    """Independent closed form: against any pursuer the open-loop straight evader escapes no
+    later than against the best response, ``straight_time``, which is V in the primary region."""
     pytest.importorskip("gymnasium")
     game = Game.paper()
-    starts = {}
+    make = _factory(30.0)
+    results, starts = [], []
+    for seed in range(30):
+        direction = []
 
-    def straight(obs, infos):
-        if not starts:  # the first call sees every start
-            starts.update(enumerate(np.asarray(obs) * game.detection_radius))
-        return np.where((np.asarray(obs)[:, 1] > 0)[:, None], -1.0, 1.0) * np.ones((len(obs), 2))
+        def straight(obs, infos, direction=direction):
+            if not direction:  # the start fixes the direction: backward if the centre is ahead
+                starts.append(np.asarray(obs)[0] * game.detection_radius)
+                direction.append(-1.0 if obs[0][1] > 0 else 1.0)
+            return np.full((len(obs), 2), direction[0])
 
-    episodes = evaluate_policy(_factory(30.0), straight, range(40))
-    x, y = np.array([starts[k] for k in range(40)]).T
+        results.append(evaluate_policy(make, straight, [seed]))
+    episodes = Episodes(*(np.concatenate([getattr(e, f) for e in results]) for f in
+                          ("seeds", "region", "optimal_time", "time", "escaped", "regret")))
+    x, y = np.array(starts).T
     bound = straight_time(game, x, y)
+    # 1e-8 s: this tests the evaluation, not the opponent's accuracy (tests/envs do); an
+    # opponent that replies in continuous time by integration is off by a few 1e-9 s
+    tol = 1e-8
     assert episodes.escaped.all()
     assert {"primary", "rotation"} <= set(episodes.region)
-    assert np.all(episodes.time <= bound + 1e-9)
+    assert np.all(episodes.time <= bound + tol)
     primary = episodes.region == "primary"
-    np.testing.assert_allclose(episodes.regret[primary], 0.0, atol=1e-9)
-    np.testing.assert_allclose(episodes.time[primary], bound[primary], atol=1e-9)
+    np.testing.assert_allclose(episodes.regret[primary], 0.0, atol=tol)
+    np.testing.assert_allclose(episodes.time[primary], bound[primary], atol=tol)
     row = summarize(episodes)[1]
-    assert row["start region"] == "primary" and abs(row["mean regret (s)"]) < 1e-9
+    assert row["start region"] == "primary" and abs(row["mean regret (s)"]) < tol
 
 
 def test_an_evader_that_stands_still_never_escapes_and_counts_with_a_lower_bound():

@@ -66,6 +66,7 @@ def test_the_learning_curve_figure(script, tmp_path):
     (["--horizon", "-1"], "--horizon"),
     (["--algorithms", "dqn"], "--algorithms"),
     (["--out", "/nonexistent/dir"], "--out"),
+    (["--opponent", "nobody"], "--opponent"),
 ])
 def test_bad_arguments_exit_2_before_any_training(script, argv, word, capsys):
     with pytest.raises(SystemExit) as exc:
