@@ -231,7 +231,26 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         rows += summarize(evaluate(policy, EVAL_SEED0, args.starts), algorithm=name,
                           seed="-", steps=0)
         references[name] = curve_point(0, evaluate_curve(policy))["mean"]
-    curves = []
+    curves: list[dict] = []
+
+    def write(final: bool) -> tuple[str, str]:
+        """The three files, rewritten after every run: an interrupted run keeps what it did."""
+        wall = time.perf_counter() - t_start
+        table = leaderboard_table(rows)
+        conditions = (f"T = {args.period:g} s, pursuer {args.opponent!r}, paper's game; "
+                      f"{args.starts} starts (seeds {EVAL_SEED0}..{EVAL_SEED0 + args.starts - 1}"
+                      f"), horizon {args.horizon:g} s; {PERCENTILE:g}th percentile; wall time "
+                      f"{wall:.0f} s" + ("" if final else " (partial: rewritten after each run)"))
+        with atomic_write(args.out / "leaderboard.txt") as fh:
+            fh.write(table + "\n\n" + conditions + "\n")
+        with atomic_write(args.out / "learning_curve.json") as fh:
+            json.dump({"conditions": conditions, "references": references, "curves": curves},
+                      fh, indent=1)
+        plot_curves(curves, references, args.out / "learning_curve.png",
+                    f"Stable-Baselines3 on ddr_escape/Escape-v0 (T = {args.period:g} s): "
+                    f"{args.curve_starts} fixed starts, horizon {args.horizon:g} s")
+        return table, conditions
+
     for algorithm in args.algorithms:
         for k, seed in enumerate(args.seeds):
             model, points, wall = train(algorithm, seed, args.steps, args, game,
@@ -245,19 +264,9 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
                   f"{wall:.0f} s (training and curve), final mean regret "
                   f"{rows[-3]['mean regret (s)']:.4f} s, "
                   f"{rows[-3]['not escaped']} of {args.starts} not escaped", flush=True)
+            write(final=False)
+    table, conditions = write(final=True)
     wall = time.perf_counter() - t_start
-    table = leaderboard_table(rows)
-    conditions = (f"T = {args.period:g} s, pursuer {args.opponent!r}, paper's game; {args.starts} "
-                  f"starts (seeds {EVAL_SEED0}..{EVAL_SEED0 + args.starts - 1}), horizon "
-                  f"{args.horizon:g} s; {PERCENTILE:g}th percentile; wall time {wall:.0f} s")
-    with atomic_write(args.out / "leaderboard.txt") as fh:
-        fh.write(table + "\n\n" + conditions + "\n")
-    with atomic_write(args.out / "learning_curve.json") as fh:
-        json.dump({"conditions": conditions, "references": references, "curves": curves},
-                  fh, indent=1)
-    plot_curves(curves, references, args.out / "learning_curve.png",
-                f"Stable-Baselines3 on ddr_escape/Escape-v0 (T = {args.period:g} s): "
-                f"{args.curve_starts} fixed starts, horizon {args.horizon:g} s")
     print(table)
     print(conditions)
     return {"rows": rows, "curves": curves, "references": references, "wall_time_s": wall}
