@@ -147,7 +147,7 @@ def plot_curves(curves: Sequence[dict], references: dict[str, float], path: Path
     colors = {"ppo": "tab:blue", "sac": "tab:orange"}
     styles = ["-", "--", ":", "-."]
     fig, (ax_r, ax_f) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
-    floor = 1e-3
+    floor = 1e-4
     for k, c in enumerate(curves):
         steps = [p["steps"] for p in c["points"]]
         mean = [max(p["mean"], floor) for p in c["points"]]
