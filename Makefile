@@ -17,12 +17,12 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,web,docs,fast]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,docs,fast]'
 	$(BIN)/ddr-escape kernel --build  # fill numba's cache once, not at first use
 	@touch $@ $(STAMP)
 
 $(DOCS_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl,web]'
+	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl]'
 	@touch $@ $(STAMP)
 
 install: $(STAMP)
@@ -40,15 +40,16 @@ $(CHROMIUM):
 
 # The whole suite with the fast extra (numba), then the layers that compute without it: the
 # tests hide numba (tests/conftest.py), as on a machine without the extra.
+# Both run on every core (pytest-xdist, `-n auto`); the tests do not depend on the load.
 test: $(TEST_STAMP) $(CHROMIUM)
 	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/python -m pytest
-	DDR_ESCAPE_TEST_WITHOUT_FAST=1 $(BIN)/python -m pytest -q -m "not slow" \
+	$(BIN)/python -m pytest -n auto
+	DDR_ESCAPE_TEST_WITHOUT_FAST=1 $(BIN)/python -m pytest -n auto -q -m "not slow" \
 		tests/model tests/solution tests/sim tests/cli tests/envs tests/test_package.py
 
 # The quick loop: everything but the tests marked slow. `make test` stays the CI gate.
 test-fast: $(TEST_STAMP) $(CHROMIUM)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -n auto -q -m "not slow"
 
 # The documentation site: strict (warnings are errors, nitpicky references) and offline; the
 # tutorials in docs/tutorials are executed. Open site/index.html.
@@ -58,4 +59,4 @@ docs: $(DOCS_STAMP)
 	grep -q 'id="ddr_escape.game.Game.value"' site/api/generated/ddr_escape.game.html
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache .hypothesis site jupyter_execute docs/api/generated docs/_generated .docs-cache

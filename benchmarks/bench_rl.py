@@ -18,9 +18,14 @@ Prints two tables for the paper's game (Sec. VII parameters, control period 0.05
   horizon - V(s_0), a lower bound of its regret; the table says how many, and marks
   the statistics that are lower bounds with ">=" (:mod:`ddr_escape.analysis.leaderboard`).
 
+The speed table says which action was played (a fixed action, uniform random actions,
+``info["optimal_action"]``): a fixed full-speed action escapes in a few steps and is the
+fastest; random actions rarely escape. Below it: the kernel that ran and the load.
+
 Usage::
 
     python benchmarks/bench_rl.py [--starts 1000] [--cem-iterations 20] [--horizon 30]
+    python benchmarks/bench_rl.py --speed-only        # the speed table alone
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape import Game
+from ddr_escape.analysis.benchmarking import conditions
 from ddr_escape.analysis.leaderboard import Episodes, leaderboard_table, summarize
 from ddr_escape.envs import EscapeEnv, EscapeVectorEnv
 from ddr_escape.sim.strategies import FleeEvader, StraightEvader
@@ -44,32 +50,47 @@ PERIOD = 0.05
 REPEATS = 3  # best of: the machine is shared, and the best run is the least disturbed
 
 
-def single_speed(env, steps, action_of):
-    obs, info = env.reset(seed=0)
-    best = 0.0
+def _timed(run, count):
+    """(count per wall s, count per CPU s of the process) of the best of REPEATS runs."""
+    best, per_cpu = 0.0, 0.0
     for _ in range(REPEATS):
+        c0 = time.process_time()
         t0 = time.perf_counter()
+        run()
+        rate = count / (time.perf_counter() - t0)
+        if rate > best:
+            best, per_cpu = rate, count / max(time.process_time() - c0, 1e-9)
+    return best, per_cpu
+
+
+def single_speed(env, steps, action_of):
+    state = {"info": env.reset(seed=0)[1]}
+
+    def run():
+        info = state["info"]
         for _ in range(steps):
             obs, r, te, tr, info = env.step(action_of(info))
             if te or tr:
                 obs, info = env.reset()
-        best = max(best, steps / (time.perf_counter() - t0))
-    return best
+        state["info"] = info
+
+    return _timed(run, steps)
 
 
 def vector_speed(n, steps, opponent, optimal_actions):
     vec = EscapeVectorEnv(n, opponent=opponent, control_period=PERIOD)
-    obs, info = vec.reset(seed=0)
+    state = {"info": vec.reset(seed=0)[1]}
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (n, 2))
-    best = 0.0
-    for _ in range(REPEATS):
-        t0 = time.perf_counter()
+
+    def run():
+        info = state["info"]
         for _ in range(steps):
             obs, r, te, tr, info = vec.step(info["optimal_action"] if optimal_actions
                                             else actions)
-        best = max(best, n * steps / (time.perf_counter() - t0))
-    return best
+        state["info"] = info
+
+    return _timed(run, n * steps)
 
 
 # ---------------------------------------------------------------------------- policies
@@ -152,15 +173,22 @@ def main(argv=None):
     p.add_argument("--horizon", type=float, default=30.0)
     p.add_argument("--cem-iterations", type=int, default=20)
     p.add_argument("--speed-steps", type=int, default=100_000)
+    p.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = p.parse_args(argv)
     game = Game.paper()
+    before = conditions()
 
-    print("| environment | steps/s |\n|---|---:|")
+    print("| environment | steps/s (wall) | steps per CPU s |\n|---|---:|---:|")
     fixed = np.array([1.0, 1.0])
     env = EscapeEnv(game, control_period=PERIOD)
+    actions = np.random.default_rng(0).uniform(-1, 1, (args.speed_steps, 2))
+    count = iter(range(10**12))
     rows = [
-        ("EscapeEnv, optimal pursuer, fixed action", single_speed(env, args.speed_steps,
-                                                                  lambda info: fixed)),
+        ("EscapeEnv, optimal pursuer, fixed action (1, 1)",
+         single_speed(env, args.speed_steps, lambda info: fixed)),
+        ("EscapeEnv, optimal pursuer, uniform random actions",
+         single_speed(env, args.speed_steps,
+                      lambda info: actions[next(count) % args.speed_steps])),
         ("EscapeEnv, optimal pursuer, info['optimal_action']",
          single_speed(env, args.speed_steps, lambda info: info["optimal_action"])),
         ("EscapeEnv, chase pursuer, fixed action",
@@ -168,12 +196,23 @@ def main(argv=None):
         ("gymnasium.make (checker wrappers), optimal pursuer",
          single_speed(gym.make(ddr_escape.envs.ENV_ID), args.speed_steps, lambda info: fixed)),
     ]
-    for name, rate in rows:
-        print(f"| {name} | {rate:,.0f} |")
+    for name, (rate, per_cpu) in rows:
+        print(f"| {name} | {rate:,.0f} | {per_cpu:,.0f} |")
     for opponent, opt in (("optimal", False), ("optimal", True), ("chase", False)):
-        rate = vector_speed(4096, 40, opponent, opt)
+        rate, per_cpu = vector_speed(4096, 40, opponent, opt)
         what = "info['optimal_action']" if opt else "random actions"
-        print(f"| EscapeVectorEnv N = 4096, {opponent} pursuer, {what} | {rate:,.0f} |")
+        print(f"| EscapeVectorEnv N = 4096, {opponent} pursuer, {what} | {rate:,.0f} | "
+              f"{per_cpu:,.0f} |")
+    after = conditions()
+    load = (f"load average {before['load_average']:.2f} at the start, "
+            f"{after['load_average']:.2f} at the end, on {after['cpus']} CPUs"
+            if before["load_average"] is not None and after["load_average"] is not None
+            else "load unknown")
+    print(f"\nkernel asked for {before['kernel_choice']} (DDR_ESCAPE_KERNEL), running "
+          f"{before['kernel_active']} at the start and {after['kernel_active']} at the end; "
+          f"{load}; best of {REPEATS} runs of {args.speed_steps:,} steps")
+    if args.speed_only:
+        return
 
     t0 = time.perf_counter()
     print(f"\ntraining the CEM policy ({args.cem_iterations} iterations):")

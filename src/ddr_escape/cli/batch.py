@@ -4,7 +4,9 @@ Reads reduced states (x, y) in m, or world poses (xp, yp, xe, ye, θ_e) with
 ``--realistic``, from a CSV, ``.npy`` or ``.npz`` file; solves them all at once
 (:func:`ddr_escape.solution.value.solve` and
 :func:`ddr_escape.solution.feedback.solution_controls`) and writes one row per
-state: the input, the value, the region and both players' optimal controls. The
+state: the input, the value, the region and both players' optimal controls, and
+``valid`` (1, or 0 for a row that is not finite or lies beyond the supported range:
+its outputs are NaN and its region ``invalid``; stderr says how many). The
 CSV starts with ``#`` comment lines holding the game's parameters and the units;
 the NPZ holds one array per column and a JSON ``metadata`` block with the same.
 Files are written atomically.
@@ -23,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..model import policy
+from ..model.arrayfiles import read_npy, read_npz
 from ..model.atomic import atomic_path, atomic_write
 from ..model.frames import realistic_to_reduced, wrap_angle
 from ..model.parameters import GameParameters
@@ -31,7 +34,7 @@ from ..solution.value import Region, solve
 from .args import CLIError, game_from_args
 from .files import prepare_file, writing
 
-__all__ = ["BATCH_UNITS", "read_states", "run_batch", "solve_rows", "write_rows"]
+__all__ = ["BATCH_UNITS", "invalid_rows", "read_states", "run_batch", "solve_rows", "write_rows"]
 
 REDUCED_COLUMNS = ("x", "y")
 WORLD_COLUMNS = ("xp", "yp", "xe", "ye", "theta_e")
@@ -49,6 +52,8 @@ BATCH_UNITS: dict[str, str] = {
     "v1": "m/s (pursuer speed)",
     "v2": "rad (pursuer heading in the robot's frame, clockwise from its heading)",
     "pursuer_heading": "rad (world, counter-clockwise from x, in [0, 2 pi))",
+    "valid": "1, or 0 for an input row that is not finite or beyond the supported range "
+             "(its outputs NaN)",
 }
 """Units of every column the batch writes."""
 
@@ -69,41 +74,88 @@ def _columns_from_table(names: list[str] | None, data: np.ndarray, want: tuple[s
     return data
 
 
+_CSV_CHUNK = 1 << 16  # rows parsed at a time: the text in memory stays small
+
+
 def _read_csv(path: Path, want: tuple[str, ...]) -> np.ndarray:
-    lines = [ln for ln in path.read_text(encoding="utf-8").splitlines()
-             if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise CLIError(f"--input: '{path}' has no rows")
+    """The rows of a CSV, read and parsed in chunks of lines, each line bounded in length.
+
+    Stops at the first row beyond MAX_STATES, before reading the rest of the file.
+    """
     names = None
-    first = [c.strip() for c in lines[0].split(",")]
-    try:
-        [float(c) for c in first]
-    except ValueError:
-        names, lines = first, lines[1:]
-    if not lines:
-        raise CLIError(f"--input: '{path}' has a header but no rows")
-    try:
-        data = np.loadtxt(io.StringIO("\n".join(lines)), delimiter=",", ndmin=2, dtype=float)
-    except ValueError as exc:
-        raise CLIError(f"--input: '{path}' is not a table of numbers: {exc}") from None
-    return _columns_from_table(names, data, want, f"'{path}'")
+    chunks: list[np.ndarray] = []
+    pending: list[str] = []
+    rows = 0
+    width = None
+
+    def parse() -> None:
+        nonlocal width
+        try:
+            data = np.loadtxt(io.StringIO("\n".join(pending)), delimiter=",", ndmin=2,
+                              dtype=float)
+        except ValueError as exc:
+            raise CLIError(f"--input: '{path}' is not a table of numbers: {exc}") from None
+        if width is not None and data.shape[1] != width:
+            raise CLIError(f"--input: '{path}' is not a table of numbers: rows of "
+                           f"{width} and {data.shape[1]} columns")
+        width = data.shape[1]
+        chunks.append(data)
+        pending.clear()
+
+    with open(path, encoding="utf-8", newline="") as fh:
+        number = 0
+        while True:
+            line = fh.readline(policy.MAX_INPUT_LINE + 2)
+            if not line:
+                break
+            number += 1
+            if len(line.rstrip("\r\n")) > policy.MAX_INPUT_LINE:
+                raise CLIError(f"--input: line {number} of '{path}' is longer than "
+                               f"{policy.MAX_INPUT_LINE} characters")
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            if names is None and rows == 0 and not chunks and not pending:
+                first = [c.strip() for c in text.split(",")]
+                try:
+                    [float(c) for c in first]
+                except ValueError:
+                    names = first
+                    continue
+            rows += 1
+            if rows > policy.MAX_STATES:
+                raise CLIError(f"--input: at most {policy.MAX_STATES} rows, '{path}' has more")
+            pending.append(text)
+            if len(pending) >= _CSV_CHUNK:
+                parse()
+    if pending:
+        parse()
+    if not chunks:
+        raise CLIError(f"--input: '{path}' has a header but no rows" if names else
+                       f"--input: '{path}' has no rows")
+    return _columns_from_table(names, np.concatenate(chunks), want, f"'{path}'")
+
+
+def _max_items(want: tuple[str, ...]) -> int:
+    """Most numbers an input array may hold: MAX_STATES rows of the columns wanted."""
+    return policy.MAX_STATES * len(want)
 
 
 def _read_npz(path: Path, want: tuple[str, ...]) -> np.ndarray:
-    with np.load(path, allow_pickle=False) as data:
-        keys = list(data.keys())
-        if all(w in keys for w in want):
-            cols = [np.asarray(data[w], dtype=float).ravel() for w in want]
-            if len({c.size for c in cols}) != 1:
-                raise CLIError(f"--input: the arrays {', '.join(want)} of '{path}' differ "
-                               "in length")
-            return np.column_stack(cols)
-        arrays = [k for k in keys if np.asarray(data[k]).ndim == 2]
-        if len(arrays) != 1:
-            raise CLIError(f"--input: '{path}' must hold arrays named {', '.join(want)} or "
-                           f"one array of shape (N, {len(want)}); it holds {keys}")
-        return _columns_from_table(None, np.asarray(data[arrays[0]]), want,
-                                   f"array {arrays[0]!r} of '{path}'")
+    data = read_npz(path, _max_items(want))
+    keys = list(data)
+    if all(w in keys for w in want):
+        cols = [np.asarray(data[w], dtype=float).ravel() for w in want]
+        if len({c.size for c in cols}) != 1:
+            raise CLIError(f"--input: the arrays {', '.join(want)} of '{path}' differ "
+                           "in length")
+        return np.column_stack(cols)
+    arrays = [k for k in keys if np.asarray(data[k]).ndim == 2]
+    if len(arrays) != 1:
+        raise CLIError(f"--input: '{path}' must hold arrays named {', '.join(want)} or "
+                       f"one array of shape (N, {len(want)}); it holds {keys}")
+    return _columns_from_table(None, np.asarray(data[arrays[0]]), want,
+                               f"array {arrays[0]!r} of '{path}'")
 
 
 def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
@@ -112,8 +164,9 @@ def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
     Raises
     ------
     CLIError
-        For a missing or unreadable file, a wrong layout, a non-numeric or non-finite
-        entry, or more than :data:`~ddr_escape.model.policy.MAX_STATES` rows.
+        For a missing or unreadable file, a wrong layout, a non-numeric entry, or more
+        than :data:`~ddr_escape.model.policy.MAX_STATES` rows. Rows that are not finite
+        or lie beyond the supported range are kept: :func:`invalid_rows` finds them.
     """
     path = Path(path)
     want = WORLD_COLUMNS if realistic else REDUCED_COLUMNS
@@ -124,42 +177,54 @@ def read_states(path: str | os.PathLike[str], realistic: bool) -> np.ndarray:
         if suffix == ".csv":
             data = _read_csv(path, want)
         elif suffix == ".npy":
-            data = _columns_from_table(None, np.load(path, allow_pickle=False), want,
+            data = _columns_from_table(None, read_npy(path, _max_items(want)), want,
                                        f"'{path}'")
         else:
             data = _read_npz(path, want)
     except OSError as exc:
         raise CLIError(f"--input: cannot read '{path}': {exc.strerror or exc}") from None
-    except (ValueError, TypeError) as exc:
+    except UnicodeDecodeError:
+        raise CLIError(f"--input: '{path}' is not UTF-8 text") from None
+    except ValueError as exc:  # model.arrayfiles: the message names the file and the rule
+        raise CLIError(f"--input: {exc}") from None
+    except TypeError as exc:
         raise CLIError(f"--input: cannot read '{path}': {exc}") from None
     if data.dtype.kind not in "iuf":
         raise CLIError(f"--input: '{path}' must hold real numbers, got dtype {data.dtype}")
     data = np.asarray(data, dtype=float)
     if data.shape[0] > policy.MAX_STATES:
         raise CLIError(f"--input: at most {policy.MAX_STATES} rows, got {data.shape[0]}")
-    bad = ~np.all(np.isfinite(data), axis=1)
-    if bad.any():
-        raise CLIError(f"--input: row {int(np.argmax(bad)) + 1} of '{path}' is not finite")
-    big = np.abs(data) > policy.MAX_COORDINATE
-    if big.any():
-        raise CLIError(f"--input: row {int(np.argmax(big.any(axis=1))) + 1} of '{path}' is "
-                       f"beyond +-{policy.MAX_COORDINATE:g} (the supported range)")
     return data
+
+
+def invalid_rows(data: np.ndarray) -> np.ndarray:
+    """Rows (bool, one per row) with an entry that is not finite or beyond
+    ±:data:`~ddr_escape.model.policy.MAX_COORDINATE` m (the supported range)."""
+    with np.errstate(invalid="ignore"):
+        return ~np.all(np.isfinite(data) & (np.abs(data) <= policy.MAX_COORDINATE), axis=1)
 
 
 def solve_rows(game: GameParameters, data: np.ndarray, realistic: bool, dispersal: str
                ) -> dict[str, np.ndarray]:
-    """One array per output column (:data:`BATCH_UNITS`), for every input row."""
+    """One array per output column (:data:`BATCH_UNITS`), for every input row.
+
+    An invalid row (:func:`invalid_rows`) keeps its input columns as read and gives
+    NaN outputs (the reduced x, y too, for world poses), region ``invalid`` and
+    ``valid`` 0.
+    """
     out: dict[str, np.ndarray] = {}
+    bad = invalid_rows(data)
     if realistic:
         for k, name in enumerate(WORLD_COLUMNS):
             out[name] = data[:, k]
-        x, y = realistic_to_reduced(*(data[:, k] for k in range(5)))
+        poses = np.where(bad[:, None], np.nan, data)  # solved as NaN: region INVALID
+        x, y = realistic_to_reduced(*(poses[:, k] for k in range(5)))
     else:
         x, y = data[:, 0], data[:, 1]
     out["x"], out["y"] = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    sol = solve(game, out["x"], out["y"], dispersal=dispersal)
-    u1, u2, v1, v2 = solution_controls(game, sol, out["x"], out["y"])
+    xs, ys = np.where(bad, np.nan, out["x"]), np.where(bad, np.nan, out["y"])
+    sol = solve(game, xs, ys, dispersal=dispersal)
+    u1, u2, v1, v2 = solution_controls(game, sol, xs, ys)
     out["value"] = sol.value
     out["region"] = _REGION_NAMES[sol.region.astype(int) + 1]
     out["terminal_angle"] = sol.terminal_angle
@@ -168,6 +233,7 @@ def solve_rows(game: GameParameters, data: np.ndarray, realistic: bool, dispersa
     out.update(u1=u1, u2=u2, v1=v1, v2=v2)
     if realistic:
         out["pursuer_heading"] = wrap_angle(data[:, 4] - v2)
+    out["valid"] = (~bad).astype(np.int8)
     return out
 
 
@@ -194,7 +260,7 @@ def write_rows(rows: dict[str, np.ndarray], game: GameParameters, dispersal: str
         "# units: " + "; ".join(f"{c} {BATCH_UNITS[c]}" for c in columns),
         ",".join(columns),
     ]
-    fmt = ",".join("%s" if c == "region" else "%r" for c in columns)
+    fmt = ",".join("%s" if c in ("region", "valid") else "%r" for c in columns)
     numeric = {c: rows[c].tolist() for c in columns}
 
     def emit(fh) -> None:
@@ -234,6 +300,12 @@ def run_batch(args: argparse.Namespace) -> int:
     else:
         with writing(output, "--output"):
             write_rows(rows, game, args.dispersal, output)
+    invalid = int(np.count_nonzero(rows["valid"] == 0))
+    if invalid:
+        first = int(np.argmin(rows["valid"])) + 1
+        print(f"note: {invalid} of {data.shape[0]} rows are invalid (not finite, or beyond "
+              f"+-{policy.MAX_COORDINATE:g} m), first row {first}: their outputs are NaN and "
+              "valid is 0", file=sys.stderr)
     over = int(np.count_nonzero(rows["region"] == "escaped"))
     if over:
         print(f"note: {over} of {data.shape[0]} states have already escaped (value 0): outside "

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import inspect
 import os
 from typing import Any
 
-from ..analysis.benchmarking import run_benchmarks, table_rows
+from ..analysis.benchmarking import conditions, load_average, run_benchmarks, table_rows
 from ..analysis.sweep import sweep, write_csv
 from ..analysis.tables import format_table
 from ..model import policy
@@ -118,6 +119,17 @@ def _check_ratios(args: argparse.Namespace) -> None:
             raise CLIError(f"{flag}: every value must be {rule}, got {bad[0]!r}")
 
 
+def _check_sweep_size(args: argparse.Namespace) -> None:
+    """The sweep's work limits (policy.MAX_SWEEP_GAMES, MAX_SWEEP_STATES), before any work."""
+    n_v, n_l = len(args.rho_v_values), len(args.rho_l_values)
+    if n_v * n_l > policy.MAX_SWEEP_GAMES:
+        raise CLIError(f"--rho-v, --rho-l: at most {policy.MAX_SWEEP_GAMES} games (values of "
+                       f"rho_v times values of rho_l), got {n_v} x {n_l}")
+    if n_v * n_l * args.n_states > policy.MAX_SWEEP_STATES:
+        raise CLIError(f"--n-states: at most {policy.MAX_SWEEP_STATES} states in all (games "
+                       f"times --n-states), got {n_v * n_l} x {args.n_states}")
+
+
 def run_sweep(args: argparse.Namespace) -> int:
     """Solve a grid of games; write the CSV table and the heatmaps into ``--out``."""
     import matplotlib.pyplot as plt  # deferred: matplotlib
@@ -125,6 +137,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     from ..viz.sweep_plots import sweep_figures  # deferred: matplotlib
 
     _check_ratios(args)
+    _check_sweep_size(args)
     out = prepare_dir(args.out, "--out")
     progress = Progress(2 + len(SWEEP_FIGURE_NAMES), enabled=not args.quiet)
     n_games = len(args.rho_v_values) * len(args.rho_l_values)
@@ -166,22 +179,29 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         subparsers,
         "benchmark",
         "time the solver and print a table",
-        "Time the value on many random states of the disk (s, and ns per state) and\n"
-        "the feedback latency for one state (microseconds), and print a table.",
-        "  ddr-escape benchmark --n-states 100000 --repeats 1\n",
+        "Time the value on many random states of the disk (ns per state) and the\n"
+        "one-state calls of a control loop (feedback, realistic_feedback,\n"
+        "EvaderController.wheels; microseconds), and print a table: for each row\n"
+        "the measured figure, the target, the verdict (meets / misses) and the\n"
+        "kernel that ran it. Below the table: the kernel choice, the machine's load\n"
+        "and the command that reproduces the run. Progress lines go to stderr.",
+        "  ddr-escape benchmark --n-states 100000 --repeats 1\n"
+        "  DDR_ESCAPE_KERNEL=numpy ddr-escape benchmark\n",
         parents=[game_parent()],
     )
     p.add_argument(
         "--n-states",
         type=whole_number(100, policy.MAX_STATES),
         metavar="N",
-        help="random states for the vectorised value, >= 100 (default 1000000)",
+        help="random states for the vectorised value, >= 100 (default 1000000); "
+        f"--n-states x --repeats <= {policy.MAX_BENCHMARK_STATES:,}",
     )
     p.add_argument(
         "--latency-calls",
         type=whole_number(1, 1_000_000),
         metavar="N",
-        help="calls averaged for each single-state latency (default 2000)",
+        help="calls averaged for each single-state latency (default 2000); "
+        f"--latency-calls x --repeats <= {policy.MAX_BENCHMARK_CALLS:,}",
     )
     p.add_argument(
         "--repeats",
@@ -189,15 +209,74 @@ def add_benchmark(subparsers: Any) -> argparse.ArgumentParser:
         metavar="N",
         help="best of N runs (default 3)",
     )
+    p.add_argument(
+        "--loop-hz",
+        type=float,
+        metavar="HZ",
+        help="also time EvaderController.wheels called at HZ calls per second, as a control "
+             "loop does (--latency-calls calls: 2000 at 50 Hz take 40 s)",
+    )
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     return p
 
 
 def run_benchmark(args: argparse.Namespace) -> int:
-    """Time the solver and print the table."""
+    """Time the solver and print the table, the conditions and the command that reproduces it."""
     game = game_from_args(args)
     kwargs: dict[str, Any] = {"game": game}
     for name in ("n_states", "latency_calls", "repeats"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)
-    print(format_table(table_rows(run_benchmarks(**kwargs))))
+    if args.loop_hz is not None:
+        if not 0.1 <= args.loop_hz <= 10_000:
+            raise CLIError(
+                f"--loop-hz must be in [0.1, 10000] calls per second, got {args.loop_hz!r}"
+            )
+        kwargs["loop_hz"] = args.loop_hz
+    # the work limits, blamed on the flags (the library checks them too)
+    given = {**{k: p.default for k, p in inspect.signature(run_benchmarks).parameters.items()},
+             **kwargs}
+    for flag, name, limit in (("--n-states", "n_states", policy.MAX_BENCHMARK_STATES),
+                              ("--latency-calls", "latency_calls", policy.MAX_BENCHMARK_CALLS)):
+        if given[name] * given["repeats"] > limit:
+            raise CLIError(f"{flag}, --repeats: {flag} times --repeats must be <= {limit} "
+                           f"(the work limit), got {given[name]} x {given['repeats']}")
+    before = conditions()
+    progress = Progress(6 + (args.loop_hz is not None), enabled=not args.quiet)
+    rows = run_benchmarks(**kwargs, progress=progress.step)
+    after = load_average()
+    print(format_table(table_rows(rows)))
+    print()
+    targets = [r for r in rows if r.limit is not None]
+    met = sum(r.verdict == "meets" for r in targets)
+    print(f"verdict: {met} of {len(targets)} targets met"
+          + ("" if met == len(targets) else
+             f" (missed: {'; '.join(r.name for r in targets if r.verdict == 'misses')})"))
+    kernels = sorted({r.kernel for r in rows})
+    print(f"kernel: asked for {before['kernel_choice']} (DDR_ESCAPE_KERNEL); ran "
+          f"{' then '.join(kernels) if len(kernels) > 1 else kernels[0]}; numba "
+          f"{'installed' if before['numba_installed'] else 'not installed'} (extra fast)")
+    cpus = before["cpus"] or 1
+    start = before["load_average"]
+    if start is None or after is None:
+        print(f"load: unknown on this system ({cpus} CPUs)")
+    else:
+        busy = max(start, after) > 0.75 * cpus
+        print(f"load: 1-minute load average {start:.2f} at the start, {after:.2f} at the end, "
+              f"on {cpus} CPUs" + ("; the machine was busy, the figures are pessimistic"
+                                   if busy else ""))
+    n = kwargs.get("n_states", 1_000_000)
+    calls = kwargs.get("latency_calls", 2000)
+    repeats = kwargs.get("repeats", 3)
+    print(f"how: states uniform over the disk (seed 0); measured: wall time (the value with "
+          f"its thread pool), CPU: the process's CPU time in the same run; latencies: mean of "
+          f"{calls:,} back-to-back calls; best of {repeats} runs")
+    flags = ""
+    if {k: getattr(game, k) for k in policy.DEFAULT_GAME} != policy.DEFAULT_GAME:
+        flags = (f" --evader-speed {game.evader_speed!r} --pursuer-speed {game.pursuer_speed!r}"
+                 f" --half-axle {game.half_axle!r} --detection-radius {game.detection_radius!r}")
+    if args.loop_hz is not None:
+        flags += f" --loop-hz {args.loop_hz:g}"
+    print(f"reproduce: DDR_ESCAPE_KERNEL={before['kernel_choice']} ddr-escape benchmark "
+          f"--n-states {n} --latency-calls {calls} --repeats {repeats}{flags}")
     return 0

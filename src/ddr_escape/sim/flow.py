@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import world_of_reduced
-from ..model.policy import MAX_PLAY_STEPS
+from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import events
 from .continuous import (
     rate,
@@ -51,7 +51,7 @@ __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
-MAX_TURN = 1.0
+MAX_TURN = 2.0
 """rad: the robot's turn in one step at most."""
 MAX_MOVE = 0.1
 """Of r_d: the reduced state's move in one step at most."""
@@ -61,9 +61,10 @@ class Flow(Sliding):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
-                 out: Out, max_steps: int = MAX_PLAY_STEPS) -> None:
+                 out: Out, max_steps: int = MAX_PLAY_STEPS, progress=None) -> None:
         self.game, self.pair, self.out = game, pair, out
         self.max_steps = max_steps
+        self.progress = progress  # progress(t, horizon) every PROGRESS_STEPS steps
         self.unit = game.half_axle / game.evader_speed
         self.horizon = horizon
         rd = game.detection_radius
@@ -76,6 +77,9 @@ class Flow(Sliding):
         self.alpha = np.full(n, np.nan)
         self.hold_level = np.ones(n)
         self.hold_end = np.full(n, -np.inf)
+        self.hold_left = np.zeros(n, dtype=np.int64)  # periods left in a window of holds
+        self.hold_period = np.zeros(n)
+        self.hold_state = np.zeros((n, 5))  # the realistic state of a held play
         self.c0 = np.zeros((n, 4))
         self.f0 = np.zeros((n, 5))
 
@@ -144,6 +148,14 @@ class Flow(Sliding):
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
                 break
+            running = rows
+            held = self.hold_left[rows] > 0
+            if held.any():  # plays in a window of holds take one period, all at once
+                self._hold_period(rows[held])
+                rows = rows[~held]
+                if rows.size == 0:
+                    rows = running[np.isnan(out.escape[running])]
+                    continue
             if np.any(work[rows] >= self.max_steps):
                 raise ValueError(
                     f"max_steps: a play needs more than {self.max_steps} steps of the "
@@ -151,6 +163,8 @@ class Flow(Sliding):
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
             work[rows] += 1
+            if self.progress is not None and work[rows[0]] % PROGRESS_STEPS == 0:
+                self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
             cap, nxt = self._cap(tr, self.f0[rows])
             room = self.horizon[rows] - tr
@@ -159,15 +173,16 @@ class Flow(Sliding):
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            z1, err, cs, f1 = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
+            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
                                       tr, zr, self.f0[rows], h_try, t_cap,
                                       self.controls_one(rows[0]) if rows.size == 1 else None)
-            jump = events.jumped(game, self.c0[rows], cs)
+            moved = events.change(game, self.c0[rows], cs)
+            jump = moved > 1.0
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
                 self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
-                             z1[lr], f1[lr], cs[-1][lr])
+                             z1[lr], f1[lr], cs[-1][lr], ks[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
             start = nr & (enorm <= 1.0) & jump
@@ -178,11 +193,13 @@ class Flow(Sliding):
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
-                             cs[-1][accept], at_break[accept], nxt[accept])
+                             cs[-1][accept], ks[accept], at_break[accept], nxt[accept])
             fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
             grow = nr & ~start
-            h[rows[grow]] = h_try[grow] * fac[grow]
-            rows = rows[np.isnan(out.escape[rows])]
+            h_new = h_try * fac
+            h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
+            h[rows[grow]] = h_new[grow]
+            rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
 
@@ -190,6 +207,7 @@ class Flow(Sliding):
         self.loc = np.zeros(n, dtype=bool)
         self.lo, self.hi = np.zeros(n), np.zeros(n)
         self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
+        self.k_lo = np.repeat(self.f0[:, None, :], 7, axis=1)
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
@@ -211,7 +229,7 @@ class Flow(Sliding):
         h = 1e-3 * self.unit
         lo = hi = 0.0
         locating = False
-        z_lo = f_lo = c_lo = None
+        z_lo = f_lo = c_lo = k_lo = None
         guide = None
         work = 0
         while np.isnan(out.escape[0]):
@@ -225,6 +243,8 @@ class Flow(Sliding):
                     f"continuous-time engine by t = {t:.6g} s (at most "
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
+            if self.progress is not None and work % PROGRESS_STEPS == 0:
+                self.progress(t, horizon)
             z = self.z[0].tolist()
             f0 = self.f0[0].tolist()
             c0 = self.c0[0].tolist()
@@ -236,15 +256,16 @@ class Flow(Sliding):
             h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            z1, err, cs, f1 = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
-            jump = events.jumped_one(game, c0, cs)
+            z1, err, cs, f1, ks = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
+            moved = events.change_one(game, c0, cs)
+            jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
             if not math.isfinite(enorm):
                 enorm = math.inf
             ok = enorm <= 1.0
             if locating:
                 if ok and not jump:
-                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                    lo, z_lo, f_lo, c_lo, k_lo = h_try, z1, f1, cs[-1], ks
                 else:
                     hi = h_try
                 guide = self._guide(guide, z1, ok and not jump)
@@ -252,19 +273,22 @@ class Flow(Sliding):
                     locating = False
                     self.lo[0], self.hi[0] = lo, hi
                     self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
+                    if k_lo is not None:
+                        self.k_lo[0] = k_lo
                     self._cross(row)
                     lo = hi = 0.0
                 continue
             if ok and jump:
                 locating, lo, hi = True, 0.0, h_try
-                z_lo, f_lo, c_lo = z, f0, c0
+                z_lo, f_lo, c_lo, k_lo = z, f0, c0, None
                 guide = self._start_guide(z, z1)
                 continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
                 if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([at_break]), np.array([nxt]))
+                                 np.array([cs[-1]]), np.array([ks]), np.array([at_break]),
+                                 np.array([nxt]))
                 else:  # the common step: no escape possible, no event
                     out.phase_one(0, c0, h_try)
                     if out.tracks is not None:
@@ -284,26 +308,26 @@ class Flow(Sliding):
                         self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
             h = h_try * min(max(fac, 0.2), 5.0)
+            if ok and moved > 0:  # smooth controls stay below the switch threshold
+                h = min(h, h_try * (events.SMOOTH_SHARE / moved))
 
-    def _bisect(self, li, h_try, ok, z1, f1, c1) -> None:
+    def _bisect(self, li, h_try, ok, z1, f1, c1, k1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
         self.hi[li] = np.where(ok, self.hi[li], h_try)
         self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
         self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
         self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
+        self.k_lo[li] = np.where(ok[:, None, None], k1, self.k_lo[li])
         done = self.hi[li] - self.lo[li] <= self.tol_t
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, at_break, nxt) -> None:
+    def _accept(self, ai, hh, z1, f1, c1, k1, at_break, nxt) -> None:
         """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-        dt, zesc = events.escape_in_step(
-            game, lambda k: (lambda tt, zz, r=ai[k]: self.controls_at(r, tt, zz)), t[ai],
-            z[ai], z1, self.f0[ai], f1, hh, cap)
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, k1, hh)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
@@ -336,6 +360,7 @@ class Flow(Sliding):
         if moved.any():
             mi = di[moved]
             self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
+                         self.k_lo[mi],
                          np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
         di = di[np.isnan(out.escape[di])]
         self.loc[di] = False

@@ -25,7 +25,14 @@ from .compensated import circle_gap, product_difference
 from .guess import game_constants, initial_guess, table_for
 from .rotation import _solve, rotation_bracket
 
-__all__ = ["count_evaluations", "evaluation_counts", "onto_circle", "solve_folded"]
+__all__ = [
+    "at_centre",
+    "centre_value",
+    "count_evaluations",
+    "evaluation_counts",
+    "onto_circle",
+    "solve_folded",
+]
 
 _COUNTS = [0, 0]  # rotation states, residual evaluations: diagnostics for the benchmarks
 
@@ -44,6 +51,33 @@ def evaluation_counts(reset: bool = False) -> tuple[int, int]:
     return counts
 
 
+def centre_value(game: Game) -> float:
+    """V(0, 0) = r_d / (V_r - V_d), s: the value where the pursuer stands on the robot.
+
+    The closed form, one subtraction and one division: it is the correctly rounded
+    value whenever V_r - V_d is exact (by Sterbenz' lemma when V_d >= V_r / 2, as in
+    the paper's game, where it gives 5.0 for 2 / (1 - 0.6)), and within about 1.5 ulp
+    otherwise; the quadratic of eq. (18) at the centre loses a few more ulps
+    (4.999999999999999 for the paper's game).
+
+    Why it is the value (docs/game.md, "The value at the centre"): the distance
+    between the two players grows at most at V_r - V_d while the pursuer heads at
+    the robot, so no escape takes less than r_d / (V_r - V_d); and a robot that
+    drives straight (forward or backward, no rotation: it starts on its own axis)
+    gains at least V_r - V_d per second whatever the pursuer does.
+    """
+    return game.detection_radius / (game.evader_speed - game.pursuer_speed)
+
+
+def at_centre(game: Game, x: np.ndarray, y: np.ndarray, *outs: np.ndarray) -> None:
+    """Write :func:`centre_value` into ``outs`` where (x, y) is exactly (0, 0)."""
+    centre = (x == 0) & (y == 0)
+    if centre.any():
+        v = centre_value(game)
+        for out in outs:
+            out[centre] = v
+
+
 def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
                  counted: bool = False):
     """Solve 1-D arrays of folded states X, Y >= 0 inside the disk (or on its circle).
@@ -51,14 +85,14 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
     The radius is computed in the game's units (X/b, Y/b), so that a rescaled game gives
     the same play. With ``full=False`` only the value is computed (the hot path of
     :func:`~ddr_escape.solution.value.value`). Otherwise returns (value, s, rotation
-    time, translation time, φ, μ, primary, transition). ``counted``: the caller has
-    already counted these states toward building the compiled kernel.
+    time, translation time, φ, μ, primary, transition). ``counted`` is not used (until
+    0.3 it counted the states toward building the compiled kernel).
     """
     b, time_unit = game.half_axle, game.half_axle / game.evader_speed
     unit = unit_game(game)
     Xu, Yu = X / b, Y / b
     ru = np.sqrt(Xu * Xu + Yu * Yu)  # as kernel.radius
-    kern = compiled.fold_many(0 if counted else X.size)
+    kern = compiled.fold_many()
     if kern is None:
         out = _numpy_kernel(unit, Xu, Yu, ru, full)
     else:
@@ -145,9 +179,11 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)
-    # a rotation shorter than the state's rounding: the state is on the transition surface
-    T = np.where(T <= ROTATION_SNAP * EPS * (1.0 + r), 0.0, T)
-    return tau_s + T, T, tau_s, s
+    V = tau_s + T
+    # a rotation shorter than the state's rounding: the state is on the transition surface,
+    # the play translates at once; the value keeps the short rotation's time (as kernel)
+    snap = T <= ROTATION_SNAP * EPS * (1.0 + r)
+    return V, np.where(snap, 0.0, T), np.where(snap, V, tau_s), s
 
 
 def onto_circle(X, Y, radius, rd):

@@ -222,9 +222,9 @@ def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: flo
     """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0."""
     s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, hi, s0, rd, rho)
     rot_t = max(rot_t, 0.0)
-    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # the state's own rounding: on the surface
-        rot_t = 0.0
-    return tau_s + rot_t, s, rot_t, tau_s, math.nan, 2 if rot_t == 0.0 else 0, evals
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates at
+        return tau_s + rot_t, s, 0.0, tau_s + rot_t, math.nan, 2, evals  # once; V keeps T
+    return tau_s + rot_t, s, rot_t, tau_s, math.nan, 0, evals
 
 
 def fold_many(X, Y, R, rd: float, rho: float, s_c: float, s_d: float, table, value, angle,
