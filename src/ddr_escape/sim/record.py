@@ -28,9 +28,11 @@ _ONE_BY_ONE = 2  # at most this many rows: strategies are asked one play at a ti
 class Piece:
     """A stretch [t0, t0 + duration] of one play with its motion.
 
-    ``kind`` "arc": constant ``controls`` from the realistic ``state``; "rk": a
-    Runge-Kutta step, ``state`` and ``end`` its reduced coordinates and ``rates`` the
-    rates at both ends (Hermite interpolation).
+    ``kind`` "arc": constant ``controls`` from the realistic ``state``; "hold": the same,
+    one period of the short holds that follow a sliding mode (its control changes are
+    the sliding mode's chattering, not switches); "rk": a Runge-Kutta step, ``state`` and
+    ``end`` its reduced coordinates and ``rates`` the rates at both ends (Hermite
+    interpolation).
     """
 
     kind: str
@@ -109,10 +111,11 @@ class Out:
             self.other[row] += length
         self.steps[row] += 1
 
-    def arcs(self, rows, t, states, controls, length) -> None:
+    def arcs(self, rows, t, states, controls, length, kind: str = "arc") -> None:
+        """Record held arcs (``kind`` "arc", or "hold" in a window of holds)."""
         if self.tracks is not None:
             for i, r in enumerate(rows):
-                self.tracks[r].pieces.append(Piece("arc", float(t[i]), float(length[i]),
+                self.tracks[r].pieces.append(Piece(kind, float(t[i]), float(length[i]),
                                                    states[i].copy(), controls[i].copy()))
 
     def rk(self, rows, t, z0, z1, f0, f1, length) -> None:

@@ -152,7 +152,7 @@ def _sample(game: Game, pair: Pair, track: engine.Track, t_end: float, samples: 
         sel = idx == k
         piece = pieces[k]
         dt = times[sel] - piece.t0
-        if piece.kind == "arc":
+        if piece.kind in ("arc", "hold"):
             states[sel] = propagate(game, piece.state, piece.controls, dt)
             controls[sel] = piece.controls
         else:

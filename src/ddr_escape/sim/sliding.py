@@ -25,7 +25,7 @@ import numpy as np
 
 from ..model.frames import world_of_reduced
 from . import events
-from .arcs import step_many
+from .arcs import step_many, step_one
 from .continuous import rate, rate_one, realistic_rows, reduced_coordinates
 from .record import controls_of
 
@@ -140,8 +140,34 @@ class Sliding:
             for r in si:
                 out.tracks[r].holds.append((float(out.t[r]), float(self.hold_period[r])))
         if self.z.shape[0] == 1:
-            while self.hold_left[0] > 0:
-                self._hold_period(si)
+            self._hold_one()
+
+    def _hold_one(self) -> None:
+        """:meth:`_hold_period` for the one play of a call, its whole window, in floats."""
+        game, out = self.game, self.out
+        state = tuple(self.hold_state[0].tolist())
+        t, horizon, period = float(out.t[0]), float(self.horizon[0]), float(self.hold_period[0])
+        row = np.array([0])
+        hit = False
+        for _ in range(int(self.hold_left[0])):
+            if t >= horizon:
+                break
+            c = self.pair.one(t, state)
+            new, elapsed, hit = step_one(game, state, c, min(period, horizon - t))
+            out.phase_one(0, c, elapsed)
+            out.arcs(row, [t], np.array([state]), np.array([c]), [elapsed], "hold")
+            t, state = t + elapsed, new
+            if hit:
+                break
+        out.t[0] = t
+        self.hold_state[0] = state
+        self.z[0] = reduced_coordinates(np.array([state]))[0]
+        if hit:
+            out.escape[0] = t
+        self.hold_left[0] = 0
+        self.hold_end[0] = t
+        if not hit:
+            self._refresh(row)
 
     def _hold_period(self, rows: np.ndarray) -> None:
         """One period of hold for plays ``rows``; a window's end refreshes their controls."""
@@ -152,7 +178,7 @@ class Sliding:
         length = np.minimum(self.hold_period[rows], self.horizon[rows] - t[rows])
         new, elapsed, hit = step_many(game, states, controls, length)
         out.phases(rows, controls, elapsed)
-        out.arcs(rows, t[rows], states, controls, elapsed)
+        out.arcs(rows, t[rows], states, controls, elapsed, "hold")
         t[rows] = t[rows] + elapsed
         self.hold_state[rows] = new
         z[rows] = reduced_coordinates(new)
