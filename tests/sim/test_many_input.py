@@ -58,7 +58,10 @@ def test_continuous_feedback_of_any_strategies_is_simulates():
     for i, start in enumerate(STARTS):
         res = simulate(GAME, start, "flee", "chase")
         assert res.method == "continuous"
-        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=1e-9)
+        # a chase that lands on the robot slides on the circle of 1e-6 b where flee's "away"
+        # turns by 1/r per metre: the 1e-12 b/V_r to which the two loops locate its switches
+        # (regula falsi for one play, bisection for many) moves the escape by about 1e-9
+        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=1e-8)
     # two optimal players that disagree on the dispersal surface are not optimal play
     mixed = simulate_many(GAME, STARTS, OptimalEvader(GAME, "lower"), OptimalPursuer(GAME, "upper"))
     assert mixed.method == "continuous"

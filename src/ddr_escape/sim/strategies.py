@@ -50,6 +50,7 @@ stationary Speed 0.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, ClassVar
@@ -102,13 +103,29 @@ __all__ = [
     "as_strategy",
     "builtin_names",
     "evader_strategy",
+    "on_top_surface",
     "optimal_many",
     "pursuer_strategy",
     "resolve_strategy",
     "summaries",
 ]
 
-_ON_TOP = 1e-9  # of b: the centre this close to the robot is on top of it (flee)
+_ON_TOP = 1e-6  # of b: the centre this close to the robot is on top of it (flee, chase)
+
+
+@functools.lru_cache(maxsize=64)
+def on_top_surface(radius: float) -> Callable:
+    """The circle x² + y² = radius² (m) around the robot as a switching function.
+
+    Inside it ``flee`` drives forward and ``chase`` runs along the robot's heading; the
+    play can slide along it (the engine follows it by Filippov's rule). One function
+    object per radius, so that a pair of strategies declares it once.
+    """
+
+    def surface(x: np.ndarray, y: np.ndarray):
+        return x * x + y * y - radius * radius, 2.0 * x, 2.0 * y
+
+    return surface
 
 
 # ---------------------------------------------------------------------------- optimal
@@ -231,7 +248,7 @@ class FleeEvader(Strategy):
     The feedback is continuous in the state; once aligned with a centre that
     moves along the robot's axis (stationary or chasing pursuer) it drives
     straight away at full speed V_r. When the centre and the robot coincide (to
-    1e-9 b: where "away" is rounding) it drives forward. This is a feedback: it
+    1e-6 b: where "away" is all but rounding) it drives forward. This is a feedback: it
     re-aims at the centre all the time, unlike the open-loop path of
     :func:`ddr_escape.analysis.baselines.flee_time` (docs/paper-notes.md).
 
@@ -253,6 +270,9 @@ class FleeEvader(Strategy):
             raise ValueError(f"band must be in (0, π], got {band!r}")
         self.game = game
         self.band = band
+
+    def surfaces(self) -> tuple[Callable, ...]:
+        return (on_top_surface(_ON_TOP * self.game.half_axle),)
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
         xp, yp, xe, ye, th = (float(v) for v in state)
@@ -309,7 +329,7 @@ class StraightEvader(Strategy):
 class ChasePursuer(Strategy):
     """Full speed V_d^max straight at the robot (pure pursuit).
 
-    On top of the robot (within 1e-9 b, as :class:`FleeEvader` counts it), where the
+    On top of the robot (within 1e-6 b, as :class:`FleeEvader` counts it), where the
     direction "at the robot" is rounding, it runs along the robot's heading: the limit of
     pure pursuit of a robot that drives forward (the centre falls in straight behind it),
     and the play's Filippov solution at the coincidence (docs/game.md, "The play engine").
@@ -322,6 +342,9 @@ class ChasePursuer(Strategy):
 
     def __init__(self, game: Game) -> None:
         self.game = game
+
+    def surfaces(self) -> tuple[Callable, ...]:
+        return (on_top_surface(_ON_TOP * self.game.half_axle),)
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
         xp, yp, xe, ye, _ = (float(v) for v in state)
