@@ -9,12 +9,13 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from numbers import Real
+from numbers import Integral, Real
 from typing import TypeVar
 
 import numpy as np
 
 __all__ = [
+    "check_grid",
     "quiet",
     "as_real_array",
     "as_real_float",
@@ -22,6 +23,20 @@ __all__ = [
     "broadcast_real",
     "check_real_scalar",
 ]
+
+
+def check_grid(grid_points: object, margin: object) -> tuple[int, float]:
+    """A grid's nodes per axis (an odd integer >= 7) and its margin (m, >= 0), or a
+    ``ValueError`` naming the argument: the rule of the several-region grids."""
+    if isinstance(grid_points, bool) or not isinstance(grid_points, Integral):
+        raise ValueError(f"grid_points must be an integer, got {grid_points!r}")
+    n = int(grid_points)
+    if n < 7 or n % 2 == 0:
+        raise ValueError(f"grid_points must be odd and >= 7, got {n}")
+    m = check_real_scalar("margin", margin)
+    if m < 0:
+        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    return n, m
 
 
 def check_real_scalar(name: str, value: object) -> float:

@@ -30,13 +30,12 @@ import json
 import math
 import time
 from collections.abc import Callable
-from numbers import Integral
 from typing import Any
 
 import numpy as np
 
 from ..model.atomic import atomic_path
-from ..model.validation import check_real_scalar
+from ..model.validation import check_grid, check_real_scalar
 from ..verify.hji import _crossing_time_solver, _import_jax_and_hj, _reporting, _x64_context
 from .bounds import open_loop_plan
 
@@ -153,14 +152,7 @@ def hji_two_regions(
     """
     if game.n_regions != 2:
         raise ValueError(f"game must have exactly 2 regions, got {game.n_regions}")
-    if isinstance(grid_points, bool) or not isinstance(grid_points, Integral):
-        raise ValueError(f"grid_points must be an integer, got {grid_points!r}")
-    n = int(grid_points)
-    if n < 7 or n % 2 == 0:
-        raise ValueError(f"grid_points must be odd and >= 7, got {n}")
-    margin = check_real_scalar("margin", margin)
-    if margin < 0:
-        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    n, margin = check_grid(grid_points, margin)
     if accuracy not in ("low", "medium", "high", "very_high"):
         raise ValueError(f"accuracy must be low, medium, high or very_high, got {accuracy!r}")
     cfl_number = check_real_scalar("cfl_number", cfl_number)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..model.atomic import atomic_path
-from ..model.validation import check_real_scalar
+from ..model.validation import check_grid, check_real_scalar
 from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
@@ -294,14 +294,7 @@ def numerical_value(
         raise ValueError(f"game must have 1 or 2 regions, got {planes}")
     if grid_points is None:
         grid_points = DEFAULT_GRID_POINTS if planes == 2 else 201
-    if isinstance(grid_points, bool) or not isinstance(grid_points, Integral):
-        raise ValueError(f"grid_points must be an integer, got {grid_points!r}")
-    n = int(grid_points)
-    if n < 7 or n % 2 == 0:
-        raise ValueError(f"grid_points must be odd and >= 7, got {n}")
-    margin = check_real_scalar("margin", margin)
-    if margin < 0:
-        raise ValueError(f"margin must be >= 0, got {margin!r}")
+    n, margin = check_grid(grid_points, margin)
     if start not in ("upper", "lower"):
         raise ValueError(f"start must be 'upper' or 'lower', got {start!r}")
     if informed not in ("regions", "robot"):
