@@ -7,7 +7,7 @@ wrong to O(h) whatever its order, and its error estimate need not see it. So:
 
 1. **Detection.** A step *contains a switch* when the controls at one of its seven
    stages differ from those at its start by more than :data:`JUMP` of their range: a
-   wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`jumped`).
+   wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`change` above 1).
    Breakpoints are hit exactly instead (the step ends there). Controls that change
    smoothly move by O(h) in a step: each switch-free step limits the next one so that
    they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
@@ -66,8 +66,6 @@ __all__ = [
     "change_one",
     "escape_in_step",
     "gap",
-    "jumped",
-    "jumped_one",
     "smooth_cap",
 ]
 
@@ -105,7 +103,7 @@ def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarr
     The largest, over the stages, of a wheel speed's move over :data:`JUMP` of its range
     (2 V_r) and of the pursuer's velocity vector's move over :data:`JUMP` of V_d (so that a
     heading that turns while the speed is nearly 0, as a Filippov combination's can, is no
-    switch). Above 1 the step contains a switch (:func:`jumped`).
+    switch). Above 1 the step contains a switch (:func:`change` above 1).
     """
     vr, vd = game.evader_speed, game.pursuer_speed
     c = np.stack(stages)
@@ -128,16 +126,6 @@ def change_one(game: Game, before, stages) -> float:
             dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
             worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
     return worst
-
-
-def jumped(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
-    """Rows (M,) whose controls at some stage moved from ``before`` (M, 4) by a switch."""
-    return change(game, before, stages) > 1.0
-
-
-def jumped_one(game: Game, before, stages) -> bool:
-    """:func:`jumped` for one play, in floats (the same rule)."""
-    return change_one(game, before, stages) > 1.0
 
 
 def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
