@@ -67,6 +67,7 @@ __all__ = [
     "escape_in_step",
     "gap",
     "smooth_cap",
+    "smooth_cap_one",
 ]
 
 JUMP = 0.25
@@ -135,6 +136,11 @@ def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
     the robot) never reach the threshold and are never taken for a switch."""
     with np.errstate(divide="ignore"):
         return np.where(moved > 0, h * (SMOOTH_SHARE / moved), np.inf)
+
+
+def smooth_cap_one(h: float, moved: float) -> float:
+    """:func:`smooth_cap` for one play, in floats (the same rule)."""
+    return h * (SMOOTH_SHARE / moved) if moved > 0 else math.inf
 
 
 def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k: np.ndarray,

@@ -308,8 +308,8 @@ class Flow(Sliding):
                         self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
             h = h_try * min(max(fac, 0.2), 5.0)
-            if ok and moved > 0:  # smooth controls stay below the switch threshold
-                h = min(h, h_try * (events.SMOOTH_SHARE / moved))
+            if ok:  # smooth controls stay below the switch threshold
+                h = min(h, events.smooth_cap_one(h_try, moved))
 
     def _bisect(self, li, h_try, ok, z1, f1, c1, k1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""

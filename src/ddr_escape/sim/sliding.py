@@ -155,7 +155,8 @@ class Sliding:
             c = self.pair.one(t, state)
             new, elapsed, hit = step_one(game, state, c, min(period, horizon - t))
             out.phase_one(0, c, elapsed)
-            out.arcs(row, [t], np.array([state]), np.array([c]), [elapsed], "hold")
+            if out.tracks is not None:
+                out.arcs(row, [t], np.array([state]), np.array([c]), [elapsed], "hold")
             t, state = t + elapsed, new
             if hit:
                 break
@@ -180,14 +181,14 @@ class Sliding:
         out.phases(rows, controls, elapsed)
         out.arcs(rows, t[rows], states, controls, elapsed, "hold")
         t[rows] = t[rows] + elapsed
-        self.hold_state[rows] = new
-        z[rows] = reduced_coordinates(new)
+        self.hold_state[rows] = new  # z follows at the window's end
         out.escape[rows[hit]] = t[rows[hit]]
         self.hold_left[rows] -= 1
         end = rows[hit | (self.hold_left[rows] <= 0) | (t[rows] >= self.horizon[rows])]
         if end.size:
             self.hold_left[end] = 0
             self.hold_end[end] = t[end]
+            z[end] = reduced_coordinates(self.hold_state[end])
             live = end[np.isnan(out.escape[end])]
             if live.size:
                 self._refresh(live)
