@@ -3,6 +3,11 @@ figures drawn once per session.
 
 Figures are drawn with the Agg backend (no screen needed); the library itself
 never switches the user's backend.
+
+Hypothesis runs derandomized (the profile ``deterministic``): the same examples on every
+run and machine, so that a failure in CI is a failure on every clone. To search afresh,
+run with ``HYPOTHESIS_PROFILE=explore`` (random examples; a failure found is stored in
+``.hypothesis/`` and replayed first next time).
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from pathlib import Path
 import matplotlib
 import matplotlib.pyplot as plt
 import pytest
+from hypothesis import settings
 
 from ddr_escape import Game
 from ddr_escape.analysis.section7 import paper_play
@@ -24,6 +30,10 @@ from ddr_escape.viz.plays import figure4, figure5, figure6
 from parameter_sets import GAMES
 
 matplotlib.use("Agg")
+
+settings.register_profile("deterministic", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 
 class _WithoutFastExtra(importlib.abc.MetaPathFinder):

@@ -122,17 +122,18 @@ def test_the_rotation_residual_decreases_for_r_at_least_b(rho_v, rho_l, r_frac, 
     r = 1.0 + r_frac * (rho_l - 1.0)
     top = np.arccos(rho_v)
     s1, s2 = sorted((1e-3 + a * (top - 2e-3), 1e-3 + b * (top - 2e-3)))
-    g1, slope1 = kernel.residual(s1, r, beta, rho_l, rho_v)[:2]
-    g2 = kernel.residual(s2, r, beta, rho_l, rho_v)[0]
+    ex = (r - rho_l) * (r + rho_l)  # r² − r_d²
+    g1, slope1 = kernel.residual(s1, r, beta, rho_l, rho_v, ex)[:2]
+    g2 = kernel.residual(s2, r, beta, rho_l, rho_v, ex)[0]
     assert slope1 < 0
     if s2 - s1 > 1e-9:
         assert g2 < g1
     # the slope is the derivative of the residual (central difference)
     h = 1e-6 * max(s1, 1e-3)
-    fd = (kernel.residual(s1 + h, r, beta, rho_l, rho_v)[0]
-          - kernel.residual(s1 - h, r, beta, rho_l, rho_v)[0]) / (2 * h)
-    assert abs(fd - slope1) <= 1e-4 * (abs(slope1) + abs(kernel.residual(s1, r, beta, rho_l,
-                                                                        rho_v)[0]) / h * 1e-9 + 1)
+    fd = (kernel.residual(s1 + h, r, beta, rho_l, rho_v, ex)[0]
+          - kernel.residual(s1 - h, r, beta, rho_l, rho_v, ex)[0]) / (2 * h)
+    g1_again = kernel.residual(s1, r, beta, rho_l, rho_v, ex)[0]
+    assert abs(fd - slope1) <= 1e-4 * (abs(slope1) + abs(g1_again) / h * 1e-9 + 1)
 
 
 def test_rotation_states_have_r_at_least_b():

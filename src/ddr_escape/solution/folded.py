@@ -176,7 +176,12 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
     lo, hi = rotation_bracket(game, r)
     table = table_for(game, r.size)
     start = 0.5 * (lo + hi) if table is None else initial_guess(table, r, beta, lo, hi)
-    s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start)
+    rd = game.detection_radius
+    excess = (r - rd) * (r + rd)
+    near = r > NEAR_CIRCLE * rd  # √(r² − c²) − r_d cancels there (kernel.residual)
+    if near.any():
+        excess[near] = circle_gap(X[near], Y[near], rd)
+    s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start, excess=excess)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)
     V = tau_s + T

@@ -48,6 +48,7 @@ __all__ = [
     "onto_circle_one",
     "primary_one",
     "radius",
+    "excess_of",
     "residual",
     "rotation_one",
     "solve_rotation_one",
@@ -56,7 +57,7 @@ __all__ = [
 ]
 
 
-def residual(s: float, r: float, beta: float, rd: float, rho: float):
+def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: float):
     """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) at terminal angle s for the state r (sin β, cos β).
 
     Unit game: G in b, T (the rotation time β − asin(cos s / r) − s) and τ_s = cot s
@@ -64,6 +65,12 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float):
     G = √(r² − c²) − r_d + c (c − ρ_v)/sin s − ρ_v T, and its slope
     dG/ds = (c − ρ_v) (dT/ds + dτ_s/ds) with dT/ds = sin s / √(r² − c²) − 1 and
     dτ_s/ds = −1/sin² s.
+
+    ``excess`` is r² − r_d² (b²), computed by the caller from the state's own x and y
+    (compensated next to the circle, :func:`~ddr_escape.solution.compensated.circle_gap`).
+    Next to the circle √(r² − c²) − r_d cancels; it is evaluated as
+    (excess − c²)/(√(r² − c²) + r_d), so that G keeps its relative accuracy there (the
+    rotation region meets the circle where ρ_v is small; docs/paper-notes.md).
     """
     cs = math.cos(s)
     sn = math.sin(s)
@@ -74,7 +81,8 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float):
     inv_sn = 1.0 / sn
     tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
-    g = root - rd + tau_s * (cs - rho) - rho * rot_t
+    outside = (excess - cs * cs) / (root + rd) if gap > 0.0 else -rd  # √(r² − c²) − r_d
+    g = outside + tau_s * (cs - rho) - rho * rot_t
     d_tau = -inv_sn * inv_sn
     d_rot = sn / root - 1.0 if root > 0.0 else math.inf
     return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
@@ -103,7 +111,7 @@ def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
 
 
 def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd: float,
-                       rho: float):
+                       rho: float, excess: float):
     """(s, T, τ_s, evaluations): the root of G in [lo, hi] from the start s (unit game).
 
     A Newton step that leaves the bracket is replaced by bisection; the iteration
@@ -112,14 +120,14 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
     (NEWTON_ACCEPT_RATIO, NEWTON_ACCEPT_TOL; docs/paper-notes.md, gap 10) and carries T
     and τ_s to it to first order. Where the bracket holds no sign change the iterate
     ends at the end where the root lies beyond (the state is on the edge of the
-    rotation region).
+    rotation region). ``excess`` is r² − r_d² (:func:`residual`).
     """
     evals = 0
     if r >= 1.0:
         rising = False  # G decreases for r >= b (docs/paper-notes.md)
     else:
-        g_lo = residual(lo, r, beta, rd, rho)[0]
-        g_hi = residual(hi, r, beta, rd, rho)[0]
+        g_lo = residual(lo, r, beta, rd, rho, excess)[0]
+        g_hi = residual(hi, r, beta, rd, rho, excess)[0]
         evals += 2
         rising = g_hi >= g_lo
     rot_t = 0.0
@@ -127,7 +135,7 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
     converged = False
     last = math.inf  # the previous Newton step, or inf after a bisection
     for _ in range(NEWTON_ITERATIONS):
-        g, slope, rot_t, tau_s, d_rot, d_tau = residual(s, r, beta, rd, rho)
+        g, slope, rot_t, tau_s, d_rot, d_tau = residual(s, r, beta, rd, rho, excess)
         evals += 1
         if g == 0.0:
             converged = True
@@ -161,7 +169,7 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
             last = math.inf
             s = 0.5 * (lo + hi)
     if not converged:  # out of iterations (never seen): the phases of the last iterate
-        rot_t, tau_s = residual(s, r, beta, rd, rho)[2:4]
+        rot_t, tau_s = residual(s, r, beta, rd, rho, excess)[2:4]
     return s, rot_t, tau_s, evals
 
 
@@ -187,7 +195,7 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
         s0 = 0.5 * (lo + s_d)
     else:
         s0 = guess_at(table, r, beta, lo, s_d)
-    return rotation_one(r, beta, lo, s_d, s0, rd, rho)
+    return rotation_one(r, beta, lo, s_d, s0, rd, rho, excess_of(X, Y, r, rd))
 
 
 def primary_one(X: float, Y: float, r: float, rd: float, rho: float, full: bool):
@@ -217,10 +225,20 @@ def primary_one(X: float, Y: float, r: float, rd: float, rho: float, full: bool)
     return math.nan, math.nan, 0.0, 0.0, math.nan, -1, 0
 
 
+def excess_of(X: float, Y: float, r: float, rd: float) -> float:
+    """X² + Y² − r_d² (b²): compensated next to the circle, as :func:`primary_one` does."""
+    if r > NEAR_CIRCLE * rd:
+        return circle_gap(X, Y, rd)
+    return (r - rd) * (r + rd)
+
+
 def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: float,
-                 rho: float):
-    """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0."""
-    s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, hi, s0, rd, rho)
+                 rho: float, excess: float):
+    """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0.
+
+    ``excess`` is X² + Y² − r_d² (:func:`excess_of`).
+    """
+    s, rot_t, tau_s, evals = solve_rotation_one(r, beta, lo, hi, s0, rd, rho, excess)
     rot_t = max(rot_t, 0.0)
     if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates at
         return tau_s + rot_t, s, 0.0, tau_s + rot_t, math.nan, 2, evals  # once; V keeps T

@@ -125,15 +125,24 @@ def rotation_bracket(game: GameParameters, r: np.ndarray) -> tuple[np.ndarray, n
     return lo, hi
 
 
-def _residual_unit(s, r, beta, rd: float, rho: float):
-    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) of :func:`ddr_escape.solution.kernel.residual`."""
+def _residual_unit(s, r, beta, rd: float, rho: float, excess=None):
+    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) of :func:`ddr_escape.solution.kernel.residual`.
+
+    ``excess`` is r² − r_d² from the states' own coordinates (compensated next to the
+    circle); None computes it from r.
+    """
+    if excess is None:
+        excess = (r - rd) * (r + rd)
     cs, sn = np.cos(s), np.sin(s)
-    root = np.sqrt(np.maximum((r - cs) * (r + cs), 0.0))
+    gap = (r - cs) * (r + cs)
+    root = np.sqrt(np.maximum(gap, 0.0))
     asin_q = np.arcsin(np.minimum(cs / r, 1.0))
     inv_sn = 1.0 / sn
     tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
-    g = root - rd + tau_s * (cs - rho) - rho * rot_t
+    with np.errstate(divide="ignore", invalid="ignore"):
+        outside = np.where(gap > 0.0, (excess - cs * cs) / (root + rd), -rd)  # √(r² − c²) − r_d
+    g = outside + tau_s * (cs - rho) - rho * rot_t
     d_tau = -inv_sn * inv_sn
     with np.errstate(divide="ignore", invalid="ignore"):
         d_rot = sn / root - 1.0
@@ -141,7 +150,7 @@ def _residual_unit(s, r, beta, rd: float, rho: float):
 
 
 def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
-                   iterations: int = NEWTON_ITERATIONS):
+                   iterations: int = NEWTON_ITERATIONS, excess=None):
     """Root s (rad) of the monotone G(s) in [lo, hi]: Newton steps inside a shrinking bracket.
 
     ``r`` in m, ``beta`` in rad (1-D arrays); ``start`` is where Newton starts (default
@@ -149,17 +158,22 @@ def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
     bisection, so the iteration converges for every bracketed root; it stops once every
     step is below :data:`~ddr_escape.model.policy.NEWTON_ULPS` ulps. Points whose bracket
     holds no sign change end at the end where |G| is smallest (they lie on the edge of
-    the rotation region).
+    the rotation region). ``excess`` (m², optional) is x² + y² − r_d² from the states' own
+    coordinates, compensated next to the circle; by default it is computed from r.
     """
-    r = np.asarray(r, dtype=float) / game.half_axle
+    b = game.half_axle
+    r = np.asarray(r, dtype=float) / b
+    if excess is not None:
+        excess = np.asarray(excess, dtype=float) / (b * b)
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     if start is None:
         start = 0.5 * (lo + hi)
     return _solve(unit_game(game), lo, hi, r, np.asarray(beta, dtype=float),
-                  np.asarray(start, dtype=float), iterations)[0]
+                  np.asarray(start, dtype=float), iterations, excess)[0]
 
 
-def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_ITERATIONS):
+def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_ITERATIONS,
+           excess=None):
     """(s, T, τ_s, evaluations) of the rotation solve in the unit game, from the start s.
 
     The array twin of :func:`ddr_escape.solution.kernel.solve_rotation_one`: the same
@@ -167,6 +181,8 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
     """
     rd, rho = game.detection_radius, game.pursuer_speed
     n = r.size
+    if excess is None:
+        excess = (r - rd) * (r + rd)
     lo, hi, x = lo.copy(), hi.copy(), s.copy()
     rot_t = np.zeros(n)
     tau_s = np.zeros(n)
@@ -174,14 +190,14 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
     small = np.nonzero(r < 1.0)[0]
     evals = 2 * small.size
     if small.size:
-        g_lo = _residual_unit(lo[small], r[small], beta[small], rd, rho)[0]
-        g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho)[0]
+        g_lo = _residual_unit(lo[small], r[small], beta[small], rd, rho, excess[small])[0]
+        g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho, excess[small])[0]
         rising[small] = g_hi >= g_lo
     # the unfinished states, compacted: (index, s, lo, hi, r, β, rising, last Newton step)
-    idx, xa, la, ha, ra, ba, rs = np.arange(n), x, lo, hi, r, beta, rising
+    idx, xa, la, ha, ra, ba, rs, ea = np.arange(n), x, lo, hi, r, beta, rising, excess
     last = np.full(n, np.inf)  # the previous Newton step, inf after a bisection
     for _ in range(iterations):
-        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, ra, ba, rd, rho)
+        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, ra, ba, rd, rho, ea)
         evals += xa.size
         up = (g < 0) == rs  # root lies above xa
         la = np.where(up, xa, la)
@@ -208,11 +224,11 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
             fin = idx[done]
             x[fin], rot_t[fin], tau_s[fin] = xa[done], ta[done], tsa[done]
             keep = ~done
-            idx, xa, la, ha, ra, ba, rs, last = (
-                a[keep] for a in (idx, xa, la, ha, ra, ba, rs, last))
+            idx, xa, la, ha, ra, ba, rs, ea, last = (
+                a[keep] for a in (idx, xa, la, ha, ra, ba, rs, ea, last))
             if idx.size == 0:
                 break
     if idx.size:  # out of iterations (never seen): the phases of the last iterate
         x[idx] = xa
-        rot_t[idx], tau_s[idx] = _residual_unit(xa, ra, ba, rd, rho)[2:4]
+        rot_t[idx], tau_s[idx] = _residual_unit(xa, ra, ba, rd, rho, ea)[2:4]
     return x, rot_t, tau_s, evals
