@@ -117,7 +117,9 @@ def _kernel_stderr(tmp_path: Path, quiet: bool) -> str:
 def test_the_kernel_starts_without_its_tcp_warning(tmp_path):
     pytest.importorskip("nbclient")  # the docs extra
     assert "without encryption" in _kernel_stderr(tmp_path, quiet=False)  # it can fail
-    assert _kernel_stderr(tmp_path, quiet=True).strip() == ""
+    # only the warning: under load the kernel's shutdown can race its control channel and
+    # log tornado's "ZMQStream callback ... on non-socket", which is not ours to silence
+    assert "without encryption" not in _kernel_stderr(tmp_path, quiet=True)
 
 
 def test_code_blocks_are_not_cut_off(tmp_path, site):

@@ -150,7 +150,7 @@ def _numpy_kernel(game: Game, X, Y, r, full: bool):
     todo = np.nonzero(~primary)[0]
     if not full:
         if todo.size:
-            tau_p[todo] = _rotation(game, r[todo], X[todo], Y[todo])[0]
+            tau_p[todo] = _rotation(game, r[todo], X[todo], Y[todo], X.size)[0]
         return tau_p
     cos_p = along / reach
     s = np.arctan2(X / reach, cos_p)
@@ -160,7 +160,7 @@ def _numpy_kernel(game: Game, X, Y, r, full: bool):
     value = tau_p.copy()
     cosine = cos_p
     if todo.size:
-        v, T, tau_s, sr = _rotation(game, r[todo], X[todo], Y[todo])
+        v, T, tau_s, sr = _rotation(game, r[todo], X[todo], Y[todo], X.size)
         value[todo] = v
         flags[todo] = np.where(T == 0, 2, 0)
         s[todo] = sr
@@ -170,11 +170,15 @@ def _numpy_kernel(game: Game, X, Y, r, full: bool):
     return value, s, rot_t, trans_t, cosine, flags
 
 
-def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray):
-    """Value, rotation time, switch time and terminal angle of rotation-region states."""
+def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray, states: int):
+    """Value, rotation time, switch time and terminal angle of rotation-region states.
+
+    ``states`` is the size of the whole call: whether Newton starts from the game's table
+    depends on it, as in the compiled kernel (:func:`~ddr_escape.solution.guess.table_for`).
+    """
     beta = np.arctan2(X, Y)
     lo, hi = rotation_bracket(game, r)
-    table = table_for(game, r.size)
+    table = table_for(game, states)
     start = 0.5 * (lo + hi) if table is None else initial_guess(table, r, beta, lo, hi)
     rd = game.detection_radius
     excess = (r - rd) * (r + rd)

@@ -67,15 +67,20 @@ def game_constants(game: GameParameters) -> tuple[float, float, float, float]:
 
 
 def table_for(game: GameParameters, rotation_states: int) -> np.ndarray | None:
-    """The game's table if it pays for ``rotation_states`` states, else None (start midway).
+    """The game's table if it pays for a call of ``rotation_states`` states, else None.
 
-    Building it costs about 10 ms once per game; the table saves about 6 evaluations per
-    rotation state, so it is built once a call brings :data:`GUESS_MIN_STATES` or more,
-    and used by every later call once it exists.
+    None means: start Newton midway in the bracket. Building the table costs 10-50 ms
+    once per game; it saves about 3-9 evaluations per rotation state, so a call of
+    :data:`GUESS_MIN_STATES` states or more uses it (and builds it the first time).
+    A smaller call never uses it, even once it exists: the start, and so the last ulps
+    of the answer, depend on the call alone, never on what the process ran before (the
+    same request gives the same bytes in any worker process).
     """
+    if rotation_states < GUESS_MIN_STATES:
+        return None
     key = (game.rho_v, game.rho_l)
     table = _TABLES.get(key)
-    if table is None and rotation_states >= GUESS_MIN_STATES:
+    if table is None:
         if len(_TABLES) >= 64:
             _TABLES.clear()
         table = _TABLES[key] = _table(unit_game(game))

@@ -71,7 +71,7 @@ def play_full(game: Game, x: float, y: float, dispersal: str = "upper") -> Optim
     """
     _, rho, s_c, s_d = game_constants(game)
     play = compiled.play_one()
-    if play is None:  # CPython: the table (if built) saves most of its slow evaluations
+    if play is None:  # CPython; one state starts midway, as the compiled call does
         table = table_for(game, 1)
         out = OptimalPlay(*kernel.play_one(
             x, y, game.evader_speed, game.pursuer_speed, game.half_axle,
