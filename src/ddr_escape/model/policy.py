@@ -132,6 +132,11 @@ default horizon there."""
 MIN_CONTROL_PERIOD = 1e-9
 """Shortest control period of a play, in the game's time unit b/V_r: shorter periods are
 below the rounding of the play's clock over its horizon (``simulate`` refuses them)."""
+MAX_UNION_ROUNDS = 10_000
+"""Most rounds of the several-regions union exit in one held segment
+(:func:`ddr_escape.multi.union.union_exit`): each passes an exit of one disk, and a
+segment on a line crosses each circle at most twice."""
+__all__ += ["MAX_UNION_ROUNDS"]
 MAX_SERVER_PLAY_STEPS = 20_000
 """Most steps of the play engine's continuous method one play of the explorer's server may
 take (``simulate(..., max_steps=...)``): every built-in pair of strategies finishes within

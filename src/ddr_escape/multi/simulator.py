@@ -1,13 +1,15 @@
-"""Closed-loop plays of one robot against N regions, with exact motion between updates.
+"""Closed-loop plays of one robot against N regions, on the play engine's rules.
 
 Every control period (or earlier, when the evader asks for a shorter hold) the
-strategies are asked for their controls; they are held constant and the motion
-is the exact arc of :func:`ddr_escape.model.dynamics.propagate` (the robot on a
-circular arc, each centre on a straight line). The robot escapes at the first
-time it is outside every region (distance >= r_i to every centre), located
-inside a segment on 32 sub-samples, a golden-section search of the smallest
-depth (a window between two regions can be much shorter than a sub-sample) and
-then by bisection.
+strategies are asked for their controls, which are clipped by the one rule
+(:func:`ddr_escape.model.controls.clip_one`) and held. In between, the motion is the
+engine's exact arc (:mod:`ddr_escape.sim.arcs`): the robot on one circular arc shared
+by every region, each centre on its own straight line at its own speed. The robot
+escapes at the first time from which it is outside every region at once, found exactly
+from each disk's own exit by the engine's rule (:mod:`ddr_escape.multi.union`): regions
+may let the robot go and take it back, and a window between two regions, however
+short, is an escape. With one region a play is the engine's sampled play
+(:func:`ddr_escape.sim.simulate` with the same strategies and period).
 """
 
 from __future__ import annotations
@@ -18,15 +20,16 @@ from typing import Any
 
 import numpy as np
 
-from ..model.dynamics import propagate
 from ..model.frames import reduced_to_realistic
+from ..model.policy import MAX_PLAY_STEPS
 from ..model.validation import as_real_array, check_real_scalar
+from ..sim.arcs import propagate_many
 from .strategies import evader_strategy, pursuer_strategy, reduced_centres
+from .union import held_controls, inside, region_states, union_exit
 
 __all__ = ["MultiPlay", "initial_world_state", "play"]
 
-_SUB = 32  # sub-samples of a segment in which the escape is looked for
-_BISECTIONS = 60
+_INNER = 8  # samples recorded inside each segment, its end included
 
 
 @dataclass(frozen=True)
@@ -83,105 +86,17 @@ def initial_world_state(centres: Any) -> tuple[np.ndarray, np.ndarray]:
     return robot, np.stack([xp, yp], axis=-1)
 
 
-def _depth(game: Any, robot_xy: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """max_i (r_i - |robot - c_i|), m: <= 0 exactly when the robot is outside every region."""
-    d = np.hypot(centres[..., 0] - robot_xy[..., None, 0], centres[..., 1] - robot_xy[..., None, 1])
-    return np.max(game.radii - d, axis=-1)
+def _samples(games, states, controls, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Robot poses (M, 3) and centres (M, N, 2) at ``times`` (M,) s into a held segment.
 
-
-def _outside(game: Any, robot_xy: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """Whether the robot is outside every region: robot (..., 2), centres (..., N, 2)."""
-    return _depth(game, robot_xy, centres) <= 0
-
-
-def _first_escape(game: Any, pose, world, u, controls, dt: float) -> float | None:
-    """First time in (0, dt] at which the robot is outside every region, or None.
-
-    The depth max_i (r_i - d_i) is sampled at 32 points. It is Lipschitz with
-    constant V_r + max V_i, so a window outside every region (which can be far
-    shorter than the sample spacing: leaving one region just before entering
-    another) can only lie between samples whose depths sum to less than that
-    constant times the spacing; there a golden-section search looks for it. The
-    first crossing before an outside point is found by bisection.
+    The engine's exact arcs (:func:`ddr_escape.sim.arcs.propagate_many`), one row per
+    region and time: the robot's arc is the same in every row.
     """
-
-    def depth(t):
-        r, c = _motion(game, pose, world, u, controls, t)
-        return _depth(game, r[..., :2], c)
-
-    sub = np.linspace(0.0, dt, _SUB + 1)
-    f = depth(sub)
-    out = np.nonzero(f[1:] <= 0)[0]
-    hit = sub[1 + out[0]] if out.size else None
-    # The depth changes at most at rate V_r + max V_i, so between two samples it can
-    # reach 0 only if f_k + f_{k+1} <= (V_r + max V_i) (t_{k+1} - t_k): search only there.
-    rate = game.evader_speed + float(np.max(game.speeds))
-    last = (1 + out[0]) if out.size else _SUB
-    maybe = np.nonzero(f[:last] + f[1 : last + 1] <= rate * (sub[1] - sub[0]))[0]
-    g = 0.5 * (3.0 - math.sqrt(5.0))
-    for k in maybe:
-        lo, hi = sub[k], sub[k + 1]
-        x1, x2 = lo + g * (hi - lo), hi - g * (hi - lo)
-        f1, f2 = float(depth(x1)), float(depth(x2))
-        found = None
-        for _ in range(_BISECTIONS):
-            if min(f1, f2) <= 0:
-                found = x1 if f1 <= 0 else x2
-                break
-            if min(f1, f2) > rate * (hi - lo):  # no zero left in [lo, hi]
-                break
-            if f1 <= f2:
-                hi, x2, f2 = x2, x1, f1
-                x1 = lo + g * (hi - lo)
-                f1 = float(depth(x1))
-            else:
-                lo, x1, f1 = x1, x2, f2
-                x2 = hi - g * (hi - lo)
-                f2 = float(depth(x2))
-        if found is not None:
-            hit = found
-            break
-    if hit is None:
-        return None
-    # bisection for the first crossing in [left, hit]
-    left = sub[max(0, int(np.searchsorted(sub, hit)) - 1)]
-    lo, hi = left, hit
-    if depth(lo) <= 0:
-        return float(lo)
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        if depth(mid) <= 0:
-            hi = mid
-        else:
-            lo = mid
-        if hi - lo <= 1e-13 * max(1.0, dt):
-            break
-    return float(hi)
-
-
-def _motion(game: Any, robot: np.ndarray, centres: np.ndarray, u, controls: np.ndarray, dt):
-    """Robot poses (..., 3) and centres (..., N, 2) dt after the start of a segment."""
-    dt = np.asarray(dt, dtype=float)
-    out_c = []
-    out_r = None
-    for i, g in enumerate(game.games):
-        speed, heading = controls[i]
-        s = propagate(g, (centres[i, 0], centres[i, 1], *robot), (u[0], u[1], speed, heading), dt)
-        out_c.append(s[..., :2])
-        if out_r is None:
-            out_r = s[..., 2:]
-    return out_r, np.stack(out_c, axis=-2)
-
-
-def _clip_controls(game: Any, u, controls) -> tuple[tuple[float, float], np.ndarray]:
-    vr = game.evader_speed
-    u1 = min(max(float(u[0]), -vr), vr)
-    u2 = min(max(float(u[1]), -vr), vr)
-    c = np.asarray(controls, dtype=float).reshape(game.n_regions, 2).copy()
-    if not np.all(np.isfinite(c)):
-        raise ValueError(f"the region strategy returned non-finite controls {c.tolist()}")
-    c[:, 0] = np.clip(c[:, 0], 0.0, game.speeds)
-    return (u1, u2), c
+    n, m = len(states), times.size
+    rows = propagate_many(games[0], np.tile(np.asarray(states, dtype=float), (m, 1)),
+                          np.tile(np.asarray(controls, dtype=float), (m, 1)),
+                          np.repeat(times, n)).reshape(m, n, 5)
+    return rows[:, 0, 2:].copy(), rows[:, :, :2].copy()
 
 
 def play(
@@ -210,7 +125,8 @@ def play(
     control_period : float
         Sample-and-hold period, s (> 0).
     max_time : float, optional
-        Horizon, s (> 0); default 3 x the upper bound + 10 b / V_r.
+        Horizon, s (> 0, at most ``MAX_PLAY_STEPS`` control periods); default 3 x the
+        upper bound + 10 b / V_r.
     robot : array_like, shape (3,), optional
         World pose (x_e, y_e, θ_e); then ``centres`` are world positions.
 
@@ -221,7 +137,9 @@ def play(
     Raises
     ------
     ValueError
-        On a bad argument (named) or a strategy returning non-finite controls.
+        On a bad argument (named), a strategy returning non-finite controls, or a play
+        over its work limits (``MAX_PLAY_STEPS``, ``MAX_UNION_ROUNDS`` of
+        :mod:`ddr_escape.model.policy`).
     """
     period = check_real_scalar("control_period", control_period)
     if period <= 0:
@@ -245,32 +163,44 @@ def play(
     max_time = check_real_scalar("max_time", max_time)
     if max_time <= 0:
         raise ValueError(f"max_time must be > 0, got {max_time!r}")
+    if max_time > MAX_PLAY_STEPS * period:
+        raise ValueError(
+            f"max_time / control_period must be at most {MAX_PLAY_STEPS} "
+            f"(ddr_escape.model.policy.MAX_PLAY_STEPS), got {max_time!r} / {period!r}")
     ev = evader_strategy(game, evader) if isinstance(evader, str) else evader
     if not callable(ev):
         raise ValueError(f"evader must be a name or a callable, got {evader!r}")
     pu = pursuer_strategy(game, pursuers)
 
+    games = game.games
     t = 0.0
     times, robots, cents = [0.0], [pose.copy()], [world.copy()]
-    escape = 0.0 if _outside(game, pose[:2], world) else math.nan
+    escape = 0.0 if not any(inside(games, region_states(pose, world))) else math.nan
     segments = 0
     while math.isnan(escape) and t < max_time:
+        if segments >= 2 * MAX_PLAY_STEPS:  # a work limit: holds far shorter than the period
+            raise ValueError(
+                f"the play needs more than {2 * MAX_PLAY_STEPS} segments: the evader's holds "
+                "are too short (ddr_escape.model.policy.MAX_PLAY_STEPS)")
         u = ev(t, pose.copy(), world.copy())
         hold = period
         if len(u) == 3:
             hold = min(period, float(u[2])) if u[2] > 0 else period
-        u, controls = _clip_controls(game, u[:2], pu(t, pose.copy(), world.copy()))
+        regions = np.asarray(pu(t, pose.copy(), world.copy()), dtype=float)
+        controls = held_controls(games, u[:2], regions.reshape(game.n_regions, 2))
+        states = region_states(pose, world)
         dt = min(hold, max_time - t)
-        hit = _first_escape(game, pose, world, u, controls, dt)
+        hit = union_exit(games, states, controls, dt)
         if hit is not None:
             dt = hit
             escape = t + hit
-        inner = np.linspace(0.0, dt, 9)[1:]
-        r_in, c_in = _motion(game, pose, world, u, controls, inner)
-        times.extend((t + inner).tolist())
-        robots.extend(r_in)
-        cents.extend(c_in)
-        pose, world = r_in[-1].copy(), c_in[-1].copy()
+        if dt > 0:  # (an escape at the segment's start adds no sample)
+            inner = np.linspace(0.0, dt, _INNER + 1)[1:]
+            r_in, c_in = _samples(games, states, controls, inner)
+            times.extend((t + inner).tolist())
+            robots.extend(r_in)
+            cents.extend(c_in)
+            pose, world = r_in[-1].copy(), c_in[-1].copy()
         t += dt
         segments += 1
     return MultiPlay(
