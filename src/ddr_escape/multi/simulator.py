@@ -23,7 +23,7 @@ import numpy as np
 from ..model.frames import reduced_to_realistic
 from ..model.policy import MAX_PLAY_STEPS
 from ..model.validation import as_real_array, check_real_scalar
-from ..sim.arcs import propagate_many
+from ..sim.arcs import propagate_one
 from .strategies import evader_strategy, pursuer_strategy, reduced_centres
 from .union import held_controls, inside, region_states, union_exit
 
@@ -86,17 +86,15 @@ def initial_world_state(centres: Any) -> tuple[np.ndarray, np.ndarray]:
     return robot, np.stack([xp, yp], axis=-1)
 
 
-def _samples(games, states, controls, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Robot poses (M, 3) and centres (M, N, 2) at ``times`` (M,) s into a held segment.
+def _samples(games, states, controls, dt: float) -> list[list[tuple[float, ...]]]:
+    """The regions' realistic states at ``_INNER`` times evenly spaced in (0, ``dt``] s.
 
-    The engine's exact arcs (:func:`ddr_escape.sim.arcs.propagate_many`), one row per
-    region and time: the robot's arc is the same in every row.
+    The engine's exact arcs (:func:`ddr_escape.sim.arcs.propagate_one`): the robot's arc is
+    the same in every region's state.
     """
-    n, m = len(states), times.size
-    rows = propagate_many(games[0], np.tile(np.asarray(states, dtype=float), (m, 1)),
-                          np.tile(np.asarray(controls, dtype=float), (m, 1)),
-                          np.repeat(times, n)).reshape(m, n, 5)
-    return rows[:, 0, 2:].copy(), rows[:, :, :2].copy()
+    rows = list(zip(games, states, controls, strict=True))
+    return [[propagate_one(g, s, c, dt * k / _INNER) for g, s, c in rows]
+            for k in range(1, _INNER + 1)]
 
 
 def play(
@@ -195,12 +193,11 @@ def play(
             dt = hit
             escape = t + hit
         if dt > 0:  # (an escape at the segment's start adds no sample)
-            inner = np.linspace(0.0, dt, _INNER + 1)[1:]
-            r_in, c_in = _samples(games, states, controls, inner)
-            times.extend((t + inner).tolist())
-            robots.extend(r_in)
-            cents.extend(c_in)
-            pose, world = r_in[-1].copy(), c_in[-1].copy()
+            rows = _samples(games, states, controls, dt)
+            times.extend(t + dt * k / _INNER for k in range(1, _INNER + 1))
+            robots.extend(r[0][2:] for r in rows)
+            cents.extend([s[:2] for s in r] for r in rows)
+            pose, world = np.array(rows[-1][0][2:]), np.array([s[:2] for s in rows[-1]])
         t += dt
         segments += 1
     return MultiPlay(
