@@ -9,7 +9,9 @@ least one of them; it escapes when it is outside all of them at once.
 * :mod:`.turn`, :mod:`.roots` and :mod:`.pruning`: the exact optimisation of the
   upper bound's turn (every candidate root bracketed by certified subdivision);
 * :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
-* :mod:`.simulator`: closed-loop plays with exact motion between control updates;
+* :mod:`.simulator`: closed-loop plays on the play engine's rules (exact arcs, clipping);
+* :mod:`.union`: the exit from the union of the disks in a held segment, from each disk's
+  exit by the engine's rule (regions may take the robot back);
 * :mod:`.hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;
 * :mod:`.numerical` and :mod:`.semi_lagrangian`: the numerical value (N = 1, 2), a monotone
   semi-Lagrangian scheme inside the certified bounds (numpy/scipy);
