@@ -145,8 +145,8 @@ def test_a_window_shorter_than_a_sub_sample_between_two_regions_is_an_escape():
     """Regression: leaving region 1 just before entering region 2 (a ~0.2 ms window).
 
     The replanned plan aims at the instant where both reachable discs are touched at once;
-    the simulator must find that escape (golden-section search of the depth), or the play
-    would run on inside region 2, past the certified upper bound.
+    the simulator must find that escape (the union exit of ddr_escape.multi.union, from each
+    disk's exit), or the play would run on inside region 2, past the certified upper bound.
     """
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
     c = np.array([[0.554, -0.558], [2.983, 2.885]])

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ddr_escape.model.parameters import GameParameters
 from ddr_escape.multi import MultiGame
@@ -237,6 +239,65 @@ def test_a_disk_that_takes_the_robot_back_holds_it_until_it_lets_go_again():
     result = play(mg1, [[0.0, 0.0]], robot=(0.0, 0.0, 0.5 * math.pi), evader=UpThenDown(),
                   pursuers=Constant(np.zeros((1, 2))), control_period=0.25, max_time=10.0)
     assert result.escape_time == pytest.approx(1.0, abs=1e-12)
+
+
+def _covering_exit(offsets, velocities, radii, duration):
+    """The union exit of straight relative motions by interval covering (independent).
+
+    Disk i holds the robot while |o_i + w_i t| < r_i: an open interval between the roots of
+    a quadratic. The exit is the first instant of [0, duration] that no interval covers.
+    """
+    spans = []
+    for o, w, r in zip(offsets, velocities, radii, strict=True):
+        a, half_b, c = w @ w, o @ w, o @ o - r * r
+        disc = half_b * half_b - a * c
+        if a > 0 and disc > 0:
+            root = math.sqrt(disc)
+            spans.append(((-half_b - root) / a, (-half_b + root) / a))
+        elif a == 0 and c < 0:
+            spans.append((-math.inf, math.inf))
+    t = 0.0
+    while True:
+        covering = [hi for lo, hi in spans if lo < t < hi]
+        if not covering:
+            return t if t <= duration else None
+        t = max(covering)
+
+
+@settings(max_examples=300, deadline=None)
+@given(n=st.integers(1, 4), seed=st.integers(0, 2**32 - 1), rotate=st.booleans(),
+       duration=st.floats(0.1, 20.0))
+def test_union_exit_on_lines_is_the_first_instant_no_disk_covers(n, seed, rotate, duration):
+    """A translation or a rotation in place: the offsets move on lines, the union exit is exact."""
+    rng = np.random.default_rng(seed)
+    b = 0.5
+    radii = rng.uniform(0.6, 2.0, n)
+    games = [GameParameters(1.0, 0.9, b, r) for r in radii]
+    theta = rng.uniform(-np.pi, np.pi)
+    robot = (rng.uniform(-1, 1), rng.uniform(-1, 1), theta)
+    centres = np.array(robot[:2]) + rng.uniform(-2.5, 2.5, (n, 2))
+    regions = np.stack([rng.uniform(0, 0.9, n), rng.uniform(-np.pi, np.pi, n)], axis=-1)
+    u = (1.0, -1.0) if rotate else (rng.choice([-1.0, 1.0]),) * 2
+    controls = held_controls(games, u, regions)
+    states = region_states(robot, centres)
+    got = union_exit(games, states, controls, duration)
+    v = 0.0 if rotate else u[0]
+    robot_velocity = v * np.array([math.cos(theta), math.sin(theta)])
+    velocities = [c[2] * np.array([math.cos(c[3]), math.sin(c[3])]) - robot_velocity
+                  for c in controls]
+    want = _covering_exit(centres - np.array(robot[:2]), velocities, radii, duration)
+    if want is None:
+        # no exit in the segment, or one within rounding of its end
+        assert got is None or abs(got - duration) <= 1e-9
+    else:
+        assert got is not None and got == pytest.approx(want, abs=1e-9)
+    # the order of the regions changes nothing
+    order = rng.permutation(n)
+    again = union_exit([games[i] for i in order], [states[i] for i in order],
+                       [controls[i] for i in order], duration)
+    assert (again is None) == (got is None)
+    if got is not None:
+        assert again == pytest.approx(got, abs=1e-12)
 
 
 def test_held_controls_clip_by_the_model_rule_and_refuse_non_finite_ones():
