@@ -1,10 +1,11 @@
 """The several-regions play on the engine's rules (ddr_escape.multi.union, .simulator).
 
 * With one region, a play of ``multi.play`` is the engine's sampled play: the same
-  strategies at the same period give ``sim.simulate``'s escape time to 1e-9 s.
-* The union escape is checked against an independent method: the motion of constant
+  strategies at the same period give ``sim.simulate``'s escape time to 1e-11 s.
+* The union escape is checked against independent methods: the motion of constant
   controls written in closed form here (not by the engine), and the union depth
-  max_i (r_i - |c_i - e|) scanned on a fine grid along the play.
+  max_i (r_i - |c_i - e|) scanned on a fine grid along the play; on lines, the first
+  instant that no disk's interval (roots of a quadratic) covers.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def test_one_region_plays_are_the_engines_sampled_plays(evader, pursuer):
             assert not multi.escaped
             continue
         escaped += 1
-        assert multi.escape_time == pytest.approx(sim.escape_time, abs=1e-9)
+        assert multi.escape_time == pytest.approx(sim.escape_time, abs=1e-11)
         np.testing.assert_allclose(multi.robot[-1], sim.states[-1, 2:], atol=1e-9)
         np.testing.assert_allclose(multi.centres[-1, 0], sim.states[-1, :2], atol=1e-9)
     assert escaped > 0  # the comparison is not vacuous
