@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING
 
 from ..model.controls import clip_one
 from ..model.policy import MAX_UNION_ROUNDS
-from ..sim.arcs import escape_one, propagate_one
+from ..sim.arcs import escape_one, gap_one, propagate_one
 
 if TYPE_CHECKING:
     import numpy as np
@@ -90,14 +90,9 @@ def held_controls(games: Sequence[Game], u: Sequence[float], regions: np.ndarray
     return out
 
 
-def _gap(game: Game, s: State) -> float:
-    dx, dy = s[0] - s[2], s[1] - s[3]
-    return dx * dx + dy * dy - game.detection_radius**2
-
-
 def inside(games: Sequence[Game], states: Sequence[State]) -> list[bool]:
     """Whether the robot is inside each disk (g_i < 0): the union holds it if any is true."""
-    return [_gap(g, s) < 0.0 for g, s in zip(games, states, strict=True)]
+    return [gap_one(g, s) < 0.0 for g, s in zip(games, states, strict=True)]
 
 
 def union_exit(games: Sequence[Game], states: Sequence[State], controls: Sequence[Controls],

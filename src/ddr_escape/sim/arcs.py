@@ -60,6 +60,7 @@ __all__ = [
     "exit_on_line_many",
     "escape_one",
     "gap_many",
+    "gap_one",
     "propagate_many",
     "propagate_one",
     "step_many",
@@ -122,7 +123,8 @@ def propagate_one(
     )
 
 
-def _gap_one(game: Game, s: tuple[float, ...]) -> float:
+def gap_one(game: Game, s: tuple[float, ...]) -> float:
+    """|e − c|² − r_d² (m²) of one realistic state (x_p, y_p, x_e, y_e, θ): < 0 inside."""
     dx, dy = s[0] - s[2], s[1] - s[3]
     return dx * dx + dy * dy - game.detection_radius**2
 
@@ -184,12 +186,12 @@ def escape_one(
     w = abs(u2 - u1) / (2.0 * game.half_axle)
     n = _grid_count(game, speed, w, duration)
     # a play on the circle, outside by rounding: g is measured from where it starts
-    lift = max(_gap_one(game, state), 0.0)
-    g_old = _gap_one(game, state) - lift
+    lift = max(gap_one(game, state), 0.0)
+    g_old = gap_one(game, state) - lift
     t_old = 0.0
     for k in range(1, n + 1):
         t = duration if k == n else duration * k / n
-        g = _gap_one(game, propagate_one(game, state, controls, t)) - lift
+        g = gap_one(game, propagate_one(game, state, controls, t)) - lift
         if g_old <= 0.0 < g:
             if g_old == 0.0:
                 return t_old
