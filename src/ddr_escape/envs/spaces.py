@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from gymnasium import spaces
 
+from ..model.constants import TWO_PI
 from .core import REGIONS, optimal_at, world_of_reduced
 
 if TYPE_CHECKING:
@@ -47,7 +48,6 @@ OBSERVATIONS: tuple[str, ...] = ("reduced", "normalized", "world")
 """Names accepted by ``observation=``."""
 START_REGIONS: tuple[str, ...] = ("any", "primary", "rotation")
 """Names accepted by ``options={"region": ...}``."""
-TWO_PI = 2.0 * math.pi
 _MARGIN = 1.0 + 1e-9  # room for the rounding of a state on the circle
 
 

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .constants import TWO_PI
 from .validation import as_real_array, quiet
 
 if TYPE_CHECKING:
@@ -29,7 +30,6 @@ __all__ = [
     "usable_half_width",
 ]
 
-TWO_PI = 2.0 * np.pi
 
 
 @quiet
