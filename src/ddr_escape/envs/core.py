@@ -32,6 +32,7 @@ from ..model.policy import EPS
 from ..sim.arcs import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
+from . import period_reply
 from .reply import reply_many
 
 if TYPE_CHECKING:
@@ -174,12 +175,14 @@ class Play:
         self.optimal_time = math.nan
         self.escaped = False
         self.opt: tuple = (math.nan, 0, 0.0, 0.0, 0.0, 0.0)
+        self.held: tuple[float, float] | None = None  # the optimal pursuer's world direction
 
     def start(self, state: tuple[float, ...]) -> None:
         """Begin a play at a realistic state, which must have V > 0."""
         self.state = tuple(float(v) for v in state)
         self.time = 0.0
         self.escaped = False
+        self.held = None
         self._solve()
         if not self.opt[0] > 0.0:
             raise ValueError(
@@ -217,13 +220,29 @@ class Play:
         """Hold the controls for one period: returns (elapsed s, terminated, truncated)."""
         duration = min(self.period, self.max_time - self.time)
         self.state, elapsed, hit = step_one(self.game, self.state, (u1, u2, vp, psi), duration)
+        self.held = None
         return self._moved(elapsed, hit)
 
     def reply(self, role: str, held: tuple[float, float]) -> tuple[float, bool, bool]:
-        """One period of ``role``'s held control against the optimal opponent's continuous
-        feedback (:func:`.reply.reply_many` on one row, whose local error, 1e-12 r_d, is ten
-        times below the play engine's): returns (elapsed s, terminated, truncated)."""
+        """One period of ``role``'s held control against the optimal opponent: returns
+        (elapsed s, terminated, truncated).
+
+        Held wheels meet the optimal pursuer's certified one-period reply
+        (:func:`.period_reply.reply_single`, the vector environment's rule); a held pursuer
+        velocity meets the optimal evader's continuous feedback (:func:`.reply.reply_many`
+        on one row, whose local error, 1e-12 r_d, is ten times below the play engine's).
+        """
         duration = min(self.period, self.max_time - self.time)
+        if role == "evader":
+            if self.held is None:  # the optimal pursuer's world direction now
+                psi = self.state[4] - self.opt[5]
+                self.held = (math.cos(psi), math.sin(psi))
+            self.state, elapsed, hit, direction = period_reply.reply_single(
+                self.game, self.state, held, duration, self.held, self.opt[0], self.time,
+                self.optimal_time, self.dispersal)
+            out = self._moved(elapsed, hit)
+            self.held = direction  # the reply's, at the new state (None: from the solve)
+            return out
         new, elapsed, hit = reply_many(self.game, np.array([self.state]), np.array([held]),
                                        role, np.array([duration]), self.dispersal)
         self.state = tuple(new[0].tolist())

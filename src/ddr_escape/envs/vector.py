@@ -35,6 +35,7 @@ from ..sim.arcs import step_many
 from ..sim.strategies import as_strategy, builtin_names
 from ..solution.feedback import solution_controls
 from ..solution.value import solve
+from . import period_reply
 from .core import HELD_OPTIMAL, REGIONS, check_actions, world_of_reduced
 from .escape import ROLES, check_settings
 from .reply import reply_many
@@ -116,6 +117,12 @@ class EscapeVectorEnv(VectorEnv):
         self._escaped = np.zeros(n, dtype=bool)
         self._rngs: list[np.random.Generator] = []
         self._new = np.zeros(0, dtype=int)
+        # the evader agent against the optimal pursuer: the fused one-period reply
+        # (period_reply), which also returns the optimal play at the new states
+        self._fused = self.role == "evader" and self.opponent == "optimal"
+        self._held = np.zeros((n, 2))
+        self._every = np.ones(n, dtype=bool)
+        self._every.flags.writeable = False
 
     # ------------------------------------------------------------------ the API
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
@@ -141,6 +148,8 @@ class EscapeVectorEnv(VectorEnv):
 
     def step(self, actions):
         a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
+        if self._fused:
+            return self._step_fused(a)
         g = self.game
         s = self.states
         controls = np.empty((self.num_envs, 4))
@@ -183,6 +192,31 @@ class EscapeVectorEnv(VectorEnv):
         reward = -elapsed if self.role == "evader" else elapsed
         return self._observe(), reward, terminated, truncated, info
 
+    def _step_fused(self, a: np.ndarray):
+        """:meth:`step` of an evader agent against the optimal pursuer (module docstring)."""
+        live = ~self._done
+        duration = np.where(live, np.minimum(self.period, self.max_time - self.times), 0.0)
+        new, elapsed, escaped, play, _ = period_reply.reply_many(
+            self.game, self.states, self.game.evader_speed * a, duration, self._held,
+            self._value, self.times, self.optimal_time, self.dispersal)
+        self.states = new
+        self.times = self.times + elapsed
+        terminated = live & escaped
+        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
+        self._escaped = np.where(live, escaped, self._escaped)
+        self._x, self._y, self._value = play[:, 0], play[:, 1], play[:, 2]
+        self._region = _CODE[play[:, 3].astype(np.intp)]
+        self._opt = (play[:, 4], play[:, 5], None, None)
+        self._held = play[:, 6:]
+        restart = np.nonzero(self._done)[0]
+        if restart.size:
+            self._start(restart)
+            self._solve(restart)
+        ended = terminated | truncated
+        info = self._info(ended)
+        self._done = ended
+        return self._observe(), -elapsed, terminated, truncated, info
+
     # ------------------------------------------------------------------ helpers
     def _start(self, rows: np.ndarray) -> None:
         """New starts for ``rows`` (then :meth:`_solve`, which sets their optimal time)."""
@@ -198,7 +232,10 @@ class EscapeVectorEnv(VectorEnv):
         self._escaped[rows] = False
         self._new = rows
 
-    def _solve(self) -> None:
+    def _solve(self, only: np.ndarray | None = None) -> None:
+        """The optimal play at every state (or at the rows ``only``, the fused step's restarts)."""
+        if only is not None:
+            return self._solve_rows(only)
         x, y = self._reduced(self.states)
         sol = solve(self.game, x, y, dispersal=self.dispersal)
         rows = self._new
@@ -216,6 +253,26 @@ class EscapeVectorEnv(VectorEnv):
         self._value = sol.value
         self._region = _CODE[sol.region]
         self._opt = solution_controls(self.game, sol, x, y)
+        if self._fused:
+            self._held = period_reply.held_directions(self.states, self._opt[3])
+
+    def _solve_rows(self, rows: np.ndarray) -> None:
+        """:meth:`_solve` of the new starts ``rows`` only (the others come from the reply)."""
+        g = self.game
+        for _ in range(1000):  # as draw_start: draw again (V <= 0) from the same generator
+            play = period_reply.play_at(g, self.states[rows], self.dispersal)
+            bad = rows[~(play[:, 2] > 0)]
+            if bad.size == 0:
+                break
+            for i in bad:
+                self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
+        self.optimal_time[rows] = play[:, 2]
+        self._new = rows[:0]
+        for target, column in ((self._x, 0), (self._y, 1), (self._value, 2)):
+            target[rows] = play[:, column]
+        self._region[rows] = _CODE[play[:, 3].astype(np.intp)]
+        self._opt[0][rows], self._opt[1][rows] = play[:, 4], play[:, 5]
+        self._held[rows] = play[:, 6:]
 
     @staticmethod
     def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -254,8 +311,7 @@ class EscapeVectorEnv(VectorEnv):
         return np.column_stack([np.sin(v2), np.cos(v2)])
 
     def _info(self, ended: np.ndarray | None = None) -> dict[str, Any]:
-        n = self.num_envs
-        every = np.ones(n, dtype=bool)
+        every = self._every
         info: dict[str, Any] = {
             "optimal_time": self.optimal_time.copy(), "_optimal_time": every,
             "value": self._value, "_value": every,

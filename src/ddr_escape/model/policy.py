@@ -55,6 +55,8 @@ __all__ = [
     "NEWTON_ULPS",
     "NODE_DEFAULTS",
     "PROGRESS_STEPS",
+    "REPLY_CERTIFICATE_TOL",
+    "REPLY_ITERATIONS",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
     "WORKER_THREADS",
@@ -212,6 +214,14 @@ about |δ_k|³/δ_(k-1)², is below this fraction of NEWTON_ULPS ulps of s: it s
 evaluation that would only confirm it (docs/benchmarks.md)."""
 NEWTON_ITERATIONS = 60
 """Most iterations of the rotation solve (it needs about 7)."""
+
+# ---------------------------------------------------------------------- the environments' reply
+REPLY_ITERATIONS = 1
+"""Fixed-point steps of the optimal pursuer's one-period reply after the held direction
+(:mod:`ddr_escape.envs.period_reply`): each costs one solve of the game per play."""
+REPLY_CERTIFICATE_TOL = 1e-12
+"""s: a one-period reply is kept while V(z_k) + t_k >= V(s_0) - this (or does not fall);
+else the continuous-time reply plays the period (:mod:`ddr_escape.envs.period_reply`)."""
 
 # ---------------------------------------------------------------------- kernels and threads
 KERNEL_ENV = "DDR_ESCAPE_KERNEL"

@@ -50,6 +50,7 @@ from . import kernel
 __all__ = [
     "available",
     "build",
+    "function",
     "fold_many",
     "play_one",
     "kernel_choice",
@@ -132,39 +133,71 @@ def _compile() -> dict[str, Any]:
             return _built
         if _failure is not None:
             raise RuntimeError(_failure)
-        import numba  # deferred: the fast extra, imported only to build the kernel
-
-        # error_model="numpy": a division by zero gives inf or NaN instead of raising, as
-        # in numpy; the kernel never divides by zero where CPython would raise, and without
-        # the check the first pass of value_many vectorises
-        jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-        done: dict[str, Any] = {}
-
-        def build(fn: types.FunctionType) -> Any:
-            # each function of the package that fn calls is compiled first and bound in
-            # a copy of fn's globals, so that numba sees compiled callees
-            if fn.__qualname__ not in done:
-                env = dict(fn.__globals__)
-                for name in fn.__code__.co_names:
-                    target = env.get(name)
-                    if (isinstance(target, types.FunctionType)
-                            and target.__module__.startswith("ddr_escape.")):
-                        env[name] = build(target)
-                clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__)
-                clone.__module__, clone.__qualname__ = fn.__module__, fn.__qualname__
-                clone.__doc__ = fn.__doc__
-                done[fn.__qualname__] = jit(clone)
-            return done[fn.__qualname__]
-
+        _jit()
         try:
-            many, one = build(kernel.fold_many), build(kernel.play_one)
-            values = build(kernel.value_many)
+            many, one = _build(kernel.fold_many), _build(kernel.play_one)
+            values = _build(kernel.value_many)
             _exercise(many, one, values)
         except Exception as exc:  # a broken numba install: stay on numpy, say why
             _failure = f"{type(exc).__name__}: {exc}"
             raise
         _built.update(fold_many=many, play_one=one, value_many=values)
         return _built
+
+
+_done: dict[str, Any] = {}
+_jitter: list[Any] = []
+
+
+def _jit() -> None:
+    """Import numba (deferred: the fast extra) and make the decorator, once (under _lock)."""
+    if not _jitter:
+        import numba
+
+        # error_model="numpy": a division by zero gives inf or NaN instead of raising, as
+        # in numpy; the kernel never divides by zero where CPython would raise, and without
+        # the check the first pass of value_many vectorises
+        _jitter.append(numba.njit(cache=True, nogil=True, error_model="numpy"))
+
+
+def _build(fn: types.FunctionType) -> Any:
+    """fn compiled, each function of the package that it calls compiled first and bound in a
+    copy of fn's globals, so that numba sees compiled callees (under _lock, after _jit)."""
+    key = f"{fn.__module__}.{fn.__qualname__}"
+    if key not in _done:
+        env = dict(fn.__globals__)
+        for name in fn.__code__.co_names:
+            target = env.get(name)
+            if isinstance(target, types.FunctionType) and target.__module__.startswith(
+                    "ddr_escape."):
+                env[name] = _build(target)
+        clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__)
+        clone.__module__, clone.__qualname__ = fn.__module__, fn.__qualname__
+        clone.__doc__ = fn.__doc__
+        _done[key] = _jitter[0](clone)
+    return _done[key]
+
+
+def function(fn: types.FunctionType) -> Any:
+    """``fn``, a plain-float function of the package written for numba, compiled, or None.
+
+    None when the numpy path runs (the choice of :func:`fold_many`); otherwise ``fn`` is
+    compiled on first use, its callees in the package compiled with it (numba's cache keeps
+    it for later processes). For the fused kernels of the layers above (the environments'
+    one-period reply).
+    """
+    if _select("play_one") is None:
+        return None
+    key = f"{fn.__module__}.{fn.__qualname__}"
+    ready = _extra.get(key)
+    if ready is None:
+        with _lock:
+            _jit()
+            ready = _extra[key] = _build(fn)
+    return ready
+
+
+_extra: dict[str, Any] = {}
 
 
 def _exercise(many: Any, one: Any, values: Any) -> None:
