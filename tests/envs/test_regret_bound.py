@@ -3,13 +3,14 @@
 Against the optimal pursuer every evader policy escapes no sooner than V(s_0); against the
 optimal evader every pursuer policy sees the escape no later than V(s_0) (docs/environments.md,
 "Why the regret is never negative"). The learners here try to exploit the control period:
-constant wheels, random actions, the flee and straight strategies, the optimal feedback sampled
-and held (the sharpest: its regret is the loss of the hold only), bang-bang and chasing pursuers,
-and a cross-entropy search over open-loop wheel sequences that minimises the escape time. They
-are played N at a time by the many-play reply (``reply_many``, the vector environment's), and
-``EscapeEnv`` (the play engine's continuous method) is checked on a few. The 0.2 opponent that
-held its sampled feedback ("held-optimal") is beaten, as the issue measured: the bound is the
-reply's, not the policies'.
+constant wheels, bang-bang wheels, random actions, the flee and straight strategies, the optimal
+feedback sampled and held (the sharpest: its regret is the loss of the hold only), bang-bang and
+chasing pursuers, and a cross-entropy search over open-loop wheel sequences that minimises the
+escape time. They are played N at a time by the environments' own replies (the optimal
+pursuer's certified one-period reply, ``period_reply.reply_many``, and the optimal evader's
+continuous reply, ``reply.reply_many``), and ``EscapeEnv`` is checked on a few. The 0.2
+opponent that held its sampled feedback ("held-optimal") is beaten, as the issue measured: the
+bound is the reply's, not the policies'.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import gymnasium as gym  # noqa: E402
 import ddr_escape.envs  # noqa: E402
 from ddr_escape import Game  # noqa: E402
 from ddr_escape.envs.core import world_of_reduced  # noqa: E402
+from ddr_escape.envs import period_reply  # noqa: E402
 from ddr_escape.envs.reply import reply_many  # noqa: E402
 from ddr_escape.sim.strategies import (  # noqa: E402
     ChasePursuer,
@@ -74,6 +76,8 @@ def play_rows(game, s0, policy, role, period, max_steps):
     t = np.zeros(n)
     esc = np.full(n, np.nan)
     live = np.ones(n, dtype=bool)
+    play = period_reply.play_at(game, s0)  # the evader's reply needs V and the held direction
+    value, v0, held_dir = play[2].copy(), play[2].copy(), play[6:].copy()
     for k in range(max_steps):
         rows = np.nonzero(live)[0]
         if rows.size == 0:
@@ -83,7 +87,14 @@ def play_rows(game, s0, policy, role, period, max_steps):
             held = np.clip(held, -game.evader_speed, game.evader_speed)
         else:
             held[:, 0] = np.clip(held[:, 0], 0.0, game.pursuer_speed)
-        new, elapsed, hit = reply_many(game, s[rows], held, role, np.full(rows.size, period))
+        if role == "evader":
+            new, elapsed, hit, out, _ = period_reply.reply_many(
+                game, s[rows], held, np.full(rows.size, period), held_dir[:, rows],
+                value[rows], t[rows], v0[rows])
+            value[rows], held_dir[:, rows] = out[3], out[7:]
+        else:
+            new, elapsed, hit = reply_many(game, s[rows], held, role,
+                                           np.full(rows.size, period))
         s[rows] = new
         t[rows] += elapsed
         esc[rows[hit]] = t[rows[hit]]
@@ -94,7 +105,7 @@ def play_rows(game, s0, policy, role, period, max_steps):
 def evader_policies(game, rng, n):
     """Row-wise evader learners: (name per row, policy(k, states) -> wheels (N, 2) m/s)."""
     vr = game.evader_speed
-    kinds = np.arange(n) % 6
+    kinds = np.arange(n) % 7
     const = rng.uniform(-vr, vr, (n, 2))
     first = np.nonzero(kinds == 0)[0][:3]  # full forward, full backward, turn in place
     const[first] = np.array([[vr, vr], [-vr, -vr], [vr, -vr]])[: first.size]
@@ -110,6 +121,12 @@ def evader_policies(game, rng, n):
         best = opt.many(0.0, states)
         out[kinds == 4] = best[kinds == 4]  # the optimal feedback, sampled and held
         out[kinds == 5] = best[kinds == 5] + vr * noise[k % 4096][kinds == 5]
+        # bang-bang, switching every period: turns in place, or a zigzag at full speed
+        flip = (-1) ** k
+        spin = (kinds == 6) & (np.arange(n) // 7 % 2 == 0)
+        zig = (kinds == 6) & ~spin
+        out[spin] = vr * np.array([flip, -flip])
+        out[zig] = vr * (np.array([1.0, 0.2]) if flip > 0 else np.array([0.2, 1.0]))
         return out
 
     return policy
@@ -162,10 +179,10 @@ def check(game, role, period, seed, n=24, max_steps=60):
 @given(seed=st.integers(0, 2**32 - 1))
 @settings(max_examples=2, deadline=None, derandomize=True)
 def test_no_policy_beats_the_optimal_opponent(role, period, seed):
-    regret = check(GAMES["paper"], role, period, seed, n=18,
+    regret = check(GAMES["paper"], role, period, seed, n=21,
                    max_steps=40 if period < 0.01 else 20)
     # the sampled optimal feedback comes closest: within the loss of its hold of the bound
-    held_optimal = regret[4::6]
+    held_optimal = regret[4::7] if role == "evader" else regret[4::6]
     assert np.all(np.abs(held_optimal[~np.isnan(held_optimal)]) <= 0.05)
 
 

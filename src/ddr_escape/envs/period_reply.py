@@ -47,7 +47,14 @@ from ..model.policy import CIRCLE_ULPS, EPS, REPLY_CERTIFICATE_TOL, REPLY_ITERAT
 from ..solution import compiled
 from ..solution.feedback import solution_controls
 from ..solution.guess import game_constants, guess_table
-from ..solution.kernel import guess_at, onto_circle_one, primary_one, radius, rotation_one
+from ..solution.kernel import (
+    guess_at,
+    onto_circle_one,
+    primary_one,
+    radius,
+    residual,
+    rotation_one,
+)
 from ..solution.value import solve
 from .reply import reply_many as continuous_many
 
@@ -61,6 +68,7 @@ ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
 the exact instant); played by the continuous reply."""
 _MARGIN = 1e-12  # relative margin of the escape bound (module docstring)
+_PLAY = np.array([0, 1, 3, 4, 5, 6, 7, 8])  # the rows of reply_rows's out_play but elapsed
 _MORE = 4  # exact fixed-point steps of a reply that the first does not certify
 
 
@@ -146,15 +154,17 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     """The optimal pursuer's reduced unit direction at (x, y), m, cheaply: (p_x, p_y).
 
     Exact (as :func:`evaluate`) in the primary region and outside the disk; in the rotation
-    region from the table's s (:mod:`ddr_escape.solution.guess`) without Newton's method,
-    good to the table's error (a direction for the fixed-point step, never a value).
+    region from the table's s (:mod:`ddr_escape.solution.guess`) and one Newton step, about
+    the square of the table's error (a direction for the fixed-point step, never a value).
     """
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
-    if not r < rd:
+    if not r <= rd * (1.0 + CIRCLE_ULPS * EPS):  # outside (or not finite), as evaluate
         d = math.sqrt(x * x + y * y)
         return -x / d, -y / d
+    if r > rd:
+        X, Y, r = onto_circle_one(X, Y, r, rd)
     X = X / b
     Y = Y / b
     ru = radius(X, Y)
@@ -168,10 +178,14 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
         beta = math.atan2(X, Y)
         lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
         sg = guess_at(table, ru, beta, lo, s_d)
-        q = math.cos(sg) / ru
-        phi = beta - (math.asin(q) if q < 1.0 else 0.5 * math.pi)  # s + T (eq. 21)
-        sin_p = math.sin(phi)
-        cos_p = math.cos(phi)
+        g, slope = residual(sg, ru, beta, rd / b, rho)[:2]  # one Newton step from the table
+        if math.isfinite(slope) and slope != 0.0:
+            sg = min(max(sg - g / slope, lo), s_d)
+        q = min(math.cos(sg) / ru, 1.0)
+        # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
+        root = math.sqrt((1.0 - q) * (1.0 + q))
+        sin_p = (X * root - Y * q) / ru
+        cos_p = (Y * root + X * q) / ru
     sx = -1.0 if x < 0 else 1.0
     if upper:
         sy = -1.0 if y < 0 else 1.0
@@ -296,6 +310,7 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     dy = cx * cs + cy * sn
     y0 = (xp - ex) * cs + (yp - ey) * sn
     c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
+    speed = vd  # the pursuer's speed (less only if it ends on the robot)
     for _ in range(iterations):  # fixed-point steps from the cheap direction
         dx, dy = direction_guess(c[4], c[5], b, rd, rho, s_c, s_d, upper, table)
         c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
@@ -309,6 +324,14 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
             if more[0] > play[0]:
                 play = more
                 c = cand
+    x0 = (xp - ex) * sn - (yp - ey) * cs
+    if x0 * x0 + y0 * y0 < step * step:  # the disk holds the centre, where V is largest
+        gap = math.sqrt((ex - xp) * (ex - xp) + (ey - yp) * (ey - yp))
+        more = evaluate(0.0, 0.0, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+        if more[0] > play[0] and gap > 0.0:
+            play = more  # the pursuer ends on the robot: at the speed gap / T <= V_d
+            c = ((ex - xp) / gap, (ey - yp) / gap, ex, ey, 0.0, 0.0)
+            speed = gap / dur
     floor = min(value + time - optimal, -tol)
     status = ACCEPTED
     if not (play[0] + time + dur - optimal >= floor):
@@ -332,14 +355,14 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     x1 = c[4]
     y1 = c[5]
     if status == ACCEPTED:
-        d0 = math.sqrt((xp - xe) * (xp - xe) + (yp - ye) * (yp - ye))
-        bound = (max(d0, math.sqrt(x1 * x1 + y1 * y1))
-                 + abs(0.5 * (u1 + u2)) * abs(u2 - u1) / (2.0 * b) * dur * dur / 8.0)
-        if bound >= rd * (1.0 - _MARGIN):  # next to the circle: the exact arcs
-            hit = exit_time(xp, yp, xe, ye, th, u1, u2, c[0], c[1], vd, b, rd, dur)
+        reach = rd * (1.0 - _MARGIN) - abs(0.5 * (u1 + u2)) * abs(u2 - u1) / (
+            2.0 * b) * dur * dur / 8.0  # the escape bound, squared below
+        far = max((xp - xe) * (xp - xe) + (yp - ye) * (yp - ye), x1 * x1 + y1 * y1)
+        if not (reach > 0.0 and far < reach * reach):  # next to the circle: the exact arcs
+            hit = exit_time(xp, yp, xe, ye, th, u1, u2, c[0], c[1], speed, b, rd, dur)
             if hit >= 0.0:
                 elapsed = hit
-                out = arc_at(xp, yp, xe, ye, th, u1, u2, c[0], c[1], vd, b, hit)
+                out = arc_at(xp, yp, xe, ye, th, u1, u2, c[0], c[1], speed, b, hit)
                 status = ESCAPED if time + hit - optimal >= floor else FALLBACK
                 sn = math.sin(out[4])
                 cs = math.cos(out[4])
@@ -358,20 +381,20 @@ def reply_rows(states, wheels, dur, held, value, times, optimal, vr: float, vd: 
                iterations: int, tol: float, out_states, out_play, status):
     """:func:`reply_one` over N rows, written into the outputs (the compiled loop).
 
-    ``states`` (N, 5), ``wheels`` and ``held`` (the held world directions) (N, 2), the
-    rest (N,); ``out_play`` (N, 9) gets (x, y, elapsed, value, region, u1*, u2*, cx*,
-    cy*), ``status`` (N,) int8 the row's status.
+    ``states`` (N, 5), ``wheels`` (N, 2), ``held`` (the held world directions) (2, N), the
+    rest (N,); ``out_play`` (9, N) gets (x, y, elapsed, value, region, u1*, u2*, cx*,
+    cy*) (one contiguous row each), ``status`` (N,) int8 the row's status.
     """
     for n in range(states.shape[0]):
         if not dur[n] > 0.0:  # not played (a sub-environment about to reset): as it is
             for j in range(5):
                 out_states[n, j] = states[n, j]
             for j in range(9):
-                out_play[n, j] = 0.0
+                out_play[j, n] = 0.0
             status[n] = ACCEPTED
             continue
         r = reply_one(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                      wheels[n, 0], wheels[n, 1], dur[n], held[n, 0], held[n, 1], value[n],
+                      wheels[n, 0], wheels[n, 1], dur[n], held[0, n], held[1, n], value[n],
                       times[n], optimal[n], vr, vd, b, rd, rho, s_c, s_d, upper, table,
                       iterations, tol)
         out_states[n, 0] = r[0]
@@ -379,15 +402,15 @@ def reply_rows(states, wheels, dur, held, value, times, optimal, vr: float, vd: 
         out_states[n, 2] = r[2]
         out_states[n, 3] = r[3]
         out_states[n, 4] = r[4]
-        out_play[n, 0] = r[5]
-        out_play[n, 1] = r[6]
-        out_play[n, 2] = r[7]
-        out_play[n, 3] = r[8]
-        out_play[n, 4] = r[9]
-        out_play[n, 5] = r[10]
-        out_play[n, 6] = r[11]
-        out_play[n, 7] = r[12]
-        out_play[n, 8] = r[13]
+        out_play[0, n] = r[5]
+        out_play[1, n] = r[6]
+        out_play[2, n] = r[7]
+        out_play[3, n] = r[8]
+        out_play[4, n] = r[9]
+        out_play[5, n] = r[10]
+        out_play[6, n] = r[11]
+        out_play[7, n] = r[12]
+        out_play[8, n] = r[13]
         status[n] = r[14]
 
 
@@ -399,9 +422,9 @@ def _constants(game: Game):
 
 
 def held_directions(states: np.ndarray, v2: np.ndarray) -> np.ndarray:
-    """World unit vectors (N, 2) of reduced headings v2 (rad, eq. 13) at realistic states."""
+    """World unit vectors (2, N) of reduced headings v2 (rad, eq. 13) at realistic states."""
     psi = states[:, 4] - v2
-    return np.column_stack([np.cos(psi), np.sin(psi)])
+    return np.array([np.cos(psi), np.sin(psi)])
 
 
 def reply_many(game: Game, states: np.ndarray, wheels: np.ndarray, duration: np.ndarray,
@@ -409,14 +432,14 @@ def reply_many(game: Game, states: np.ndarray, wheels: np.ndarray, duration: np.
                optimal: np.ndarray, dispersal: str = "upper"):
     """N plays of held wheels (m/s) against the optimal pursuer's certified one-period reply.
 
-    ``states`` (N, 5) realistic; ``held`` (N, 2) the optimal pursuer's world direction at
+    ``states`` (N, 5) realistic; ``held`` (2, N) the optimal pursuer's world direction at
     them (:func:`held_directions`), ``value`` V there, ``times`` the clocks and ``optimal``
     V(s_0) (s), all (N,).
 
-    Returns ``(states (N, 5), elapsed (N,) s, escaped (N,) bool, play (N, 8), status (N,)
-    int8)`` with ``play`` the reduced new state and the optimal play there: (x m, y m,
-    value s, region code, u1* m/s, u2* m/s, the pursuer's world direction cx*, cy*), value
-    and region 0 at an escape.
+    Returns ``(states (N, 5), elapsed (N,) s, escaped (N,) bool, play (9, N), status (N,)
+    int8)`` with ``play`` the reduced new state and the optimal play there, a row each:
+    (x m, y m, elapsed s, value s, region code, u1* m/s, u2* m/s, the pursuer's world
+    direction cx*, cy*), value and region 0 at an escape.
     """
     states = np.ascontiguousarray(states, dtype=float)
     n = states.shape[0]
@@ -424,30 +447,28 @@ def reply_many(game: Game, states: np.ndarray, wheels: np.ndarray, duration: np.
     wheels, held = (np.ascontiguousarray(a, dtype=float) for a in (wheels, held))
     value, times, optimal = (np.ascontiguousarray(a, dtype=float)
                              for a in (value, times, optimal))
-    new, out, status = np.empty((n, 5)), np.empty((n, 9)), np.empty(n, dtype=np.int8)
+    new, out, status = np.empty((n, 5)), np.empty((9, n)), np.empty(n, dtype=np.int8)
     args = (*_constants(game), dispersal == "upper", guess_table(game), REPLY_ITERATIONS,
             REPLY_CERTIFICATE_TOL, new, out, status)
     fused = compiled.function(reply_rows)
     (fused or reply_rows)(states, wheels, dur, held, value, times, optimal, *args)
-    elapsed = out[:, 2].copy()
-    play = out[:, [0, 1, 3, 4, 5, 6, 7, 8]]
     escaped = status == ESCAPED
     back = np.nonzero(status == FALLBACK)[0]
     if back.size:  # the continuous-time reply (theorem 1)
-        new[back], elapsed[back], escaped[back] = continuous_many(
+        new[back], out[2, back], escaped[back] = continuous_many(
             game, states[back], wheels[back], "evader", dur[back], dispersal)
-        play[back] = play_at(game, new[back], dispersal)
-    play[escaped, 2:4] = 0.0
-    return new, elapsed, escaped, play, status
+        out[_PLAY[:, None], back] = play_at(game, new[back], dispersal)
+        out[3:5, back[escaped[back]]] = 0.0
+    return new, out[2], escaped, out, status
 
 
 def play_at(game: Game, states: np.ndarray, dispersal: str = "upper") -> np.ndarray:
-    """(x, y, value, region, u1*, u2*, cx*, cy*) (M, 8) at realistic states, by the solve."""
+    """(x, y, value, region, u1*, u2*, cx*, cy*) (8, M) at realistic states, by the solve."""
     x, y = reduced_rows(states)
     sol = solve(game, x, y, dispersal=dispersal)
     u1, u2, _, v2 = solution_controls(game, sol, x, y)
     region = np.array([0, 1, 2, 3, 4, 0])[sol.region]
-    return np.column_stack([x, y, sol.value, region, u1, u2, held_directions(states, v2)])
+    return np.vstack([x, y, sol.value, region, u1, u2, held_directions(states, v2)])
 
 
 def reply_single(game: Game, state: tuple[float, ...], wheels: tuple[float, float],

@@ -120,7 +120,7 @@ class EscapeVectorEnv(VectorEnv):
         # the evader agent against the optimal pursuer: the fused one-period reply
         # (period_reply), which also returns the optimal play at the new states
         self._fused = self.role == "evader" and self.opponent == "optimal"
-        self._held = np.zeros((n, 2))
+        self._held = np.zeros((2, n))
         self._every = np.ones(n, dtype=bool)
         self._every.flags.writeable = False
 
@@ -204,10 +204,10 @@ class EscapeVectorEnv(VectorEnv):
         terminated = live & escaped
         truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
         self._escaped = np.where(live, escaped, self._escaped)
-        self._x, self._y, self._value = play[:, 0], play[:, 1], play[:, 2]
-        self._region = _CODE[play[:, 3].astype(np.intp)]
-        self._opt = (play[:, 4], play[:, 5], None, None)
-        self._held = play[:, 6:]
+        self._x, self._y, self._value = play[0], play[1], play[3]
+        self._region = _CODE[play[4].astype(np.intp)]
+        self._opt = (play[5], play[6], None, None)
+        self._held = play[7:]
         restart = np.nonzero(self._done)[0]
         if restart.size:
             self._start(restart)
@@ -261,18 +261,18 @@ class EscapeVectorEnv(VectorEnv):
         g = self.game
         for _ in range(1000):  # as draw_start: draw again (V <= 0) from the same generator
             play = period_reply.play_at(g, self.states[rows], self.dispersal)
-            bad = rows[~(play[:, 2] > 0)]
+            bad = rows[~(play[2] > 0)]
             if bad.size == 0:
                 break
             for i in bad:
                 self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
-        self.optimal_time[rows] = play[:, 2]
+        self.optimal_time[rows] = play[2]
         self._new = rows[:0]
         for target, column in ((self._x, 0), (self._y, 1), (self._value, 2)):
-            target[rows] = play[:, column]
-        self._region[rows] = _CODE[play[:, 3].astype(np.intp)]
-        self._opt[0][rows], self._opt[1][rows] = play[:, 4], play[:, 5]
-        self._held[rows] = play[:, 6:]
+            target[rows] = play[column]
+        self._region[rows] = _CODE[play[3].astype(np.intp)]
+        self._opt[0][rows], self._opt[1][rows] = play[4], play[5]
+        self._held[:, rows] = play[6:]
 
     @staticmethod
     def _reduced(states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
