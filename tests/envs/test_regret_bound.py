@@ -28,8 +28,8 @@ import gymnasium as gym  # noqa: E402
 
 import ddr_escape.envs  # noqa: E402
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
 from ddr_escape.envs import period_reply  # noqa: E402
+from ddr_escape.envs.core import world_of_reduced  # noqa: E402
 from ddr_escape.envs.reply import reply_many  # noqa: E402
 from ddr_escape.sim.strategies import (  # noqa: E402
     ChasePursuer,
