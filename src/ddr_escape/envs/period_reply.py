@@ -312,6 +312,8 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
     speed = vd  # the pursuer's speed (less only if it ends on the robot)
     for _ in range(iterations):  # fixed-point steps from the cheap direction
+        if c[4] * c[4] + c[5] * c[5] >= rd * rd:
+            break  # out of the disk: the held direction, the optimal straight line there
         dx, dy = direction_guess(c[4], c[5], b, rd, rho, s_c, s_d, upper, table)
         c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
     play = evaluate(c[4], c[5], vr, vd, b, rd, rho, s_c, s_d, upper, table)
@@ -369,6 +371,8 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
                 x1 = (out[0] - out[2]) * sn - (out[1] - out[3]) * cs
                 y1 = (out[0] - out[2]) * cs + (out[1] - out[3]) * sn
                 play = evaluate(x1, y1, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+                # the game is over, whatever the rounding of the state on the circle
+                play = (0.0, 0, play[2], play[3], play[4], play[5])
     # the optimal pursuer's direction at the new state, in the world frame
     pcx = play[4] * sn + play[5] * cs
     pcy = -play[4] * cs + play[5] * sn
