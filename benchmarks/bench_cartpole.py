@@ -6,23 +6,30 @@ less than in wall time) and the ratio to CartPole's (issue 22 asks for >= 0.5):
 
 * CartPole-v1, ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")`` (its numpy
   vector environment);
-* EscapeVectorEnv against the optimal pursuer, which replies in continuous time inside each
-  period (the regret bound; :mod:`ddr_escape.envs.reply`);
+* EscapeVectorEnv against the optimal pursuer: the certified one-period reply of
+  :mod:`ddr_escape.envs.period_reply` (the regret bound, 0.3's final form);
+* the same against the continuous-time reply of :mod:`ddr_escape.envs.reply` for every period
+  (the first form of the bound, before the one-period reply: kept as the fallback);
 * EscapeVectorEnv against "held-optimal" (the optimal feedback sampled and held: the 0.2
   environment, no bound);
-* EscapeVectorEnv with the pursuer as the agent against the optimal evader.
+* EscapeVectorEnv with the pursuer as the agent against the optimal evader (its continuous
+  reply).
 
 All with the exact per-step ``info`` (value, region, optimal action). The paper's game, control
-period 0.05 s, starts uniform on the disk.
+period 0.05 s, starts uniform on the disk. The machine is shared, so the environments are
+measured in turn, ``--rounds`` times, and each row gives the best round (the least disturbed)
+and the median; the load average is printed with them.
 
 Usage::
 
-    python benchmarks/bench_cartpole.py [--num-envs 4096] [--steps 50]
+    python benchmarks/bench_cartpole.py [--num-envs 4096] [--steps 50] [--rounds 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import time
 
 import gymnasium as gym
@@ -30,15 +37,17 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape.envs import EscapeVectorEnv
+from ddr_escape.solution import compiled
 
 
 def speed(vec, steps: int, seed: int = 0) -> float:
     """Sub-environment steps per CPU-second over ``steps`` steps with random actions."""
     vec.reset(seed=seed)
     vec.action_space.seed(seed)
-    actions = [vec.action_space.sample() for _ in range(steps)]
+    actions = [vec.action_space.sample() for _ in range(steps + 1)]
+    vec.step(actions[0])  # (a first step may load a compiled kernel)
     t0 = time.process_time()
-    for a in actions:
+    for a in actions[1:]:
         vec.step(a)
     return steps * vec.num_envs / (time.process_time() - t0)
 
@@ -47,25 +56,41 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--num-envs", type=int, default=4096)
     parser.add_argument("--steps", type=int, default=50)
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     n, steps = args.num_envs, args.steps
     cart = gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point")
-    rows = [("CartPole-v1 (Gymnasium's vector env)", speed(cart, 20 * steps))]
-    for label, kwargs in [
-        ("EscapeVectorEnv, optimal pursuer (continuous reply)", {}),
-        ("EscapeVectorEnv, held-optimal pursuer (no bound)", {"opponent": "held-optimal"}),
+    envs = [("CartPole-v1 (Gymnasium's vector env)", cart, 20 * steps)]
+    for label, kwargs, slow in [
+        ("EscapeVectorEnv, optimal pursuer (certified one-period reply)", {}, False),
+        ("EscapeVectorEnv, optimal pursuer (continuous reply every period)", {}, True),
+        ("EscapeVectorEnv, held-optimal pursuer (no bound)", {"opponent": "held-optimal"},
+         False),
         ("EscapeVectorEnv, pursuer agent, optimal evader (continuous reply)",
-         {"role": "pursuer"}),
+         {"role": "pursuer"}, True),
     ]:
         vec = gym.make_vec(ddr_escape.envs.ENV_ID, num_envs=n, control_period=0.05, **kwargs)
         assert isinstance(vec, EscapeVectorEnv)
-        rows.append((label, speed(vec, steps)))
-    base = rows[0][1]
-    print(f"N = {n}, {steps} steps (CartPole {20 * steps}), CPU time of this process\n")
-    print(f"| {'environment':<66} | {'steps/CPU-s':>12} | {'ratio':>7} |")
-    print(f"|{'-' * 68}|{'-' * 14}:|{'-' * 8}:|")
-    for label, value in rows:
-        print(f"| {label:<66} | {value:>12,.0f} | {value / base:>7.4f} |")
+        if label.endswith("(continuous reply every period)"):
+            vec._fused = False  # the step of the first form: reply.reply_many every period
+        envs.append((label, vec, max(2, steps // 10) if slow else steps))
+    results: dict[str, list[float]] = {label: [] for label, _, _ in envs}
+    loads = []
+    for _ in range(args.rounds):
+        for label, vec, k in envs:
+            results[label].append(speed(vec, k))
+        loads.append(os.getloadavg()[0])
+    base = max(results[envs[0][0]])
+    status = compiled.status()
+    print(f"N = {n}, {steps} steps (CartPole {20 * steps}; the continuous replies "
+          f"{max(2, steps // 10)}), {args.rounds} rounds, CPU time of this process; kernel "
+          f"{status['active']}; load average (1 min) {min(loads):.1f}-{max(loads):.1f}\n")
+    print(f"| {'environment':<66} | {'best':>12} | {'median':>12} | {'ratio':>7} |")
+    print(f"|{'-' * 68}|{'-' * 13}:|{'-' * 13}:|{'-' * 8}:|")
+    for label, values in results.items():
+        best = max(values)
+        print(f"| {label:<66} | {best:>12,.0f} | {statistics.median(values):>12,.0f} | "
+              f"{best / base:>7.4f} |")
 
 
 if __name__ == "__main__":
