@@ -52,7 +52,6 @@ from ..solution.kernel import (
     onto_circle_one,
     primary_one,
     radius,
-    residual,
     rotation_one,
 )
 from ..solution.value import solve
@@ -96,9 +95,11 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     if not over:
         if r > rd:
             X, Y, r = onto_circle_one(X, Y, r, rd)
-        X = X / b
-        Y = Y / b
-        ru = radius(X, Y)
+        if b != 1.0:  # (the unit game's radius is the same bits when b = 1)
+            X = X / b
+            Y = Y / b
+            r = radius(X, Y)
+        ru = r
         rdu = rd / b
         out = primary_one(X, Y, ru, rdu, rho, False)
         flags = out[5]
@@ -154,8 +155,9 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     """The optimal pursuer's reduced unit direction at (x, y), m, cheaply: (p_x, p_y).
 
     Exact (as :func:`evaluate`) in the primary region and outside the disk; in the rotation
-    region from the table's s (:mod:`ddr_escape.solution.guess`) and one Newton step, about
-    the square of the table's error (a direction for the fixed-point step, never a value).
+    region from the table's s (:mod:`ddr_escape.solution.guess`) without Newton's method,
+    good to the table's error (a direction for the fixed-point step, never a value: a
+    Newton step more changes the reply's end value by about 1e-14 of it).
     """
     X = abs(x)
     Y = abs(y)
@@ -165,9 +167,11 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
         return -x / d, -y / d
     if r > rd:
         X, Y, r = onto_circle_one(X, Y, r, rd)
-    X = X / b
-    Y = Y / b
-    ru = radius(X, Y)
+    if b != 1.0:
+        X = X / b
+        Y = Y / b
+        r = radius(X, Y)
+    ru = r
     out = primary_one(X, Y, ru, rd / b, rho, False)
     if out[5] >= 0:
         along = Y + out[0]
@@ -177,11 +181,7 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     else:
         beta = math.atan2(X, Y)
         lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-        sg = guess_at(table, ru, beta, lo, s_d)
-        g, slope = residual(sg, ru, beta, rd / b, rho)[:2]  # one Newton step from the table
-        if math.isfinite(slope) and slope != 0.0:
-            sg = min(max(sg - g / slope, lo), s_d)
-        q = min(math.cos(sg) / ru, 1.0)
+        q = min(math.cos(guess_at(table, ru, beta, lo, s_d)) / ru, 1.0)
         # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
         root = math.sqrt((1.0 - q) * (1.0 + q))
         sin_p = (X * root - Y * q) / ru
@@ -272,11 +272,8 @@ def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
 def _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey):
     """The pursuer's world direction (wx, wy) for the end-frame direction (dx, dy), its end
     position and the reduced end state: (wx, wy, x_p, y_p, x, y)."""
-    wx = dx * sn + dy * cs
+    wx = dx * sn + dy * cs  # a unit vector to rounding (the pursuer's speed V_d to rounding)
     wy = -dx * cs + dy * sn
-    norm = math.sqrt(wx * wx + wy * wy)
-    wx /= norm
-    wy /= norm
     pxw = xp + step * wx
     pyw = yp + step * wy
     return (wx, wy, pxw, pyw, (pxw - ex) * sn - (pyw - ey) * cs,
