@@ -18,7 +18,7 @@ less than in wall time) and the ratio to CartPole's (issue 22 asks for >= 0.5):
 All with the exact per-step ``info`` (value, region, optimal action). The paper's game, control
 period 0.05 s, starts uniform on the disk. The machine is shared, so the environments are
 measured in turn, ``--rounds`` times, and each row gives the best round (the least disturbed)
-and the median; the load average is printed with them.
+and the median, and the ratios of each to CartPole's; the load average is printed with them.
 
 Usage::
 
@@ -81,16 +81,18 @@ def main() -> None:
             results[label].append(speed(vec, k))
         loads.append(os.getloadavg()[0])
     base = max(results[envs[0][0]])
+    base_median = statistics.median(results[envs[0][0]])
     status = compiled.status()
     print(f"N = {n}, {steps} steps (CartPole {20 * steps}; the continuous replies "
           f"{max(2, steps // 10)}), {args.rounds} rounds, CPU time of this process; kernel "
           f"{status['active']}; load average (1 min) {min(loads):.1f}-{max(loads):.1f}\n")
-    print(f"| {'environment':<66} | {'best':>12} | {'median':>12} | {'ratio':>7} |")
-    print(f"|{'-' * 68}|{'-' * 13}:|{'-' * 13}:|{'-' * 8}:|")
+    print(f"| {'environment':<66} | {'best':>12} | {'median':>12} | {'ratio, best':>11} "
+          f"| {'ratio, median':>13} |")
+    print(f"|{'-' * 68}|{'-' * 13}:|{'-' * 13}:|{'-' * 12}:|{'-' * 14}:|")
     for label, values in results.items():
-        best = max(values)
-        print(f"| {label:<66} | {best:>12,.0f} | {statistics.median(values):>12,.0f} | "
-              f"{best / base:>7.4f} |")
+        best, median = max(values), statistics.median(values)
+        print(f"| {label:<66} | {best:>12,.0f} | {median:>12,.0f} | {best / base:>11.4f} "
+              f"| {median / base_median:>13.4f} |")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,10 @@ it finds:
 1. α_0: the held optimal heading (the feedback at the period's start, its world heading
    kept), then :data:`~ddr_escape.model.policy.REPLY_ITERATIONS` fixed-point steps
    α_(j+1) = v2*(z_0' + D (sin α_j, cos α_j)) (the direction of ∇V there, eq. 13: the
-   stationarity condition of V on the disk's boundary); the best of these end states;
+   stationarity condition of V on the disk's boundary) with a cheap heading
+   (:func:`~.period_kernel.direction_guess`); where the disk meets the dispersal surface
+   (a ridge of V) the ends of its chord, and where it holds the centre (the maximum of V)
+   the centre, are candidates too; the best of them;
 2. **the certificate**: with c_k = V(z_k) + t_k - V(s_0), the reply is kept only if
    c_(k+1) >= min(c_k, -:data:`~ddr_escape.model.policy.REPLY_CERTIFICATE_TOL`) and the
    play does not leave the disk inside the period (a bound first, exact arcs next to the
@@ -25,14 +28,17 @@ it finds:
 The per-play rule is :func:`reply_one`, in plain floats and ``math``: run by CPython for
 one play (:class:`ddr_escape.envs.core.Play`) and compiled by numba into the fused loop
 :func:`reply_rows` (the ``fast`` extra, :func:`ddr_escape.solution.compiled.function`),
-which also returns the optimal play at the new states (the ``info`` of the step). Without
-the compiled kernel, :func:`reply_rows_numpy` is its numpy twin (the tests check they
-agree). :func:`reply_many` runs either, then steps 2-3 for the flagged rows.
+which also returns the optimal play at the new states (the ``info`` of the step); without
+numba, CPython runs the same loop (the same bits, about 40,000 plays a second).
+:func:`reply_many` runs it, then the continuous reply for the rows it flags. The per-play
+math it calls (the optimal play with the pursuer's heading as a vector, the arc, the exit
+instant) is :mod:`.period_kernel`.
 
 **The escape bound.** Along the period the offset f(t) = p(t) - e(t) has |f''| = |v| |ω|
 (the pursuer's velocity is constant, the robot turns at ω with speed |v|), so f lies within
 |v| |ω| T²/8 of the chord between f(0) and f(T), and |f(t)| <= max(|f(0)|, |f(T)|) +
-|v| |ω| T²/8. A play whose bound is below r_d (1 - 1e-12) cannot escape in the period.
+|v| |ω| T²/8. A play whose bound is below r_d (1 - 1e-12) cannot escape in the period; the
+others search the exact arcs (:func:`~.period_kernel.exit_time`).
 """
 
 from __future__ import annotations
@@ -43,25 +49,20 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import reduced_rows
-from ..model.policy import CIRCLE_ULPS, EPS, REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
+from ..model.policy import REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
 from ..solution import compiled
 from ..solution.feedback import solution_controls
 from ..solution.guess import game_constants, guess_table
-from ..solution.kernel import (
-    guess_at,
-    onto_circle_one,
-    primary_one,
-    radius,
-    rotation_one,
-)
 from ..solution.value import solve
+from .period_kernel import arc_at, direction_guess, evaluate, exit_time
 from .reply import reply_many as continuous_many
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "evaluate", "exit_time", "held_directions",
-           "reply_many", "reply_one", "reply_rows", "reply_single"]
+__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "arc_at", "direction_guess", "evaluate",
+           "exit_time", "held_directions", "play_at", "reply_many", "reply_one", "reply_rows",
+           "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -72,203 +73,6 @@ _MORE = 4  # exact fixed-point steps of a reply that the first does not certify
 
 
 # ---------------------------------------------------------------------------- the kernel
-def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
-             s_c: float, s_d: float, upper: bool, table):
-    """(value s, region, u1, u2, p_x, p_y) at one reduced state (x, y), m: the optimal play.
-
-    :func:`ddr_escape.solution.kernel.play_one`'s value, region and wheels (the same
-    operations), with the pursuer's optimal heading v2* as its reduced unit vector
-    (p_x, p_y) = (sin v2*, cos v2*) instead of an angle: the primary region (the closed
-    form) then needs no trigonometry.
-    """
-    if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
-    X = abs(x)
-    Y = abs(y)
-    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
-    over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
-    value = 0.0
-    sin_p = cos_p = 0.0
-    rot_t = 0.0
-    s = 0.0
-    flags = 0
-    if not over:
-        if r > rd:
-            X, Y, r = onto_circle_one(X, Y, r, rd)
-        if b != 1.0:  # (the unit game's radius is the same bits when b = 1)
-            X = X / b
-            Y = Y / b
-            r = radius(X, Y)
-        ru = r
-        rdu = rd / b
-        out = primary_one(X, Y, ru, rdu, rho, False)
-        flags = out[5]
-        if flags >= 0:
-            value = out[0]
-            along = Y + value
-            norm = math.sqrt(X * X + along * along)
-            if norm > 0.0:
-                sin_p = X / norm
-                cos_p = along / norm
-        else:
-            beta = math.atan2(X, Y)
-            lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-            s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho)
-            phi = s + rot_t
-            sin_p = math.sin(phi)
-            cos_p = math.cos(phi)
-        value *= b / vr
-        rot_t *= b / vr
-        over = value <= 0.0
-    if over:
-        u = -vr if y > 0 else vr
-        d = math.sqrt(x * x + y * y)
-        return 0.0, 0, u, u, -x / d, -y / d
-    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
-    sx = -1.0 if x < 0 else 1.0
-    if upper:
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
-    px = -sx * sin_p
-    py = -sy * cos_p
-    if flags & 1:  # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
-        u = -sy * vr
-        return value, region, u, u, px, py
-    if 0.0 < s < 0.5 * math.pi:  # sin s, cos s > 0: the signs of play_one's sin 2s_un, cos s_un
-        sign_sin2 = sx * sy
-        sign_cos = sy
-    else:
-        s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
-        sign_sin2 = math.copysign(1.0, math.sin(2 * s_un))
-        sign_cos = math.copysign(1.0, math.cos(s_un))
-    if rot_t > 0:
-        w = -(vr / b) * sign_sin2
-        return value, region, -w * b, w * b, px, py
-    u = -sign_cos * vr
-    return value, region, u, u, px, py
-
-
-def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: float,
-                    s_d: float, upper: bool, table):
-    """The optimal pursuer's reduced unit direction at (x, y), m, cheaply: (p_x, p_y).
-
-    Exact (as :func:`evaluate`) in the primary region and outside the disk; in the rotation
-    region from the table's s (:mod:`ddr_escape.solution.guess`) without Newton's method,
-    good to the table's error (a direction for the fixed-point step, never a value: a
-    Newton step more changes the reply's end value by about 1e-14 of it).
-    """
-    X = abs(x)
-    Y = abs(y)
-    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
-    if not r <= rd * (1.0 + CIRCLE_ULPS * EPS):  # outside (or not finite), as evaluate
-        d = math.sqrt(x * x + y * y)
-        return -x / d, -y / d
-    if r > rd:
-        X, Y, r = onto_circle_one(X, Y, r, rd)
-    if b != 1.0:
-        X = X / b
-        Y = Y / b
-        r = radius(X, Y)
-    ru = r
-    out = primary_one(X, Y, ru, rd / b, rho, False)
-    if out[5] >= 0:
-        along = Y + out[0]
-        norm = math.sqrt(X * X + along * along)
-        sin_p = X / norm
-        cos_p = along / norm
-    else:
-        beta = math.atan2(X, Y)
-        lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-        q = min(math.cos(guess_at(table, ru, beta, lo, s_d)) / ru, 1.0)
-        # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
-        root = math.sqrt((1.0 - q) * (1.0 + q))
-        sin_p = (X * root - Y * q) / ru
-        cos_p = (Y * root + X * q) / ru
-    sx = -1.0 if x < 0 else 1.0
-    if upper:
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
-    return -sx * sin_p, -sy * cos_p
-
-
-def arc_at(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
-           cx: float, cy: float, vp: float, b: float, t: float):
-    """The realistic state t s later, as :func:`ddr_escape.sim.arcs.propagate_one` (the
-    pursuer's world velocity vp (cx, cy), m/s, with (cx, cy) a unit vector)."""
-    v = 0.5 * (u1 + u2)
-    half = 0.25 * (u2 - u1) / b * t
-    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
-    mid = th + half
-    return (xp + vp * t * cx, yp + vp * t * cy, xe + chord * math.cos(mid),
-            ye + chord * math.sin(mid), th + 2.0 * half)
-
-
-def _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t):
-    """g(t) = |p - e|² - r_d² (m²) and dg/dt (m²/s) along the held controls."""
-    s = arc_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, t)
-    v = 0.5 * (u1 + u2)
-    dx = s[0] - s[2]
-    dy = s[1] - s[3]
-    rx = vp * cx - v * math.cos(s[4])
-    ry = vp * cy - v * math.sin(s[4])
-    return dx * dx + dy * dy - rd * rd, 2.0 * (dx * rx + dy * ry)
-
-
-def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
-              cx: float, cy: float, vp: float, b: float, rd: float, dur: float) -> float:
-    """The first t in [0, dur] s at which the held controls take the play out, or -1.
-
-    The escape rule of :func:`ddr_escape.sim.arcs.escape_one` (the first sign change of
-    g from <= 0 to > 0, counted from g(0) for a play outside by rounding), found as it
-    finds it on arcs: a grid with a displacement <= r_d/100 and a turn <= 0.05 rad per
-    interval, then Newton's method kept in the bracket, to g's rounding level.
-    """
-    speed = 0.5 * abs(u1 + u2) + vp
-    w = abs(u2 - u1) / (2.0 * b)
-    h = math.inf
-    if speed > 0:
-        h = 0.01 * rd / speed
-    if w > 0:
-        h = min(h, 0.05 / w)
-    n = 1 if not math.isfinite(h) else max(1, math.ceil(dur / h))
-    g0 = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, 0.0)[0]
-    lift = max(g0, 0.0)
-    g_old = g0 - lift
-    t_old = 0.0
-    floor = 4.0 * EPS * rd * rd
-    for k in range(1, n + 1):
-        t = dur if k == n else dur * k / n
-        g = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t)[0] - lift
-        if g_old <= 0.0 < g:
-            if g_old == 0.0:
-                return t_old
-            lo = t_old
-            hi = t
-            tt = 0.5 * (lo + hi)
-            for _ in range(100):
-                gg, slope = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, tt)
-                gg -= lift
-                if gg < 0.0:
-                    lo = tt
-                elif gg > 0.0:
-                    hi = tt
-                nt = tt - gg / slope if slope != 0.0 else math.nan
-                if abs(gg) <= floor:
-                    return nt if lo <= nt <= hi else tt
-                if not lo < nt < hi:
-                    nt = 0.5 * (lo + hi)
-                if abs(nt - tt) <= 2.0 * EPS * abs(tt) or hi - lo <= 2.0 * EPS * hi:
-                    return nt
-                tt = nt
-            return tt
-        g_old = g
-        t_old = t
-    return -1.0
-
-
 def _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey):
     """The pursuer's world direction (wx, wy) for the end-frame direction (dx, dy), its end
     position and the reduced end state: (wx, wy, x_p, y_p, x, y)."""

@@ -152,7 +152,7 @@ _jitter: list[Any] = []
 def _jit() -> None:
     """Import numba (deferred: the fast extra) and make the decorator, once (under _lock)."""
     if not _jitter:
-        import numba
+        import numba  # deferred: the fast extra, imported only to build a kernel
 
         # error_model="numpy": a division by zero gives inf or NaN instead of raising, as
         # in numpy; the kernel never divides by zero where CPython would raise, and without
