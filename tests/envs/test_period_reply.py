@@ -18,6 +18,7 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
+from ddr_escape.envs import period_kernel as pk  # noqa: E402
 from ddr_escape.envs import period_reply as pr  # noqa: E402
 from ddr_escape.envs.core import world_of_reduced  # noqa: E402
 from ddr_escape.envs.reply import reply_many as continuous  # noqa: E402
@@ -68,7 +69,7 @@ def test_evaluate_is_the_value_kernels_play(name, upper):
     table = guess_table(game)
     args = (game.evader_speed, game.pursuer_speed, game.half_axle, rd, rho, s_c, s_d, upper)
     for xi, yi in zip(x, y, strict=True):
-        mine = pr.evaluate(xi, yi, *args, table)
+        mine = pk.evaluate(xi, yi, *args, table)
         ref = kernel.play_one(xi, yi, *args, table)
         if math.isnan(xi):
             assert math.isnan(mine[0]) and mine[1] == -1
@@ -77,7 +78,7 @@ def test_evaluate_is_the_value_kernels_play(name, upper):
         assert (mine[2], mine[3]) == (ref[2], ref[3])  # the optimal wheels
         assert abs(mine[4] - math.sin(ref[5])) <= 1e-14  # the pursuer's heading
         assert abs(mine[5] - math.cos(ref[5])) <= 1e-14
-        guess = pr.direction_guess(xi, yi, *args[2:], table)
+        guess = pk.direction_guess(xi, yi, *args[2:], table)
         assert math.hypot(guess[0] - mine[4], guess[1] - mine[5]) <= 0.05  # a good start
 
 
@@ -98,7 +99,7 @@ def test_exit_time_is_the_engines_escape(name):
     ref = escape_many(game, states, controls, dur)
     hits = 0
     for i in range(n):
-        t = pr.exit_time(*states[i], *wheels[i], math.cos(psi[i]), math.sin(psi[i]),
+        t = pk.exit_time(*states[i], *wheels[i], math.cos(psi[i]), math.sin(psi[i]),
                          game.pursuer_speed, game.half_axle, rd, dur[i])
         if math.isnan(ref[i]):
             assert t == -1.0
@@ -159,7 +160,7 @@ def test_the_reply_is_the_best_constant_velocity_found_by_a_dense_search(name):
     step = game.pursuer_speed * period
     angles = np.linspace(0.0, 2 * np.pi, 2001)
     for i in np.nonzero(~escaped & (status == pr.ACCEPTED))[0]:
-        e = pr.arc_at(*states[i], *wheels[i], 0.0, 0.0, 0.0, game.half_axle, period)
+        e = pk.arc_at(*states[i], *wheels[i], 0.0, 0.0, 0.0, game.half_axle, period)
         sn, cs = math.sin(e[4]), math.cos(e[4])
         x0 = (states[i, 0] - e[2]) * sn - (states[i, 1] - e[3]) * cs
         y0 = (states[i, 0] - e[2]) * cs + (states[i, 1] - e[3]) * sn

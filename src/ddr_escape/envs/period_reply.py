@@ -60,9 +60,8 @@ from .reply import reply_many as continuous_many
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "arc_at", "direction_guess", "evaluate",
-           "exit_time", "held_directions", "play_at", "reply_many", "reply_one", "reply_rows",
-           "reply_single"]
+__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "held_directions", "play_at", "reply_many",
+           "reply_one", "reply_rows", "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
