@@ -17,8 +17,9 @@ The engine (:mod:`.core`), observation forms and starts (:mod:`.spaces`) and
 frames (:mod:`.render`) are shared.
 
 **Why the regret is exact and never negative.** The agent holds its action for the
-control period; the built-in optimal opponent plays its optimal feedback in
-continuous time inside the period (:mod:`.reply`), so the saddle point holds for
+control period; the built-in optimal opponent replies to it without a hold of its own
+(:mod:`.period_reply`: the certified one-period best reply to held wheels;
+:mod:`.reply`: the optimal feedback in continuous time), so the saddle point holds for
 every policy: escape time >= V(s_0) for any evader agent against the optimal
 pursuer, <= V(s_0) for the optimal evader against any pursuer agent
 (docs/environments.md has the proof). The escape is located inside the step and

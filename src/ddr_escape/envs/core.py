@@ -5,9 +5,10 @@ rad, eq. 1) as Python floats, steps it with the scalar exact step of
 :mod:`ddr_escape.sim.arcs` (controls held for the period, closed-form arcs, the
 escape located inside the step) and keeps the optimal play at the current state
 (:func:`optimal_at`: value, region, both players' optimal controls), which the
-``info`` dict reads. Against the optimal opponent a step is the opponent's
-continuous-time reply to the learner's held control (:meth:`Play.reply`,
-:mod:`.reply`), so that the regret is never negative. The rest is plain ``math``:
+``info`` dict reads. Against the optimal opponent a step is the opponent's reply to the
+learner's held control (:meth:`Play.reply`: the certified one-period reply of
+:mod:`.period_reply` to held wheels, the continuous-time reply of :mod:`.reply` to a held
+pursuer velocity), so that the regret is never negative. The rest is plain ``math``:
 the hot path of :class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
 
 **Actions** (both in [-1, 1]²):
@@ -139,7 +140,7 @@ def resolve_opponent(game: Game, role: str, spec: object, dispersal: str) -> Cal
     """None for the optimal opponent (read from the cached solve), else a strategy callable.
 
     ``role`` is the opponent's role ("evader" or "pursuer"); ``spec`` "optimal" (the
-    continuous-time reply of :mod:`.reply`), :data:`HELD_OPTIMAL` (the optimal feedback
+    reply of :meth:`Play.reply`), :data:`HELD_OPTIMAL` (the optimal feedback
     sampled and held), a name of :mod:`ddr_escape.sim.strategies` or a callable
     ``(t, state) -> pair``.
     """

@@ -70,8 +70,9 @@ class EscapeEnv(Rendering, gym.Env):
         V_r (a_1, a_2); the pursuer's a velocity V_d (a_x, a_y) in the robot's
         body frame, norm clipped to V_d (see :mod:`ddr_escape.envs.core`).
     opponent : str or callable
-        The other side: "optimal" (default): the optimal feedback played in
-        continuous time inside each period against the agent's held action
+        The other side: "optimal" (default): against held wheels the optimal
+        pursuer's certified one-period reply (:mod:`ddr_escape.envs.period_reply`),
+        against a held pursuer velocity the optimal evader's feedback in continuous time
         (:mod:`ddr_escape.envs.reply`), so that the regret is >= 0 for an evader agent
         and <= 0 for a pursuer agent, for every policy (docs/environments.md);
         "held-optimal": the optimal feedback sampled at each step and held for the

@@ -92,12 +92,14 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     Parameters: the realistic state (m, m, m, m, rad), the held wheels (m/s), the period
     ``dur`` (s), the optimal pursuer's world direction (cx, cy) at the state (a unit
     vector: the held direction), V there, the clock and V(s_0) (s); the game as
-    :func:`~.period_kernel.evaluate` takes it; the fixed-point steps and the certificate's tolerance (s).
+    :func:`~.period_kernel.evaluate` takes it; the fixed-point steps and the
+    certificate's tolerance (s).
 
     Returns ``(xp, yp, xe, ye, θ, x, y, elapsed, value, region, u1*, u2*, cx*, cy*,
     status)``: the state at the period's end (or at the escape) and its reduced (x, y), the
-    time elapsed (s), the optimal play there (:func:`~.period_kernel.evaluate`, the pursuer's direction in
-    the world frame) and :data:`ACCEPTED`, :data:`ESCAPED` or :data:`FALLBACK`.
+    time elapsed (s), the optimal play there (:func:`~.period_kernel.evaluate`, the
+    pursuer's direction in the world frame) and :data:`ACCEPTED`, :data:`ESCAPED` or
+    :data:`FALLBACK`.
     """
     e = arc_at(xp, yp, xe, ye, th, u1, u2, 0.0, 0.0, 0.0, b, dur)
     ex = e[2]
