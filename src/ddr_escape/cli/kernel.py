@@ -7,6 +7,7 @@ imported only to build the kernel (:func:`ddr_escape.solution.compiled.build`).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 from typing import Any
 
@@ -42,6 +43,10 @@ def run_kernel(args: argparse.Namespace) -> int:
             compiled.build()
         except ValueError as exc:
             raise CLIError(str(exc)) from None
+        if importlib.util.find_spec("gymnasium") is not None:  # the rl extra: its kernels too
+            from ..envs import period_reply  # deferred: gymnasium, only to build its kernels
+
+            period_reply.build()
         took = time.perf_counter() - t0
     status = compiled.status(decide=True)
     print(f"kernel asked for (DDR_ESCAPE_KERNEL): {status['choice']}")

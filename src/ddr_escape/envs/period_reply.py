@@ -60,8 +60,8 @@ from .reply import reply_many as continuous_many
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "held_directions", "play_at", "reply_many",
-           "reply_one", "reply_rows", "reply_single"]
+__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
+           "reply_many", "reply_one", "reply_rows", "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -276,6 +276,24 @@ def play_at(game: Game, states: np.ndarray, dispersal: str = "upper") -> np.ndar
     u1, u2, _, v2 = solution_controls(game, sol, x, y)
     region = np.array([0, 1, 2, 3, 4, 0])[sol.region]
     return np.vstack([x, y, sol.value, region, u1, u2, held_directions(states, v2)])
+
+
+def build() -> bool:
+    """Compile the fused loop and the one-play kernel now (or load them from numba's cache),
+    on one play of the paper's game, with the argument types the environments pass; for
+    ``ddr-escape kernel --build``. Returns whether they are compiled (False: numpy runs)."""
+    from ..model.parameters import GameParameters
+
+    if compiled.function(reply_rows) is None:
+        return False
+    game = GameParameters.paper()
+    state = np.array([[0.5, 1.0, 0.0, 0.0, 0.3]])
+    play = play_at(game, state)
+    reply_many(game, state, np.array([[1.0, 0.5]]), 0.05, play[6:], play[2], np.zeros(1),
+               play[2])
+    reply_single(game, tuple(state[0]), (1.0, 0.5), 0.05, (1.0, 0.0), float(play[2, 0]), 0.0,
+                 float(play[2, 0]))
+    return True
 
 
 def reply_single(game: Game, state: tuple[float, ...], wheels: tuple[float, float],
