@@ -76,13 +76,15 @@ def test_matches_separate_environments_against_the_optimal_reply(kwargs):
     assert worst <= 1e-9
 
 
-@pytest.mark.parametrize("period", [0.05, 0.01])
-@pytest.mark.parametrize("observation", ["reduced", "world"])
-def test_the_one_period_reply_is_the_same_in_both_environments(period, observation):
+@pytest.mark.parametrize(("period", "observation", "dispersal"), [
+    (0.05, "reduced", "upper"), (0.05, "world", "lower"), (0.01, "normalized", "upper")])
+def test_the_one_period_reply_is_the_same_in_both_environments(period, observation,
+                                                                dispersal):
     """The evader agent against the optimal pursuer: EscapeVectorEnv's fused loop and
     EscapeEnv's one play run the same rule (period_reply.reply_one) on the same actions."""
     ends, worst = compare(n_steps=60 if period == 0.05 else 120, policy="random", tol=1e-12,
                           control_period=period, observation=observation,
+                          dispersal=dispersal,
                           max_episode_time=2.0 if period == 0.05 else 1.0)
     assert ends >= N
     assert worst <= 1e-12
