@@ -74,6 +74,10 @@ def test_evaluate_is_the_value_kernels_play(name, upper):
         if math.isnan(xi):
             assert math.isnan(mine[0]) and mine[1] == -1
             continue
+        if xi == 0.0 and yi == 0.0:  # the centre: the closed form, as the solve gives it
+            assert mine[0] == rd / (game.evader_speed - game.pursuer_speed)
+            assert abs(mine[0] - ref[0]) <= 1e-14 * mine[0]
+            ref = (mine[0], *ref[1:])
         assert mine[0] == ref[0] and mine[1] == ref[1]  # value and region: the same bits
         assert (mine[2], mine[3]) == (ref[2], ref[3])  # the optimal wheels
         assert abs(mine[4] - math.sin(ref[5])) <= 1e-14  # the pursuer's heading
@@ -131,7 +135,8 @@ def test_one_period_is_certified_and_at_least_the_continuous_reply(name, period)
     v1 = np.where(escaped, 0.0, out[3])
     assert np.min(v1 + elapsed - v0) >= -REPLY_CERTIFICATE_TOL - 1e-15 * v0.max()
     # the reported play is the solve's at the new states
-    check = pr.play_at(game, new)
+    with compiled.use("numpy"):  # (play_at by the vectorised solve)
+        check = pr.play_at(game, new)
     live = ~escaped
     assert np.max(np.abs(check[2][live] - out[3][live])) <= 1e-13
     assert np.array_equal(check[3][live], out[4][live])
@@ -166,6 +171,24 @@ def test_the_reply_is_the_best_constant_velocity_found_by_a_dense_search(name):
         y0 = (states[i, 0] - e[2]) * cs + (states[i, 1] - e[3]) * sn
         ring = solve(game, x0 + step * np.sin(angles), y0 + step * np.cos(angles)).value
         assert out[3, i] >= ring.max() * (1.0 - 1e-7)
+
+
+@pytest.mark.skipif(not compiled.available(), reason="the compiled twin needs numba")
+def test_play_at_by_the_kernel_is_the_solves():
+    game = GAMES["rho_l=10"]
+    rng = np.random.default_rng(6)
+    states = random_states(game, rng, 200)
+    states[0] = world_of_reduced(0.0, 0.0, 0.4)  # the centre: the closed form
+    with compiled.use("compiled"):
+        mine = pr.play_at(game, states)
+    with compiled.use("numpy"):
+        ref = pr.play_at(game, states)
+    assert np.max(np.abs(mine[2] - ref[2])) <= 1e-13 * ref[2].max()
+    assert mine[2, 0] == ref[2, 0] == game.detection_radius / (
+        game.evader_speed - game.pursuer_speed)
+    assert np.array_equal(mine[3], ref[3]) and np.array_equal(mine[4:6], ref[4:6])
+    assert np.max(np.abs(mine[6:] - ref[6:])) <= 1e-13
+    assert np.max(np.abs(mine[:2] - ref[:2])) <= 1e-15 * game.detection_radius
 
 
 @pytest.mark.skipif(not compiled.available(), reason="the compiled twin needs numba")

@@ -27,9 +27,10 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     """(value s, region, u1, u2, p_x, p_y) at one reduced state (x, y), m: the optimal play.
 
     :func:`ddr_escape.solution.kernel.play_one`'s value, region and wheels (the same
-    operations), with the pursuer's optimal heading v2* as its reduced unit vector
-    (p_x, p_y) = (sin v2*, cos v2*) instead of an angle: the primary region (the closed
-    form) then needs no trigonometry.
+    operations; at the centre the closed form of
+    :func:`ddr_escape.solution.folded.centre_value`, as the solve gives it), with the
+    pursuer's optimal heading v2* as its reduced unit vector (p_x, p_y) = (sin v2*, cos v2*)
+    instead of an angle: the primary region (the closed form) then needs no trigonometry.
     """
     if not (math.isfinite(x) and math.isfinite(y)):
         return math.nan, -1, math.nan, math.nan, math.nan, math.nan
@@ -75,6 +76,8 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         u = -vr if y > 0 else vr
         d = math.sqrt(x * x + y * y)
         return 0.0, 0, u, u, -x / d, -y / d
+    if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
+        value = rd / (vr - vd)
     region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
     sx = -1.0 if x < 0 else 1.0
     if upper:

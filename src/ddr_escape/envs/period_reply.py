@@ -61,7 +61,7 @@ if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
 __all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
-           "reply_many", "reply_one", "reply_rows", "reply_single"]
+           "play_rows", "reply_many", "reply_one", "reply_rows", "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -269,8 +269,40 @@ def reply_many(game: Game, states: np.ndarray, wheels: np.ndarray, duration: np.
     return new, out[2], escaped, out, status
 
 
+def play_rows(states, vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
+              s_d: float, upper: bool, table, out):
+    """:func:`play_at`'s rows by :func:`~.period_kernel.evaluate`, into ``out`` (8, M)."""
+    for n in range(states.shape[0]):
+        sn = math.sin(states[n, 4])
+        cs = math.cos(states[n, 4])
+        dx = states[n, 0] - states[n, 2]
+        dy = states[n, 1] - states[n, 3]
+        x = dx * sn - dy * cs
+        y = dx * cs + dy * sn
+        p = evaluate(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+        out[0, n] = x
+        out[1, n] = y
+        out[2, n] = p[0]
+        out[3, n] = p[1]
+        out[4, n] = p[2]
+        out[5, n] = p[3]
+        out[6, n] = p[4] * sn + p[5] * cs
+        out[7, n] = -p[4] * cs + p[5] * sn
+
+
 def play_at(game: Game, states: np.ndarray, dispersal: str = "upper") -> np.ndarray:
-    """(x, y, value, region, u1*, u2*, cx*, cy*) (8, M) at realistic states, by the solve."""
+    """(x, y, value, region, u1*, u2*, cx*, cy*) (8, M) at realistic states (M, 5).
+
+    The optimal play (value s, region code, both wheels m/s) and the optimal pursuer's world
+    direction: by the compiled :func:`play_rows` when the compiled kernel runs (a few
+    microseconds for a few rows), else by the vectorised solve.
+    """
+    states = np.ascontiguousarray(states, dtype=float)
+    fused = compiled.function(play_rows)
+    if fused is not None:
+        out = np.empty((8, states.shape[0]))
+        fused(states, *_constants(game), dispersal == "upper", guess_table(game), out)
+        return out
     x, y = reduced_rows(states)
     sol = solve(game, x, y, dispersal=dispersal)
     u1, u2, _, v2 = solution_controls(game, sol, x, y)
