@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.frames import reduced_rows
+from ..model.parameters import GameParameters
 from ..model.policy import REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
 from ..solution import compiled
 from ..solution.feedback import solution_controls
@@ -314,8 +315,6 @@ def build() -> bool:
     """Compile the fused loop and the one-play kernel now (or load them from numba's cache),
     on one play of the paper's game, with the argument types the environments pass; for
     ``ddr-escape kernel --build``. Returns whether they are compiled (False: numpy runs)."""
-    from ..model.parameters import GameParameters
-
     if compiled.function(reply_rows) is None:
         return False
     game = GameParameters.paper()
