@@ -5,9 +5,10 @@ rad, eq. 1) as Python floats, steps it with the scalar exact step of
 :mod:`ddr_escape.sim.arcs` (controls held for the period, closed-form arcs, the
 escape located inside the step) and keeps the optimal play at the current state
 (:func:`optimal_at`: value, region, both players' optimal controls), which the
-``info`` dict reads. Against the optimal opponent a step is the opponent's
-continuous-time reply to the learner's held control (:meth:`Play.reply`,
-:mod:`.reply`), so that the regret is never negative. The rest is plain ``math``:
+``info`` dict reads. Against the optimal opponent a step is the opponent's reply to the
+learner's held control (:meth:`Play.reply`: the certified one-period reply of
+:mod:`.period_reply` to held wheels, the continuous-time reply of :mod:`.reply` to a held
+pursuer velocity), so that the regret is never negative. The rest is plain ``math``:
 the hot path of :class:`ddr_escape.envs.EscapeEnv` and :func:`ddr_escape.envs.parallel_env`.
 
 **Actions** (both in [-1, 1]²):
@@ -32,6 +33,7 @@ from ..model.policy import EPS
 from ..sim.arcs import step_one
 from ..sim.strategies import resolve_strategy
 from ..solution import scalar
+from . import period_reply
 from .reply import reply_many
 
 if TYPE_CHECKING:
@@ -138,7 +140,7 @@ def resolve_opponent(game: Game, role: str, spec: object, dispersal: str) -> Cal
     """None for the optimal opponent (read from the cached solve), else a strategy callable.
 
     ``role`` is the opponent's role ("evader" or "pursuer"); ``spec`` "optimal" (the
-    continuous-time reply of :mod:`.reply`), :data:`HELD_OPTIMAL` (the optimal feedback
+    reply of :meth:`Play.reply`), :data:`HELD_OPTIMAL` (the optimal feedback
     sampled and held), a name of :mod:`ddr_escape.sim.strategies` or a callable
     ``(t, state) -> pair``.
     """
@@ -174,12 +176,14 @@ class Play:
         self.optimal_time = math.nan
         self.escaped = False
         self.opt: tuple = (math.nan, 0, 0.0, 0.0, 0.0, 0.0)
+        self.held: tuple[float, float] | None = None  # the optimal pursuer's world direction
 
     def start(self, state: tuple[float, ...]) -> None:
         """Begin a play at a realistic state, which must have V > 0."""
         self.state = tuple(float(v) for v in state)
         self.time = 0.0
         self.escaped = False
+        self.held = None
         self._solve()
         if not self.opt[0] > 0.0:
             raise ValueError(
@@ -217,13 +221,29 @@ class Play:
         """Hold the controls for one period: returns (elapsed s, terminated, truncated)."""
         duration = min(self.period, self.max_time - self.time)
         self.state, elapsed, hit = step_one(self.game, self.state, (u1, u2, vp, psi), duration)
+        self.held = None
         return self._moved(elapsed, hit)
 
     def reply(self, role: str, held: tuple[float, float]) -> tuple[float, bool, bool]:
-        """One period of ``role``'s held control against the optimal opponent's continuous
-        feedback (:func:`.reply.reply_many` on one row, whose local error, 1e-12 r_d, is ten
-        times below the play engine's): returns (elapsed s, terminated, truncated)."""
+        """One period of ``role``'s held control against the optimal opponent: returns
+        (elapsed s, terminated, truncated).
+
+        Held wheels meet the optimal pursuer's certified one-period reply
+        (:func:`.period_reply.reply_single`, the vector environment's rule); a held pursuer
+        velocity meets the optimal evader's continuous feedback (:func:`.reply.reply_many`
+        on one row, whose local error, 1e-12 r_d, is ten times below the play engine's).
+        """
         duration = min(self.period, self.max_time - self.time)
+        if role == "evader":
+            if self.held is None:  # the optimal pursuer's world direction now
+                psi = self.state[4] - self.opt[5]
+                self.held = (math.cos(psi), math.sin(psi))
+            self.state, elapsed, hit, direction = period_reply.reply_single(
+                self.game, self.state, held, duration, self.held, self.opt[0], self.time,
+                self.optimal_time, self.dispersal)
+            out = self._moved(elapsed, hit)
+            self.held = direction  # the reply's, at the new state (None: from the solve)
+            return out
         new, elapsed, hit = reply_many(self.game, np.array([self.state]), np.array([held]),
                                        role, np.array([duration]), self.dispersal)
         self.state = tuple(new[0].tolist())
