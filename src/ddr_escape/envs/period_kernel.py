@@ -17,7 +17,14 @@ from __future__ import annotations
 import math
 
 from ..model.policy import CIRCLE_ULPS, EPS
-from ..solution.kernel import guess_at, onto_circle_one, primary_one, radius, rotation_one
+from ..solution.kernel import (
+    excess_of,
+    guess_at,
+    onto_circle_one,
+    primary_one,
+    radius,
+    rotation_one,
+)
 
 __all__ = ["arc_at", "direction_guess", "evaluate", "exit_time"]
 
@@ -65,7 +72,8 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
             beta = math.atan2(X, Y)
             lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
             s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho)
+            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho,
+                                                           excess_of(X, Y, ru, rdu))
             phi = s + rot_t
             sin_p = math.sin(phi)
             cos_p = math.cos(phi)
