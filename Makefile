@@ -17,12 +17,12 @@ $(STAMP): $(BIN)/python pyproject.toml
 	@touch $@
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,docs,fast]'
+	$(BIN)/python -m pip install --quiet -e '.[test,hji,distributed,progress,rl,rl-baselines,docs,fast]'
 	$(BIN)/ddr-escape kernel --build  # fill numba's cache once, not at first use
 	@touch $@ $(STAMP)
 
 $(DOCS_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl]'
+	$(BIN)/python -m pip install --quiet -e '.[docs,hji,distributed,progress,rl,rl-baselines]'
 	@touch $@ $(STAMP)
 
 install: $(STAMP)

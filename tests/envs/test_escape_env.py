@@ -297,13 +297,31 @@ def test_human_mode_draws_without_returning_a_frame():
     assert len(plt.get_fignums()) == before
 
 
+@pytest.mark.parametrize("observation", ["reduced", "normalized", "world"])
 @pytest.mark.parametrize("role", ["evader", "pursuer"])
-def test_passes_stable_baselines3s_checker_without_warnings(role):
-    """Stable-Baselines3's own check_env, warnings as errors (only where SB3 is installed: it
-    pulls torch, so the rl extra does not; Gymnasium's checker above runs everywhere)."""
+def test_passes_stable_baselines3s_checker_without_warnings(role, observation):
+    """Stable-Baselines3's own check_env, with its extra warnings on and every warning an error
+    (the extra rl-baselines, which `make test` installs; Gymnasium's checker above needs only rl).
+    """
     import warnings
 
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_checker.check_env(EscapeEnv(role=role), warn=True)
+        sb3_checker.check_env(EscapeEnv(role=role, observation=observation), warn=True)
+
+
+def test_plays_a_float64_action_at_full_precision():
+    """The action space is float32 (SB3's dtype), but an action is not rounded to it: the
+    optimal action, float64, and its float32 rounding give different steps."""
+    env = EscapeEnv()
+    _, info = env.reset(options={"state": (0.3, -0.7)})
+    action = np.array([1.0, 1.0 / 3.0])
+    assert np.float32(action[1]) != action[1]
+    assert env.action_space.dtype == np.float32 and env.action_space.contains(
+        action.astype(np.float32))
+    exact = env.step(action)[0]
+    env.reset(options={"state": (0.3, -0.7)})
+    rounded = env.step(action.astype(np.float32))[0]
+    assert not np.array_equal(exact, rounded)
+    np.testing.assert_allclose(exact, rounded, atol=1e-6)

@@ -70,11 +70,14 @@ def observation_space(game: Game, kind: str) -> spaces.Box:
 
 
 def action_space() -> spaces.Box:
-    """[-1, 1]², float64 so that the optimal action is exact.
+    """[-1, 1]², float32 (the dtype Stable-Baselines3's ``check_env`` asks for).
 
-    See :mod:`ddr_escape.envs.core` for the scaling to physical units.
+    The dtype is that of the space's samples only: the environments take any real,
+    finite array of shape (2,) and use it at full precision (float64), so that
+    ``info["optimal_action"]``, a float64 array, is played exactly. See
+    :mod:`ddr_escape.envs.core` for the scaling to physical units.
     """
-    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+    return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
 
 def observe(game: Game, kind: str, state: tuple[float, ...], x: float, y: float) -> np.ndarray:
