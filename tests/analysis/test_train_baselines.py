@@ -1,9 +1,9 @@
 """benchmarks/train_baselines.py: its own logic without Stable-Baselines3, and a smoke run with it.
 
 The reference policies, the learning-curve points, the figure and the argument checks
-run everywhere. The smoke run trains PPO and SAC for a few steps and needs the
-optional extra ``rl-baselines`` (stable-baselines3 and torch, third-party), so it is
-skipped where that extra is not installed; the full training is the script's.
+need only the extra ``rl``. The smoke run trains PPO for one rollout and SAC for a few
+steps and needs the extra ``rl-baselines`` (stable-baselines3 and torch), which ``make
+test`` installs; the full training is the script's.
 """
 
 from __future__ import annotations
@@ -54,13 +54,19 @@ def test_the_learning_curve_figure(script, tmp_path):
     curves = [{"algorithm": a, "seed": 0, "seed_index": 0, "points": points}
               for a in ("ppo", "sac")]
     path = tmp_path / "curve.png"
-    script.plot_curves(curves, {"optimal": 3e-4, "straight": 0.04}, path, "title")
+    refs = {name: {"mean": m, "p95": m, "not escaped": f}
+            for name, m, f in (("optimal", 3e-4, 0), ("straight", 0.04, 0), ("random", 12.0, 4))}
+    script.plot_curves(curves, refs, path, "title")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir()] == ["curve.png"]  # no temporary file left
 
 
 @pytest.mark.parametrize("argv, word", [
-    (["--steps", "0"], "--steps"),
+    (["--ppo-steps", "0"], "--ppo-steps"),
+    (["--sac-steps", "-1"], "--sac-steps"),
+    (["--gamma", "1.5"], "--gamma"),
+    (["--jobs", "0"], "--jobs"),
+    (["--shaping", "potential"], "--shaping"),
     (["--starts", "0"], "--starts"),
     (["--period", "nan"], "--period"),
     (["--horizon", "-1"], "--horizon"),
@@ -76,18 +82,24 @@ def test_bad_arguments_exit_2_before_any_training(script, argv, word, capsys):
 
 
 def test_smoke_run_with_stable_baselines3(script, tmp_path):
+    """A few hundred steps of PPO (one rollout of 8 x 256) and a few of SAC, against the
+    default optimal pursuer: the leaderboard's rows, exact regret >= 0 where escaped."""
     pytest.importorskip("stable_baselines3")
-    result = script.main(["--seeds", "0", "--steps", "64", "--eval-every", "32",
-                          "--curve-starts", "3", "--starts", "4", "--horizon", "3",
-                          "--out", str(tmp_path)])
+    result = script.main(["--seeds", "0", "--ppo-steps", "300", "--sac-steps", "64",
+                          "--curve-points", "1", "--curve-starts", "3", "--starts", "4",
+                          "--horizon", "3", "--out", str(tmp_path)])
     rows = result["rows"]
-    # two references and one run of each algorithm, three rows each (all, primary, rotation)
-    assert [r["algorithm"] for r in rows[::3]] == ["optimal", "straight", "PPO", "SAC"]
+    # three references and one run of each algorithm, three rows each (all, primary, rotation)
+    assert [r["algorithm"] for r in rows[::3]] == ["optimal", "straight", "random", "PPO", "SAC"]
     assert all(r["starts"] == 4 for r in rows[::3])
-    sac = result["curves"][1]
-    assert sac["algorithm"] == "sac" and [p["steps"] for p in sac["points"]] == [0, 32, 64]
+    for r in rows:  # a mean of regrets >= 0 (to rounding) or of lower bounds horizon - V > 0
+        assert r["starts"] == 0 or r["mean regret (s)"] >= -1e-9
+    ppo, sac = result["curves"]
+    assert ppo["algorithm"] == "ppo" and [p["steps"] for p in ppo["points"]] == [0, 2048]
+    assert sac["algorithm"] == "sac" and [p["steps"] for p in sac["points"]] == [0, 64]
     table = (tmp_path / "leaderboard.txt").read_text()
     assert table.startswith("| algorithm | seed | steps | start region |")
+    assert "| PPO | 0 | 2048 | all | 4 |" in table
     assert "| SAC | 0 | 64 | all | 4 |" in table
     assert json.loads((tmp_path / "learning_curve.json").read_text())["curves"][0]["points"]
     assert (tmp_path / "learning_curve.png").read_bytes()[:4] == b"\x89PNG"

@@ -11,7 +11,10 @@ optimal action at every step.
   agents "evader" and "pursuer", and :func:`env`, its AEC form;
 * :class:`EscapeVectorEnv` (:mod:`.vector`), a ``gymnasium.vector.VectorEnv``
   stepping N plays at once in numpy (:mod:`ddr_escape.sim.arcs`), which
-  ``gymnasium.make_vec("ddr_escape/Escape-v0", num_envs=N)`` returns.
+  ``gymnasium.make_vec("ddr_escape/Escape-v0", num_envs=N)`` returns;
+* :class:`ValueShaping` (:mod:`.shaping`), a wrapper that shapes the reward with the
+  exact value (potential-based: a dense reward, the same optimal policies and the
+  same measured regret).
 
 The engine (:mod:`.core`), observation forms and starts (:mod:`.spaces`) and
 frames (:mod:`.render`) are shared.
@@ -40,9 +43,10 @@ import gymnasium
 
 from .escape import EscapeEnv
 from .parallel import EscapeParallelEnv, env, parallel_env
+from .shaping import ValueShaping
 from .vector import EscapeVectorEnv
 
-__all__ = ["ENV_ID", "EscapeEnv", "EscapeParallelEnv", "EscapeVectorEnv", "env",
+__all__ = ["ENV_ID", "EscapeEnv", "EscapeParallelEnv", "EscapeVectorEnv", "ValueShaping", "env",
            "parallel_env"]
 
 ENV_ID = "ddr_escape/Escape-v0"
