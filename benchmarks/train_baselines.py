@@ -192,7 +192,7 @@ def plot_curves(curves: Sequence[dict], references: dict[str, dict[str, float]],
 
     colors = {"ppo": "tab:blue", "sac": "tab:orange"}
     styles = ["-", "--", ":", "-."]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True, sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.0), layout="constrained", sharey=True)
     floor = 1e-4
     for ax, key, name in zip(axes, ("mean", "p95"), ("mean", f"{PERCENTILE:g}th percentile"),
                              strict=True):
@@ -216,7 +216,8 @@ def plot_curves(curves: Sequence[dict], references: dict[str, dict[str, float]],
         ax.set_title(f"{name} regret on the curve's starts", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel(f"exact regret, s (log scale, floor {floor:g})")
-    axes[1].legend(fontsize=8, loc="upper right")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(title + "\nhollow marker: some start not escaped (the value is a lower bound)",
                  fontsize=10)
     with atomic_path(path) as tmp:

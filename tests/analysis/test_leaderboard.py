@@ -66,6 +66,14 @@ def test_the_table_marks_lower_bounds_and_hides_the_flag():
     assert "lower bound" not in lines[0]
 
 
+def test_a_rounding_error_below_the_last_digit_prints_as_zero():
+    """-4e-15 s (the optimal play's rounding) is "0.0000", not "-0.0000"; -1e-3 keeps its sign."""
+    rows = summarize(_episodes([-4e-15, -4e-15], ["primary", "primary"], [True, True]))
+    assert leaderboard_table(rows).splitlines()[2] == "| all | 2 | 0.0000 | 0.0000 | 0 |"
+    rows = summarize(_episodes([-1e-3], ["primary"], [True]))
+    assert "| -0.0010 |" in leaderboard_table(rows).splitlines()[2]
+
+
 @pytest.mark.parametrize("field", ["region", "optimal_time", "time", "escaped", "regret"])
 def test_episodes_refuse_arrays_of_another_length(field):
     arrays = {"region": np.array(["primary"] * 3), "optimal_time": np.ones(3),

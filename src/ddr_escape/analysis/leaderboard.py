@@ -200,7 +200,8 @@ def summarize(episodes: Episodes, *, regions: Sequence[str] = REGION_ROWS,
 def leaderboard_table(rows: Sequence[Mapping[str, object]], *, digits: int = 4) -> str:
     """Rows of :func:`summarize` as a Markdown table.
 
-    The statistics are printed with ``digits`` decimals, prefixed with ">= " when
+    The statistics are printed with ``digits`` decimals (a value that rounds to zero as
+    "0.0000", whatever its sign), prefixed with ">= " when
     the row's ``"lower bound"`` is true; the ``"lower bound"`` column itself is
     left out.
     """
@@ -213,7 +214,9 @@ def leaderboard_table(rows: Sequence[Mapping[str, object]], *, digits: int = 4) 
                 continue
             if key in ("mean regret (s)", "p95 regret (s)"):
                 v = float(value)  # type: ignore[arg-type]
-                value = "n/a" if math.isnan(v) else f"{'>= ' if bound else ''}{v:.{digits}f}"
+                # + 0.0 after rounding: a rounding error below the last digit (-4e-15) is 0
+                value = ("n/a" if math.isnan(v)
+                         else f"{'>= ' if bound else ''}{round(v, digits) + 0.0:.{digits}f}")
             shown[key] = value
         out.append(shown)
     return format_table(out, markdown=True)
