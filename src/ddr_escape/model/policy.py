@@ -39,6 +39,7 @@ __all__ = [
     "MAX_RHO_L",
     "MAX_PLAY_STEPS",
     "MAX_RHO_V",
+    "MAX_ROOT_CELLS",
     "MAX_SAMPLES",
     "MAX_SCALE",
     "MAX_SERVER_PLAY_STEPS",
@@ -55,6 +56,7 @@ __all__ = [
     "NEWTON_ULPS",
     "NODE_DEFAULTS",
     "PROGRESS_STEPS",
+    "ROOT_BLOCK",
     "ROTATION_SNAP",
     "TRANSITION_TOL",
     "WORKER_THREADS",
@@ -147,6 +149,15 @@ MAX_ENVS = 1_000_000
 of state and per-step arrays); checked before anything is allocated."""
 MAX_BREAKPOINTS = 10_000
 """Most breakpoints a strategy may declare for one play."""
+MAX_ROOT_CELLS = 256
+"""Most live cells of one root-isolation problem of the several-regions upper bound
+(:func:`ddr_escape.multi.roots.isolate_roots`: one state, branch and region or pair of
+regions; it starts with 16). Near a root of multiplicity three or more Taylor's second-order
+test cannot decide the cells next to it, and their number grows at every halving (without
+the limit, two identical regions at (-r, 0) and (r, 0) allocated gigabytes). A problem that
+reaches the limit stops halving: its cells' ends and centres are candidates."""
+ROOT_BLOCK = 65_536
+"""Cells whose functions the root isolation evaluates at once (bounds its temporaries)."""
 
 # ---------------------------------------------------------------------- work limits (web server)
 __all__ += [

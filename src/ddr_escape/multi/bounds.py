@@ -90,12 +90,21 @@ def lower_bound(game: MultiGame, centres: np.ndarray, reduce: bool = True) -> np
     """max_i V_i(p_i) in s (or, with ``reduce=False``, every V_i(p_i), shape (..., N)).
 
     ``centres`` has shape (..., N, 2) (reduced positions, m), checked by the caller.
+    In the max, a region whose centre is strictly farther than r_i from the robot
+    counts 0: the robot is outside it now, as :func:`open_loop_plan` decides. (The
+    single-region value takes a state up to CIRCLE_ULPS ulps outside the circle as
+    on it, where its value may be positive; counted, a robot 1 ulp outside both of
+    two regions got the lower bound 0.51 s and the upper bound 0, raised to it.)
     """
     values = np.stack(
         [value(g, centres[..., i, 0], centres[..., i, 1]) for i, g in enumerate(game.games)],
         axis=-1,
     )
-    return values.max(axis=-1) if reduce else values
+    if not reduce:
+        return values
+    with np.errstate(invalid="ignore"):
+        outside = np.hypot(centres[..., 0], centres[..., 1]) > game.radii
+    return np.where(outside, 0.0, values).max(axis=-1)
 
 
 def certified_bounds(game: MultiGame, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.policy import MAX_ROOT_CELLS, ROOT_BLOCK
+
 __all__ = ["CELLS", "MAX_DEPTH", "isolate_roots"]
 
 CELLS = 16
@@ -32,7 +34,7 @@ _ROUND = 64 * _EPS  # a-priori rounding bound, relative to the absolute-value ev
 _NEWTON = 120  # at most this many safeguarded Newton / Illinois steps per root
 
 
-def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
+def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=None):
     """Every root of F on [lo, hi], bracketed and solved to rounding (vectorised).
 
     Parameters
@@ -50,6 +52,14 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
     keep : ndarray of bool, shape (R * cells,), optional
         False for the initial cells in which no root can matter (the caller's
         certified pruning); they are dropped.
+    fn_abs : callable, optional
+        ``fn_abs(rows, m)`` -> (|F|_abs, |F'|_abs) at m: F and F' evaluated with
+        every term's absolute value. A cell that the bounds ε₀, ε₁ of the whole
+        interval leave undecided is tested again with the local bounds
+        64 ε |F(c)|_abs and 64 ε |F'(c)|_abs. Near a multiple root where the
+        terms themselves vanish (two identical regions placed symmetrically: a
+        triple root of Res at m = 0) the global bounds leave a zone of width
+        about (ε₀ / |F'''|)^(1/3) undecided, and its cells doubled at every depth.
 
     Returns
     -------
@@ -57,8 +67,9 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
         Problem index and abscissa of every root found (a root at a cell end may
         appear twice).
     undecided_row, undecided_lo, undecided_hi : ndarray
-        Cells still undecided after ``MAX_DEPTH`` halvings (their ends and centre
-        are the caller's candidates).
+        Cells still undecided after ``MAX_DEPTH`` halvings, or when their problem
+        would have more than :data:`~ddr_escape.model.policy.MAX_ROOT_CELLS` live
+        cells (their ends and centre are the caller's candidates).
     """
     m0, m1, m2 = majorants
     R = m2.shape[0]
@@ -76,14 +87,26 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
             break
         c = 0.5 * (a + b)
         h = 0.5 * (b - a)
-        F, F1 = fn(rows, c)
+        F, F1 = _blocked(fn, rows, c)
         M, errF, errF1 = m2[rows], _ROUND * m0[rows], _ROUND * m1[rows]
+        err_end = errF
         aF1 = np.abs(F1)
         excluded = np.abs(F) > (aF1 + errF1) * h + 0.5 * M * h * h + errF
         monotone = ~excluded & (aF1 > M * h + errF1)
+        if fn_abs is not None:
+            again = np.nonzero(~excluded & ~monotone)[0]
+            if again.size:
+                Fa, F1a = _blocked(fn_abs, rows[again], c[again])
+                e0, e1, hh, mm = _ROUND * Fa, _ROUND * F1a, h[again], M[again]
+                ex = np.abs(F[again]) > (aF1[again] + e1) * hh + 0.5 * mm * hh * hh + e0
+                excluded[again] = ex
+                monotone[again] = ~ex & (aF1[again] > mm * hh + e1)
+                errF = errF.copy()
+                errF[again] = e0
         if monotone.any():
             r, ma, mb = rows[monotone], a[monotone], b[monotone]
-            fa, fb, err = fn(r, ma)[0], fn(r, mb)[0], errF[monotone]
+            fa, fb = _blocked(fn, r, ma)[0], _blocked(fn, r, mb)[0]
+            err = err_end[monotone]
             at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
             inside = np.sign(fa) * np.sign(fb) < 0  # and an end within rounding of 0 is kept too
             out_row.append(r[inside])
@@ -94,10 +117,18 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
             exact_row += [r[at_a], r[at_b]]
             exact_x += [ma[at_a], mb[at_b]]
         split = ~excluded & ~monotone
+        if depth < MAX_DEPTH:
+            # the work limit: a problem with too many live cells stops here
+            live = np.bincount(rows[split], minlength=R)
+            stop = split & (live[rows] > MAX_ROOT_CELLS // 2)
+        else:
+            stop = split
+        if stop.any():
+            und_row.append(rows[stop])
+            und_a.append(a[stop])
+            und_b.append(b[stop])
+            split &= ~stop
         if depth == MAX_DEPTH:
-            und_row.append(rows[split])
-            und_a.append(a[split])
-            und_b.append(b[split])
             break
         rows = np.concatenate([rows[split], rows[split]])
         a, b = np.concatenate([a[split], c[split]]), np.concatenate([c[split], b[split]])
@@ -112,6 +143,15 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None):
         return roots_row, roots, cat(und_row).astype(np.intp), cat(und_a), cat(und_b)
     empty = np.zeros(0)
     return roots_row, roots, empty.astype(np.intp), empty, empty
+
+
+def _blocked(fn, rows, m):
+    """``fn(rows, m)`` in blocks of at most ROOT_BLOCK rows (bounds the temporaries)."""
+    if rows.size <= ROOT_BLOCK:
+        return fn(rows, m)
+    parts = [fn(rows[i : i + ROOT_BLOCK], m[i : i + ROOT_BLOCK])
+             for i in range(0, rows.size, ROOT_BLOCK)]
+    return tuple(np.concatenate([p[k] for p in parts]) for k in range(len(parts[0])))
 
 
 def _solve(fn, rows, a, b, fa, fb):
@@ -129,7 +169,7 @@ def _solve(fn, rows, a, b, fa, fb):
         if active.size == 0:
             break
         xa, aa, ba, fa_, fb_ = x[active], a[active], b[active], fa[active], fb[active]
-        F, F1 = fn(rows[active], xa)
+        F, F1 = _blocked(fn, rows[active], xa)
         left = np.sign(F) == np.sign(fa_)  # the root lies right of xa
         # Illinois: the end that stays keeps half its value
         fa_, fb_ = np.where(left, F, 0.5 * fa_), np.where(left, 0.5 * fb_, F)

@@ -326,6 +326,7 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         lambda rows, m: _stationary(_take(stat, rows), cf.w, m),
         _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI,
         keep=(pruner(s_idx, q_idx) & falling.ravel() & own.ravel()),
+        fn_abs=lambda rows, m: _stationary(_take(stat, rows), cf.w, m, True),
     )
     offer(np.concatenate([s_idx[rr]] + [s_idx[ur]] * 3),
           np.concatenate([q_idx[rr]] + [q_idx[ur]] * 3),
@@ -355,6 +356,7 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
             lambda rows, m: _resultant(_take(pair, rows), m),
             _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI,
             keep=pruner(s_idx, q_idx) & reach.ravel(),
+            fn_abs=lambda rows, m: _resultant(_take(pair, rows), m, True),
         )
         n_off = _EVENT_OFFSETS.size
         offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
