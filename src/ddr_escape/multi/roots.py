@@ -94,7 +94,10 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
         excluded = np.abs(F) > (aF1 + errF1) * h + 0.5 * M * h * h + errF
         monotone = ~excluded & (aF1 > M * h + errF1)
         if fn_abs is not None:
-            again = np.nonzero(~excluded & ~monotone)[0]
+            # the local rounding bounds can only decide a cell that exact arithmetic would
+            again = ~excluded & ~monotone
+            again &= (np.abs(F) > aF1 * h + 0.5 * M * h * h) | (aF1 > M * h)
+            again = np.nonzero(again)[0]
             if again.size:
                 Fa, F1a = _blocked(fn_abs, rows[again], c[again])
                 e0, e1, hh, mm = _ROUND * Fa, _ROUND * F1a, h[again], M[again]
@@ -105,7 +108,8 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
                 errF[again] = e0
         if monotone.any():
             r, ma, mb = rows[monotone], a[monotone], b[monotone]
-            fa, fb = _blocked(fn, r, ma)[0], _blocked(fn, r, mb)[0]
+            fab = _blocked(fn, np.repeat(r, 2), np.stack([ma, mb], axis=1).ravel())[0]
+            fa, fb = fab[0::2], fab[1::2]
             err = err_end[monotone]
             at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
             inside = np.sign(fa) * np.sign(fb) < 0  # and an end within rounding of 0 is kept too
@@ -130,12 +134,18 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
             split &= ~stop
         if depth == MAX_DEPTH:
             break
-        rows = np.concatenate([rows[split], rows[split]])
-        a, b = np.concatenate([a[split], c[split]]), np.concatenate([c[split], b[split]])
+        # halves side by side: the rows stay sorted, and the gathers of the problems'
+        # coefficients in ``fn`` run through memory in order (several times faster)
+        rows = np.repeat(rows[split], 2)
+        cs = c[split]
+        a = np.stack([a[split], cs], axis=1).ravel()
+        b = np.stack([cs, b[split]], axis=1).ravel()
     cat = np.concatenate
     br, ba, bb, bfa, bfb = (
         cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa, out_fb))
     br = br.astype(np.intp)
+    order = np.argsort(br, kind="stable")  # sorted rows: ordered gathers (see above)
+    br, ba, bb, bfa, bfb = br[order], ba[order], bb[order], bfa[order], bfb[order]
     x = _solve(fn, br, ba, bb, bfa, bfb)
     roots_row = cat([br] + exact_row).astype(np.intp) if exact_row else br
     roots = cat([x] + exact_x) if exact_x else x

@@ -104,7 +104,8 @@ class _Branches:
 
 
 def _take(problems: dict[str, np.ndarray], rows) -> dict[str, np.ndarray]:
-    return {key: value[rows] for key, value in problems.items()}
+    """The problems ``rows``: array entries gathered, scalar ones (a region's constants) kept."""
+    return {key: value[rows] if np.ndim(value) else value for key, value in problems.items()}
 
 
 def _jets(c: dict[str, np.ndarray], m, sin, cos, absolute=False):
@@ -309,57 +310,63 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         """Keep the initial cells whose lower bound does not exceed the best time yet."""
         return (lb[s_idx, q_idx] <= bar[s_idx, None]).ravel()
 
-    # stationary points of every region's exit time (one problem per state, branch, region)
-    s_idx, q_idx = np.tile(s_all, N), np.tile(q_all, N)
-    k_idx = np.repeat(np.arange(N), s_all.size)
-    stat = cf.quadratics(s_idx, q_idx, k_idx)
-    # g_k = τ + hi_k grows wherever p_k·u does not fall (hi_k grows with a_k and with
-    # p_k·u): a stationary point needs d(p_k·u)/dm < 0 somewhere in the cell. That
-    # derivative is a sinusoid with at most one zero on [0, π/2], so it is negative
-    # somewhere in a cell if and only if it is at one of the cell's ends.
-    slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
-    margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
-    falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
-    # a stationary point of g_k only matters where k binds, and there T = g_k
-    own = (cf.w * edges[:-1] + exits[s_idx, q_idx, k_idx]) * (1 - 1e-12) <= bar[s_idx, None]
-    rr, x, ur, ua, ub = isolate_roots(
-        lambda rows, m: _stationary(_take(stat, rows), cf.w, m),
-        _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI,
-        keep=(pruner(s_idx, q_idx) & falling.ravel() & own.ravel()),
-        fn_abs=lambda rows, m: _stationary(_take(stat, rows), cf.w, m, True),
-    )
-    offer(np.concatenate([s_idx[rr]] + [s_idx[ur]] * 3),
-          np.concatenate([q_idx[rr]] + [q_idx[ur]] * 3),
-          np.concatenate([x, ua, ub, 0.5 * (ua + ub)]))
-    # events: an end of one interval meets an end of another (one problem per pair)
-    s_ev, q_ev, j_ev, k_ev = [], [], [], []
+    # stationary points of every region's exit time (one problem per state, branch, region),
+    # one region at a time: its constants (r_k, V_k, A_k, ...) are then scalars, not gathered
+    found_s, found_q, found_m = [], [], []
+    keep_all = pruner(s_all, q_all)
+    for k in range(N):
+        stat = cf.quadratics(s_all, q_all, k)
+        # g_k = τ + hi_k grows wherever p_k·u does not fall (hi_k grows with a_k and with
+        # p_k·u): a stationary point needs d(p_k·u)/dm < 0 somewhere in the cell. That
+        # derivative is a sinusoid with at most one zero on [0, π/2], so it is negative
+        # somewhere in a cell if and only if it is at one of the cell's ends.
+        slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
+        margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
+        falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
+        # a stationary point of g_k only matters where k binds, and there T = g_k
+        own = (cf.w * edges[:-1] + exits[s_all, q_all, k]) * (1 - 1e-12) <= bar[s_all, None]
+        keep = keep_all & falling.ravel() & own.ravel()
+        if not keep.any():
+            continue
+        rr, x, ur, ua, ub = isolate_roots(
+            lambda rows, m, stat=stat: _stationary(_take(stat, rows), cf.w, m),
+            _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI, keep=keep,
+            fn_abs=lambda rows, m, stat=stat: _stationary(_take(stat, rows), cf.w, m, True),
+        )
+        found_s += [s_all[rr]] + [s_all[ur]] * 3
+        found_q += [q_all[rr]] + [q_all[ur]] * 3
+        found_m += [x, ua, ub, 0.5 * (ua + ub)]
+    if found_s:
+        offer(np.concatenate(found_s), np.concatenate(found_q), np.concatenate(found_m))
+    # events: an end of one interval meets an end of another (one problem per state, branch
+    # and pair), one pair at a time
+    found_s, found_q, found_m = [], [], []
+    n_off = _EVENT_OFFSETS.size
+    first = first_point_bound(cf, edges) if N > 1 else None
+    keep_all = pruner(s_all, q_all)
     for j in range(N):
         for k in range(j + 1, N):
             live = np.ones(S, dtype=bool)
             if game.regions[j] == game.regions[k]:  # identical regions: Res = 0, no event
                 live = (cf.x[:, j] != cf.x[:, k]) | (cf.y[:, j] != cf.y[:, k])
             live = np.repeat(live, nq)
-            s_ev.append(s_all[live])
-            q_ev.append(q_all[live])
-            j_ev.append(np.full(live.sum(), j))
-            k_ev.append(np.full(live.sum(), k))
-    if s_ev:
-        s_idx, q_idx = np.concatenate(s_ev), np.concatenate(q_ev)
-        j_idx, k_idx = np.concatenate(j_ev), np.concatenate(k_ev)
-        pair = _pair(cf, s_idx, q_idx, j_idx, k_idx)
-        # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and σ_e
-        # lies in both intervals (docs/multi.md, "Pruning")
-        first = first_point_bound(cf, edges)
-        sigma = np.maximum(first[s_idx, q_idx, j_idx], first[s_idx, q_idx, k_idx])
-        reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
-        rr, x, ur, ua, ub = isolate_roots(
-            lambda rows, m: _resultant(_take(pair, rows), m),
-            _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI,
-            keep=pruner(s_idx, q_idx) & reach.ravel(),
-            fn_abs=lambda rows, m: _resultant(_take(pair, rows), m, True),
-        )
-        n_off = _EVENT_OFFSETS.size
-        offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
-              np.concatenate([np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3),
-              np.concatenate([(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub, 0.5 * (ua + ub)]))
+            s_idx, q_idx = s_all[live], q_all[live]
+            # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and
+            # σ_e lies in both intervals (docs/multi.md, "Pruning")
+            sigma = np.maximum(first[s_idx, q_idx, j], first[s_idx, q_idx, k])
+            reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
+            keep = keep_all.reshape(-1, _CELLS)[live].ravel() & reach.ravel()
+            if not keep.any():
+                continue
+            pair = _pair(cf, s_idx, q_idx, j, k)
+            rr, x, ur, ua, ub = isolate_roots(
+                lambda rows, m, pair=pair: _resultant(_take(pair, rows), m),
+                _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI, keep=keep,
+                fn_abs=lambda rows, m, pair=pair: _resultant(_take(pair, rows), m, True),
+            )
+            found_s += [np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3
+            found_q += [np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3
+            found_m += [(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub, 0.5 * (ua + ub)]
+    if found_s:
+        offer(np.concatenate(found_s), np.concatenate(found_q), np.concatenate(found_m))
     return time, turn, direction
