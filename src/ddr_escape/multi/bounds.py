@@ -35,6 +35,7 @@ import numpy as np
 
 from ..model.policy import BOUND_ULPS, EPS
 from ..solution.value import solve, value
+from .kernels import compiled
 from .turn import best_turn
 
 MultiGame = Any
@@ -162,6 +163,16 @@ def plan_times(
     """
     vr, b = game.evader_speed, game.half_axle
     speeds, radii = game.speeds, game.radii
+    kern = compiled()
+    if kern is not None:  # the same arithmetic, fused (multi.kernels)
+        turn = np.asarray(turn, dtype=float)
+        shape = np.broadcast_shapes(turn.shape, np.shape(direction), (centres.shape[0], 1))
+        turn = np.ascontiguousarray(np.broadcast_to(turn, shape))
+        direction = np.ascontiguousarray(np.broadcast_to(direction, shape), dtype=float)
+        return kern["plan_times_many"](
+            np.ascontiguousarray(centres[..., 0], dtype=float),
+            np.ascontiguousarray(centres[..., 1], dtype=float), turn, direction,
+            speeds, radii, float(vr), float(b), np.empty(shape))
     tau = np.abs(turn) * (b / vr)
     ux = direction * np.sin(turn)
     uy = direction * np.cos(turn)

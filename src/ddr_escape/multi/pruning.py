@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .kernels import compiled
+
 __all__ = ["exit_bound", "first_point_bound", "lower_bound"]
 
 
@@ -28,6 +30,9 @@ def exit_bound(cf: Any, edges: np.ndarray) -> np.ndarray:
     smallest p_i·u of the cell, and hi_i(m) >= hi_i(a_i(m0), min p_i·u). 0 where
     that smallest set is empty.
     """
+    kern = compiled()
+    if kern is not None:  # the same bound, one fused loop (multi.kernels)
+        return _compiled_bounds(kern, cf, edges, False)
     m0, m1 = edges[:-1], edges[1:]
     sin, cos = np.sin(edges), np.cos(edges)
     vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)
@@ -39,6 +44,14 @@ def exit_bound(cf: Any, edges: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         hi = np.where(B >= 0, (B + root) / A, -C / (root - B))
     return np.where(D < 0, 0.0, np.maximum(np.nan_to_num(hi, nan=0.0), 0.0))
+
+
+def _compiled_bounds(kern, cf: Any, edges: np.ndarray, first: bool) -> np.ndarray:
+    S, Q, N = cf.b1.shape
+    out = np.empty((S, Q, N, edges.size - 1))
+    return kern["cell_bounds_many"](
+        np.ascontiguousarray(cf.b1), np.ascontiguousarray(cf.b2), np.ascontiguousarray(cf.p2),
+        cf.r, cf.kappa, cf.V, cf.A, float(cf.vr), edges, first, out)
 
 
 def _quadratic(cf: Any, vr_pu: np.ndarray, a: np.ndarray):
@@ -69,6 +82,9 @@ def first_point_bound(cf: Any, edges: np.ndarray) -> np.ndarray:
     inf where that set is empty (no interval, or one in the past, anywhere in the
     cell).
     """
+    kern = compiled()
+    if kern is not None:
+        return _compiled_bounds(kern, cf, edges, True)
     m0, m1 = edges[:-1], edges[1:]
     sin, cos = np.sin(edges), np.cos(edges)
     vr_pu = cf.b1[..., None] * sin + cf.b2[..., None] * cos  # (S, 4, N, edges)

@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from .kernels import compiled
 from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
 from .roots import isolate_roots
@@ -101,6 +102,27 @@ class _Branches:
             "b1": self.b1[s, q, k], "b2": self.b2[s, q, k], "b3": self.b3[k], "b4": self.b4[k],
             "kap": self.kappa[k], "r": self.r[k], "p2": self.p2[s, k], "A": self.A[k],
         }
+
+
+def _stationary_fn(stat: dict[str, np.ndarray], w: float, absolute: bool, kern):
+    """``fn(rows, m)`` -> (S_k, S_k') at m: the compiled loop if ``kern``, else numpy."""
+    if kern is None:
+        return lambda rows, m: _stationary(_take(stat, rows), w, m, absolute)
+    loop = kern["stationary_many"]
+    args = (stat["b1"], stat["b2"], stat["p2"]) + tuple(
+        float(stat[key]) for key in ("b3", "b4", "kap", "r", "A")) + (float(w), absolute)
+    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
+
+
+def _resultant_fn(pair: dict[str, np.ndarray], absolute: bool, kern):
+    """``fn(rows, m)`` -> (Res_jk, Res_jk') at m: the compiled loop if ``kern``, else numpy."""
+    if kern is None:
+        return lambda rows, m: _resultant(_take(pair, rows), m, absolute)
+    loop = kern["resultant_many"]
+    args = tuple(pair[key] for key in ("b1", "b2", "p2", "d1", "d2", "dp2")) + tuple(
+        float(pair[key]) for key in ("b3", "b4", "kap", "r", "A", "d3", "d4", "dr", "dk",
+                                     "rk", "kapk", "dA")) + (absolute,)
+    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
 
 
 def _take(problems: dict[str, np.ndarray], rows) -> dict[str, np.ndarray]:
@@ -270,6 +292,7 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         ``time`` is inf where ``best`` was already at least as good.
     """
     S, N = P.shape[0], game.n_regions
+    kern = compiled()
     cf = _Branches(game, P)
     held = cf.p2 <= cf.r * cf.r
     nq = len(BRANCH_SIGNS)
@@ -329,9 +352,9 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         if not keep.any():
             continue
         rr, x, ur, ua, ub = isolate_roots(
-            lambda rows, m, stat=stat: _stationary(_take(stat, rows), cf.w, m),
+            _stationary_fn(stat, cf.w, False, kern),
             _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI, keep=keep,
-            fn_abs=lambda rows, m, stat=stat: _stationary(_take(stat, rows), cf.w, m, True),
+            fn_abs=_stationary_fn(stat, cf.w, True, kern),
         )
         found_s += [s_all[rr]] + [s_all[ur]] * 3
         found_q += [q_all[rr]] + [q_all[ur]] * 3
@@ -360,9 +383,9 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
                 continue
             pair = _pair(cf, s_idx, q_idx, j, k)
             rr, x, ur, ua, ub = isolate_roots(
-                lambda rows, m, pair=pair: _resultant(_take(pair, rows), m),
+                _resultant_fn(pair, False, kern),
                 _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI, keep=keep,
-                fn_abs=lambda rows, m, pair=pair: _resultant(_take(pair, rows), m, True),
+                fn_abs=_resultant_fn(pair, True, kern),
             )
             found_s += [np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3
             found_q += [np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3

@@ -1,0 +1,258 @@
+"""Fused loops of the upper bound's inner work, compiled by numba when the process uses it.
+
+Three kernels, each the same arithmetic as its numpy counterpart, in the same order:
+
+* :func:`plan_times_many`: :func:`ddr_escape.multi.bounds.plan_times` (the plans' escape
+  times, one quadratic per region and plan);
+* :func:`stationary_many`: ``turn._stationary`` (S_k and S_k' of the exact turn search);
+* :func:`resultant_many`: ``turn._resultant`` (Res_jk and Res_jk');
+* :func:`cell_bounds_many`: :func:`ddr_escape.multi.pruning.exit_bound` and
+  :func:`~ddr_escape.multi.pruning.first_point_bound` (the pruning's bounds per cell).
+
+They are plain Python loops: far too slow to run as they are, and run only compiled.
+:func:`compiled` returns them built by numba (``nopython``, ``nogil``, ``cache=True``) when
+the process uses the compiled kernel of the single-region value
+(:mod:`ddr_escape.solution.compiled`, chosen once per process by ``DDR_ESCAPE_KERNEL``), and
+None otherwise: then the numpy code runs. The loops index the problems' coefficient arrays
+directly, so nothing is gathered, and they make no temporaries. Where numpy evaluates an
+expression the loops evaluate it in the same order, so that both give the same bits (the
+tests compare them); numba's own ``sin``, ``cos`` and ``hypot`` are those of the C library,
+as numpy's may not be, so a few results may differ in the last bit.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import Any
+
+import numpy as np
+
+__all__ = ["cell_bounds_many", "compiled", "plan_times_many", "resultant_many",
+           "stationary_many"]
+
+
+def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # pragma: no cover
+    """``out[s, j]`` = the escape time of plan (turn[s, j], direction[s, j]) from state s.
+
+    px, py : (S, N) centres; turn, direction : (S, K); speeds, radii : (N,).
+    """
+    S, K = turn.shape
+    N = speeds.size
+    w = b / vr
+    hi = np.empty(N)
+    lo = np.empty(N)
+    ahead = np.zeros(N, dtype=np.bool_)
+    for s in range(S):
+        for j in range(K):
+            t = turn[s, j]
+            d = direction[s, j]
+            tau = abs(t) * w
+            ux = d * math.sin(t)
+            uy = d * math.cos(t)
+            start = 0.0
+            for i in range(N):
+                V = speeds[i]
+                a = V * tau + radii[i]
+                B = (px[s, i] * ux + py[s, i] * uy) * vr + a * V
+                A = (vr - V) * (vr + V)
+                dist = math.hypot(px[s, i], py[s, i])
+                C = (dist - a) * (dist + a)
+                D = B * B - A * C
+                real = D > 0
+                q = math.copysign(math.sqrt(max(D, 0.0)), B) + B
+                r1 = q / A
+                r2 = C / q if q != 0 else 0.0
+                hi[i] = max(r1, r2)
+                lo[i] = min(r1, r2)
+                blocking = C <= 0
+                ahead[i] = (not blocking) and B > 0 and real
+                if blocking and hi[i] > start:
+                    start = hi[i]
+            if N > 1:
+                for _ in range(N):
+                    moved = False
+                    for i in range(N):
+                        if ahead[i] and lo[i] <= start and start < hi[i]:
+                            start = hi[i]
+                            moved = True
+                    if not moved:
+                        break
+            out[s, j] = tau + start
+    return out
+
+
+def stationary_many(rows, m, b1, b2, p2, b3, b4, kap, r, A, w, absolute, F, F1):  # pragma: no cover
+    """S_k = 4 D E² - D'² and S_k' at m[i] for problem rows[i] (``turn._stationary``)."""
+    for i in range(rows.size):
+        k = rows[i]
+        x = m[i]
+        sin = math.sin(x)
+        cos = math.cos(x)
+        a = r + kap * x
+        if absolute:
+            c1, c2 = abs(b1[k]), abs(b2[k])
+            B0 = c1 * sin + c2 * cos + b3 + b4 * x
+            B1 = c1 * cos + c2 * sin + b4
+            B2 = c1 * sin + c2 * cos
+            C0 = p2[k] + a * a
+            C1 = 2 * a * kap
+            C2 = 2 * kap * kap
+            D0 = B0 * B0 + A * C0
+            D1 = 2 * B0 * B1 + A * C1
+            D2 = 2 * (B1 * B1 + B0 * B2) + A * C2
+            E0 = w * A + B1
+            E1 = B2
+            F[i] = abs(4 * D0 * E0 * E0 + D1 * D1)
+            F1[i] = abs(4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 + 2 * D1 * D2)
+        else:
+            c1, c2 = b1[k], b2[k]
+            B0 = c1 * sin + c2 * cos + b3 + b4 * x
+            B1 = c1 * cos - c2 * sin + b4
+            B2 = -c1 * sin - c2 * cos
+            C0 = p2[k] - a * a
+            C1 = -2 * a * kap
+            C2 = -2 * kap * kap
+            D0 = B0 * B0 - A * C0
+            D1 = 2 * B0 * B1 - A * C1
+            D2 = 2 * (B1 * B1 + B0 * B2) - A * C2
+            E0 = w * A + B1
+            E1 = B2
+            F[i] = 4 * D0 * E0 * E0 - D1 * D1
+            F1[i] = 4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 - 2 * D1 * D2
+    return F, F1
+
+
+def resultant_many(rows, m, b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A, d3, d4, dr, dk, rk,
+                   kapk, dA, absolute, F, F1):  # pragma: no cover
+    """Res_jk = P² - 4 Q R and Res_jk' at m[i] for problem rows[i] (``turn._resultant``)."""
+    for i in range(rows.size):
+        k = rows[i]
+        x = m[i]
+        sin = math.sin(x)
+        cos = math.cos(x)
+        aj = r + kap * x
+        da = dr + dk * x
+        sa = rk + kapk * x + aj
+        if absolute:
+            c1, c2 = abs(b1[k]), abs(b2[k])
+            Bj0 = c1 * sin + c2 * cos + b3 + b4 * x
+            Bj1 = c1 * cos + c2 * sin + b4
+            Cj0 = p2[k] + aj * aj
+            Cj1 = 2 * aj * kap
+            e1, e2, e3, e4, ep2 = abs(d1[k]), abs(d2[k]), abs(d3), abs(d4), abs(dp2[k])
+            ea, ek, eA = abs(da), abs(dk), abs(dA)
+            dB0 = e1 * sin + e2 * cos + e3 + e4 * x
+            dB1 = e1 * cos + e2 * sin + e4
+            dC0 = ep2 + ea * sa
+            dC1 = 2 * (ea * kapk + aj * ek)
+            P0 = A * dC0 + eA * Cj0
+            P1 = A * dC1 + eA * Cj1
+            Q0 = A * dB0 + eA * Bj0
+            Q1 = A * dB1 + eA * Bj1
+            R0 = Bj0 * dC0 + dB0 * Cj0
+            R1 = (Bj1 * dC0 + Bj0 * dC1) + (dB1 * Cj0 + dB0 * Cj1)
+            F[i] = abs(P0 * P0 + 4 * Q0 * R0)
+            F1[i] = abs(2 * P0 * P1 + 4 * (Q1 * R0 + Q0 * R1))
+        else:
+            c1, c2 = b1[k], b2[k]
+            Bj0 = c1 * sin + c2 * cos + b3 + b4 * x
+            Bj1 = c1 * cos - c2 * sin + b4
+            Cj0 = p2[k] - aj * aj
+            Cj1 = -2 * aj * kap
+            dB0 = d1[k] * sin + d2[k] * cos + d3 + d4 * x
+            dB1 = d1[k] * cos - d2[k] * sin + d4
+            dC0 = dp2[k] - da * sa
+            dC1 = -2 * (da * kapk + aj * dk)
+            P0 = A * dC0 + dA * Cj0
+            P1 = A * dC1 + dA * Cj1
+            Q0 = A * dB0 + dA * Bj0
+            Q1 = A * dB1 + dA * Bj1
+            R0 = Bj0 * dC0 - dB0 * Cj0
+            R1 = (Bj1 * dC0 + Bj0 * dC1) - (dB1 * Cj0 + dB0 * Cj1)
+            F[i] = P0 * P0 - 4 * Q0 * R0
+            F1[i] = 2 * P0 * P1 - 4 * (Q1 * R0 + Q0 * R1)
+    return F, F1
+
+
+def cell_bounds_many(b1, b2, p2, r, kappa, V, A, vr, edges, first, out):  # pragma: no cover
+    """``pruning.exit_bound`` (``first`` False) or ``pruning.first_point_bound`` (True).
+
+    b1, b2 : (S, 4, N); p2 : (S, N); r, kappa, V, A : (N,); edges : (cells + 1,);
+    out : (S, 4, N, cells).
+    """
+    S, Q, N = b1.shape
+    cells = edges.size - 1
+    for s in range(S):
+        for q in range(Q):
+            for i in range(N):
+                c1, c2 = b1[s, q, i], b2[s, q, i]
+                hyp = vr * math.sqrt(p2[s, i])
+                turn = math.atan2(c1, c2) if first else math.atan2(-c1, -c2)
+                for c in range(cells):
+                    m0, m1 = edges[c], edges[c + 1]
+                    e0 = c1 * math.sin(m0) + c2 * math.cos(m0)
+                    e1 = c1 * math.sin(m1) + c2 * math.cos(m1)
+                    if first:
+                        pu = hyp if m0 <= turn <= m1 else max(e0, e1)
+                        a = r[i] + kappa[i] * m1
+                    else:
+                        pu = -hyp if m0 <= turn <= m1 else min(e0, e1)
+                        a = r[i] + kappa[i] * m0
+                    B = pu + a * V[i]
+                    C = p2[s, i] - a * a
+                    D = B * B - A[i] * C
+                    root = math.sqrt(max(D, 0.0))
+                    if B >= 0:
+                        hi = (B + root) / A[i]
+                    else:
+                        hi = -C / (root - B)
+                    if first:
+                        if D < 0 or hi < 0:
+                            out[s, q, i, c] = np.inf
+                        else:
+                            lo = C / (B + root) if B + root > 0 else 0.0
+                            out[s, q, i, c] = max(lo, 0.0) if lo == lo else 0.0
+                    else:
+                        if D < 0 or hi != hi:
+                            out[s, q, i, c] = 0.0
+                        else:
+                            out[s, q, i, c] = max(hi, 0.0)
+    return out
+
+
+_built: dict[str, Any] = {}
+_lock = threading.Lock()
+_failed = False
+
+
+def compiled() -> dict[str, Any] | None:
+    """The three kernels compiled, if this process uses the compiled kernel; else None.
+
+    The choice is :mod:`ddr_escape.solution.compiled`'s for the single-region value (one
+    per process). The first call that gets the kernels builds them (or loads them from
+    numba's cache): a few seconds the first time on a machine. A failed build leaves the
+    process on numpy.
+    """
+    global _failed
+    from ..solution import compiled as single
+
+    if _failed or single.value_many() is None:
+        return None
+    if _built:
+        return _built
+    with _lock:
+        if _built or _failed:
+            return _built or None
+        try:
+            import numba  # deferred: the fast extra
+
+            jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+            kernels = {fn.__name__: jit(fn)
+                       for fn in (plan_times_many, stationary_many, resultant_many,
+                                  cell_bounds_many)}
+        except Exception:  # a broken numba install: numpy, as the single-region value
+            _failed = True
+            return None
+        _built.update(kernels)
+    return _built
