@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from ..solution import compiled as single
+
 __all__ = ["cell_bounds_many", "compiled", "plan_times_many", "resultant_many",
            "stationary_many"]
 
@@ -235,8 +237,6 @@ def compiled() -> dict[str, Any] | None:
     process on numpy.
     """
     global _failed
-    from ..solution import compiled as single
-
     if _failed or single.value_many() is None:
         return None
     if _built:
