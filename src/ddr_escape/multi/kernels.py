@@ -185,6 +185,8 @@ def cell_bounds_many(b1, b2, p2, r, kappa, V, A, vr, edges, first, out):  # prag
     """
     S, Q, N = b1.shape
     cells = edges.size - 1
+    sin = np.sin(edges)
+    cos = np.cos(edges)
     for s in range(S):
         for q in range(Q):
             for i in range(N):
@@ -193,8 +195,8 @@ def cell_bounds_many(b1, b2, p2, r, kappa, V, A, vr, edges, first, out):  # prag
                 turn = math.atan2(c1, c2) if first else math.atan2(-c1, -c2)
                 for c in range(cells):
                     m0, m1 = edges[c], edges[c + 1]
-                    e0 = c1 * math.sin(m0) + c2 * math.cos(m0)
-                    e1 = c1 * math.sin(m1) + c2 * math.cos(m1)
+                    e0 = c1 * sin[c] + c2 * cos[c]
+                    e1 = c1 * sin[c + 1] + c2 * cos[c + 1]
                     if first:
                         pu = hyp if m0 <= turn <= m1 else max(e0, e1)
                         a = r[i] + kappa[i] * m1
