@@ -44,8 +44,11 @@ def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # prag
     w = b / vr
     hi = np.empty(N)
     lo = np.empty(N)
+    dist = np.empty(N)
     ahead = np.zeros(N, dtype=np.bool_)
     for s in range(S):
+        for i in range(N):
+            dist[i] = math.hypot(px[s, i], py[s, i])
         for j in range(K):
             t = turn[s, j]
             d = direction[s, j]
@@ -58,8 +61,7 @@ def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # prag
                 a = V * tau + radii[i]
                 B = (px[s, i] * ux + py[s, i] * uy) * vr + a * V
                 A = (vr - V) * (vr + V)
-                dist = math.hypot(px[s, i], py[s, i])
-                C = (dist - a) * (dist + a)
+                C = (dist[i] - a) * (dist[i] + a)
                 D = B * B - A * C
                 real = D > 0
                 q = math.copysign(math.sqrt(max(D, 0.0)), B) + B
