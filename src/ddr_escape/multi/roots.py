@@ -121,12 +121,14 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
             exact_row += [r[at_a], r[at_b]]
             exact_x += [ma[at_a], mb[at_b]]
         split = ~excluded & ~monotone
-        if depth < MAX_DEPTH:
+        if depth == MAX_DEPTH:
+            stop = split
+        elif np.count_nonzero(split) > MAX_ROOT_CELLS // 2:
             # the work limit: a problem with too many live cells stops here
             live = np.bincount(rows[split], minlength=R)
             stop = split & (live[rows] > MAX_ROOT_CELLS // 2)
         else:
-            stop = split
+            stop = np.zeros_like(split)  # too few cells in all to reach the limit
         if stop.any():
             und_row.append(rows[stop])
             und_a.append(a[stop])
