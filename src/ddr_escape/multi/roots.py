@@ -12,7 +12,9 @@ M2 >= |F''|. On a cell of centre c and half-width h, Taylor's theorem gives
 
 otherwise the cell is halved. ε₀ = 64 ε M0 and ε₁ = 64 ε M1 bound the rounding
 errors (the a-priori bound of Higham, *Accuracy and Stability of Numerical
-Algorithms*, §3.1). Each bracket is then solved to a 16-ulp bracket by
+Algorithms*, §3.1); a cell they leave undecided is tested again with the same bound
+at its centre (``fn_abs``), and a problem stops halving at ``policy.MAX_ROOT_CELLS``
+cells (the work limit). Each bracket is then solved to a 16-ulp bracket by
 safeguarded Newton (``_solve``).
 """
 

@@ -34,9 +34,11 @@ coefficients, computed per state), Taylor's theorem gives
 otherwise the cell is halved. Each bracketed root is solved to rounding by a
 safeguarded Newton iteration. Rounding is accounted for by the a-priori bound
 64 ε |F|_abs, |F|_abs being F evaluated with every term's absolute value
-(Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1). A cell still
+(Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1), over the branch
+and, for a cell that bound leaves undecided, at the cell's centre. A cell still
 undecided at width π / 2^41 (36 halvings of the 16 initial cells: a double
-root or two roots closer than that; 35 cells in 10^5 random N = 3 states) gives
+root or two roots closer than that), or of a problem that reached
+``policy.MAX_ROOT_CELLS`` cells (a root of multiplicity three or more), gives
 its centre and ends as candidates.
 
 Certified pruning drops the cells that cannot beat the best plan known so far:
