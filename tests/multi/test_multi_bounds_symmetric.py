@@ -111,3 +111,43 @@ def test_a_robot_just_outside_every_region_has_both_bounds_zero():
     assert np.hypot(*p) > 3.95
     lo, up = mg.bounds([p, -p])
     assert lo == 0.0 and up == 0.0
+
+
+def test_the_work_arrays_stay_within_their_limit(monkeypatch):
+    """No plan evaluation holds more than the work limit's numbers of centres.
+
+    The candidate plans of all pairs were evaluated at once, a list that grows like N²: with
+    N = 60, 2000 states asked for 52 GB. The limit is lowered here to 2^14 numbers (from
+    MULTI_WORK_NUMBERS), so that a small game shows it: chunks of 42 states, blocks of 1024
+    plans (the least block).
+    """
+    from ddr_escape.multi import bounds as B
+
+    limit = 2 ** 14
+    monkeypatch.setattr(B, "MULTI_WORK_NUMBERS", limit, raising=False)
+    monkeypatch.setattr(T, "MULTI_WORK_NUMBERS", limit, raising=False)
+    most = {"numbers": 0}
+    times = B.plan_times
+
+    def counted(game, centres, turn, direction):
+        plans = np.broadcast_shapes(np.shape(turn), (centres.shape[0], 1))
+        most["numbers"] = max(most["numbers"], plans[0] * plans[1] * centres.shape[1] * 2)
+        return times(game, centres, turn, direction)
+
+    monkeypatch.setattr(B, "plan_times", counted)
+    rng = np.random.default_rng(11)
+    regions = [(float(v), float(r)) for v, r in zip(rng.uniform(0.1, 0.7, 6),
+                                                    rng.uniform(1.5, 2.5, 6), strict=True)]
+    mg = MultiGame(1.0, 1.0, regions)
+    P = rng.uniform(-2.5, 2.5, (100, 6, 2))
+    lo, up = mg.bounds(P)
+    # a chunk's grid: 42 states x 20 plans; a block: 1024 plans
+    assert most["numbers"] <= max(limit // (4 * 6 * 16) * 20, 1024) * 6 * 2, most
+    assert np.all(lo <= up)
+    held = (np.linalg.norm(P, axis=-1) <= mg.radii).any(axis=-1)
+    assert np.all(up[held] > 0) and np.all(up[~held] == 0)
+    unpatched = MultiGame(1.0, 1.0, regions)
+    monkeypatch.undo()
+    lo2, up2 = unpatched.bounds(P)  # the limit changes the work, never the bounds
+    np.testing.assert_array_equal(lo2, lo)
+    np.testing.assert_allclose(up2, up, rtol=1e-14)

@@ -40,6 +40,7 @@ __all__ = [
     "MAX_PLAY_STEPS",
     "MAX_RHO_V",
     "MAX_ROOT_CELLS",
+    "MULTI_WORK_NUMBERS",
     "MAX_SAMPLES",
     "MAX_SCALE",
     "MAX_SERVER_PLAY_STEPS",
@@ -158,6 +159,11 @@ the limit, two identical regions at (-r, 0) and (r, 0) allocated gigabytes). A p
 reaches the limit stops halving: its cells' ends and centres are candidates."""
 ROOT_BLOCK = 65_536
 """Cells whose functions the root isolation evaluates at once (bounds its temporaries)."""
+MULTI_WORK_NUMBERS = 2 ** 22
+"""Numbers (float64: 32 MB) in one work array of the several-regions upper bound: the states
+of a chunk (4 N x 16 cells each: 4096 states up to N = 16, fewer beyond) and the candidate
+plans evaluated at once (2 N numbers each). With N = 60 regions the candidate list of 2000
+states once asked for 52 GB."""
 
 # ---------------------------------------------------------------------- work limits (web server)
 __all__ += [

@@ -33,9 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from ..model.policy import BOUND_ULPS, EPS
+from ..model.policy import BOUND_ULPS, EPS, MULTI_WORK_NUMBERS
 from ..solution.value import solve, value
 from .kernels import compiled
+from .roots import CELLS
 from .turn import best_turn
 
 MultiGame = Any
@@ -304,16 +305,19 @@ def open_loop_plan(
         else:  # the search alone (for the tests of the optimiser)
             time[idx] = np.inf
 
+    # states per chunk: the pruning's tables hold 4 N CELLS numbers per state
+    chunk = max(1, min(_CHUNK, MULTI_WORK_NUMBERS // (4 * n * CELLS)))
+
     def run(start: int) -> None:
-        sel = idx[start : start + _CHUNK]
+        sel = idx[start : start + chunk]
         t, a, d = _plan_chunk(game, P[sel], time[sel])
         better = t < time[sel]
         time[sel] = np.where(better, t, time[sel])
         turn[sel] = np.where(better, a, turn[sel])
         direction[sel] = np.where(better, d, direction[sel])
 
-    starts = range(0, idx.size, _CHUNK)
-    if idx.size <= _CHUNK or _WORKERS == 1:
+    starts = range(0, idx.size, chunk)
+    if idx.size <= chunk or _WORKERS == 1:
         for start in starts:
             run(start)
     else:

@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.policy import MULTI_WORK_NUMBERS
 from .kernels import compiled
 from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
@@ -303,10 +304,13 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
     direction = np.zeros(S)
     bar = np.full(S, np.inf) if best is None else np.asarray(best, float).copy()
 
+    block = max(1024, MULTI_WORK_NUMBERS // (2 * N))  # candidates evaluated at once
+
     def offer(s_idx, q_idx, m):
         m = np.clip(m, 0.0, _HALF_PI)
         a, d = BRANCH_SIGNS[q_idx] * m, BRANCH_DIRECTIONS[q_idx]
-        T = evaluate(s_idx, a, d)
+        T = np.concatenate([evaluate(s_idx[i : i + block], a[i : i + block], d[i : i + block])
+                            for i in range(0, s_idx.size, block)] or [np.zeros(0)])
         order = np.lexsort((T, s_idx))
         ordered = s_idx[order]
         first = np.ones(order.size, dtype=bool)
@@ -337,7 +341,6 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
 
     # stationary points of every region's exit time (one problem per state, branch, region),
     # one region at a time: its constants (r_k, V_k, A_k, ...) are then scalars, not gathered
-    found_s, found_q, found_m = [], [], []
     keep_all = pruner(s_all, q_all)
     for k in range(N):
         stat = cf.quadratics(s_all, q_all, k)
@@ -358,14 +361,11 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
             _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI, keep=keep,
             fn_abs=_stationary_fn(stat, cf.w, True, kern),
         )
-        found_s += [s_all[rr]] + [s_all[ur]] * 3
-        found_q += [q_all[rr]] + [q_all[ur]] * 3
-        found_m += [x, ua, ub, 0.5 * (ua + ub)]
-    if found_s:
-        offer(np.concatenate(found_s), np.concatenate(found_q), np.concatenate(found_m))
+        offer(np.concatenate([s_all[rr]] + [s_all[ur]] * 3),
+              np.concatenate([q_all[rr]] + [q_all[ur]] * 3),
+              np.concatenate([x, ua, ub, 0.5 * (ua + ub)]))
     # events: an end of one interval meets an end of another (one problem per state, branch
     # and pair), one pair at a time
-    found_s, found_q, found_m = [], [], []
     n_off = _EVENT_OFFSETS.size
     first = first_point_bound(cf, edges) if N > 1 else None
     keep_all = pruner(s_all, q_all)
@@ -389,9 +389,10 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
                 _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI, keep=keep,
                 fn_abs=_resultant_fn(pair, True, kern),
             )
-            found_s += [np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3
-            found_q += [np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3
-            found_m += [(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub, 0.5 * (ua + ub)]
-    if found_s:
-        offer(np.concatenate(found_s), np.concatenate(found_q), np.concatenate(found_m))
+            # offered pair by pair: the next pairs are pruned against the better bar, and
+            # the candidate lists stay those of one pair
+            offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
+                  np.concatenate([np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3),
+                  np.concatenate([(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub,
+                                  0.5 * (ua + ub)]))
     return time, turn, direction
