@@ -33,8 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from ..model.policy import BOUND_ULPS, EPS
+from ..model.policy import BOUND_ULPS, EPS, MULTI_WORK_NUMBERS
 from ..solution.value import solve, value
+from .kernels import compiled
+from .roots import CELLS
 from .turn import best_turn
 
 MultiGame = Any
@@ -90,12 +92,21 @@ def lower_bound(game: MultiGame, centres: np.ndarray, reduce: bool = True) -> np
     """max_i V_i(p_i) in s (or, with ``reduce=False``, every V_i(p_i), shape (..., N)).
 
     ``centres`` has shape (..., N, 2) (reduced positions, m), checked by the caller.
+    In the max, a region whose centre is strictly farther than r_i from the robot
+    counts 0: the robot is outside it now, as :func:`open_loop_plan` decides. (The
+    single-region value takes a state up to CIRCLE_ULPS ulps outside the circle as
+    on it, where its value may be positive; counted, a robot 1 ulp outside both of
+    two regions got the lower bound 0.51 s and the upper bound 0, raised to it.)
     """
     values = np.stack(
         [value(g, centres[..., i, 0], centres[..., i, 1]) for i, g in enumerate(game.games)],
         axis=-1,
     )
-    return values.max(axis=-1) if reduce else values
+    if not reduce:
+        return values
+    with np.errstate(invalid="ignore"):
+        outside = np.hypot(centres[..., 0], centres[..., 1]) > game.radii
+    return np.where(outside, 0.0, values).max(axis=-1)
 
 
 def certified_bounds(game: MultiGame, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -153,6 +164,16 @@ def plan_times(
     """
     vr, b = game.evader_speed, game.half_axle
     speeds, radii = game.speeds, game.radii
+    kern = compiled()
+    if kern is not None:  # the same arithmetic, fused (multi.kernels)
+        turn = np.asarray(turn, dtype=float)
+        shape = np.broadcast_shapes(turn.shape, np.shape(direction), (centres.shape[0], 1))
+        turn = np.ascontiguousarray(np.broadcast_to(turn, shape))
+        direction = np.ascontiguousarray(np.broadcast_to(direction, shape), dtype=float)
+        return kern["plan_times_many"](
+            np.ascontiguousarray(centres[..., 0], dtype=float),
+            np.ascontiguousarray(centres[..., 1], dtype=float), turn, direction,
+            speeds, radii, float(vr), float(b), np.empty(shape))
     tau = np.abs(turn) * (b / vr)
     ux = direction * np.sin(turn)
     uy = direction * np.cos(turn)
@@ -284,16 +305,19 @@ def open_loop_plan(
         else:  # the search alone (for the tests of the optimiser)
             time[idx] = np.inf
 
+    # states per chunk: the pruning's tables hold 4 N CELLS numbers per state
+    chunk = max(1, min(_CHUNK, MULTI_WORK_NUMBERS // (4 * n * CELLS)))
+
     def run(start: int) -> None:
-        sel = idx[start : start + _CHUNK]
+        sel = idx[start : start + chunk]
         t, a, d = _plan_chunk(game, P[sel], time[sel])
         better = t < time[sel]
         time[sel] = np.where(better, t, time[sel])
         turn[sel] = np.where(better, a, turn[sel])
         direction[sel] = np.where(better, d, direction[sel])
 
-    starts = range(0, idx.size, _CHUNK)
-    if idx.size <= _CHUNK or _WORKERS == 1:
+    starts = range(0, idx.size, chunk)
+    if idx.size <= chunk or _WORKERS == 1:
         for start in starts:
             run(start)
     else:

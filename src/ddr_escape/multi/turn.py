@@ -34,9 +34,11 @@ coefficients, computed per state), Taylor's theorem gives
 otherwise the cell is halved. Each bracketed root is solved to rounding by a
 safeguarded Newton iteration. Rounding is accounted for by the a-priori bound
 64 ε |F|_abs, |F|_abs being F evaluated with every term's absolute value
-(Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1). A cell still
+(Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1), over the branch
+and, for a cell that bound leaves undecided, at the cell's centre. A cell still
 undecided at width π / 2^41 (36 halvings of the 16 initial cells: a double
-root or two roots closer than that; 35 cells in 10^5 random N = 3 states) gives
+root or two roots closer than that), or of a problem that reached
+``policy.MAX_ROOT_CELLS`` cells (a root of multiplicity three or more), gives
 its centre and ends as candidates.
 
 Certified pruning drops the cells that cannot beat the best plan known so far:
@@ -53,6 +55,8 @@ from typing import Any
 
 import numpy as np
 
+from ..model.policy import MULTI_WORK_NUMBERS
+from .kernels import compiled
 from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
 from .roots import isolate_roots
@@ -103,8 +107,30 @@ class _Branches:
         }
 
 
+def _stationary_fn(stat: dict[str, np.ndarray], w: float, absolute: bool, kern):
+    """``fn(rows, m)`` -> (S_k, S_k') at m: the compiled loop if ``kern``, else numpy."""
+    if kern is None:
+        return lambda rows, m: _stationary(_take(stat, rows), w, m, absolute)
+    loop = kern["stationary_many"]
+    args = (stat["b1"], stat["b2"], stat["p2"]) + tuple(
+        float(stat[key]) for key in ("b3", "b4", "kap", "r", "A")) + (float(w), absolute)
+    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
+
+
+def _resultant_fn(pair: dict[str, np.ndarray], absolute: bool, kern):
+    """``fn(rows, m)`` -> (Res_jk, Res_jk') at m: the compiled loop if ``kern``, else numpy."""
+    if kern is None:
+        return lambda rows, m: _resultant(_take(pair, rows), m, absolute)
+    loop = kern["resultant_many"]
+    args = tuple(pair[key] for key in ("b1", "b2", "p2", "d1", "d2", "dp2")) + tuple(
+        float(pair[key]) for key in ("b3", "b4", "kap", "r", "A", "d3", "d4", "dr", "dk",
+                                     "rk", "kapk", "dA")) + (absolute,)
+    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
+
+
 def _take(problems: dict[str, np.ndarray], rows) -> dict[str, np.ndarray]:
-    return {key: value[rows] for key, value in problems.items()}
+    """The problems ``rows``: array entries gathered, scalar ones (a region's constants) kept."""
+    return {key: value[rows] if np.ndim(value) else value for key, value in problems.items()}
 
 
 def _jets(c: dict[str, np.ndarray], m, sin, cos, absolute=False):
@@ -269,6 +295,7 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         ``time`` is inf where ``best`` was already at least as good.
     """
     S, N = P.shape[0], game.n_regions
+    kern = compiled()
     cf = _Branches(game, P)
     held = cf.p2 <= cf.r * cf.r
     nq = len(BRANCH_SIGNS)
@@ -277,10 +304,13 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
     direction = np.zeros(S)
     bar = np.full(S, np.inf) if best is None else np.asarray(best, float).copy()
 
+    block = max(1024, MULTI_WORK_NUMBERS // (2 * N))  # candidates evaluated at once
+
     def offer(s_idx, q_idx, m):
         m = np.clip(m, 0.0, _HALF_PI)
         a, d = BRANCH_SIGNS[q_idx] * m, BRANCH_DIRECTIONS[q_idx]
-        T = evaluate(s_idx, a, d)
+        T = np.concatenate([evaluate(s_idx[i : i + block], a[i : i + block], d[i : i + block])
+                            for i in range(0, s_idx.size, block)] or [np.zeros(0)])
         order = np.lexsort((T, s_idx))
         ordered = s_idx[order]
         first = np.ones(order.size, dtype=bool)
@@ -309,55 +339,60 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         """Keep the initial cells whose lower bound does not exceed the best time yet."""
         return (lb[s_idx, q_idx] <= bar[s_idx, None]).ravel()
 
-    # stationary points of every region's exit time (one problem per state, branch, region)
-    s_idx, q_idx = np.tile(s_all, N), np.tile(q_all, N)
-    k_idx = np.repeat(np.arange(N), s_all.size)
-    stat = cf.quadratics(s_idx, q_idx, k_idx)
-    # g_k = τ + hi_k grows wherever p_k·u does not fall (hi_k grows with a_k and with
-    # p_k·u): a stationary point needs d(p_k·u)/dm < 0 somewhere in the cell. That
-    # derivative is a sinusoid with at most one zero on [0, π/2], so it is negative
-    # somewhere in a cell if and only if it is at one of the cell's ends.
-    slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
-    margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
-    falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
-    # a stationary point of g_k only matters where k binds, and there T = g_k
-    own = (cf.w * edges[:-1] + exits[s_idx, q_idx, k_idx]) * (1 - 1e-12) <= bar[s_idx, None]
-    rr, x, ur, ua, ub = isolate_roots(
-        lambda rows, m: _stationary(_take(stat, rows), cf.w, m),
-        _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI,
-        keep=(pruner(s_idx, q_idx) & falling.ravel() & own.ravel()),
-    )
-    offer(np.concatenate([s_idx[rr]] + [s_idx[ur]] * 3),
-          np.concatenate([q_idx[rr]] + [q_idx[ur]] * 3),
-          np.concatenate([x, ua, ub, 0.5 * (ua + ub)]))
-    # events: an end of one interval meets an end of another (one problem per pair)
-    s_ev, q_ev, j_ev, k_ev = [], [], [], []
+    # stationary points of every region's exit time (one problem per state, branch, region),
+    # one region at a time: its constants (r_k, V_k, A_k, ...) are then scalars, not gathered
+    keep_all = pruner(s_all, q_all)
+    for k in range(N):
+        stat = cf.quadratics(s_all, q_all, k)
+        # g_k = τ + hi_k grows wherever p_k·u does not fall (hi_k grows with a_k and with
+        # p_k·u): a stationary point needs d(p_k·u)/dm < 0 somewhere in the cell. That
+        # derivative is a sinusoid with at most one zero on [0, π/2], so it is negative
+        # somewhere in a cell if and only if it is at one of the cell's ends.
+        slope = stat["b1"][:, None] * np.cos(edges) - stat["b2"][:, None] * np.sin(edges)
+        margin = 1e-12 * cf.vr * np.sqrt(stat["p2"])[:, None]
+        falling = np.minimum(slope[:, :-1], slope[:, 1:]) < margin
+        # a stationary point of g_k only matters where k binds, and there T = g_k
+        own = (cf.w * edges[:-1] + exits[s_all, q_all, k]) * (1 - 1e-12) <= bar[s_all, None]
+        keep = keep_all & falling.ravel() & own.ravel()
+        if not keep.any():
+            continue
+        rr, x, ur, ua, ub = isolate_roots(
+            _stationary_fn(stat, cf.w, False, kern),
+            _stationary_majorants(stat, cf.w, cf.vr), 0.0, _HALF_PI, keep=keep,
+            fn_abs=_stationary_fn(stat, cf.w, True, kern),
+        )
+        offer(np.concatenate([s_all[rr]] + [s_all[ur]] * 3),
+              np.concatenate([q_all[rr]] + [q_all[ur]] * 3),
+              np.concatenate([x, ua, ub, 0.5 * (ua + ub)]))
+    # events: an end of one interval meets an end of another (one problem per state, branch
+    # and pair), one pair at a time
+    n_off = _EVENT_OFFSETS.size
+    first = first_point_bound(cf, edges) if N > 1 else None
+    keep_all = pruner(s_all, q_all)
     for j in range(N):
         for k in range(j + 1, N):
             live = np.ones(S, dtype=bool)
             if game.regions[j] == game.regions[k]:  # identical regions: Res = 0, no event
                 live = (cf.x[:, j] != cf.x[:, k]) | (cf.y[:, j] != cf.y[:, k])
             live = np.repeat(live, nq)
-            s_ev.append(s_all[live])
-            q_ev.append(q_all[live])
-            j_ev.append(np.full(live.sum(), j))
-            k_ev.append(np.full(live.sum(), k))
-    if s_ev:
-        s_idx, q_idx = np.concatenate(s_ev), np.concatenate(q_ev)
-        j_idx, k_idx = np.concatenate(j_ev), np.concatenate(k_ev)
-        pair = _pair(cf, s_idx, q_idx, j_idx, k_idx)
-        # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and σ_e
-        # lies in both intervals (docs/multi.md, "Pruning")
-        first = first_point_bound(cf, edges)
-        sigma = np.maximum(first[s_idx, q_idx, j_idx], first[s_idx, q_idx, k_idx])
-        reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
-        rr, x, ur, ua, ub = isolate_roots(
-            lambda rows, m: _resultant(_take(pair, rows), m),
-            _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI,
-            keep=pruner(s_idx, q_idx) & reach.ravel(),
-        )
-        n_off = _EVENT_OFFSETS.size
-        offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
-              np.concatenate([np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3),
-              np.concatenate([(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub, 0.5 * (ua + ub)]))
+            s_idx, q_idx = s_all[live], q_all[live]
+            # an event matters only at a common root σ_e <= σ*, so T there >= τ + σ_e, and
+            # σ_e lies in both intervals (docs/multi.md, "Pruning")
+            sigma = np.maximum(first[s_idx, q_idx, j], first[s_idx, q_idx, k])
+            reach = (cf.w * edges[:-1] + sigma) * (1 - 1e-12) <= bar[s_idx, None]
+            keep = keep_all.reshape(-1, _CELLS)[live].ravel() & reach.ravel()
+            if not keep.any():
+                continue
+            pair = _pair(cf, s_idx, q_idx, j, k)
+            rr, x, ur, ua, ub = isolate_roots(
+                _resultant_fn(pair, False, kern),
+                _resultant_majorants(pair, cf.vr), 0.0, _HALF_PI, keep=keep,
+                fn_abs=_resultant_fn(pair, True, kern),
+            )
+            # offered pair by pair: the next pairs are pruned against the better bar, and
+            # the candidate lists stay those of one pair
+            offer(np.concatenate([np.repeat(s_idx[rr], n_off)] + [s_idx[ur]] * 3),
+                  np.concatenate([np.repeat(q_idx[rr], n_off)] + [q_idx[ur]] * 3),
+                  np.concatenate([(x[:, None] + _EVENT_OFFSETS).ravel(), ua, ub,
+                                  0.5 * (ua + ub)]))
     return time, turn, direction
