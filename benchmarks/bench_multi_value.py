@@ -2,25 +2,34 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--out DIR]
-    .venv/bin/python benchmarks/bench_multi_value.py --load DIR --grid 17 33 65   # no re-solve
-    .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321        # N = 1 only
+    .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--step 1 2 3] [--out DIR]
+    .venv/bin/python benchmarks/bench_multi_value.py --load DIR [--grid ...] [--step ...]
+    .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321 [--step 1 2]  # N = 1
 
-Game: regions (0.5, 2) and (0.3, 2.5), V_r = b = 1. For each 4-D grid it solves twice:
+Game: regions (0.5, 2) and (0.3, 2.5), V_r = b = 1. For each time step Δt = k h / V_r
+(``--step k``) and each 4-D grid it solves three times:
 
 * **scheme alone** (``use_bounds=False``, only the target data): its error against the exact
   value at the interior nodes where the certified bounds agree (the exact slices: the value
   is one region's single-region value there), and how far it lies outside the bounds;
-* **with the bounds** (the default: Dirichlet data where they agree, projection elsewhere):
-  the self-convergence |T_h - T_2h| at the nodes of the coarser grid (the grids must be
-  nested, n = 2^k + 1), its observed order, and the Richardson estimate of the finer grid's
-  error, |T_h - T_2h| / (2^p - 1).
+* **with the bounds**, regions informed (the default ``informed="regions"``) and robot
+  informed (``informed="robot"``): Dirichlet data where the bounds agree, projection
+  elsewhere.
+
+Self-convergence is measured **on fixed points**: the interior gap nodes of the coarsest grid,
+where every finer grid has a node (the grids must be nested, n = 2^k + 1). (Measured on each
+coarser grid's own interior nodes, the set moves towards the circles as h falls, and the
+order comes out lower than it is.) The reference V_R is the Richardson extrapolation
+2 T_h - T_2h of the two finest robot-informed solutions of one step, clipped into the
+bounds (that sequence converges at order 1 from one side, see docs/multi.md); the error of
+every finest solution is reported against it at the second-finest grid's interior gap nodes.
 
 Interior nodes: inside some region, more than 1.5 cells from both circles and off the box
-faces (as in bench_multi_hji.py). "gap" columns: the interior nodes where the bounds differ.
-Times are CPU seconds of this process (both cores count) and wall seconds, with the load.
-With ``--plane`` it prints the N = 1 table instead: the 2-D scheme alone against the exact
-single-region value (ddr_escape.solution.value) of the game (0.5, 2).
+faces (as in bench_multi_hji.py). Times are CPU seconds of this process (both cores count) and
+wall seconds, with the load. ``--bounds DIR`` reads the grid bounds from DIR/value_<n>.npz (a
+previous ``--out``) instead of computing them; ``--out DIR`` also caches: a solve stored
+there is read, not repeated. With ``--plane`` it prints the N = 1 table: the
+2-D scheme alone against the exact single-region value (ddr_escape.solution.value) of (0.5, 2).
 """
 
 from __future__ import annotations
@@ -41,6 +50,7 @@ from ddr_escape.multi.numerical import grid_bounds, numerical_value
 from ddr_escape.solution.value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
+HALF_WIDTH = 2.625  # 1.05 max r_i, the box of numerical_value's default margin
 
 
 def interior(axis: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -56,115 +66,164 @@ def interior(axis: np.ndarray, radii: np.ndarray) -> np.ndarray:
     )
 
 
-def solve(mg: MultiGame, n: int, out: Path | None, load: Path | None) -> dict:
-    """Both solves (or the stored ones) of grid n, with their times."""
+def bounds_of(mg: MultiGame, n: int, reuse: Path | None) -> tuple[np.ndarray, np.ndarray, float]:
+    """The grid bounds (computed, or read from a previous run) and their CPU seconds."""
+    if reuse is not None and (reuse / f"value_{n}.npz").exists():
+        with np.load(reuse / f"value_{n}.npz") as f:
+            return f["lower"], f["upper"], float(f["bounds_cpu"])
+    c0 = time.process_time()
+    lower, upper = grid_bounds(mg, np.linspace(-HALF_WIDTH, HALF_WIDTH, n))
+    return lower, upper, time.process_time() - c0
+
+
+def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
+          reuse: Path | None) -> dict:
+    """The three solves (or the stored ones) of grid n, time step k, with their times."""
+    name = f"value_k{k}_{n}.npz"
+    for stored in (load, out):  # --out is a cache too: a stored solve is not repeated
+        if stored is not None and (stored / name).exists():
+            with np.load(stored / name) as f:
+                return {key: f[key] for key in f.files}
     if load is not None:
-        with np.load(load / f"value_{n}.npz") as f:
-            return {k: f[k] for k in f.files}
-    axis = np.linspace(-2.625, 2.625, n)
-    c0, w0 = time.process_time(), time.perf_counter()
-    lower, upper = grid_bounds(mg, axis)
-    bounds_cpu, bounds_wall = time.process_time() - c0, time.perf_counter() - w0
-    nv = numerical_value(mg, n, bounds=(lower, upper))
-    pure = numerical_value(mg, n, bounds=(lower, upper), use_bounds=False)
-    res = {
-        "axis": axis, "values": nv.values, "pure": pure.values, "lower": lower,
-        "upper": upper, "bounds_cpu": bounds_cpu, "bounds_wall": bounds_wall,
-        "solve_cpu": nv.metadata["cpu_seconds"], "solve_wall": nv.metadata["wall_seconds"],
-        "iterations": nv.metadata["iterations"], "pure_iterations": pure.metadata["iterations"],
-        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "load": os.getloadavg()[0],
-    }
+        raise SystemExit(f"--load: {load / name} is missing")
+    lower, upper, bounds_cpu = bounds_of(mg, n, reuse)
+    w0 = time.perf_counter()
+    res: dict = {"axis": np.linspace(-HALF_WIDTH, HALF_WIDTH, n), "lower": lower,
+                 "upper": upper, "bounds_cpu": bounds_cpu}
+    for key, kw in (("values", {}), ("robot", {"informed": "robot"}),
+                    ("pure", {"use_bounds": False})):
+        nv = numerical_value(mg, n, bounds=(lower, upper), step_cells=k, **kw)
+        res[key] = nv.values
+        res[f"{key}_cpu"] = nv.metadata["cpu_seconds"]
+        res[f"{key}_iterations"] = nv.metadata["iterations"]
+    res["wall"] = time.perf_counter() - w0
+    res["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    res["load"] = os.getloadavg()[0]
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        np.savez(out / f"value_{n}.npz", **res)
+        np.savez(out / name, **res)
+        if not (out / f"value_{n}.npz").exists():
+            np.savez(out / f"value_{n}.npz", lower=lower, upper=upper, bounds_cpu=bounds_cpu)
     return res
 
 
-def four_d(grids: list[int], out: Path | None, load: Path | None) -> None:
+def at(sol: dict, key: str, n: int) -> np.ndarray:
+    """sol[key] at the nodes of the n-grid (a coarser nested grid)."""
+    s = (sol["axis"].size - 1) // (n - 1)
+    return sol[key][::s, ::s, ::s, ::s]
+
+
+def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | None,
+           reuse: Path | None) -> None:
     mg = MultiGame(1.0, 1.0, REGIONS)
-    sols = {n: solve(mg, n, out, load) for n in grids}
-    diffs: dict[int, tuple[float, float, float]] = {}
-    for coarse, fine in itertools.pairwise(grids):
-        if fine - 1 != 2 * (coarse - 1):
-            continue
-        a, b = sols[coarse], sols[fine]
-        m = interior(a["axis"], mg.radii)
-        gap = m & (a["upper"] - a["lower"] > 1e-12)
-        d = np.abs(a["values"] - b["values"][::2, ::2, ::2, ::2])
-        diffs[coarse] = (float(d[m].mean()), float(d[gap].mean()), float(np.percentile(d[gap], 95)))
+    grids = sorted(grids)
+    for a, b in itertools.pairwise(grids):
+        if b - 1 != 2 * (a - 1):
+            raise SystemExit(f"--grid must be nested (n = 2^k + 1, each twice the last): {a}, {b}")
+    steps = sorted(steps)
+    sols = {(k, n): solve(mg, n, k, out, load, reuse) for k in steps[::-1] for n in grids}
+    c0 = grids[0]
+    first = sols[(steps[0], c0)]
+    fixed = interior(first["axis"], mg.radii) & (first["upper"] - first["lower"] > 1e-12)
     rows = []
-    for n in grids:
-        s = sols[n]
-        axis, lo, up, pure = s["axis"], s["lower"], s["upper"], s["pure"]
-        h = axis[1] - axis[0]
-        m = interior(axis, mg.radii)
-        gap = up - lo > 1e-12
-        exact = m & ~gap
-        err = np.abs(pure - lo)[exact]
-        outside = (np.maximum(lo - pure, 0) + np.maximum(pure - up, 0))[m]
-        row = {
-            "grid": f"{n}^4", "h (m)": f"{h:.4f}", "iterations": int(s["iterations"]),
-            "bounds CPU (s)": f"{float(s['bounds_cpu']):.0f}",
-            "solve CPU (s)": f"{float(s['solve_cpu']):.0f}",
-            "wall (s)": f"{float(s['bounds_wall']) + float(s['solve_wall']):.0f}",
-            "load": f"{float(s['load']):.1f}", "peak (MB)": f"{float(s['peak_mb']):.0f}",
-            "alone: mean err exact (s)": f"{err.mean():.4f}",
-            "alone: share in bounds ±0.05": f"{np.mean(outside <= 0.05):.3f}",
-            "alone: mean outside (s)": f"{outside.mean():.4f}",
-            "gap: at upper": f"{np.mean((up - s['values'])[m & gap] <= 1e-9):.2f}",
-        }
-        if n in diffs:
-            row["|T_h - T_h/2| mean (s)"] = f"{diffs[n][0]:.4f}"
-            row["gap: mean (s)"] = f"{diffs[n][1]:.4f}"
-            row["gap: 95 % (s)"] = f"{diffs[n][2]:.4f}"
-        rows.append(row)
+    for k in steps:
+        for n in grids:
+            s = sols[(k, n)]
+            axis, lo, up, pure = s["axis"], s["lower"], s["upper"], s["pure"]
+            m = interior(axis, mg.radii)
+            gap = up - lo > 1e-12
+            err = np.abs(pure - lo)[m & ~gap]
+            outside = (np.maximum(lo - pure, 0) + np.maximum(pure - up, 0))[m]
+            row = {
+                "Δt / h": k, "grid": f"{n}^4", "h (m)": f"{axis[1] - axis[0]:.4f}",
+                "iterations": int(s["values_iterations"]),
+                "bounds CPU (s)": f"{float(s['bounds_cpu']):.0f}",
+                "solve CPU (s)": f"{float(s['values_cpu']):.0f}",
+                "load": f"{float(s['load']):.1f}", "peak (MB)": f"{float(s['peak_mb']):.0f}",
+                "alone: mean err exact (s)": f"{err.mean():.4f}",
+                "alone: within bounds ±0.05": f"{np.mean(outside <= 0.05):.3f}",
+                "alone: mean outside (s)": f"{outside.mean():.4f}",
+            }
+            if n != c0:
+                prev = sols[(k, n // 2 + 1)]
+                for key, label in (("values", "regions"), ("robot", "robot")):
+                    d = np.abs(at(s, key, c0) - at(prev, key, c0))[fixed]
+                    row[f"{label}: |T_h - T_2h| (s)"] = f"{d.mean():.4f}"
+            rows.append(row)
     print(format_table(rows, markdown=True))
-    keys = [n for n in grids if n in diffs]
-    for a, b in itertools.pairwise(keys):
-        p_all = math.log2(diffs[a][0] / diffs[b][0])
-        p_gap = math.log2(diffs[a][1] / diffs[b][1])
-        fine = 2 * b - 1
-        print(
-            f"order from {a}^4, {b}^4, {fine}^4: {p_all:.2f} (interior), {p_gap:.2f} (gap); "
-            f"Richardson error "
-            f"of {fine}^4: mean {diffs[b][0] / (2 ** p_all - 1):.4f} s (interior), "
-            f"{diffs[b][1] / (2 ** p_gap - 1):.4f} s (gap)"
-        )
+    print(f"\nself-convergence on the {fixed.sum()} interior gap nodes of the {c0}^4 grid")
+    for k in steps:
+        for key, label in (("values", "regions"), ("robot", "robot")):
+            d = [np.abs(at(sols[(k, b)], key, c0) - at(sols[(k, a)], key, c0))[fixed].mean()
+                 for a, b in itertools.pairwise(grids)]
+            orders = ", ".join(f"{math.log2(x / y):.2f}" for x, y in itertools.pairwise(d))
+            print(f"  Δt = {k} h, {label} informed: mean |T_h - T_2h| "
+                  f"{', '.join(f'{x:.4f}' for x in d)} s; order {orders}")
+    if len(grids) < 3:
+        return
+    # Richardson references at the second-finest grid's interior gap nodes
+    fine, mid = grids[-1], grids[-2]
+    base = sols[(steps[0], mid)]
+    lo, up = base["lower"], base["upper"]
+    mask = interior(base["axis"], mg.radii) & (up - lo > 1e-12)
+    refs = {k: np.clip(2 * at(sols[(k, fine)], "robot", mid) - sols[(k, mid)]["robot"], lo, up)
+            for k in steps}
+    for a, b in itertools.combinations(steps, 2):
+        print(f"  Richardson references V_R, Δt = {a} h against {b} h: mean |diff| "
+              f"{np.abs(refs[a] - refs[b])[mask].mean():.4f} s")
+    print(f"\nerror of the {fine}^4 solutions against V_R = clip(2 T_{fine} - T_{mid}) of the "
+          f"robot-informed solves, at the {mask.sum()} interior gap nodes of {mid}^4:")
+    table = []
+    for k in steps:
+        for key, label in (("values", "regions"), ("robot", "robot")):
+            row = {"Δt / h": k, "informed": label}
+            for r in steps:
+                e = (refs[r] - at(sols[(k, fine)], key, mid))[mask]
+                tag = f"V_R(Δt = {r} h)"
+                row[f"{tag}: mean |e| (s)"] = f"{np.abs(e).mean():.4f}"
+                row[f"{tag}: mean e (s)"] = f"{e.mean():.4f}"
+                row[f"{tag}: 95 % (s)"] = f"{np.percentile(np.abs(e), 95):.4f}"
+                row[f"{tag}: within 0.05 s"] = f"{np.mean(np.abs(e) <= 0.05):.3f}"
+            table.append(row)
+    print(format_table(table, markdown=True))
 
 
-def plane(grids: list[int]) -> None:
+def plane(grids: list[int], steps: list[int]) -> None:
     mg = MultiGame(1.0, 1.0, [REGIONS[0]])
-    rows, prev = [], None
-    for n in grids:
-        c0 = time.process_time()
-        nv = numerical_value(mg, n, use_bounds=False)
-        cpu = time.process_time() - c0
-        axis = nv.axis
-        h = axis[1] - axis[0]
-        X, Y = np.meshgrid(axis, axis, indexing="ij")
-        d = np.hypot(X, Y)
-        m = d < REGIONS[0][1] - 1.5 * h
-        e = np.abs(nv.values - value(mg.games[0], X, Y))[m]
-        order = "" if prev is None else f"{math.log2(prev / e.mean()):.2f}"
-        rows.append({"grid": f"{n}^2", "h (m)": f"{h:.4f}", "CPU (s)": f"{cpu:.2f}",
-                     "mean err (s)": f"{e.mean():.5f}", "max err (s)": f"{e.max():.4f}",
-                     "order": order})
-        prev = e.mean()
+    rows = []
+    for k in steps:
+        prev = None
+        for n in grids:
+            c0 = time.process_time()
+            nv = numerical_value(mg, n, use_bounds=False, step_cells=k)
+            cpu = time.process_time() - c0
+            axis = nv.axis
+            h = axis[1] - axis[0]
+            X, Y = np.meshgrid(axis, axis, indexing="ij")
+            m = np.hypot(X, Y) < REGIONS[0][1] - 1.5 * h
+            e = (value(mg.games[0], X, Y) - nv.values)[m]
+            order = "" if prev is None else f"{math.log2(prev / np.abs(e).mean()):.2f}"
+            rows.append({"Δt / h": k, "grid": f"{n}^2", "h (m)": f"{h:.4f}",
+                         "CPU (s)": f"{cpu:.2f}", "mean err (s)": f"{np.abs(e).mean():.5f}",
+                         "mean signed (s)": f"{e.mean():.5f}",
+                         "max err (s)": f"{np.abs(e).max():.4f}", "order": order})
+            prev = np.abs(e).mean()
     print(format_table(rows, markdown=True))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", type=int, nargs="+", default=[17, 33])
+    parser.add_argument("--step", type=int, nargs="+", default=[2])
     parser.add_argument("--plane", type=int, nargs="+")
     parser.add_argument("--out", type=Path)
-    parser.add_argument("--load", type=Path, help="read DIR/value_<n>.npz instead of solving")
+    parser.add_argument("--load", type=Path, help="read DIR/value_k<k>_<n>.npz instead of solving")
+    parser.add_argument("--bounds", type=Path, help="read the grid bounds from DIR/value_<n>.npz")
     args = parser.parse_args()
     if args.plane:
-        plane(args.plane)
+        plane(args.plane, args.step)
     else:
-        four_d(args.grid, args.out, args.load)
+        four_d(args.grid, args.step, args.out, args.load, args.bounds)
 
 
 if __name__ == "__main__":

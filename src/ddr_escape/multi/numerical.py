@@ -10,7 +10,9 @@ semi-Lagrangian scheme of :mod:`.semi_lagrangian`, using what is known exactly:
   value lies there, proved in docs/multi.md; the projection is monotone);
 * outside every region (the target), the signed extension
   T = -min_i (|p_i| - r_i) / (V_r - V_i), the time since the last exit at the
-  fastest relative speed, which removes the O(Δt) bias of the last step.
+  fastest relative speed, which removes the O(Δt) bias of the last step; it is
+  also used at the translations' departure points beyond the box (when they are
+  outside every region), instead of the edge value.
 
 Only the nodes with a positive gap are updated. The result
 (:class:`NumericalValue`) interpolates the grid multilinearly and clips the
@@ -37,6 +39,7 @@ from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
+    "DEFAULT_STEP_CELLS",
     "SELF_CONVERGENCE_ORDER",
     "STATED_ERROR",
     "NumericalValue",
@@ -57,6 +60,14 @@ interior nodes where the bounds differ, from the self-convergence of 17^4, 33^4 
 SELF_CONVERGENCE_ORDER = 0.32
 """The measured order of the mean self-convergence (gap nodes); scales the stated error to
 other grids, error = STATED_ERROR (h / h_default)^order."""
+
+DEFAULT_STEP_CELLS = 2
+"""Δt = 2 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": with
+Δt = h the robot-favouring interpolation error and the regions-favouring information error
+nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
+
+MAX_STEP_CELLS = 8
+"""The largest time step accepted, in nodes (a step much longer than h is not consistent)."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 _BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
@@ -118,6 +129,39 @@ def _exit_extension(game: Any, axis: np.ndarray) -> np.ndarray:
         t = t.reshape(shape)
         out = t if out is None else np.minimum(out, t)
     return -np.broadcast_to(out, (n,) * (2 * planes))
+
+
+def _edge_data(
+    game: Any, axis: np.ndarray, step: int, rhos: tuple[float, ...] | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Known values where a translation's departure point leaves the box, outside every region.
+
+    The translation moves every centre by ``step`` nodes in y. At the nodes whose
+    departure point p' lies beyond the box on some plane and outside every region,
+    the value is target data: the extension -min_i (|p'_i| - r_i)/(V_r - V_i) when the
+    robot answers (``rhos`` None), and, when the regions answer first (their move of
+    at most ρ_i brings each centre at most ρ_i closer), -min_i (max(|p'_i| - ρ_i, 0) -
+    r_i)/(V_r - V_i), where that is still negative. Returns (flat indices, values).
+    """
+    n = axis.size
+    planes = game.n_regions
+    shape = (n,) * (2 * planes)
+    j = np.arange(n) + step
+    beyond = (j < 0) | (j > n - 1)
+    mask = np.zeros(shape, dtype=bool)
+    for i in range(planes):
+        view = [1] * (2 * planes)
+        view[2 * i + 1] = n
+        mask |= beyond.reshape(view)
+    index = np.flatnonzero(mask)
+    P = _states(axis, planes, index)
+    P[..., 1] += step * (axis[1] - axis[0])
+    dist = np.hypot(P[..., 0], P[..., 1])
+    if rhos is not None:
+        dist = np.maximum(dist - np.asarray(rhos), 0.0)
+    ext = -np.min((dist - game.radii) / (game.evader_speed - game.speeds), axis=-1)
+    keep = ext < 0
+    return index[keep], ext[keep]
 
 
 @dataclass(frozen=True)
@@ -248,6 +292,7 @@ def numerical_value(
     tolerance: float = 1e-9,
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
+    step_cells: int = DEFAULT_STEP_CELLS,
 ) -> NumericalValue:
     """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
 
@@ -279,6 +324,10 @@ def numerical_value(
     bounds : (lower, upper), optional
         Precomputed :func:`grid_bounds` for the same grid (they take most of
         the set-up time).
+    step_cells : int
+        The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r
+        (a whole number, so that the translation is an exact shift); default
+        :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
 
     Returns
     -------
@@ -306,13 +355,20 @@ def numerical_value(
         max_iterations < 1
     ):
         raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    if isinstance(step_cells, bool) or not isinstance(step_cells, Integral) or not (
+        1 <= step_cells <= MAX_STEP_CELLS
+    ):
+        raise ValueError(
+            f"step_cells must be an integer in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
+        )
+    step_cells = int(step_cells)
 
     wall0, cpu0 = time.perf_counter(), time.process_time()
     vr, b = game.evader_speed, game.half_axle
     half_width = float(np.max(game.radii)) * (1.0 + margin)
     axis = np.linspace(-half_width, half_width, n)
     h = float(axis[1] - axis[0])
-    dt = h / vr
+    dt = step_cells * h / vr
     rotations = (rotation_matrix(axis, dt * vr / b), rotation_matrix(axis, -dt * vr / b))
     rhos = tuple(float(v) * dt for v in game.speeds)
     if bounds is None:
@@ -345,8 +401,11 @@ def numerical_value(
 
         first = data.copy()
 
+    moved = rhos if informed == "regions" else None
+    edges = tuple(_edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
+
     def step(T: np.ndarray) -> np.ndarray:
-        return scheme_step(T, dt, rhos, h, rotations, informed)
+        return scheme_step(T, dt, rhos, h, rotations, informed, step_cells, edges)
 
     T, iterations, change = iterate(
         first, step, project, tolerance=tolerance, max_iterations=max_iterations
@@ -368,6 +427,7 @@ def numerical_value(
             "half_width": half_width,
             "spacing": h,
             "time_step": dt,
+            "step_cells": step_cells,
             "use_bounds": bool(use_bounds),
             "start": start,
             "informed": informed,

@@ -7,7 +7,8 @@ State: the N centres in the robot's frame of eq. (2) on a uniform grid of the bo
     ẋ_i = ω y_i + d_ix,   ẏ_i = -ω x_i - v + d_iy,   |d_i| <= V_i,
 
 with v = (u1 + u2)/2, ω = (u2 - u1)/(2b) and the wheel speeds (u1, u2) in
-[-V_r, V_r]². One step of length Δt = h / V_r (h the spacing) is
+[-V_r, V_r]². One step of length Δt = k h / V_r (h the spacing, k a whole number of
+nodes, the robot's translation in one step; docs/multi.md measures k = 1, 2, 3) is
 
     S[T](p) = Δt + min_u  I[ M_N ∘ ... ∘ M_1 [T] ]( Φ_u(p) ),
 
@@ -17,12 +18,14 @@ with v = (u1 + u2)/2, ω = (u2 - u1)/(2b) and the wheel speeds (u1, u2) in
   D = max(T(+h) - T, T(-h) - T, 0) / h per axis and ρ_i = V_i Δt, split in
   sub-steps of at most h/√2 (the condition for monotonicity);
 * the robot's move Φ_u (it minimises) over the four vertices of the wheel box,
-  exactly: forward / backward (every centre shifts by ∓h in y, one node) and
+  exactly: forward / backward (every centre shifts by ∓k h in y, k nodes) and
   rotation in place by ±V_r Δt / b (every centre rotates about the robot; a
   bilinear interpolation I per plane, a sparse matrix applied on the plane's
   axes). The Hamiltonian is linear in (u1, u2), so the vertices suffice.
 
-Departure points outside the box are moved onto it (edge values). Every piece is
+Departure points outside the box are moved onto it (edge values), except the
+translations' departure points outside every region, where the exact target data
+is used (``edges``, computed by :mod:`.numerical`). Every piece is
 monotone (non-negative interpolation weights, max and min, and the upwind move
 under the stated sub-step), so S is monotone; the proofs and the consistency
 argument are in docs/multi.md ("The numerical value").
@@ -125,14 +128,27 @@ def _shift_y(W: np.ndarray, step: int) -> np.ndarray:
     return out
 
 
-def robot_step(W: np.ndarray, rotations: tuple[Any, ...]) -> np.ndarray:
+def robot_step(
+    W: np.ndarray, rotations: tuple[Any, ...], shift: int = 1, edges: tuple | None = None
+) -> np.ndarray:
     """min over the robot's four vertex controls of W at the departure point, shape of W.
 
-    Forward (v = V_r, ω = 0): every centre moves by -h in y, node index - 1;
-    backward: + 1; the two rotations in place: ``rotations`` (one sparse
-    bilinear matrix per sense) applied on every plane.
+    Forward (v = V_r, ω = 0) for Δt = ``shift`` h / V_r: every centre moves by
+    -``shift`` h in y, node index - ``shift`` (exact, no interpolation); backward:
+    + ``shift``; the two rotations in place: ``rotations`` (one sparse bilinear
+    matrix per sense, for the same Δt) applied on every plane.
+
+    ``edges``: optional data for the translations' departure points that leave the
+    box, ``((index, values), (index, values))`` for the shifts -``shift`` and
+    +``shift``: the flat node indices and the known value at their departure points
+    (they replace the edge values there; data, so the step stays monotone).
     """
-    out = np.minimum(_shift_y(W, -1), _shift_y(W, 1))
+    forward = _shift_y(W, -shift)
+    backward = _shift_y(W, shift)
+    if edges is not None:
+        for arr, (index, values) in zip((forward, backward), edges, strict=True):
+            arr.reshape(-1)[index] = values
+    out = np.minimum(forward, backward, out=forward)
     n = W.shape[0]
     planes = W.ndim // 2
     m = n * n
@@ -166,6 +182,8 @@ def scheme_step(
     h: float,
     rotations: tuple,
     informed: str = "regions",
+    shift: int = 1,
+    edges: tuple | None = None,
 ) -> np.ndarray:
     """One step of the scheme (not yet projected).
 
@@ -173,11 +191,15 @@ def scheme_step(
     robot moves and the regions answer (the discrete upper value).
     ``informed="robot"``: S[T] = Δt + M_N ... M_1[min_u I[T](Φ_u(.))], the
     regions move and the robot answers (the discrete lower value).
+    ``shift``: Δt = ``shift`` h / V_r, the robot's translation in nodes; ``dt``,
+    ``rhos`` (V_i Δt) and ``rotations`` must be for the same Δt. ``edges``: see
+    :func:`robot_step` (the values of what the robot step is applied to: after the
+    regions' move when they answer, before it when the robot answers).
     """
     if informed == "regions":
-        out = robot_step(_regions(T, rhos, h), rotations)
+        out = robot_step(_regions(T, rhos, h), rotations, shift, edges)
     else:
-        out = _regions(robot_step(T, rotations), rhos, h)
+        out = _regions(robot_step(T, rotations, shift, edges), rhos, h)
         out = out.copy() if out is T else out
     out += dt
     return out
