@@ -46,20 +46,32 @@ def states(axis: np.ndarray, planes: int) -> np.ndarray:
 # ---------------------------------------------------------------- monotone
 @pytest.mark.parametrize("planes", [1, 2])
 @pytest.mark.parametrize("informed", ["regions", "robot"])
-@settings(max_examples=15, deadline=None)
+@pytest.mark.parametrize("shift", [1, 2])
+@settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
-def test_the_step_is_monotone(planes, informed, seed):
-    """T <= T' at every node implies S[T] <= S[T'] at every node (both information patterns),
-    including a region of speed 0.8 V_r, whose move needs two sub-steps."""
+def test_the_step_is_monotone(planes, informed, shift, seed):
+    """T <= T' at every node implies S[T] <= S[T'] at every node (both information patterns,
+    Δt = h and 2 h with the target data beyond the box), including a region of speed
+    0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
+    from ddr_escape.multi.numerical import _edge_data
+
     rng = np.random.default_rng(seed)
     n = 9 if planes == 2 else 31
-    axis, h, rhos, rot = setup(n, planes, speeds=(0.8, 0.3))
+    axis, h, _, _ = setup(n, planes)
+    dt = shift * h
+    speeds = (0.8, 0.3)[:planes]
+    rhos = tuple(v * dt for v in speeds)
+    rot = (sl.rotation_matrix(axis, dt), sl.rotation_matrix(axis, -dt))
+    game = MultiGame(1.0, 1.0, [(0.8, 2.0), (0.3, 2.5)][:planes])
+    moved = rhos if informed == "regions" else None
+    edges = tuple(_edge_data(game, axis, s, moved) for s in (-shift, shift))
+    assert all(e[0].size > 0 for e in edges)
     shape = (n,) * (2 * planes)
     T = rng.uniform(0, 5, shape)
     # rough data (jumps of several seconds) and a non-negative increase on a random set
     bump = rng.uniform(0, 3, shape) * (rng.random(shape) < 0.3)
-    S1 = sl.scheme_step(T, h, rhos, h, rot, informed)
-    S2 = sl.scheme_step(T + bump, h, rhos, h, rot, informed)
+    S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges)
+    S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges)
     assert np.all(S2 >= S1 - 1e-12)
 
 
@@ -155,14 +167,18 @@ def test_the_scheme_is_consistent_to_first_order(planes):
 
 
 # ---------------------------------------------------------------- exact slices
-def test_one_region_the_scheme_alone_converges_to_the_exact_value():
+@pytest.mark.parametrize("step_cells", [1, 2])
+def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
     """N = 1 (2-D), the scheme alone (no bounds): mean error below 0.15 h and decreasing with
     h, against ddr_escape.solution.value, at nodes more than 1.5 h inside the circle
-    (measured 0.08 h to 0.11 h: the order is 0.8, docs/multi.md)."""
+    (measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h: the order is 0.8,
+    docs/multi.md). At 41^2 the box reaches 0.1 m beyond the circle, less than 2 h: with
+    Δt = 2 h the translations' departure points leave the box, and with the edge value there
+    instead of the exact target data the mean error was 0.11 s (1.05 h)."""
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0)])
     means = []
     for n in (41, 81, 161):
-        nv = numerical_value(mg, n, use_bounds=False)
+        nv = numerical_value(mg, n, use_bounds=False, step_cells=step_cells)
         h = nv.spacing
         X, Y = np.meshgrid(nv.axis, nv.axis, indexing="ij")
         m = np.hypot(X, Y) < 2.0 - 1.5 * h
@@ -172,13 +188,20 @@ def test_one_region_the_scheme_alone_converges_to_the_exact_value():
     assert means[2] < means[1] < means[0]
 
 
-def test_two_regions_the_scheme_alone_is_exact_where_the_bounds_agree_within_its_error():
+@pytest.mark.parametrize(
+    ("step_cells", "err_ratio", "out_ratio"), [(1, 0.8, 0.85), (2, 0.85, 0.95)]
+)
+def test_two_regions_the_scheme_alone_is_exact_where_the_bounds_agree_within_its_error(
+    step_cells, err_ratio, out_ratio
+):
     """4-D, the scheme alone (no bounds, only the target): at interior nodes where the bounds
     agree (the value is known exactly there) its mean error is below h and falls with h;
-    its mean distance outside the bounds falls too."""
+    its mean distance outside the bounds falls too. With Δt = 2 h the step is 0.9 s at
+    13^4, and both fall more slowly on these coarse grids (measured ratios 0.77 and 0.91;
+    at 17^4 to 65^4 see docs/multi.md)."""
     errs, outs = [], []
     for n in (13, 17):
-        nv = solved(n, use_bounds=False)
+        nv = solved(n, use_bounds=False, step_cells=step_cells)
         h = nv.spacing
         P = states(nv.axis, 2)
         d = np.linalg.norm(P, axis=-1)
@@ -190,7 +213,7 @@ def test_two_regions_the_scheme_alone_is_exact_where_the_bounds_agree_within_its
         errs.append(e.mean())
         outs.append((np.maximum(nv.lower - nv.values, 0)
                      + np.maximum(nv.values - nv.upper, 0))[inner].mean())
-    assert errs[1] < 0.8 * errs[0] and outs[1] < 0.85 * outs[0]
+    assert errs[1] < err_ratio * errs[0] and outs[1] < out_ratio * outs[0]
 
 
 # ---------------------------------------------------------------- inside the bounds

@@ -40,6 +40,7 @@ from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 __all__ = [
     "DEFAULT_GRID_POINTS",
     "DEFAULT_STEP_CELLS",
+    "ERROR_ORDER",
     "SELF_CONVERGENCE_ORDER",
     "STATED_ERROR",
     "NumericalValue",
@@ -49,17 +50,23 @@ __all__ = [
 ]
 
 DEFAULT_GRID_POINTS = 65
-"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 300 CPU s
-and 2.1 GB for the game (0.5, 2), (0.3, 2.5)."""
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 182 CPU s for
+the bounds and 108 CPU s for the solve, 2.1 GB, for the game (0.5, 2), (0.3, 2.5)."""
 
-STATED_ERROR = 0.07
-"""The stated error of the default grid, s: the Richardson estimate of its mean error at the
-interior nodes where the bounds differ, from the self-convergence of 17^4, 33^4 and 65^4
-(docs/multi.md). An estimate, not a certificate: the certified pointwise bound is the gap."""
+STATED_ERROR = 0.04
+"""The stated error of the default grid, s: 95 % of the interior nodes where the bounds differ
+lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of the
+robot-informed solves, which converge at order 1 from one side; 95.1 % and 95.5 % with the
+references of Δt = 2 h and h; mean errors 0.010 s and 0.012 s; docs/multi.md, "Convergence").
+An estimate, not a certificate: the certified pointwise bound is the gap."""
 
-SELF_CONVERGENCE_ORDER = 0.32
-"""The measured order of the mean self-convergence (gap nodes); scales the stated error to
-other grids, error = STATED_ERROR (h / h_default)^order."""
+ERROR_ORDER = 0.87
+"""The order of the stated error: its value at 33^4 (0.073 s) against 65^4 (0.040 s); it
+scales the stated error to other grids, error = STATED_ERROR (h / h_default)^order."""
+
+SELF_CONVERGENCE_ORDER = 0.74
+"""The measured order of the default scheme's mean self-convergence |T_h - T_2h| at the fixed
+interior gap nodes of 17^4, from 17^4, 33^4 and 65^4 (docs/multi.md). Not used to scale."""
 
 DEFAULT_STEP_CELLS = 2
 """Δt = 2 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": with
@@ -67,7 +74,7 @@ DEFAULT_STEP_CELLS = 2
 nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
 
 MAX_STEP_CELLS = 8
-"""The largest time step accepted, in nodes (a step much longer than h is not consistent)."""
+"""The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 3)."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 _BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
@@ -181,8 +188,9 @@ class NumericalValue:
         The certified bounds at the nodes, s.
     error : float
         The stated error, s (docs/multi.md): :data:`STATED_ERROR` for the default
-        grid, scaled by (h / h_default)^:data:`SELF_CONVERGENCE_ORDER` for others;
-        an estimate of the mean error where the bounds differ (NaN for N = 1).
+        grid and time step, scaled by (h / h_default)^:data:`ERROR_ORDER` for other
+        grids; an estimate of the 95th percentile of the error where the bounds differ
+        (NaN for N = 1).
     metadata : dict
         Grid, time step, iterations, last change, solve time (CPU and wall).
     """
@@ -413,7 +421,7 @@ def numerical_value(
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
-    error = STATED_ERROR * (h / h_default) ** SELF_CONVERGENCE_ORDER if planes == 2 else math.nan
+    error = STATED_ERROR * (h / h_default) ** ERROR_ORDER if planes == 2 else math.nan
     return NumericalValue(
         game=game,
         axis=axis,
