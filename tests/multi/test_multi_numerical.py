@@ -53,7 +53,7 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     """T <= T' at every node implies S[T] <= S[T'] at every node (both information patterns,
     Δt = h and 2 h with the target data beyond the box), including a region of speed
     0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
-    from ddr_escape.multi.numerical import _edge_data
+    from ddr_escape.multi.grid_data import edge_data
 
     rng = np.random.default_rng(seed)
     n = 9 if planes == 2 else 31
@@ -64,7 +64,7 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     rot = (sl.rotation_matrix(axis, dt), sl.rotation_matrix(axis, -dt))
     game = MultiGame(1.0, 1.0, [(0.8, 2.0), (0.3, 2.5)][:planes])
     moved = rhos if informed == "regions" else None
-    edges = tuple(_edge_data(game, axis, s, moved) for s in (-shift, shift))
+    edges = tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
     assert all(e[0].size > 0 for e in edges)
     shape = (n,) * (2 * planes)
     T = rng.uniform(0, 5, shape)

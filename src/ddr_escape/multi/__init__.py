@@ -11,8 +11,9 @@ least one of them; it escapes when it is outside all of them at once.
 * :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
 * :mod:`.simulator`: closed-loop plays with exact motion between control updates;
 * :mod:`.hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;
-* :mod:`.numerical` and :mod:`.semi_lagrangian`: the numerical value (N = 1, 2), a monotone
-  semi-Lagrangian scheme inside the certified bounds (numpy/scipy);
+* :mod:`.numerical`, :mod:`.semi_lagrangian` and :mod:`.grid_data`: the numerical value
+  (N = 1, 2), a monotone semi-Lagrangian scheme inside the certified bounds (numpy/scipy);
+* :mod:`.cooperation`: cooperative region strategies read off the numerical value;
 * :mod:`.study` and :mod:`.figures`: seeded tables and figures (matplotlib).
 
 Proofs, tables and figures: docs/multi.md.
