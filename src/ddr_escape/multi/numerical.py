@@ -12,9 +12,10 @@ semi-Lagrangian scheme of :mod:`.semi_lagrangian`, using what is known exactly:
   T = -min_i (|p_i| - r_i) / (V_r - V_i), the time since the last exit at the
   fastest relative speed, which removes the O(Δt) bias of the last step; it is
   also used at the translations' departure points beyond the box (when they are
-  outside every region), instead of the edge value.
+  outside every region), instead of the edge value (:mod:`.grid_data`).
 
-Only the nodes with a positive gap are updated. The result
+The time step is Δt = k h / V_r (``step_cells`` k, default 2: docs/multi.md,
+"Convergence", measures k = 1 and 2). Only the nodes with a positive gap are updated. The result
 (:class:`NumericalValue`) interpolates the grid multilinearly and clips the
 result into the bounds computed exactly at the query (so it is exact where the
 bounds agree and never outside them). Its ``error`` is the stated error of the
