@@ -256,7 +256,9 @@ def test_multigame_numerical_value_and_bad_arguments():
     for kw, name in [({"grid_points": 8}, "grid_points"), ({"grid_points": 5}, "grid_points"),
                      ({"grid_points": 9.0}, "grid_points"), ({"margin": -1}, "margin"),
                      ({"start": "middle"}, "start"), ({"informed": "nobody"}, "informed"),
-                     ({"tolerance": 0.0}, "tolerance"), ({"max_iterations": 0}, "max_iterations")]:
+                     ({"tolerance": 0.0}, "tolerance"), ({"max_iterations": 0}, "max_iterations"),
+                     ({"step_cells": 0}, "step_cells"), ({"step_cells": 1.5}, "step_cells"),
+                     ({"step_cells": 9}, "step_cells"), ({"step_cells": True}, "step_cells")]:
         with pytest.raises(ValueError, match=name):
             numerical_value(mg, **{"grid_points": 9, **kw})
     with pytest.raises(ValueError, match="1 or 2 regions"):
