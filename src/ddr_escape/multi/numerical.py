@@ -10,9 +10,12 @@ semi-Lagrangian scheme of :mod:`.semi_lagrangian`, using what is known exactly:
   value lies there, proved in docs/multi.md; the projection is monotone);
 * outside every region (the target), the signed extension
   T = -min_i (|p_i| - r_i) / (V_r - V_i), the time since the last exit at the
-  fastest relative speed, which removes the O(Δt) bias of the last step.
+  fastest relative speed, which removes the O(Δt) bias of the last step; it is
+  also used at the translations' departure points beyond the box (when they are
+  outside every region), instead of the edge value (:mod:`.grid_data`).
 
-Only the nodes with a positive gap are updated. The result
+The time step is Δt = k h / V_r (``step_cells`` k, default 2: docs/multi.md,
+"Convergence", measures k = 1 and 2). Only the nodes with a positive gap are updated. The result
 (:class:`NumericalValue`) interpolates the grid multilinearly and clips the
 result into the bounds computed exactly at the query (so it is exact where the
 bounds agree and never outside them). Its ``error`` is the stated error of the
@@ -33,10 +36,13 @@ import numpy as np
 
 from ..model.atomic import atomic_path
 from ..model.validation import check_grid, check_real_scalar
+from .grid_data import edge_data, exit_extension, grid_bounds
 from .semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
+    "DEFAULT_STEP_CELLS",
+    "ERROR_ORDER",
     "SELF_CONVERGENCE_ORDER",
     "STATED_ERROR",
     "NumericalValue",
@@ -46,78 +52,33 @@ __all__ = [
 ]
 
 DEFAULT_GRID_POINTS = 65
-"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 300 CPU s
-and 2.1 GB for the game (0.5, 2), (0.3, 2.5)."""
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 182 CPU s for
+the bounds and 108 CPU s for the solve, 2.1 GB, for the game (0.5, 2), (0.3, 2.5)."""
 
-STATED_ERROR = 0.07
-"""The stated error of the default grid, s: the Richardson estimate of its mean error at the
-interior nodes where the bounds differ, from the self-convergence of 17^4, 33^4 and 65^4
-(docs/multi.md). An estimate, not a certificate: the certified pointwise bound is the gap."""
+STATED_ERROR = 0.04
+"""The stated error of the default grid, s: 95 % of the interior nodes where the bounds differ
+lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of the
+robot-informed solves, which converge at order 1 from one side; 95.1 % and 95.5 % with the
+references of Δt = 2 h and h; mean errors 0.010 s and 0.012 s; docs/multi.md, "Convergence").
+An estimate, not a certificate: the certified pointwise bound is the gap."""
 
-SELF_CONVERGENCE_ORDER = 0.32
-"""The measured order of the mean self-convergence (gap nodes); scales the stated error to
-other grids, error = STATED_ERROR (h / h_default)^order."""
+ERROR_ORDER = 0.87
+"""The order of the stated error: its value at 33^4 (0.073 s) against 65^4 (0.040 s); it
+scales the stated error to other grids, error = STATED_ERROR (h / h_default)^order."""
+
+SELF_CONVERGENCE_ORDER = 0.74
+"""The measured order of the default scheme's mean self-convergence |T_h - T_2h| at the fixed
+interior gap nodes of 17^4, from 17^4, 33^4 and 65^4 (docs/multi.md). Not used to scale."""
+
+DEFAULT_STEP_CELLS = 2
+"""Δt = 2 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": with
+Δt = h the robot-favouring interpolation error and the regions-favouring information error
+nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
+
+MAX_STEP_CELLS = 8
+"""The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 3)."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
-_BOUNDS_CHUNK = 1 << 18  # states per call of the bounds
-
-
-def _states(axis: np.ndarray, planes: int, index: np.ndarray) -> np.ndarray:
-    """Reduced centres (S, planes, 2) of flat node indices of the (n,)*(2 planes) grid."""
-    n = axis.size
-    sub = np.unravel_index(index, (n,) * (2 * planes))
-    return np.stack([axis[s] for s in sub], axis=-1).reshape(-1, planes, 2)
-
-
-def grid_bounds(game: Any, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Certified (lower, upper) at every node of the grid, s (``axis`` on each of the 2N axes).
-
-    The game is symmetric under the mirror x -> -x of every centre (with the
-    turn's sense reversed), so the bounds are computed on the half x_1 >= 0 and
-    mirrored; nodes outside every region have value 0 and are not computed.
-    """
-    n = axis.size
-    planes = game.n_regions
-    shape = (n,) * (2 * planes)
-    lower = np.zeros(shape)
-    upper = np.zeros(shape)
-    mid = n // 2
-    half = np.arange(mid * n ** (2 * planes - 1), n ** (2 * planes))  # x_1 index >= mid
-    radii = game.radii
-    for start in range(0, half.size, _BOUNDS_CHUNK):
-        idx = half[start : start + _BOUNDS_CHUNK]
-        P = _states(axis, planes, idx)
-        inside = (np.hypot(P[..., 0], P[..., 1]) <= radii).any(axis=-1)
-        idx, P = idx[inside], P[inside]
-        if idx.size == 0:
-            continue
-        lo, up = game.bounds(P)
-        lower.flat[idx] = lo
-        upper.flat[idx] = up
-    # mirror: node (i1, j1, i2, j2) <-> (n-1-i1, j1, n-1-i2, j2)
-    flip = tuple(range(0, 2 * planes, 2))
-    mirrored_lower = np.flip(lower, axis=flip)
-    mirrored_upper = np.flip(upper, axis=flip)
-    left = (slice(0, mid),)
-    lower[left] = mirrored_lower[left]
-    upper[left] = mirrored_upper[left]
-    return lower, upper
-
-
-def _exit_extension(game: Any, axis: np.ndarray) -> np.ndarray:
-    """-min_i (|p_i| - r_i)/(V_r - V_i) at every node (negative outside every region)."""
-    n = axis.size
-    planes = game.n_regions
-    X, Y = np.meshgrid(axis, axis, indexing="ij")
-    R = np.hypot(X, Y)
-    out = None
-    for i, (speed, radius) in enumerate(game.regions):
-        t = (R - radius) / (game.evader_speed - speed)
-        shape = [1] * (2 * planes)
-        shape[2 * i], shape[2 * i + 1] = n, n
-        t = t.reshape(shape)
-        out = t if out is None else np.minimum(out, t)
-    return -np.broadcast_to(out, (n,) * (2 * planes))
 
 
 @dataclass(frozen=True)
@@ -137,8 +98,9 @@ class NumericalValue:
         The certified bounds at the nodes, s.
     error : float
         The stated error, s (docs/multi.md): :data:`STATED_ERROR` for the default
-        grid, scaled by (h / h_default)^:data:`SELF_CONVERGENCE_ORDER` for others;
-        an estimate of the mean error where the bounds differ (NaN for N = 1).
+        grid and time step, scaled by (h / h_default)^:data:`ERROR_ORDER` for other
+        grids; an estimate of the 95th percentile of the error where the bounds differ
+        (NaN for N = 1).
     metadata : dict
         Grid, time step, iterations, last change, solve time (CPU and wall).
     """
@@ -248,6 +210,7 @@ def numerical_value(
     tolerance: float = 1e-9,
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
+    step_cells: int = DEFAULT_STEP_CELLS,
 ) -> NumericalValue:
     """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
 
@@ -279,6 +242,10 @@ def numerical_value(
     bounds : (lower, upper), optional
         Precomputed :func:`grid_bounds` for the same grid (they take most of
         the set-up time).
+    step_cells : int
+        The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r
+        (a whole number, so that the translation is an exact shift); default
+        :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
 
     Returns
     -------
@@ -306,13 +273,20 @@ def numerical_value(
         max_iterations < 1
     ):
         raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    if isinstance(step_cells, bool) or not isinstance(step_cells, Integral) or not (
+        1 <= step_cells <= MAX_STEP_CELLS
+    ):
+        raise ValueError(
+            f"step_cells must be an integer in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
+        )
+    step_cells = int(step_cells)
 
     wall0, cpu0 = time.perf_counter(), time.process_time()
     vr, b = game.evader_speed, game.half_axle
     half_width = float(np.max(game.radii)) * (1.0 + margin)
     axis = np.linspace(-half_width, half_width, n)
     h = float(axis[1] - axis[0])
-    dt = h / vr
+    dt = step_cells * h / vr
     rotations = (rotation_matrix(axis, dt * vr / b), rotation_matrix(axis, -dt * vr / b))
     rhos = tuple(float(v) * dt for v in game.speeds)
     if bounds is None:
@@ -322,7 +296,7 @@ def numerical_value(
         if lower.shape != (n,) * (2 * planes) or upper.shape != lower.shape:
             raise ValueError(f"bounds must have shape {(n,) * (2 * planes)}, got {lower.shape}")
     setup = time.process_time() - cpu0
-    extension = _exit_extension(game, axis)
+    extension = exit_extension(game, axis)
     target = extension < 0
     if use_bounds:
         fixed = upper - lower <= _AGREE * np.maximum(1.0, upper)
@@ -345,8 +319,11 @@ def numerical_value(
 
         first = data.copy()
 
+    moved = rhos if informed == "regions" else None
+    edges = tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
+
     def step(T: np.ndarray) -> np.ndarray:
-        return scheme_step(T, dt, rhos, h, rotations, informed)
+        return scheme_step(T, dt, rhos, h, rotations, informed, step_cells, edges)
 
     T, iterations, change = iterate(
         first, step, project, tolerance=tolerance, max_iterations=max_iterations
@@ -354,7 +331,7 @@ def numerical_value(
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
-    error = STATED_ERROR * (h / h_default) ** SELF_CONVERGENCE_ORDER if planes == 2 else math.nan
+    error = STATED_ERROR * (h / h_default) ** ERROR_ORDER if planes == 2 else math.nan
     return NumericalValue(
         game=game,
         axis=axis,
@@ -368,6 +345,7 @@ def numerical_value(
             "half_width": half_width,
             "spacing": h,
             "time_step": dt,
+            "step_cells": step_cells,
             "use_bounds": bool(use_bounds),
             "start": start,
             "informed": informed,
