@@ -20,15 +20,20 @@ def test_kernel_says_which_kernel_runs(capsys):
     assert lines["numba installed (extra fast)"] in ("yes", "no")
 
 
-def test_kernel_build_makes_the_compiled_kernel_run():
-    """In a fresh process (auto chooses once per process: this one may have chosen already)."""
+def test_kernel_build_makes_the_compiled_kernel_run(tmp_path):
+    """In a fresh process (auto chooses once per process: this one may have chosen already),
+    with a cache of its own: the value's, the environments' and the several-regions bounds'
+    loops all land in it."""
     pytest.importorskip("numba")  # the fast extra; make test installs it
     proc = subprocess.run([sys.executable, "-m", "ddr_escape", "kernel", "--build"],
-                          capture_output=True, text=True, timeout=300,
-                          env={**os.environ, "DDR_ESCAPE_KERNEL": "auto"})
+                          capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "DDR_ESCAPE_KERNEL": "auto",
+                               "NUMBA_CACHE_DIR": str(tmp_path)})
     assert proc.returncode == 0, proc.stderr
     assert "kernel running now: compiled" in proc.stdout
     assert "compiled kernel built or loaded from numba's cache in" in proc.stdout
+    cached = {p.name.split(".")[0] for p in tmp_path.rglob("*.nbc")}
+    assert {"kernel", "kernels"} <= cached, cached  # solution.kernel and multi.kernels
 
 
 def test_kernel_build_without_numba_is_one_line_and_exit_2():

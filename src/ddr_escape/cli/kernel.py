@@ -47,6 +47,7 @@ def run_kernel(args: argparse.Namespace) -> int:
             from ..envs import period_reply  # deferred: gymnasium, only to build its kernels
 
             period_reply.build()
+        _build_multi()
         took = time.perf_counter() - t0
     status = compiled.status(decide=True)
     print(f"kernel asked for (DDR_ESCAPE_KERNEL): {status['choice']}")
@@ -55,3 +56,12 @@ def run_kernel(args: argparse.Namespace) -> int:
     if took is not None:
         print(f"compiled kernel built or loaded from numba's cache in {took:.2f} s")
     return 0
+
+
+def _build_multi() -> None:
+    """Compile the several-regions bounds' loops (:mod:`ddr_escape.multi.kernels`) into
+    numba's cache: numba compiles on a first call, so this makes one small bounds call."""
+    from ..multi.game import MultiGame  # deferred: only to build its loops
+
+    game = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5), (0.4, 2.0)])
+    game.bounds([[[0.5, 0.0], [-0.5, 0.3], [0.2, -0.4]]])
