@@ -27,7 +27,7 @@ between two escapes there).
 
 Where the certified bounds agree at the current state the value is the lower bound and
 independent play attains it: both strategies then play every region's single-region
-optimum. Strategies follow the joint signature of :mod:`.strategies`:
+optimum. Strategies follow the joint signature of :mod:`ddr_escape.multi.strategies`:
 ``(t, robot, centres) -> (N, 2)`` rows of (speed, world heading).
 """
 

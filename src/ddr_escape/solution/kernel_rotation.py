@@ -1,12 +1,14 @@
-"""The rotation half of the per-state kernel (:mod:`.kernel`): the residual and its solve.
+"""The rotation half of the per-state kernel: the residual and its solve.
+
+The half of :mod:`ddr_escape.solution.kernel` (which re-exports it) for the rotation region.
 
 The root of the residual G(s) of :mod:`.rotation`, by Newton steps kept inside a
 shrinking bracket. For r >= b, G is strictly decreasing on the usable part (proof in
 docs/paper-notes.md, "The rotation residual is monotone"), so the bracket is oriented
 without evaluating its ends; only states with r < b evaluate them. Newton starts from
 the game's table of the solution (:mod:`ddr_escape.solution.guess`) and the value is
-taken from the last iterate. Written, like :mod:`.kernel`, in what numba compiles:
-floats, tuples, arrays and ``math``; units of the unit game (V_r = b = 1).
+taken from the last iterate. Written, like :mod:`ddr_escape.solution.kernel`, in what numba
+compiles (floats, tuples, arrays and ``math``), in the units of the unit game (V_r = b = 1).
 """
 
 from __future__ import annotations
@@ -144,7 +146,10 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
 
 
 def excess_of(X: float, Y: float, r: float, rd: float) -> float:
-    """X² + Y² − r_d² (b²): compensated next to the circle, as :func:`primary_one` does."""
+    """X² + Y² − r_d² (b²): compensated next to the circle.
+
+    As :func:`~ddr_escape.solution.kernel.primary_one` computes it.
+    """
     if r > NEAR_CIRCLE * rd:
         return circle_gap(X, Y, rd)
     return (r - rd) * (r + rd)
@@ -152,7 +157,9 @@ def excess_of(X: float, Y: float, r: float, rd: float) -> float:
 
 def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: float,
                  rho: float, excess: float):
-    """:func:`fold_one`'s answer for a rotation-region state, Newton started at s0.
+    """The answer of :func:`~ddr_escape.solution.kernel.fold_one` for a rotation-region state.
+
+    Newton starts at s0.
 
     ``excess`` is X² + Y² − r_d² (:func:`excess_of`).
     """
