@@ -11,6 +11,7 @@ import importlib.util
 import time
 from typing import Any
 
+from ..multi.game import MultiGame
 from ..solution import compiled
 from .args import CLIError, add_subcommand
 
@@ -61,7 +62,5 @@ def run_kernel(args: argparse.Namespace) -> int:
 def _build_multi() -> None:
     """Compile the several-regions bounds' loops (:mod:`ddr_escape.multi.kernels`) into
     numba's cache: numba compiles on a first call, so this makes one small bounds call."""
-    from ..multi.game import MultiGame  # deferred: only to build its loops
-
     game = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5), (0.4, 2.0)])
     game.bounds([[[0.5, 0.0], [-0.5, 0.3], [0.2, -0.4]]])
