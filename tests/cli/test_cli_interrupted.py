@@ -25,6 +25,12 @@ def _snapshot(root: Path) -> dict[str, bytes]:
     return {str(p.relative_to(root)): p.read_bytes() for p in root.rglob("*") if p.is_file()}
 
 
+def _names(root: Path) -> set[str]:
+    """The files under ``root`` now, by name only: while the command runs, its staging files
+    come and go between the listing and a read (reading them would race it)."""
+    return {str(p.relative_to(root)) for p in root.rglob("*")}
+
+
 def _interrupt(argv: list[str], watch: Path, before: dict[str, bytes], sig: int
                ) -> subprocess.CompletedProcess:
     """Run ``ddr-escape argv``; send ``sig`` once a finished file appears under ``watch``."""
@@ -36,7 +42,10 @@ def _interrupt(argv: list[str], watch: Path, before: dict[str, bytes], sig: int
     end = time.monotonic() + DEADLINE
     try:
         while time.monotonic() < end and proc.poll() is None:
-            new = set(_snapshot(watch)) - set(before) if watch.exists() else set()
+            try:
+                new = _names(watch) - set(before) if watch.exists() else set()
+            except FileNotFoundError:  # a staging directory removed during the listing
+                new = set()
             if any(_FINISHED.fullmatch(Path(name).name) for name in new):
                 break
             time.sleep(0.01)
