@@ -24,6 +24,7 @@ from ..solution.kernel import (
     primary_one,
     radius,
     rotation_one,
+    unfold,
 )
 
 __all__ = ["arc_at", "direction_guess", "evaluate", "exit_time"]
@@ -86,12 +87,7 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         return 0.0, 0, u, u, -x / d, -y / d
     if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
         value = rd / (vr - vd)
-    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
-    sx = -1.0 if x < 0 else 1.0
-    if upper:
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
+    region, sx, sy = unfold(x, y, flags, rot_t, upper)
     px = -sx * sin_p
     py = -sy * cos_p
     if flags & 1:  # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r

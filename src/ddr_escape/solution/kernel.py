@@ -45,6 +45,7 @@ __all__ = [
     "residual",
     "rotation_one",
     "solve_rotation_one",
+    "unfold",
     "value_many",
     "wrap",
 ]
@@ -254,12 +255,7 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     if over:
         u = -vr if y > 0 else vr
         return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y)), 0.0, math.nan
-    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
-    sx = -1.0 if x < 0 else 1.0
-    if upper:
-        sy = -1.0 if y < 0 else 1.0
-    else:
-        sy = 1.0 if y > 0 else -1.0
+    region, sx, sy = unfold(x, y, flags, rot_t, upper)
     s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
     v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
     if rot_t > 0:
@@ -267,6 +263,23 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         return value, region, -w * b, w * b, vd, v2, rot_t, s_un
     u = -math.copysign(vr, math.cos(s_un))
     return value, region, u, u, vd, v2, rot_t, s_un
+
+
+
+def unfold(x: float, y: float, flags: int, rot_t: float, upper: bool):
+    """(region, sx, sy) of a state solved folded: its region code and the signs of x and y.
+
+    The region code is the ``Region`` value (4 on the x-axis, 1 primary, 2 rotating, 3 on
+    the transition surface); on the x-axis (y = 0) ``upper`` says which side the dispersal
+    surface's play takes.
+    """
+    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
+    sx = -1.0 if x < 0 else 1.0
+    if upper:
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    return region, sx, sy
 
 
 def wrap(angle: float) -> float:
