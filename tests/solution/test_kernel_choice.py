@@ -47,16 +47,23 @@ def cached_kernel():
     return True
 
 
-def test_the_kernels_differ_in_the_last_bits_on_these_states(cached_kernel):
-    """The premise: a switch of kernel would show in the bits of the tests below."""
+def test_the_kernels_agree_to_rounding_on_these_states(cached_kernel):
+    """The two kernels agree to rounding on the states of the tests below.
+
+    Whether they also differ in the last bits depends on the libm and the numpy build (with
+    numpy 2.4.6 they agree bit for bit on these states; the builds before did not), so
+    the tests below name the kernel a process runs (``compiled.status()["active"]``) as well
+    as comparing bits: a switch of kernel shows in the name whatever the bits.
+    """
     g = Game(1.0, 0.6, 1.0, 2.0)
     rng = np.random.default_rng(7)
     x, y = rng.uniform(-2, 2, 200_000), rng.uniform(-2, 2, 200_000)
     with compiled.use("numpy"):
         a = g.value(x, y)
+        assert compiled.status()["active"] == "numpy"
     with compiled.use("compiled"):
         b = g.value(x, y)
-    assert not np.array_equal(a, b)
+        assert compiled.status()["active"] == "compiled"
     assert np.max(np.abs(a - b)) < 1e-13
 
 

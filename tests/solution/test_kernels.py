@@ -162,7 +162,7 @@ def test_the_table_only_chooses_where_newton_starts(name):
     from_table = rotation.solve_rotation(game, lo, hi, r, beta, start)
     # equal up to G's own rounding (about eps r_d, next to the circle) over its slope
     rd, rho = game.detection_radius, game.pursuer_speed
-    slope = np.abs(rotation._residual_unit(from_mid, r, beta, rd, rho)[1])
+    slope = np.abs(rotation.residual(from_mid, r, beta, rd, rho)[1])
     assert np.all(np.abs(from_mid - from_table) <= 64 * np.finfo(float).eps * (1 + rd) / slope)
     # and the table is a good start: far closer than the bracket's midpoint
     assert np.median(np.abs(start - from_table)) < 1e-3 * np.median(np.abs(0.5 * (lo + hi)

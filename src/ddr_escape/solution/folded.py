@@ -11,6 +11,26 @@ table of solutions (:mod:`ddr_escape.solution.guess`).
 Two kernels do this work and agree to a few ulps (tests/solution/test_kernels.py): the
 numpy path here, and the compiled loop of :mod:`ddr_escape.solution.compiled` (the
 ``fast`` extra), which :func:`solve_folded` uses when it is ready.
+
+**The twins, side by side.** The one-state kernel (:mod:`ddr_escape.solution.kernel` and
+its rotation half :mod:`ddr_escape.solution.kernel_rotation`: plain floats, what numba
+compiles) and the numpy arrays (this module and :mod:`ddr_escape.solution.rotation`) are
+the same algorithm, function by function; the dispatcher is :func:`solve_folded` (the
+compiled loop or the arrays). :data:`TWINS` lists the pairs, and
+tests/solution/test_twins.py checks every pair on the same random states:
+
+==============================================  ============================================
+one state (``kernel``, ``kernel_rotation``)     arrays (``folded``, ``rotation``, ``guess``)
+==============================================  ============================================
+``kernel.fold_one``                             :func:`fold`
+``kernel.primary_one``                          :func:`primary`
+``kernel.onto_circle_one``                      :func:`onto_circle`
+``kernel_rotation.rotation_one``                :func:`rotation`
+``kernel_rotation.solve_rotation_one``          ``rotation.solve_unit``
+``kernel_rotation.residual``                    ``rotation.residual``
+``kernel_rotation.excess_of``                   ``rotation.excess_of``
+``kernel_rotation.guess_at``                    ``guess.initial_guess``
+==============================================  ============================================
 """
 
 from __future__ import annotations
@@ -23,16 +43,32 @@ from ..model.policy import EPS, NEAR_CIRCLE, ROTATION_SNAP, TRANSITION_TOL
 from . import compiled
 from .compensated import circle_gap, product_difference
 from .guess import game_constants, initial_guess, table_for
-from .rotation import _solve, rotation_bracket
+from .rotation import excess_of, rotation_bracket, solve_unit
 
 __all__ = [
     "at_centre",
     "centre_value",
     "count_evaluations",
     "evaluation_counts",
+    "fold",
     "onto_circle",
+    "primary",
+    "rotation",
     "solve_folded",
+    "TWINS",
 ]
+
+TWINS: tuple[tuple[str, str], ...] = (
+    ("kernel.fold_one", "folded.fold"),
+    ("kernel.primary_one", "folded.primary"),
+    ("kernel.onto_circle_one", "folded.onto_circle"),
+    ("kernel_rotation.rotation_one", "folded.rotation"),
+    ("kernel_rotation.solve_rotation_one", "rotation.solve_unit"),
+    ("kernel_rotation.residual", "rotation.residual"),
+    ("kernel_rotation.excess_of", "rotation.excess_of"),
+    ("kernel_rotation.guess_at", "guess.initial_guess"),
+)
+"""The value's twins: (one-state function, its array twin), modules of ``ddr_escape.solution``."""
 
 _COUNTS = [0, 0]  # rotation states, residual evaluations: diagnostics for the benchmarks
 
@@ -94,7 +130,7 @@ def solve_folded(game: Game, X: np.ndarray, Y: np.ndarray, full: bool = True,
     ru = np.sqrt(Xu * Xu + Yu * Yu)  # as kernel.radius
     kern = compiled.fold_many()
     if kern is None:
-        out = _numpy_kernel(unit, Xu, Yu, ru, full)
+        out = fold(unit, Xu, Yu, ru, full)
     else:
         out = _compiled_kernel(kern, unit, Xu, Yu, ru, full)
     if not full:
@@ -122,10 +158,43 @@ def _compiled_kernel(kern, game: Game, X, Y, r, full: bool):
     return (value, *outs) if full else value
 
 
-def _numpy_kernel(game: Game, X, Y, r, full: bool):
-    """The array form of :func:`ddr_escape.solution.kernel.fold_one` (unit game)."""
+def fold(game: Game, X, Y, r, full: bool = True):
+    """The array twin of :func:`ddr_escape.solution.kernel.fold_one` (unit ``game``).
+
+    Returns (value, s, rotation time, translation time, cos s, flags) as 1-D arrays
+    (times in b/V_r), or the value alone with ``full=False``.
+    """
+    tau_p, s, cos_p, flags, is_primary = primary(game, X, Y, r, full)
+    todo = np.nonzero(~is_primary)[0]
+    if not full:
+        if todo.size:
+            tau_p[todo] = rotation(game, r[todo], X[todo], Y[todo], X.size)[0]
+        return tau_p
+    rot_t = np.zeros(X.size)
+    trans_t = tau_p
+    value = tau_p.copy()
+    cosine = cos_p
+    if todo.size:
+        v, T, tau_s, sr = rotation(game, r[todo], X[todo], Y[todo], X.size)
+        value[todo] = v
+        flags[todo] = np.where(T == 0, 2, 0)
+        s[todo] = sr
+        rot_t[todo] = T
+        trans_t[todo] = tau_s
+        cosine[todo] = np.cos(sr)
+    return value, s, rot_t, trans_t, cosine, flags
+
+
+def primary(game: Game, X, Y, r, full: bool = True):
+    """The array twin of :func:`ddr_escape.solution.kernel.primary_one` (unit ``game``).
+
+    Returns (τ, s, cos s, flags, primary) for every state: the closed form of eq. (18)'s
+    quadratic (b/V_r), its terminal angle (rad) and cosine, the flags (primary +
+    2 transition), and whether the state is primary; where it is not, the other entries
+    are those of the primary candidate, not the state's. With ``full=False``, s, cos s
+    and the flags are None (the value's hot path).
+    """
     rho, rd = game.pursuer_speed, game.detection_radius
-    # ---- primary candidate: the positive root of the quadratic in τ.
     A = (1.0 - rho) * (1.0 + rho)
     half_b = Y - rd * rho
     # <= 0, without cancellation; clipped, for states put on the circle up to rounding
@@ -146,46 +215,30 @@ def _numpy_kernel(game: Game, X, Y, r, full: bool):
     slack = along - tau_p * X
     # states within rounding of the transition surface count as on it (both sides agree)
     tol = TRANSITION_TOL * (1.0 + rd) * reach
-    primary = ((along > rho * reach) & (slack >= -tol)) | (tau_p == 0)
-    todo = np.nonzero(~primary)[0]
+    is_primary = ((along > rho * reach) & (slack >= -tol)) | (tau_p == 0)
     if not full:
-        if todo.size:
-            tau_p[todo] = _rotation(game, r[todo], X[todo], Y[todo], X.size)[0]
-        return tau_p
-    cos_p = along / reach
-    s = np.arctan2(X / reach, cos_p)
-    rot_t = np.zeros(X.size)
-    trans_t = tau_p
-    flags = (primary + 2 * (primary & (np.abs(slack) <= tol) & (tau_p > 0))).astype(np.int8)
-    value = tau_p.copy()
-    cosine = cos_p
-    if todo.size:
-        v, T, tau_s, sr = _rotation(game, r[todo], X[todo], Y[todo], X.size)
-        value[todo] = v
-        flags[todo] = np.where(T == 0, 2, 0)
-        s[todo] = sr
-        rot_t[todo] = T
-        trans_t[todo] = tau_s
-        cosine[todo] = np.cos(sr)
-    return value, s, rot_t, trans_t, cosine, flags
+        return tau_p, None, None, None, is_primary
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos_p = along / reach
+        s = np.arctan2(X / reach, cos_p)
+    flags = (is_primary + 2 * (is_primary & (np.abs(slack) <= tol) & (tau_p > 0))).astype(np.int8)
+    return tau_p, s, cos_p, flags, is_primary
 
 
-def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray, states: int):
+def rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray, states: int):
     """Value, rotation time, switch time and terminal angle of rotation-region states.
 
-    ``states`` is the size of the whole call: whether Newton starts from the game's table
-    depends on it, as in the compiled kernel (:func:`~ddr_escape.solution.guess.table_for`).
+    The array twin of :func:`ddr_escape.solution.kernel_rotation.rotation_one` (unit
+    ``game``), with Newton's start chosen here. ``states`` is the size of the whole call:
+    whether Newton starts from the game's table depends on it, as in the compiled kernel
+    (:func:`~ddr_escape.solution.guess.table_for`).
     """
     beta = np.arctan2(X, Y)
     lo, hi = rotation_bracket(game, r)
     table = table_for(game, states)
     start = 0.5 * (lo + hi) if table is None else initial_guess(table, r, beta, lo, hi)
-    rd = game.detection_radius
-    excess = (r - rd) * (r + rd)
-    near = r > NEAR_CIRCLE * rd  # √(r² − c²) − r_d cancels there (kernel.residual)
-    if near.any():
-        excess[near] = circle_gap(X[near], Y[near], rd)
-    s, T, tau_s, evals = _solve(game, lo, hi, r, beta, start, excess=excess)
+    excess = excess_of(X, Y, r, game.detection_radius)
+    s, T, tau_s, evals = solve_unit(game, lo, hi, r, beta, start, excess=excess)
     count_evaluations(r.size, evals)
     T = np.maximum(T, 0.0)
     V = tau_s + T
@@ -197,6 +250,8 @@ def _rotation(game: Game, r: np.ndarray, X: np.ndarray, Y: np.ndarray, states: i
 
 def onto_circle(X, Y, radius, rd):
     """Points within 4 ulp outside the circle moved onto it (rounding of r_d (sin s, cos s)).
+
+    The array twin of :func:`ddr_escape.solution.kernel.onto_circle_one`.
 
     Returns (X, Y, radius), the radius recomputed where points moved.
     """

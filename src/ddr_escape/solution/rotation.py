@@ -20,19 +20,24 @@ import numpy as np
 from ..model.parameters import GameParameters, unit_game
 from ..model.policy import (
     EPS,
+    NEAR_CIRCLE,
     NEWTON_ACCEPT_RATIO,
     NEWTON_ACCEPT_TOL,
     NEWTON_ITERATIONS,
     NEWTON_ULPS,
 )
+from .compensated import circle_gap
 from .construction import exit_time_primary, intersection_time, switch_time
 
 __all__ = [
+    "excess_of",
+    "residual",
     "rotation_bracket",
     "rotation_range",
     "rotation_residual",
     "rotation_residual_and_slope",
     "solve_rotation",
+    "solve_unit",
 ]
 
 
@@ -109,7 +114,7 @@ def rotation_residual_and_slope(s, r, beta, game: GameParameters):
     b, unit = game.half_axle, unit_game(game)
     s, r, beta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (s, r, beta)))
     with np.errstate(divide="ignore", invalid="ignore"):
-        g, slope = _residual_unit(s, r / b, beta, unit.detection_radius, unit.pursuer_speed)[:2]
+        g, slope = residual(s, r / b, beta, unit.detection_radius, unit.pursuer_speed)[:2]
     return b * g, b * slope
 
 
@@ -125,11 +130,12 @@ def rotation_bracket(game: GameParameters, r: np.ndarray) -> tuple[np.ndarray, n
     return lo, hi
 
 
-def _residual_unit(s, r, beta, rd: float, rho: float, excess=None):
-    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) of :func:`ddr_escape.solution.kernel.residual`.
+def residual(s, r, beta, rd: float, rho: float, excess=None):
+    """(G, dG/ds, T, τ_s, dT/ds, dτ_s/ds) on arrays: the twin of
+    :func:`ddr_escape.solution.kernel_rotation.residual` (unit game, same arguments).
 
     ``excess`` is r² − r_d² from the states' own coordinates (compensated next to the
-    circle); None computes it from r.
+    circle, :func:`excess_of`); None computes it from r.
     """
     if excess is None:
         excess = (r - rd) * (r + rd)
@@ -147,6 +153,16 @@ def _residual_unit(s, r, beta, rd: float, rho: float, excess=None):
     with np.errstate(divide="ignore", invalid="ignore"):
         d_rot = sn / root - 1.0
     return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
+
+
+def excess_of(X, Y, r, rd: float):
+    """X² + Y² − r_d² (b²) on arrays, compensated next to the circle: the twin of
+    :func:`ddr_escape.solution.kernel_rotation.excess_of`."""
+    excess = (r - rd) * (r + rd)
+    near = r > NEAR_CIRCLE * rd  # √(r² − c²) − r_d cancels there (kernel_rotation.residual)
+    if np.any(near):
+        excess = np.where(near, circle_gap(X, Y, rd), excess)
+    return excess
 
 
 def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
@@ -168,15 +184,16 @@ def solve_rotation(game: GameParameters, lo, hi, r, beta, start=None,
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     if start is None:
         start = 0.5 * (lo + hi)
-    return _solve(unit_game(game), lo, hi, r, np.asarray(beta, dtype=float),
+    return solve_unit(unit_game(game), lo, hi, r, np.asarray(beta, dtype=float),
                   np.asarray(start, dtype=float), iterations, excess)[0]
 
 
-def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_ITERATIONS,
+def solve_unit(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_ITERATIONS,
            excess=None):
     """(s, T, τ_s, evaluations) of the rotation solve in the unit game, from the start s.
 
-    The array twin of :func:`ddr_escape.solution.kernel.solve_rotation_one`: the same
+    The array twin of :func:`ddr_escape.solution.kernel_rotation.solve_rotation_one`
+    (arguments in its order but for the unit ``game``, which gives r_d and ρ_v): the same
     steps, bracket and stopping rule; T and τ_s (b/V_r) are those of the last iterate.
     """
     rd, rho = game.detection_radius, game.pursuer_speed
@@ -190,14 +207,14 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
     small = np.nonzero(r < 1.0)[0]
     evals = 2 * small.size
     if small.size:
-        g_lo = _residual_unit(lo[small], r[small], beta[small], rd, rho, excess[small])[0]
-        g_hi = _residual_unit(hi[small], r[small], beta[small], rd, rho, excess[small])[0]
+        g_lo = residual(lo[small], r[small], beta[small], rd, rho, excess[small])[0]
+        g_hi = residual(hi[small], r[small], beta[small], rd, rho, excess[small])[0]
         rising[small] = g_hi >= g_lo
     # the unfinished states, compacted: (index, s, lo, hi, r, β, rising, last Newton step)
     idx, xa, la, ha, ra, ba, rs, ea = np.arange(n), x, lo, hi, r, beta, rising, excess
     last = np.full(n, np.inf)  # the previous Newton step, inf after a bisection
     for _ in range(iterations):
-        g, slope, ta, tsa, d_rot, d_tau = _residual_unit(xa, ra, ba, rd, rho, ea)
+        g, slope, ta, tsa, d_rot, d_tau = residual(xa, ra, ba, rd, rho, ea)
         evals += xa.size
         up = (g < 0) == rs  # root lies above xa
         la = np.where(up, xa, la)
@@ -230,5 +247,5 @@ def _solve(game: GameParameters, lo, hi, r, beta, s, iterations: int = NEWTON_IT
                 break
     if idx.size:  # out of iterations (never seen): the phases of the last iterate
         x[idx] = xa
-        rot_t[idx], tau_s[idx] = _residual_unit(xa, ra, ba, rd, rho, ea)[2:4]
+        rot_t[idx], tau_s[idx] = residual(xa, ra, ba, rd, rho, ea)[2:4]
     return x, rot_t, tau_s, evals
