@@ -28,6 +28,7 @@ __all__ = [
     "check_dispersal",
     "clip_many",
     "clip_one",
+    "clip_values",
     "dispersal_side",
     "dispersal_surface",
 ]
@@ -65,11 +66,21 @@ def clip_one(
     game: Game, u1: float, u2: float, vp: float, psi: float
 ) -> tuple[float, float, float, float]:
     """One play's controls on the admissible sets: (u1, u2, v_p, ψ_p), m/s and rad."""
-    vr = game.evader_speed
+    return clip_values(game.evader_speed, game.pursuer_speed, u1, u2, vp, psi)
+
+
+def clip_values(
+    vr: float, vd: float, u1: float, u2: float, vp: float, psi: float
+) -> tuple[float, float, float, float]:
+    """:func:`clip_one` with the speed limits V_r^max, V_d^max (m/s) given as floats.
+
+    Plain floats and ``math`` only, so that compiled loops (the ``fast`` extra) clip by
+    the same rule.
+    """
     return (
         min(max(u1, -vr), vr),
         min(max(u2, -vr), vr),
-        min(max(vp, 0.0), game.pursuer_speed),
+        min(max(vp, 0.0), vd),
         wrap_two_pi(psi),
     )
 

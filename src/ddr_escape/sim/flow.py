@@ -30,7 +30,7 @@ import numpy as np
 
 from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
-from . import events
+from . import events, flow_kernels
 from .continuous import (
     rate,
     rate_one,
@@ -144,10 +144,14 @@ class Flow(Sliding):
         h = np.full(n, 1e-3 * unit)
         self._setup(n)
         work = np.zeros(n, dtype=np.int64)
+        fast = flow_kernels.stepper(self)  # compiled twins of both strategies, or None
         while rows.size:
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
                 break
+            if fast is not None and self._fast_round(fast, rows, h, work):
+                rows = rows[np.isnan(out.escape[rows])]
+                continue
             running = rows
             held = self.hold_left[rows] > 0
             if held.any():  # plays in a window of holds take one period, all at once
@@ -202,6 +206,25 @@ class Flow(Sliding):
             rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
+
+    def _fast_round(self, fast, rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
+        """The plain plays of ``rows`` (neither sliding nor held) to their next located
+        switch, crossed here, by the compiled loop (:mod:`.flow_kernels`); False if none."""
+        plain = rows[(self.slide[rows] < 0) & (self.hold_left[rows] <= 0)]
+        if plain.size == 0:
+            return False
+        status = fast(plain, h, work)
+        over = plain[status == flow_kernels.MAX_STEPS]
+        if over.size:
+            raise ValueError(
+                f"max_steps: a play needs more than {self.max_steps} steps of the "
+                f"continuous-time engine by t = {float(np.max(self.out.t[over])):.6g} s (at "
+                "most ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
+                "control_period")
+        cross = plain[status == flow_kernels.CROSS]
+        if cross.size:
+            self._cross(cross)
+        return True
 
     def _setup(self, n: int) -> None:
         self.loc = np.zeros(n, dtype=bool)

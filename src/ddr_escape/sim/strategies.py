@@ -19,6 +19,14 @@ wherever a strategy is (``simulate(..., evader="flee")``, the command line's
 ``--evader``, the environments' opponents), and its ``summary`` is its line in the
 command line's help. Adding a strategy is adding one class (docs/game.md shows one).
 
+**Compiled twins.** A built-in may also give :meth:`Strategy.kernel_form`: the code of a
+plain-float function of this module (its :meth:`~Strategy.one`'s own formula, which
+``one`` calls) and its parameters. With numba (the ``fast`` extra) the continuous-time
+engine then runs a pair of such strategies in a compiled loop
+(:mod:`ddr_escape.sim.flow_kernels`); any other strategy (a class without one, a
+subclass that overrides ``one`` or ``many``, a callable) is played through
+:meth:`~Strategy.many`, as without numba.
+
 Any other callable ``(t, state) -> pair`` is a strategy too: :func:`as_strategy`
 wraps it (:class:`CallableStrategy`), checks what it returns and calls it once per
 play, or once per step on all plays if it has a true attribute ``vectorized``.
@@ -63,6 +71,8 @@ from ..model.frames import reduced_one, reduced_rows, wrap_angle
 from ..model.validation import check_real_scalar
 from ..solution import scalar as _scalar
 from ..solution.feedback import solution_controls
+from ..solution.guess import game_constants
+from ..solution.kernel import play_one as _play_one
 from ..solution.value import solve
 from .open_loop import ConstantPursuer, PiecewiseConstantEvader, PiecewiseConstantPursuer
 from .strategy import (
@@ -101,16 +111,33 @@ __all__ = [
     "Strategy",
     "StraightEvader",
     "as_strategy",
+    "chase_controls",
+    "flee_controls",
     "builtin_names",
     "evader_strategy",
     "on_top_surface",
+    "optimal_controls",
     "optimal_many",
     "pursuer_strategy",
     "resolve_strategy",
+    "straight_controls",
     "summaries",
 ]
 
 _ON_TOP = 1e-6  # of b: the centre this close to the robot is on top of it (flee, chase)
+
+# The codes of the compiled twins (Strategy.kernel_form), one per plain-float function
+# below; ddr_escape.sim.flow_kernels dispatches on them.
+KERNEL_OPTIMAL, KERNEL_FLEE, KERNEL_STRAIGHT, KERNEL_CHASE, KERNEL_STATIONARY = range(5)
+
+
+def _form(strategy: Strategy, cls: type, code: int, params: tuple[float, ...]):
+    """``(code, params)`` if ``strategy``'s calls are ``cls``'s own, else None (a subclass
+    that changes them is played through its ``many``)."""
+    kind = type(strategy)
+    if kind.one is not cls.one or kind.many is not cls.many:  # type: ignore[attr-defined]
+        return None
+    return code, tuple(float(v) for v in params)
 
 
 @functools.lru_cache(maxsize=64)
@@ -143,6 +170,21 @@ def optimal_many(game: Game, states: np.ndarray, dispersal: str = "upper"):
     out[:, 0], out[:, 1], out[:, 2] = u1, u2, v1
     out[:, 3] = wrap_angle(states[:, 4] - v2)
     return out, sol, x, y
+
+
+def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
+                     s_d: float, upper: float, table, xp: float, yp: float, xe: float,
+                     ye: float, th: float) -> tuple[float, float, float, float]:
+    """Both players' optimal (u1, u2, v_p, ψ_p) at one realistic state, in plain floats.
+
+    :func:`_optimal_one`'s operations with the game given by its constants
+    (:func:`~ddr_escape.solution.guess.game_constants`) and ``upper`` (1.0 for the
+    "upper" dispersal choice, 0.0 for "lower"), for compiled loops; ``table`` the game's
+    guess table or None.
+    """
+    x, y = reduced_one((xp, yp, xe, ye, th))
+    play = _play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper != 0.0, table)
+    return play[2], play[3], play[4], wrap_two_pi(th - play[5])
 
 
 def _optimal_one(game: Game, state: ArrayLike, dispersal: str) -> tuple[float, ...]:
@@ -189,6 +231,13 @@ class _OptimalFeedback(Strategy):
     def surfaces(self) -> tuple[Callable, ...]:
         return (dispersal_surface,)
 
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        _, rho, s_c, s_d = game_constants(self.game)
+        g = self.game
+        return _form(self, _OptimalFeedback, KERNEL_OPTIMAL,
+                     (g.evader_speed, g.pursuer_speed, g.half_axle, g.detection_radius,
+                      rho, s_c, s_d, self.dispersal == "upper"))
+
     def joint(self, other: Strategy) -> _Joint | None:
         if (isinstance(other, _OptimalFeedback) and other.role != self.role
                 and other.game == self.game and other.dispersal == self.dispersal):
@@ -229,6 +278,36 @@ class OptimalPursuer(_OptimalFeedback):
     key = "optimal"
     summary = "the paper's optimal feedback: a straight line at full speed (eq. 13)"
     _part = slice(2, 4)
+
+
+# ---------------------------------------------------------------------------- one play, floats
+def flee_controls(vr: float, b: float, band: float, xp: float, yp: float, xe: float,
+                  ye: float, th: float) -> tuple[float, float]:
+    """:class:`FleeEvader`'s wheel speeds (m/s) at one realistic state, in plain floats."""
+    dx, dy = xe - xp, ye - yp
+    if dx * dx + dy * dy <= (_ON_TOP * b) ** 2:
+        return vr, vr
+    e = wrap_pi(math.atan2(dy, dx) - th)
+    w = (vr / b) * min(max(e / band, -1.0), 1.0)
+    v = vr - b * abs(w)
+    return v - b * w, v + b * w
+
+
+def straight_controls(vr: float, xp: float, yp: float, xe: float, ye: float,
+                      th: float) -> tuple[float, float]:
+    """:class:`StraightEvader`'s wheel speeds (m/s) at one realistic state, in plain floats."""
+    _, y = reduced_one((xp, yp, xe, ye, th))
+    u = -vr if y > 0 else vr
+    return u, u
+
+
+def chase_controls(vd: float, b: float, xp: float, yp: float, xe: float, ye: float,
+                   th: float) -> tuple[float, float]:
+    """:class:`ChasePursuer`'s (speed m/s, heading rad) at one realistic state, in floats."""
+    dx, dy = xe - xp, ye - yp
+    if dx * dx + dy * dy <= (_ON_TOP * b) ** 2:
+        return vd, wrap_two_pi(th)
+    return vd, wrap_two_pi(math.atan2(dy, dx))
 
 
 # ---------------------------------------------------------------------------- evaders
@@ -276,14 +355,12 @@ class FleeEvader(Strategy):
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
         xp, yp, xe, ye, th = (float(v) for v in state)
-        vr, b = self.game.evader_speed, self.game.half_axle
-        dx, dy = xe - xp, ye - yp
-        if dx * dx + dy * dy <= (_ON_TOP * b) ** 2:
-            return vr, vr
-        e = wrap_pi(math.atan2(dy, dx) - th)
-        w = (vr / b) * min(max(e / self.band, -1.0), 1.0)
-        v = vr - b * abs(w)
-        return v - b * w, v + b * w
+        return flee_controls(self.game.evader_speed, self.game.half_axle, self.band,
+                             xp, yp, xe, ye, th)
+
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        return _form(self, FleeEvader, KERNEL_FLEE,
+                     (self.game.evader_speed, self.game.half_axle, self.band))
 
     def many(self, t: float, states: np.ndarray) -> np.ndarray:
         vr, b = self.game.evader_speed, self.game.half_axle
@@ -315,9 +392,11 @@ class StraightEvader(Strategy):
         return (dispersal_surface,)
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
-        _, y = reduced_one(tuple(float(v) for v in state))
-        u = -self.game.evader_speed if y > 0 else self.game.evader_speed
-        return u, u
+        xp, yp, xe, ye, th = (float(v) for v in state)
+        return straight_controls(self.game.evader_speed, xp, yp, xe, ye, th)
+
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        return _form(self, StraightEvader, KERNEL_STRAIGHT, (self.game.evader_speed,))
 
     def many(self, t: float, states: np.ndarray) -> np.ndarray:
         u = np.where(reduced_rows(states)[1] > 0, -self.game.evader_speed,
@@ -347,11 +426,13 @@ class ChasePursuer(Strategy):
         return (on_top_surface(_ON_TOP * self.game.half_axle),)
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
-        xp, yp, xe, ye, _ = (float(v) for v in state)
-        dx, dy = xe - xp, ye - yp
-        if dx * dx + dy * dy <= (_ON_TOP * self.game.half_axle) ** 2:
-            return self.game.pursuer_speed, wrap_two_pi(float(state[4]))
-        return self.game.pursuer_speed, wrap_two_pi(math.atan2(dy, dx))
+        xp, yp, xe, ye, th = (float(v) for v in state)
+        return chase_controls(self.game.pursuer_speed, self.game.half_axle,
+                              xp, yp, xe, ye, th)
+
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        return _form(self, ChasePursuer, KERNEL_CHASE,
+                     (self.game.pursuer_speed, self.game.half_axle))
 
     def many(self, t: float, states: np.ndarray) -> np.ndarray:
         dx, dy = states[:, 2] - states[:, 0], states[:, 3] - states[:, 1]
@@ -373,6 +454,9 @@ class StationaryPursuer(Strategy):
 
     def one(self, t: float, state: ArrayLike) -> tuple[float, float]:
         return 0.0, 0.0
+
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        return _form(self, StationaryPursuer, KERNEL_STATIONARY, ())
 
     def many(self, t: float, states: np.ndarray) -> np.ndarray:
         return np.zeros((states.shape[0], 2))

@@ -96,6 +96,16 @@ class Strategy:
         """Both players' controls computed together with ``other``, or None (the default)."""
         return None
 
+    def kernel_form(self) -> tuple[int, tuple[float, ...]] | None:
+        """An optional compiled twin of :meth:`one` for the continuous-time engine.
+
+        None (the default): the engine asks :meth:`many`. A built-in returns the code of
+        its plain-float function in :mod:`ddr_escape.sim.strategies` (the formula its
+        ``one`` runs) and that function's parameters; with numba (the ``fast`` extra) a pair
+        of such strategies is played in a compiled loop (:mod:`ddr_escape.sim.flow_kernels`).
+        """
+        return None
+
     def surfaces(self) -> tuple[Callable, ...]:
         """The surfaces across which the controls jump, as switching functions of the
         reduced state: each ``(x, y) -> (σ, ∂σ/∂x, ∂σ/∂y)`` on arrays (m), σ changing
