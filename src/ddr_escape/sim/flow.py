@@ -208,9 +208,9 @@ class Flow(Sliding):
         out.final[moved] = realistic_rows(z[moved])
 
     def _fast_round(self, fast, rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
-        """The plain plays of ``rows`` (neither sliding nor held) to their next located
-        switch, crossed here, by the compiled loop (:mod:`.flow_kernels`); False if none."""
-        plain = rows[(self.slide[rows] < 0) & (self.hold_left[rows] <= 0)]
+        """The plays of ``rows`` not in a window of holds to their next located switch,
+        crossed here, by the compiled loop (:mod:`.flow_kernels`); False if none."""
+        plain = rows[self.hold_left[rows] <= 0]
         if plain.size == 0:
             return False
         status = fast(plain, h, work)

@@ -29,18 +29,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model.controls import clip_values
+from ..model.controls import clip_values, dispersal_surface
 from ..model.frames import world_of_reduced
 from ..solution import compiled
 from ..solution.guess import guess_table
 from . import events
-from .continuous import _A, _E, _P, C
+from .continuous import _A, _E, _P
+from .sliding import SIDE
 from .strategies import (
     KERNEL_CHASE,
     KERNEL_FLEE,
     KERNEL_OPTIMAL,
-    KERNEL_STATIONARY,
-    KERNEL_STRAIGHT,
     chase_controls,
     flee_controls,
     optimal_controls,
@@ -59,7 +58,6 @@ cross, :meth:`~.flow.Flow._cross`); the work limit (the caller raises)."""
 _STAGE_A = np.zeros((7, 7))
 for _i, _row in enumerate(_A):
     _STAGE_A[_i, :len(_row)] = _row
-_STAGE_C = np.array(C)
 _ERR = np.array(_E)
 _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
@@ -67,17 +65,17 @@ _JUMP = events.JUMP
 _SMOOTH_SHARE = events.SMOOTH_SHARE
 _NEWTON = events._NEWTON
 _INF = math.inf
+_TWO_PI = 2.0 * math.pi
 
 
-def controls(ev: int, pe, pu: int, pp, table, t: float, x: float, y: float, th: float,
-             xe: float, ye: float):
-    """The pair's clipped controls (u1, u2, v_p, ψ_p) at reduced coordinates z (floats).
+def _strategies(ev: int, pe, pu: int, pp, table, xp: float, yp: float, xe: float,
+                ye: float, th: float):
+    """The pair's clipped controls (u1, u2, v_p, ψ_p) at one realistic state (floats).
 
     ``ev``, ``pu`` the strategies' codes and ``pe``, ``pp`` their parameters
-    (:meth:`~ddr_escape.sim.strategy.Strategy.kernel_form`); ``table`` the optimal
-    strategy's guess table.
+    (:meth:`~ddr_escape.sim.strategy.Strategy.kernel_form`), the clip's speed limits at
+    the end of ``pe``; ``table`` the optimal strategy's guess table.
     """
-    xp, yp, xe, ye, th = world_of_reduced(x, y, xe, ye, th)
     if ev == KERNEL_OPTIMAL:
         u1, u2, _, _ = optimal_controls(pe[0], pe[1], pe[2], pe[3], pe[4], pe[5], pe[6],
                                         pe[7], table, xp, yp, xe, ye, th)
@@ -95,21 +93,91 @@ def controls(ev: int, pe, pu: int, pp, table, t: float, x: float, y: float, th: 
     return clip_values(pe[-2], pe[-1], u1, u2, vp, psi)
 
 
-def rate_into(b: float, z, c, out) -> None:
-    """:func:`.continuous.rate` of one play into ``out`` (5,): z (5,), controls c (4,)."""
-    v = 0.5 * (c[0] + c[1])
-    w = (c[1] - c[0]) / (2.0 * b)
-    v2 = z[2] - c[3]
-    out[0] = w * z[1] + c[2] * math.sin(v2)
-    out[1] = -w * z[0] - v + c[2] * math.cos(v2)
-    out[2] = w
-    out[3] = v * math.cos(z[2])
-    out[4] = v * math.sin(z[2])
+def controls(ev: int, pe, pu: int, pp, table, x: float, y: float, th: float, xe: float,
+             ye: float):
+    """The pair's clipped controls at reduced coordinates z = (x, y, θ_e, x_e, y_e)."""
+    xp, yp, xe, ye, th = world_of_reduced(x, y, xe, ye, th)
+    return _strategies(ev, pe, pu, pp, table, xp, yp, xe, ye, th)
 
 
-def _fill(ev, pe, pu, pp, table, t, z, out) -> None:
-    c = controls(ev, pe, pu, pp, table, t, z[0], z[1], z[2], z[3], z[4])
-    out[0], out[1], out[2], out[3] = c[0], c[1], c[2], c[3]
+def _at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, th: float,
+        xe: float, ye: float):
+    """:func:`controls` with sin θ_e, cos θ_e given (world_of_reduced's formula)."""
+    return _strategies(ev, pe, pu, pp, table, xe + x * s + y * c, ye - x * c + y * s, xe,
+                       ye, th)
+
+
+def _surface(code: int, param: float, x: float, y: float):
+    """(σ, ∂σ/∂x, ∂σ/∂y) of a declared surface: the dispersal surface σ = y (code 0) or
+    the circle σ = x² + y² - param² (code 1, :func:`~.strategies.on_top_surface`)."""
+    if code == 0:
+        return y, 0.0, 1.0
+    return x * x + y * y - param * param, 2.0 * x, 2.0 * y
+
+
+def _eval(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z, cout,
+          kout) -> float:
+    """The controls into ``cout`` (4,) and the rate into ``kout`` (5,) at reduced z (5,):
+    the pair's, or Filippov's on surface ``j`` >= 0 (:meth:`.sliding.Sliding._filippov`,
+    its weight α returned; NaN off a surface). :func:`.continuous.rate`'s formulas."""
+    s = math.sin(z[2])
+    c = math.cos(z[2])
+    alpha = math.nan
+    if j < 0:
+        u = _at(ev, pe, pu, pp, table, s, c, z[0], z[1], z[2], z[3], z[4])
+        u0, u1, u2, u3 = u[0], u[1], u[2], u[3]
+    else:
+        sig, gx, gy = _surface(scode[j], sparam[j], z[0], z[1])
+        norm = math.hypot(gx, gy)
+        nx = gx / norm
+        ny = gy / norm
+        d = sig / norm
+        lo = _at(ev, pe, pu, pp, table, s, c, z[0] - (d + eps) * nx, z[1] - (d + eps) * ny,
+                 z[2], z[3], z[4])
+        hi = _at(ev, pe, pu, pp, table, s, c, z[0] - (d - eps) * nx, z[1] - (d - eps) * ny,
+                 z[2], z[3], z[4])
+        w = (lo[1] - lo[0]) / (2.0 * b)
+        v2 = z[2] - lo[3]
+        f0 = w * z[1] + lo[2] * math.sin(v2)
+        f1 = -w * z[0] - 0.5 * (lo[0] + lo[1]) + lo[2] * math.cos(v2)
+        a = nx * f0 + ny * f1
+        w = (hi[1] - hi[0]) / (2.0 * b)
+        v2 = z[2] - hi[3]
+        f0 = w * z[1] + hi[2] * math.sin(v2)
+        f1 = -w * z[0] - 0.5 * (hi[0] + hi[1]) + hi[2] * math.cos(v2)
+        bb = nx * f0 + ny * f1
+        if a > 0 and bb < 0:
+            alpha = bb / (bb - a)
+        elif bb < 0:
+            alpha = 1.0
+        elif a > 0:
+            alpha = 0.0
+        else:
+            alpha = 1.0 if d <= 0 else 0.0
+        u0 = alpha * lo[0] + (1 - alpha) * hi[0]
+        u1 = alpha * lo[1] + (1 - alpha) * hi[1]
+        vx = alpha * lo[2] * math.cos(lo[3]) + (1 - alpha) * hi[2] * math.cos(hi[3])
+        vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
+        u2 = math.hypot(vx, vy)
+        u3 = math.atan2(vy, vx) % _TWO_PI
+    cout[0], cout[1], cout[2], cout[3] = u0, u1, u2, u3
+    v = 0.5 * (u0 + u1)
+    w = (u1 - u0) / (2.0 * b)
+    v2 = z[2] - u3
+    kout[0] = w * z[1] + u2 * math.sin(v2)
+    kout[1] = -w * z[0] - v + u2 * math.cos(v2)
+    kout[2] = w
+    kout[3] = v * c
+    kout[4] = v * s
+    return alpha
+
+
+def _project(code: int, param: float, z) -> None:
+    """Put a sliding play back on its surface (:meth:`.sliding.Sliding._project`)."""
+    sig, gx, gy = _surface(code, param, z[0], z[1])
+    g2 = gx * gx + gy * gy
+    z[0] -= sig * gx / g2
+    z[1] -= sig * gy / g2
 
 
 def _gap(rd: float, z) -> float:
@@ -199,15 +267,18 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
-            c_lo, k_lo, escape, steps, rot, trans, other, breaks, status, vr, vd, b, rd,
-            unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table) -> None:
+            c_lo, k_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
+            vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
+            scode, sparam, eps) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~.flow.Flow`'s and :class:`~.record.Out`'s, updated in place
     (``h`` and ``work`` the loop's step sizes and work counts); ``status`` (rows.size,)
     receives :data:`DONE`, :data:`CROSS` or :data:`MAX_STEPS` (module docstring).
     ``err_scale`` (5,) is RTOL times the error scale; ``max_move`` MAX_MOVE r_d (m) and
-    ``max_turn`` MAX_TURN (rad).
+    ``max_turn`` MAX_TURN (rad). A play that slides (``slide`` >= 0) follows Filippov's
+    field on that surface (codes ``scode``, parameters ``sparam``: :func:`_surface`),
+    read ``eps`` = SIDE r_d off it, and is projected back after each step.
     """
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
@@ -242,7 +313,6 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
             h_try = min(h_try, min(cap, room))
             at_break = h_try >= nxt - tr
-            t_cap = np.nextafter(nxt, -_INF) if at_break else _INF
             # the Dormand-Prince step (continuous.rk_step, the same operations)
             for c in range(5):
                 k[0, c] = f0[r, c]
@@ -254,9 +324,11 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         if a != 0.0:
                             acc += (h_try * a) * k[j, c]
                     zi[c] = acc
-                ti = min(tr + _STAGE_C[i] * h_try, t_cap)
-                _fill(ev, pe, pu, pp, table, ti, zi, cs[i])
-                rate_into(b, zi, cs[i], k[i])
+                # (the built-ins are timeless: no stage time is needed)
+                weight = _eval(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi,
+                               cs[i], k[i])
+                if slide[r] >= 0:
+                    alpha[r] = weight
             # zi is now z_new, k[6] the rate there
             enorm = 0.0
             for c in range(5):
@@ -343,28 +415,45 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         c0[r, c] = cs[6, c]
                     for c in range(5):
                         f0[r, c] = k[6, c]
-                    if at_break:  # the controls on the right of the breakpoint
-                        _fill(ev, pe, pu, pp, table, t[r], z[r], c0[r])
-                        rate_into(b, z[r], c0[r], f0[r])
+                    was = slide[r] >= 0
+                    if was:  # on the surface still, or off it: a side stopped pushing in
+                        if alpha[r] > 0 and alpha[r] < 1:
+                            _project(scode[slide[r]], sparam[slide[r]], z[r])
+                        else:
+                            slide[r] = -1
+                    if at_break or was:  # the controls anew (right of a breakpoint)
+                        weight = _eval(slide[r], ev, pe, pu, pp, table, scode, sparam, b,
+                                       eps, z[r], c0[r], f0[r])
+                        if slide[r] >= 0:
+                            alpha[r] = weight
                 if moved > 0:
                     h_new = min(h_new, h_try * (_SMOOTH_SHARE / moved))
             h[r] = h_new
 
 
 def _pair_forms(pair):
-    """(ev, pe, pu, pp, table) of a pair with compiled twins, or None."""
+    """(ev, pe, pu, pp, table, surface codes, their parameters) of a pair with compiled
+    twins (both strategies and their surfaces), or None."""
     fe, fp = pair.evader.kernel_form(), pair.pursuer.kernel_form()
-    if fe is None or fp is None or pair._joint is not None:
+    if fe is None or fp is None or pair._joint is not None or not pair.timeless:
         return None
     games = [s.game for s, f in ((pair.evader, fe), (pair.pursuer, fp))
              if f[0] == KERNEL_OPTIMAL]
     if len(games) == 2 and games[0] != games[1]:
         return None
+    codes, params = [], []
+    for fn in pair.surfaces:
+        form = (0, 0.0) if fn is dispersal_surface else getattr(fn, "kernel_form", None)
+        if form is None:
+            return None
+        codes.append(form[0])
+        params.append(form[1])
     table = guess_table(games[0]) if games else guess_table(pair.game)
     limits = (pair.game.evader_speed, pair.game.pursuer_speed)
     pe = np.array((*fe[1], *limits))  # the clip's limits ride at the end of pe
     pp = np.array((*fp[1], *limits))
-    return fe[0], pe, fp[0], pp, table
+    return (fe[0], pe, fp[0], pp, table, np.array(codes + [0], dtype=np.int64),
+            np.array(params + [0.0]))
 
 
 def stepper(flow: Flow):
@@ -384,7 +473,7 @@ def stepper(flow: Flow):
     from .flow import MAX_MOVE, MAX_TURN, RTOL  # deferred: flow imports this module
 
     game, out = flow.game, flow.out
-    ev, pe, pu, pp, table = forms
+    ev, pe, pu, pp, table, scode, sparam = forms
     err_scale = RTOL * flow.scale
     rd = game.detection_radius
 
@@ -392,9 +481,10 @@ def stepper(flow: Flow):
         status = np.empty(rows.size, dtype=np.int64)
         fused(rows.astype(np.int64), out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
               flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
-              flow.k_lo, out.escape, out.steps, out.rot, out.trans, out.other, flow.breaks,
-              status, game.evader_speed, game.pursuer_speed, game.half_axle, rd, flow.unit,
-              flow.tol_t, err_scale, MAX_MOVE * rd, MAX_TURN, ev, pe, pu, pp, table)
+              flow.k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
+              out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
+              game.half_axle, rd, flow.unit, flow.tol_t, err_scale, MAX_MOVE * rd, MAX_TURN,
+              ev, pe, pu, pp, table, scode, sparam, SIDE * rd)
         return status
 
     return run

@@ -152,6 +152,7 @@ def on_top_surface(radius: float) -> Callable:
     def surface(x: np.ndarray, y: np.ndarray):
         return x * x + y * y - radius * radius, 2.0 * x, 2.0 * y
 
+    surface.kernel_form = (1, float(radius))  # type: ignore[attr-defined]
     return surface
 
 
