@@ -11,7 +11,10 @@ import importlib.util
 import time
 from typing import Any
 
+from ..model.parameters import GameParameters
 from ..multi.game import MultiGame
+from ..sim import flow_kernels
+from ..sim.many import simulate_many
 from ..solution import compiled
 from .args import CLIError, add_subcommand
 
@@ -49,6 +52,7 @@ def run_kernel(args: argparse.Namespace) -> int:
 
             period_reply.build()
         _build_multi()
+        _build_flow()
         took = time.perf_counter() - t0
     status = compiled.status(decide=True)
     print(f"kernel asked for (DDR_ESCAPE_KERNEL): {status['choice']}")
@@ -64,3 +68,12 @@ def _build_multi() -> None:
     numba's cache: numba compiles on a first call, so this makes one small bounds call."""
     game = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5), (0.4, 2.0)])
     game.bounds([[[0.5, 0.0], [-0.5, 0.3], [0.2, -0.4]]])
+
+
+def _build_flow() -> None:
+    """Compile the continuous-time loop of the built-in strategies
+    (:mod:`ddr_escape.sim.flow_kernels`) into numba's cache: two short plays."""
+    if compiled.function(flow_kernels.advance) is not None:
+        simulate_many(GameParameters.paper(), [(1.0, 0.5, 0.0, 0.0, 1.2),
+                                               (0.3, -1.0, 0.0, 0.0, 0.0)],
+                      "flee", "optimal", max_time=0.5)

@@ -81,7 +81,7 @@ def clip_values(
         min(max(u1, -vr), vr),
         min(max(u2, -vr), vr),
         min(max(vp, 0.0), vd),
-        wrap_two_pi(psi),
+        psi if 0.0 < psi < TWO_PI else wrap_two_pi(psi),  # the same bits, without a mod
     )
 
 

@@ -144,12 +144,13 @@ class Flow(Sliding):
         h = np.full(n, 1e-3 * unit)
         self._setup(n)
         work = np.zeros(n, dtype=np.int64)
-        fast = flow_kernels.stepper(self)  # compiled twins of both strategies, or None
+        # the compiled loop if both strategies have compiled twins (and numba runs), or None
+        fast = flow_kernels.stepper(self, RTOL * self.scale, MAX_MOVE, MAX_TURN)
         while rows.size:
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
                 break
-            if fast is not None and self._fast_round(fast, rows, h, work):
+            if fast is not None and fast(rows, h, work):  # to the next switches, crossed
                 rows = rows[np.isnan(out.escape[rows])]
                 continue
             running = rows
@@ -206,25 +207,6 @@ class Flow(Sliding):
             rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
-
-    def _fast_round(self, fast, rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
-        """The plays of ``rows`` not in a window of holds to their next located switch,
-        crossed here, by the compiled loop (:mod:`.flow_kernels`); False if none."""
-        plain = rows[self.hold_left[rows] <= 0]
-        if plain.size == 0:
-            return False
-        status = fast(plain, h, work)
-        over = plain[status == flow_kernels.MAX_STEPS]
-        if over.size:
-            raise ValueError(
-                f"max_steps: a play needs more than {self.max_steps} steps of the "
-                f"continuous-time engine by t = {float(np.max(self.out.t[over])):.6g} s (at "
-                "most ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
-                "control_period")
-        cross = plain[status == flow_kernels.CROSS]
-        if cross.size:
-            self._cross(cross)
-        return True
 
     def _setup(self, n: int) -> None:
         self.loc = np.zeros(n, dtype=bool)
