@@ -1,0 +1,268 @@
+"""The compiled loop of the continuous-time engine (sim.flow_kernels, sim.step_kernels)
+against the numpy loop it twins, which stays the reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ddr_escape import Game, simulate, simulate_many
+from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.sim import engine, events, flow_kernels, step_kernels
+from ddr_escape.sim.continuous import rate, realistic_rows, reduced_coordinates, rk_step
+from ddr_escape.sim.flow import MAX_MOVE, MAX_TURN, RTOL, Flow
+from ddr_escape.sim.pair import Pair
+from ddr_escape.sim.record import Out
+from ddr_escape.sim.strategies import (
+    ChasePursuer,
+    FleeEvader,
+    OptimalEvader,
+    StationaryPursuer,
+    StraightEvader,
+    as_strategy,
+)
+from ddr_escape.solution import compiled
+from ddr_escape.solution.guess import guess_table
+
+from parameter_sets import GAMES, uniform_disk
+
+pytest.importorskip("numba")  # the fast extra; make test installs it
+
+PAIRS = [(e, p) for e in ("optimal", "flee", "straight")
+         for p in ("optimal", "chase", "stationary") if (e, p) != ("optimal", "optimal")]
+PLAY_GAMES = {"paper": GAMES["paper"], "fast_region": GAMES["fast_region"],
+              "long": Game(1.0, 0.6, 1.0, 100.0)}
+SAME = 1e-12  # the two loops' escape times, relative (each plays the same formulas)
+
+
+@pytest.fixture(autouse=True)
+def _compiled_kernel():
+    with compiled.use("compiled"):
+        yield
+
+
+def starts(game: Game, n: int, seed: int) -> np.ndarray:
+    """n realistic starts: reduced states uniform in the disk, any pose."""
+    x, y = uniform_disk(game, n, seed)
+    rng = np.random.default_rng(seed + 1)
+    xe, ye = rng.uniform(-3, 3, (2, n)) * game.detection_radius
+    th = rng.uniform(-np.pi, np.pi, n)
+    xp, yp = reduced_to_realistic(x, y, xe, ye, th)
+    return np.column_stack([xp, yp, xe, ye, th])
+
+
+def numpy_loop(monkeypatch, *args, **kwargs):
+    """simulate_many with the compiled loop switched off (the value kernel still compiled)."""
+    with monkeypatch.context() as m:
+        m.setattr(flow_kernels, "stepper", lambda *a: None)
+        return simulate_many(*args, **kwargs)
+
+
+def sensitive(monkeypatch, game, s0, ev, pu, ref) -> np.ndarray:
+    """Plays whose escape moves by more than SAME when the start moves 1e-13 m: no two
+    implementations can agree on them to SAME (flee against the optimal pursuer chatters
+    on the dispersal surface; tests/sim/test_many.py has the same exemption at 1e-9)."""
+    moved = s0.copy()
+    moved[:, 0] += 1e-13
+    other = numpy_loop(monkeypatch, game, moved, ev, pu).escape_time
+    with np.errstate(invalid="ignore"):
+        return ~(np.abs(other - ref) <= SAME * np.abs(ref))
+
+
+def params():
+    out = []
+    for gname in PLAY_GAMES:
+        for pair in PAIRS:
+            slow = gname != "paper" or pair[0] == "flee"
+            out.append(pytest.param(gname, *pair, marks=[pytest.mark.slow] if slow else [],
+                                    id=f"{gname}-{pair[0]}-{pair[1]}"))
+    return out
+
+
+@pytest.mark.parametrize(("gname", "ev", "pu"), params())
+def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
+    game = PLAY_GAMES[gname]
+    s0 = starts(game, 12, seed=len(gname + ev + pu))
+    fast = simulate_many(game, s0, ev, pu)
+    ref = numpy_loop(monkeypatch, game, s0, ev, pu)
+    assert fast.method == ref.method == "continuous"
+    np.testing.assert_array_equal(fast.escaped, ref.escaped)
+    assert ref.escaped.sum() >= 6
+    apart = sensitive(monkeypatch, game, s0, ev, pu, ref.escape_time) if pu == "optimal" \
+        else np.zeros(len(s0), dtype=bool)
+    assert apart.sum() <= len(s0) // 2  # an exemption for a few plays, not a loophole
+    close = ref.escaped & ~apart
+    np.testing.assert_allclose(fast.escape_time[close], ref.escape_time[close], rtol=SAME,
+                               atol=0)
+    # every play, sensitive or not, within simulate's promise (tests/sim/test_many.py)
+    np.testing.assert_allclose(fast.escape_time[ref.escaped], ref.escape_time[ref.escaped],
+                               rtol=1e-9, atol=0)
+    scale = 1.0 + np.abs(ref.final_states).max()
+    np.testing.assert_allclose(fast.final_states[close], ref.final_states[close], rtol=0,
+                               atol=1e-9 * scale)
+    if pu != "optimal":  # the same steps, bisections and phases
+        np.testing.assert_array_equal(fast.steps, ref.steps)
+        np.testing.assert_allclose(fast.rotation_time, ref.rotation_time, rtol=SAME,
+                                   atol=1e-15)
+
+
+def test_the_compiled_loop_gives_simulates_plays():
+    game = GAMES["paper"]
+    s0 = starts(game, 6, seed=3)
+    plays = simulate_many(game, s0, "straight", "chase")
+    for i, s in enumerate(s0):
+        res = simulate(game, s, "straight", "chase", samples=2)
+        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=1e-9)
+
+
+# ---------------------------------------------------------------------- the pieces
+def flow_of(game: Game, pair: Pair, s0: np.ndarray) -> Flow:
+    return Flow(game, pair, s0, np.full(len(s0), 50.0), Out(game, s0, False))
+
+
+@pytest.mark.parametrize(("ev", "pu"), PAIRS)
+def test_a_stage_is_the_numpy_stage(ev, pu):
+    """step_kernels.evaluate: Pair.many's clipped controls and continuous.rate, off a
+    surface and on each declared one (Filippov's field of sliding.Sliding._filippov)."""
+    game = GAMES["paper"]
+    pair = Pair(game, ev, pu)
+    s0 = starts(game, 40, seed=5)
+    z = reduced_coordinates(s0)
+    forms = flow_kernels._pair_forms(pair)
+    assert forms is not None
+    e, pe, p, pp, table, scode, sparam = forms
+    evaluate = compiled.function(step_kernels.evaluate)
+    flow = flow_of(game, pair, s0)
+    eps = 1e-9 * game.detection_radius
+    for j in range(-1, len(pair.surfaces)):
+        zz = z.copy()
+        if j >= 0:  # onto the surface, where a play slides
+            sig, gx, gy = pair.surfaces[j](zz[:, 0], zz[:, 1])
+            zz[:, 0] -= sig * gx / (gx * gx + gy * gy)
+            zz[:, 1] -= sig * gy / (gx * gx + gy * gy)
+            want, alpha = flow._filippov(j, np.zeros(len(zz)), zz)
+        else:
+            want, alpha = pair.many(0.0, realistic_rows(zz)), np.full(len(zz), np.nan)
+        got, k = np.empty((len(zz), 4)), np.empty((len(zz), 5))
+        weights = [evaluate(j, e, pe, p, pp, table, scode, sparam, game.half_axle, eps, zz[i],
+                            got[i], k[i]) for i in range(len(zz))]
+        np.testing.assert_allclose(weights, alpha, rtol=1e-12, atol=1e-12)
+        gap = np.abs(np.angle(np.exp(1j * (got[:, 3] - want[:, 3]))))
+        assert gap.max() <= 1e-12
+        np.testing.assert_allclose(got[:, :3], want[:, :3], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(k, rate(game, zz, want), rtol=1e-12, atol=1e-12)
+
+
+def test_the_escape_twin_is_escape_in_step():
+    """step_kernels.escape_one against events.escape_in_step on real steps near the circle."""
+    game = GAMES["paper"]
+    pair = Pair(game, "straight", "chase")
+    rd = game.detection_radius
+    rng = np.random.default_rng(8)
+    n = 60
+    r = rd * rng.uniform(0.9, 1.0, n)
+    a = rng.uniform(0, 2 * np.pi, n)
+    x, y = r * np.sin(a), r * np.cos(a)
+    xp, yp = reduced_to_realistic(x, y, 0.0, 0.0, rng.uniform(-np.pi, np.pi, n))
+    s0 = np.column_stack([xp, yp, np.zeros(n), np.zeros(n), np.zeros(n)])
+    s0[:, 4] = rng.uniform(-np.pi, np.pi, n)
+    z = reduced_coordinates(s0)
+    c = pair.many(0.0, realistic_rows(z))
+    f0 = rate(game, z, c)
+    h = rng.uniform(0.05, 0.4, n) * game.half_axle / game.evader_speed
+    t = rng.uniform(0, 3, n)
+    z1, _, _, _, k = rk_step(game, lambda tt, zz: pair.many(0.0, realistic_rows(zz)), t, z, f0,
+                             h)
+    dt, zesc = events.escape_in_step(game, t, z, z1, k, h)
+    assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
+    escape = compiled.function(step_kernels.escape_one)
+    unit = game.half_axle / game.evader_speed
+    for i in range(n):
+        ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
+        got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], k[i],
+                     h[i], ze, zt, ft)
+        if np.isnan(dt[i]):
+            assert np.isnan(got)
+            np.testing.assert_array_equal(ze, z1[i])
+        else:
+            assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
+            np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+
+
+# ---------------------------------------------------------------------- which loop runs
+def test_built_ins_have_compiled_twins_and_other_strategies_do_not():
+    game = GAMES["paper"]
+    for s in (OptimalEvader(game), FleeEvader(game, 0.3), StraightEvader(game),
+              ChasePursuer(game), StationaryPursuer(game)):
+        assert s.kernel_form() is not None
+    assert FleeEvader(game, 0.3).kernel_form()[1][-1] == 0.3
+
+    class Wider(FleeEvader):
+        def one(self, t, state):
+            return super().one(t, state)[::-1]
+
+        def many(self, t, states):
+            return super().many(t, states)[:, ::-1]
+
+    class Labelled(FleeEvader):
+        name = "labelled"  # the same calls: still the compiled twin
+
+    assert Wider(game).kernel_form() is None
+    assert Labelled(game).kernel_form() is not None
+    assert as_strategy(game, lambda t, s: (1.0, 1.0), "evader").kernel_form() is None
+
+
+def test_a_strategy_without_a_twin_plays_through_its_own_calls():
+    """A subclass that changes flee's calls is played by them (the numpy loop), not by
+    flee's compiled twin: the plays are simulate's of the subclass."""
+    game = GAMES["paper"]
+
+    class Mirror(FleeEvader):
+        def one(self, t, state):
+            u1, u2 = super().one(t, state)
+            return u2, u1
+
+        def many(self, t, states):
+            return super().many(t, states)[:, ::-1]
+
+    s0 = starts(game, 4, seed=2)
+    plays = simulate_many(game, s0, Mirror(game, 1.0), "stationary", max_time=3.0)
+    flee = simulate_many(game, s0, FleeEvader(game, 1.0), "stationary", max_time=3.0)
+    assert not np.allclose(plays.final_states, flee.final_states)
+    for i, s in enumerate(s0):
+        res = simulate(game, s, Mirror(game, 1.0), "stationary", max_time=3.0, samples=2)
+        np.testing.assert_allclose(plays.final_states[i], res.states[-1], rtol=0, atol=1e-9)
+
+
+def test_the_numpy_kernel_choice_and_recorded_plays_run_the_numpy_loop():
+    game = GAMES["paper"]
+    s0 = starts(game, 3, seed=1)
+    pair = Pair(game, "flee", "chase")
+    args = (RTOL * np.ones(5), MAX_MOVE, MAX_TURN)
+    assert flow_kernels.stepper(flow_of(game, pair, s0), *args) is not None
+    with compiled.use("numpy"):
+        assert flow_kernels.stepper(flow_of(game, pair, s0), *args) is None
+    recorded = Flow(game, pair, s0, np.full(3, 5.0), Out(game, s0, True))
+    assert flow_kernels.stepper(recorded, *args) is None
+    watched = Flow(game, pair, s0, np.full(3, 5.0), Out(game, s0, False),
+                   progress=lambda t, h: None)
+    assert flow_kernels.stepper(watched, *args) is None
+    with_callable = Pair(game, lambda t, s: (1.0, 1.0), "chase")
+    assert flow_kernels.stepper(flow_of(game, with_callable, s0), *args) is None
+
+
+def test_the_work_limit_holds_in_the_compiled_loop():
+    game = GAMES["paper"]
+    s0 = starts(game, 3, seed=4)
+    pair = Pair(game, "flee", "stationary")
+    with pytest.raises(ValueError, match="max_steps: a play needs more than 5 steps"):
+        engine.play(game, s0, pair, max_steps=5)
+
+
+def test_the_guess_table_is_the_optimal_strategys_games():
+    game = GAMES["paper"]
+    forms = flow_kernels._pair_forms(Pair(game, OptimalEvader(game), "chase"))
+    assert forms[4] is guess_table(game)
+    other = Game(1.0, 0.5, 1.0, 2.0)  # an optimal player of another game: its own table
+    forms = flow_kernels._pair_forms(Pair(game, OptimalEvader(other), "chase"))
+    assert forms[4] is guess_table(other) and forms[1][3] == other.detection_radius
