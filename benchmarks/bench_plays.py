@@ -8,7 +8,12 @@ in continuous time (no control period) to the escape or to the default horizon:
 * through ``simulate`` one at a time: the worst and the mean CPU time per play
   (``time.process_time``, this process, one thread) and how many escaped;
 * through ``simulate_many`` all at once, on ``--many`` seeded starts (the first
-  ``--starts`` of them are the same): plays per CPU-second.
+  ``--starts`` of them are the same): plays per CPU-second, after a warm-up call on two
+  starts (numba's cache loaded, or the compiled loop built, outside the timing).
+
+``--many-only`` skips the ``simulate`` part (its columns are left empty); ``--pairs``
+(e.g. ``flee/chase,straight/optimal``) keeps only some pairs. The header gives the
+kernel and the load average.
 
 With ``--compare DIR`` (the ``src`` folder of an older checkout, e.g. made by
 ``git worktree add /tmp/old <commit>``) the same plays also run through that version's
@@ -20,6 +25,7 @@ Usage::
 
     python benchmarks/bench_plays.py [--starts 20] [--many 1024] [--compare /tmp/old/src]
         [--old-starts 3] [--old-cap 5] [--kernel auto|numpy|compiled] [--games "paper,ρ_l 100"]
+        [--many-only] [--pairs flee/chase,straight/optimal]
 """
 
 from __future__ import annotations
@@ -85,15 +91,23 @@ def main() -> None:
     ap.add_argument("--old-starts", type=int, default=3)
     ap.add_argument("--old-cap", type=int, default=5)
     ap.add_argument("--kernel", choices=("auto", "numpy", "compiled"), default=None)
+    ap.add_argument("--many-only", action="store_true",
+                    help="only the simulate_many column (no one-by-one plays)")
+    ap.add_argument("--pairs", default=None,
+                    help="comma-separated evader/pursuer pairs (default: all nine)")
     args = ap.parse_args()
+    pairs = ([tuple(p.split("/")) for p in args.pairs.split(",")] if args.pairs
+             else [(ev, pu) for ev in EVADERS for pu in PURSUERS])
     if args.kernel:
         os.environ["DDR_ESCAPE_KERNEL"] = args.kernel
     from ddr_escape import Game, simulate, simulate_many
     from ddr_escape.solution import compiled
 
     kernel = compiled.status(decide=True)["active"]
+    load = " ".join(f"{v:.2f}" for v in os.getloadavg())
     print(f"# {args.starts} seeded starts per pair; continuous time; kernel {kernel}; "
-          f"CPU s per play (process_time)")
+          f"CPU s per play (process_time); load average {load}; "
+          f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC")
     head = ("| game | evader | pursuer | simulate worst s | mean s | escaped "
             "| simulate_many plays/s |")
     if args.compare:
@@ -104,8 +118,10 @@ def main() -> None:
         params = GAMES[gname]
         game = Game(*params)
         s0 = starts(game, args.starts)
-        for ev in EVADERS:
-            for pu in PURSUERS:
+        for ev, pu in pairs:
+            if args.many_only:
+                row = f"| {gname} | {ev} | {pu} | | | |"
+            else:
                 simulate(game, s0[0], ev, pu, samples=2)  # warm the game's caches
                 times, escaped = [], 0
                 for s in s0:
@@ -113,19 +129,21 @@ def main() -> None:
                     res = simulate(game, s, ev, pu, samples=2)
                     times.append(time.process_time() - t0)
                     escaped += res.escape_time is not None
-                batch = starts(game, args.many)
-                t0 = time.process_time()
-                simulate_many(game, batch, ev, pu)
-                rate = len(batch) / max(time.process_time() - t0, 1e-9)
                 row = (f"| {gname} | {ev} | {pu} | {max(times):.3f} | {np.mean(times):.3f} | "
-                       f"{escaped}/{len(s0)} | {rate:,.0f} |")
-                if args.compare:
-                    old = [old_play(args.compare, args.old_cap, params, s, ev, pu)[0]
-                           for s in s0[:args.old_starts]]
-                    worst = max(old)
-                    row += (f" > {args.old_cap} |" if not np.isfinite(worst)
-                            else f" {worst:.3f} |")
-                print(row, flush=True)
+                       f"{escaped}/{len(s0)} |")
+            batch = starts(game, args.many)
+            simulate_many(game, batch[:2], ev, pu)  # warm: numba's cache, the game's tables
+            t0 = time.process_time()
+            simulate_many(game, batch, ev, pu)
+            rate = len(batch) / max(time.process_time() - t0, 1e-9)
+            row += f" {rate:,.0f} |"
+            if args.compare:
+                old = [old_play(args.compare, args.old_cap, params, s, ev, pu)[0]
+                       for s in s0[:args.old_starts]]
+                worst = max(old)
+                row += (f" > {args.old_cap} |" if not np.isfinite(worst)
+                        else f" {worst:.3f} |")
+            print(row, flush=True)
 
 
 if __name__ == "__main__":

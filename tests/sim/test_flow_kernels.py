@@ -271,3 +271,6 @@ def test_the_guess_table_is_the_optimal_strategys_games():
     other = Game(1.0, 0.5, 1.0, 2.0)  # an optimal player of another game: its own table
     forms = flow_kernels._pair_forms(Pair(game, OptimalEvader(other), "chase"))
     assert forms[4] is guess_table(other) and forms[1][3] == other.detection_radius
+    # a pair without an optimal player builds no table
+    forms = flow_kernels._pair_forms(Pair(game, "flee", "chase"))
+    assert forms[4].shape == (1, 1) and not forms[4].flags.writeable

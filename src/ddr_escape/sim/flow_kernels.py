@@ -50,6 +50,8 @@ _ERR = np.array(_E)
 _JUMP = events.JUMP
 _SMOOTH_SHARE = events.SMOOTH_SHARE
 _INF = math.inf
+_NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
+_NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
@@ -239,7 +241,7 @@ def _pair_forms(pair):
             return None
         codes.append(form[0])
         params.append(form[1])
-    table = guess_table(games[0]) if games else guess_table(pair.game)
+    table = guess_table(games[0]) if games else _NO_TABLE
     limits = (pair.game.evader_speed, pair.game.pursuer_speed)
     pe = np.array((*fe[1], *limits))  # the clip's limits ride at the end of pe
     pp = np.array((*fp[1], *limits))
