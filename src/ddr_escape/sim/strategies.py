@@ -27,6 +27,9 @@ engine then runs a pair of such strategies in a compiled loop
 subclass that overrides ``one`` or ``many``, a callable) is played through
 :meth:`~Strategy.many`, as without numba.
 
+The module is over 400 lines because each built-in strategy keeps its three forms (one play,
+many plays, the plain-float function of its compiled twin) side by side in one place.
+
 Any other callable ``(t, state) -> pair`` is a strategy too: :func:`as_strategy`
 wraps it (:class:`CallableStrategy`), checks what it returns and calls it once per
 play, or once per step on all plays if it has a true attribute ``vectorized``.
