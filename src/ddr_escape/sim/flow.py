@@ -30,7 +30,7 @@ import numpy as np
 
 from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
-from . import events
+from . import events, flow_kernels
 from .continuous import (
     rate,
     rate_one,
@@ -144,10 +144,15 @@ class Flow(Sliding):
         h = np.full(n, 1e-3 * unit)
         self._setup(n)
         work = np.zeros(n, dtype=np.int64)
+        # the compiled loop if both strategies have compiled twins (and numba runs), or None
+        fast = flow_kernels.stepper(self, RTOL * self.scale, MAX_MOVE, MAX_TURN)
         while rows.size:
             rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
             if rows.size == 0:
                 break
+            if fast is not None and fast(rows, h, work):  # to the next switches, crossed
+                rows = rows[np.isnan(out.escape[rows])]
+                continue
             running = rows
             held = self.hold_left[rows] > 0
             if held.any():  # plays in a window of holds take one period, all at once
