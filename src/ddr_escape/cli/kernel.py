@@ -45,9 +45,10 @@ def run_kernel(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise CLIError(str(exc)) from None
         if importlib.util.find_spec("gymnasium") is not None:  # the rl extra: its kernels too
-            from ..envs import period_reply  # deferred: gymnasium, only to build its kernels
+            from ..envs import fused, period_reply  # deferred: gymnasium, only to build them
 
             period_reply.build()
+            fused.build()
         _build_multi()
         took = time.perf_counter() - t0
     status = compiled.status(decide=True)

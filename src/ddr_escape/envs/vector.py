@@ -36,8 +36,9 @@ from ..model.policy import EPS, MAX_ENVS
 from ..sim.arcs import step_many
 from ..sim.strategies import as_strategy, builtin_names
 from ..solution.feedback import solution_controls
+from ..solution.guess import guess_table
 from ..solution.value import solve
-from . import period_reply
+from . import fused, period_reply
 from .core import HELD_OPTIMAL, REGIONS, check_actions, world_of_reduced
 from .escape import ROLES, check_settings
 from .reply import reply_many
@@ -116,7 +117,7 @@ class EscapeVectorEnv(VectorEnv):
         self.times = np.zeros(n)
         self.optimal_time = np.full(n, np.nan)
         self._done = np.zeros(n, dtype=bool)
-        self._escaped = np.zeros(n, dtype=bool)
+        self._restarts = False  # whether a play ended at the last step (fused step)
         self._rngs: list[np.random.Generator] = []
         self._new = np.zeros(0, dtype=int)
         # the evader agent against the optimal pursuer: the fused one-period reply
@@ -125,6 +126,13 @@ class EscapeVectorEnv(VectorEnv):
         self._held = np.zeros((2, n))
         self._every = np.ones(n, dtype=bool)
         self._every.flags.writeable = False
+        self._none = np.zeros(n, dtype=bool)  # no play ended (never written)
+        self._none.flags.writeable = False
+        if self._fused:
+            form = {"reduced": fused.REDUCED, "normalized": fused.NORMALIZED}.get(
+                self.observation, fused.WORLD)
+            self._params = fused.parameters(game, period, horizon, dispersal, form)
+            self._table = guess_table(game)
 
     # ------------------------------------------------------------------ the API
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
@@ -145,13 +153,14 @@ class EscapeVectorEnv(VectorEnv):
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
         self._start(np.arange(self.num_envs))
         self._solve()
-        self._done[:] = False
+        self._done = np.zeros(self.num_envs, dtype=bool)
+        self._restarts = False
         return self._observe(), self._info()
 
     def step(self, actions):
-        a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
         if self._fused:
-            return self._step_fused(a)
+            return self._step_fused(actions)
+        a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
         g = self.game
         s = self.states
         controls = np.empty((self.num_envs, 4))
@@ -180,7 +189,6 @@ class EscapeVectorEnv(VectorEnv):
         self.times = self.times + elapsed
         terminated = live & escaped
         truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
-        self._escaped = np.where(live, escaped, self._escaped)
         restart = np.nonzero(self._done)[0]
         if restart.size:
             self._start(restart)
@@ -189,35 +197,45 @@ class EscapeVectorEnv(VectorEnv):
         self._value = np.where(terminated, 0.0, self._value)
         self._region = np.where(terminated, 0, self._region)
         ended = terminated | truncated
-        info = self._info(ended)
+        info = self._info(ended, terminated)
         self._done = ended
         reward = -elapsed if self.role == "evader" else elapsed
         return self._observe(), reward, terminated, truncated, info
 
-    def _step_fused(self, a: np.ndarray):
-        """:meth:`step` of an evader agent against the optimal pursuer (module docstring)."""
-        live = ~self._done
-        duration = np.where(live, np.minimum(self.period, self.max_time - self.times), 0.0)
-        new, elapsed, escaped, play, _ = period_reply.reply_many(
-            self.game, self.states, self.game.evader_speed * a, duration, self._held,
-            self._value, self.times, self.optimal_time, self.dispersal)
-        self.states = new
-        self.times = self.times + elapsed
-        terminated = live & escaped
-        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
-        self._escaped = np.where(live, escaped, self._escaped)
-        self._x, self._y, self._value = play[0], play[1], play[3]
-        self._region = _CODE[play[4].astype(np.intp)]
-        self._opt = (play[5], play[6], None, None)
-        self._held = play[7:]
-        restart = np.nonzero(self._done)[0]
-        if restart.size:
+    def _step_fused(self, actions) -> tuple:
+        """:meth:`step` of an evader agent against the optimal pursuer: one compiled pass
+        (:func:`ddr_escape.envs.fused.step_rows`) into fresh arrays, then the rare rows
+        that the continuous reply plays and the restarts."""
+        if not (type(actions) is np.ndarray and actions.dtype.kind == "f"
+                and actions.shape == (self.num_envs, 2) and actions.flags.c_contiguous):
+            actions = np.ascontiguousarray(
+                check_actions(actions, (self.num_envs, 2), "actions"), dtype=float)
+        out = fused.Outputs(self.num_envs)
+        bad, fallbacks, ended_count = fused.step(
+            actions, self.states, self.times, self._done, self._held, self._value,
+            self.optimal_time, self._params, self._table, out)
+        if bad:  # a non-finite action: the check's ValueError, nothing changed
+            check_actions(actions, (self.num_envs, 2), "actions")
+        if fallbacks:
+            fused.finish_fallback(self.game, self.dispersal, actions, self.states, self.times,
+                                  self._params, out)
+        restart = np.flatnonzero(self._done) if self._restarts else None
+        self.states, self.times = out.states, out.times
+        self._xy, self._value, self._region = out.xy, out.value, out.region
+        self._action, self._held = out.action, out.held
+        if restart is not None:
             self._start(restart)
-            self._solve(restart)
-        ended = terminated | truncated
-        info = self._info(ended)
-        self._done = ended
-        return self._observe(), -elapsed, terminated, truncated, info
+            self._solve_rows(restart)
+            if self.observation != "world":
+                scale = 1.0 if self.observation == "reduced" else self.game.detection_radius
+                out.obs[restart] = self._xy[restart] / scale
+        ended = None
+        if ended_count or fallbacks:
+            ended = out.terminated | out.truncated
+        self._restarts = ended is not None and bool(ended.any())
+        self._done = ended if self._restarts else self._none
+        obs = self._observe() if self.observation == "world" else out.obs
+        return obs, out.reward, out.terminated, out.truncated, self._info(ended, out.terminated)
 
     # ------------------------------------------------------------------ helpers
     def _start(self, rows: np.ndarray) -> None:
@@ -231,7 +249,6 @@ class EscapeVectorEnv(VectorEnv):
             else:
                 self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
         self.times[rows] = 0.0
-        self._escaped[rows] = False
         self._new = rows
 
     def _solve(self, only: np.ndarray | None = None) -> None:
@@ -251,10 +268,11 @@ class EscapeVectorEnv(VectorEnv):
                 sol = solve(self.game, x, y, dispersal=self.dispersal)
             self.optimal_time[rows] = sol.value[rows]
             self._new = rows[:0]
-        self._x, self._y = x, y
+        self._xy = np.column_stack([x, y])
         self._value = sol.value
         self._region = _CODE[sol.region]
         self._opt = solution_controls(self.game, sol, x, y)
+        self._action = self._optimal_action()
         if self._fused:
             self._held = period_reply.held_directions(self.states, self._opt[3])
 
@@ -270,10 +288,10 @@ class EscapeVectorEnv(VectorEnv):
                 self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
         self.optimal_time[rows] = play[2]
         self._new = rows[:0]
-        for target, column in ((self._x, 0), (self._y, 1), (self._value, 2)):
-            target[rows] = play[column]
+        self._xy[rows] = play[:2].T
+        self._value[rows] = play[2]
         self._region[rows] = _CODE[play[3].astype(np.intp)]
-        self._opt[0][rows], self._opt[1][rows] = play[4], play[5]
+        self._action[rows] = play[4:6].T / g.evader_speed
         self._held[:, rows] = play[6:]
 
     @staticmethod
@@ -297,14 +315,15 @@ class EscapeVectorEnv(VectorEnv):
 
     def _observe(self) -> np.ndarray:
         if self.observation == "reduced":
-            return np.column_stack([self._x, self._y])
+            return self._xy.copy()
         if self.observation == "normalized":
-            return np.column_stack([self._x, self._y]) / self.game.detection_radius
+            return self._xy / self.game.detection_radius
         out = self.states.copy()
         out[:, 4] -= TWO_PI * np.round(out[:, 4] / TWO_PI)  # as spaces.observe
         return out
 
     def _optimal_action(self) -> np.ndarray:
+        """The agent's optimal action at the states, from the solve's controls."""
         u1, u2, _, v2 = self._opt
         if self.role == "evader":
             return (np.column_stack([u1, u2]) / self.game.evader_speed)
@@ -312,18 +331,18 @@ class EscapeVectorEnv(VectorEnv):
             return np.zeros((self.num_envs, 2))
         return np.column_stack([np.sin(v2), np.cos(v2)])
 
-    def _info(self, ended: np.ndarray | None = None) -> dict[str, Any]:
+    def _info(self, ended: np.ndarray | None = None,
+              terminated: np.ndarray | None = None) -> dict[str, Any]:
         every = self._every
         info: dict[str, Any] = {
             "optimal_time": self.optimal_time.copy(), "_optimal_time": every,
             "value": self._value, "_value": every,
             "region": _NAMES[self._region], "_region": every,
-            "optimal_action": self._optimal_action(), "_optimal_action": every,
+            "optimal_action": self._action, "_optimal_action": every,
             "time": self.times.copy(), "_time": every,
         }
         if ended is not None and ended.any():
-            escape = np.where(ended & self._escaped, self.times, np.nan)
+            escape = np.where(terminated, self.times, np.nan)
             info["escape_time"], info["_escape_time"] = escape, ended
             info["regret"], info["_regret"] = escape - self.optimal_time, ended
         return info
-
