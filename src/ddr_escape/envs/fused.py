@@ -27,7 +27,8 @@ from ..model.parameters import GameParameters
 from ..model.policy import EPS, REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
 from ..solution import compiled
 from ..solution.guess import game_constants, guess_table
-from .period_reply import ESCAPED, FALLBACK, play_at, reply_one
+from .period_kernel import evaluate
+from .period_reply import ESCAPED, FALLBACK, play_at, reply_arc, reply_direction, reply_finish
 from .reply import reply_many as continuous_many
 
 __all__ = ["NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback", "parameters",
@@ -52,7 +53,7 @@ def parameters(game: GameParameters, period: float, max_time: float, dispersal: 
 def step_rows(actions, states, times, done, held, value, optimal, params, table,
               iterations: int, out_states, out_times, out_reward, out_terminated,
               out_truncated, out_xy, out_obs, out_value, out_region, out_action, out_held,
-              out_status):
+              out_status, work):
     """One step of N plays (module docstring), written into the ``out_`` arrays.
 
     ``actions`` (N, 2) the agent's raw actions; ``states`` (N, 5), ``times`` (N,) s and
@@ -71,19 +72,41 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     for n in range(n_rows):
         if not (math.isfinite(actions[n, 0]) and math.isfinite(actions[n, 1])):
             return 1, 0, 0
-    vr = params[0]
-    vd = params[1]
-    b = params[2]
-    rd = params[3]
-    rho = params[4]
-    s_c = params[5]
-    s_d = params[6]
-    period = params[7]
-    horizon = params[8]
-    truncate_at = params[9]
-    tol = params[10]
-    form = params[11]
+    vr, vd, b, rd, rho, s_c, s_d = (params[0], params[1], params[2], params[3], params[4],
+                                    params[5], params[6])
+    period, horizon, truncate_at, tol, form = (params[7], params[8], params[9], params[10],
+                                               params[11])
     upper = params[12] != 0.0
+    # reply_one's stages in passes over the rows (each a short chain, so that the processor
+    # overlaps the rows; the same operations as reply_one row by row, the same bits):
+    # work[n] holds reply_arc's 5 floats, reply_direction's 6, evaluate's 6
+    for n in range(n_rows):
+        if done[n]:
+            continue
+        u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
+        u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
+        e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
+                      u1, u2, min(period, horizon - times[n]), b)
+        for j in range(5):
+            work[n, j] = e[j]
+    for n in range(n_rows):
+        if done[n]:
+            continue
+        c = reply_direction(states[n, 0], states[n, 1], min(period, horizon - times[n]),
+                            held[0, n], held[1, n], work[n, 0], work[n, 1], work[n, 3],
+                            work[n, 4], vd, b, rd, rho, s_c, s_d, upper, table, iterations)
+        for j in range(6):
+            work[n, 5 + j] = c[j]
+    for n in range(n_rows):
+        if done[n]:
+            continue
+        p = evaluate(work[n, 9], work[n, 10], vr, vd, b, rd, rho, s_c, s_d, upper, table)
+        work[n, 11] = p[0]
+        work[n, 12] = p[1]
+        work[n, 13] = p[2]
+        work[n, 14] = p[3]
+        work[n, 15] = p[4]
+        work[n, 16] = p[5]
     fallbacks = 0
     ended = 0
     for n in range(n_rows):
@@ -107,9 +130,12 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
         u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
         u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
         dur = min(period, horizon - times[n])
-        r = reply_one(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                      u1, u2, dur, held[0, n], held[1, n], value[n], times[n], optimal[n],
-                      vr, vd, b, rd, rho, s_c, s_d, upper, table, iterations, tol)
+        w = work[n]
+        r = reply_finish(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
+                         u1, u2, dur, held[0, n], held[1, n], value[n], times[n], optimal[n],
+                         vr, vd, b, rd, rho, s_c, s_d, upper, table, tol,
+                         (w[0], w[1], w[2], w[3], w[4]), (w[5], w[6], w[7], w[8], w[9], w[10]),
+                         (w[11], int(w[12]), w[13], w[14], w[15], w[16]))
         out_states[n, 0] = r[0]
         out_states[n, 1] = r[1]
         out_states[n, 2] = r[2]
@@ -148,7 +174,7 @@ class Outputs:
     """The arrays one :func:`step` writes (fresh each step: a step's results never change)."""
 
     __slots__ = ("action", "held", "obs", "region", "reward", "states", "status", "terminated",
-                 "times", "truncated", "value", "xy")
+                 "times", "truncated", "value", "work", "xy")
 
     def __init__(self, n: int) -> None:
         self.states, self.times, self.reward = np.empty((n, 5)), np.empty(n), np.empty(n)
@@ -156,6 +182,7 @@ class Outputs:
         self.xy, self.obs, self.value = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
         self.region, self.status = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8)
         self.action, self.held = np.empty((n, 2)), np.empty((2, n))
+        self.work = np.empty((n, 17))  # step_rows's stages (internal)
 
 
 def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.ndarray,
@@ -166,7 +193,7 @@ def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.nd
     return (fused or step_rows)(actions, states, times, done, held, value, optimal, params,
                                 table, REPLY_ITERATIONS, out.states, out.times, out.reward,
                                 out.terminated, out.truncated, out.xy, out.obs, out.value,
-                                out.region, out.action, out.held, out.status)
+                                out.region, out.action, out.held, out.status, out.work)
 
 
 def finish_fallback(game: GameParameters, dispersal: str, actions: np.ndarray, states: np.ndarray,

@@ -6,10 +6,11 @@ Used by :func:`ddr_escape.envs.period_reply.reply_one` (compiled with it, or run
   :func:`~ddr_escape.solution.kernel.play_one` computes it, with the pursuer's heading as a
   unit vector (no trigonometry in the primary region);
 * :func:`direction_guess`: that heading cheaply, for the fixed-point step;
-* :func:`arc_at`: the held controls' closed-form motion (as
-  :func:`ddr_escape.sim.arcs.propagate_one`);
+* :func:`arc_at`: the held controls' closed-form motion, :func:`ddr_escape.sim.arcs.arc_at`
+  (:func:`~ddr_escape.sim.arcs.propagate_one` in plain floats), re-exported;
 * :func:`exit_time`: the first exit of held controls from the disk, by the rule of
-  :func:`ddr_escape.sim.arcs.escape_one` (the tests check both against the originals).
+  :func:`ddr_escape.sim.arcs.escape_one`: its grid here, its Newton refine
+  :func:`ddr_escape.sim.arcs.refine_exit` itself (the tests check it against the original).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import math
 
 from ..model.policy import CIRCLE_ULPS, EPS
+from ..sim.arcs import arc_at, gap_and_slope_at, refine_exit
 from ..solution.kernel import (
     excess_of,
     guess_at,
@@ -151,29 +153,6 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     return -sx * sin_p, -sy * cos_p
 
 
-def arc_at(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
-           cx: float, cy: float, vp: float, b: float, t: float):
-    """The realistic state t s later, as :func:`ddr_escape.sim.arcs.propagate_one` (the
-    pursuer's world velocity vp (cx, cy), m/s, with (cx, cy) a unit vector)."""
-    v = 0.5 * (u1 + u2)
-    half = 0.25 * (u2 - u1) / b * t
-    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
-    mid = th + half
-    return (xp + vp * t * cx, yp + vp * t * cy, xe + chord * math.cos(mid),
-            ye + chord * math.sin(mid), th + 2.0 * half)
-
-
-def _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t):
-    """g(t) = |p - e|² - r_d² (m²) and dg/dt (m²/s) along the held controls."""
-    s = arc_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, t)
-    v = 0.5 * (u1 + u2)
-    dx = s[0] - s[2]
-    dy = s[1] - s[3]
-    rx = vp * cx - v * math.cos(s[4])
-    ry = vp * cy - v * math.sin(s[4])
-    return dx * dx + dy * dy - rd * rd, 2.0 * (dx * rx + dy * ry)
-
-
 def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
               cx: float, cy: float, vp: float, b: float, rd: float, dur: float) -> float:
     """The first t in [0, dur] s at which the held controls take the play out, or -1.
@@ -191,36 +170,17 @@ def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     if w > 0:
         h = min(h, 0.05 / w)
     n = 1 if not math.isfinite(h) else max(1, math.ceil(dur / h))
-    g0 = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, 0.0)[0]
+    g0 = gap_and_slope_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, 0.0)[0]
     lift = max(g0, 0.0)
     g_old = g0 - lift
     t_old = 0.0
-    floor = 4.0 * EPS * rd * rd
     for k in range(1, n + 1):
         t = dur if k == n else dur * k / n
-        g = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t)[0] - lift
+        g = gap_and_slope_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t)[0] - lift
         if g_old <= 0.0 < g:
             if g_old == 0.0:
                 return t_old
-            lo = t_old
-            hi = t
-            tt = 0.5 * (lo + hi)
-            for _ in range(100):
-                gg, slope = _gap(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, tt)
-                gg -= lift
-                if gg < 0.0:
-                    lo = tt
-                elif gg > 0.0:
-                    hi = tt
-                nt = tt - gg / slope if slope != 0.0 else math.nan
-                if abs(gg) <= floor:
-                    return nt if lo <= nt <= hi else tt
-                if not lo < nt < hi:
-                    nt = 0.5 * (lo + hi)
-                if abs(nt - tt) <= 2.0 * EPS * abs(tt) or hi - lo <= 2.0 * EPS * hi:
-                    return nt
-                tt = nt
-            return tt
+            return refine_exit(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, lift, t_old, t)
         g_old = g
         t_old = t
     return -1.0

@@ -62,7 +62,8 @@ if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
 __all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
-           "play_rows", "reply_many", "reply_one", "reply_rows", "reply_single"]
+           "play_rows", "reply_arc", "reply_direction", "reply_finish", "reply_many",
+           "reply_one", "reply_rows", "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -102,24 +103,54 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
     pursuer's direction in the world frame) and :data:`ACCEPTED`, :data:`ESCAPED` or
     :data:`FALLBACK`.
     """
+    e = reply_arc(xp, yp, xe, ye, th, u1, u2, dur, b)
+    c = reply_direction(xp, yp, dur, cx, cy, e[0], e[1], e[3], e[4], vd, b, rd, rho, s_c,
+                        s_d, upper, table, iterations)
+    play = evaluate(c[4], c[5], vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    return reply_finish(xp, yp, xe, ye, th, u1, u2, dur, cx, cy, value, time, optimal, vr,
+                        vd, b, rd, rho, s_c, s_d, upper, table, tol, e, c, play)
+
+
+def reply_arc(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+              dur: float, b: float):
+    """:func:`reply_one`'s first stage: the robot's end (x_e, y_e, θ) and (sin θ, cos θ)."""
     e = arc_at(xp, yp, xe, ye, th, u1, u2, 0.0, 0.0, 0.0, b, dur)
-    ex = e[2]
-    ey = e[3]
-    sn = math.sin(e[4])
-    cs = math.cos(e[4])
+    return e[2], e[3], e[4], math.sin(e[4]), math.cos(e[4])
+
+
+def reply_direction(xp: float, yp: float, dur: float, cx: float, cy: float, ex: float,
+                    ey: float, sn: float, cs: float, vd: float, b: float, rd: float,
+                    rho: float, s_c: float, s_d: float, upper: bool, table, iterations: int):
+    """:func:`reply_one`'s second stage: the candidate of the held direction (cx, cy) and
+    its fixed-point steps (module docstring, step 1), as :func:`_candidate` gives it."""
     step = vd * dur
-    # the held direction in the end frame; the zero-displacement end state's y
+    # the held direction in the end frame
     dx = cx * sn - cy * cs
     dy = cx * cs + cy * sn
-    y0 = (xp - ex) * cs + (yp - ey) * sn
     c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
-    speed = vd  # the pursuer's speed (less only if it ends on the robot)
     for _ in range(iterations):  # fixed-point steps from the cheap direction
         if c[4] * c[4] + c[5] * c[5] >= rd * rd:
             break  # out of the disk: the held direction, the optimal straight line there
         dx, dy = direction_guess(c[4], c[5], b, rd, rho, s_c, s_d, upper, table)
         c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
-    play = evaluate(c[4], c[5], vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    return c
+
+
+def reply_finish(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+                 dur: float, cx: float, cy: float, value: float, time: float, optimal: float,
+                 vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
+                 s_d: float, upper: bool, table, tol: float, e, c, play):
+    """:func:`reply_one`'s last stage, from the stages before it: ``e`` of
+    :func:`reply_arc`, ``c`` of :func:`reply_direction` and ``play`` the
+    :func:`~.period_kernel.evaluate` at its end state: the other candidates, the
+    certificate and the exit (module docstring, steps 1-3)."""
+    ex = e[0]
+    ey = e[1]
+    sn = e[3]
+    cs = e[4]
+    step = vd * dur
+    y0 = (xp - ex) * cs + (yp - ey) * sn  # the zero-displacement end state's y
+    speed = vd  # the pursuer's speed (less only if it ends on the robot)
     if abs(y0) < step:  # the disk meets the dispersal surface, a ridge of V: its chord's ends
         half_chord = math.sqrt((step - y0) * (step + y0))
         for side in (1.0, -1.0):
@@ -157,7 +188,7 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
         if not (play[0] + time + dur - optimal >= floor):
             status = FALLBACK
     elapsed = dur
-    out = (c[2], c[3], ex, ey, e[4])
+    out = (c[2], c[3], ex, ey, e[2])
     x1 = c[4]
     y1 = c[5]
     if status == ACCEPTED:

@@ -56,13 +56,16 @@ if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
 __all__ = [
+    "arc_at",
     "escape_many",
     "exit_on_line_many",
     "escape_one",
+    "gap_and_slope_at",
     "gap_many",
     "gap_one",
     "propagate_many",
     "propagate_one",
+    "refine_exit",
     "step_many",
     "step_one",
 ]
@@ -129,36 +132,72 @@ def gap_one(game: Game, s: tuple[float, ...]) -> float:
     return dx * dx + dy * dy - game.detection_radius**2
 
 
-def _gap_and_slope_one(game: Game, state, controls, t: float) -> tuple[float, float]:
-    """g(t) (m²) and dg/dt (m²/s) along the held controls."""
-    s = propagate_one(game, state, controls, t)
-    u1, u2, vp, psi = controls
+def arc_at(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+           cx: float, cy: float, vp: float, b: float, t: float):
+    """:func:`propagate_one` in plain floats (for numba too), the pursuer's world velocity
+    v_p (cx, cy) m/s with (cx, cy) its unit direction, b the half axle (m): the same
+    operations, bit for bit (with cx = cos ψ_p, cy = sin ψ_p)."""
     v = 0.5 * (u1 + u2)
-    dx, dy = s[0] - s[2], s[1] - s[3]
-    rx = vp * math.cos(psi) - v * math.cos(s[4])
-    ry = vp * math.sin(psi) - v * math.sin(s[4])
-    return dx * dx + dy * dy - game.detection_radius**2, 2.0 * (dx * rx + dy * ry)
+    half = 0.25 * (u2 - u1) / b * t
+    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
+    mid = th + half
+    return (xp + vp * t * cx, yp + vp * t * cy, xe + chord * math.cos(mid),
+            ye + chord * math.sin(mid), th + 2.0 * half)
 
 
-def _refine_one(game: Game, state, controls, a: float, b: float) -> float:
-    """The root of g in [a, b] (g(a) <= 0 < g(b)) by safeguarded Newton."""
-    t = 0.5 * (a + b)
-    floor = _FLOOR * game.detection_radius**2
+def gap_and_slope_at(xp: float, yp: float, xe: float, ye: float, th: float, u1: float,
+                     u2: float, cx: float, cy: float, vp: float, b: float, rd: float,
+                     t: float) -> tuple[float, float]:
+    """g(t) = |p - e|² - r_d² (m²) and dg/dt (m²/s) along the held controls of
+    :func:`arc_at`, in plain floats."""
+    s = arc_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, t)
+    v = 0.5 * (u1 + u2)
+    dx = s[0] - s[2]
+    dy = s[1] - s[3]
+    rx = vp * cx - v * math.cos(s[4])
+    ry = vp * cy - v * math.sin(s[4])
+    return dx * dx + dy * dy - rd * rd, 2.0 * (dx * rx + dy * ry)
+
+
+def refine_exit(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+                cx: float, cy: float, vp: float, b: float, rd: float, lift: float,
+                lo: float, hi: float) -> float:
+    """The root of g - ``lift`` in [lo, hi] s (g(lo) - lift <= 0 < g(hi) - lift) by
+    safeguarded Newton: the one refine of the exit instant, in plain floats.
+
+    g is :func:`gap_and_slope_at`'s (m²) and ``lift`` the offset the caller measures it
+    from (m²: 0 for :func:`escape_one`; a play that starts outside by rounding for
+    :func:`ddr_escape.envs.period_kernel.exit_time`). Newton's step is kept in the
+    bracket (bisection otherwise) until g is at its rounding level (|g| <= 4 ε r_d²)
+    or t stops moving by more than 2 ulps; at most 100 steps (it needs about 5-10).
+    Run by CPython for :func:`escape_one`, compiled by numba into the environments'
+    fused one-period reply.
+    """
+    t = 0.5 * (lo + hi)
+    floor = _FLOOR * (rd * rd)
     for _ in range(_ITERATIONS):
-        g, slope = _gap_and_slope_one(game, state, controls, t)
+        g, slope = gap_and_slope_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t)
+        g -= lift
         if g < 0.0:
-            a = t
+            lo = t
         elif g > 0.0:
-            b = t
+            hi = t
         new = t - g / slope if slope != 0.0 else math.nan
         if abs(g) <= floor:  # g is at its rounding level: one last Newton step
-            return new if a <= new <= b else t
-        if not a < new < b:
-            new = 0.5 * (a + b)
-        if abs(new - t) <= 2.0 * _EPS * abs(t) or b - a <= 2.0 * _EPS * b:
+            return new if lo <= new <= hi else t
+        if not lo < new < hi:
+            new = 0.5 * (lo + hi)
+        if abs(new - t) <= 2.0 * _EPS * abs(t) or hi - lo <= 2.0 * _EPS * hi:
             return new
         t = new
     return t
+
+
+def _refine_one(game: Game, state, controls, a: float, b: float) -> float:
+    """The root of g in [a, b] (g(a) <= 0 < g(b)): :func:`refine_exit` of one play."""
+    u1, u2, vp, psi = controls
+    return refine_exit(*state, u1, u2, math.cos(psi), math.sin(psi), vp, game.half_axle,
+                       game.detection_radius, 0.0, a, b)
 
 
 def escape_one(
