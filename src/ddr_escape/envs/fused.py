@@ -119,6 +119,9 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             out_truncated[n] = False
             out_xy[n, 0] = 0.0
             out_xy[n, 1] = 0.0
+            if form != WORLD:
+                out_obs[n, 0] = 0.0
+                out_obs[n, 1] = 0.0
             out_value[n] = 0.0
             out_region[n] = 0
             out_action[n, 0] = 0.0
