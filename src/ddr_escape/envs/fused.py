@@ -37,6 +37,9 @@ __all__ = ["NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallbac
 REDUCED, NORMALIZED, WORLD = 0, 1, 2
 """Observation forms of :func:`step_rows` (``params[11]``): reduced (x, y) m, the same over
 r_d, or none (the world form is built by the caller from the new states)."""
+BLOCK = 256
+"""Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
+rows)."""
 _TRUNCATE = 1.0 - 4 * EPS  # a play is truncated once its clock is this fraction of the horizon
 
 
@@ -79,97 +82,101 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     upper = params[12] != 0.0
     # reply_one's stages in passes over the rows (each a short chain, so that the processor
     # overlaps the rows; the same operations as reply_one row by row, the same bits):
-    # work[n] holds reply_arc's 5 floats, reply_direction's 6, evaluate's 6
-    for n in range(n_rows):
-        if done[n]:
-            continue
-        u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
-        u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
-        e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                      u1, u2, min(period, horizon - times[n]), b)
-        for j in range(5):
-            work[n, j] = e[j]
-    for n in range(n_rows):
-        if done[n]:
-            continue
-        c = reply_direction(states[n, 0], states[n, 1], min(period, horizon - times[n]),
-                            held[0, n], held[1, n], work[n, 0], work[n, 1], work[n, 3],
-                            work[n, 4], vd, b, rd, rho, s_c, s_d, upper, table, iterations)
-        for j in range(6):
-            work[n, 5 + j] = c[j]
-    for n in range(n_rows):
-        if done[n]:
-            continue
-        p = evaluate(work[n, 9], work[n, 10], vr, vd, b, rd, rho, s_c, s_d, upper, table)
-        work[n, 11] = p[0]
-        work[n, 12] = p[1]
-        work[n, 13] = p[2]
-        work[n, 14] = p[3]
-        work[n, 15] = p[4]
-        work[n, 16] = p[5]
+    # work[n - lo] holds reply_arc's 5 floats, reply_direction's 6, evaluate's 6
     fallbacks = 0
     ended = 0
-    for n in range(n_rows):
-        if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it
+    for lo in range(0, n_rows, BLOCK):  # blocks whose work rows stay in the cache
+        hi = min(lo + BLOCK, n_rows)
+        for n in range(lo, hi):
+            if done[n]:
+                continue
+            u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
+            u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
+            e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
+                          u1, u2, min(period, horizon - times[n]), b)
             for j in range(5):
-                out_states[n, j] = states[n, j]
-            out_times[n] = times[n]
-            out_reward[n] = -0.0
-            out_terminated[n] = False
-            out_truncated[n] = False
-            out_xy[n, 0] = 0.0
-            out_xy[n, 1] = 0.0
-            if form != WORLD:
-                out_obs[n, 0] = 0.0
-                out_obs[n, 1] = 0.0
-            out_value[n] = 0.0
-            out_region[n] = 0
-            out_action[n, 0] = 0.0
-            out_action[n, 1] = 0.0
-            out_held[0, n] = 0.0
-            out_held[1, n] = 0.0
-            out_status[n] = 0
-            continue
-        u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
-        u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
-        dur = min(period, horizon - times[n])
-        w = work[n]
-        r = reply_finish(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                         u1, u2, dur, held[0, n], held[1, n], value[n], times[n], optimal[n],
-                         vr, vd, b, rd, rho, s_c, s_d, upper, table, tol,
-                         (w[0], w[1], w[2], w[3], w[4]), (w[5], w[6], w[7], w[8], w[9], w[10]),
-                         (w[11], int(w[12]), w[13], w[14], w[15], w[16]))
-        out_states[n, 0] = r[0]
-        out_states[n, 1] = r[1]
-        out_states[n, 2] = r[2]
-        out_states[n, 3] = r[3]
-        out_states[n, 4] = r[4]
-        clock = times[n] + r[7]
-        out_times[n] = clock
-        out_reward[n] = -r[7]
-        status = r[14]
-        out_status[n] = status
-        escaped = status == ESCAPED
-        out_terminated[n] = escaped
-        out_truncated[n] = (not escaped) and clock >= truncate_at
-        if status == FALLBACK:
-            fallbacks += 1
-        elif escaped or clock >= truncate_at:
-            ended += 1
-        out_xy[n, 0] = r[5]
-        out_xy[n, 1] = r[6]
-        if form == REDUCED:
-            out_obs[n, 0] = r[5]
-            out_obs[n, 1] = r[6]
-        elif form == NORMALIZED:
-            out_obs[n, 0] = r[5] / rd
-            out_obs[n, 1] = r[6] / rd
-        out_value[n] = r[8]
-        out_region[n] = r[9] if r[9] >= 0 else 0  # INVALID (-1): escaped
-        out_action[n, 0] = r[10] / vr
-        out_action[n, 1] = r[11] / vr
-        out_held[0, n] = r[12]
-        out_held[1, n] = r[13]
+                work[n - lo, j] = e[j]
+        for n in range(lo, hi):
+            if done[n]:
+                continue
+            w = work[n - lo]
+            c = reply_direction(states[n, 0], states[n, 1], min(period, horizon - times[n]),
+                                held[0, n], held[1, n], w[0], w[1], w[3], w[4], vd, b, rd, rho,
+                                s_c, s_d, upper, table, iterations)
+            for j in range(6):
+                work[n - lo, 5 + j] = c[j]
+        for n in range(lo, hi):
+            if done[n]:
+                continue
+            p = evaluate(work[n - lo, 9], work[n - lo, 10], vr, vd, b, rd, rho, s_c, s_d, upper,
+                         table)
+            work[n - lo, 11] = p[0]
+            work[n - lo, 12] = p[1]
+            work[n - lo, 13] = p[2]
+            work[n - lo, 14] = p[3]
+            work[n - lo, 15] = p[4]
+            work[n - lo, 16] = p[5]
+        for n in range(lo, hi):
+            if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it
+                for j in range(5):
+                    out_states[n, j] = states[n, j]
+                out_times[n] = times[n]
+                out_reward[n] = -0.0
+                out_terminated[n] = False
+                out_truncated[n] = False
+                out_xy[n, 0] = 0.0
+                out_xy[n, 1] = 0.0
+                if form != WORLD:
+                    out_obs[n, 0] = 0.0
+                    out_obs[n, 1] = 0.0
+                out_value[n] = 0.0
+                out_region[n] = 0
+                out_action[n, 0] = 0.0
+                out_action[n, 1] = 0.0
+                out_held[0, n] = 0.0
+                out_held[1, n] = 0.0
+                out_status[n] = 0
+                continue
+            u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
+            u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
+            dur = min(period, horizon - times[n])
+            w = work[n - lo]
+            r = reply_finish(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
+                             u1, u2, dur, held[0, n], held[1, n], value[n], times[n], optimal[n],
+                             vr, vd, b, rd, rho, s_c, s_d, upper, table, tol,
+                             (w[0], w[1], w[2], w[3], w[4]), (w[5], w[6], w[7], w[8], w[9], w[10]),
+                             (w[11], int(w[12]), w[13], w[14], w[15], w[16]))
+            out_states[n, 0] = r[0]
+            out_states[n, 1] = r[1]
+            out_states[n, 2] = r[2]
+            out_states[n, 3] = r[3]
+            out_states[n, 4] = r[4]
+            clock = times[n] + r[7]
+            out_times[n] = clock
+            out_reward[n] = -r[7]
+            status = r[14]
+            out_status[n] = status
+            escaped = status == ESCAPED
+            out_terminated[n] = escaped
+            out_truncated[n] = (not escaped) and clock >= truncate_at
+            if status == FALLBACK:
+                fallbacks += 1
+            elif escaped or clock >= truncate_at:
+                ended += 1
+            out_xy[n, 0] = r[5]
+            out_xy[n, 1] = r[6]
+            if form == REDUCED:
+                out_obs[n, 0] = r[5]
+                out_obs[n, 1] = r[6]
+            elif form == NORMALIZED:
+                out_obs[n, 0] = r[5] / rd
+                out_obs[n, 1] = r[6] / rd
+            out_value[n] = r[8]
+            out_region[n] = r[9] if r[9] >= 0 else 0  # INVALID (-1): escaped
+            out_action[n, 0] = r[10] / vr
+            out_action[n, 1] = r[11] / vr
+            out_held[0, n] = r[12]
+            out_held[1, n] = r[13]
     return 0, fallbacks, ended
 
 
@@ -185,7 +192,7 @@ class Outputs:
         self.xy, self.obs, self.value = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
         self.region, self.status = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8)
         self.action, self.held = np.empty((n, 2)), np.empty((2, n))
-        self.work = np.empty((n, 17))  # step_rows's stages (internal)
+        self.work = np.empty((min(n, BLOCK), 17))  # step_rows's stages (internal)
 
 
 def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.ndarray,
