@@ -109,7 +109,7 @@ def test_compiled_and_cpython_fused_steps_agree_bit_for_bit():
     for choice in ("compiled", "numpy"):
         out = fused.Outputs(n)
         with compiled.use(choice):
-            counts = fused.step(actions.astype(np.float32), states, times, done, play[6:],
+            counts = fused.step(actions, states, times, done, play[6:],
                                 play[2], optimal, params, guess_table(game), out)
         runs.append((counts, out))
     assert runs[0][0] == runs[1][0]

@@ -31,8 +31,8 @@ from .period_kernel import evaluate
 from .period_reply import ESCAPED, FALLBACK, play_at, reply_arc, reply_direction, reply_finish
 from .reply import reply_many as continuous_many
 
-__all__ = ["NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback", "parameters",
-           "step", "step_rows"]
+__all__ = ["INLINE", "NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback",
+           "parameters", "step", "step_rows"]
 
 REDUCED, NORMALIZED, WORLD = 0, 1, 2
 """Observation forms of :func:`step_rows` (``params[11]``): reduced (x, y) m, the same over
@@ -40,6 +40,14 @@ r_d, or none (the world form is built by the caller from the new states)."""
 BLOCK = 256
 """Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
 rows)."""
+INLINE = ("reply_arc", "reply_direction", "arc_at", "_candidate", "direction_guess", "evaluate",
+          "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
+          "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
+"""The callees numba inlines into :func:`step_rows` (by
+:func:`ddr_escape.solution.compiled.function`): its passes' bodies, down to the residual of the
+rotation solve; not the rotation solve's loop, nor
+:func:`~ddr_escape.envs.period_reply.reply_finish` (whose rare branches would only lengthen the
+compilation). About a fifth off the step (docs/benchmarks.md), the same bits."""
 _TRUNCATE = 1.0 - 4 * EPS  # a play is truncated once its clock is this fraction of the horizon
 
 
@@ -59,14 +67,15 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
               out_status, work):
     """One step of N plays (module docstring), written into the ``out_`` arrays.
 
-    ``actions`` (N, 2) the agent's raw actions; ``states`` (N, 5), ``times`` (N,) s and
-    ``done`` (N,) bool (ended at the last step: not played now, reset by the caller) the
-    plays; ``held`` (2, N) the optimal pursuer's world direction at the states, ``value``
-    V there and ``optimal`` V(s_0) (s); ``params`` from :func:`parameters`; ``table`` the
-    game's guess table. Outputs: the new states (N, 5) and clocks (N,), the reward
-    (-elapsed s), terminated and truncated (bool), the reduced new state (N, 2) and the
-    observation (N, 2) (untouched in the world form), V, the region code (int8), the
-    optimal action (N, 2), the next held direction (2, N) and the reply's status (int8).
+    ``actions`` (N, 2) the agent's raw actions (float64: the environment converts others);
+    ``states`` (N, 5), ``times`` (N,) s and ``done`` (N,) bool (ended at the last step: not
+    played now, reset by the caller) the plays; ``held`` (2, N) the optimal pursuer's world
+    direction at the states, ``value`` V there and ``optimal`` V(s_0) (s); ``params`` from
+    :func:`parameters`; ``table`` the game's guess table. Outputs: the new states (N, 5)
+    and clocks (N,), the reward (-elapsed s), terminated and truncated (bool), the reduced
+    new state (N, 2) and the observation (N, 2) (untouched in the world form), V, the
+    region code (int8), the optimal action (N, 2), the next held direction (2, N) and the
+    reply's status (int8); ``work`` (min(N, :data:`BLOCK`), 17) is scratch.
 
     Returns ``(bad, fallbacks, ended)``: 1 if an action is not finite (then nothing is
     written), the number of rows with status ``FALLBACK``, and of rows that ended.
@@ -199,7 +208,7 @@ def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.nd
          held: np.ndarray, value: np.ndarray, optimal: np.ndarray, params: np.ndarray,
          table: np.ndarray, out: Outputs) -> tuple[int, int, int]:
     """:func:`step_rows` compiled (or by CPython without the compiled kernel) into ``out``."""
-    fused = compiled.function(step_rows)
+    fused = compiled.function(step_rows, INLINE)
     return (fused or step_rows)(actions, states, times, done, held, value, optimal, params,
                                 table, REPLY_ITERATIONS, out.states, out.times, out.reward,
                                 out.terminated, out.truncated, out.xy, out.obs, out.value,
@@ -236,16 +245,15 @@ def finish_fallback(game: GameParameters, dispersal: str, actions: np.ndarray, s
 
 
 def build() -> bool:
-    """Compile :func:`step_rows` now (or load it from numba's cache) for the action types
-    the environments pass (float64 and float32); for ``ddr-escape kernel --build``. Returns
-    whether it is compiled."""
-    if compiled.function(step_rows) is None:
+    """Compile :func:`step_rows` now (or load it from numba's cache) for the argument types
+    the vector environment passes (float64 actions, C order); for ``ddr-escape kernel
+    --build``. Returns whether it is compiled."""
+    if compiled.function(step_rows, INLINE) is None:
         return False
     game = GameParameters.paper()
     state = np.array([[0.5, 1.0, 0.0, 0.0, 0.3]])
     play = play_at(game, state)
     params = parameters(game, 0.05, 10.0, "upper", REDUCED)
-    for dtype in (np.float64, np.float32):
-        step(np.array([[1.0, 0.5]], dtype=dtype), state, np.zeros(1), np.zeros(1, dtype=bool),
-             play[6:], play[2], play[2], params, guess_table(game), Outputs(1))
+    step(np.array([[1.0, 0.5]]), state, np.zeros(1), np.zeros(1, dtype=bool), play[6:],
+         play[2], play[2], params, guess_table(game), Outputs(1))
     return True

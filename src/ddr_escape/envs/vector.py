@@ -207,9 +207,9 @@ class EscapeVectorEnv(VectorEnv):
         (:func:`ddr_escape.envs.fused.step_rows`) into fresh arrays, then the rare rows
         that the continuous reply plays and the restarts."""
         if not (type(actions) is np.ndarray and actions.dtype.kind == "f"
-                and actions.shape == (self.num_envs, 2) and actions.flags.c_contiguous):
-            actions = np.ascontiguousarray(
-                check_actions(actions, (self.num_envs, 2), "actions"), dtype=float)
+                and actions.shape == (self.num_envs, 2)):
+            actions = check_actions(actions, (self.num_envs, 2), "actions")
+        actions = np.ascontiguousarray(actions, dtype=float)  # float32 samples: one copy
         out = fused.Outputs(self.num_envs)
         bad, fallbacks, ended_count = fused.step(
             actions, self.states, self.times, self._done, self._held, self._value,

@@ -158,33 +158,52 @@ def _jit() -> None:
         # in numpy; the kernel never divides by zero where CPython would raise, and without
         # the check the first pass of value_many vectorises
         _jitter.append(numba.njit(cache=True, nogil=True, error_model="numpy"))
+        _jitter.append(_inline_into)
 
 
-def _build(fn: types.FunctionType) -> Any:
+def _build(fn: types.FunctionType, loop: str = "", inline: frozenset[str] = frozenset()) -> Any:
     """fn compiled, each function of the package that it calls compiled first and bound in a
-    copy of fn's globals, so that numba sees compiled callees (under _lock, after _jit)."""
-    key = f"{fn.__module__}.{fn.__qualname__}"
+    copy of fn's globals, so that numba sees compiled callees (under _lock, after _jit).
+
+    The callees named in ``inline`` (and theirs, below them) are built apart, for the
+    compiled loop ``loop`` only: numba inlines them into it (a cost model that says yes only
+    there), so that LLVM optimises the loop's body as one function. Inlining changes no
+    operation, so no bit of a result.
+    """
+    inlined = fn.__name__ in inline
+    key = f"{fn.__module__}.{fn.__qualname__}" + (f"@{loop}" if inlined else "")
     if key not in _done:
         env = dict(fn.__globals__)
         for name in fn.__code__.co_names:
             target = env.get(name)
             if isinstance(target, types.FunctionType) and target.__module__.startswith(
                     "ddr_escape."):
-                env[name] = _build(target)
+                env[name] = _build(target, loop, inline)
         clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__)
         clone.__module__, clone.__qualname__ = fn.__module__, fn.__qualname__
         clone.__doc__ = fn.__doc__
-        _done[key] = _jitter[0](clone)
+        _done[key] = _jitter[1](loop)(clone) if inlined else _jitter[0](clone)
     return _done[key]
 
 
-def function(fn: types.FunctionType) -> Any:
+def _inline_into(loop: str) -> Any:
+    """The decorator of a callee that numba inlines into the loop named ``loop`` only."""
+    import numba  # deferred: the fast extra (imported already by _jit)
+
+    def only_there(expr: Any, caller: Any, callee: Any) -> bool:
+        return caller.func_id.func_qualname == loop
+
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline=only_there)
+
+
+def function(fn: types.FunctionType, inline: tuple[str, ...] = ()) -> Any:
     """``fn``, a plain-float function of the package written for numba, compiled, or None.
 
     None when the numpy path runs (the choice of :func:`fold_many`); otherwise ``fn`` is
     compiled on first use, its callees in the package compiled with it (numba's cache keeps
     it for later processes). For the fused kernels of the layers above (the environments'
-    one-period reply).
+    one-period reply). ``inline`` names callees (at any depth) that numba inlines into
+    ``fn`` (:func:`_build`): the same operations, fewer calls, a longer compilation.
     """
     if _select("play_one") is None:
         return None
@@ -193,7 +212,7 @@ def function(fn: types.FunctionType) -> Any:
     if ready is None:
         with _lock:
             _jit()
-            ready = _extra[key] = _build(fn)
+            ready = _extra[key] = _build(fn, fn.__qualname__, frozenset(inline))
     return ready
 
 
