@@ -60,6 +60,7 @@ _OPPONENTS = {"evader": (*builtin_names("pursuer"), HELD_OPTIMAL),
 """The opponents of each role: every built-in strategy of the other role, and the held
 optimal feedback."""
 _NAMES = np.array(REGIONS)
+_NAME_ROWS = _NAMES.view(np.uint32).reshape(len(REGIONS), -1)  # each name's code points
 _CODE = np.array([0, 1, 2, 3, 4, 0], dtype=np.int8)  # Region codes; INVALID (-1) -> escaped
 
 
@@ -337,7 +338,7 @@ class EscapeVectorEnv(VectorEnv):
         info: dict[str, Any] = {
             "optimal_time": self.optimal_time.copy(), "_optimal_time": every,
             "value": self._value, "_value": every,
-            "region": _NAMES[self._region], "_region": every,
+            "region": _region_names(self._region), "_region": every,
             "optimal_action": self._action, "_optimal_action": every,
             "time": self.times.copy(), "_time": every,
         }
@@ -346,3 +347,9 @@ class EscapeVectorEnv(VectorEnv):
             info["escape_time"], info["_escape_time"] = escape, ended
             info["regret"], info["_regret"] = escape - self.optimal_time, ended
         return info
+
+
+def _region_names(codes: np.ndarray) -> np.ndarray:
+    """``_NAMES[codes]`` (the names of :data:`~ddr_escape.envs.core.REGIONS`, dtype <U10), by
+    rows of code points: a third of the time of indexing the strings at N = 4096."""
+    return np.take(_NAME_ROWS, codes, axis=0).view(_NAMES.dtype).reshape(-1)
