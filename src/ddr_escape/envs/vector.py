@@ -12,9 +12,10 @@ seed, so the trajectories are those of N separate environments (tested).
 Autoreset is Gymnasium's default "next step" mode: the step after a
 sub-environment ends resets it (reward 0, its action ignored). Opponents are the
 built-in names only: "optimal" (the regret is never negative: for an evader agent the
-optimal pursuer's certified one-period reply, :func:`ddr_escape.envs.period_reply.reply_many`,
-one compiled loop that also returns the optimal play at the new states, so that the step
-needs no separate solve; for a pursuer agent the optimal evader's continuous-time reply of
+optimal pursuer's certified one-period reply of :mod:`ddr_escape.envs.period_reply`, the
+whole step one compiled call, :func:`ddr_escape.envs.fused.step_rows`, whose reply also gives
+the optimal play at the new states, so that the step needs no separate solve; for a pursuer
+agent the optimal evader's continuous-time reply of
 :func:`ddr_escape.envs.reply.reply_many`), "held-optimal" (sampled and held, the regret not
 bounded: docs/benchmarks.md),
 and the other built-in strategies of the opponent's role (held for the period).
