@@ -12,9 +12,10 @@ seed, so the trajectories are those of N separate environments (tested).
 Autoreset is Gymnasium's default "next step" mode: the step after a
 sub-environment ends resets it (reward 0, its action ignored). Opponents are the
 built-in names only: "optimal" (the regret is never negative: for an evader agent the
-optimal pursuer's certified one-period reply, :func:`ddr_escape.envs.period_reply.reply_many`,
-one compiled loop that also returns the optimal play at the new states, so that the step
-needs no separate solve; for a pursuer agent the optimal evader's continuous-time reply of
+optimal pursuer's certified one-period reply of :mod:`ddr_escape.envs.period_reply`, the
+whole step one compiled call, :func:`ddr_escape.envs.fused.step_rows`, whose reply also gives
+the optimal play at the new states, so that the step needs no separate solve; for a pursuer
+agent the optimal evader's continuous-time reply of
 :func:`ddr_escape.envs.reply.reply_many`), "held-optimal" (sampled and held, the regret not
 bounded: docs/benchmarks.md),
 and the other built-in strategies of the opponent's role (held for the period).
@@ -36,8 +37,9 @@ from ..model.policy import EPS, MAX_ENVS
 from ..sim.arcs import step_many
 from ..sim.strategies import as_strategy, builtin_names
 from ..solution.feedback import solution_controls
+from ..solution.guess import guess_table
 from ..solution.value import solve
-from . import period_reply
+from . import fused, period_reply
 from .core import HELD_OPTIMAL, REGIONS, check_actions, world_of_reduced
 from .escape import ROLES, check_settings
 from .reply import reply_many
@@ -59,6 +61,7 @@ _OPPONENTS = {"evader": (*builtin_names("pursuer"), HELD_OPTIMAL),
 """The opponents of each role: every built-in strategy of the other role, and the held
 optimal feedback."""
 _NAMES = np.array(REGIONS)
+_NAME_ROWS = _NAMES.view(np.uint32).reshape(len(REGIONS), -1)  # each name's code points
 _CODE = np.array([0, 1, 2, 3, 4, 0], dtype=np.int8)  # Region codes; INVALID (-1) -> escaped
 
 
@@ -116,7 +119,7 @@ class EscapeVectorEnv(VectorEnv):
         self.times = np.zeros(n)
         self.optimal_time = np.full(n, np.nan)
         self._done = np.zeros(n, dtype=bool)
-        self._escaped = np.zeros(n, dtype=bool)
+        self._restarts = False  # whether a play ended at the last step (fused step)
         self._rngs: list[np.random.Generator] = []
         self._new = np.zeros(0, dtype=int)
         # the evader agent against the optimal pursuer: the fused one-period reply
@@ -125,6 +128,13 @@ class EscapeVectorEnv(VectorEnv):
         self._held = np.zeros((2, n))
         self._every = np.ones(n, dtype=bool)
         self._every.flags.writeable = False
+        self._none = np.zeros(n, dtype=bool)  # no play ended (never written)
+        self._none.flags.writeable = False
+        if self._fused:
+            form = {"reduced": fused.REDUCED, "normalized": fused.NORMALIZED}.get(
+                self.observation, fused.WORLD)
+            self._params = fused.parameters(game, period, horizon, dispersal, form)
+            self._table = guess_table(game)
 
     # ------------------------------------------------------------------ the API
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
@@ -145,13 +155,14 @@ class EscapeVectorEnv(VectorEnv):
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
         self._start(np.arange(self.num_envs))
         self._solve()
-        self._done[:] = False
+        self._done = np.zeros(self.num_envs, dtype=bool)
+        self._restarts = False
         return self._observe(), self._info()
 
     def step(self, actions):
-        a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
         if self._fused:
-            return self._step_fused(a)
+            return self._step_fused(actions)
+        a = np.clip(check_actions(actions, (self.num_envs, 2), "actions"), -1.0, 1.0)
         g = self.game
         s = self.states
         controls = np.empty((self.num_envs, 4))
@@ -180,7 +191,6 @@ class EscapeVectorEnv(VectorEnv):
         self.times = self.times + elapsed
         terminated = live & escaped
         truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
-        self._escaped = np.where(live, escaped, self._escaped)
         restart = np.nonzero(self._done)[0]
         if restart.size:
             self._start(restart)
@@ -189,35 +199,45 @@ class EscapeVectorEnv(VectorEnv):
         self._value = np.where(terminated, 0.0, self._value)
         self._region = np.where(terminated, 0, self._region)
         ended = terminated | truncated
-        info = self._info(ended)
+        info = self._info(ended, terminated)
         self._done = ended
         reward = -elapsed if self.role == "evader" else elapsed
         return self._observe(), reward, terminated, truncated, info
 
-    def _step_fused(self, a: np.ndarray):
-        """:meth:`step` of an evader agent against the optimal pursuer (module docstring)."""
-        live = ~self._done
-        duration = np.where(live, np.minimum(self.period, self.max_time - self.times), 0.0)
-        new, elapsed, escaped, play, _ = period_reply.reply_many(
-            self.game, self.states, self.game.evader_speed * a, duration, self._held,
-            self._value, self.times, self.optimal_time, self.dispersal)
-        self.states = new
-        self.times = self.times + elapsed
-        terminated = live & escaped
-        truncated = live & ~escaped & (self.times >= self.max_time * (1.0 - 4 * EPS))
-        self._escaped = np.where(live, escaped, self._escaped)
-        self._x, self._y, self._value = play[0], play[1], play[3]
-        self._region = _CODE[play[4].astype(np.intp)]
-        self._opt = (play[5], play[6], None, None)
-        self._held = play[7:]
-        restart = np.nonzero(self._done)[0]
-        if restart.size:
+    def _step_fused(self, actions) -> tuple:
+        """:meth:`step` of an evader agent against the optimal pursuer: one compiled pass
+        (:func:`ddr_escape.envs.fused.step_rows`) into fresh arrays, then the rare rows
+        that the continuous reply plays and the restarts."""
+        if not (type(actions) is np.ndarray and actions.dtype.kind == "f"
+                and actions.shape == (self.num_envs, 2)):
+            actions = check_actions(actions, (self.num_envs, 2), "actions")
+        actions = np.ascontiguousarray(actions, dtype=float)  # float32 samples: one copy
+        out = fused.Outputs(self.num_envs)
+        bad, fallbacks, ended_count = fused.step(
+            actions, self.states, self.times, self._done, self._held, self._value,
+            self.optimal_time, self._params, self._table, out)
+        if bad:  # a non-finite action: the check's ValueError, nothing changed
+            check_actions(actions, (self.num_envs, 2), "actions")
+        if fallbacks:
+            fused.finish_fallback(self.game, self.dispersal, actions, self.states, self.times,
+                                  self._params, out)
+        restart = np.flatnonzero(self._done) if self._restarts else None
+        self.states, self.times = out.states, out.times
+        self._xy, self._value, self._region = out.xy, out.value, out.region
+        self._action, self._held = out.action, out.held
+        if restart is not None:
             self._start(restart)
-            self._solve(restart)
-        ended = terminated | truncated
-        info = self._info(ended)
-        self._done = ended
-        return self._observe(), -elapsed, terminated, truncated, info
+            self._solve_rows(restart)
+            if self.observation != "world":
+                scale = 1.0 if self.observation == "reduced" else self.game.detection_radius
+                out.obs[restart] = self._xy[restart] / scale
+        ended = None
+        if ended_count or fallbacks:
+            ended = out.terminated | out.truncated
+        self._restarts = ended is not None and bool(ended.any())
+        self._done = ended if self._restarts else self._none
+        obs = self._observe() if self.observation == "world" else out.obs
+        return obs, out.reward, out.terminated, out.truncated, self._info(ended, out.terminated)
 
     # ------------------------------------------------------------------ helpers
     def _start(self, rows: np.ndarray) -> None:
@@ -231,7 +251,6 @@ class EscapeVectorEnv(VectorEnv):
             else:
                 self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
         self.times[rows] = 0.0
-        self._escaped[rows] = False
         self._new = rows
 
     def _solve(self, only: np.ndarray | None = None) -> None:
@@ -251,10 +270,11 @@ class EscapeVectorEnv(VectorEnv):
                 sol = solve(self.game, x, y, dispersal=self.dispersal)
             self.optimal_time[rows] = sol.value[rows]
             self._new = rows[:0]
-        self._x, self._y = x, y
+        self._xy = np.column_stack([x, y])
         self._value = sol.value
         self._region = _CODE[sol.region]
         self._opt = solution_controls(self.game, sol, x, y)
+        self._action = self._optimal_action()
         if self._fused:
             self._held = period_reply.held_directions(self.states, self._opt[3])
 
@@ -270,10 +290,10 @@ class EscapeVectorEnv(VectorEnv):
                 self.states[i] = draw_start(g, self._rngs[i], self.region, self.dispersal)
         self.optimal_time[rows] = play[2]
         self._new = rows[:0]
-        for target, column in ((self._x, 0), (self._y, 1), (self._value, 2)):
-            target[rows] = play[column]
+        self._xy[rows] = play[:2].T
+        self._value[rows] = play[2]
         self._region[rows] = _CODE[play[3].astype(np.intp)]
-        self._opt[0][rows], self._opt[1][rows] = play[4], play[5]
+        self._action[rows] = play[4:6].T / g.evader_speed
         self._held[:, rows] = play[6:]
 
     @staticmethod
@@ -297,14 +317,15 @@ class EscapeVectorEnv(VectorEnv):
 
     def _observe(self) -> np.ndarray:
         if self.observation == "reduced":
-            return np.column_stack([self._x, self._y])
+            return self._xy.copy()
         if self.observation == "normalized":
-            return np.column_stack([self._x, self._y]) / self.game.detection_radius
+            return self._xy / self.game.detection_radius
         out = self.states.copy()
         out[:, 4] -= TWO_PI * np.round(out[:, 4] / TWO_PI)  # as spaces.observe
         return out
 
     def _optimal_action(self) -> np.ndarray:
+        """The agent's optimal action at the states, from the solve's controls."""
         u1, u2, _, v2 = self._opt
         if self.role == "evader":
             return (np.column_stack([u1, u2]) / self.game.evader_speed)
@@ -312,18 +333,24 @@ class EscapeVectorEnv(VectorEnv):
             return np.zeros((self.num_envs, 2))
         return np.column_stack([np.sin(v2), np.cos(v2)])
 
-    def _info(self, ended: np.ndarray | None = None) -> dict[str, Any]:
+    def _info(self, ended: np.ndarray | None = None,
+              terminated: np.ndarray | None = None) -> dict[str, Any]:
         every = self._every
         info: dict[str, Any] = {
             "optimal_time": self.optimal_time.copy(), "_optimal_time": every,
             "value": self._value, "_value": every,
-            "region": _NAMES[self._region], "_region": every,
-            "optimal_action": self._optimal_action(), "_optimal_action": every,
+            "region": _region_names(self._region), "_region": every,
+            "optimal_action": self._action, "_optimal_action": every,
             "time": self.times.copy(), "_time": every,
         }
         if ended is not None and ended.any():
-            escape = np.where(ended & self._escaped, self.times, np.nan)
+            escape = np.where(terminated, self.times, np.nan)
             info["escape_time"], info["_escape_time"] = escape, ended
             info["regret"], info["_regret"] = escape - self.optimal_time, ended
         return info
 
+
+def _region_names(codes: np.ndarray) -> np.ndarray:
+    """``_NAMES[codes]`` (the names of :data:`~ddr_escape.envs.core.REGIONS`, dtype <U10), by
+    rows of code points: a third of the time of indexing the strings at N = 4096."""
+    return np.take(_NAME_ROWS, codes, axis=0).view(_NAMES.dtype).reshape(-1)
