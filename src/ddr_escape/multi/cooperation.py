@@ -151,6 +151,18 @@ class _Base:
         lo, up = self.game.bounds(p[None])
         return bool(up[0] - lo[0] <= _AGREE * max(1.0, float(up[0])))
 
+    def __call__(self, t: float, robot: np.ndarray, centres: np.ndarray) -> np.ndarray:
+        """The regions' moves (speed, heading) per region, (2, 2): independent play where
+        the bounds agree (the value is known there), else the strategy's own choice."""
+        p = reduced_centres(robot, centres)
+        own = self._independent(t, robot, centres)
+        if self._known(p):
+            return own
+        return self._cooperate(robot, p, own)
+
+    def _cooperate(self, robot: np.ndarray, p: np.ndarray, own: np.ndarray) -> np.ndarray:
+        raise NotImplementedError  # pragma: no cover
+
     def _rows(self, robot: np.ndarray, move: np.ndarray) -> np.ndarray:
         out = np.zeros((2, 2))
         for i in range(2):
@@ -177,11 +189,7 @@ class SchemePolicyPursuers(_Base):
 
     name = "scheme"
 
-    def __call__(self, t: float, robot: np.ndarray, centres: np.ndarray) -> np.ndarray:
-        p = reduced_centres(robot, centres)
-        own = self._independent(t, robot, centres)
-        if self._known(p):
-            return own
+    def _cooperate(self, robot: np.ndarray, p: np.ndarray, own: np.ndarray) -> np.ndarray:
         v = self.game.speeds
         k = self.units.shape[0]
         moves = np.empty((k, k, 2, 2))
@@ -202,11 +210,7 @@ class LeaderPolicyPursuers(_Base):
 
     name = "leader"
 
-    def __call__(self, t: float, robot: np.ndarray, centres: np.ndarray) -> np.ndarray:
-        p = reduced_centres(robot, centres)
-        own = self._independent(t, robot, centres)
-        if self._known(p):
-            return own
+    def _cooperate(self, robot: np.ndarray, p: np.ndarray, own: np.ndarray) -> np.ndarray:
         values = [float(solve(g, p[i, 0], p[i, 1]).value) for i, g in enumerate(self.game.games)]
         leader = int(np.argmax(values))
         helper = 1 - leader

@@ -86,42 +86,49 @@ def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # prag
     return out
 
 
+def _jets(k, x, b1, b2, p2, b3, b4, kap, r, absolute):  # pragma: no cover
+    """Problem k's jets at m = x, as ``turn._jets``: (B, B', B'', C, C', C'', sin, cos, a).
+
+    Called by the two loops below; compiled with them (``register_jitable``).
+    """
+    sin = math.sin(x)
+    cos = math.cos(x)
+    a = r + kap * x
+    if absolute:
+        c1, c2 = abs(b1[k]), abs(b2[k])
+        B1 = c1 * cos + c2 * sin + b4
+        B2 = c1 * sin + c2 * cos
+        C0 = p2[k] + a * a
+        C1 = 2 * a * kap
+        C2 = 2 * kap * kap
+    else:
+        c1, c2 = b1[k], b2[k]
+        B1 = c1 * cos - c2 * sin + b4
+        B2 = -c1 * sin - c2 * cos
+        C0 = p2[k] - a * a
+        C1 = -2 * a * kap
+        C2 = -2 * kap * kap
+    B0 = c1 * sin + c2 * cos + b3 + b4 * x
+    return B0, B1, B2, C0, C1, C2, sin, cos, a
+
+
 def stationary_many(rows, m, b1, b2, p2, b3, b4, kap, r, A, w, absolute, F, F1):  # pragma: no cover
     """S_k = 4 D E² - D'² and S_k' at m[i] for problem rows[i] (``turn._stationary``)."""
     for i in range(rows.size):
-        k = rows[i]
-        x = m[i]
-        sin = math.sin(x)
-        cos = math.cos(x)
-        a = r + kap * x
+        B0, B1, B2, C0, C1, C2, _, _, _ = _jets(rows[i], m[i], b1, b2, p2, b3, b4, kap, r,
+                                                absolute)
+        E0 = w * A + B1
+        E1 = B2
         if absolute:
-            c1, c2 = abs(b1[k]), abs(b2[k])
-            B0 = c1 * sin + c2 * cos + b3 + b4 * x
-            B1 = c1 * cos + c2 * sin + b4
-            B2 = c1 * sin + c2 * cos
-            C0 = p2[k] + a * a
-            C1 = 2 * a * kap
-            C2 = 2 * kap * kap
             D0 = B0 * B0 + A * C0
             D1 = 2 * B0 * B1 + A * C1
             D2 = 2 * (B1 * B1 + B0 * B2) + A * C2
-            E0 = w * A + B1
-            E1 = B2
             F[i] = abs(4 * D0 * E0 * E0 + D1 * D1)
             F1[i] = abs(4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 + 2 * D1 * D2)
         else:
-            c1, c2 = b1[k], b2[k]
-            B0 = c1 * sin + c2 * cos + b3 + b4 * x
-            B1 = c1 * cos - c2 * sin + b4
-            B2 = -c1 * sin - c2 * cos
-            C0 = p2[k] - a * a
-            C1 = -2 * a * kap
-            C2 = -2 * kap * kap
             D0 = B0 * B0 - A * C0
             D1 = 2 * B0 * B1 - A * C1
             D2 = 2 * (B1 * B1 + B0 * B2) - A * C2
-            E0 = w * A + B1
-            E1 = B2
             F[i] = 4 * D0 * E0 * E0 - D1 * D1
             F1[i] = 4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 - 2 * D1 * D2
     return F, F1
@@ -133,17 +140,11 @@ def resultant_many(rows, m, b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A, d3, d4, 
     for i in range(rows.size):
         k = rows[i]
         x = m[i]
-        sin = math.sin(x)
-        cos = math.cos(x)
-        aj = r + kap * x
+        Bj0, Bj1, _, Cj0, Cj1, _, sin, cos, aj = _jets(k, x, b1, b2, p2, b3, b4, kap, r,
+                                                        absolute)
         da = dr + dk * x
         sa = rk + kapk * x + aj
         if absolute:
-            c1, c2 = abs(b1[k]), abs(b2[k])
-            Bj0 = c1 * sin + c2 * cos + b3 + b4 * x
-            Bj1 = c1 * cos + c2 * sin + b4
-            Cj0 = p2[k] + aj * aj
-            Cj1 = 2 * aj * kap
             e1, e2, e3, e4, ep2 = abs(d1[k]), abs(d2[k]), abs(d3), abs(d4), abs(dp2[k])
             ea, ek, eA = abs(da), abs(dk), abs(dA)
             dB0 = e1 * sin + e2 * cos + e3 + e4 * x
@@ -159,11 +160,6 @@ def resultant_many(rows, m, b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A, d3, d4, 
             F[i] = abs(P0 * P0 + 4 * Q0 * R0)
             F1[i] = abs(2 * P0 * P1 + 4 * (Q1 * R0 + Q0 * R1))
         else:
-            c1, c2 = b1[k], b2[k]
-            Bj0 = c1 * sin + c2 * cos + b3 + b4 * x
-            Bj1 = c1 * cos - c2 * sin + b4
-            Cj0 = p2[k] - aj * aj
-            Cj1 = -2 * aj * kap
             dB0 = d1[k] * sin + d2[k] * cos + d3 + d4 * x
             dB1 = d1[k] * cos - d2[k] * sin + d4
             dC0 = dp2[k] - da * sa
@@ -250,8 +246,11 @@ def compiled() -> dict[str, Any] | None:
             return _built or None
         try:
             import numba  # deferred: the fast extra
+            from numba.extending import register_jitable
 
             jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+            # the loops' shared helper, compiled into them where they call it
+            register_jitable(_jets)
             kernels = {fn.__name__: jit(fn)
                        for fn in (plan_times_many, stationary_many, resultant_many,
                                   cell_bounds_many)}
