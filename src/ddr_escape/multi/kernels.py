@@ -1,13 +1,15 @@
 """Fused loops of the upper bound's inner work, compiled by numba when the process uses it.
 
-Three kernels, each the same arithmetic as its numpy counterpart, in the same order:
+The kernels, each the same arithmetic as its numpy counterpart, in the same order:
 
 * :func:`plan_times_many`: :func:`ddr_escape.multi.bounds.plan_times` (the plans' escape
   times, one quadratic per region and plan);
 * :func:`stationary_many`: ``turn._stationary`` (S_k and S_k' of the exact turn search);
 * :func:`resultant_many`: ``turn._resultant`` (Res_jk and Res_jk');
 * :func:`cell_bounds_many`: :func:`ddr_escape.multi.pruning.exit_bound` and
-  :func:`~ddr_escape.multi.pruning.first_point_bound` (the pruning's bounds per cell).
+  :func:`~ddr_escape.multi.pruning.first_point_bound` (the pruning's bounds per cell);
+* :func:`improve_many`: the best candidate per state of ``turn.best_turn`` (a stable sort
+  in numpy).
 
 They are plain Python loops: far too slow to run as they are, and run only compiled.
 :func:`compiled` returns them built by numba (``nopython``, ``nogil``, ``cache=True``) when
@@ -30,8 +32,8 @@ import numpy as np
 
 from ..solution import compiled as single
 
-__all__ = ["cell_bounds_many", "compiled", "plan_times_many", "resultant_many",
-           "stationary_many"]
+__all__ = ["cell_bounds_many", "compiled", "improve_many", "plan_times_many",
+           "resultant_many", "stationary_many"]
 
 
 def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # pragma: no cover
@@ -223,13 +225,26 @@ def cell_bounds_many(b1, b2, p2, r, kappa, V, A, vr, edges, first, out):  # prag
     return out
 
 
+def improve_many(states, T, a, d, time, turn, direction):  # pragma: no cover
+    """Candidate i improves state states[i] where T[i] < time[states[i]] (``turn.best_turn``).
+
+    The first smallest time of each state wins, as the numpy code's stable sort picks it.
+    """
+    for i in range(states.size):
+        s = states[i]
+        if T[i] < time[s]:
+            time[s] = T[i]
+            turn[s] = a[i]
+            direction[s] = d[i]
+
+
 _built: dict[str, Any] = {}
 _lock = threading.Lock()
 _failed = False
 
 
 def compiled() -> dict[str, Any] | None:
-    """The three kernels compiled, if this process uses the compiled kernel; else None.
+    """The kernels compiled, if this process uses the compiled kernel; else None.
 
     The choice is :mod:`ddr_escape.solution.compiled`'s for the single-region value (one
     per process). The first call that gets the kernels builds them (or loads them from
@@ -253,7 +268,7 @@ def compiled() -> dict[str, Any] | None:
             register_jitable(_jets)
             kernels = {fn.__name__: jit(fn)
                        for fn in (plan_times_many, stationary_many, resultant_many,
-                                  cell_bounds_many)}
+                                  cell_bounds_many, improve_many)}
         except Exception:  # a broken numba install: numpy, as the single-region value
             _failed = True
             return None

@@ -110,7 +110,7 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
                 errF[again] = e0
         if monotone.any():
             r, ma, mb = rows[monotone], a[monotone], b[monotone]
-            fab = _blocked(fn, np.repeat(r, 2), np.stack([ma, mb], axis=1).ravel())[0]
+            fab = _blocked(fn, np.repeat(r, 2), _interleave(ma, mb))[0]
             fa, fb = fab[0::2], fab[1::2]
             err = err_end[monotone]
             at_a, at_b = np.abs(fa) <= err, np.abs(fb) <= err
@@ -142,8 +142,8 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
         # coefficients in ``fn`` run through memory in order (several times faster)
         rows = np.repeat(rows[split], 2)
         cs = c[split]
-        a = np.stack([a[split], cs], axis=1).ravel()
-        b = np.stack([cs, b[split]], axis=1).ravel()
+        a = _interleave(a[split], cs)
+        b = _interleave(cs, b[split])
     cat = np.concatenate
     br, ba, bb, bfa, bfb = (
         cat(v) if v else np.zeros(0) for v in (out_row, out_a, out_b, out_fa, out_fb))
@@ -157,6 +157,14 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
         return roots_row, roots, cat(und_row).astype(np.intp), cat(und_a), cat(und_b)
     empty = np.zeros(0)
     return roots_row, roots, empty.astype(np.intp), empty, empty
+
+
+def _interleave(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """x[0], y[0], x[1], y[1], ...: two arrays of one size side by side."""
+    out = np.empty(2 * x.size)
+    out[0::2] = x
+    out[1::2] = y
+    return out
 
 
 def _blocked(fn, rows, m):

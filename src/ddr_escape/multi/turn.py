@@ -311,6 +311,11 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         a, d = BRANCH_SIGNS[q_idx] * m, BRANCH_DIRECTIONS[q_idx]
         T = np.concatenate([evaluate(s_idx[i : i + block], a[i : i + block], d[i : i + block])
                             for i in range(0, s_idx.size, block)] or [np.zeros(0)])
+        if kern is not None:  # one pass, the first smallest time per state (multi.kernels)
+            kern["improve_many"](s_idx, T, a, np.asarray(d, dtype=float), time, turn,
+                                 direction)
+            np.minimum(bar, time, out=bar)
+            return
         order = np.lexsort((T, s_idx))
         ordered = s_idx[order]
         first = np.ones(order.size, dtype=bool)
