@@ -50,6 +50,8 @@ from ddr_escape.multi.numerical import grid_bounds, numerical_value
 from ddr_escape.solution.value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
+INFORMED = (("values", "regions"), ("robot", "robot"), ("mean", "mean of both"),
+            ("split", "split"))
 HALF_WIDTH = 2.625  # 1.05 max r_i, the box of numerical_value's default margin
 
 
@@ -76,34 +78,47 @@ def bounds_of(mg: MultiGame, n: int, reuse: Path | None) -> tuple[np.ndarray, np
     return lower, upper, time.process_time() - c0
 
 
+SOLVES = {"values": {}, "robot": {"informed": "robot"}, "split": {"informed": "split"},
+          "pure": {"use_bounds": False}}
+"""The solves of a grid: regions informed (the default), robot informed, split, scheme alone."""
+
+
 def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
-          reuse: Path | None) -> dict:
-    """The three solves (or the stored ones) of grid n, time step k, with their times."""
+          reuse: Path | None, keys: tuple[str, ...]) -> dict:
+    """The solves ``keys`` (or the stored ones) of grid n, time step k, with their times."""
     name = f"value_k{k}_{n}.npz"
+    res: dict = {}
     for stored in (load, out):  # --out is a cache too: a stored solve is not repeated
         if stored is not None and (stored / name).exists():
             with np.load(stored / name) as f:
-                return {key: f[key] for key in f.files}
+                res = {key: f[key] for key in f.files}
+            break
+    missing = [key for key in keys if key not in res]
+    if not missing:
+        return res
     if load is not None:
-        raise SystemExit(f"--load: {load / name} is missing")
-    lower, upper, bounds_cpu = bounds_of(mg, n, reuse)
+        raise SystemExit(f"--load: {load / name} lacks {missing}")
+    if "lower" in res:
+        lower, upper = res["lower"], res["upper"]
+    else:
+        lower, upper, bounds_cpu = bounds_of(mg, n, reuse)
+        res.update(axis=np.linspace(-HALF_WIDTH, HALF_WIDTH, n), lower=lower, upper=upper,
+                   bounds_cpu=bounds_cpu)
     w0 = time.perf_counter()
-    res: dict = {"axis": np.linspace(-HALF_WIDTH, HALF_WIDTH, n), "lower": lower,
-                 "upper": upper, "bounds_cpu": bounds_cpu}
-    for key, kw in (("values", {}), ("robot", {"informed": "robot"}),
-                    ("pure", {"use_bounds": False})):
-        nv = numerical_value(mg, n, bounds=(lower, upper), step_cells=k, **kw)
+    for key in missing:
+        nv = numerical_value(mg, n, bounds=(lower, upper), step_cells=k, **SOLVES[key])
         res[key] = nv.values
         res[f"{key}_cpu"] = nv.metadata["cpu_seconds"]
         res[f"{key}_iterations"] = nv.metadata["iterations"]
-    res["wall"] = time.perf_counter() - w0
+    res["wall"] = float(res.get("wall", 0.0)) + time.perf_counter() - w0
     res["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     res["load"] = os.getloadavg()[0]
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         np.savez(out / name, **res)
         if not (out / f"value_{n}.npz").exists():
-            np.savez(out / f"value_{n}.npz", lower=lower, upper=upper, bounds_cpu=bounds_cpu)
+            np.savez(out / f"value_{n}.npz", lower=lower, upper=upper,
+                     bounds_cpu=res["bounds_cpu"])
     return res
 
 
@@ -114,14 +129,18 @@ def at(sol: dict, key: str, n: int) -> np.ndarray:
 
 
 def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | None,
-           reuse: Path | None) -> None:
+           reuse: Path | None, keys: tuple[str, ...]) -> None:
     mg = MultiGame(1.0, 1.0, REGIONS)
     grids = sorted(grids)
     for a, b in itertools.pairwise(grids):
         if b - 1 != 2 * (a - 1):
             raise SystemExit(f"--grid must be nested (n = 2^k + 1, each twice the last): {a}, {b}")
     steps = sorted(steps)
-    sols = {(k, n): solve(mg, n, k, out, load, reuse) for k in steps[::-1] for n in grids}
+    keys = tuple(dict.fromkeys(("values", "robot", *keys)))  # the reference needs both
+    sols = {(k, n): solve(mg, n, k, out, load, reuse, keys) for k in steps[::-1] for n in grids}
+    for s in sols.values():  # the mean of the two informed solutions (the discrete values)
+        s["mean"] = 0.5 * (s["values"] + s["robot"])
+    informed = [(key, label) for key, label in INFORMED if key in keys or key == "mean"]
     c0 = grids[0]
     first = sols[(steps[0], c0)]
     fixed = interior(first["axis"], mg.radii) & (first["upper"] - first["lower"] > 1e-12)
@@ -129,36 +148,42 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
     for k in steps:
         for n in grids:
             s = sols[(k, n)]
-            axis, lo, up, pure = s["axis"], s["lower"], s["upper"], s["pure"]
-            m = interior(axis, mg.radii)
-            gap = up - lo > 1e-12
-            err = np.abs(pure - lo)[m & ~gap]
-            outside = (np.maximum(lo - pure, 0) + np.maximum(pure - up, 0))[m]
+            axis = s["axis"]
             row = {
                 "Δt / h": k, "grid": f"{n}^4", "h (m)": f"{axis[1] - axis[0]:.4f}",
-                "iterations": int(s["values_iterations"]),
                 "bounds CPU (s)": f"{float(s['bounds_cpu']):.0f}",
-                "solve CPU (s)": f"{float(s['values_cpu']):.0f}",
                 "load": f"{float(s['load']):.1f}", "peak (MB)": f"{float(s['peak_mb']):.0f}",
-                "alone: mean err exact (s)": f"{err.mean():.4f}",
-                "alone: within bounds ±0.05": f"{np.mean(outside <= 0.05):.3f}",
-                "alone: mean outside (s)": f"{outside.mean():.4f}",
             }
+            for key, label in informed:
+                if f"{key}_cpu" in s:
+                    row[f"{label}: iterations, CPU (s)"] = (
+                        f"{int(s[f'{key}_iterations'])}, {float(s[f'{key}_cpu']):.0f}")
+            if "pure" in keys:
+                lo, up, pure = s["lower"], s["upper"], s["pure"]
+                m = interior(axis, mg.radii)
+                gap = up - lo > 1e-12
+                err = np.abs(pure - lo)[m & ~gap]
+                outside = (np.maximum(lo - pure, 0) + np.maximum(pure - up, 0))[m]
+                row["alone: mean err exact (s)"] = f"{err.mean():.4f}"
+                row["alone: within bounds ±0.05"] = f"{np.mean(outside <= 0.05):.3f}"
+                row["alone: mean outside (s)"] = f"{outside.mean():.4f}"
             if n != c0:
                 prev = sols[(k, n // 2 + 1)]
-                for key, label in (("values", "regions"), ("robot", "robot")):
+                for key, label in informed:
                     d = np.abs(at(s, key, c0) - at(prev, key, c0))[fixed]
                     row[f"{label}: |T_h - T_2h| (s)"] = f"{d.mean():.4f}"
             rows.append(row)
     print(format_table(rows, markdown=True))
     print(f"\nself-convergence on the {fixed.sum()} interior gap nodes of the {c0}^4 grid")
     for k in steps:
-        for key, label in (("values", "regions"), ("robot", "robot")):
-            d = [np.abs(at(sols[(k, b)], key, c0) - at(sols[(k, a)], key, c0))[fixed].mean()
-                 for a, b in itertools.pairwise(grids)]
+        for key, label in informed:
+            diff = [(at(sols[(k, b)], key, c0) - at(sols[(k, a)], key, c0))[fixed]
+                    for a, b in itertools.pairwise(grids)]
+            d = [np.abs(x).mean() for x in diff]
             orders = ", ".join(f"{math.log2(x / y):.2f}" for x, y in itertools.pairwise(d))
-            print(f"  Δt = {k} h, {label} informed: mean |T_h - T_2h| "
-                  f"{', '.join(f'{x:.4f}' for x in d)} s; order {orders}")
+            print(f"  Δt = {k} h, {label}: mean |T_h - T_2h| "
+                  f"{', '.join(f'{x:.4f}' for x in d)} s (signed "
+                  f"{', '.join(f'{x.mean():+.4f}' for x in diff)} s); order {orders}")
     if len(grids) < 3:
         return
     # Richardson references at the second-finest grid's interior gap nodes
@@ -175,7 +200,7 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
           f"robot-informed solves, at the {mask.sum()} interior gap nodes of {mid}^4:")
     table = []
     for k in steps:
-        for key, label in (("values", "regions"), ("robot", "robot")):
+        for key, label in informed:
             row = {"Δt / h": k, "informed": label}
             for r in steps:
                 e = (refs[r] - at(sols[(k, fine)], key, mid))[mask]
@@ -219,11 +244,14 @@ def main() -> None:
     parser.add_argument("--out", type=Path)
     parser.add_argument("--load", type=Path, help="read DIR/value_k<k>_<n>.npz instead of solving")
     parser.add_argument("--bounds", type=Path, help="read the grid bounds from DIR/value_<n>.npz")
+    parser.add_argument("--solves", nargs="+", choices=sorted(SOLVES),
+                        default=["values", "robot", "split", "pure"],
+                        help="the solves of each grid (values: regions informed)")
     args = parser.parse_args()
     if args.plane:
         plane(args.plane, args.step)
     else:
-        four_d(args.grid, args.step, args.out, args.load, args.bounds)
+        four_d(args.grid, args.step, args.out, args.load, args.bounds, tuple(args.solves))
 
 
 if __name__ == "__main__":

@@ -45,14 +45,14 @@ def states(axis: np.ndarray, planes: int) -> np.ndarray:
 
 # ---------------------------------------------------------------- monotone
 @pytest.mark.parametrize("planes", [1, 2])
-@pytest.mark.parametrize("informed", ["regions", "robot"])
+@pytest.mark.parametrize("informed", ["regions", "robot", "split"])
 @pytest.mark.parametrize("shift", [1, 2])
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_the_step_is_monotone(planes, informed, shift, seed):
-    """T <= T' at every node implies S[T] <= S[T'] at every node (both information patterns,
-    Δt = h and 2 h with the target data beyond the box), including a region of speed
-    0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
+    """T <= T' at every node implies S[T] <= S[T'] at every node (the three information
+    patterns, Δt = h and 2 h with the target data beyond the box), including a region of
+    speed 0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
     from ddr_escape.multi.grid_data import edge_data
 
     rng = np.random.default_rng(seed)
@@ -63,7 +63,7 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     rhos = tuple(v * dt for v in speeds)
     rot = (sl.rotation_matrix(axis, dt), sl.rotation_matrix(axis, -dt))
     game = MultiGame(1.0, 1.0, [(0.8, 2.0), (0.3, 2.5)][:planes])
-    moved = rhos if informed == "regions" else None
+    moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(informed)
     edges = tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
     assert all(e[0].size > 0 for e in edges)
     shape = (n,) * (2 * planes)
@@ -245,6 +245,18 @@ def test_the_value_is_between_the_two_information_patterns_scale():
         gap = a.upper - a.lower > 1e-12
         diffs.append(np.abs(a.values - b.values)[gap].mean())
     assert diffs[1] < diffs[0]
+
+
+def test_both_is_the_mean_of_the_two_discrete_values_and_lies_between_them():
+    """informed="both": the mean of the regions-informed and the robot-informed solutions
+    (each a monotone fixed point inside the bounds, so the mean is too)."""
+    a, b = solved(13, informed="regions"), solved(13, informed="robot")
+    both = solved(13, informed="both")
+    np.testing.assert_array_equal(both.values, 0.5 * (a.values + b.values))
+    assert np.all(both.values >= np.minimum(a.values, b.values))
+    assert np.all(both.values <= np.maximum(a.values, b.values))
+    assert np.all(both.values >= both.lower - 1e-12) and np.all(both.values <= both.upper + 1e-12)
+    assert both.metadata["iterations"] == a.metadata["iterations"] + b.metadata["iterations"]
 
 
 def test_multigame_numerical_value_and_bad_arguments():

@@ -75,8 +75,14 @@ DEFAULT_STEP_CELLS = 2
 Δt = h the robot-favouring interpolation error and the regions-favouring information error
 nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
 
+DEFAULT_INFORMED = "regions"
+"""The information pattern of the default scheme."""
+
 MAX_STEP_CELLS = 8
 """The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 3)."""
+
+INFORMED = ("regions", "robot", "split", "both")
+"""The information patterns of a step (:func:`.semi_lagrangian.scheme_step`)."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 
@@ -206,7 +212,7 @@ def numerical_value(
     margin: float = 0.05,
     use_bounds: bool = True,
     start: str = "upper",
-    informed: str = "regions",
+    informed: str = DEFAULT_INFORMED,
     tolerance: float = 1e-9,
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
@@ -231,10 +237,13 @@ def numerical_value(
         The iteration's start with ``use_bounds`` (the certified bound; from the
         upper the iterates decrease, from the lower they increase: both tend to
         a fixed point). Without bounds the start is 0.
-    informed : {"regions", "robot"}
+    informed : {"regions", "robot", "split", "both"}
         Who answers the other's move within a step: the regions (the discrete
         upper value, default) or the robot (the discrete lower value). Both tend
-        to the value; their difference is an O(h) error estimate.
+        to the value; their difference is an O(h) error estimate. "split": the
+        regions move by half before and half after the robot. "both": the mean of
+        the "regions" and "robot" solutions (two solves; their information-pattern
+        errors cancel to first order: docs/multi.md, "Convergence", measures it).
     tolerance : float
         Stop when the largest change of an iteration is at most this, s.
     max_iterations : int
@@ -264,8 +273,8 @@ def numerical_value(
     n, margin = check_grid(grid_points, margin)
     if start not in ("upper", "lower"):
         raise ValueError(f"start must be 'upper' or 'lower', got {start!r}")
-    if informed not in ("regions", "robot"):
-        raise ValueError(f"informed must be 'regions' or 'robot', got {informed!r}")
+    if informed not in INFORMED:
+        raise ValueError(f"informed must be one of {INFORMED}, got {informed!r}")
     tolerance = check_real_scalar("tolerance", tolerance)
     if not tolerance > 0:
         raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
@@ -309,7 +318,7 @@ def numerical_value(
             np.minimum(T, hi, out=T)
             return T
 
-        first = hi.copy() if start == "upper" else lo.copy()
+        first = hi if start == "upper" else lo
     else:
         data = np.where(target, extension, 0.0)
 
@@ -317,17 +326,27 @@ def numerical_value(
             T[target] = data[target]
             return T
 
-        first = data.copy()
+        first = data
 
-    moved = rhos if informed == "regions" else None
-    edges = tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
+    def solve_pattern(pattern: str) -> tuple[np.ndarray, int, float]:
+        moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(pattern)
+        edges = tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
 
-    def step(T: np.ndarray) -> np.ndarray:
-        return scheme_step(T, dt, rhos, h, rotations, informed, step_cells, edges)
+        def step(T: np.ndarray) -> np.ndarray:
+            return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges)
 
-    T, iterations, change = iterate(
-        first, step, project, tolerance=tolerance, max_iterations=max_iterations
-    )
+        return iterate(first.copy(), step, project, tolerance=tolerance,
+                       max_iterations=max_iterations)
+
+    if informed == "both":  # the mean of the two discrete values, solved one after the other
+        T, iterations, change = solve_pattern("regions")
+        T2, iterations2, change2 = solve_pattern("robot")
+        T += T2
+        T *= 0.5
+        del T2
+        iterations, change = iterations + iterations2, max(change, change2)
+    else:
+        T, iterations, change = solve_pattern(informed)
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)

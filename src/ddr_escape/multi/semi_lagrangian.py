@@ -191,6 +191,8 @@ def scheme_step(
     robot moves and the regions answer (the discrete upper value).
     ``informed="robot"``: S[T] = Δt + M_N ... M_1[min_u I[T](Φ_u(.))], the
     regions move and the robot answers (the discrete lower value).
+    ``informed="split"``: S[T] = Δt + M^½[min_u I[M^½ T](Φ_u(.))], the regions move
+    by half of ρ_i before the robot and by half after it.
     ``shift``: Δt = ``shift`` h / V_r, the robot's translation in nodes; ``dt``,
     ``rhos`` (V_i Δt) and ``rotations`` must be for the same Δt. ``edges``: see
     :func:`robot_step` (the values of what the robot step is applied to: after the
@@ -198,6 +200,9 @@ def scheme_step(
     """
     if informed == "regions":
         out = robot_step(_regions(T, rhos, h), rotations, shift, edges)
+    elif informed == "split":
+        half = tuple(0.5 * r for r in rhos)
+        out = _regions(robot_step(_regions(T, half, h), rotations, shift, edges), half, h)
     else:
         out = _regions(robot_step(T, rotations, shift, edges), rhos, h)
         out = out.copy() if out is T else out
