@@ -86,6 +86,34 @@ def test_compiled_stationary_resultant_and_cell_bounds_agree_with_numpy(absolute
             assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-13 * np.maximum(ref[fin], 1.0))
 
 
+def test_compiled_newton_finds_the_roots_of_the_numpy_steps_bit_for_bit():
+    """kernels.newton_many runs roots._solve's steps one bracket at a time: the same roots,
+    to the bit, for S_k and Res_jk (the numpy iteration over the same compiled points)."""
+    from ddr_escape.multi import roots
+
+    mg = MultiGame(1.0, 1.0, GAMES[1])
+    P = states(mg, 300, 5)
+    cf = T._Branches(mg, P)
+    s = np.repeat(np.arange(len(P)), 4)
+    q = np.tile(np.arange(4), len(P))
+    with compiled.use("compiled"):
+        kern = kernels.compiled()
+        stat = cf.quadratics(s, q, 1)
+        pair = T._pair(cf, s, q, 0, 1)
+        for fn, fn_abs, majorants in (
+            (T._stationary_fn(stat, cf.w, False, kern), T._stationary_fn(stat, cf.w, True, kern),
+             T._stationary_majorants(stat, cf.w, cf.vr)),
+            (T._resultant_fn(pair, False, kern), T._resultant_fn(pair, True, kern),
+             T._resultant_majorants(pair, cf.vr)),
+        ):
+            assert hasattr(fn, "newton")
+            rows, x, *_ = roots.isolate_roots(fn, majorants, 0.0, np.pi / 2, fn_abs=fn_abs)
+            rows2, x2, *_ = roots.isolate_roots(lambda r, m, fn=fn: fn(r, m), majorants, 0.0,
+                                                np.pi / 2, fn_abs=fn_abs)
+            assert x.size > 100
+            assert np.array_equal(rows, rows2) and np.array_equal(x, x2)
+
+
 def test_compiled_the_symmetric_state_of_the_memory_bug():
     mg = MultiGame(1, 1, [(0.5, 2)] * 2)
     with compiled.use("compiled"):

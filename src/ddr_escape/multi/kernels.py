@@ -4,8 +4,11 @@ The kernels, each the same arithmetic as its numpy counterpart, in the same orde
 
 * :func:`plan_times_many`: :func:`ddr_escape.multi.bounds.plan_times` (the plans' escape
   times, one quadratic per region and plan);
-* :func:`stationary_many`: ``turn._stationary`` (S_k and S_k' of the exact turn search);
-* :func:`resultant_many`: ``turn._resultant`` (Res_jk and Res_jk');
+* :func:`stationary_at`: ``turn._stationary`` (S_k and S_k' of the exact turn search) and
+  :func:`resultant_at`: ``turn._resultant`` (Res_jk and Res_jk'), at one point each, run
+  over many points by :func:`stationary_many` and :func:`resultant_many` (compiled into
+  them) and solved for their roots by :func:`newton_many` (``roots._solve``, the same
+  steps), which takes the point function as an argument;
 * :func:`cell_bounds_many`: :func:`ddr_escape.multi.pruning.exit_bound` and
   :func:`~ddr_escape.multi.pruning.first_point_bound` (the pruning's bounds per cell);
 * :func:`improve_many`: the best candidate per state of ``turn.best_turn`` (a stable sort
@@ -32,8 +35,8 @@ import numpy as np
 
 from ..solution import compiled as single
 
-__all__ = ["cell_bounds_many", "compiled", "improve_many", "plan_times_many",
-           "resultant_many", "stationary_many"]
+__all__ = ["cell_bounds_many", "compiled", "improve_many", "newton_many", "plan_times_many",
+           "resultant_at", "resultant_many", "stationary_at", "stationary_many"]
 
 
 def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # pragma: no cover
@@ -91,7 +94,7 @@ def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # prag
 def _jets(k, x, b1, b2, p2, b3, b4, kap, r, absolute):  # pragma: no cover
     """Problem k's jets at m = x, as ``turn._jets``: (B, B', B'', C, C', C'', sin, cos, a).
 
-    Called by the two loops below; compiled with them (``register_jitable``).
+    Called by the two point functions below; compiled into them (``register_jitable``).
     """
     sin = math.sin(x)
     cos = math.cos(x)
@@ -114,67 +117,118 @@ def _jets(k, x, b1, b2, p2, b3, b4, kap, r, absolute):  # pragma: no cover
     return B0, B1, B2, C0, C1, C2, sin, cos, a
 
 
+def stationary_at(k, x, b1, b2, p2, b3, b4, kap, r, A, w, absolute):  # pragma: no cover
+    """(S_k, S_k') at m = x for problem k (``turn._stationary``): one point."""
+    B0, B1, B2, C0, C1, C2, _, _, _ = _jets(k, x, b1, b2, p2, b3, b4, kap, r, absolute)
+    E0 = w * A + B1
+    E1 = B2
+    if absolute:
+        D0 = B0 * B0 + A * C0
+        D1 = 2 * B0 * B1 + A * C1
+        D2 = 2 * (B1 * B1 + B0 * B2) + A * C2
+        return (abs(4 * D0 * E0 * E0 + D1 * D1),
+                abs(4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 + 2 * D1 * D2))
+    D0 = B0 * B0 - A * C0
+    D1 = 2 * B0 * B1 - A * C1
+    D2 = 2 * (B1 * B1 + B0 * B2) - A * C2
+    return 4 * D0 * E0 * E0 - D1 * D1, 4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 - 2 * D1 * D2
+
+
+def resultant_at(k, x, b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A, d3, d4, dr, dk, rk, kapk,
+                 dA, absolute):  # pragma: no cover
+    """(Res_jk, Res_jk') at m = x for problem k (``turn._resultant``): one point."""
+    Bj0, Bj1, _, Cj0, Cj1, _, sin, cos, aj = _jets(k, x, b1, b2, p2, b3, b4, kap, r, absolute)
+    da = dr + dk * x
+    sa = rk + kapk * x + aj
+    if absolute:
+        e1, e2, e3, e4, ep2 = abs(d1[k]), abs(d2[k]), abs(d3), abs(d4), abs(dp2[k])
+        ea, ek, eA = abs(da), abs(dk), abs(dA)
+        dB0 = e1 * sin + e2 * cos + e3 + e4 * x
+        dB1 = e1 * cos + e2 * sin + e4
+        dC0 = ep2 + ea * sa
+        dC1 = 2 * (ea * kapk + aj * ek)
+        P0 = A * dC0 + eA * Cj0
+        P1 = A * dC1 + eA * Cj1
+        Q0 = A * dB0 + eA * Bj0
+        Q1 = A * dB1 + eA * Bj1
+        R0 = Bj0 * dC0 + dB0 * Cj0
+        R1 = (Bj1 * dC0 + Bj0 * dC1) + (dB1 * Cj0 + dB0 * Cj1)
+        return abs(P0 * P0 + 4 * Q0 * R0), abs(2 * P0 * P1 + 4 * (Q1 * R0 + Q0 * R1))
+    dB0 = d1[k] * sin + d2[k] * cos + d3 + d4 * x
+    dB1 = d1[k] * cos - d2[k] * sin + d4
+    dC0 = dp2[k] - da * sa
+    dC1 = -2 * (da * kapk + aj * dk)
+    P0 = A * dC0 + dA * Cj0
+    P1 = A * dC1 + dA * Cj1
+    Q0 = A * dB0 + dA * Bj0
+    Q1 = A * dB1 + dA * Bj1
+    R0 = Bj0 * dC0 - dB0 * Cj0
+    R1 = (Bj1 * dC0 + Bj0 * dC1) - (dB1 * Cj0 + dB0 * Cj1)
+    return P0 * P0 - 4 * Q0 * R0, 2 * P0 * P1 - 4 * (Q1 * R0 + Q0 * R1)
+
+
 def stationary_many(rows, m, b1, b2, p2, b3, b4, kap, r, A, w, absolute, F, F1):  # pragma: no cover
-    """S_k = 4 D E² - D'² and S_k' at m[i] for problem rows[i] (``turn._stationary``)."""
+    """S_k and S_k' at m[i] for problem rows[i]: :func:`stationary_at` over many points."""
     for i in range(rows.size):
-        B0, B1, B2, C0, C1, C2, _, _, _ = _jets(rows[i], m[i], b1, b2, p2, b3, b4, kap, r,
-                                                absolute)
-        E0 = w * A + B1
-        E1 = B2
-        if absolute:
-            D0 = B0 * B0 + A * C0
-            D1 = 2 * B0 * B1 + A * C1
-            D2 = 2 * (B1 * B1 + B0 * B2) + A * C2
-            F[i] = abs(4 * D0 * E0 * E0 + D1 * D1)
-            F1[i] = abs(4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 + 2 * D1 * D2)
-        else:
-            D0 = B0 * B0 - A * C0
-            D1 = 2 * B0 * B1 - A * C1
-            D2 = 2 * (B1 * B1 + B0 * B2) - A * C2
-            F[i] = 4 * D0 * E0 * E0 - D1 * D1
-            F1[i] = 4 * D1 * E0 * E0 + 8 * D0 * E0 * E1 - 2 * D1 * D2
+        F[i], F1[i] = stationary_at(rows[i], m[i], b1, b2, p2, b3, b4, kap, r, A, w, absolute)
     return F, F1
 
 
 def resultant_many(rows, m, b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A, d3, d4, dr, dk, rk,
                    kapk, dA, absolute, F, F1):  # pragma: no cover
-    """Res_jk = P² - 4 Q R and Res_jk' at m[i] for problem rows[i] (``turn._resultant``)."""
+    """Res_jk and Res_jk' at m[i] for problem rows[i]: :func:`resultant_at` over many points."""
     for i in range(rows.size):
-        k = rows[i]
-        x = m[i]
-        Bj0, Bj1, _, Cj0, Cj1, _, sin, cos, aj = _jets(k, x, b1, b2, p2, b3, b4, kap, r,
-                                                        absolute)
-        da = dr + dk * x
-        sa = rk + kapk * x + aj
-        if absolute:
-            e1, e2, e3, e4, ep2 = abs(d1[k]), abs(d2[k]), abs(d3), abs(d4), abs(dp2[k])
-            ea, ek, eA = abs(da), abs(dk), abs(dA)
-            dB0 = e1 * sin + e2 * cos + e3 + e4 * x
-            dB1 = e1 * cos + e2 * sin + e4
-            dC0 = ep2 + ea * sa
-            dC1 = 2 * (ea * kapk + aj * ek)
-            P0 = A * dC0 + eA * Cj0
-            P1 = A * dC1 + eA * Cj1
-            Q0 = A * dB0 + eA * Bj0
-            Q1 = A * dB1 + eA * Bj1
-            R0 = Bj0 * dC0 + dB0 * Cj0
-            R1 = (Bj1 * dC0 + Bj0 * dC1) + (dB1 * Cj0 + dB0 * Cj1)
-            F[i] = abs(P0 * P0 + 4 * Q0 * R0)
-            F1[i] = abs(2 * P0 * P1 + 4 * (Q1 * R0 + Q0 * R1))
-        else:
-            dB0 = d1[k] * sin + d2[k] * cos + d3 + d4 * x
-            dB1 = d1[k] * cos - d2[k] * sin + d4
-            dC0 = dp2[k] - da * sa
-            dC1 = -2 * (da * kapk + aj * dk)
-            P0 = A * dC0 + dA * Cj0
-            P1 = A * dC1 + dA * Cj1
-            Q0 = A * dB0 + dA * Bj0
-            Q1 = A * dB1 + dA * Bj1
-            R0 = Bj0 * dC0 - dB0 * Cj0
-            R1 = (Bj1 * dC0 + Bj0 * dC1) - (dB1 * Cj0 + dB0 * Cj1)
-            F[i] = P0 * P0 - 4 * Q0 * R0
-            F1[i] = 2 * P0 * P1 - 4 * (Q1 * R0 + Q0 * R1)
+        F[i], F1[i] = resultant_at(rows[i], m[i], b1, b2, p2, d1, d2, dp2, b3, b4, kap, r, A,
+                                   d3, d4, dr, dk, rk, kapk, dA, absolute)
     return F, F1
+
+
+def _sign(v):  # pragma: no cover
+    """np.sign of a float, NaN for NaN."""
+    if v > 0:
+        return 1.0
+    if v < 0:
+        return -1.0
+    return v  # 0 or NaN
+
+
+def newton_many(point, rows, a, b, fa, fb, params, steps, x):  # pragma: no cover
+    """``roots._solve``, one bracket at a time: x[i], the root of point(rows[i], ., *params).
+
+    The same safeguarded Newton / Illinois steps as the numpy code, in the same order:
+    each evaluation's sign moves one end (the stale end's value halved), a converged
+    Newton step is pushed 4 ulp past the root, and the bracket stops where F is exactly
+    0 or it is 16 ulp wide (at most ``steps`` evaluations).
+    """
+    eps = np.finfo(np.float64).eps
+    for i in range(rows.size):
+        lo, hi, flo, fhi = a[i], b[i], fa[i], fb[i]
+        xi = 0.5 * (lo + hi)
+        for _ in range(steps):
+            F, F1 = point(rows[i], xi, *params)
+            if _sign(F) == _sign(flo):  # the root lies right of xi
+                flo, fhi = F, 0.5 * fhi
+                lo = xi
+            else:
+                flo, fhi = 0.5 * flo, F
+                hi = xi
+            ulp = eps * max(max(abs(lo), abs(hi)), 1e-300)
+            step = xi - F / F1
+            falsi = (lo * fhi - hi * flo) / (fhi - flo)
+            if abs(step - xi) < 4 * ulp:
+                step = xi + (4.0 if step >= xi else -4.0) * ulp
+            mid = 0.5 * (lo + hi)
+            if not (math.isfinite(falsi) and lo < falsi < hi):
+                falsi = mid
+            new = step if (math.isfinite(step) and lo < step < hi) else falsi
+            if F == 0:
+                break
+            if hi - lo <= 16 * ulp:
+                xi = mid
+                break
+            xi = new
+        x[i] = xi
+    return x
 
 
 def cell_bounds_many(b1, b2, p2, r, kappa, V, A, vr, edges, first, out):  # pragma: no cover
@@ -264,11 +318,13 @@ def compiled() -> dict[str, Any] | None:
             from numba.extending import register_jitable
 
             jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-            # the loops' shared helper, compiled into them where they call it
-            register_jitable(_jets)
+            # the shared helpers, compiled into the functions that call them
+            for helper in (_jets, _sign, stationary_at, resultant_at):
+                register_jitable(helper)
+            # the point functions also on their own: newton_many takes them as arguments
             kernels = {fn.__name__: jit(fn)
-                       for fn in (plan_times_many, stationary_many, resultant_many,
-                                  cell_bounds_many, improve_many)}
+                       for fn in (plan_times_many, stationary_at, resultant_at, stationary_many,
+                                  resultant_many, newton_many, cell_bounds_many, improve_many)}
         except Exception:  # a broken numba install: numpy, as the single-region value
             _failed = True
             return None

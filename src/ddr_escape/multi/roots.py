@@ -24,7 +24,7 @@ import numpy as np
 
 from ..model.policy import MAX_ROOT_CELLS, ROOT_BLOCK
 
-__all__ = ["CELLS", "MAX_DEPTH", "isolate_roots"]
+__all__ = ["CELLS", "MAX_DEPTH", "NEWTON_STEPS", "isolate_roots"]
 
 CELLS = 16
 """Initial cells of the interval."""
@@ -33,7 +33,8 @@ MAX_DEPTH = 36
 
 _EPS = np.finfo(float).eps
 _ROUND = 64 * _EPS  # a-priori rounding bound, relative to the absolute-value evaluation
-_NEWTON = 120  # at most this many safeguarded Newton / Illinois steps per root
+NEWTON_STEPS = 120
+"""At most this many safeguarded Newton / Illinois steps per root."""
 
 
 def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=None):
@@ -42,7 +43,9 @@ def isolate_roots(fn, majorants, lo, hi, cells: int = CELLS, keep=None, fn_abs=N
     Parameters
     ----------
     fn : callable
-        ``fn(rows, m)`` -> (F, F') at m for the problems ``rows`` (int array).
+        ``fn(rows, m)`` -> (F, F') at m for the problems ``rows`` (int array); if it has
+        an attribute ``newton(rows, a, b, fa, fb)``, that solves the brackets (the same
+        steps as ``_solve``, compiled).
     majorants : tuple of ndarray, shape (R,) each
         (M0, M1, M2): bounds over [lo, hi] of F and F' evaluated with every term's
         absolute value (their rounding errors are at most 64 ε M0 and 64 ε M1) and
@@ -185,9 +188,12 @@ def _solve(fn, rows, a, b, fa, fb):
     end follows. It stops where F is exactly 0 or the bracket is 16 ulp wide: the
     root to rounding.
     """
+    newton = getattr(fn, "newton", None)
+    if newton is not None:  # the same steps, compiled (multi.kernels.newton_many)
+        return newton(rows, a, b, fa, fb)
     x = 0.5 * (a + b)
     active = np.arange(rows.size)
-    for _ in range(_NEWTON):
+    for _ in range(NEWTON_STEPS):
         if active.size == 0:
             break
         xa, aa, ba, fa_, fb_ = x[active], a[active], b[active], fa[active], fb[active]
