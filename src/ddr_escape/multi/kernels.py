@@ -34,9 +34,10 @@ from typing import Any
 import numpy as np
 
 from ..solution import compiled as single
+from .roots import NEWTON_STEPS
 
 __all__ = ["cell_bounds_many", "compiled", "improve_many", "newton_many", "plan_times_many",
-           "resultant_at", "resultant_many", "stationary_at", "stationary_many"]
+           "point_fn", "resultant_at", "resultant_many", "stationary_at", "stationary_many"]
 
 
 def plan_times_many(px, py, turn, direction, speeds, radii, vr, b, out):  # pragma: no cover
@@ -290,6 +291,20 @@ def improve_many(states, T, a, d, time, turn, direction):  # pragma: no cover
             time[s] = T[i]
             turn[s] = a[i]
             direction[s] = d[i]
+
+
+def point_fn(kern: dict[str, Any], kind: str, params: tuple):
+    """``fn(rows, m)`` -> (F, F') by the compiled loop ``kind`` ("stationary", "resultant")
+    of ``kern`` (``params``: its arguments after rows and m), with ``fn.newton(rows, a, b,
+    fa, fb)``: the roots in the brackets (``roots._solve``'s steps: :func:`newton_many`)."""
+    many, at, newton = kern[f"{kind}_many"], kern[f"{kind}_at"], kern["newton_many"]
+
+    def fn(rows, m):
+        return many(rows, m, *params, np.empty(rows.size), np.empty(rows.size))
+
+    fn.newton = lambda rows, a, b, fa, fb: newton(at, rows, a, b, fa, fb, params,
+                                                  NEWTON_STEPS, np.empty(rows.size))
+    return fn
 
 
 _built: dict[str, Any] = {}

@@ -56,10 +56,10 @@ from typing import Any
 import numpy as np
 
 from ..model.policy import MULTI_WORK_NUMBERS
-from .kernels import compiled
+from .kernels import compiled, point_fn
 from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
-from .roots import NEWTON_STEPS, isolate_roots
+from .roots import isolate_roots
 
 __all__ = ["BRANCH_DIRECTIONS", "BRANCH_SIGNS", "best_turn"]
 
@@ -107,25 +107,11 @@ class _Branches:
         }
 
 
-def _compiled_fn(kern, kind: str, params: tuple):
-    """``fn(rows, m)`` -> (F, F') by the compiled loop ``kind`` ("stationary", "resultant")
-    of ``kern``, with ``fn.newton(rows, a, b, fa, fb)``: the roots in the brackets
-    (``roots._solve``'s steps, compiled: ``kernels.newton_many``)."""
-    many, at, newton = kern[f"{kind}_many"], kern[f"{kind}_at"], kern["newton_many"]
-
-    def fn(rows, m):
-        return many(rows, m, *params, np.empty(rows.size), np.empty(rows.size))
-
-    fn.newton = lambda rows, a, b, fa, fb: newton(at, rows, a, b, fa, fb, params,
-                                                  NEWTON_STEPS, np.empty(rows.size))
-    return fn
-
-
 def _stationary_fn(stat: dict[str, np.ndarray], w: float, absolute: bool, kern):
     """``fn(rows, m)`` -> (S_k, S_k') at m: the compiled loop if ``kern``, else numpy."""
     if kern is None:
         return lambda rows, m: _stationary(_take(stat, rows), w, m, absolute)
-    return _compiled_fn(kern, "stationary", (stat["b1"], stat["b2"], stat["p2"]) + tuple(
+    return point_fn(kern, "stationary", (stat["b1"], stat["b2"], stat["p2"]) + tuple(
         float(stat[key]) for key in ("b3", "b4", "kap", "r", "A")) + (float(w), absolute))
 
 
@@ -133,7 +119,7 @@ def _resultant_fn(pair: dict[str, np.ndarray], absolute: bool, kern):
     """``fn(rows, m)`` -> (Res_jk, Res_jk') at m: the compiled loop if ``kern``, else numpy."""
     if kern is None:
         return lambda rows, m: _resultant(_take(pair, rows), m, absolute)
-    return _compiled_fn(kern, "resultant", tuple(
+    return point_fn(kern, "resultant", tuple(
         pair[key] for key in ("b1", "b2", "p2", "d1", "d2", "dp2")) + tuple(
         float(pair[key]) for key in ("b3", "b4", "kap", "r", "A", "d3", "d4", "dr", "dk",
                                      "rk", "kapk", "dA")) + (absolute,))
