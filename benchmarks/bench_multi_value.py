@@ -3,18 +3,23 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--step 1 2 3] [--out DIR]
+        [--solves values robot split pure] [--bounds DIR]
     .venv/bin/python benchmarks/bench_multi_value.py --load DIR [--grid ...] [--step ...]
     .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321 [--step 1 2]  # N = 1
 
 Game: regions (0.5, 2) and (0.3, 2.5), V_r = b = 1. For each time step Δt = k h / V_r
-(``--step k``) and each 4-D grid it solves three times:
+(``--step k``) and each 4-D grid it runs the solves of ``--solves`` (default all four):
 
 * **scheme alone** (``use_bounds=False``, only the target data): its error against the exact
   value at the interior nodes where the certified bounds agree (the exact slices: the value
   is one region's single-region value there), and how far it lies outside the bounds;
 * **with the bounds**, regions informed (the default ``informed="regions"``) and robot
   informed (``informed="robot"``): Dirichlet data where the bounds agree, projection
-  elsewhere.
+  elsewhere;
+* **split** (``informed="split"``): the regions move by half before and half after the robot.
+
+The mean of the regions- and robot-informed solutions (``informed="both"``) is reported too,
+from those two solves; the self-convergence lines give the signed mean drift T_h - T_2h.
 
 Self-convergence is measured **on fixed points**: the interior gap nodes of the coarsest grid,
 where every finer grid has a node (the grids must be nested, n = 2^k + 1). (Measured on each
