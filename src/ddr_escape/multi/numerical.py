@@ -15,7 +15,7 @@ semi-Lagrangian scheme of :mod:`.semi_lagrangian`, using what is known exactly:
   outside every region), instead of the edge value (:mod:`.grid_data`).
 
 The time step is Δt = k h / V_r (``step_cells`` k, default 2: docs/multi.md,
-"Convergence", measures k = 1 and 2). Only the nodes with a positive gap are updated. The result
+"Convergence", measures k = 1 to 4). Only the nodes with a positive gap are updated. The result
 (:class:`NumericalValue`) interpolates the grid multilinearly and clips the
 result into the bounds computed exactly at the query (so it is exact where the
 bounds agree and never outside them). Its ``error`` is the stated error of the
@@ -79,7 +79,7 @@ DEFAULT_INFORMED = "regions"
 """The information pattern of the default scheme."""
 
 MAX_STEP_CELLS = 8
-"""The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 3)."""
+"""The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 4)."""
 
 INFORMED = ("regions", "robot", "split", "both")
 """The information patterns of a step (:func:`.semi_lagrangian.scheme_step`)."""
