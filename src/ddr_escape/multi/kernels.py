@@ -194,7 +194,7 @@ def _sign(v):  # pragma: no cover
 
 
 def newton_many(point, rows, a, b, fa, fb, params, steps, x):  # pragma: no cover
-    """``roots._solve``, one bracket at a time: x[i], the root of point(rows[i], ., *params).
+    """``roots._solve``, one bracket at a time: x[i], the root of ``point(rows[i], x, *params)``.
 
     The same safeguarded Newton / Illinois steps as the numpy code, in the same order:
     each evaluation's sign moves one end (the stale end's value halved), a converged
