@@ -56,7 +56,7 @@ from typing import Any
 import numpy as np
 
 from ..model.policy import MULTI_WORK_NUMBERS
-from .kernels import compiled
+from .kernels import compiled, point_fn
 from .pruning import exit_bound, first_point_bound, lower_bound
 from .roots import CELLS as _CELLS
 from .roots import isolate_roots
@@ -111,21 +111,18 @@ def _stationary_fn(stat: dict[str, np.ndarray], w: float, absolute: bool, kern):
     """``fn(rows, m)`` -> (S_k, S_k') at m: the compiled loop if ``kern``, else numpy."""
     if kern is None:
         return lambda rows, m: _stationary(_take(stat, rows), w, m, absolute)
-    loop = kern["stationary_many"]
-    args = (stat["b1"], stat["b2"], stat["p2"]) + tuple(
-        float(stat[key]) for key in ("b3", "b4", "kap", "r", "A")) + (float(w), absolute)
-    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
+    return point_fn(kern, "stationary", (stat["b1"], stat["b2"], stat["p2"]) + tuple(
+        float(stat[key]) for key in ("b3", "b4", "kap", "r", "A")) + (float(w), absolute))
 
 
 def _resultant_fn(pair: dict[str, np.ndarray], absolute: bool, kern):
     """``fn(rows, m)`` -> (Res_jk, Res_jk') at m: the compiled loop if ``kern``, else numpy."""
     if kern is None:
         return lambda rows, m: _resultant(_take(pair, rows), m, absolute)
-    loop = kern["resultant_many"]
-    args = tuple(pair[key] for key in ("b1", "b2", "p2", "d1", "d2", "dp2")) + tuple(
+    return point_fn(kern, "resultant", tuple(
+        pair[key] for key in ("b1", "b2", "p2", "d1", "d2", "dp2")) + tuple(
         float(pair[key]) for key in ("b3", "b4", "kap", "r", "A", "d3", "d4", "dr", "dk",
-                                     "rk", "kapk", "dA")) + (absolute,)
-    return lambda rows, m: loop(rows, m, *args, np.empty(rows.size), np.empty(rows.size))
+                                     "rk", "kapk", "dA")) + (absolute,))
 
 
 def _take(problems: dict[str, np.ndarray], rows) -> dict[str, np.ndarray]:
@@ -311,6 +308,11 @@ def best_turn(game: Any, P: np.ndarray, evaluate, evaluate_grid,
         a, d = BRANCH_SIGNS[q_idx] * m, BRANCH_DIRECTIONS[q_idx]
         T = np.concatenate([evaluate(s_idx[i : i + block], a[i : i + block], d[i : i + block])
                             for i in range(0, s_idx.size, block)] or [np.zeros(0)])
+        if kern is not None:  # one pass, the first smallest time per state (multi.kernels)
+            kern["improve_many"](s_idx, T, a, np.asarray(d, dtype=float), time, turn,
+                                 direction)
+            np.minimum(bar, time, out=bar)
+            return
         order = np.lexsort((T, s_idx))
         ordered = s_idx[order]
         first = np.ones(order.size, dtype=bool)
