@@ -150,6 +150,32 @@ PROGRESS_STEPS = 20_000
 """Steps of the play engine between two progress reports of a long play (``simulate(...,
 progress=...)``; the command line's ``simulate`` prints them on stderr): a count of work, so
 the same play reports at the same points on any machine."""
+# ---------------------------------------------------------------------- the stiff step (library)
+__all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_SHARE", "STIFF_BACK_STEPS",
+            "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_STEPS"]
+MAX_NEWTON_ITERATIONS = 7
+"""Most simplified Newton iterations of one implicit step of the play engine
+(:mod:`ddr_escape.sim.radau`); a step whose iterations do not converge within them is
+retried shorter (Hairer and Wanner's RADAU5 uses 7)."""
+NEWTON_SHARE = 0.03
+"""The Newton iterations of an implicit step stop when their remaining error (estimated from
+their contraction) is at most this share of the step's local error tolerance."""
+JACOBIAN_AGE = 20
+"""Implicit steps of a play that one Jacobian serves at most (a Jacobian is 5 evaluations of
+the strategies; it is also recomputed when Newton's iterations contract slowly or fail)."""
+STIFF_RATIO = 3.25
+"""h |λ| of an explicit step beyond which it is limited by stability, not accuracy (the
+Dormand-Prince pair is stable on the negative real axis down to about -3.3; Hairer and Wanner
+II, Sec. IV.2)."""
+STIFF_STEPS = 15
+"""Accepted explicit steps of a play with h |λ| > STIFF_RATIO, with fewer than
+STIFF_CALM_STEPS others between them, after which the play takes implicit steps."""
+STIFF_CALM_STEPS = 6
+"""Consecutive explicit steps with h |λ| <= STIFF_RATIO that clear the count toward
+STIFF_STEPS."""
+STIFF_BACK_STEPS = 6
+"""Consecutive implicit steps whose length h has h ρ(J) <= STIFF_RATIO / 2 (the explicit
+step would be stable with room to spare) after which the play takes explicit steps again."""
 MAX_SAMPLES = 1_000_000
 """Most output samples of one simulated play."""
 MAX_ENVS = 1_000_000

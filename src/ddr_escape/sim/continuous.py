@@ -36,9 +36,9 @@ from ..model.frames import world_of_reduced
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["C", "dense", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
-           "reduced_coordinates", "rk_step",
-           "rk_step_one"]
+__all__ = ["C", "dense", "dense_coefficients", "dense_poly", "dense_poly_rate", "dense_rate",
+           "hermite", "rate", "rate_one", "realistic_rows", "reduced_coordinates", "rk_step",
+           "rk_step_one", "stiffness", "stiffness_one"]
 
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
 # rate at the new point, "first same as last"), and the error weights (5th - 4th order).
@@ -69,6 +69,9 @@ _P = np.array([
 ])
 _NONZERO = [[(j, a) for j, a in enumerate(row) if a != 0.0] for row in _A]
 _NONZERO_E = [(j, float(e)) for j, e in enumerate(_E) if e != 0.0]
+# Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j, j < 6 (the stiffness estimate's denominator)
+_DSTIFF = np.array([a7 - (_A[5][j] if j < 5 else 0.0) for j, a7 in enumerate(_A[6])])
+_DSTIFF_NZ = [(j, float(d)) for j, d in enumerate(_DSTIFF) if d != 0.0]
 
 
 def realistic_rows(z: np.ndarray) -> np.ndarray:
@@ -204,21 +207,74 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     return z_new, err, cs, k[6], np.stack(k, axis=1)
 
 
+def dense_coefficients(k: np.ndarray) -> np.ndarray:
+    """The continuous extension of Dormand-Prince steps as coefficients (M, 4, 5).
+
+    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j
+    (:func:`dense_poly`), the form every step of the engine gives its extension in.
+    """
+    return np.einsum("ij,mic->mjc", _P, k)
+
+
+def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """A step's continuous extension at fractions ``theta`` (M,) of it: (M, 5).
+
+    ``q`` (M, 4, 5) the coefficients of its polynomial, z0 + h Σ_{j=1..4} θ^j q[:, j-1]
+    (:func:`dense_coefficients` for a Dormand-Prince step, :func:`.radau.radau_step`'s
+    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s.
+    """
+    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)  # (M, 4)
+    return z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+
+
+def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of a step's continuous extension (:func:`dense_poly`) at ``theta``."""
+    pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3], axis=1)
+    return np.einsum("mj,mjc->mc", pw, q)
+
+
 def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """The continuous extension of steps at fractions ``theta`` (M,) of them: (M, 5).
 
     ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
     ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
     """
-    w = _P @ np.stack([theta, theta ** 2, theta ** 3, theta ** 4])  # (7, M)
-    return z0 + h[:, None] * np.einsum("im,mic->mc", w, k)
+    return dense_poly(z0, dense_coefficients(k), h, theta)
 
 
 def dense_rate(k: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``."""
-    one = np.ones_like(theta)
-    w = _P @ np.stack([one, 2 * theta, 3 * theta ** 2, 4 * theta ** 3])
-    return np.einsum("im,mic->mc", w, k)
+    return dense_poly_rate(dense_coefficients(k), theta)
+
+
+def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """h |λ| (M,) seen by Dormand-Prince steps: Hairer and Wanner's estimate (II, IV.2).
+
+    Stages 6 and 7 are at the same time t + h, so ‖k7 - k6‖ / ‖Y7 - Y6‖ estimates the
+    largest |eigenvalue| of the field's Jacobian (a power iteration's step), and
+    Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j: the product with h is a ratio of the stage rates
+    alone. ``scale`` (5,) the coordinates' units (the norm is the scaled Euclidean one).
+    0 where the two stages coincide.
+    """
+    num = np.sqrt(np.sum(((k[:, 6] - k[:, 5]) / scale) ** 2, axis=1))
+    dy = np.einsum("j,mjc->mc", _DSTIFF, k[:, :6])
+    den = np.sqrt(np.sum((dy / scale) ** 2, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / den, 0.0)
+
+
+def stiffness_one(k, scale) -> float:
+    """:func:`stiffness` for one step in floats (``scale`` a sequence of 5 floats)."""
+    num = den = 0.0
+    k6, k7 = k[5], k[6]
+    for c in range(5):
+        dy = 0.0
+        for j, d in _DSTIFF_NZ:
+            dy += d * k[j][c]
+        s = scale[c]
+        num += ((k7[c] - k6[c]) / s) ** 2
+        den += (dy / s) ** 2
+    return math.sqrt(num / den) if den > 0 else 0.0
 
 
 def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,

@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .continuous import dense, dense_rate
+from .continuous import dense_poly, dense_poly_rate
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -143,13 +143,14 @@ def smooth_cap_one(h: float, moved: float) -> float:
     return h * (SMOOTH_SHARE / moved) if moved > 0 else math.inf
 
 
-def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k: np.ndarray,
+def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,
                    h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
 
-    ``z0``, ``z1`` (M, 5) are the steps' ends, ``k`` (M, 7, 5) their stage rates and ``h``
-    (M,) their lengths. The gap g = x² + y² - r_d² is read at the step's end and at three
-    fractions (1/4, 1/2, 3/4) of its continuous extension (:func:`.continuous.dense`); the
+    ``z0``, ``z1`` (M, 5) are the steps' ends, ``q`` (M, 4, 5) the coefficients of their
+    continuous extensions (:func:`.continuous.dense_poly`: a Dormand-Prince step's or a
+    Radau step's) and ``h`` (M,) their lengths. The gap g = x² + y² - r_d² is read at the
+    step's end and at three fractions (1/4, 1/2, 3/4) of its continuous extension; the
     first bracket of a change from <= 0 to > 0 is refined by Newton's method on g along
     the extension (its slope from the extension's rate), falling back on bisection outside
     the bracket. No strategy is called: the extension is the step's own polynomial.
@@ -168,7 +169,7 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
     fr = np.concatenate([_INSIDE, [1.0]])
     gs = np.empty((m, fr.size))
     for j, f in enumerate(_INSIDE):
-        gs[:, j] = gap(game, dense(z0, k, h, np.full(m, f)))
+        gs[:, j] = gap(game, dense_poly(z0, q, h, np.full(m, f)))
     gs[:, -1] = g1
     prev = np.column_stack([g0, gs[:, :-1]])
     cross = (prev <= 0.0) & (gs > 0.0) & near[:, None]
@@ -182,15 +183,15 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
     kk = np.argmax(cross[rows], axis=1)
     lo = np.where(kk > 0, fr[np.maximum(kk - 1, 0)], 0.0)  # fractions of the step
     hi = fr[kk]
-    zr, kr, hr, tr = z0[rows], k[rows], h[rows], t[rows]
+    zr, qr, hr, tr = z0[rows], q[rows], h[rows], t[rows]
     # start from the secant of g on the bracket's ends
     glo = np.where(kk > 0, prev[rows, kk], g0[rows])
     ghi = gs[rows, kk]
     th = lo + (hi - lo) * (-glo) / (ghi - glo)
     unit = game.half_axle / game.evader_speed
     for _ in range(_NEWTON):
-        zt = dense(zr, kr, hr, th)
-        ft = dense_rate(kr, th)
+        zt = dense_poly(zr, qr, hr, th)
+        ft = dense_poly_rate(qr, th)
         g = gap(game, zt)
         slope = 2.0 * hr * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
         lo = np.where(g <= 0.0, th, lo)
@@ -207,5 +208,5 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
         if done.all():
             break
     dt[rows] = th * hr
-    zesc[rows] = dense(zr, kr, hr, th)
+    zesc[rows] = dense_poly(zr, qr, hr, th)
     return dt, zesc

@@ -32,6 +32,7 @@ from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import events
 from .continuous import (
+    dense_coefficients,
     rate,
     rate_one,
     realistic_rows,
@@ -41,6 +42,7 @@ from .continuous import (
 )
 from .record import Piece, controls_of
 from .sliding import SIDE, Sliding
+from .stiff import Stiff, step_factor, step_factor_one
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -57,7 +59,7 @@ MAX_MOVE = 0.1
 """Of r_d: the reduced state's move in one step at most."""
 
 
-class Flow(Sliding):
+class Flow(Sliding, Stiff):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
@@ -82,6 +84,8 @@ class Flow(Sliding):
         self.hold_state = np.zeros((n, 5))  # the realistic state of a held play
         self.c0 = np.zeros((n, 4))
         self.f0 = np.zeros((n, 5))
+        self.rtol = RTOL
+        self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
     def controls_at(self, rows: np.ndarray, t: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -173,16 +177,15 @@ class Flow(Sliding):
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
-                                      tr, zr, self.f0[rows], h_try, t_cap,
-                                      self.controls_one(rows[0]) if rows.size == 1 else None)
+            st = self.stiff[rows]
+            z1, err, cs, f1, qs, ks = self._step(rows, st, tr, zr, h_try, t_cap)
             moved = events.change(game, self.c0[rows], cs)
             jump = moved > 1.0
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
                 self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
-                             z1[lr], f1[lr], cs[-1][lr], ks[lr])
+                             z1[lr], f1[lr], cs[-1][lr], qs[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
             start = nr & (enorm <= 1.0) & jump
@@ -193,21 +196,62 @@ class Flow(Sliding):
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
-                             cs[-1][accept], ks[accept], at_break[accept], nxt[accept])
-            fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
+                             cs[-1][accept], qs[accept], at_break[accept], nxt[accept])
+            fac = step_factor(enorm, st, self.last_iter)
             grow = nr & ~start
             h_new = h_try * fac
             h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
             h[rows[grow]] = h_new[grow]
+            ae, ai = accept & ~st, accept & st
+            if ae.any():
+                self._explicit_done(rows[ae], ks[ae[~st]])
+            if ai.any():
+                ri = rows[ai]
+                self._implicit_done(ri, t[ri], z[ri], qs[ai], h_try[ai], h_new[ai])
             rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
+
+    def _step(self, rows, st, tr, zr, h_try, t_cap):
+        """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`.stiff`).
+
+        Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
+        extensions' coefficients q, the explicit rows' stage rates k or None).
+        """
+        game, f0 = self.game, self.f0[rows]
+        if not st.any():
+            one = self.controls_one(rows[0]) if rows.size == 1 else None
+            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
+                                          tr, zr, f0, h_try, t_cap, one)
+            return z1, err, cs, f1, dense_coefficients(ks), ks
+        m = rows.size
+        z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
+        qs = np.empty((m, 4, 5))
+        cs = [np.empty((m, 4)) for _ in range(6)]
+        ks = None
+        ex = ~st
+        if ex.any():
+            r = rows[ex]
+            one = self.controls_one(r[0]) if r.size == 1 else None
+            z1[ex], err[ex], c_ex, f1[ex], ks = rk_step(
+                game, lambda tt, zz: self.controls_at(r, tt, zz), tr[ex], zr[ex], f0[ex],
+                h_try[ex], t_cap[ex], one)
+            qs[ex] = dense_coefficients(ks)
+            for j in range(6):
+                cs[j][ex] = c_ex[j]
+        r = rows[st]
+        z1[st], err[st], c_im, f1[st], qs[st] = self._implicit(
+            r, tr[st], zr[st], f0[st], h_try[st], t_cap[st],
+            lambda i, tt, zz: self.controls_at(r[i], tt, zz))
+        for j in range(6):
+            cs[j][st] = c_im[min(j, 2)]
+        return z1, err, cs, f1, qs, ks
 
     def _setup(self, n: int) -> None:
         self.loc = np.zeros(n, dtype=bool)
         self.lo, self.hi = np.zeros(n), np.zeros(n)
         self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
-        self.k_lo = np.repeat(self.f0[:, None, :], 7, axis=1)
+        self.q_lo = np.zeros((n, 4, 5))
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
@@ -229,7 +273,7 @@ class Flow(Sliding):
         h = 1e-3 * self.unit
         lo = hi = 0.0
         locating = False
-        z_lo = f_lo = c_lo = k_lo = None
+        z_lo = f_lo = c_lo = q_lo = None
         guide = None
         work = 0
         while np.isnan(out.escape[0]):
@@ -256,7 +300,14 @@ class Flow(Sliding):
             h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            z1, err, cs, f1, ks = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
+            stiff = bool(self.stiff[0])
+            one = self.controls_one(0)
+            if stiff:
+                z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
+                ks = None
+            else:
+                z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
+                q1 = None
             moved = events.change_one(game, c0, cs)
             jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
@@ -265,7 +316,8 @@ class Flow(Sliding):
             ok = enorm <= 1.0
             if locating:
                 if ok and not jump:
-                    lo, z_lo, f_lo, c_lo, k_lo = h_try, z1, f1, cs[-1], ks
+                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                    q_lo = q1 if stiff else dense_coefficients(np.array([ks]))[0]
                 else:
                     hi = h_try
                 guide = self._guide(guide, z1, ok and not jump)
@@ -273,21 +325,23 @@ class Flow(Sliding):
                     locating = False
                     self.lo[0], self.hi[0] = lo, hi
                     self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
-                    if k_lo is not None:
-                        self.k_lo[0] = k_lo
+                    if q_lo is not None:
+                        self.q_lo[0] = q_lo
                     self._cross(row)
                     lo = hi = 0.0
                 continue
             if ok and jump:
                 locating, lo, hi = True, 0.0, h_try
-                z_lo, f_lo, c_lo, k_lo = z, f0, c0, None
+                z_lo, f_lo, c_lo, q_lo = z, f0, c0, None
                 guide = self._start_guide(z, z1)
                 continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
                 if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
+                    if q1 is None:
+                        q1 = dense_coefficients(np.array([ks]))[0]
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([ks]), np.array([at_break]),
+                                 np.array([cs[-1]]), np.array([q1]), np.array([at_break]),
                                  np.array([nxt]))
                 else:  # the common step: no escape possible, no event
                     out.phase_one(0, c0, h_try)
@@ -306,28 +360,32 @@ class Flow(Sliding):
                         c = self.controls_one(0)(t + h_try, self.z[0].tolist())
                         self.c0[0] = c
                         self.f0[0] = rate_one(game, self.z[0].tolist(), c)
-            fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
-            h = h_try * min(max(fac, 0.2), 5.0)
+            h = h_try * step_factor_one(enorm, stiff, self.last_iter)
             if ok:  # smooth controls stay below the switch threshold
                 h = min(h, events.smooth_cap_one(h_try, moved))
+                if stiff:
+                    self._implicit_done(row, out.t[row], self.z[row], np.array([q1]),
+                                        np.array([h_try]), np.array([h]))
+                else:
+                    self._explicit_done_one(ks)
 
-    def _bisect(self, li, h_try, ok, z1, f1, c1, k1) -> None:
+    def _bisect(self, li, h_try, ok, z1, f1, c1, q1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
         self.hi[li] = np.where(ok, self.hi[li], h_try)
         self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
         self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
         self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
-        self.k_lo[li] = np.where(ok[:, None, None], k1, self.k_lo[li])
+        self.q_lo[li] = np.where(ok[:, None, None], q1, self.q_lo[li])
         done = self.hi[li] - self.lo[li] <= self.tol_t
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, k1, at_break, nxt) -> None:
+    def _accept(self, ai, hh, z1, f1, c1, q1, at_break, nxt) -> None:
         """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, k1, hh)
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
@@ -360,12 +418,13 @@ class Flow(Sliding):
         if moved.any():
             mi = di[moved]
             self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
-                         self.k_lo[mi],
+                         self.q_lo[mi],
                          np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
         di = di[np.isnan(out.escape[di])]
         self.loc[di] = False
         if di.size == 0:
             return
+        self._stale(di)  # the field changes across the switch
         # the sliver to the switch, at the controls in force, and as much again across it
         sliver = self.hi[di] - self.lo[di] + self.tol_t
         z[di] = z[di] + sliver[:, None] * self.f0[di]

@@ -136,6 +136,7 @@ class Sliding:
         self.hold_period[si] = events.HOLD_PERIOD * self.unit * self.hold_level[si]
         self.hold_left[si] = (events.HOLD_STEPS * self.hold_level[si]).astype(np.int64)
         self.hold_state[si] = realistic_rows(self.z[si])
+        self._stale(si)  # the implicit step's Jacobian, if it is in force (.stiff)
         if out.tracks is not None:
             for r in si:
                 out.tracks[r].holds.append((float(out.t[r]), float(self.hold_period[r])))
