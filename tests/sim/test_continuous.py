@@ -13,6 +13,7 @@ from ddr_escape import Game
 from ddr_escape.sim.arcs import propagate_many
 from ddr_escape.sim.continuous import (
     dense,
+    dense_coefficients,
     dense_rate,
     rate,
     realistic_rows,
@@ -89,8 +90,34 @@ def test_the_escape_located_on_the_extension_is_the_exact_one():
     z0 = reduced_coordinates(states)
     f0 = rate(GAME, z0, held)
     z1, _, _, _, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
-    dt, _ = escape_in_step(GAME, np.zeros(n), z0, z1, k, h)
+    dt, _ = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h)
     exact = escape_many(GAME, states, held, h)
     both = ~np.isnan(exact)
     assert both.sum() > n // 4 and np.array_equal(np.isnan(dt), np.isnan(exact))
     np.testing.assert_allclose(dt[both], exact[both], rtol=0, atol=1e-10)
+
+
+def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():
+    """On a linear decay z' = -λ (z - z*) (the flee's heading error, here in x alone) the
+    estimate from stages 6 and 7 is h λ exactly: their difference is J times theirs."""
+    from ddr_escape.sim.continuous import stiffness, stiffness_one
+
+    lam, h = 100.0, 0.03
+    scale = np.ones(5)
+    z0 = np.array([[1e-3, 0.0, 0.0, 0.0, 0.0]])
+
+    def field(z):
+        out = np.zeros_like(z)
+        out[:, 0] = -lam * z[:, 0]
+        return out
+
+    # the stage rates of a Dormand-Prince step of the linear field, built from its tableau
+    from ddr_escape.sim import continuous
+
+    k = [field(z0)]
+    for i in range(1, 7):
+        zi = z0 + h * sum(a * k[j] for j, a in enumerate(continuous._A[i]))
+        k.append(field(zi))
+    k = np.stack(k, axis=1)
+    assert stiffness(k, scale)[0] == pytest.approx(lam * h, rel=1e-12)
+    assert stiffness_one(k[0].tolist(), scale.tolist()) == pytest.approx(lam * h, rel=1e-12)

@@ -99,19 +99,26 @@ def gap(game: Game, z: np.ndarray) -> np.ndarray:
 
 
 def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
-    """How far (M,) the controls at the stages moved from ``before`` (M, 4), in thresholds.
+    """How far (M,) the controls moved between neighbouring stages of steps, in thresholds.
 
-    The largest, over the stages, of a wheel speed's move over :data:`JUMP` of its range
-    (2 V_r) and of the pursuer's velocity vector's move over :data:`JUMP` of V_d (so that a
-    heading that turns while the speed is nearly 0, as a Filippov combination's can, is no
-    switch). Above 1 the step contains a switch (:func:`change` above 1).
+    ``before`` (M, 4) are the controls at the steps' start and ``stages`` those at their
+    stages, in the order of the stages' times (which both steps' nodes are). The largest,
+    over neighbouring pairs (the start and the first stage included), of a wheel speed's
+    move over :data:`JUMP` of its range (2 V_r) and of the pursuer's velocity vector's move
+    over :data:`JUMP` of V_d (so that a heading that turns while the speed is nearly 0, as
+    a Filippov combination's can, is no switch). Above 1 the step contains a switch. A
+    jump shows whole between the two stages on either side of it; a smooth change is
+    spread over the step, so that between neighbours it is about half its move over the
+    step at most (the widest gap between nodes, 0.3 to 0.8 of the step for Dormand-Prince,
+    0.16 to 0.64 for Radau IIA).
     """
     vr, vd = game.evader_speed, game.pursuer_speed
     c = np.stack(stages)
-    out = np.max(np.abs(c[..., :2] - before[:, :2]), axis=(0, 2)) / (2 * JUMP * vr)
+    p = np.concatenate([before[None], c[:-1]])
+    out = np.max(np.abs(c[..., :2] - p[..., :2]), axis=(0, 2)) / (2 * JUMP * vr)
     if vd > 0:
-        dvx = c[..., 2] * np.cos(c[..., 3]) - before[:, 2] * np.cos(before[:, 3])
-        dvy = c[..., 2] * np.sin(c[..., 3]) - before[:, 2] * np.sin(before[:, 3])
+        dvx = c[..., 2] * np.cos(c[..., 3]) - p[..., 2] * np.cos(p[..., 3])
+        dvy = c[..., 2] * np.sin(c[..., 3]) - p[..., 2] * np.sin(p[..., 3])
         out = np.maximum(out, np.sqrt(np.max(dvx * dvx + dvy * dvy, axis=0)) / (JUMP * vd))
     return out
 
@@ -119,13 +126,17 @@ def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarr
 def change_one(game: Game, before, stages) -> float:
     """:func:`change` for one play, in floats (the same rule)."""
     vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    p0, p1 = before[0], before[1]
     bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
     worst = 0.0
     for c in stages:
-        worst = max(worst, abs(c[0] - before[0]) / vr2, abs(c[1] - before[1]) / vr2)
+        worst = max(worst, abs(c[0] - p0) / vr2, abs(c[1] - p1) / vr2)
+        p0, p1 = c[0], c[1]
         if vd > 0:
-            dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
+            cx, cy = c[2] * math.cos(c[3]), c[2] * math.sin(c[3])
+            dvx, dvy = cx - bx, cy - by
             worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
+            bx, by = cx, cy
     return worst
 
 

@@ -188,7 +188,7 @@ class Flow(Sliding, Stiff):
                              z1[lr], f1[lr], cs[-1][lr], qs[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
-            start = nr & (enorm <= 1.0) & jump
+            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1))
             if start.any():
                 si = rows[start]
                 self.loc[si] = True
@@ -330,11 +330,12 @@ class Flow(Sliding, Stiff):
                     self._cross(row)
                     lo = hi = 0.0
                 continue
-            if ok and jump:
-                locating, lo, hi = True, 0.0, h_try
-                z_lo, f_lo, c_lo, q_lo = z, f0, c0, None
+            if jump:  # located if the step is accurate, or crosses a declared surface
                 guide = self._start_guide(z, z1)
-                continue
+                if ok or guide is not None:
+                    locating, lo, hi = True, 0.0, h_try
+                    z_lo, f_lo, c_lo, q_lo = z, f0, c0, None
+                    continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
                 if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
@@ -354,12 +355,14 @@ class Flow(Sliding, Stiff):
                     if self.slide[0] >= 0:  # on the surface still, or off it (_accept's rule)
                         a = self.alpha[0]
                         if 0 < a < 1:
-                            self._project(row)
+                            fresh = self._project(row).size > 0
                         else:
                             self.slide[0] = -1
-                        c = self.controls_one(0)(t + h_try, self.z[0].tolist())
-                        self.c0[0] = c
-                        self.f0[0] = rate_one(game, self.z[0].tolist(), c)
+                            fresh = True
+                        if fresh:
+                            c = self.controls_one(0)(t + h_try, self.z[0].tolist())
+                            self.c0[0] = c
+                            self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             h = h_try * step_factor_one(enorm, stiff, self.last_iter)
             if ok:  # smooth controls stay below the switch threshold
                 h = min(h, events.smooth_cap_one(h_try, moved))
@@ -404,8 +407,9 @@ class Flow(Sliding, Stiff):
             a = self.alpha[sliding]
             off = ~((a > 0) & (a < 1))
             self.slide[sliding[off]] = -1  # a side stopped pushing in: off the surface
-            self._project(sliding[~off])
-        fresh = ai[live & (at_break | was)]
+            moved = self._project(sliding[~off])
+            sliding = np.concatenate([sliding[off], moved])  # those whose controls change
+        fresh = np.union1d(ai[live & at_break], sliding)
         if fresh.size:
             self._refresh(fresh)
 

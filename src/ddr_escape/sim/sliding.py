@@ -34,6 +34,7 @@ __all__ = ["SIDE", "Sliding"]
 SIDE = 1e-9
 """Of r_d: how far off a surface its one-sided controls are read."""
 _ON_SURFACE = 1e-8  # of r_d: a located switch this close to a declared surface is on it
+_KEEP = 1e-13  # of r_d: a projection shorter than this keeps the step's end controls
 
 
 class Sliding:
@@ -99,14 +100,24 @@ class Sliding:
         out[:, 3] = np.mod(np.arctan2(vy, vx), 2 * np.pi)
         return out, alpha
 
-    def _project(self, rows: np.ndarray) -> None:
-        """Put sliding plays back on their surface (the drift of one step)."""
+    def _project(self, rows: np.ndarray) -> np.ndarray:
+        """Put sliding plays back on their surface (the drift of one step).
+
+        Returns the plays that moved by more than :data:`_KEEP` r_d (the others keep the
+        controls and rate of their step's end: the move is rounding, typically 1e-16 r_d,
+        and changes the rate by less than the step's error tolerance).
+        """
+        moved = np.zeros(rows.size, dtype=bool)
         for j in np.unique(self.slide[rows]):
-            r = rows[self.slide[rows] == j]
+            m = self.slide[rows] == j
+            r = rows[m]
             sig, gx, gy = self.pair.surfaces[j](self.z[r, 0], self.z[r, 1])
             g2 = gx * gx + gy * gy
-            self.z[r, 0] -= sig * gx / g2
-            self.z[r, 1] -= sig * gy / g2
+            dx, dy = sig * gx / g2, sig * gy / g2
+            self.z[r, 0] -= dx
+            self.z[r, 1] -= dy
+            moved[m] = np.hypot(dx, dy) > _KEEP * self.game.detection_radius
+        return rows[moved]
 
     def _enter_sliding(self, di) -> None:
         """Plays on a declared surface whose both sides push in start sliding on it."""
@@ -197,6 +208,15 @@ class Sliding:
     # -- the one-play location of a switch on a declared surface: regula falsi (Illinois)
     def _sigma(self, j: int, z) -> float:
         return float(self.pair.surfaces[j](np.array([z[0]]), np.array([z[1]]))[0][0])
+
+    def _crosses(self, z0: np.ndarray, z1: np.ndarray) -> np.ndarray:
+        """Whether a declared surface's σ changes sign from z0 to z1 (M, 5): (M,) bools."""
+        out = np.zeros(z0.shape[0], dtype=bool)
+        for surface in self.pair.surfaces:
+            a = surface(z0[:, 0], z0[:, 1])[0]
+            b = surface(z1[:, 0], z1[:, 1])[0]
+            out |= (a < 0) != (b < 0)
+        return out
 
     def _start_guide(self, z0, z1):
         """[j, σ(lo), σ(hi), lo, hi, side kept twice] if surface j changes sign in the step."""
