@@ -196,8 +196,8 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
         spans["implicit"] += float(np.sum(args[5]))
         return real_implicit(*args, **kwargs)
 
-    from ddr_escape.sim import flow
-    real_explicit = flow.rk_step_one
+    from ddr_escape.sim import flow_one
+    real_explicit = flow_one.rk_step_one
 
     def counted_rk(*args, **kwargs):
         calls["explicit"] += 1
@@ -205,7 +205,7 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
         return real_explicit(*args, **kwargs)
 
     monkeypatch.setattr(stiff, "radau_step", counted)
-    monkeypatch.setattr(flow, "rk_step_one", counted_rk)
+    monkeypatch.setattr(flow_one, "rk_step_one", counted_rk)
     s0 = _flee_start(BIG, r_frac=0.2)  # the centre 20 m off: an escape after 80 s or more
     res = simulate(BIG, s0, "flee", pursuer, samples=2)
     assert spans["implicit"] > 0.8 * res.escape_time, (calls, spans)

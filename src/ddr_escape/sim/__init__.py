@@ -2,8 +2,10 @@
 
 What a strategy is and the built-in ones (:mod:`.strategies`), both players of a
 play (:mod:`.pair`), and the one play engine (:mod:`.engine`) behind every door: its
-held arcs and their exits (:mod:`.arcs`), its continuous-time step
-(:mod:`.continuous`), loop (:mod:`.flow`) and events (:mod:`.events`), what it
+held arcs and their exits (:mod:`.arcs`), its continuous-time steps (explicit
+:mod:`.continuous`, implicit :mod:`.radau` where the play is stiff, chosen by :mod:`.stiff`),
+loop (:mod:`.flow`, :mod:`.flow_one`), events (:mod:`.events`) and sliding modes
+(:mod:`.sliding`), what it
 records (:mod:`.record`), and the escape rule (:mod:`ddr_escape.sim.escape`). One play
 sampled for output: :func:`~ddr_escape.sim.simulator.simulate` (result
 :class:`~ddr_escape.sim.result.SimulationResult` and its files); many plays at once:

@@ -36,9 +36,16 @@ from ..model.frames import world_of_reduced
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["C", "dense", "dense_coefficients", "dense_poly", "dense_poly_rate", "dense_rate",
-           "hermite", "rate", "rate_one", "realistic_rows", "reduced_coordinates", "rk_step",
-           "rk_step_one", "stiffness", "stiffness_one"]
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
+           "dense_poly_rate", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
+           "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
+
+RTOL = 1e-11
+"""Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
+MAX_TURN = 2.0
+"""rad: the robot's turn in one step at most."""
+MAX_MOVE = 0.1
+"""Of r_d: the reduced state's move in one step at most."""
 
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
 # rate at the new point, "first same as last"), and the error weights (5th - 4th order).

@@ -5,15 +5,18 @@ optimal feedback on its surfaces, of ``straight`` at y = 0, of a user's relay, t
 time breakpoints of open-loop strategies). A Runge-Kutta step across a switch is
 wrong to O(h) whatever its order, and its error estimate need not see it. So:
 
-1. **Detection.** A step *contains a switch* when the controls at one of its seven
-   stages differ from those at its start by more than :data:`JUMP` of their range: a
-   wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`change` above 1).
+1. **Detection.** A step *contains a switch* when the controls at two neighbouring stages
+   (the start of the step first; seven stages for Dormand-Prince, three for Radau) differ by
+   more than :data:`JUMP` of their range: a wheel speed by JUMP 2 V_r, the pursuer's
+   velocity vector by JUMP V_d (:func:`change` above 1).
    Breakpoints are hit exactly instead (the step ends there). Controls that change
    smoothly move by O(h) in a step: each switch-free step limits the next one so that
    they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
    a smooth change is never taken for a switch (a false alarm would cost a location).
-2. **Location.** The step length is bisected (on a declared surface, one play's
-   bracket is narrowed by regula falsi on σ instead): a trial step that contains no switch
+2. **Location.** From a step that contains a switch and passes the error test, or that
+   fails it and crosses a declared surface, the step length is bisected (on a declared
+   surface, one play's bracket is narrowed by regula falsi on σ instead): a trial step that
+   contains no switch
    moves the lower end of the bracket, one that does the upper end, down to
    :data:`LOCATE_TOL` time units. The play then advances by the last switch-free
    trial (its own accurate step) and crosses the remaining sliver of the bracket at

@@ -1,8 +1,10 @@
 """The continuous-time loop of the play engine: any strategies, switches and sliding modes.
 
-:class:`Flow` advances a chunk of plays with the adaptive step of :mod:`.continuous`,
-each play with its own step size, until its escape or its horizon. Each loop
-iteration tries one step for every running play; a play is in one of three states:
+:class:`Flow` advances a chunk of plays with the adaptive steps of :mod:`.continuous`
+(explicit) and :mod:`.radau` (implicit, where a play is stiff: :mod:`.stiff` chooses),
+each play with its own step size and step, until its escape or its horizon. Each loop
+iteration tries one step for every running play (one play alone: :mod:`.flow_one`, the
+same loop in floats); a play is in one of three states:
 
 * **stepping**: a step whose error is within tolerance and that contains no switch
   is accepted (the escape is looked for inside it, :func:`.events.escape_in_step`);
@@ -23,7 +25,6 @@ Filippov's rule and the holds are in :mod:`.sliding`.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,18 +32,11 @@ import numpy as np
 from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import events
-from .continuous import (
-    dense_coefficients,
-    rate,
-    rate_one,
-    realistic_rows,
-    reduced_coordinates,
-    rk_step,
-    rk_step_one,
-)
-from .record import Piece, controls_of
+from .continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
+from .flow_one import OnePlay
+from .record import controls_of
 from .sliding import SIDE, Sliding
-from .stiff import Stiff, step_factor, step_factor_one
+from .stiff import Stiff, step_factor
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -51,15 +45,9 @@ if TYPE_CHECKING:
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
 
-RTOL = 1e-11
-"""Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
-MAX_TURN = 2.0
-"""rad: the robot's turn in one step at most."""
-MAX_MOVE = 0.1
-"""Of r_d: the reduced state's move in one step at most."""
 
 
-class Flow(Sliding, Stiff):
+class Flow(OnePlay, Sliding, Stiff):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
@@ -212,41 +200,6 @@ class Flow(Sliding, Stiff):
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
 
-    def _step(self, rows, st, tr, zr, h_try, t_cap):
-        """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`.stiff`).
-
-        Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
-        extensions' coefficients q, the explicit rows' stage rates k or None).
-        """
-        game, f0 = self.game, self.f0[rows]
-        if not st.any():
-            one = self.controls_one(rows[0]) if rows.size == 1 else None
-            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
-                                          tr, zr, f0, h_try, t_cap, one)
-            return z1, err, cs, f1, dense_coefficients(ks), ks
-        m = rows.size
-        z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
-        qs = np.empty((m, 4, 5))
-        cs = [np.empty((m, 4)) for _ in range(6)]
-        ks = None
-        ex = ~st
-        if ex.any():
-            r = rows[ex]
-            one = self.controls_one(r[0]) if r.size == 1 else None
-            z1[ex], err[ex], c_ex, f1[ex], ks = rk_step(
-                game, lambda tt, zz: self.controls_at(r, tt, zz), tr[ex], zr[ex], f0[ex],
-                h_try[ex], t_cap[ex], one)
-            qs[ex] = dense_coefficients(ks)
-            for j in range(6):
-                cs[j][ex] = c_ex[j]
-        r = rows[st]
-        z1[st], err[st], c_im, f1[st], qs[st] = self._implicit(
-            r, tr[st], zr[st], f0[st], h_try[st], t_cap[st],
-            lambda i, tt, zz: self.controls_at(r[i], tt, zz))
-        for j in range(6):
-            cs[j][st] = c_im[min(j, 2)]
-        return z1, err, cs, f1, qs, ks
-
     def _setup(self, n: int) -> None:
         self.loc = np.zeros(n, dtype=bool)
         self.lo, self.hi = np.zeros(n), np.zeros(n)
@@ -255,122 +208,6 @@ class Flow(Sliding, Stiff):
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
-
-    def _run_one(self) -> None:
-        """:meth:`run` for one play: the same loop, its hot path in floats.
-
-        Stepping, the error test, the switch test and the bisection run on Python floats
-        (numpy's per-call cost would be most of a one-play step); the rare events (an
-        escape near the circle, a located switch, sliding, a breakpoint, a hold) go
-        through the same methods as many plays, on one row.
-        """
-        game, out = self.game, self.out
-        row = np.array([0])
-        horizon = float(self.horizon[0])
-        scale = [RTOL * v for v in self.scale]
-        rd = game.detection_radius
-        speed_max = game.evader_speed + game.pursuer_speed
-        h = 1e-3 * self.unit
-        lo = hi = 0.0
-        locating = False
-        z_lo = f_lo = c_lo = q_lo = None
-        guide = None
-        work = 0
-        while np.isnan(out.escape[0]):
-            t = float(out.t[0])
-            if t >= horizon * (1 - 4e-16):
-                break
-            work += 1
-            if work >= self.max_steps:
-                raise ValueError(
-                    f"max_steps: a play needs more than {self.max_steps} steps of the "
-                    f"continuous-time engine by t = {t:.6g} s (at most "
-                    "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
-                    "control_period")
-            if self.progress is not None and work % PROGRESS_STEPS == 0:
-                self.progress(t, horizon)
-            z = self.z[0].tolist()
-            f0 = self.f0[0].tolist()
-            c0 = self.c0[0].tolist()
-            move = math.hypot(f0[0], f0[1])
-            cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
-                      MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
-            nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
-            cap = min(cap, nxt - t)
-            h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
-            at_break = h_try >= nxt - t
-            t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            stiff = bool(self.stiff[0])
-            one = self.controls_one(0)
-            if stiff:
-                z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
-                ks = None
-            else:
-                z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
-                q1 = None
-            moved = events.change_one(game, c0, cs)
-            jump = moved > 1.0
-            enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
-            if not math.isfinite(enorm):
-                enorm = math.inf
-            ok = enorm <= 1.0
-            if locating:
-                if ok and not jump:
-                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
-                    q_lo = q1 if stiff else dense_coefficients(np.array([ks]))[0]
-                else:
-                    hi = h_try
-                guide = self._guide(guide, z1, ok and not jump)
-                if hi - lo <= self.tol_t:
-                    locating = False
-                    self.lo[0], self.hi[0] = lo, hi
-                    self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
-                    if q_lo is not None:
-                        self.q_lo[0] = q_lo
-                    self._cross(row)
-                    lo = hi = 0.0
-                continue
-            if jump:  # located if the step is accurate, or crosses a declared surface
-                guide = self._start_guide(z, z1)
-                if ok or guide is not None:
-                    locating, lo, hi = True, 0.0, h_try
-                    z_lo, f_lo, c_lo, q_lo = z, f0, c0, None
-                    continue
-            if ok:
-                r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
-                if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
-                    if q1 is None:
-                        q1 = dense_coefficients(np.array([ks]))[0]
-                    self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([q1]), np.array([at_break]),
-                                 np.array([nxt]))
-                else:  # the common step: no escape possible, no event
-                    out.phase_one(0, c0, h_try)
-                    if out.tracks is not None:
-                        out.tracks[0].pieces.append(Piece(
-                            "rk", t, h_try, np.array(z), None, np.array(z1),
-                            (np.array(f0), np.array(f1))))
-                    out.t[0] = t + h_try
-                    self.z[0], self.c0[0], self.f0[0] = z1, cs[-1], f1
-                    if self.slide[0] >= 0:  # on the surface still, or off it (_accept's rule)
-                        a = self.alpha[0]
-                        if 0 < a < 1:
-                            fresh = self._project(row).size > 0
-                        else:
-                            self.slide[0] = -1
-                            fresh = True
-                        if fresh:
-                            c = self.controls_one(0)(t + h_try, self.z[0].tolist())
-                            self.c0[0] = c
-                            self.f0[0] = rate_one(game, self.z[0].tolist(), c)
-            h = h_try * step_factor_one(enorm, stiff, self.last_iter)
-            if ok:  # smooth controls stay below the switch threshold
-                h = min(h, events.smooth_cap_one(h_try, moved))
-                if stiff:
-                    self._implicit_done(row, out.t[row], self.z[row], np.array([q1]),
-                                        np.array([h_try]), np.array([h]))
-                else:
-                    self._explicit_done_one(ks)
 
     def _bisect(self, li, h_try, ok, z1, f1, c1, q1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""

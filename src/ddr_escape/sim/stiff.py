@@ -43,7 +43,7 @@ from ..model.policy import (
     STIFF_RATIO,
     STIFF_STEPS,
 )
-from .continuous import stiffness, stiffness_one
+from .continuous import dense_coefficients, rk_step, stiffness, stiffness_one
 from .radau import C, jacobian, radau_step, spectral_radius
 
 __all__ = ["Stiff", "step_factor", "step_factor_one"]
@@ -187,3 +187,38 @@ class Stiff:
             self.suspect[turn] = 0
             self.calm[turn] = 0
             self._stale(turn)
+
+    def _step(self, rows, st, tr, zr, h_try, t_cap):
+        """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`.stiff`).
+
+        Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
+        extensions' coefficients q, the explicit rows' stage rates k or None).
+        """
+        game, f0 = self.game, self.f0[rows]
+        if not st.any():
+            one = self.controls_one(rows[0]) if rows.size == 1 else None
+            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
+                                          tr, zr, f0, h_try, t_cap, one)
+            return z1, err, cs, f1, dense_coefficients(ks), ks
+        m = rows.size
+        z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
+        qs = np.empty((m, 4, 5))
+        cs = [np.empty((m, 4)) for _ in range(6)]
+        ks = None
+        ex = ~st
+        if ex.any():
+            r = rows[ex]
+            one = self.controls_one(r[0]) if r.size == 1 else None
+            z1[ex], err[ex], c_ex, f1[ex], ks = rk_step(
+                game, lambda tt, zz: self.controls_at(r, tt, zz), tr[ex], zr[ex], f0[ex],
+                h_try[ex], t_cap[ex], one)
+            qs[ex] = dense_coefficients(ks)
+            for j in range(6):
+                cs[j][ex] = c_ex[j]
+        r = rows[st]
+        z1[st], err[st], c_im, f1[st], qs[st] = self._implicit(
+            r, tr[st], zr[st], f0[st], h_try[st], t_cap[st],
+            lambda i, tt, zz: self.controls_at(r[i], tt, zz))
+        for j in range(6):
+            cs[j][st] = c_im[min(j, 2)]
+        return z1, err, cs, f1, qs, ks
