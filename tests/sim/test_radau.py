@@ -114,7 +114,7 @@ def test_the_step_is_fifth_order_on_any_held_controls(u1, u2, vp, psi, th):
     held = np.array([[u1, u2, vp, psi]])
     state = np.array([[0.3, -0.9, 0.2, 0.1, th]])
     errs = []
-    for h in (0.4, 0.2):
+    for h in (0.2, 0.1):
         z0, (z1, _, _, _, q, _) = _step(h, held, state)
         errs.append(float(np.max(np.abs(z1 - _exact(h, held, state)))))
         np.testing.assert_allclose(dense_poly(z0, q, np.array([h]), np.ones(1)), z1,

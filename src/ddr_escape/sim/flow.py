@@ -55,6 +55,7 @@ class Flow(OnePlay, Sliding, Stiff):
         self.game, self.pair, self.out = game, pair, out
         self.max_steps = max_steps
         self.progress = progress  # progress(t, horizon) every PROGRESS_STEPS steps
+        self.progress_steps = PROGRESS_STEPS
         self.unit = game.half_axle / game.evader_speed
         self.horizon = horizon
         rd = game.detection_radius
@@ -155,7 +156,7 @@ class Flow(OnePlay, Sliding, Stiff):
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
             work[rows] += 1
-            if self.progress is not None and work[rows[0]] % PROGRESS_STEPS == 0:
+            if self.progress is not None and work[rows[0]] % self.progress_steps == 0:
                 self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
             cap, nxt = self._cap(tr, self.f0[rows])

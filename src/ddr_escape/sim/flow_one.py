@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-from ..model.policy import PROGRESS_STEPS
 from . import events
 from .continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
 from .record import Piece
@@ -55,7 +54,7 @@ class OnePlay:
                     f"continuous-time engine by t = {t:.6g} s (at most "
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
-            if self.progress is not None and work % PROGRESS_STEPS == 0:
+            if self.progress is not None and work % self.progress_steps == 0:
                 self.progress(t, horizon)
             z = self.z[0].tolist()
             f0 = self.f0[0].tolist()
