@@ -189,11 +189,11 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
     solve_ivp's Radau at rtol 1e-12 to 1e-8 relative (it is about 1e-11)."""
     calls = {"implicit": 0, "explicit": 0}
     spans = {"implicit": 0.0, "explicit": 0.0}  # the time the trial steps cover, s
-    real_implicit = stiff.radau_step
+    real_implicit = stiff.radau_step_one
 
     def counted(*args, **kwargs):
         calls["implicit"] += 1
-        spans["implicit"] += float(np.sum(args[5]))
+        spans["implicit"] += float(args[5])
         return real_implicit(*args, **kwargs)
 
     from ddr_escape.sim import flow_one
@@ -204,7 +204,7 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
         spans["explicit"] += float(args[5])
         return real_explicit(*args, **kwargs)
 
-    monkeypatch.setattr(stiff, "radau_step", counted)
+    monkeypatch.setattr(stiff, "radau_step_one", counted)
     monkeypatch.setattr(flow_one, "rk_step_one", counted_rk)
     s0 = _flee_start(BIG, r_frac=0.2)  # the centre 20 m off: an escape after 80 s or more
     res = simulate(BIG, s0, "flee", pursuer, samples=2)
@@ -229,3 +229,31 @@ def test_simulate_many_takes_the_stiff_step_too():
     for s, t in zip(starts, plays.escape_time, strict=True):
         one = simulate(BIG, s, "flee", "chase", samples=2).escape_time
         assert t == pytest.approx(one, rel=1e-9)
+
+
+@given(u1=st.floats(-1, 1), u2=st.floats(-1, 1), vp=st.floats(0, 0.6),
+       psi=st.floats(0, 2 * math.pi), h=st.floats(0.01, 0.5))
+@settings(max_examples=25, deadline=None)
+def test_the_one_play_step_is_the_many_play_step(u1, u2, vp, psi, h):
+    """radau_step_one (floats, one play) and radau_step (arrays) are the same method: the
+    same new point, error estimate and extension to rounding, from the same Jacobian."""
+    held = np.array([[u1, u2, vp, psi]])
+    z0 = reduced_coordinates(STATE)
+    f0 = rate(GAME, z0, held)
+
+    def one(t, z):
+        return tuple(held[0])
+
+    jac = radau.jacobian_one(GAME, one, 0.0, z0[0].tolist(), f0[0].tolist(), SCALE.tolist())
+    jac_many = radau.jacobian(GAME, lambda r, t, z: np.repeat(held, z.shape[0], axis=0),
+                              np.zeros(1), z0, f0, SCALE)
+    np.testing.assert_allclose(jac, jac_many[0], rtol=1e-12, atol=1e-12)
+    tol = np.full(5, 1e-9)
+    a = radau.radau_step_one(GAME, one, 0.0, z0[0].tolist(), f0[0].tolist(), h, jac, tol,
+                             math.inf)
+    b = radau.radau_step(GAME, lambda r, t, z: np.repeat(held, z.shape[0], axis=0),
+                         np.zeros(1), z0, f0, np.array([h]), jac[None], tol, None)
+    np.testing.assert_allclose(a[0], b[0][0], rtol=0, atol=1e-13)
+    if np.all(np.isfinite(b[1])):
+        np.testing.assert_allclose(a[1], b[1][0], rtol=1e-6, atol=1e-16)
+        np.testing.assert_allclose(a[4], b[4][0], rtol=0, atol=1e-12)

@@ -39,12 +39,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.policy import MAX_NEWTON_ITERATIONS, NEWTON_SHARE
-from .continuous import rate
+from .continuous import rate, rate_one
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
 
-__all__ = ["A", "C", "E", "GAMMA0", "jacobian", "radau_step", "spectral_radius"]
+__all__ = ["A", "C", "E", "GAMMA0", "jacobian", "jacobian_one", "radau_step", "radau_step_one",
+           "spectral_radius"]
 
 _S6 = math.sqrt(6.0)
 C = np.array([(4 - _S6) / 10, (4 + _S6) / 10, 1.0])
@@ -65,6 +66,7 @@ E = GAMMA0 * np.array([-(13 + 7 * _S6) / 3, (-13 + 7 * _S6) / 3, -1 / 3])
 # Σ_j C_i^j q_j = Z_i, so q = V^-1 Z with V[i, j] = C_i^(j+1).
 _VINV = np.linalg.inv(np.vander(C, 4, increasing=True)[:, 1:])
 _KRON_I = np.eye(15)
+_C_LIST = [float(c) for c in C]
 
 
 def spectral_radius(jac: np.ndarray) -> np.ndarray:
@@ -204,3 +206,74 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     q[:, :3] = np.einsum("ji,mic->mjc", _VINV, zs) / h[:, None, None]
     stage_controls = [cs[:, 0], cs[:, 1], c_new]
     return z_new, err, stage_controls, f_new, q, (iterations, eta, theta)
+
+
+def jacobian_one(game: Game, controls_one, t: float, z, f0, scale) -> np.ndarray:
+    """:func:`jacobian` for one play: ``controls_one(t, z) -> 4 floats``, z and f0 sequences
+    of 5 floats; the Jacobian (5, 5) (the same increments)."""
+    jac = np.empty((5, 5))
+    for j in range(5):
+        zj = list(z)
+        zj[j] = z[j] + 1e-8 * max(abs(z[j]), scale[j])
+        step = zj[j] - z[j]
+        fj = rate_one(game, zj, controls_one(t, zj))
+        for i in range(5):
+            jac[i, j] = (fj[i] - f0[i]) / step
+    return jac
+
+
+def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.ndarray,
+                   tol: np.ndarray, t_cap: float, guess: np.ndarray | None = None,
+                   eta: float = 1.0):
+    """:func:`radau_step` for one play, the strategies called on floats (the same method).
+
+    ``controls_one(t, z) -> 4 floats``; z, f0 sequences of 5 floats; ``jac`` (5, 5);
+    ``guess`` (3, 5) or None. Returns (z_new, err, [controls at the 3 stages], f_new as
+    lists; q (4, 5); (iterations, eta, theta)); err is +inf where the iterations failed.
+    """
+    z_arr = np.array(z, dtype=float)
+    newton = np.linalg.inv(_KRON_I - h * np.kron(A, jac))
+    ts = [min(t + c * h, t_cap) for c in _C_LIST]
+    zs = np.zeros((3, 5)) if guess is None else np.array(guess, dtype=float)
+    ha = h * A
+    eta = max(eta, 1e-16) ** 0.8
+    theta, last, done, iterations = 0.0, math.inf, False, 0
+    cs = None
+    for it in range(MAX_NEWTON_ITERATIONS):
+        iterations = it + 1
+        ys = (z_arr + zs).tolist()
+        cs = [controls_one(ts[i], ys[i]) for i in range(3)]
+        f = np.array([rate_one(game, ys[i], cs[i]) for i in range(3)])
+        dz = (newton @ (ha @ f - zs).reshape(15)).reshape(3, 5)
+        size = float(np.max(np.abs(dz) / tol))
+        if not math.isfinite(size):
+            break
+        if it > 0:
+            theta = size / last if last > 0 else 0.0
+            if theta >= 1.0 or theta ** (MAX_NEWTON_ITERATIONS - 1 - it) / (1 - theta) * size \
+                    > NEWTON_SHARE:
+                break
+            eta = theta / (1 - theta)
+        zs = zs + dz
+        last = size
+        if eta * size <= NEWTON_SHARE:
+            done = True
+            break
+    z_new = (z_arr + zs[2]).tolist()
+    if not done:
+        inf = [math.inf] * 5
+        return z_new, inf, [cs[0], cs[1], cs[2]], [math.nan] * 5, np.zeros((4, 5)), (
+            iterations, eta, theta)
+    filt = np.linalg.inv(np.eye(5) - (GAMMA0 * h) * jac)
+    ez = E @ zs
+    err = filt @ (GAMMA0 * h * np.asarray(f0) + ez)
+    if np.max(np.abs(err) / tol) > 1.0:  # refined, as in radau_step
+        zb = (z_arr + err).tolist()
+        fb = np.array(rate_one(game, zb, controls_one(t, zb)))
+        err = filt @ (GAMMA0 * h * fb + ez)
+    t_end = min(t + h, t_cap)
+    c_new = controls_one(t_end, z_new)
+    f_new = rate_one(game, z_new, c_new)
+    q = np.zeros((4, 5))
+    q[:3] = (_VINV @ zs) / h
+    return z_new, err.tolist(), [cs[0], cs[1], c_new], f_new, q, (iterations, eta, theta)

@@ -44,7 +44,7 @@ from ..model.policy import (
     STIFF_STEPS,
 )
 from .continuous import dense_coefficients, rk_step, stiffness, stiffness_one
-from .radau import C, jacobian, radau_step, spectral_radius
+from .radau import C, jacobian, jacobian_one, radau_step, radau_step_one, spectral_radius
 
 __all__ = ["Stiff", "step_factor", "step_factor_one"]
 
@@ -135,15 +135,27 @@ class Stiff:
         return z1, err, cs, f1, q
 
     def _implicit_one(self, one, t: float, z, f0, h: float, t_cap: float):
-        """:meth:`_implicit` for the one play of a call: ``one(t, z) -> 4 floats``, the
-        results as lists (the extension's coefficients an array (4, 5))."""
-        def controls(i, tt, zz):
-            return np.array([one(a, b) for a, b in zip(tt.tolist(), zz.tolist(), strict=True)])
-
-        z1, err, cs, f1, q = self._implicit(np.zeros(1, dtype=np.int64), np.array([t]),
-                                            np.array([z]), np.array([f0]), np.array([h]),
-                                            np.array([t_cap]), controls)
-        return z1[0].tolist(), err[0].tolist(), [c[0].tolist() for c in cs], f1[0].tolist(), q[0]
+        """:meth:`_implicit` for the one play of a call, on floats
+        (:func:`.radau.radau_step_one`): ``one(t, z) -> 4 floats``; the results as lists
+        (the extension's coefficients an array (4, 5))."""
+        if self.jac_age[0] >= JACOBIAN_AGE:
+            jac = jacobian_one(self.game, one, t, z, f0, self.scale_list)
+            self.jac[0] = jac
+            self.rho[0] = spectral_radius(jac[None])[0]
+            self.jac_age[0] = 0
+        guess = None
+        if self.g_t[0] == t and self.g_z[0].tolist() == z:
+            th = 1.0 + C * (h / self.g_h[0])
+            pw = np.stack([th - 1, th ** 2 - 1, th ** 3 - 1], axis=1)  # (3, 3)
+            guess = self.g_h[0] * (pw @ self.g_q[0])
+        z1, err, cs, f1, q, (its, eta, _) = radau_step_one(
+            self.game, one, t, z, f0, h, self.jac[0], self.tol, t_cap, guess,
+            float(self.eta[0]))
+        self.eta[0] = eta
+        self.last_iter = its
+        if not math.isfinite(err[0]):
+            self._stale(0)
+        return z1, err, cs, f1, q
 
     def _explicit_done_one(self, k) -> None:
         """:meth:`_explicit_done` for the one play of a call (stage rates ``k`` as lists)."""
