@@ -17,12 +17,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.model.frames import reduced_one, reduced_to_realistic
 from ddr_escape.sim import radau, stiff
 from ddr_escape.sim.arcs import propagate_many
 from ddr_escape.sim.continuous import dense_poly, rate, reduced_coordinates
 from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import evader_strategy, pursuer_strategy
+from ddr_escape.sim.strategies import Strategy, evader_strategy, pursuer_strategy
 from play_reference import reference_play
 
 GAME = Game(1.0, 0.6, 1.0, 2.0)
@@ -257,3 +257,83 @@ def test_the_one_play_step_is_the_many_play_step(u1, u2, vp, psi, h):
     if np.all(np.isfinite(b[1])):
         np.testing.assert_allclose(a[1], b[1][0], rtol=1e-6, atol=1e-16)
         np.testing.assert_allclose(a[4], b[4][0], rtol=0, atol=1e-12)
+
+
+class _LateStart:
+    """A pursuer that stays put until t_s, then runs at full speed along a fixed world
+    heading: a jump in time, undeclared (the engine must locate it) unless ``declared``."""
+
+    name = "late-start"
+
+    def __init__(self, game, t_s, heading, declared=False):
+        self.game, self.t_s, self.heading = game, t_s, heading
+        if declared:
+            self.breakpoints = [t_s]
+
+    def __call__(self, t, s):
+        return (0.0, 0.0) if t < self.t_s else (self.game.pursuer_speed, self.heading)
+
+
+def test_an_undeclared_jump_in_time_is_located_in_a_stiff_play():
+    """The flee robot is aligned and stiff when the pursuer's controls jump (at 40 s, an
+    undeclared jump in time): the engine locates it (shortening the implicit steps to it,
+    then, with steps short enough for the explicit step to be stable, the explicit ones),
+    turns stiff again after it, and the escape time is the reference's (solve_ivp Radau,
+    restarted at the jump) to 1e-8 relative."""
+    s0 = _flee_start(BIG, r_frac=0.2)
+    res = simulate(BIG, s0, "flee", _LateStart(BIG, 40.0, 2.0), samples=2)
+    assert np.any(np.abs(res.switch_times - 40.0) < 1e-9), res.switch_times
+    ev = evader_strategy(BIG, "flee")
+    ref = reference_play(BIG, s0, ev.one, _LateStart(BIG, 40.0, 2.0, declared=True), 1000.0,
+                         rtol=1e-12, atol=1e-13, method="Radau", max_nfev=400_000)
+    assert ref.escape_time is not None and res.escape_time is not None
+    assert res.escape_time == pytest.approx(ref.escape_time, rel=1e-8)
+
+
+class _Tripwire(Strategy):
+    """Stays put until the robot is 50 m ahead of it (reduced y = -50 m, a declared
+    surface), then chases at full speed: a state switch crossed transversally."""
+
+    role = "pursuer"
+    name = "tripwire"
+
+    def __init__(self, game):
+        self.game = game
+
+    def surfaces(self):
+        return (_wire,)
+
+    def one(self, t, state):
+        xp, yp, xe, ye, th = (float(v) for v in state)
+        if reduced_one((xp, yp, xe, ye, th))[1] > -50.0:
+            return 0.0, 0.0
+        return self.game.pursuer_speed, math.atan2(ye - yp, xe - xp)
+
+
+def _wire(x, y):
+    return y + 50.0, np.zeros_like(x), np.ones_like(y)
+
+
+def test_a_declared_switch_is_located_with_the_implicit_step_in_force(monkeypatch):
+    """A switch on a declared surface reached while the play is stiff is located and crossed
+    with implicit trial steps (the play in stiff mode at the crossing), and the escape time
+    is the reference's to 1e-8 relative."""
+    from ddr_escape.sim import flow
+
+    seen = []
+    real_cross = flow.Flow._cross
+
+    def cross(self, di):
+        seen.append((float(self.out.t[di][0]), bool(self.stiff[di][0])))
+        return real_cross(self, di)
+
+    monkeypatch.setattr(flow.Flow, "_cross", cross)
+    s0 = _flee_start(BIG, r_frac=0.2)
+    wire = _Tripwire(BIG)
+    res = simulate(BIG, s0, "flee", wire, samples=2)
+    assert len(seen) == 1 and seen[0][1], seen
+    ev = evader_strategy(BIG, "flee")
+    ref = reference_play(BIG, s0, ev.one, wire.one, 1000.0, rtol=1e-12, atol=1e-13,
+                         method="Radau", max_nfev=400_000)
+    assert ref.escape_time is not None and res.escape_time is not None
+    assert res.escape_time == pytest.approx(ref.escape_time, rel=1e-8)

@@ -163,10 +163,12 @@ their contraction) is at most this share of the step's local error tolerance."""
 JACOBIAN_AGE = 20
 """Implicit steps of a play that one Jacobian serves at most (a Jacobian is 5 evaluations of
 the strategies; it is also recomputed when Newton's iterations contract slowly or fail)."""
-STIFF_RATIO = 3.25
-"""h |λ| of an explicit step beyond which it is limited by stability, not accuracy (the
-Dormand-Prince pair is stable on the negative real axis down to about -3.3; Hairer and Wanner
-II, Sec. IV.2)."""
+STIFF_RATIO = 2.5
+"""h |λ| of an explicit step beyond which it is taken as limited by stability, not accuracy.
+The Dormand-Prince pair is stable on the negative real axis down to about -3.3 (Hairer and
+Wanner II, Sec. IV.2, test 3.25); on a smooth stiff play its step-size control settles just
+below, at h |λ| = 3.14-3.24 (the `flee` robot aligned with a moving centre), so the test is
+made at 2.5. It stays above the engine's turn cap (h |ω| <= 2 for a rotation)."""
 STIFF_STEPS = 15
 """Accepted explicit steps of a play with h |λ| > STIFF_RATIO, with fewer than
 STIFF_CALM_STEPS others between them, after which the play takes implicit steps."""
