@@ -125,7 +125,7 @@ def test_the_step_is_fifth_order_on_any_held_controls(u1, u2, vp, psi, th):
 
 
 def test_a_stiff_mode_is_damped_at_long_steps():
-    """A closed loop with a fast decaying mode (the flee's heading error, rate 100 b/V_r):
+    """A closed loop with a fast decaying mode (the flee's heading error, rate 100 V_r/b):
     at h λ = 100 to 1000 the implicit step damps it (the robot turns by the heading error,
     the centre comes in line behind it), where the explicit step at h λ = 10 amplifies it
     a thousandfold."""

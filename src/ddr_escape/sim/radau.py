@@ -1,7 +1,7 @@
 """The play engine's stiff step: the 3-stage Radau IIA collocation method, order 5.
 
 Some feedbacks make the closed loop *stiff*: ``flee``'s steering band is a loop of gain
-V_r/(b band) = 100 b/V_r, so once the robot is aligned its heading error decays at that
+V_r/(b band) = 100 V_r/b, so once the robot is aligned its heading error decays at that
 rate, and an explicit step is unstable beyond h ≈ 3.3/100 b/V_r however smooth the play
 is. Where that happens (:mod:`.stiff` decides) the engine takes this step instead, in
 the same coordinates z = (x, y, θ_e, x_e, y_e) as :mod:`.continuous`.

@@ -24,8 +24,8 @@ the escape on the step's continuous extension) is the same whichever step is in 
 each step gives the same things (the new point, an error estimate, the stages' controls,
 the rate at the new point and its continuous extension as polynomial coefficients).
 
-The Jacobian is recomputed when a play turns stiff, after a switch is crossed or a hold
-ends, when Newton's iterations fail, and at least every
+The Jacobian is recomputed when a play turns stiff, after a switch is crossed, when a hold
+starts, when Newton's iterations fail, and at least every
 :data:`~ddr_escape.model.policy.JACOBIAN_AGE` implicit steps.
 """
 
