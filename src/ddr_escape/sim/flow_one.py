@@ -1,6 +1,6 @@
 """The continuous-time loop of the play engine for the one play of a call, in floats.
 
-:class:`OnePlay` holds :meth:`~OnePlay._run_one`, the method of
+:class:`OnePlay` holds ``_run_one``, the method of
 :class:`~ddr_escape.sim.flow.Flow` (a mixin) that plays a single play: the same loop as
 :meth:`~ddr_escape.sim.flow.Flow.run` (the same steps, tests and events; docs/game.md, "The
 play engine"), its hot path on Python floats.
