@@ -5,15 +5,18 @@ optimal feedback on its surfaces, of ``straight`` at y = 0, of a user's relay, t
 time breakpoints of open-loop strategies). A Runge-Kutta step across a switch is
 wrong to O(h) whatever its order, and its error estimate need not see it. So:
 
-1. **Detection.** A step *contains a switch* when the controls at one of its seven
-   stages differ from those at its start by more than :data:`JUMP` of their range: a
-   wheel speed by JUMP 2 V_r, the pursuer's velocity vector by JUMP V_d (:func:`change` above 1).
+1. **Detection.** A step *contains a switch* when the controls at two neighbouring stages
+   (the start of the step first; seven stages for Dormand-Prince, three for Radau) differ by
+   more than :data:`JUMP` of their range: a wheel speed by JUMP 2 V_r, the pursuer's
+   velocity vector by JUMP V_d (:func:`change` above 1).
    Breakpoints are hit exactly instead (the step ends there). Controls that change
    smoothly move by O(h) in a step: each switch-free step limits the next one so that
    they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
    a smooth change is never taken for a switch (a false alarm would cost a location).
-2. **Location.** The step length is bisected (on a declared surface, one play's
-   bracket is narrowed by regula falsi on σ instead): a trial step that contains no switch
+2. **Location.** From a step that contains a switch and passes the error test, or that
+   fails it and crosses a declared surface, the step length is bisected (on a declared
+   surface, one play's bracket is narrowed by regula falsi on σ instead): a trial step that
+   contains no switch
    moves the lower end of the bracket, one that does the upper end, down to
    :data:`LOCATE_TOL` time units. The play then advances by the last switch-free
    trial (its own accurate step) and crosses the remaining sliver of the bracket at
@@ -48,7 +51,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .continuous import dense, dense_rate
+from .continuous import dense_poly, dense_poly_rate
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -99,19 +102,26 @@ def gap(game: Game, z: np.ndarray) -> np.ndarray:
 
 
 def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
-    """How far (M,) the controls at the stages moved from ``before`` (M, 4), in thresholds.
+    """How far (M,) the controls moved between neighbouring stages of steps, in thresholds.
 
-    The largest, over the stages, of a wheel speed's move over :data:`JUMP` of its range
-    (2 V_r) and of the pursuer's velocity vector's move over :data:`JUMP` of V_d (so that a
-    heading that turns while the speed is nearly 0, as a Filippov combination's can, is no
-    switch). Above 1 the step contains a switch (:func:`change` above 1).
+    ``before`` (M, 4) are the controls at the steps' start and ``stages`` those at their
+    stages, in the order of the stages' times (which both steps' nodes are). The largest,
+    over neighbouring pairs (the start and the first stage included), of a wheel speed's
+    move over :data:`JUMP` of its range (2 V_r) and of the pursuer's velocity vector's move
+    over :data:`JUMP` of V_d (so that a heading that turns while the speed is nearly 0, as
+    a Filippov combination's can, is no switch). Above 1 the step contains a switch. A
+    jump shows whole between the two stages on either side of it; a smooth change is
+    spread over the step, so that between neighbours it is about half its move over the
+    step at most (the widest gap between nodes, 0.3 to 0.8 of the step for Dormand-Prince,
+    0.16 to 0.64 for Radau IIA).
     """
     vr, vd = game.evader_speed, game.pursuer_speed
     c = np.stack(stages)
-    out = np.max(np.abs(c[..., :2] - before[:, :2]), axis=(0, 2)) / (2 * JUMP * vr)
+    p = np.concatenate([before[None], c[:-1]])
+    out = np.max(np.abs(c[..., :2] - p[..., :2]), axis=(0, 2)) / (2 * JUMP * vr)
     if vd > 0:
-        dvx = c[..., 2] * np.cos(c[..., 3]) - before[:, 2] * np.cos(before[:, 3])
-        dvy = c[..., 2] * np.sin(c[..., 3]) - before[:, 2] * np.sin(before[:, 3])
+        dvx = c[..., 2] * np.cos(c[..., 3]) - p[..., 2] * np.cos(p[..., 3])
+        dvy = c[..., 2] * np.sin(c[..., 3]) - p[..., 2] * np.sin(p[..., 3])
         out = np.maximum(out, np.sqrt(np.max(dvx * dvx + dvy * dvy, axis=0)) / (JUMP * vd))
     return out
 
@@ -119,13 +129,17 @@ def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarr
 def change_one(game: Game, before, stages) -> float:
     """:func:`change` for one play, in floats (the same rule)."""
     vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    p0, p1 = before[0], before[1]
     bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
     worst = 0.0
     for c in stages:
-        worst = max(worst, abs(c[0] - before[0]) / vr2, abs(c[1] - before[1]) / vr2)
+        worst = max(worst, abs(c[0] - p0) / vr2, abs(c[1] - p1) / vr2)
+        p0, p1 = c[0], c[1]
         if vd > 0:
-            dvx, dvy = c[2] * math.cos(c[3]) - bx, c[2] * math.sin(c[3]) - by
+            cx, cy = c[2] * math.cos(c[3]), c[2] * math.sin(c[3])
+            dvx, dvy = cx - bx, cy - by
             worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
+            bx, by = cx, cy
     return worst
 
 
@@ -143,13 +157,14 @@ def smooth_cap_one(h: float, moved: float) -> float:
     return h * (SMOOTH_SHARE / moved) if moved > 0 else math.inf
 
 
-def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k: np.ndarray,
+def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,
                    h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
 
-    ``z0``, ``z1`` (M, 5) are the steps' ends, ``k`` (M, 7, 5) their stage rates and ``h``
-    (M,) their lengths. The gap g = x² + y² - r_d² is read at the step's end and at three
-    fractions (1/4, 1/2, 3/4) of its continuous extension (:func:`.continuous.dense`); the
+    ``z0``, ``z1`` (M, 5) are the steps' ends, ``q`` (M, 4, 5) the coefficients of their
+    continuous extensions (:func:`.continuous.dense_poly`: a Dormand-Prince step's or a
+    Radau step's) and ``h`` (M,) their lengths. The gap g = x² + y² - r_d² is read at the
+    step's end and at three fractions (1/4, 1/2, 3/4) of its continuous extension; the
     first bracket of a change from <= 0 to > 0 is refined by Newton's method on g along
     the extension (its slope from the extension's rate), falling back on bisection outside
     the bracket. No strategy is called: the extension is the step's own polynomial.
@@ -168,7 +183,7 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
     fr = np.concatenate([_INSIDE, [1.0]])
     gs = np.empty((m, fr.size))
     for j, f in enumerate(_INSIDE):
-        gs[:, j] = gap(game, dense(z0, k, h, np.full(m, f)))
+        gs[:, j] = gap(game, dense_poly(z0, q, h, np.full(m, f)))
     gs[:, -1] = g1
     prev = np.column_stack([g0, gs[:, :-1]])
     cross = (prev <= 0.0) & (gs > 0.0) & near[:, None]
@@ -182,15 +197,15 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
     kk = np.argmax(cross[rows], axis=1)
     lo = np.where(kk > 0, fr[np.maximum(kk - 1, 0)], 0.0)  # fractions of the step
     hi = fr[kk]
-    zr, kr, hr, tr = z0[rows], k[rows], h[rows], t[rows]
+    zr, qr, hr, tr = z0[rows], q[rows], h[rows], t[rows]
     # start from the secant of g on the bracket's ends
     glo = np.where(kk > 0, prev[rows, kk], g0[rows])
     ghi = gs[rows, kk]
     th = lo + (hi - lo) * (-glo) / (ghi - glo)
     unit = game.half_axle / game.evader_speed
     for _ in range(_NEWTON):
-        zt = dense(zr, kr, hr, th)
-        ft = dense_rate(kr, th)
+        zt = dense_poly(zr, qr, hr, th)
+        ft = dense_poly_rate(qr, th)
         g = gap(game, zt)
         slope = 2.0 * hr * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
         lo = np.where(g <= 0.0, th, lo)
@@ -207,5 +222,5 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, k:
         if done.all():
             break
     dt[rows] = th * hr
-    zesc[rows] = dense(zr, kr, hr, th)
+    zesc[rows] = dense_poly(zr, qr, hr, th)
     return dt, zesc

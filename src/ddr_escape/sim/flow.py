@@ -1,8 +1,10 @@
 """The continuous-time loop of the play engine: any strategies, switches and sliding modes.
 
-:class:`Flow` advances a chunk of plays with the adaptive step of :mod:`.continuous`,
-each play with its own step size, until its escape or its horizon. Each loop
-iteration tries one step for every running play; a play is in one of three states:
+:class:`Flow` advances a chunk of plays with the adaptive steps of :mod:`.continuous`
+(explicit) and :mod:`.radau` (implicit, where a play is stiff: :mod:`.stiff` chooses),
+each play with its own step size and step, until its escape or its horizon. Each loop
+iteration tries one step for every running play (one play alone: :mod:`.flow_one`, the
+same loop in floats); a play is in one of three states:
 
 * **stepping**: a step whose error is within tolerance and that contains no switch
   is accepted (the escape is looked for inside it, :func:`.events.escape_in_step`);
@@ -23,7 +25,6 @@ Filippov's rule and the holds are in :mod:`.sliding`.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -31,16 +32,11 @@ import numpy as np
 from ..model.frames import world_of_reduced
 from ..model.policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import events, flow_kernels
-from .continuous import (
-    rate,
-    rate_one,
-    realistic_rows,
-    reduced_coordinates,
-    rk_step,
-    rk_step_one,
-)
-from .record import Piece, controls_of
+from .continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
+from .flow_one import OnePlay
+from .record import controls_of
 from .sliding import SIDE, Sliding
+from .stiff import Stiff, step_factor
 
 if TYPE_CHECKING:
     from ..model.parameters import GameParameters as Game
@@ -49,15 +45,9 @@ if TYPE_CHECKING:
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
 
-RTOL = 1e-11
-"""Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
-MAX_TURN = 2.0
-"""rad: the robot's turn in one step at most."""
-MAX_MOVE = 0.1
-"""Of r_d: the reduced state's move in one step at most."""
 
 
-class Flow(Sliding):
+class Flow(OnePlay, Sliding, Stiff):
     """The continuous-time loop on one chunk of plays (module docstring)."""
 
     def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
@@ -65,6 +55,7 @@ class Flow(Sliding):
         self.game, self.pair, self.out = game, pair, out
         self.max_steps = max_steps
         self.progress = progress  # progress(t, horizon) every PROGRESS_STEPS steps
+        self.progress_steps = PROGRESS_STEPS
         self.unit = game.half_axle / game.evader_speed
         self.horizon = horizon
         rd = game.detection_radius
@@ -82,6 +73,8 @@ class Flow(Sliding):
         self.hold_state = np.zeros((n, 5))  # the realistic state of a held play
         self.c0 = np.zeros((n, 4))
         self.f0 = np.zeros((n, 5))
+        self.rtol = RTOL
+        self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
     def controls_at(self, rows: np.ndarray, t: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -168,7 +161,7 @@ class Flow(Sliding):
                     "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                     "control_period")
             work[rows] += 1
-            if self.progress is not None and work[rows[0]] % PROGRESS_STEPS == 0:
+            if self.progress is not None and work[rows[0]] % self.progress_steps == 0:
                 self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
             cap, nxt = self._cap(tr, self.f0[rows])
@@ -178,19 +171,18 @@ class Flow(Sliding):
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz, r=rows: self.controls_at(r, tt, zz),
-                                      tr, zr, self.f0[rows], h_try, t_cap,
-                                      self.controls_one(rows[0]) if rows.size == 1 else None)
+            st = self.stiff[rows]
+            z1, err, cs, f1, qs, ks = self._step(rows, st, tr, zr, h_try, t_cap)
             moved = events.change(game, self.c0[rows], cs)
             jump = moved > 1.0
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
                 self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
-                             z1[lr], f1[lr], cs[-1][lr], ks[lr])
+                             z1[lr], f1[lr], cs[-1][lr], qs[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
-            start = nr & (enorm <= 1.0) & jump
+            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1))
             if start.any():
                 si = rows[start]
                 self.loc[si] = True
@@ -198,12 +190,18 @@ class Flow(Sliding):
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
-                             cs[-1][accept], ks[accept], at_break[accept], nxt[accept])
-            fac = np.clip(0.9 * np.where(enorm > 0, enorm, 1e-10) ** -0.2, 0.2, 5.0)
+                             cs[-1][accept], qs[accept], at_break[accept], nxt[accept])
+            fac = step_factor(enorm, st, self.last_iter)
             grow = nr & ~start
             h_new = h_try * fac
             h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
             h[rows[grow]] = h_new[grow]
+            ae, ai = accept & ~st, accept & st
+            if ae.any():
+                self._explicit_done(rows[ae], ks[ae[~st]])
+            if ai.any():
+                ri = rows[ai]
+                self._implicit_done(ri, t[ri], z[ri], qs[ai], h_try[ai], h_new[ai])
             rows = running[np.isnan(out.escape[running])]
         moved = out.steps > 0
         out.final[moved] = realistic_rows(z[moved])
@@ -212,127 +210,28 @@ class Flow(Sliding):
         self.loc = np.zeros(n, dtype=bool)
         self.lo, self.hi = np.zeros(n), np.zeros(n)
         self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
-        self.k_lo = np.repeat(self.f0[:, None, :], 7, axis=1)
+        self.q_lo = np.zeros((n, 4, 5))
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
 
-    def _run_one(self) -> None:
-        """:meth:`run` for one play: the same loop, its hot path in floats.
-
-        Stepping, the error test, the switch test and the bisection run on Python floats
-        (numpy's per-call cost would be most of a one-play step); the rare events (an
-        escape near the circle, a located switch, sliding, a breakpoint, a hold) go
-        through the same methods as many plays, on one row.
-        """
-        game, out = self.game, self.out
-        row = np.array([0])
-        horizon = float(self.horizon[0])
-        scale = [RTOL * v for v in self.scale]
-        rd = game.detection_radius
-        speed_max = game.evader_speed + game.pursuer_speed
-        h = 1e-3 * self.unit
-        lo = hi = 0.0
-        locating = False
-        z_lo = f_lo = c_lo = k_lo = None
-        guide = None
-        work = 0
-        while np.isnan(out.escape[0]):
-            t = float(out.t[0])
-            if t >= horizon * (1 - 4e-16):
-                break
-            work += 1
-            if work >= self.max_steps:
-                raise ValueError(
-                    f"max_steps: a play needs more than {self.max_steps} steps of the "
-                    f"continuous-time engine by t = {t:.6g} s (at most "
-                    "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
-                    "control_period")
-            if self.progress is not None and work % PROGRESS_STEPS == 0:
-                self.progress(t, horizon)
-            z = self.z[0].tolist()
-            f0 = self.f0[0].tolist()
-            c0 = self.c0[0].tolist()
-            move = math.hypot(f0[0], f0[1])
-            cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
-                      MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
-            nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
-            cap = min(cap, nxt - t)
-            h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
-            at_break = h_try >= nxt - t
-            t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            z1, err, cs, f1, ks = rk_step_one(game, self.controls_one(0), t, z, f0, h_try, t_cap)
-            moved = events.change_one(game, c0, cs)
-            jump = moved > 1.0
-            enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
-            if not math.isfinite(enorm):
-                enorm = math.inf
-            ok = enorm <= 1.0
-            if locating:
-                if ok and not jump:
-                    lo, z_lo, f_lo, c_lo, k_lo = h_try, z1, f1, cs[-1], ks
-                else:
-                    hi = h_try
-                guide = self._guide(guide, z1, ok and not jump)
-                if hi - lo <= self.tol_t:
-                    locating = False
-                    self.lo[0], self.hi[0] = lo, hi
-                    self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
-                    if k_lo is not None:
-                        self.k_lo[0] = k_lo
-                    self._cross(row)
-                    lo = hi = 0.0
-                continue
-            if ok and jump:
-                locating, lo, hi = True, 0.0, h_try
-                z_lo, f_lo, c_lo, k_lo = z, f0, c0, None
-                guide = self._start_guide(z, z1)
-                continue
-            if ok:
-                r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
-                if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
-                    self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([ks]), np.array([at_break]),
-                                 np.array([nxt]))
-                else:  # the common step: no escape possible, no event
-                    out.phase_one(0, c0, h_try)
-                    if out.tracks is not None:
-                        out.tracks[0].pieces.append(Piece(
-                            "rk", t, h_try, np.array(z), None, np.array(z1),
-                            (np.array(f0), np.array(f1))))
-                    out.t[0] = t + h_try
-                    self.z[0], self.c0[0], self.f0[0] = z1, cs[-1], f1
-                    if self.slide[0] >= 0:  # on the surface still, or off it (_accept's rule)
-                        a = self.alpha[0]
-                        if 0 < a < 1:
-                            self._project(row)
-                        else:
-                            self.slide[0] = -1
-                        c = self.controls_one(0)(t + h_try, self.z[0].tolist())
-                        self.c0[0] = c
-                        self.f0[0] = rate_one(game, self.z[0].tolist(), c)
-            fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
-            h = h_try * min(max(fac, 0.2), 5.0)
-            if ok:  # smooth controls stay below the switch threshold
-                h = min(h, events.smooth_cap_one(h_try, moved))
-
-    def _bisect(self, li, h_try, ok, z1, f1, c1, k1) -> None:
+    def _bisect(self, li, h_try, ok, z1, f1, c1, q1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
         self.hi[li] = np.where(ok, self.hi[li], h_try)
         self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
         self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
         self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
-        self.k_lo[li] = np.where(ok[:, None, None], k1, self.k_lo[li])
+        self.q_lo[li] = np.where(ok[:, None, None], q1, self.q_lo[li])
         done = self.hi[li] - self.lo[li] <= self.tol_t
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, k1, at_break, nxt) -> None:
+    def _accept(self, ai, hh, z1, f1, c1, q1, at_break, nxt) -> None:
         """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, k1, hh)
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
@@ -351,8 +250,9 @@ class Flow(Sliding):
             a = self.alpha[sliding]
             off = ~((a > 0) & (a < 1))
             self.slide[sliding[off]] = -1  # a side stopped pushing in: off the surface
-            self._project(sliding[~off])
-        fresh = ai[live & (at_break | was)]
+            moved = self._project(sliding[~off])
+            sliding = np.concatenate([sliding[off], moved])  # those whose controls change
+        fresh = np.union1d(ai[live & at_break], sliding)
         if fresh.size:
             self._refresh(fresh)
 
@@ -365,12 +265,13 @@ class Flow(Sliding):
         if moved.any():
             mi = di[moved]
             self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
-                         self.k_lo[mi],
+                         self.q_lo[mi],
                          np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
         di = di[np.isnan(out.escape[di])]
         self.loc[di] = False
         if di.size == 0:
             return
+        self._stale(di)  # the field changes across the switch
         # the sliver to the switch, at the controls in force, and as much again across it
         sliver = self.hi[di] - self.lo[di] + self.tol_t
         z[di] = z[di] + sliver[:, None] * self.f0[di]

@@ -32,9 +32,9 @@ from ..model.controls import dispersal_surface
 from ..solution import compiled
 from ..solution.guess import guess_table
 from . import events
-from .continuous import _A, _E
-from .sliding import SIDE
-from .step_kernels import escape_one, evaluate, project
+from .continuous import _A, _E, dense_coefficients
+from .sliding import _KEEP, SIDE
+from .step_kernels import _surface, escape_one, evaluate, project
 from .strategies import KERNEL_OPTIMAL
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
@@ -78,6 +78,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     vr2 = 2 * _JUMP * vr
     vdj = _JUMP * vd
     phase_tol = 1e-9 * vr
+    keep = _KEEP * rd  # Sliding._project's rounding-size move
     for n in range(rows.size):
         r = rows[n]
         status[n] = DONE
@@ -133,21 +134,21 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     enorm = q
             if not math.isfinite(enorm):
                 enorm = _INF
-            # the controls' move over the stages (events.change)
+            # the controls' move between neighbouring stages (events.change)
             wheel = 0.0
             vel = 0.0
-            bx = by = 0.0
-            if c0[r, 2] != 0.0:
-                bx = c0[r, 2] * math.cos(c0[r, 3])
-                by = c0[r, 2] * math.sin(c0[r, 3])
+            p0, p1 = c0[r, 0], c0[r, 1]
+            bx = c0[r, 2] * math.cos(c0[r, 3])
+            by = c0[r, 2] * math.sin(c0[r, 3])
             for i in range(1, 7):
-                wheel = max(wheel, abs(cs[i, 0] - c0[r, 0]), abs(cs[i, 1] - c0[r, 1]))
-                dvx = -bx
-                dvy = -by
-                if cs[i, 2] != 0.0:
-                    dvx = cs[i, 2] * math.cos(cs[i, 3]) - bx
-                    dvy = cs[i, 2] * math.sin(cs[i, 3]) - by
+                wheel = max(wheel, abs(cs[i, 0] - p0), abs(cs[i, 1] - p1))
+                p0, p1 = cs[i, 0], cs[i, 1]
+                cx = cs[i, 2] * math.cos(cs[i, 3])
+                cy = cs[i, 2] * math.sin(cs[i, 3])
+                dvx = cx - bx
+                dvy = cy - by
                 vel = max(vel, dvx * dvx + dvy * dvy)
+                bx, by = cx, cy
             moved = wheel / vr2
             if vd > 0:
                 moved = max(moved, math.sqrt(vel) / vdj)
@@ -170,7 +171,14 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     status[n] = CROSS
                     break
                 continue
-            if ok and jump:  # a switch in the step: bracket it
+            crosses = False  # a declared surface's σ changes sign over the step
+            if jump and not ok:
+                for j in range(scode.size):
+                    sa = _surface(scode[j], sparam[j], z[r, 0], z[r, 1])[0]
+                    sb = _surface(scode[j], sparam[j], zi[0], zi[1])[0]
+                    if (sa < 0) != (sb < 0):
+                        crosses = True
+            if jump and (ok or crosses):  # a switch in the step: bracket it (Flow.run)
                 loc[r] = True
                 lo[r] = 0.0
                 hi[r] = h_try
@@ -208,13 +216,18 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         c0[r, c] = cs[6, c]
                     for c in range(5):
                         f0[r, c] = k[6, c]
-                    was = slide[r] >= 0
-                    if was:  # on the surface still, or off it: a side stopped pushing in
-                        if alpha[r] > 0 and alpha[r] < 1:
+                    fresh = at_break
+                    if slide[r] >= 0:  # on the surface still, or off it: a side stopped
+                        if alpha[r] > 0 and alpha[r] < 1:  # pushing in
+                            x0, y0 = z[r, 0], z[r, 1]
                             project(scode[slide[r]], sparam[slide[r]], z[r])
+                            # a rounding-size move keeps the step's end controls (Sliding)
+                            if math.hypot(z[r, 0] - x0, z[r, 1] - y0) > keep:
+                                fresh = True
                         else:
                             slide[r] = -1
-                    if at_break or was:  # the controls anew (right of a breakpoint)
+                            fresh = True
+                    if fresh:  # the controls anew (right of a breakpoint, or off a surface)
                         weight = evaluate(slide[r], ev, pe, pu, pp, table, scode, sparam, b,
                                        eps, z[r], c0[r], f0[r])
                         if slide[r] >= 0:
@@ -269,6 +282,10 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     ev, pe, pu, pp, table, scode, sparam = forms
     rd = game.detection_radius
 
+    # the stage rates of each play's last switch-free trial step; the numpy loop takes a
+    # step's extension as polynomial coefficients (Flow.q_lo), made from them below
+    k_lo = np.zeros((flow.z.shape[0], 7, 5))
+
     def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
         """The plays of ``rows`` not in a window of holds to their next located switch,
         crossed (:meth:`~.flow.Flow._cross`); False if there are none."""
@@ -278,7 +295,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
         status = np.empty(plain.size, dtype=np.int64)
         fused(plain, out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
               flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
-              flow.k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
+              k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
               out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
               game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
               ev, pe, pu, pp, table, scode, sparam, SIDE * rd)
@@ -291,6 +308,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
                 "control_period")
         cross = plain[status == CROSS]
         if cross.size:
+            flow.q_lo[cross] = dense_coefficients(k_lo[cross])
             flow._cross(cross)
         return True
 
