@@ -9,7 +9,13 @@ import pytest
 from ddr_escape import Game, simulate, simulate_many
 from ddr_escape.model.frames import reduced_to_realistic
 from ddr_escape.sim import engine, events, flow_kernels, step_kernels
-from ddr_escape.sim.continuous import rate, realistic_rows, reduced_coordinates, rk_step
+from ddr_escape.sim.continuous import (
+    dense_coefficients,
+    rate,
+    realistic_rows,
+    reduced_coordinates,
+    rk_step,
+)
 from ddr_escape.sim.flow import MAX_MOVE, MAX_TURN, RTOL, Flow
 from ddr_escape.sim.pair import Pair
 from ddr_escape.sim.record import Out
@@ -94,7 +100,19 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
     # plays move by 1e-9 when the start moves 1e-13 m; all of them are compared at
     # simulate's promise (recorded: 1.4e-10 at most). Of the other pairs against the
     # optimal pursuer, a play that slides on it may be sensitive at 1e-12
-    tol = REL if (ev, pu) == CHATTERING else SAME
+    # flee's steering band makes its plays stiff once the robot is aligned: both loops apply
+    # the same stiffness test, and a play that turns stiff is handed from the compiled loop
+    # to the numpy loop's implicit step; but the test's ratio is computed in another order,
+    # so a play may turn stiff a step apart in the two, and they agree to the error control,
+    # not to the ulps. The flee pairs against chase land on the robot and slide on the
+    # on-top circle: they multiply a change of their start by up to 1e4 (a 1e-13 m move of
+    # the start moves their escape by 1.2e-9 relative), and the loops agree to 2.6e-8
+    # (measured, paper and fast_region). The accuracy of each against solve_ivp is held by
+    # tests/sim/test_radau.py and tests/sim/test_play_accuracy.py.
+    stiff = ev == "flee"
+    tol = SAME
+    if (ev, pu) == CHATTERING or stiff:
+        tol = 1e-7 if pu == "chase" else REL
     apart = np.zeros(len(s0), dtype=bool)
     if pu == "optimal" and tol == SAME:
         apart = sensitive(monkeypatch, game, s0, ev, pu, ref.escape_time, tol)
@@ -104,8 +122,8 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
                                atol=0)
     scale = 1.0 + np.abs(ref.final_states).max()
     np.testing.assert_allclose(fast.final_states[close], ref.final_states[close], rtol=0,
-                               atol=1e-9 * scale)
-    if pu != "optimal":  # the same steps, bisections and phases
+                               atol=max(1e-9, 10 * tol) * scale)
+    if pu != "optimal" and not stiff:  # the same steps, bisections and phases
         np.testing.assert_array_equal(fast.steps, ref.steps)
         np.testing.assert_allclose(fast.rotation_time, ref.rotation_time, rtol=SAME,
                                    atol=1e-15)
@@ -178,7 +196,7 @@ def test_the_escape_twin_is_escape_in_step():
     t = rng.uniform(0, 3, n)
     z1, _, _, _, k = rk_step(game, lambda tt, zz: pair.many(0.0, realistic_rows(zz)), t, z, f0,
                              h)
-    dt, zesc = events.escape_in_step(game, t, z, z1, k, h)
+    dt, zesc = events.escape_in_step(game, t, z, z1, dense_coefficients(k), h)
     assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
     escape = compiled.function(step_kernels.escape_one)
     unit = game.half_axle / game.evader_speed

@@ -29,17 +29,18 @@ import math
 import numpy as np
 
 from ..model.controls import dispersal_surface
+from ..model.policy import STIFF_CALM_STEPS, STIFF_RATIO, STIFF_STEPS
 from ..solution import compiled
 from ..solution.guess import guess_table
 from . import events
-from .continuous import _A, _E, dense_coefficients
+from .continuous import _A, _DSTIFF, _E, dense_coefficients
 from .sliding import _KEEP, SIDE
 from .step_kernels import _surface, escape_one, evaluate, project
 from .strategies import KERNEL_OPTIMAL
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
 
-DONE, CROSS, MAX_STEPS = 0, 1, 2
+DONE, CROSS, MAX_STEPS, STIFF = 0, 1, 2, 3
 """What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
 cross, :meth:`~.flow.Flow._cross`); the work limit (the caller raises)."""
 
@@ -57,7 +58,7 @@ _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
             c_lo, k_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
             vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
-            scode, sparam, eps) -> None:
+            scode, sparam, eps, suspect, calm, sscale) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~.flow.Flow`'s and :class:`~.record.Out`'s, updated in place
@@ -234,6 +235,31 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                             alpha[r] = weight
                 if moved > 0:
                     h_new = min(h_new, h_try * (_SMOOTH_SHARE / moved))
+                # the stiffness test of an accepted explicit step (Stiff._explicit_done,
+                # continuous.stiffness): a play that turns stiff goes back to the numpy
+                # loop, which takes the implicit step
+                num = 0.0
+                den = 0.0
+                for c in range(5):
+                    dy = 0.0
+                    for j in range(6):
+                        dy += _DSTIFF[j] * k[j, c]
+                    num += ((k[6, c] - k[5, c]) / sscale[c]) ** 2
+                    den += (dy / sscale[c]) ** 2
+                ratio = math.sqrt(num) / math.sqrt(den) if den > 0 else 0.0
+                if ratio > STIFF_RATIO:
+                    suspect[r] += 1
+                    calm[r] = 0
+                else:
+                    calm[r] += 1
+                if calm[r] >= STIFF_CALM_STEPS:
+                    suspect[r] = 0
+                if suspect[r] >= STIFF_STEPS and not esc:
+                    suspect[r] = 0
+                    calm[r] = 0
+                    h[r] = h_new
+                    status[n] = STIFF
+                    break
             h[r] = h_new
 
 
@@ -289,7 +315,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
         """The plays of ``rows`` not in a window of holds to their next located switch,
         crossed (:meth:`~.flow.Flow._cross`); False if there are none."""
-        plain = rows[flow.hold_left[rows] <= 0]
+        plain = rows[(flow.hold_left[rows] <= 0) & ~flow.stiff[rows]]
         if plain.size == 0:
             return False
         status = np.empty(plain.size, dtype=np.int64)
@@ -298,7 +324,8 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
               out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
               game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
-              ev, pe, pu, pp, table, scode, sparam, SIDE * rd)
+              ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,
+              flow.scale)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(
@@ -306,6 +333,10 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
                 f"continuous-time engine by t = {float(np.max(out.t[over])):.6g} s (at most "
                 "ddr_escape.model.policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                 "control_period")
+        turned = plain[status == STIFF]
+        if turned.size:  # as Stiff._explicit_done: the implicit step from now on
+            flow.stiff[turned] = True
+            flow._stale(turned)
         cross = plain[status == CROSS]
         if cross.size:
             flow.q_lo[cross] = dense_coefficients(k_lo[cross])
