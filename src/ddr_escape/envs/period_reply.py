@@ -122,7 +122,7 @@ def reply_direction(xp: float, yp: float, dur: float, cx: float, cy: float, ex: 
                     ey: float, sn: float, cs: float, vd: float, b: float, rd: float,
                     rho: float, s_c: float, s_d: float, upper: bool, table, iterations: int):
     """:func:`reply_one`'s second stage: the candidate of the held direction (cx, cy) and
-    its fixed-point steps (module docstring, step 1), as :func:`_candidate` gives it."""
+    its fixed-point steps (module docstring, step 1), as ``_candidate`` gives it."""
     step = vd * dur
     # the held direction in the end frame
     dx = cx * sn - cy * cs

@@ -42,7 +42,7 @@ __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
 
 DONE, CROSS, MAX_STEPS, STIFF = 0, 1, 2, 3
 """What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
-cross, :meth:`~.flow.Flow._cross`); the work limit (the caller raises)."""
+cross, ``Flow._cross``); the work limit (the caller raises)."""
 
 _STAGE_A = np.zeros((7, 7))
 for _i, _row in enumerate(_A):
@@ -66,7 +66,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     receives :data:`DONE`, :data:`CROSS` or :data:`MAX_STEPS` (module docstring).
     ``err_scale`` (5,) is RTOL times the error scale; ``max_move`` MAX_MOVE r_d (m) and
     ``max_turn`` MAX_TURN (rad). A play that slides (``slide`` >= 0) follows Filippov's
-    field on that surface (codes ``scode``, parameters ``sparam``: :func:`_surface`),
+    field on that surface (codes ``scode``, parameters ``sparam``: ``step_kernels._surface``),
     read ``eps`` = SIDE r_d off it, and is projected back after each step.
     """
     k = np.empty((7, 5))
@@ -314,7 +314,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
 
     def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
         """The plays of ``rows`` not in a window of holds to their next located switch,
-        crossed (:meth:`~.flow.Flow._cross`); False if there are none."""
+        crossed (``Flow._cross``); False if there are none."""
         plain = rows[(flow.hold_left[rows] <= 0) & ~flow.stiff[rows]]
         if plain.size == 0:
             return False

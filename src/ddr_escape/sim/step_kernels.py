@@ -7,7 +7,7 @@ stays the reference (tests/sim/test_flow_kernels.py):
 * :func:`evaluate`: the controls and the rate at one stage: the pair of built-in
   strategies (their plain-float functions in :mod:`ddr_escape.sim.strategies`, clipped by
   :func:`ddr_escape.model.controls.clip_values`) and :func:`.continuous.rate`, or
-  Filippov's combination on a declared surface (:meth:`.sliding.Sliding._filippov`);
+  Filippov's combination on a declared surface (``Sliding._filippov``);
   :func:`project` puts a sliding play back on its surface;
 * :func:`escape_one`: :func:`.events.escape_in_step` for one accepted step, on the step's
   continuous extension (:func:`dense_into`, :func:`.continuous.dense`).
@@ -92,7 +92,7 @@ def _surface(code: int, param: float, x: float, y: float):
 def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z, cout,
           kout) -> float:
     """The controls into ``cout`` (4,) and the rate into ``kout`` (5,) at reduced z (5,):
-    the pair's, or Filippov's on surface ``j`` >= 0 (:meth:`.sliding.Sliding._filippov`,
+    the pair's, or Filippov's on surface ``j`` >= 0 (``Sliding._filippov``,
     its weight α returned; NaN off a surface). :func:`.continuous.rate`'s formulas."""
     s = math.sin(z[2])
     c = math.cos(z[2])
@@ -151,7 +151,7 @@ def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
 
 
 def project(code: int, param: float, z) -> None:
-    """Put a sliding play back on its surface (:meth:`.sliding.Sliding._project`)."""
+    """Put a sliding play back on its surface (``Sliding._project``)."""
     sig, gx, gy = _surface(code, param, z[0], z[1])
     g2 = gx * gx + gy * gy
     z[0] -= sig * gx / g2

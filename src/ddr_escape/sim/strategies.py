@@ -181,7 +181,7 @@ def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c:
                      ye: float, th: float) -> tuple[float, float, float, float]:
     """Both players' optimal (u1, u2, v_p, ψ_p) at one realistic state, in plain floats.
 
-    :func:`_optimal_one`'s operations with the game given by its constants
+    ``_optimal_one``'s operations with the game given by its constants
     (:func:`~ddr_escape.solution.guess.game_constants`) and ``upper`` (1.0 for the
     "upper" dispersal choice, 0.0 for "lower"), for compiled loops; ``table`` the game's
     guess table or None.

@@ -203,7 +203,7 @@ def function(fn: types.FunctionType, inline: tuple[str, ...] = ()) -> Any:
     compiled on first use, its callees in the package compiled with it (numba's cache keeps
     it for later processes). For the fused kernels of the layers above (the environments'
     one-period reply). ``inline`` names callees (at any depth) that numba inlines into
-    ``fn`` (:func:`_build`): the same operations, fewer calls, a longer compilation.
+    ``fn`` (``_build``): the same operations, fewer calls, a longer compilation.
     """
     if _select("play_one") is None:
         return None
