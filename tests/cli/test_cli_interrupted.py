@@ -82,3 +82,22 @@ def test_an_interrupted_run_leaves_an_existing_directory_as_it_was(tmp_path, com
     assert done.returncode == 143, done.stderr
     assert _snapshot(out) == before
     assert sorted(p.name for p in out.iterdir()) == ["fig1.png", "notes.txt"]
+
+
+def test_a_sigterm_that_surfaces_as_an_import_error_still_exits_143(monkeypatch, capsys):
+    """CPython replaces an exception raised while a C extension module initialises by
+    ``ImportError: initialization failed``: a SIGTERM that lands there (seen in a clean-clone
+    CI, in ``demo`` between two figures) is still reported as one, with its status."""
+    from ddr_escape.cli import app
+
+    def run(args):
+        try:
+            app._on_sigterm(signal.SIGTERM, None)
+        except app.Terminated:
+            raise ImportError("initialization failed") from None
+
+    monkeypatch.setattr(app, "_run", run)
+    assert app.main(["figures", "--out", "unused"]) == 143
+    assert "terminated (SIGTERM)" in capsys.readouterr().err
+    monkeypatch.setattr(app, "_run", lambda args: (_ for _ in ()).throw(ImportError("other")))
+    assert app.main(["figures", "--out", "unused"]) == 1  # a real import error stays one

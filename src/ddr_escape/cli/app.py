@@ -31,8 +31,32 @@ class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt
     """SIGTERM, raised in the main thread while a command runs, so that it cleans up."""
 
 
+_SIGTERM_SEEN = [False]  # set by the handler: the signal may surface as another exception
+
+
 def _on_sigterm(signum: int, frame: object) -> None:
+    _SIGTERM_SEEN[0] = True
     raise Terminated
+
+
+def _interrupted(exc: BaseException) -> int:
+    """130 or 143 if ``exc`` is what an interrupt became, else 0.
+
+    A signal's exception raised while a C extension module initialises is replaced by
+    ``ImportError: initialization failed`` (CPython), so the handler's flag, and the
+    exception's chain, are read as well as its type.
+    """
+    if _SIGTERM_SEEN[0]:
+        return 143
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, KeyboardInterrupt):
+            return 130
+        if isinstance(exc, Terminated):
+            return 143
+        exc = exc.__cause__ or exc.__context__
+    return 0
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -51,6 +75,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     status = 1
     previous = None
+    _SIGTERM_SEEN[0] = False
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -102,6 +127,10 @@ def _main(argv: Sequence[str] | None) -> int:
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115
         return 1
     except Exception as exc:  # never a traceback for the user, unless debugging
+        signalled = _interrupted(exc)
+        if signalled:  # an interrupt that surfaced as another exception (an import's)
+            error_line("interrupted" if signalled == 130 else "terminated (SIGTERM)")
+            return signalled
         if debug:
             raise
         error_line(f"{type(exc).__name__}: {exc} (set DDR_ESCAPE_DEBUG=1 for a traceback)")
