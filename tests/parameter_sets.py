@@ -24,3 +24,17 @@ def uniform_disk(game: Game, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]
     r = game.detection_radius * np.sqrt(rng.random(n))
     t = 2 * np.pi * rng.random(n)
     return r * np.sin(t), r * np.cos(t)
+
+
+def world_starts(game: Game, n: int, seed: int, spread: float, pose_seed: int) -> np.ndarray:
+    """n realistic starts (N, 5): reduced states uniform in the disk (:func:`uniform_disk`,
+    ``seed``), evaders uniform in the square of half-side ``spread`` r_d, any heading (from
+    ``pose_seed``)."""
+    from ddr_escape.model.frames import reduced_to_realistic
+
+    x, y = uniform_disk(game, n, seed)
+    rng = np.random.default_rng(pose_seed)
+    xe, ye = rng.uniform(-spread, spread, (2, n)) * game.detection_radius
+    th = rng.uniform(-np.pi, np.pi, n)
+    xp, yp = reduced_to_realistic(x, y, xe, ye, th)
+    return np.column_stack([xp, yp, xe, ye, th])

@@ -30,7 +30,7 @@ from ddr_escape.sim.strategies import (
 from ddr_escape.solution import compiled
 from ddr_escape.solution.guess import guess_table
 
-from parameter_sets import GAMES, uniform_disk
+from parameter_sets import GAMES, world_starts
 
 pytest.importorskip("numba")  # the fast extra; make test installs it
 
@@ -51,12 +51,7 @@ def _compiled_kernel():
 
 def starts(game: Game, n: int, seed: int) -> np.ndarray:
     """n realistic starts: reduced states uniform in the disk, any pose."""
-    x, y = uniform_disk(game, n, seed)
-    rng = np.random.default_rng(seed + 1)
-    xe, ye = rng.uniform(-3, 3, (2, n)) * game.detection_radius
-    th = rng.uniform(-np.pi, np.pi, n)
-    xp, yp = reduced_to_realistic(x, y, xe, ye, th)
-    return np.column_stack([xp, yp, xe, ye, th])
+    return world_starts(game, n, seed, 3.0, seed + 1)
 
 
 def numpy_loop(monkeypatch, *args, **kwargs):

@@ -16,7 +16,7 @@ from ddr_escape.sim import batch, engine, many
 from ddr_escape.sim.pair import Pair
 from ddr_escape.sim.strategies import FleeEvader, resolve_strategy
 
-from parameter_sets import GAMES, uniform_disk
+from parameter_sets import GAMES, world_starts
 
 REL = 1e-9  # the promise: escape times of simulate, to 1e-9 s relative
 SAMPLED_PAIRS = [("optimal", "optimal"), ("flee", "chase"), ("straight", "stationary"),
@@ -25,12 +25,7 @@ SAMPLED_PAIRS = [("optimal", "optimal"), ("flee", "chase"), ("straight", "statio
 
 def world_states(game: Game, n: int, seed: int) -> np.ndarray:
     """n realistic starts: reduced states uniform in the disk, evaders anywhere, any heading."""
-    x, y = uniform_disk(game, n, seed)
-    rng = np.random.default_rng(seed + 1000)
-    xe, ye = rng.uniform(-5, 5, (2, n)) * game.detection_radius
-    th = rng.uniform(-np.pi, np.pi, n)
-    xp, yp = reduced_to_realistic(x, y, xe, ye, th)
-    return np.column_stack([xp, yp, xe, ye, th])
+    return world_starts(game, n, seed, 5.0, seed + 1000)
 
 
 @contextmanager
