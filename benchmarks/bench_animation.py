@@ -17,8 +17,8 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 from PIL import Image  # noqa: E402
 
-from ddr_escape.analysis.section7 import paper_play  # noqa: E402
-from ddr_escape.viz.animation import animate  # noqa: E402
+from ddr_escape.analysis._section7 import paper_play  # noqa: E402
+from ddr_escape.viz._animation import animate  # noqa: E402
 
 
 def main() -> None:

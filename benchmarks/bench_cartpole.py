@@ -7,8 +7,8 @@ less than in wall time) and the ratio to CartPole's (issue 22 asks for >= 0.5):
 * CartPole-v1, ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")`` (its numpy
   vector environment);
 * EscapeVectorEnv against the optimal pursuer: the certified one-period reply of
-  :mod:`ddr_escape.envs.period_reply` (the regret bound, 0.3's final form);
-* the same against the continuous-time reply of :mod:`ddr_escape.envs.reply` for every period
+  :mod:`ddr_escape.envs._period_reply` (the regret bound, 0.3's final form);
+* the same against the continuous-time reply of :mod:`ddr_escape.envs._reply` for every period
   (the first form of the bound, before the one-period reply: kept as the fallback);
 * EscapeVectorEnv against "held-optimal" (the optimal feedback sampled and held: the 0.2
   environment, no bound);
@@ -37,7 +37,7 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape.envs import EscapeVectorEnv
-from ddr_escape.solution import compiled
+from ddr_escape.solution import _compiled as compiled
 
 
 def speed(vec, steps: int, seed: int = 0) -> float:

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ddr_escape import EvaderController, Game, simulate
-from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.model._frames import reduced_to_realistic
 
 
 def main() -> None:

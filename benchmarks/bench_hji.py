@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from ddr_escape import Game
-from ddr_escape.verify.hji import hji_time_to_escape
+from ddr_escape.verify._hji import hji_time_to_escape
 
 
 def _parse_args(argv=None) -> argparse.Namespace:

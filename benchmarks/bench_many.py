@@ -6,7 +6,7 @@ are played by the old path, a Python loop of ``simulate(game, state, ..., sample
 ``simulate_many(game, states, ...)``. The old path plays the first ``--old`` states;
 the new path plays those same states, and then the whole batch of ``--states``. Times
 are CPU times of this process (``time.process_time``) on one thread: ``simulate_many``
-solves at most ``ddr_escape.sim.many.CHUNK`` states per call, below the size at which
+solves at most ``ddr_escape.sim._many.CHUNK`` states per call, below the size at which
 the value spreads over threads. The new path is the best of ``--repeat`` runs; the old
 path runs once. The last column is the largest difference of the escape times of the
 two paths over the shared states (s).
@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ddr_escape import Game, simulate, simulate_many
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from parameter_sets import GAMES  # noqa: E402  (the parameter sets of the tests)

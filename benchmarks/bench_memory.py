@@ -21,7 +21,7 @@ import tracemalloc
 import numpy as np
 
 from ddr_escape import Game, feedback
-from ddr_escape.solution import value as value_module
+from ddr_escape.solution import _value as value_module
 
 GAMES = {
     "paper": Game.paper(),

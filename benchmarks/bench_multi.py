@@ -3,7 +3,7 @@
 Random states: every centre uniform in the square [-1.2 r_max, 1.2 r_max]^2 (most of them
 hold the robot). The lower bound is N exact single-region values; the upper bound is the
 exactly optimised open-loop plan (docs/multi.md). Wall-clock rates use the worker threads
-of ddr_escape.multi.bounds; "states per CPU-s" divides by the CPU time of all threads, a
+of ddr_escape.multi._bounds; "states per CPU-s" divides by the CPU time of all threads, a
 figure that depends less on what else the machine runs. "seed exact" is the share of
 states where a single-region seed meets the lower bound (no search needed).
 
@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame
 
 GAMES = {

@@ -1,4 +1,4 @@
-"""Time of the 4-D two-region HJI solve (ddr_escape.multi.hji) and its distance to the bounds.
+"""Time of the 4-D two-region HJI solve (ddr_escape.multi._hji) and its distance to the bounds.
 
 Usage::
 
@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.hji import hji_two_regions, load_solution, save_solution
+from ddr_escape.multi._hji import hji_two_regions, load_solution, save_solution
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
 

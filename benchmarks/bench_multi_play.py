@@ -54,7 +54,7 @@ class Timed:
 def measure() -> dict[str, dict[str, float]]:
     """{row: {"play": CPU s per play, "engine": CPU s per segment, "escape": mean}}."""
     from ddr_escape.multi import MultiGame, play
-    from ddr_escape.multi.strategies import evader_strategy, pursuer_strategy
+    from ddr_escape.multi._strategies import evader_strategy, pursuer_strategy
 
     rows = {}
     for gname, regions in GAMES.items():
@@ -105,7 +105,7 @@ def main() -> None:
                 b = best.setdefault((tree, row), dict(m))
                 b["play"] = min(b["play"], m["play"])
                 b["engine"] = min(b["engine"], m["engine"])
-    from ddr_escape.analysis.tables import format_table
+    from ddr_escape.analysis._tables import format_table
 
     table = []
     for row in dict.fromkeys(r for _, r in best):

@@ -1,4 +1,4 @@
-"""Convergence of the numerical value of the two-region game (ddr_escape.multi.numerical).
+"""Convergence of the numerical value of the two-region game (ddr_escape.multi._numerical).
 
 Usage::
 
@@ -34,7 +34,7 @@ faces (as in bench_multi_hji.py). Times are CPU seconds of this process (both co
 wall seconds, with the load. ``--bounds DIR`` reads the grid bounds from DIR/value_<n>.npz (a
 previous ``--out``) instead of computing them; ``--out DIR`` also caches: a solve stored
 there is read, not repeated. With ``--plane`` it prints the N = 1 table: the
-2-D scheme alone against the exact single-region value (ddr_escape.solution.value) of (0.5, 2).
+2-D scheme alone against the exact single-region value (ddr_escape.solution._value) of (0.5, 2).
 """
 
 from __future__ import annotations
@@ -49,10 +49,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.numerical import grid_bounds, numerical_value
-from ddr_escape.solution.value import value
+from ddr_escape.multi._numerical import grid_bounds, numerical_value
+from ddr_escape.solution._value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
 INFORMED = (("values", "regions"), ("robot", "robot"), ("mean", "mean of both"),

@@ -49,7 +49,7 @@ import json, resource, sys, time
 sys.path.insert(0, sys.argv[1])
 resource.setrlimit(resource.RLIMIT_CPU, (int(sys.argv[2]), int(sys.argv[2]) + 1))
 from ddr_escape import Game
-from ddr_escape.sim.simulator import simulate
+from ddr_escape.sim._simulator import simulate
 game = Game(*json.loads(sys.argv[3]))
 t0 = time.process_time()
 res = simulate(game, json.loads(sys.argv[4]), sys.argv[5], sys.argv[6], samples=2)
@@ -59,7 +59,7 @@ print(json.dumps([time.process_time() - t0, res.escape_time]))
 
 def starts(game, n: int, seed: int = 7) -> np.ndarray:
     """n seeded realistic starts: reduced states uniform in the disk, any heading."""
-    from ddr_escape.model.frames import reduced_to_realistic
+    from ddr_escape.model._frames import reduced_to_realistic
 
     rng = np.random.default_rng(seed)
     r = game.detection_radius * np.sqrt(rng.uniform(0.0, 1.0, n))
@@ -101,7 +101,7 @@ def main() -> None:
     if args.kernel:
         os.environ["DDR_ESCAPE_KERNEL"] = args.kernel
     from ddr_escape import Game, simulate, simulate_many
-    from ddr_escape.solution import compiled
+    from ddr_escape.solution import _compiled as compiled
 
     kernel = compiled.status(decide=True)["active"]
     load = " ".join(f"{v:.2f}" for v in os.getloadavg())

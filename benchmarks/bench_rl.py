@@ -11,12 +11,12 @@ Prints two tables for the paper's game (Sec. VII parameters, control period 0.05
   region of the start, for the evaders ``optimal`` (playing ``info["optimal_action"]``:
   the loss of sampling alone), ``flee`` (with its default steering band of 0.01 rad,
   which a 0.05 s sample-and-hold turns into chatter, and with 0.5 rad) and ``straight``
-  (:mod:`ddr_escape.sim.strategies`), ``random`` (uniform actions) and ``cem``: a
+  (:mod:`ddr_escape.sim._strategies`), ``random`` (uniform actions) and ``cem``: a
   small policy a = tanh(W φ(x/r_d, y/r_d)) (φ: 1, x, y, xy, signs, |x|; 2 × 8 weights) trained for
   ``--cem-iterations`` iterations of the cross-entropy method, in numpy.
   An episode not escaped within the horizon (``--horizon`` s) counts with
   horizon - V(s_0), a lower bound of its regret; the table says how many, and marks
-  the statistics that are lower bounds with ">=" (:mod:`ddr_escape.analysis.leaderboard`).
+  the statistics that are lower bounds with ">=" (:mod:`ddr_escape.analysis._leaderboard`).
 
 The speed table says which action was played (a fixed action, uniform random actions,
 ``info["optimal_action"]``): a fixed full-speed action escapes in a few steps and is the
@@ -38,10 +38,10 @@ import numpy as np
 
 import ddr_escape.envs
 from ddr_escape import Game
-from ddr_escape.analysis.benchmarking import conditions
-from ddr_escape.analysis.leaderboard import Episodes, leaderboard_table, summarize
+from ddr_escape.analysis._benchmarking import conditions
+from ddr_escape.analysis._leaderboard import Episodes, leaderboard_table, summarize
 from ddr_escape.envs import EscapeEnv, EscapeVectorEnv
-from ddr_escape.sim.strategies import FleeEvader, StraightEvader
+from ddr_escape.sim._strategies import FleeEvader, StraightEvader
 
 PERIOD = 0.05
 
@@ -110,7 +110,7 @@ def linear_actions(weights: np.ndarray, obs: np.ndarray) -> np.ndarray:
 
 
 def play_first_episodes(vec, policy, seed):
-    """Run every sub-env's first episode: an Episodes of :mod:`ddr_escape.analysis.leaderboard`
+    """Run every sub-env's first episode: an Episodes of :mod:`ddr_escape.analysis._leaderboard`
     (regret, or its lower bound horizon - V(s_0) if not escaped; start region)."""
     obs, info = vec.reset(seed=seed)
     regions = info["region"].copy()

@@ -23,9 +23,9 @@ import time
 import numpy as np
 
 from ddr_escape import Game
-from ddr_escape.analysis.section7 import paper_play
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
+from ddr_escape.analysis._section7 import paper_play
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
 
 
 def random_states(game, n, rng, region=None):

@@ -18,7 +18,7 @@ import subprocess
 import sys
 import time
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 
 COMMANDS = {
     "import ddr_escape": [sys.executable, "-c", "import ddr_escape"],

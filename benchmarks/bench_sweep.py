@@ -1,6 +1,6 @@
 """Benchmark: the characterization sweep of Section VI, locally and on a Dask cluster.
 
-Prints the wall time of :func:`ddr_escape.analysis.sweep.sweep` over an
+Prints the wall time of :func:`ddr_escape.sweep` over an
 n_v x n_l grid of (ρ_v, ρ_l) with a given number of sample states per game, the
 time per game, and, with ``--workers N``, the same on a local Dask cluster of N
 worker processes (checking that the tables agree).
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from ddr_escape.analysis.sweep import sweep
+from ddr_escape.analysis._sweep import sweep
 
 
 def _parse_args(argv: list[str] | None = None) -> argparse.Namespace:

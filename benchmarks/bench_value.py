@@ -39,10 +39,10 @@ def worker(params: tuple[float, float, float, float], states: int, repeats: int)
     """Measure in this interpreter (whatever ``ddr_escape`` it imports); return numbers."""
     import numpy as np
 
-    import ddr_escape.solution.value as value_module
+    import ddr_escape.solution._value as value_module
     from ddr_escape import Game
-    from ddr_escape.solution import rotation
-    from ddr_escape.solution.feedback import feedback
+    from ddr_escape.solution import _rotation as rotation
+    from ddr_escape.solution._feedback import feedback
 
     game = Game(*params)
     rng = np.random.default_rng(0)
@@ -50,7 +50,8 @@ def worker(params: tuple[float, float, float, float], states: int, repeats: int)
     th = rng.uniform(0, 2 * np.pi, states)
     x, y = r * np.sin(th), r * np.cos(th)
     try:
-        from ddr_escape.solution import compiled, folded
+        from ddr_escape.solution import _compiled as compiled
+        from ddr_escape.solution import _folded as folded
         compiled.warm(wait=compiled.kernel_choice() == "compiled")
         counts = folded.evaluation_counts
     except ImportError:  # the old checkout: count the residual calls instead
@@ -105,7 +106,7 @@ def _count_old_evaluations(rotation):
 
     rotation.rotation_residual = count_residual
     rotation.rotation_residual_and_slope = count_both
-    import ddr_escape.solution.folded as folded_old
+    import ddr_escape.solution._folded as folded_old
     folded_old.solve_rotation = count_solve
 
     def counts(reset=False):

@@ -30,7 +30,8 @@ import time
 import numpy as np
 
 from ddr_escape import Game
-from ddr_escape.web import api, serve_in_thread
+from ddr_escape.web import _api as api
+from ddr_escape.web import serve_in_thread
 
 
 def random_states(game: Game, n: int, rng: np.random.Generator) -> list[tuple[float, float]]:

@@ -7,13 +7,13 @@ Usage::
 
 Game (0.5, 2), (0.3, 2.5), V_r = b = 1. The regions' strategies: ``independent`` (each its
 single-region optimum), ``gradient`` (both along the gradient of the numerical value,
-:class:`ddr_escape.multi.strategies.HJIGradientPursuers`), ``scheme`` (the scheme's one-step
-max-min, :class:`ddr_escape.multi.cooperation.SchemePolicyPursuers`) and ``leader`` (the
+:class:`ddr_escape.multi._strategies.HJIGradientPursuers`), ``scheme`` (the scheme's one-step
+max-min, :class:`ddr_escape.multi._cooperation.SchemePolicyPursuers`) and ``leader`` (the
 leader plays its optimum, the other region the max-min,
-:class:`ddr_escape.multi.cooperation.LeaderPolicyPursuers`), all on the same
-:class:`ddr_escape.multi.numerical.NumericalValue`. The robots: the replanned ``plan``,
+:class:`ddr_escape.multi._cooperation.LeaderPolicyPursuers`), all on the same
+:class:`ddr_escape.multi._numerical.NumericalValue`. The robots: the replanned ``plan``,
 ``straight``, and ``greedy`` (HJIGreedyEvader on the same numerical value). For every seed,
-random starts (``multi.study.random_starts``) split into the first ``count`` where the bounds
+random starts (``multi._study.random_starts``) split into the first ``count`` where the bounds
 differ by more than 0.05 s and the first ``count`` where they agree. The gain is the escape
 time against a strategy minus against ``independent``, start by start, same robot; "± se" is
 the standard error of the mean gain over the starts.
@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame, play
-from ddr_escape.multi.cooperation import LeaderPolicyPursuers, SchemePolicyPursuers
-from ddr_escape.multi.numerical import load_numerical, numerical_value
-from ddr_escape.multi.strategies import HJIGradientPursuers, HJIGreedyEvader
-from ddr_escape.multi.study import random_starts
+from ddr_escape.multi._cooperation import LeaderPolicyPursuers, SchemePolicyPursuers
+from ddr_escape.multi._numerical import load_numerical, numerical_value
+from ddr_escape.multi._strategies import HJIGradientPursuers, HJIGreedyEvader
+from ddr_escape.multi._study import random_starts
 
 GAME = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 

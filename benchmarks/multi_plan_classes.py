@@ -3,7 +3,7 @@
 Two certified robot strategies beyond the one-turn plans of the upper bound, on the
 seeded starts of the gap table (``study.random_starts``, seed 0):
 
-1. **Two-turn open-loop plans** (:mod:`ddr_escape.multi.plans`): per start, 4,000 random
+1. **Two-turn open-loop plans** (:mod:`ddr_escape.multi._plans`): per start, 4,000 random
    plans, then 40 rounds of 400 local perturbations of the best (shrinking steps). Printed:
    the mean gap / lower bound with the one-turn bound and with the best of both, the share of
    starts where a two-turn plan was better by more than 1e-9 s, and how close the search got
@@ -28,10 +28,10 @@ import time
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.plans import two_turn_times
-from ddr_escape.multi.study import random_starts
+from ddr_escape.multi._plans import two_turn_times
+from ddr_escape.multi._study import random_starts
 
 GAMES = {
     "(0.5, 2), (0.3, 2.5)": [(0.5, 2.0), (0.3, 2.5)],

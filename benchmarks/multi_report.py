@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame, play
-from ddr_escape.multi.figures import animate_play, gap_figure, save, slice_figure
-from ddr_escape.multi.hji import HJIValue, load_solution
-from ddr_escape.multi.study import cooperation_table, gap_table, strategy_table
+from ddr_escape.multi._figures import animate_play, gap_figure, save, slice_figure
+from ddr_escape.multi._hji import HJIValue, load_solution
+from ddr_escape.multi._study import cooperation_table, gap_table, strategy_table
 
 GAME = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 

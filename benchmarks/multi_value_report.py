@@ -5,7 +5,7 @@ Usage::
     .venv/bin/python benchmarks/multi_value_report.py [--grid 65] [--store DIR] [--out docs/multi]
 
 Solves (or, with ``--store DIR``, reads and writes DIR/<game>_<n>.npz) the numerical value
-(ddr_escape.multi.numerical) of two games on the same grid: two identical regions (0.5, 2)
+(ddr_escape.multi._numerical) of two games on the same grid: two identical regions (0.5, 2)
 and regions of different speeds (0.5, 2), (0.3, 2.5), V_r = b = 1. It prints V with its
 error bar, [max(lower, V - e), min(upper, V + e)] for the stated error e, and the certified
 bounds, at centres `separation` m apart with the robot at their midpoint: side by side (on
@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.figures import save, slice_figure
-from ddr_escape.multi.numerical import load_numerical, numerical_value
+from ddr_escape.multi._figures import save, slice_figure
+from ddr_escape.multi._numerical import load_numerical, numerical_value
 
 GAMES = {
     "(0.5, 2) x 2": MultiGame(1.0, 1.0, [(0.5, 2.0)] * 2),

@@ -9,7 +9,7 @@ game, control period ``--period`` s, the observation "normalized" ((x, y) / r_d)
 training episodes truncated at ``--train-horizon`` s.
 
 The learner's reward is shaped by the exact value (``--shaping value``, the default:
-:class:`ddr_escape.envs.shaping.ValueShaping` with γ = 1 and scale 1/T, so that an
+:class:`ddr_escape.envs.ValueShaping` with γ = 1 and scale 1/T, so that an
 episode's shaped return is minus its regret in periods) and discounted by
 ``--gamma``; ``--shaping none`` trains on the environment's own reward (-T a step).
 Neither changes what is measured: every evaluation plays the unwrapped
@@ -20,7 +20,7 @@ before it) on ``--curve-starts`` fixed seeded starts (the learning curve), and a
 end on ``--starts`` other starts (the leaderboard: mean and 95th-percentile regret,
 all starts and by start region). Evaluation episodes are truncated at ``--horizon``
 s; a start not escaped counts with horizon - V(s_0), a lower bound of its regret
-(:mod:`ddr_escape.analysis.leaderboard`).
+(:mod:`ddr_escape.analysis._leaderboard`).
 
 Three reference rows need no training: ``optimal`` plays ``info["optimal_action"]``
 (the loss of holding it for a period), ``straight`` translates at full speed away
@@ -57,7 +57,7 @@ from typing import Any
 import numpy as np
 
 from ddr_escape import Game
-from ddr_escape.analysis.leaderboard import (
+from ddr_escape.analysis._leaderboard import (
     PERCENTILE,
     Episodes,
     evaluate_policy,
@@ -65,8 +65,8 @@ from ddr_escape.analysis.leaderboard import (
     summarize,
 )
 from ddr_escape.envs import EscapeEnv
-from ddr_escape.envs.shaping import ValueShaping
-from ddr_escape.model.atomic import atomic_path, atomic_write
+from ddr_escape.envs._shaping import ValueShaping
+from ddr_escape.model._atomic import atomic_path, atomic_write
 
 ALGORITHMS = ("ppo", "sac")
 CURVE_SEED0 = 100_000  # the curve's starts: seeds CURVE_SEED0, CURVE_SEED0 + 1, ...

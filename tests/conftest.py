@@ -23,9 +23,9 @@ import pytest
 from hypothesis import settings
 
 from ddr_escape import Game
-from ddr_escape.analysis.section7 import paper_play
-from ddr_escape.viz.figures import paper_figures_1_to_3, write_paper_figures
-from ddr_escape.viz.plays import figure4, figure5, figure6
+from ddr_escape.analysis._section7 import paper_play
+from ddr_escape.viz._figures import paper_figures_1_to_3, write_paper_figures
+from ddr_escape.viz._plays import figure4, figure5, figure6
 
 from parameter_sets import GAMES
 

@@ -30,7 +30,7 @@ def world_starts(game: Game, n: int, seed: int, spread: float, pose_seed: int) -
     """n realistic starts (N, 5): reduced states uniform in the disk (:func:`uniform_disk`,
     ``seed``), evaders uniform in the square of half-side ``spread`` r_d, any heading (from
     ``pose_seed``)."""
-    from ddr_escape.model.frames import reduced_to_realistic
+    from ddr_escape.model._frames import reduced_to_realistic
 
     x, y = uniform_disk(game, n, seed)
     rng = np.random.default_rng(pose_seed)

@@ -13,8 +13,8 @@ import pytest
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.solution import construction as c
-from ddr_escape.solution.rotation import rotation_range
+from ddr_escape.solution import _construction as c
+from ddr_escape.solution._rotation import rotation_range
 
 from parameter_sets import GAMES
 

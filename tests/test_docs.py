@@ -81,7 +81,7 @@ def test_every_public_name_has_an_api_entry():
 
 def test_a_reexport_points_at_its_home():
     assert ddr_docs.home_of("ddr_escape", "Game") == "ddr_escape.game.Game"
-    assert ddr_docs.home_of("ddr_escape", "solve") == "ddr_escape.solution.value.solve"
+    assert ddr_docs.home_of("ddr_escape", "solve") == "ddr_escape.solution.solve"
     assert ddr_docs.canonical("ddr_escape.Game.value") == "ddr_escape.game.Game.value"
     assert ddr_docs.canonical("ddr_escape.no_such_name") is None
 

@@ -287,52 +287,54 @@ def plant(path: Path, line: str, *, after: str = "from __future__ import annotat
 
 
 def test_catches_an_upward_import(copy):
-    plant(copy / "model" / "frames.py", "from ..viz import style")
+    plant(copy / "model" / "_frames.py", "from ..viz import _style as style")
     found = violations(copy)
-    assert any("model.frames" in p and "viz.style" in p for p in found), found
+    assert any("model._frames" in p and "viz._style" in p for p in found), found
 
 
 def test_catches_an_upward_import_hidden_in_a_function(copy):
     plant(
-        copy / "solution" / "value.py",
-        "def _sneaky():\n    from ..sim.simulator import simulate  # deferred\n",
+        copy / "solution" / "_value.py",
+        "def _sneaky():\n    from ..sim._simulator import simulate  # deferred\n",
     )
     found = violations(copy)
-    assert any("solution.value" in p and "sim.simulator" in p for p in found), found
+    assert any("solution._value" in p and "sim._simulator" in p for p in found), found
 
 
 def test_catches_an_import_of_a_sibling_layer(copy):
-    plant(copy / "verify" / "hji.py", "from ..viz.style import COLORS")
-    assert any("verify.hji" in p for p in violations(copy))
+    plant(copy / "verify" / "_hji.py", "from ..viz._style import COLORS")
+    assert any("verify._hji" in p for p in violations(copy))
 
 
 def test_catches_a_cycle_inside_a_layer(copy):
-    plant(copy / "model" / "validation.py", "from . import parameters")  # which uses validation
+    # parameters uses validation
+    plant(copy / "model" / "_validation.py", "from . import _parameters as parameters")
     found = violations(copy)
-    assert found == ["import cycle: ddr_escape.model.parameters -> ddr_escape.model.validation"]
+    assert found == ["import cycle: ddr_escape.model._parameters -> ddr_escape.model._validation"]
 
 
 def test_catches_a_local_import_of_an_own_module_or_without_a_comment(copy):
-    plant(copy / "solution" / "feedback.py", "def _a():\n    from . import scalar\n")
-    plant(copy / "solution" / "surfaces.py", "def _b():\n    import scipy.optimize\n")
+    plant(copy / "solution" / "_feedback.py", "def _a():\n    from . import _scalar as scalar\n")
+    plant(copy / "solution" / "_surfaces.py", "def _b():\n    import scipy.optimize\n")
     found = violations(copy)
-    assert any("solution.feedback" in p and "local import" in p for p in found), found
-    assert any("solution.surfaces" in p and "without a comment" in p for p in found), found
+    assert any("solution._feedback" in p and "local import" in p for p in found), found
+    assert any("solution._surfaces" in p and "without a comment" in p for p in found), found
 
 
 def test_the_heavy_modules_are_found():
     modules, imports = read_imports(PACKAGE)
     heavy = heavy_modules(modules, imports)
-    assert {"ddr_escape.viz.figures", "ddr_escape.viz.animation", "ddr_escape.web"} <= heavy
-    assert not {"ddr_escape.viz", "ddr_escape.solution.value", "ddr_escape.cli.parser"} & heavy
+    assert {"ddr_escape.viz._figures", "ddr_escape.viz._animation", "ddr_escape.web"} <= heavy
+    assert not {"ddr_escape.viz", "ddr_escape.solution._value", "ddr_escape.cli._parser"} & heavy
 
 
 def test_the_cli_may_defer_only_a_heavy_module_of_the_package(copy):
-    plant(copy / "cli" / "kernel.py", "def _a():\n    from .report import fmt  # deferred\n")
-    plant(copy / "cli" / "solve.py", "def _b():\n    from ..viz import figures\n")
-    plant(copy / "web" / "server.py", "def _c():\n    from ..viz import figures  # deferred\n")
+    plant(copy / "cli" / "_kernel.py", "def _a():\n    from ._report import fmt  # deferred\n")
+    plant(copy / "cli" / "_solve.py", "def _b():\n    from ..viz import _figures as figures\n")
+    plant(copy / "web" / "_server.py",
+          "def _c():\n    from ..viz import _figures as figures  # deferred\n")
     found = violations(copy)
-    assert any("cli.kernel" in p and "own ddr_escape.cli.report" in p for p in found), found
-    assert any("cli.solve" in p and "without a comment" in p for p in found), found
-    assert any("web.server" in p and "own ddr_escape.viz.figures" in p for p in found), found
+    assert any("cli._kernel" in p and "own ddr_escape.cli._report" in p for p in found), found
+    assert any("cli._solve" in p and "without a comment" in p for p in found), found
+    assert any("web._server" in p and "own ddr_escape.viz._figures" in p for p in found), found
     assert len(found) == 3, found

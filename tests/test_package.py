@@ -46,7 +46,7 @@ def test_building_the_parser_is_light():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
     )
     loaded = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert {f"ddr_escape.cli.{m}" for m in ("demo", "play", "draw", "study", "explore")} <= set(
+    assert {f"ddr_escape.cli._{m}" for m in ("demo", "play", "draw", "study", "explore")} <= set(
         loaded)
     assert [m for m in HEAVY if m in {name.split(".")[0] for name in loaded}] == []
     assert [m for m in loaded if m.startswith(("ddr_escape.viz.", "ddr_escape.web", "http.server"))

@@ -26,24 +26,24 @@ layer                  what it holds
 
 ``import ddr_escape`` loads numpy only; scipy and matplotlib load when first
 needed. The value function is ``Game.value`` (or
-:func:`ddr_escape.solution.value.value`).
+:func:`ddr_escape.solution._value.value`).
 """
 
 from . import _compat
 from ._version import __version__
-from .analysis.sweep import sweep, write_csv
+from .analysis._sweep import sweep, write_csv
 from .game import Game
-from .model.frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
-from .model.parameters import GameParameters
-from .sim.controllers import EvaderController, PursuerController
-from .sim.many import BatchPlays, simulate_many
-from .sim.result import SimulationResult
-from .sim.simulator import simulate
-from .sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
-from .solution.feedback import evader_control, feedback, pursuer_control, realistic_feedback
-from .solution.regions import region_fractions
-from .solution.rotation import rotation_range
-from .solution.value import Region, Solution, solve, value_and_gradient
+from .model._frames import realistic_to_reduced, reduced_to_realistic, wrap_angle
+from .model._parameters import GameParameters
+from .sim._controllers import EvaderController, PursuerController
+from .sim._many import BatchPlays, simulate_many
+from .sim._result import SimulationResult
+from .sim._simulator import simulate
+from .sim._strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from .solution._feedback import evader_control, feedback, pursuer_control, realistic_feedback
+from .solution._regions import region_fractions
+from .solution._rotation import rotation_range
+from .solution._value import Region, Solution, solve, value_and_gradient
 
 __all__ = [
     "BatchPlays",

@@ -1,10 +1,10 @@
 """The front door: :class:`Game`, the game's parameters with the whole solution as methods.
 
-``Game`` is a :class:`~ddr_escape.model.parameters.GameParameters` (the four
+``Game`` is a :class:`~ddr_escape.model.GameParameters` (the four
 physical parameters of the paper's Section III, validated once) whose methods
-delegate to the layer where each equation lives: :mod:`ddr_escape.model.terminal`,
-:mod:`ddr_escape.solution.construction`, :mod:`ddr_escape.solution.value`,
-:mod:`ddr_escape.solution.feedback` and :mod:`ddr_escape.solution.regions`. It is
+delegate to the layer where each equation lives: :mod:`ddr_escape.model._terminal`,
+:mod:`ddr_escape.solution._construction`, :mod:`ddr_escape.solution._value`,
+:mod:`ddr_escape.solution._feedback` and :mod:`ddr_escape.solution._regions`. It is
 a thin facade at the top of the house and imports only downward.
 """
 
@@ -15,15 +15,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import terminal
-from .model.parameters import GameParameters
-from .solution import construction, feedback, regions
-from .solution import value as _value
+from .model import _terminal as terminal
+from .model._parameters import GameParameters
+from .solution import _construction as construction
+from .solution import _feedback as feedback
+from .solution import _regions as regions
+from .solution import _value as _value
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from .solution.value import Solution
+    from .solution._value import Solution
 
 __all__ = ["Game"]
 
@@ -34,7 +36,7 @@ class Game(GameParameters):
 
     ``Game(evader_speed, pursuer_speed, half_axle, detection_radius)`` takes
     V_r^max (m/s), V_d^max (m/s), b (m) and r_d (m), with the rules, units and
-    supported range of :class:`~ddr_escape.model.parameters.GameParameters`, and
+    supported range of :class:`~ddr_escape.model.GameParameters`, and
     raises ``ValueError`` naming the parameter that breaks one.
 
     Examples
@@ -59,7 +61,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.model.terminal.usable_part`.
+        Computed by :func:`ddr_escape.model.usable_part`.
         """
         return terminal.usable_part(self)
 
@@ -73,7 +75,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.model.terminal.usable_part_boundary`.
+        Computed by :func:`ddr_escape.model.usable_part_boundary`.
         """
         return terminal.usable_part_boundary(self)
 
@@ -92,7 +94,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.model.terminal.in_usable_part`.
+        Computed by :func:`ddr_escape.model.in_usable_part`.
         """
         return terminal.in_usable_part(self, s)
 
@@ -113,7 +115,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.construction.switch_time`.
+        Computed by :func:`ddr_escape.solution.switch_time`.
         """
         return construction.switch_time(self, s)
 
@@ -132,7 +134,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.construction.intersection_time`.
+        Computed by :func:`ddr_escape.solution._construction.intersection_time`.
         """
         return construction.intersection_time(self, s)
 
@@ -161,7 +163,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.construction.retro_state`.
+        Computed by :func:`ddr_escape.solution.retro_state`.
         """
         return construction.retro_state(self, s, tau)
 
@@ -182,7 +184,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.construction.retro_costate`.
+        Computed by :func:`ddr_escape.solution._construction.retro_costate`.
         """
         return construction.retro_costate(self, s, tau)
 
@@ -202,7 +204,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.construction.end_of_validity`.
+        Computed by :func:`ddr_escape.solution.end_of_validity`.
         """
         return construction.end_of_validity(self, s)
 
@@ -232,7 +234,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.value.value`.
+        Computed by :func:`ddr_escape.solution._value.value`.
 
         Examples
         --------
@@ -263,7 +265,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.value.value_and_gradient`.
+        Computed by :func:`ddr_escape.solution.value_and_gradient`.
         """
         return _value.value_and_gradient(self, x, y, dispersal=dispersal)
 
@@ -282,7 +284,7 @@ class Game(GameParameters):
         Returns
         -------
         Solution
-            Value (s), region (a :class:`~ddr_escape.solution.value.Region` for one
+            Value (s), region (a :class:`~ddr_escape.solution.Region` for one
             state), terminal angle (rad), rotation and translation times (s), costate
             angle (rad), gradient (s/m) and rotation rate (rad/s).
 
@@ -294,7 +296,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.value.solve`.
+        Computed by :func:`ddr_escape.solution.solve`.
         """
         return _value.solve(self, x, y, dispersal=dispersal)
 
@@ -309,12 +311,12 @@ class Game(GameParameters):
         Returns
         -------
         ndarray of int8 or Region
-            :class:`~ddr_escape.solution.value.Region` codes; a ``Region`` for one
+            :class:`~ddr_escape.solution.Region` codes; a ``Region`` for one
             state.
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.value.region`.
+        Computed by :func:`ddr_escape.solution.region`.
         """
         return _value.region(self, x, y)
 
@@ -337,7 +339,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.feedback.evader_control`.
+        Computed by :func:`ddr_escape.solution.evader_control`.
         """
         return feedback.evader_control(self, x, y, dispersal=dispersal)
 
@@ -363,7 +365,7 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.feedback.pursuer_control`.
+        Computed by :func:`ddr_escape.solution.pursuer_control`.
         """
         return feedback.pursuer_control(self, x, y, dispersal=dispersal)
 
@@ -379,6 +381,6 @@ class Game(GameParameters):
 
         Notes
         -----
-        Computed by :func:`ddr_escape.solution.regions.region_fractions`.
+        Computed by :func:`ddr_escape.solution.region_fractions`.
         """
         return regions.region_fractions(self)

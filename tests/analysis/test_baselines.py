@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, Region
-from ddr_escape.analysis.baselines import flee_time, straight_time, time_saved
-from ddr_escape.solution.value import solve
+from ddr_escape.analysis._baselines import flee_time, straight_time, time_saved
+from ddr_escape.solution._value import solve
 
 from parameter_sets import GAMES, uniform_disk
 

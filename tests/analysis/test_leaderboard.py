@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.analysis.baselines import straight_time
-from ddr_escape.analysis.leaderboard import (
+from ddr_escape.analysis._baselines import straight_time
+from ddr_escape.analysis._leaderboard import (
     Episodes,
     evaluate_policy,
     leaderboard_table,

@@ -1,4 +1,4 @@
-"""The paper's Section VII play (ddr_escape.analysis.section7) and its Figs. 4-6."""
+"""The paper's Section VII play (ddr_escape.analysis._section7) and its Figs. 4-6."""
 
 from __future__ import annotations
 
@@ -6,14 +6,14 @@ import matplotlib
 import numpy as np
 import pytest
 
-from ddr_escape.analysis.section7 import (
+from ddr_escape.analysis._section7 import (
     PAPER_ESCAPE_TIME,
     paper_game,
     paper_initial_reduced,
     paper_initial_state,
     paper_play,
 )
-from ddr_escape.solution.construction import end_of_validity
+from ddr_escape.solution._construction import end_of_validity
 
 
 @pytest.fixture(scope="module")

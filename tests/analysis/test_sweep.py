@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.analysis.baselines import disk_samples, time_saved
-from ddr_escape.analysis.sweep import SWEEP_COLUMNS, sweep, write_csv
-from ddr_escape.solution.regions import region_fractions, usable_fraction
-from ddr_escape.viz.sweep_plots import sweep_figures
+from ddr_escape.analysis._baselines import disk_samples, time_saved
+from ddr_escape.analysis._sweep import SWEEP_COLUMNS, sweep, write_csv
+from ddr_escape.solution._regions import region_fractions, usable_fraction
+from ddr_escape.viz._sweep_plots import sweep_figures
 
 from parameter_sets import GAMES
 

@@ -18,7 +18,7 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.analysis.leaderboard import evaluate_policy, summarize  # noqa: E402
+from ddr_escape.analysis._leaderboard import evaluate_policy, summarize  # noqa: E402
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "train_baselines.py"
 

@@ -19,10 +19,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import cli
-from ddr_escape.analysis.tables import format_table
+from ddr_escape.analysis._tables import format_table
+from ddr_escape.cli import _solve as cli_solve
 from ddr_escape.cli import main
-from ddr_escape.cli import solve as cli_solve
-from ddr_escape.cli.args import number_list
+from ddr_escape.cli._args import number_list
 
 from in_process import run
 
@@ -67,7 +67,7 @@ def test_value_at_origin_is_rd_over_speed_difference(capsys):
 
 def test_value_matches_library(capsys):
     from ddr_escape import Game
-    from ddr_escape.solution.feedback import feedback
+    from ddr_escape.solution._feedback import feedback
 
     game = Game(1.0, 0.6, 1.0, 2.0)
     data = value_json(capsys, "1.5", "0.2")
@@ -107,7 +107,7 @@ def test_value_negative_numbers_in_scientific_notation(capsys):
 
 
 def test_value_realistic_state(capsys):
-    from ddr_escape.model.frames import realistic_to_reduced
+    from ddr_escape.model._frames import realistic_to_reduced
 
     state = ("0.3", "-0.2", "0.5", "1", "1.2")
     data = value_json(capsys, "--realistic", *state)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.model.frames import realistic_to_reduced
-from ddr_escape.solution.feedback import feedback, realistic_feedback
+from ddr_escape.model._frames import realistic_to_reduced
+from ddr_escape.solution._feedback import feedback, realistic_feedback
 
 from in_process import run
 

@@ -13,7 +13,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from ddr_escape.model import policy
+from ddr_escape.model import _policy as policy
 
 from in_process import run
 

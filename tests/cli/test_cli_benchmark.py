@@ -11,7 +11,7 @@ import re
 
 import pytest
 
-from ddr_escape.analysis.benchmarking import BenchmarkRow, table_rows
+from ddr_escape.analysis._benchmarking import BenchmarkRow, table_rows
 
 from in_process import run
 

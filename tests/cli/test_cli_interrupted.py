@@ -88,7 +88,7 @@ def test_a_sigterm_that_surfaces_as_an_import_error_still_exits_143(monkeypatch,
     """CPython replaces an exception raised while a C extension module initialises by
     ``ImportError: initialization failed``: a SIGTERM that lands there (seen in a clean-clone
     CI, in ``demo`` between two figures) is still reported as one, with its status."""
-    from ddr_escape.cli import app
+    from ddr_escape.cli import _app as app
 
     def run(args):
         try:

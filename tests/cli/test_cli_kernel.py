@@ -33,7 +33,7 @@ def test_kernel_build_makes_the_compiled_kernel_run(tmp_path):
     assert "kernel running now: compiled" in proc.stdout
     assert "compiled kernel built or loaded from numba's cache in" in proc.stdout
     cached = {p.name.split(".")[0] for p in tmp_path.rglob("*.nbc")}
-    assert {"kernel", "kernels"} <= cached, cached  # solution.kernel and multi.kernels
+    assert {"_kernel", "_kernels"} <= cached, cached  # solution._kernel and multi._kernels
 
 
 def test_kernel_build_without_numba_is_one_line_and_exit_2():

@@ -79,7 +79,7 @@ def test_mistakes_are_one_line_and_exit_2(capsys, argv, flag):
 
 def test_play_with_a_stored_hji_solution(capsys, tmp_path):
     """--hji plumbing: a stored solution (here the lower bound on a grid, no JAX needed)."""
-    from ddr_escape.multi.hji import save_solution
+    from ddr_escape.multi._hji import save_solution
 
     mg = MultiGame(1.0, 1.0, [(0.6, 2.0), (0.4, 2.5)])
     axis = np.linspace(-2.6, 2.6, 9)

@@ -6,9 +6,9 @@ from __future__ import annotations
 import argparse
 
 from ddr_escape.cli import build_parser
-from ddr_escape.cli.parser import COMMANDS
-from ddr_escape.cli.play import strategy_help
-from ddr_escape.sim.strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
+from ddr_escape.cli._parser import COMMANDS
+from ddr_escape.cli._play import strategy_help
+from ddr_escape.sim._strategies import EVADER_STRATEGIES, PURSUER_STRATEGIES
 
 from in_process import run
 

@@ -9,11 +9,11 @@ import pytest
 from PIL import Image
 
 from ddr_escape import SimulationResult
-from ddr_escape.cli.parser import build_parser
-from ddr_escape.cli.play import result_figure
+from ddr_escape.cli._parser import build_parser
+from ddr_escape.cli._play import result_figure
 from ddr_escape.game import Game
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
 
 from in_process import run
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import pytest
 
-from ddr_escape.analysis.benchmarking import run_benchmarks
-from ddr_escape.analysis.sweep import sweep
-from ddr_escape.model import policy
+from ddr_escape.analysis._benchmarking import run_benchmarks
+from ddr_escape.analysis._sweep import sweep
+from ddr_escape.model import _policy as policy
 
 from in_process import run
 

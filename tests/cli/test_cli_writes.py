@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from ddr_escape.cli import play as cli_play
-from ddr_escape.viz import animation
+from ddr_escape.cli import _play as cli_play
+from ddr_escape.viz import _animation as animation
 
 from in_process import run
 

@@ -19,11 +19,11 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import ddr_escape.envs  # noqa: E402
 from ddr_escape import Game  # noqa: E402
 from ddr_escape.envs import EscapeEnv  # noqa: E402
-from ddr_escape.envs.core import REGIONS, optimal_at  # noqa: E402
-from ddr_escape.sim.simulator import simulate  # noqa: E402
-from ddr_escape.sim.strategies import FleeEvader  # noqa: E402
-from ddr_escape.solution.feedback import feedback  # noqa: E402
-from ddr_escape.solution.value import solve  # noqa: E402
+from ddr_escape.envs._core import REGIONS, optimal_at  # noqa: E402
+from ddr_escape.sim._simulator import simulate  # noqa: E402
+from ddr_escape.sim._strategies import FleeEvader  # noqa: E402
+from ddr_escape.solution._feedback import feedback  # noqa: E402
+from ddr_escape.solution._value import solve  # noqa: E402
 
 GAME = Game.paper()
 

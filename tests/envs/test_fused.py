@@ -1,4 +1,4 @@
-"""The vector environment's fused step (ddr_escape.envs.fused) against the unfused one.
+"""The vector environment's fused step (ddr_escape.envs._fused) against the unfused one.
 
 The fused step (one compiled pass: the action's clip, the certified one-period reply in
 stages, the clock, the flags, the observation and the info) must give the bits of the
@@ -17,13 +17,14 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs import EscapeVectorEnv, fused  # noqa: E402
-from ddr_escape.envs import period_reply as pr  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
-from ddr_escape.model.frames import reduced_rows  # noqa: E402
-from ddr_escape.model.policy import EPS  # noqa: E402
-from ddr_escape.solution import compiled  # noqa: E402
-from ddr_escape.solution.guess import guess_table  # noqa: E402
+from ddr_escape.envs import EscapeVectorEnv  # noqa: E402
+from ddr_escape.envs import _fused as fused  # noqa: E402
+from ddr_escape.envs import _period_reply as pr  # noqa: E402
+from ddr_escape.envs._core import world_of_reduced  # noqa: E402
+from ddr_escape.model._frames import reduced_rows  # noqa: E402
+from ddr_escape.model._policy import EPS  # noqa: E402
+from ddr_escape.solution import _compiled as compiled  # noqa: E402
+from ddr_escape.solution._guess import guess_table  # noqa: E402
 
 GAMES = {"paper": Game.paper(), "rho_v=0.95": Game.from_ratios(rho_v=0.95, rho_l=2.0),
          "rho_l=10": Game.from_ratios(rho_v=0.6, rho_l=10.0)}

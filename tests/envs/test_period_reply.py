@@ -1,9 +1,9 @@
-"""The optimal pursuer's certified one-period reply (ddr_escape.envs.period_reply).
+"""The optimal pursuer's certified one-period reply (ddr_escape.envs._period_reply).
 
 Checked against independent methods: its play at a state against the value kernel's
-``play_one``; its exit instant against ``sim.arcs.escape_many``; its end state against a
+``play_one``; its exit instant against ``sim._arcs.escape_many``; its end state against a
 dense search of the disk of reachable end states (the one-period best reply) and against the
-continuous-time reply (``envs.reply.reply_many``, theorem 1), which it must match or beat; and
+continuous-time reply (``envs._reply.reply_many``, theorem 1), which it must match or beat; and
 the certificate V(z_1) + elapsed >= V(z_0) - 1e-12 on every kept period. The compiled and the
 CPython runs of the kernel agree bit for bit.
 """
@@ -18,15 +18,16 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs import period_kernel as pk  # noqa: E402
-from ddr_escape.envs import period_reply as pr  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
-from ddr_escape.envs.reply import reply_many as continuous  # noqa: E402
-from ddr_escape.model.policy import REPLY_CERTIFICATE_TOL  # noqa: E402
-from ddr_escape.sim.arcs import escape_many  # noqa: E402
-from ddr_escape.solution import compiled, kernel  # noqa: E402
-from ddr_escape.solution.guess import game_constants, guess_table  # noqa: E402
-from ddr_escape.solution.value import solve  # noqa: E402
+from ddr_escape.envs import _period_kernel as pk  # noqa: E402
+from ddr_escape.envs import _period_reply as pr  # noqa: E402
+from ddr_escape.envs._core import world_of_reduced  # noqa: E402
+from ddr_escape.envs._reply import reply_many as continuous  # noqa: E402
+from ddr_escape.model._policy import REPLY_CERTIFICATE_TOL  # noqa: E402
+from ddr_escape.sim._arcs import escape_many  # noqa: E402
+from ddr_escape.solution import _compiled as compiled  # noqa: E402
+from ddr_escape.solution import _kernel as kernel  # noqa: E402
+from ddr_escape.solution._guess import game_constants, guess_table  # noqa: E402
+from ddr_escape.solution._value import solve  # noqa: E402
 
 GAMES = {
     "paper": Game.paper(),

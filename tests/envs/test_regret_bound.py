@@ -28,17 +28,17 @@ import gymnasium as gym  # noqa: E402
 
 import ddr_escape.envs  # noqa: E402
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs import period_reply  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
-from ddr_escape.envs.reply import reply_many  # noqa: E402
-from ddr_escape.sim.strategies import (  # noqa: E402
+from ddr_escape.envs import _period_reply as period_reply  # noqa: E402
+from ddr_escape.envs._core import world_of_reduced  # noqa: E402
+from ddr_escape.envs._reply import reply_many  # noqa: E402
+from ddr_escape.sim._strategies import (  # noqa: E402
     ChasePursuer,
     FleeEvader,
     OptimalEvader,
     OptimalPursuer,
     StraightEvader,
 )
-from ddr_escape.solution.value import solve  # noqa: E402
+from ddr_escape.solution._value import solve  # noqa: E402
 
 TOL = 1e-9  # s: the bound holds to this (the reply's integrators are good to ~1e-11 s)
 PERIODS = (0.1, 0.05, 0.01, 0.001)

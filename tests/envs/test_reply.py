@@ -1,4 +1,4 @@
-"""The optimal opponent's continuous-time reply (ddr_escape.envs.reply): two integrators agree.
+"""The optimal opponent's continuous-time reply (ddr_escape.envs._reply): two integrators agree.
 
 ``reply_many`` (the environments': held wheels by Dormand-Prince on the reduced state with
 the dispersal surface located, held pursuer by exact arcs between the evader's switches) is
@@ -19,10 +19,10 @@ from hypothesis import strategies as st
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
-from ddr_escape.envs.reply import reply_many, reply_one  # noqa: E402
-from ddr_escape.solution.feedback import feedback  # noqa: E402
-from ddr_escape.solution.value import solve  # noqa: E402
+from ddr_escape.envs._core import world_of_reduced  # noqa: E402
+from ddr_escape.envs._reply import reply_many, reply_one  # noqa: E402
+from ddr_escape.solution._feedback import feedback  # noqa: E402
+from ddr_escape.solution._value import solve  # noqa: E402
 
 GAME = Game.paper()
 
@@ -59,7 +59,7 @@ def test_reply_many_agrees_with_the_engines_continuous_method(role, seed):
 def test_the_robot_moves_on_its_closed_form_arc():
     """Held wheels: the robot's pose after the reply is the exact arc (only the region is
     integrated)."""
-    from ddr_escape.sim.arcs import propagate_many
+    from ddr_escape.sim._arcs import propagate_many
 
     rng = np.random.default_rng(4)
     states, held = random_rows(rng, 16, "evader")
@@ -96,7 +96,7 @@ def test_sliding_on_the_dispersal_surface_keeps_the_state_on_it():
     the surface, and the value does not drop faster than the clock (it rises)."""
     s0 = np.array([world_of_reduced(0.7, 0.0, 1.0)])
     new, elapsed, hit = reply_many(GAME, s0, np.zeros((1, 2)), "evader", np.array([0.5]))
-    from ddr_escape.sim.continuous import reduced_coordinates
+    from ddr_escape.sim._continuous import reduced_coordinates
 
     z = reduced_coordinates(new)
     assert not hit[0] and elapsed[0] == 0.5 and z[0, 1] == 0.0

@@ -17,11 +17,11 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from ddr_escape import Game  # noqa: E402
-from ddr_escape.envs.core import world_of_reduced  # noqa: E402
-from ddr_escape.envs.reply import reply_many  # noqa: E402
-from ddr_escape.sim.continuous import reduced_coordinates  # noqa: E402
-from ddr_escape.sim.strategies import optimal_many  # noqa: E402
-from ddr_escape.solution.value import solve  # noqa: E402
+from ddr_escape.envs._core import world_of_reduced  # noqa: E402
+from ddr_escape.envs._reply import reply_many  # noqa: E402
+from ddr_escape.sim._continuous import reduced_coordinates  # noqa: E402
+from ddr_escape.sim._strategies import optimal_many  # noqa: E402
+from ddr_escape.solution._value import solve  # noqa: E402
 
 TOL = 1e-9
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 pytest.importorskip("gymnasium")
 
 from ddr_escape.envs import EscapeEnv  # noqa: E402
-from ddr_escape.envs.shaping import ValueShaping  # noqa: E402
+from ddr_escape.envs._shaping import ValueShaping  # noqa: E402
 
 
 def play(env, actions, seed):

@@ -134,7 +134,7 @@ def test_bad_arguments():
 
 @pytest.mark.parametrize("n", [10**12, 2**40, -1, 1.5, True])
 def test_num_envs_is_checked_against_its_limit_before_allocation(n):
-    from ddr_escape.model.policy import MAX_ENVS
+    from ddr_escape.model._policy import MAX_ENVS
 
     with pytest.raises(ValueError, match=f"num_envs.*{MAX_ENVS}"):
         EscapeVectorEnv(n)

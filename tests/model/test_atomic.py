@@ -6,7 +6,7 @@ import errno
 
 import pytest
 
-from ddr_escape.model.atomic import atomic_path, atomic_write
+from ddr_escape.model._atomic import atomic_path, atomic_write
 
 
 def test_a_complete_write_appears_under_its_name(tmp_path):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.model.dynamics import realistic_dynamics, reduced_dynamics, retro_reduced_dynamics
-from ddr_escape.model.frames import realistic_to_reduced
+from ddr_escape.model._dynamics import realistic_dynamics, reduced_dynamics, retro_reduced_dynamics
+from ddr_escape.model._frames import realistic_to_reduced
 
 
 def test_reduced_dynamics_is_the_derivative_of_transformed_realistic_dynamics(game):

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ddr_escape.model.frames import (
+from ddr_escape.model._frames import (
     pursuer_heading_from_reduced,
     realistic_to_reduced,
     reduced_heading_from_realistic,

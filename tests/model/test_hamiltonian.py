@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.model.hamiltonian import (
+from ddr_escape.model._hamiltonian import (
     costate_retro_rate,
     hamiltonian,
     minmax_hamiltonian,

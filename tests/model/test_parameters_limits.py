@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from ddr_escape import Game
 from ddr_escape.cli import main
-from ddr_escape.model import policy
+from ddr_escape.model import _policy as policy
 
 scales = st.floats(-49.0, 49.0).map(lambda e: 10.0 ** e)
 mantissas = st.floats(1.0, 9.99)

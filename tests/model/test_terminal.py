@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.dynamics import reduced_dynamics
-from ddr_escape.model.terminal import (
+from ddr_escape.model._dynamics import reduced_dynamics
+from ddr_escape.model._terminal import (
     in_usable_part,
     normal_velocity,
     usable_part,

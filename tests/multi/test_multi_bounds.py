@@ -1,4 +1,4 @@
-"""The certified bounds of the several-regions game (ddr_escape.multi.bounds, docs/multi.md).
+"""The certified bounds of the several-regions game (ddr_escape.multi._bounds, docs/multi.md).
 
 * N = 1: both bounds are the library's exact value (to 1e-9 relative), and the
   plan is the paper's optimal play (its turn and its direction);
@@ -17,8 +17,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.bounds import open_loop_plan, plan_times
-from ddr_escape.solution.value import solve, value
+from ddr_escape.multi._bounds import open_loop_plan, plan_times
+from ddr_escape.solution._value import solve, value
 
 from parameter_sets import GAMES
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ddr_escape.model import policy
-from ddr_escape.multi.game import MultiGame
+from ddr_escape.model import _policy as policy
+from ddr_escape.multi._game import MultiGame
 
 
 def test_the_audit_s_case_brackets_the_exact_value():

@@ -1,4 +1,4 @@
-"""The upper bound's search on symmetric and boundary states (ddr_escape.multi.turn, .roots).
+"""The upper bound's search on symmetric and boundary states (ddr_escape.multi._turn, .roots).
 
 Two identical regions placed symmetrically about the robot (mirror images across its
 heading axis, across its side axis, or through it), with the robot on both circles, make
@@ -20,11 +20,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ddr_escape.model.policy import MAX_ROOT_CELLS
+from ddr_escape.model._policy import MAX_ROOT_CELLS
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi import roots as R
-from ddr_escape.multi import turn as T
-from ddr_escape.multi.bounds import plan_times
+from ddr_escape.multi import _roots as R
+from ddr_escape.multi import _turn as T
+from ddr_escape.multi._bounds import plan_times
 
 DENSE = np.linspace(-np.pi / 2, np.pi / 2, 4001)[None, :]
 
@@ -121,7 +121,7 @@ def test_the_work_arrays_stay_within_their_limit(monkeypatch):
     MULTI_WORK_NUMBERS), so that a small game shows it: chunks of 42 states, blocks of 1024
     plans (the least block).
     """
-    from ddr_escape.multi import bounds as B
+    from ddr_escape.multi import _bounds as B
 
     limit = 2 ** 14
     monkeypatch.setattr(B, "MULTI_WORK_NUMBERS", limit, raising=False)

@@ -1,4 +1,4 @@
-"""Cooperative region strategies read off the numerical value (ddr_escape.multi.cooperation).
+"""Cooperative region strategies read off the numerical value (ddr_escape.multi._cooperation).
 
 The claims of docs/multi.md, "Cooperation that pays": the one-step max-min is the scheme's
 own step; on an affine value the regions move along its gradient; where the bounds agree
@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 from ddr_escape.multi import MultiGame, play
-from ddr_escape.multi.cooperation import (
+from ddr_escape.multi._cooperation import (
     LeaderPolicyPursuers,
     SchemePolicyPursuers,
     one_step_values,
 )
-from ddr_escape.multi.numerical import NumericalValue, grid_bounds, numerical_value
-from ddr_escape.multi.strategies import IndependentPursuers, reduced_centres
+from ddr_escape.multi._numerical import NumericalValue, grid_bounds, numerical_value
+from ddr_escape.multi._strategies import IndependentPursuers, reduced_centres
 
 MG = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 
@@ -99,7 +99,7 @@ def test_on_an_affine_value_every_region_moves_along_its_gradient():
 
 
 def test_where_the_bounds_agree_the_regions_play_independently():
-    from ddr_escape.multi.study import random_starts
+    from ddr_escape.multi._study import random_starts
 
     nv = solved(9)
     robot = np.array([0.0, 0.0, math.pi / 2])  # reduced = world
@@ -145,7 +145,7 @@ def test_cooperation_pays_against_the_straight_robot_on_gap_starts():
     """On two seeded starts of the table where the bounds differ (study.random_starts, seed 0),
     the max-min regions on a 17^4 solution hold the `straight` robot longer than independent
     play (docs/multi.md measures it on 65^4 over 24 starts)."""
-    from ddr_escape.multi.study import random_starts
+    from ddr_escape.multi._study import random_starts
 
     nv = solved(17)
     pool = random_starts(MG, 320, 0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.model import policy
+from ddr_escape.model import _policy as policy
 from ddr_escape.multi import MultiGame
 
 

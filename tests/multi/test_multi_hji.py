@@ -1,4 +1,4 @@
-"""The numerical N = 2 solution (ddr_escape.multi.hji) on a coarse 4-D grid.
+"""The numerical N = 2 solution (ddr_escape.multi._hji) on a coarse 4-D grid.
 
 One solve (11^4 nodes, about 10-20 s on 2 cores) is shared by the slow tests. The grid
 is coarse: the tolerances are tied to its spacing h (docs/multi.md, "The numerical N = 2
@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.model.parameters import GameParameters
+from ddr_escape.model._parameters import GameParameters
 from ddr_escape.multi import MultiGame
-from ddr_escape.solution.value import value
+from ddr_escape.solution._value import value
 
 MG = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.5, 2.0)])
 N = 11
@@ -23,7 +23,7 @@ _PROGRESS: list[tuple[float, float, int, int]] = []
 def solution():
     pytest.importorskip("jax")
     pytest.importorskip("hj_reachability")
-    from ddr_escape.multi.hji import hji_two_regions
+    from ddr_escape.multi._hji import hji_two_regions
 
     if "sol" not in _CACHE:
         _CACHE["sol"] = hji_two_regions(MG, N, progress=lambda *a: _PROGRESS.append(a))
@@ -112,7 +112,7 @@ def test_between_the_bounds_within_the_grid_tolerance():
 
 @pytest.mark.slow
 def test_saved_solution_round_trips_with_its_metadata(tmp_path):
-    from ddr_escape.multi.hji import load_solution, save_solution
+    from ddr_escape.multi._hji import load_solution, save_solution
 
     sol = solution()
     path = tmp_path / "two.npz"
@@ -136,7 +136,7 @@ def test_saved_solution_round_trips_with_its_metadata(tmp_path):
     ],
 )
 def test_bad_arguments(game, kwargs, match):
-    from ddr_escape.multi.hji import hji_two_regions
+    from ddr_escape.multi._hji import hji_two_regions
 
     with pytest.raises(ValueError, match=match):
         hji_two_regions(game, **kwargs)
@@ -145,9 +145,9 @@ def test_bad_arguments(game, kwargs, match):
 @pytest.mark.slow
 def test_hji_strategies_play_and_keep_the_guarantees():
     """HJI-gradient regions and the HJI-greedy evader, with the certified bounds' statements."""
-    from ddr_escape.multi.hji import HJIValue
-    from ddr_escape.multi.simulator import play
-    from ddr_escape.multi.strategies import HJIGradientPursuers, HJIGreedyEvader
+    from ddr_escape.multi._hji import HJIValue
+    from ddr_escape.multi._simulator import play
+    from ddr_escape.multi._strategies import HJIGradientPursuers, HJIGreedyEvader
 
     hji = HJIValue(solution())
     c = np.array([[0.3, 0.6], [-0.4, -0.2]])

@@ -1,4 +1,4 @@
-"""The compiled loops of the upper bound (ddr_escape.multi.kernels) against the numpy code.
+"""The compiled loops of the upper bound (ddr_escape.multi._kernels) against the numpy code.
 
 With numba (the ``fast`` extra) the process that uses the compiled single-region kernel
 also runs these loops; they must give what numpy gives:
@@ -16,10 +16,12 @@ import pytest
 
 pytest.importorskip("numba")
 
-from ddr_escape.multi import MultiGame, kernels, pruning  # noqa: E402
-from ddr_escape.multi import turn as T  # noqa: E402
-from ddr_escape.multi.bounds import plan_times  # noqa: E402
-from ddr_escape.solution import compiled  # noqa: E402
+from ddr_escape.multi import MultiGame  # noqa: E402
+from ddr_escape.multi import _kernels as kernels  # noqa: E402
+from ddr_escape.multi import _pruning as pruning  # noqa: E402
+from ddr_escape.multi import _turn as T  # noqa: E402
+from ddr_escape.multi._bounds import plan_times  # noqa: E402
+from ddr_escape.solution import _compiled as compiled  # noqa: E402
 
 GAMES = ([(0.6, 2.0), (0.3, 3.0)], [(0.2, 1.5), (0.8, 2.5), (0.4, 2.0)])
 
@@ -89,7 +91,7 @@ def test_compiled_stationary_resultant_and_cell_bounds_agree_with_numpy(absolute
 def test_compiled_newton_finds_the_roots_of_the_numpy_steps_bit_for_bit():
     """kernels.newton_many runs roots._solve's steps one bracket at a time: the same roots,
     to the bit, for S_k and Res_jk (the numpy iteration over the same compiled points)."""
-    from ddr_escape.multi import roots
+    from ddr_escape.multi import _roots as roots
 
     mg = MultiGame(1.0, 1.0, GAMES[1])
     P = states(mg, 300, 5)

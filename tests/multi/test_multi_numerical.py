@@ -1,4 +1,4 @@
-"""The numerical value (ddr_escape.multi.numerical, .semi_lagrangian) on small grids.
+"""The numerical value (ddr_escape.multi._numerical, .semi_lagrangian) on small grids.
 
 Every solve here takes a second or less: 4-D grids of 9^4 to 17^4 nodes, 2-D grids of
 up to 161^2. The claims (docs/multi.md, "The numerical value"): the scheme is monotone
@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi import semi_lagrangian as sl
-from ddr_escape.multi.numerical import NumericalValue, grid_bounds, numerical_value
-from ddr_escape.solution.value import value
+from ddr_escape.multi import _semi_lagrangian as sl
+from ddr_escape.multi._numerical import NumericalValue, grid_bounds, numerical_value
+from ddr_escape.solution._value import value
 
 MG = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 _CACHE: dict[object, object] = {}
@@ -53,7 +53,7 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     """T <= T' at every node implies S[T] <= S[T'] at every node (the three information
     patterns, Δt = h and 2 h with the target data beyond the box), including a region of
     speed 0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
-    from ddr_escape.multi.grid_data import edge_data
+    from ddr_escape.multi._grid_data import edge_data
 
     rng = np.random.default_rng(seed)
     n = 9 if planes == 2 else 31
@@ -170,7 +170,7 @@ def test_the_scheme_is_consistent_to_first_order(planes):
 @pytest.mark.parametrize("step_cells", [1, 2])
 def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
     """N = 1 (2-D), the scheme alone (no bounds): mean error below 0.15 h and decreasing with
-    h, against ddr_escape.solution.value, at nodes more than 1.5 h inside the circle
+    h, against ddr_escape.solution._value, at nodes more than 1.5 h inside the circle
     (measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h: the order is 0.8,
     docs/multi.md). At 41^2 the box reaches 0.1 m beyond the circle, less than 2 h: with
     Δt = 2 h the translations' departure points leave the box, and with the edge value there
@@ -280,7 +280,7 @@ def test_multigame_numerical_value_and_bad_arguments():
 
 
 def test_save_load_round_trip_and_gradient(tmp_path):
-    from ddr_escape.multi.numerical import load_numerical
+    from ddr_escape.multi._numerical import load_numerical
 
     nv = solved(13)
     path = tmp_path / "nv.npz"

@@ -1,9 +1,9 @@
-"""Two-turn plans (ddr_escape.multi.plans, docs/multi.md "Two-turn plans").
+"""Two-turn plans (ddr_escape.multi._plans, docs/multi.md "Two-turn plans").
 
 * the closed form reduces to the one-turn plan's time (no first run; a first run long
   enough to escape on it);
 * the guarantee holds in play: the two-turn plan, held phase by phase, escapes by its
-  computed time against every region strategy of multi.strategies and against random
+  computed time against every region strategy of multi._strategies and against random
   regions, from starts where it escapes on its second run;
 * the best two-turn plan a search finds is never better than the exact one-turn bound
   on these starts (the negative result of the docs).
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from ddr_escape.multi import MultiGame, play
-from ddr_escape.multi.bounds import plan_times
-from ddr_escape.multi.plans import TwoTurnPlanEvader, two_turn_times
-from ddr_escape.multi.study import random_starts
+from ddr_escape.multi._bounds import plan_times
+from ddr_escape.multi._plans import TwoTurnPlanEvader, two_turn_times
+from ddr_escape.multi._study import random_starts
 
 GAME = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 

@@ -1,4 +1,4 @@
-"""Plays of several regions (ddr_escape.multi.simulator) against the bounds' guarantees.
+"""Plays of several regions (ddr_escape.multi._simulator) against the bounds' guarantees.
 
 The two statements of docs/multi.md, tested as they are stated:
 * the upper bound holds for the open-loop (replanned) evader against ANY regions;
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.simulator import initial_world_state, play
-from ddr_escape.sim.strategies import ChasePursuer, StationaryPursuer
-from ddr_escape.solution.value import value
+from ddr_escape.multi._simulator import initial_world_state, play
+from ddr_escape.sim._strategies import ChasePursuer, StationaryPursuer
+from ddr_escape.solution._value import value
 
 from parameter_sets import GAMES
 
@@ -145,7 +145,7 @@ def test_a_window_shorter_than_a_sub_sample_between_two_regions_is_an_escape():
     """Regression: leaving region 1 just before entering region 2 (a ~0.2 ms window).
 
     The replanned plan aims at the instant where both reachable discs are touched at once;
-    the simulator must find that escape (the union exit of ddr_escape.multi.union, from each
+    the simulator must find that escape (the union exit of ddr_escape.multi._union, from each
     disk's exit), or the play would run on inside region 2, past the certified upper bound.
     """
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])

@@ -1,4 +1,4 @@
-"""Tables and figures of the several-regions game (ddr_escape.multi.study, .figures)."""
+"""Tables and figures of the several-regions game (ddr_escape.multi._study, .figures)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from PIL import Image
 
 from ddr_escape.multi import MultiGame, play
-from ddr_escape.multi.figures import animate_play, gap_figure, save, slice_figure
-from ddr_escape.multi.study import cooperation_table, gap_table, random_starts, strategy_table
+from ddr_escape.multi._figures import animate_play, gap_figure, save, slice_figure
+from ddr_escape.multi._study import cooperation_table, gap_table, random_starts, strategy_table
 
 MG = MultiGame(1.0, 1.0, [(0.5, 2.0), (0.3, 2.5)])
 

@@ -1,4 +1,4 @@
-"""The certified root isolation behind the exact upper bound (ddr_escape.multi.turn).
+"""The certified root isolation behind the exact upper bound (ddr_escape.multi._turn).
 
 * the majorants bound F, F' (absolute-value evaluation) and F'' on dense grids, for the
   stationary function S_k and the resultant Res_jk;
@@ -12,10 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ddr_escape.multi import MultiGame, pruning
-from ddr_escape.multi import roots as R
-from ddr_escape.multi import turn as T
-from ddr_escape.multi.bounds import plan_times
+from ddr_escape.multi import MultiGame
+from ddr_escape.multi import _pruning as pruning
+from ddr_escape.multi import _roots as R
+from ddr_escape.multi import _turn as T
+from ddr_escape.multi._bounds import plan_times
 
 GAMES = ([(0.6, 2.0), (0.3, 3.0)], [(0.8, 2.5), (0.2, 1.5)], [(0.5, 2.0), (0.45, 2.1)])
 DENSE = np.linspace(0.0, np.pi / 2, 4001)

@@ -1,4 +1,4 @@
-"""The several-regions play on the engine's rules (ddr_escape.multi.union, .simulator).
+"""The several-regions play on the engine's rules (ddr_escape.multi._union, .simulator).
 
 * With one region, a play of ``multi.play`` is the engine's sampled play: the same
   strategies at the same period give ``sim.simulate``'s escape time to 1e-11 s.
@@ -17,12 +17,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ddr_escape.model.parameters import GameParameters
+from ddr_escape.model._parameters import GameParameters
 from ddr_escape.multi import MultiGame
-from ddr_escape.multi.simulator import play
-from ddr_escape.multi.union import held_controls, region_states, union_exit
+from ddr_escape.multi._simulator import play
+from ddr_escape.multi._union import held_controls, region_states, union_exit
 from ddr_escape.sim import simulate
-from ddr_escape.sim.strategies import (
+from ddr_escape.sim._strategies import (
     ChasePursuer,
     FleeEvader,
     OptimalEvader,

@@ -1,4 +1,4 @@
-"""Tests of the batched and scalar exact steps (ddr_escape.sim.batch)."""
+"""Tests of the batched and scalar exact steps (ddr_escape.sim._batch)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.dynamics import propagate
-from ddr_escape.sim import batch
-from ddr_escape.sim.escape import escape_in_segment
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import ChasePursuer, StraightEvader
+from ddr_escape.model._dynamics import propagate
+from ddr_escape.sim import _batch as batch
+from ddr_escape.sim._escape import escape_in_segment
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.sim._strategies import ChasePursuer, StraightEvader
 
 from parameter_sets import GAMES
 

@@ -1,6 +1,6 @@
-"""Tests of ddr_escape.sim.continuous: the Dormand-Prince step and its continuous extension.
+"""Tests of ddr_escape.sim._continuous: the Dormand-Prince step and its continuous extension.
 
-The reference is the exact motion under held controls (:func:`ddr_escape.sim.arcs.propagate_many`,
+The reference is the exact motion under held controls (:func:`ddr_escape.sim.propagate_many`,
 arcs and lines in closed form), an independent computation of the same flow.
 """
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.sim.arcs import propagate_many
-from ddr_escape.sim.continuous import (
+from ddr_escape.sim._arcs import propagate_many
+from ddr_escape.sim._continuous import (
     dense,
     dense_coefficients,
     dense_rate,
@@ -74,8 +74,8 @@ def test_realistic_and_reduced_coordinates_are_inverse():
 
 
 def test_the_escape_located_on_the_extension_is_the_exact_one():
-    from ddr_escape.sim.arcs import escape_many
-    from ddr_escape.sim.events import escape_in_step
+    from ddr_escape.sim._arcs import escape_many
+    from ddr_escape.sim._events import escape_in_step
 
     rng = np.random.default_rng(3)
     n = 64
@@ -100,7 +100,7 @@ def test_the_escape_located_on_the_extension_is_the_exact_one():
 def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():
     """On a linear decay z' = -λ (z - z*) (the flee's heading error, here in x alone) the
     estimate from stages 6 and 7 is h λ exactly: their difference is J times theirs."""
-    from ddr_escape.sim.continuous import stiffness, stiffness_one
+    from ddr_escape.sim._continuous import stiffness, stiffness_one
 
     lam, h = 100.0, 0.03
     scale = np.ones(5)
@@ -112,7 +112,7 @@ def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():
         return out
 
     # the stage rates of a Dormand-Prince step of the linear field, built from its tableau
-    from ddr_escape.sim import continuous
+    from ddr_escape.sim import _continuous as continuous
 
     k = [field(z0)]
     for i in range(1, 7):

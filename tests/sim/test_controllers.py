@@ -10,10 +10,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import EvaderController, Game, PursuerController, simulate
-from ddr_escape.model.dynamics import propagate
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim.controllers import twist_from_poses, yaw_from_quaternion
-from ddr_escape.solution.feedback import realistic_feedback
+from ddr_escape.model._dynamics import propagate
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.sim._controllers import twist_from_poses, yaw_from_quaternion
+from ddr_escape.solution._feedback import realistic_feedback
 
 GAME = Game.paper()
 

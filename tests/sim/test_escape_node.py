@@ -1,4 +1,4 @@
-"""The robot node's logic without ROS (ddr_escape.sim.escape_node): stop, stale, frames, reset.
+"""The robot node's logic without ROS (ddr_escape.sim._escape_node): stop, stale, frames, reset.
 
 The ROS 2 package (ros2/ddr_escape_ros) is a thin shell over this class; rclpy is not
 needed here. A closed loop drives a simulated robot with the node's commands at its rate.
@@ -11,9 +11,9 @@ import math
 import pytest
 
 from ddr_escape import EvaderController, Game
-from ddr_escape.model.policy import NODE_DEFAULTS
-from ddr_escape.sim.controllers import twist_from_poses
-from ddr_escape.sim.escape_node import (
+from ddr_escape.model._policy import NODE_DEFAULTS
+from ddr_escape.sim._controllers import twist_from_poses
+from ddr_escape.sim._escape_node import (
     EscapeNodeLogic,
     EscapeNodeSettings,
     NodeStatus,

@@ -1,4 +1,4 @@
-"""The compiled loop of the continuous-time engine (sim.flow_kernels, sim.step_kernels)
+"""The compiled loop of the continuous-time engine (sim._flow_kernels, sim._step_kernels)
 against the numpy loop it twins, which stays the reference."""
 
 from __future__ import annotations
@@ -7,19 +7,22 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, simulate, simulate_many
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim import engine, events, flow_kernels, step_kernels
-from ddr_escape.sim.continuous import (
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim import _engine as engine
+from ddr_escape.sim import _events as events
+from ddr_escape.sim import _flow_kernels as flow_kernels
+from ddr_escape.sim import _step_kernels as step_kernels
+from ddr_escape.sim._continuous import (
     dense_coefficients,
     rate,
     realistic_rows,
     reduced_coordinates,
     rk_step,
 )
-from ddr_escape.sim.flow import MAX_MOVE, MAX_TURN, RTOL, Flow
-from ddr_escape.sim.pair import Pair
-from ddr_escape.sim.record import Out
-from ddr_escape.sim.strategies import (
+from ddr_escape.sim._flow import MAX_MOVE, MAX_TURN, RTOL, Flow
+from ddr_escape.sim._pair import Pair
+from ddr_escape.sim._record import Out
+from ddr_escape.sim._strategies import (
     ChasePursuer,
     FleeEvader,
     OptimalEvader,
@@ -27,8 +30,8 @@ from ddr_escape.sim.strategies import (
     StraightEvader,
     as_strategy,
 )
-from ddr_escape.solution import compiled
-from ddr_escape.solution.guess import guess_table
+from ddr_escape.solution import _compiled as compiled
+from ddr_escape.solution._guess import guess_table
 
 from parameter_sets import GAMES, world_starts
 

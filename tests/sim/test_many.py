@@ -1,4 +1,4 @@
-"""simulate_many (ddr_escape.sim.many) against simulate, play by play, and its properties."""
+"""simulate_many (ddr_escape.sim._many) against simulate, play by play, and its properties."""
 
 from __future__ import annotations
 
@@ -11,10 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, simulate, simulate_many
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim import batch, engine, many
-from ddr_escape.sim.pair import Pair
-from ddr_escape.sim.strategies import FleeEvader, resolve_strategy
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.sim import _batch as batch
+from ddr_escape.sim import _engine as engine
+from ddr_escape.sim import _many as many
+from ddr_escape.sim._pair import Pair
+from ddr_escape.sim._strategies import FleeEvader, resolve_strategy
 
 from parameter_sets import GAMES, world_starts
 
@@ -199,7 +201,7 @@ def test_plays_that_start_escaped_end_at_zero():
 def test_starts_on_the_circle_off_the_usable_part():
     """On the circle (outside it by rounding at most) but not on the usable part, a play is
     still on (V > 0). Optimal play goes as in simulate, in both modes; a robot that drives
-    straight out of a stationary region has left it at once (the rule of sim.batch: the
+    straight out of a stationary region has left it at once (the rule of sim._batch: the
     crossing counts from the start), in both twins of the batched step."""
     game = GAMES["paper"]
     rd = game.detection_radius

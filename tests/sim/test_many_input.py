@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from ddr_escape import BatchPlays, Game, simulate, simulate_many
-from ddr_escape.sim import engine, many
-from ddr_escape.sim.strategies import OptimalEvader, OptimalPursuer
+from ddr_escape.sim import _engine as engine
+from ddr_escape.sim import _many as many
+from ddr_escape.sim._strategies import OptimalEvader, OptimalPursuer
 
 GAME = Game.paper()
 STARTS = np.array([[1.0, 0.5, 0.0, 0.0, 1.2], [0.3, -1.0, 0.2, 0.1, -0.4],

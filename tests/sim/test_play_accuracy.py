@@ -16,7 +16,7 @@ arcs. The strategies are black boxes, clipped as the simulator documents.
 2. Discontinuous pairs: sampled plays converge to the continuous-time play at first
    order as the control period T -> 0 (observed orders in test_sampled_limit_*).
 3. Flee. WHAT WAS WRONG IS THE NAMING: two different strategies are both called "flee".
-   ``analysis.baselines.flee_time`` is right for what it computes: the OPEN-LOOP path
+   ``analysis._baselines.flee_time`` is right for what it computes: the OPEN-LOOP path
    (turn in place by alpha = pi - |beta|, then drive) against that path's best response;
    built as a PiecewiseConstantEvader it escapes at flee_time against the best response
    (to 1e-12) and no later against the stationary, chasing and optimal pursuers. The
@@ -64,10 +64,10 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.analysis.baselines import flee_time
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import (
+from ddr_escape.analysis._baselines import flee_time
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.sim._strategies import (
     ConstantPursuer,
     FleeEvader,
     PiecewiseConstantEvader,

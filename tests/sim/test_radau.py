@@ -1,7 +1,7 @@
-"""Tests of the play engine's stiff step (ddr_escape.sim.radau) and of its use (sim.stiff).
+"""Tests of the play engine's stiff step (ddr_escape.sim._radau) and of its use (sim._stiff).
 
 References independent of the step: the exact motion under held controls
-(:func:`ddr_escape.sim.arcs.propagate_many`, closed-form arcs), the collocation conditions
+(:func:`ddr_escape.sim.propagate_many`, closed-form arcs), the collocation conditions
 computed here with numpy's polynomials, and ``scipy.integrate.solve_ivp`` (Radau, rtol
 1e-12) on the closed loop through tests/play_reference.py, which imports nothing of
 ddr_escape.sim's integrators.
@@ -17,12 +17,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.frames import reduced_one, reduced_to_realistic
-from ddr_escape.sim import radau, stiff
-from ddr_escape.sim.arcs import propagate_many
-from ddr_escape.sim.continuous import dense_poly, rate, reduced_coordinates
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import Strategy, evader_strategy, pursuer_strategy
+from ddr_escape.model._frames import reduced_one, reduced_to_realistic
+from ddr_escape.sim import _radau as radau
+from ddr_escape.sim import _stiff as stiff
+from ddr_escape.sim._arcs import propagate_many
+from ddr_escape.sim._continuous import dense_poly, rate, reduced_coordinates
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.sim._strategies import Strategy, evader_strategy, pursuer_strategy
 from play_reference import reference_play
 
 GAME = Game(1.0, 0.6, 1.0, 2.0)
@@ -129,7 +130,7 @@ def test_a_stiff_mode_is_damped_at_long_steps():
     at h λ = 100 to 1000 the implicit step damps it (the robot turns by the heading error,
     the centre comes in line behind it), where the explicit step at h λ = 10 amplifies it
     a thousandfold."""
-    from ddr_escape.sim.continuous import rk_step
+    from ddr_escape.sim._continuous import rk_step
 
     fle = evader_strategy(BIG, "flee")
     still = pursuer_strategy(BIG, "stationary")
@@ -196,7 +197,7 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
         spans["implicit"] += float(args[5])
         return real_implicit(*args, **kwargs)
 
-    from ddr_escape.sim import flow_one
+    from ddr_escape.sim import _flow_one as flow_one
     real_explicit = flow_one.rk_step_one
 
     def counted_rk(*args, **kwargs):
@@ -221,7 +222,7 @@ def test_a_flee_play_at_rho_l_100_takes_the_stiff_step_and_is_right(monkeypatch,
 def test_simulate_many_takes_the_stiff_step_too():
     """The many-play loop follows the same rule: the same escape times as one play at a
     time, to 1e-9 relative, on flee plays of rho_l = 100."""
-    from ddr_escape.sim.many import simulate_many
+    from ddr_escape.sim._many import simulate_many
 
     starts = np.array([_flee_start(BIG, 0.9, 0.6, 0.3), _flee_start(BIG, 0.5, -0.4, 2.0),
                        _flee_start(BIG, 0.8, 2.5, -1.0)])
@@ -318,7 +319,7 @@ def test_a_declared_switch_is_located_with_the_implicit_step_in_force(monkeypatc
     """A switch on a declared surface reached while the play is stiff is located and crossed
     with implicit trial steps (the play in stiff mode at the crossing), and the escape time
     is the reference's to 1e-8 relative."""
-    from ddr_escape.sim import flow
+    from ddr_escape.sim import _flow as flow
 
     seen = []
     real_cross = flow.Flow._cross

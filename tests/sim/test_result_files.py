@@ -12,9 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, SimulationResult, simulate
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.result import FORMAT, PHASES, UNITS
-from ddr_escape.sim.strategies import OptimalEvader, OptimalPursuer
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._result import FORMAT, PHASES, UNITS
+from ddr_escape.sim._strategies import OptimalEvader, OptimalPursuer
 
 GAME = Game.paper()
 

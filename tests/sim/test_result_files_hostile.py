@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, SimulationResult, simulate
-from ddr_escape.model.frames import reduced_to_realistic
+from ddr_escape.model._frames import reduced_to_realistic
 
 
 @pytest.fixture(scope="module")

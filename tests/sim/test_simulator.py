@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.dynamics import propagate
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.result import SimulationResult
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import OptimalEvader, OptimalPursuer
+from ddr_escape.model._dynamics import propagate
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._result import SimulationResult
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.sim._strategies import OptimalEvader, OptimalPursuer
 
 GAME = Game.paper()
 RD = GAME.detection_radius
@@ -40,7 +40,7 @@ def test_propagate_solves_eq1(u1, u2, vp, psi, dt):
     """The closed-form arc agrees with a tight numerical integration of eq. (1)."""
     from scipy.integrate import solve_ivp
 
-    from ddr_escape.model.dynamics import realistic_dynamics
+    from ddr_escape.model._dynamics import realistic_dynamics
 
     s0 = np.array([0.4, -0.3, 0.1, 0.2, 0.9])
     ref = solve_ivp(lambda t, s: realistic_dynamics(GAME, s, u1, u2, vp, psi), (0, dt), s0,

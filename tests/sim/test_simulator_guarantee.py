@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, realistic_to_reduced, reduced_to_realistic, simulate
-from ddr_escape.sim.strategies import ConstantPursuer, PiecewiseConstantPursuer
+from ddr_escape.sim._strategies import ConstantPursuer, PiecewiseConstantPursuer
 
 
 def late_by(game: Game, state, pursuer) -> float:
@@ -59,7 +59,7 @@ def test_the_optimal_evader_escapes_by_v_against_any_pursuer(
     if kind in ("constant", "piecewise"):
         # Random pursuers can hold the optimal (bang-bang) evader in a sliding mode along
         # the transition surface, which no strategy declares: the engine follows it in
-        # short zero-order holds (sim.events), which at large rho_l cost seconds, so
+        # short zero-order holds (sim._events), which at large rho_l cost seconds, so
         # random pursuers stop at rho_l = 10.
         log_rho_l = min(log_rho_l, 1.0)
     game = Game.from_ratios(rho_v, 10.0**log_rho_l)

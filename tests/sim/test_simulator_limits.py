@@ -1,7 +1,7 @@
 """Bounded work and strict strategy outputs (issue 17, defects 4 and 7).
 
 The simulator refuses, up front and with a ``ValueError``, plays beyond the work limits
-of :mod:`ddr_escape.model.policy`; its escape search takes memory that does not grow
+of :mod:`ddr_escape.model._policy`; its escape search takes memory that does not grow
 with the segment's length; strategies see a read-only copy of the state and must
 return two real numbers.
 """
@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, reduced_to_realistic, simulate
-from ddr_escape.model import policy
-from ddr_escape.model.dynamics import propagate
-from ddr_escape.sim.escape import escape_in_segment
-from ddr_escape.solution.surfaces import barrier
+from ddr_escape.model import _policy as policy
+from ddr_escape.model._dynamics import propagate
+from ddr_escape.sim._escape import escape_in_segment
+from ddr_escape.solution._surfaces import barrier
 
 PAPER = Game.paper()
 START = (1.0, 0.5, 0.0, 0.0, 1.2)
@@ -148,7 +148,8 @@ def test_a_control_period_below_rounding_is_refused_at_once(play):
 
 @pytest.mark.parametrize("period", [None, 0.01])
 def test_a_long_play_reports_its_progress_by_steps(monkeypatch, period):
-    from ddr_escape.sim import engine, flow
+    from ddr_escape.sim import _engine as engine
+    from ddr_escape.sim import _flow as flow
 
     monkeypatch.setattr(engine, "PROGRESS_STEPS", 10)
     monkeypatch.setattr(flow, "PROGRESS_STEPS", 10)

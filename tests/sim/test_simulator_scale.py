@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, simulate
-from ddr_escape.sim.strategies import OptimalEvader, PiecewiseConstantEvader
+from ddr_escape.sim._strategies import OptimalEvader, PiecewiseConstantEvader
 
 # The audit's play (issue 17): Game(1, 0.6, 100, 400) from this realistic state, an evader
 # that plays piecewise-constant wheels until 0.3 time units, then optimally.

@@ -26,7 +26,7 @@ SIMULATION_GAMES = ["paper", "stationary", "fast_region", "large_l", "rho_v=0.99
 def _simulate_from(game: Game, x: float, y: float):
     """Optimal vs optimal from reduced (x, y), exactly: the evader at the origin heading
     along world +x (θ_e = 0) gives x = −(y_p − y_e), y = x_p − x_e with no rounding."""
-    from ddr_escape.sim.simulator import simulate
+    from ddr_escape.sim._simulator import simulate
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -94,7 +94,7 @@ def test_leaving_from_just_outside_the_non_usable_arc_escapes_at_once(name, s):
     Before 0.2.0 simulate never counted it (the closed-form exit, the arc search and the ODE
     all looked only for a crossing from inside) and reported no escape at all."""
     from ddr_escape import simulate, simulate_many
-    from ddr_escape.sim.escape import escaped_at_start
+    from ddr_escape.sim._escape import escaped_at_start
 
     game = GAMES[name]
     k = game.detection_radius * (1 + 2.3e-16)

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.sim.strategies import (
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.sim._strategies import (
     ChasePursuer,
     ConstantPursuer,
     FleeEvader,

@@ -15,10 +15,10 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from ddr_escape import Game
-from ddr_escape.model.dynamics import reduced_dynamics
-from ddr_escape.model.hamiltonian import minmax_hamiltonian
-from ddr_escape.solution import construction as c
-from ddr_escape.solution.characteristics import integrate_characteristic
+from ddr_escape.model._dynamics import reduced_dynamics
+from ddr_escape.model._hamiltonian import minmax_hamiltonian
+from ddr_escape.solution import _construction as c
+from ddr_escape.solution._characteristics import integrate_characteristic
 
 from parameter_sets import GAMES
 
@@ -128,7 +128,7 @@ def test_min_max_hamiltonian_vanishes_along_constructed_trajectories(game):
 
 
 def test_constructed_controls_are_the_optimal_ones_from_the_switching_functions(game):
-    from ddr_escape.model.hamiltonian import optimal_evader_controls, optimal_pursuer_controls
+    from ddr_escape.model._hamiltonian import optimal_evader_controls, optimal_pursuer_controls
 
     for s in usable_samples(game, per_arc=5):
         end = float(c.end_of_validity(game, s))

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.solution import construction as c
-from ddr_escape.solution.characteristics import integrate_characteristic
-from ddr_escape.solution.rotation import _rotation_range, rotation_range
+from ddr_escape.solution import _construction as c
+from ddr_escape.solution._characteristics import integrate_characteristic
+from ddr_escape.solution._rotation import _rotation_range, rotation_range
 
 from robustness_helpers import (
     EPS,

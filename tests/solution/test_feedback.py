@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ddr_escape.model.frames import realistic_to_reduced, reduced_to_realistic
-from ddr_escape.solution import construction as c
-from ddr_escape.solution.feedback import (
+from ddr_escape.model._frames import realistic_to_reduced, reduced_to_realistic
+from ddr_escape.solution import _construction as c
+from ddr_escape.solution._feedback import (
     evader_control,
     feedback,
     pursuer_control,

@@ -1,6 +1,6 @@
 """Child processes after the persistent thread pool has started (issue 23, item 1).
 
-A forked child inherits the pool of :mod:`ddr_escape.solution.value` without its threads;
+A forked child inherits the pool of :mod:`ddr_escape.solution._value` without its threads;
 until 0.3 work handed to it waited forever, so ``multiprocessing.Pool`` (whose default start
 method on Linux is fork) and a bare ``os.fork()`` hung. Every child here must answer, with
 the values the parent computes, within a deadline (a hang fails instead of blocking).
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.solution import compiled
-from ddr_escape.solution import value as value_module
+from ddr_escape.solution import _compiled as compiled
+from ddr_escape.solution import _value as value_module
 
 # more than two chunks (value.run_chunks): the child's call goes to the pool
 CHILD_STATES = 3 * (1 << 16) + 17

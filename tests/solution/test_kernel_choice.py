@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.solution import compiled
+from ddr_escape.solution import _compiled as compiled
 
 _STATES = """
 import numpy as np
 from ddr_escape import Game
-from ddr_escape.solution import compiled
+from ddr_escape.solution import _compiled as compiled
 g = Game(1.0, 0.6, 1.0, 2.0)
 rng = np.random.default_rng(7)
 x, y = rng.uniform(-2, 2, 200_000), rng.uniform(-2, 2, 200_000)
@@ -97,7 +97,7 @@ def test_warm_after_the_first_result_does_not_switch(tmp_path, cached_kernel):
 def test_a_one_state_call_runs_the_cached_compiled_kernel_from_the_first_call(cached_kernel):
     """Issue 25: controllers, feedback and environments get the compiled kernel at once."""
     out = _run("""
-        from ddr_escape.solution.feedback import feedback
+        from ddr_escape.solution._feedback import feedback
         assert compiled.status()["active"] == "undecided"
         u = feedback(g, 1.7, 0.3)
         v = g.value(1.7, 0.3)

@@ -1,5 +1,5 @@
-"""The value's two kernels: numpy (ddr_escape.solution.folded, .rotation) and compiled
-(ddr_escape.solution.kernel built by numba, ddr_escape.solution.compiled), their choice,
+"""The value's two kernels: numpy (ddr_escape.solution._folded, .rotation) and compiled
+(ddr_escape.solution._kernel built by numba, ddr_escape.solution._compiled), their choice,
 and the facts the faster rotation solve relies on (G monotone, the table only a start).
 """
 
@@ -16,10 +16,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game
-from ddr_escape.model.parameters import unit_game
-from ddr_escape.solution import compiled, folded, guess, kernel, rotation, scalar
-from ddr_escape.solution import value as value_module
-from ddr_escape.solution.value import solve, value
+from ddr_escape.model._parameters import unit_game
+from ddr_escape.solution import _compiled as compiled
+from ddr_escape.solution import _folded as folded
+from ddr_escape.solution import _guess as guess
+from ddr_escape.solution import _kernel as kernel
+from ddr_escape.solution import _rotation as rotation
+from ddr_escape.solution import _scalar as scalar
+from ddr_escape.solution import _value as value_module
+from ddr_escape.solution._value import solve, value
 
 from parameter_sets import GAMES, uniform_disk
 from robustness_helpers import EXTREME_RATIOS
@@ -227,7 +232,7 @@ def test_without_numba_the_numpy_kernel_serves_and_says_so():
     proc = _python("""
         import numpy as np
         from ddr_escape import Game
-        from ddr_escape.solution import compiled
+        from ddr_escape.solution import _compiled as compiled
         g = Game(1.0, 0.6, 1.0, 2.0)
         rng = np.random.default_rng(0)
         x, y = rng.uniform(-2, 2, 400_000), rng.uniform(-2, 2, 400_000)
@@ -262,7 +267,7 @@ def test_a_bad_kernel_setting_is_one_line_on_the_command_line():
 
 def test_auto_builds_the_compiled_kernel_in_the_background(compiled_ready):
     proc = subprocess.run([sys.executable, "-c", textwrap.dedent("""
-        from ddr_escape.solution import compiled
+        from ddr_escape.solution import _compiled as compiled
         assert not compiled.status()["compiled_ready"]
         compiled.warm()              # returns at once; a thread builds it
         compiled._thread.join(300)

@@ -9,15 +9,15 @@ from hypothesis import strategies as st
 from matplotlib.path import Path as MplPath
 
 from ddr_escape import Game, Region
-from ddr_escape.solution.construction import switch_state, switch_state_derivative
-from ddr_escape.solution.regions import (
+from ddr_escape.solution._construction import switch_state, switch_state_derivative
+from ddr_escape.solution._regions import (
     region_fractions,
     region_polygons,
     rotation_area,
     usable_fraction,
 )
-from ddr_escape.solution.rotation import rotation_range
-from ddr_escape.solution.value import solve
+from ddr_escape.solution._rotation import rotation_range
+from ddr_escape.solution._value import solve
 
 from parameter_sets import GAMES, uniform_disk
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, Region
-from ddr_escape.solution.feedback import feedback
+from ddr_escape.solution._feedback import feedback
 
 from robustness_helpers import (
     EPS,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, Region
-from ddr_escape.solution.rotation import rotation_range
-from ddr_escape.solution.surfaces import barrier, dispersal_segments, transition_surface
+from ddr_escape.solution._rotation import rotation_range
+from ddr_escape.solution._surfaces import barrier, dispersal_segments, transition_surface
 
 
 def test_transition_surface_separates_primary_and_rotation(game):

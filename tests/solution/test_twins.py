@@ -1,6 +1,6 @@
 """The value's twins, side by side: every one-state function and its array twin agree.
 
-``ddr_escape.solution.folded.TWINS`` lists the pairs (issue 21, item 5). Each test below runs
+``ddr_escape.solution._folded.TWINS`` lists the pairs (issue 21, item 5). Each test below runs
 one pair on the same random states of three games and compares them to a few ulps; the first
 test checks that the list is complete, so a new one-state function without a twin fails.
 """
@@ -15,9 +15,13 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.model.parameters import unit_game
-from ddr_escape.solution import folded, guess, kernel, kernel_rotation, rotation
-from ddr_escape.solution.folded import TWINS
+from ddr_escape.model._parameters import unit_game
+from ddr_escape.solution import _folded as folded
+from ddr_escape.solution import _guess as guess
+from ddr_escape.solution import _kernel as kernel
+from ddr_escape.solution import _kernel_rotation as kernel_rotation
+from ddr_escape.solution import _rotation as rotation
+from ddr_escape.solution._folded import TWINS
 
 GAMES = [Game(1.0, 0.6, 1.0, 2.0), Game(1.0, 0.95, 1.0, 2.0), Game(1.0, 0.3, 1.0, 10.0)]
 # the compiled loops and helpers of the one-state kernel that are not a twin of an array
@@ -32,7 +36,7 @@ def _resolve(dotted: str):
 
 def test_every_one_state_function_has_its_twin():
     listed = {one for one, _ in TWINS}
-    ones = {f"kernel_rotation.{n}" if n in kernel_rotation.__all__ else f"kernel.{n}"
+    ones = {f"_kernel_rotation.{n}" if n in kernel_rotation.__all__ else f"_kernel.{n}"
             for n in kernel.__all__ if n not in NOT_TWINS}
     assert ones == listed
     for one, many in TWINS:

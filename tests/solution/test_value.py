@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, Region
-from ddr_escape.model.hamiltonian import minmax_hamiltonian
-from ddr_escape.solution import construction as c
-from ddr_escape.solution.rotation import rotation_range
+from ddr_escape.model._hamiltonian import minmax_hamiltonian
+from ddr_escape.solution import _construction as c
+from ddr_escape.solution._rotation import rotation_range
 
 from parameter_sets import GAMES
 

@@ -2,7 +2,7 @@
 
 Reference values are 50-digit evaluations (mpmath, offline) of the same equations: the
 primary quadratic of eq. (18) and the root of the rotation residual G(s)
-(:mod:`ddr_escape.solution.kernel`), which agree with the audit's independent 45-digit values.
+(:mod:`ddr_escape.solution._kernel`), which agree with the audit's independent 45-digit values.
 
 * Next to the transition surface at large ρ_l a rotation shorter than ROTATION_SNAP ulps is
   treated as none by the play; until 0.3 its time was dropped from the value too, an error of
@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, simulate
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.solution import compiled
-from ddr_escape.solution.value import Region
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.solution import _compiled as compiled
+from ddr_escape.solution._value import Region
 
 
 def _kernels() -> list[str]:

@@ -16,8 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, Region
-from ddr_escape.solution import compiled, scalar
-from ddr_escape.solution.folded import centre_value
+from ddr_escape.solution import _compiled as compiled
+from ddr_escape.solution import _scalar as scalar
+from ddr_escape.solution._folded import centre_value
 
 from parameter_sets import GAMES
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game, feedback, realistic_feedback, realistic_to_reduced, simulate
-from ddr_escape.model import terminal
-from ddr_escape.solution import construction
+from ddr_escape.model import _terminal as terminal
+from ddr_escape.solution import _construction as construction
 
 PAPER = Game.paper()
 EXTREME = [1.7e308, -1.7e308, math.inf, -math.inf, math.nan, 5e-324, 1e300]

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from ddr_escape import Game
-from ddr_escape.solution import guess
-from ddr_escape.solution.feedback import feedback
-from ddr_escape.solution.value import value
+from ddr_escape.solution import _guess as guess
+from ddr_escape.solution._feedback import feedback
+from ddr_escape.solution._value import value
 
 
 def _states(game: Game, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

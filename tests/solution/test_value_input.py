@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ddr_escape import Region
-from ddr_escape.solution.feedback import feedback
+from ddr_escape.solution._feedback import feedback
 
 from parameter_sets import GAMES
 from robustness_helpers import (

@@ -25,8 +25,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, Region, feedback
-from ddr_escape.model.policy import NEWTON_ULPS
-from ddr_escape.solution.compensated import circle_gap, product_difference
+from ddr_escape.model._policy import NEWTON_ULPS
+from ddr_escape.solution._compensated import circle_gap, product_difference
 
 
 def exact_primary_time(game: Game, x: float, y: float) -> float:

@@ -1,7 +1,7 @@
 """The value over the whole supported range (issue 17, defect 3).
 
 The library gives the right value wherever it accepts the parameters: inside the
-supported range of :mod:`ddr_escape.model.policy` the value lies between the
+supported range of :mod:`ddr_escape.model._policy` the value lies between the
 elementary bounds, and rotation-region states are not mislabelled as the transition
 surface; outside it, ``Game`` refuses the parameters with a ``ValueError``.
 
@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import Game, Region
-from ddr_escape.model import policy
+from ddr_escape.model import _policy as policy
 
 
 def elementary_bounds(game: Game, x: np.ndarray, y: np.ndarray):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.verify.hji import hji_time_to_escape, time_to_escape_upper_bound
+from ddr_escape.verify._hji import hji_time_to_escape, time_to_escape_upper_bound
 
 # The paper's Section VII parameters.
 PARAMS = {"evader_speed": 1.0, "pursuer_speed": 0.6, "half_axle": 1.0, "detection_radius": 2.0}

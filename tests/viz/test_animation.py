@@ -9,9 +9,9 @@ import pytest
 from PIL import Image
 
 from ddr_escape import Game
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.viz.animation import animate
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.viz._animation import animate
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,9 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
-from ddr_escape.analysis.section7 import paper_play
-from ddr_escape.viz import animation
-from ddr_escape.viz.animation import animate, check_animation_path
+from ddr_escape.analysis._section7 import paper_play
+from ddr_escape.viz import _animation as animation
+from ddr_escape.viz._animation import animate, check_animation_path
 
 matplotlib.use("Agg")
 

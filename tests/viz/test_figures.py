@@ -6,7 +6,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import pytest
 
-from ddr_escape.viz import figures
+from ddr_escape.viz import _figures as figures
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

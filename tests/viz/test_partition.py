@@ -13,15 +13,15 @@ from matplotlib.colors import to_rgba
 from matplotlib.patches import Polygon
 
 from ddr_escape import Game, Region
-from ddr_escape.solution.feedback import feedback
-from ddr_escape.solution.regions import region_fractions
-from ddr_escape.solution.value import solve
-from ddr_escape.viz.partition import (
+from ddr_escape.solution._feedback import feedback
+from ddr_escape.solution._regions import region_fractions
+from ddr_escape.solution._value import solve
+from ddr_escape.viz._partition import (
     partition_figure,
     partition_grid,
     plot_partition,
 )
-from ddr_escape.viz.style import (
+from ddr_escape.viz._style import (
     CIRCLE_COLOR,
     COLORS,
     DISPERSAL_COLOR,
@@ -147,7 +147,7 @@ def test_partition_contours_and_arrows():
 def test_velocity_arrows_point_along_the_reduced_dynamics():
     from matplotlib.quiver import Quiver
 
-    from ddr_escape.model.dynamics import reduced_dynamics
+    from ddr_escape.model._dynamics import reduced_dynamics
 
     game = GAMES["stationary"]
     ax = plot_partition(game, arrows="velocity", arrow_grid=9)

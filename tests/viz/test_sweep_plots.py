@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from matplotlib.collections import QuadMesh
 
-from ddr_escape.analysis.sweep import sweep
-from ddr_escape.viz.sweep_plots import sweep_figures, text_color
+from ddr_escape.analysis._sweep import sweep
+from ddr_escape.viz._sweep_plots import sweep_figures, text_color
 
 matplotlib.use("Agg")
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from ddr_escape import Game
-from ddr_escape.analysis.section7 import paper_play
-from ddr_escape.viz import figures
-from ddr_escape.viz.partition import partition_figure
+from ddr_escape.analysis._section7 import paper_play
+from ddr_escape.viz import _figures as figures
+from ddr_escape.viz._partition import partition_figure
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -22,16 +22,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ddr_escape import EVADER_STRATEGIES, PURSUER_STRATEGIES, Game
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.solution.feedback import feedback
-from ddr_escape.solution.regions import region_polygons
-from ddr_escape.solution.value import Region
-from ddr_escape.web import api as web_api
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.solution._feedback import feedback
+from ddr_escape.solution._regions import region_polygons
+from ddr_escape.solution._value import Region
+from ddr_escape.web import _api as web_api
 from ddr_escape.web import serve_in_thread
-from ddr_escape.web.api import play_horizon
-from ddr_escape.web.query import MAX_HEATMAP
-from ddr_escape.web.server import STATIC_FILES
+from ddr_escape.web._api import play_horizon
+from ddr_escape.web._query import MAX_HEATMAP
+from ddr_escape.web._server import STATIC_FILES
 
 ROOT = Path(__file__).resolve().parents[2]
 GAMES = {

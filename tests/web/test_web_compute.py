@@ -1,7 +1,7 @@
 """The explorer server computing in worker processes (``make_server``'s and the CLI's way).
 
 The answers must be the same bytes as those computed in the server's process, the
-refusals the same (an :class:`~ddr_escape.web.query.ApiError` crosses the process
+refusals the same (an :class:`~ddr_escape.web.ApiError` crosses the process
 boundary whole, parameter and status included), a full lane still a 503, and the
 workers must not outlive the server, even one killed with SIGKILL.
 """
@@ -22,8 +22,8 @@ from pathlib import Path
 import pytest
 
 from ddr_escape.web import serve_in_thread
-from ddr_escape.web.compute import Computer, compute
-from ddr_escape.web.query import ApiError
+from ddr_escape.web._compute import Computer, compute
+from ddr_escape.web._query import ApiError
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 PATHS = [

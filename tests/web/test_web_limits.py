@@ -22,10 +22,10 @@ from contextlib import contextmanager
 
 import pytest
 
-from ddr_escape.model import policy
-from ddr_escape.web import api as web_api
-from ddr_escape.web.guard import allowed_hosts
-from ddr_escape.web.server import LANE_OF_PATH, ExplorerServer, lane_of
+from ddr_escape.model import _policy as policy
+from ddr_escape.web import _api as web_api
+from ddr_escape.web._guard import allowed_hosts
+from ddr_escape.web._server import LANE_OF_PATH, ExplorerServer, lane_of
 
 SECURITY = {"cache-control": "no-store", "x-content-type-options": "nosniff"}
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from ddr_escape.model import policy
+from ddr_escape.model import _policy as policy
 from ddr_escape.web import ExplorerServer
 
 BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_web_load.py"

@@ -21,13 +21,13 @@ from urllib.parse import parse_qs, urlsplit
 import pytest
 
 from ddr_escape import Game
-from ddr_escape.analysis.section7 import paper_initial_reduced
-from ddr_escape.model.frames import reduced_to_realistic
-from ddr_escape.sim.simulator import simulate
-from ddr_escape.solution.value import Region
-from ddr_escape.web import api as web_api
+from ddr_escape.analysis._section7 import paper_initial_reduced
+from ddr_escape.model._frames import reduced_to_realistic
+from ddr_escape.sim._simulator import simulate
+from ddr_escape.solution._value import Region
+from ddr_escape.web import _api as web_api
 from ddr_escape.web import serve_in_thread
-from ddr_escape.web.api import play_horizon
+from ddr_escape.web._api import play_horizon
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="the 'test' extra installs playwright")
 

@@ -1,4 +1,4 @@
-# Parameters of the ddr_escape node (the defaults of ddr_escape.model.policy.NODE_DEFAULTS).
+# Parameters of the ddr_escape node (the defaults of ddr_escape.model.NODE_DEFAULTS).
 # Numbers may be written as integers or floats (rate_hz: 20 works).
 ddr_escape:
   ros__parameters:

@@ -1,11 +1,11 @@
-"""The ddr_escape node: a thin rclpy shell over ddr_escape.sim.escape_node.EscapeNodeLogic.
+"""The ddr_escape node: a thin rclpy shell over ddr_escape.sim.EscapeNodeLogic.
 
 Subscribes to ``pursuer/pose`` (the detection region's centre) and ``robot/pose`` (the
 robot), both ``geometry_msgs/PoseStamped``; publishes ``geometry_msgs/Twist`` on
 ``cmd_vel`` every 1 / ``rate_hz`` s; offers ``~/reset`` (``std_srvs/Trigger``) for a new
 play. What it publishes and why (the escape, stale poses, frame ids, shutdown) is decided by
 the library class, which the library's tests cover without ROS; this file only moves message
-fields in and out. Parameters: ddr_escape.model.policy.NODE_DEFAULTS (config/escape_params.yaml).
+fields in and out. Parameters: ddr_escape.model.NODE_DEFAULTS (config/escape_params.yaml).
 
     ros2 run ddr_escape_ros escape_node --ros-args -p rate_hz:=20 -p half_axle:=0.16
 """
@@ -20,8 +20,8 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from ddr_escape.model.policy import NODE_DEFAULTS
-from ddr_escape.sim.escape_node import EscapeNodeLogic, EscapeNodeSettings, NodeStatus
+from ddr_escape.model import NODE_DEFAULTS
+from ddr_escape.sim import EscapeNodeLogic, EscapeNodeSettings, NodeStatus
 
 
 def _seconds(stamp) -> float:

@@ -1,9 +1,9 @@
 """Layer 4, analysis: studies built on the solution and the simulator.
 
-The paper's Section VII play (:mod:`.section7`), closed-form baselines
-(:mod:`.baselines`), parameter sweeps (:mod:`.sweep`), timing
-(:mod:`.benchmarking`), tables of results (:mod:`.tables`) and the regret
-leaderboard of a policy in the environments (:mod:`.leaderboard`).
+The paper's Section VII play (:mod:`._section7`), closed-form baselines
+(:mod:`._baselines`), parameter sweeps (:mod:`._sweep`), timing
+(:mod:`._benchmarking`), tables of results (:mod:`._tables`) and the regret
+leaderboard of a policy in the environments (:mod:`._leaderboard`).
 
 May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`,
 :mod:`ddr_escape.sim`; tqdm and dask only where deferred (extras ``progress``,
@@ -13,14 +13,14 @@ May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`,
 from .._lazy import public
 
 _PUBLIC = {
-    "flee_time": ".baselines",
-    "paper_game": ".section7",
-    "paper_initial_state": ".section7",
-    "paper_play": ".section7",
-    "run_benchmarks": ".benchmarking",
-    "straight_time": ".baselines",
-    "time_saved": ".baselines",
-    "write_csv": ".sweep",
+    "flee_time": "._baselines",
+    "paper_game": "._section7",
+    "paper_initial_state": "._section7",
+    "paper_play": "._section7",
+    "run_benchmarks": "._benchmarking",
+    "straight_time": "._baselines",
+    "time_saved": "._baselines",
+    "write_csv": "._sweep",
 }
 """The subpackage's public names and the modules that define them (loaded on first use)."""
 

@@ -9,7 +9,7 @@ Subcommands (``ddr-escape SUBCOMMAND --help`` gives units and an example for eac
 ``value X Y``
     The value (time to escape), the region and both players' optimal controls at a
     reduced state, or at a realistic one with ``--realistic XP YP XE YE THETA``; or,
-    with ``--input FILE [--output FILE]``, of every row of a file (:mod:`.batch`).
+    with ``--input FILE [--output FILE]``, of every row of a file (:mod:`._batch`).
 ``simulate``
     Play a game from a realistic or reduced state with chosen strategies; write the
     trajectory (CSV/JSON/NPZ, or ``--json`` on stdout), a figure and a GIF.
@@ -38,20 +38,20 @@ Bad input prints one line ``ddr-escape: error: ...`` on stderr naming the parame
 and the rule, and exits with status 2. An unexpected failure prints one line and
 exits with status 1; set ``DDR_ESCAPE_DEBUG=1`` to see its traceback instead.
 
-The top-level parser (:mod:`.parser`) and the argument helpers every command shares
-(:mod:`.args`); one module per group of commands, each holding its commands' parsers
-(``add_<name>``) beside the functions that run them (``run_<name>``): :mod:`.solve`
-(and :mod:`.batch`), :mod:`.play`, :mod:`.draw`, :mod:`.study`, :mod:`.demo`,
-:mod:`.kernel`, :mod:`.explore`, :mod:`.multi`; report formatting (:mod:`.report`) and
-output files (:mod:`.files`: checked before the work, written atomically, removed
+The top-level parser (:mod:`._parser`) and the argument helpers every command shares
+(:mod:`._args`); one module per group of commands, each holding its commands' parsers
+(``add_<name>``) beside the functions that run them (``run_<name>``): :mod:`._solve`
+(and :mod:`._batch`), :mod:`._play`, :mod:`._draw`, :mod:`._study`, :mod:`._demo`,
+:mod:`._kernel`, :mod:`._explore`, :mod:`._multi`; report formatting (:mod:`._report`) and
+output files (:mod:`._files`: checked before the work, written atomically, removed
 again when a command fails).
 
 May use: every layer and :class:`ddr_escape.Game`; a command's heavy imports
 (matplotlib, the web server) load only when that command runs.
 """
 
-from .app import main
-from .args import CLIError, game_from_args
-from .parser import build_parser
+from ._app import main
+from ._args import CLIError, game_from_args
+from ._parser import build_parser
 
 __all__ = ["CLIError", "build_parser", "game_from_args", "main"]

@@ -4,19 +4,19 @@ The paper's future work: N >= 1 circular regions (radius r_i, speed V_i < V_r)
 keep one differential-drive robot under surveillance while it is inside at
 least one of them; it escapes when it is outside all of them at once.
 
-* :mod:`.game`: :class:`MultiGame`, the validated parameters, and its bounds;
-* :mod:`.bounds`: the certified lower and upper bounds on the value, vectorised;
-* :mod:`.turn`, :mod:`.roots` and :mod:`.pruning`: the exact optimisation of the
+* :mod:`._game`: :class:`MultiGame`, the validated parameters, and its bounds;
+* :mod:`._bounds`: the certified lower and upper bounds on the value, vectorised;
+* :mod:`._turn`, :mod:`._roots` and :mod:`._pruning`: the exact optimisation of the
   upper bound's turn (every candidate root bracketed by certified subdivision);
-* :mod:`.strategies`: the evaders and the regions' (independent, cooperative) strategies;
-* :mod:`.simulator`: closed-loop plays on the play engine's rules (exact arcs, clipping);
-* :mod:`.union`: the exit from the union of the disks in a held segment, from each disk's
+* :mod:`._strategies`: the evaders and the regions' (independent, cooperative) strategies;
+* :mod:`._simulator`: closed-loop plays on the play engine's rules (exact arcs, clipping);
+* :mod:`._union`: the exit from the union of the disks in a held segment, from each disk's
   exit by the engine's rule (regions may take the robot back);
-* :mod:`.hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;
-* :mod:`.numerical`, :mod:`.semi_lagrangian` and :mod:`.grid_data`: the numerical value
+* :mod:`._hji`: the numerical N = 2 solution (4-D HJI, extra ``hji``), stored as npz;
+* :mod:`._numerical`, :mod:`._semi_lagrangian` and :mod:`._grid_data`: the numerical value
   (N = 1, 2), a monotone semi-Lagrangian scheme inside the certified bounds (numpy/scipy);
-* :mod:`.cooperation`: cooperative region strategies read off the numerical value;
-* :mod:`.study` and :mod:`.figures`: seeded tables and figures (matplotlib).
+* :mod:`._cooperation`: cooperative region strategies read off the numerical value;
+* :mod:`._study` and :mod:`._figures`: seeded tables and figures (matplotlib).
 
 Proofs, tables and figures: docs/multi.md.
 
@@ -26,10 +26,10 @@ May use: :mod:`ddr_escape.model`, :mod:`ddr_escape.solution`, :mod:`ddr_escape.s
 deferred (extra ``hji``).
 """
 
-from .bounds import OpenLoopPlan, lower_bound, open_loop_plan, plan_times
-from .game import MultiGame
-from .simulator import MultiPlay, play
-from .strategies import EVADERS, PURSUERS
+from ._bounds import OpenLoopPlan, lower_bound, open_loop_plan, plan_times
+from ._game import MultiGame
+from ._simulator import MultiPlay, play
+from ._strategies import EVADERS, PURSUERS
 
 __all__ = [
     "EVADERS",

@@ -1,11 +1,11 @@
 """Layer 2, the solution: Isaacs' construction inverted into the value at every state.
 
-The retro-time construction (:mod:`.construction`, eqs. 18-24, Table I), the
-rotation region's inverse problem (:mod:`.rotation`), the value and the optimal
-play (:mod:`.value`) with its single-state twin (:mod:`.scalar`), the optimal
-feedback (:mod:`.feedback`), the singular surfaces (:mod:`.surfaces`), numerical
-characteristics for cross-checks (:mod:`.characteristics`) and the exact region
-geometry of Section VI (:mod:`.regions`).
+The retro-time construction (:mod:`._construction`, eqs. 18-24, Table I), the
+rotation region's inverse problem (:mod:`._rotation`), the value and the optimal
+play (:mod:`._value`) with its single-state twin (:mod:`._scalar`), the optimal
+feedback (:mod:`._feedback`), the singular surfaces (:mod:`._surfaces`), numerical
+characteristics for cross-checks (:mod:`._characteristics`) and the exact region
+geometry of Section VI (:mod:`._regions`).
 
 May use: :mod:`ddr_escape.model`; numpy; scipy only where deferred.
 """
@@ -13,28 +13,28 @@ May use: :mod:`ddr_escape.model`; numpy; scipy only where deferred.
 from .._lazy import public
 
 _PUBLIC = {
-    "Barrier": ".surfaces",
-    "Characteristic": ".characteristics",
-    "OptimalPlay": ".scalar",
-    "Region": ".value",
-    "Solution": ".value",
-    "barrier": ".surfaces",
-    "dispersal_segments": ".surfaces",
-    "end_of_validity": ".construction",
-    "evader_control": ".feedback",
-    "integrate_characteristic": ".characteristics",
-    "play_at": ".scalar",
-    "pursuer_control": ".feedback",
-    "realistic_feedback": ".feedback",
-    "region": ".value",
-    "region_fractions": ".regions",
-    "region_polygons": ".regions",
-    "retro_state": ".construction",
-    "rotation_range": ".rotation",
-    "solve": ".value",
-    "switch_time": ".construction",
-    "transition_surface": ".surfaces",
-    "value_and_gradient": ".value",
+    "Barrier": "._surfaces",
+    "Characteristic": "._characteristics",
+    "OptimalPlay": "._scalar",
+    "Region": "._value",
+    "Solution": "._value",
+    "barrier": "._surfaces",
+    "dispersal_segments": "._surfaces",
+    "end_of_validity": "._construction",
+    "evader_control": "._feedback",
+    "integrate_characteristic": "._characteristics",
+    "play_at": "._scalar",
+    "pursuer_control": "._feedback",
+    "realistic_feedback": "._feedback",
+    "region": "._value",
+    "region_fractions": "._regions",
+    "region_polygons": "._regions",
+    "retro_state": "._construction",
+    "rotation_range": "._rotation",
+    "solve": "._value",
+    "switch_time": "._construction",
+    "transition_surface": "._surfaces",
+    "value_and_gradient": "._value",
 }
 """The subpackage's public names and the modules that define them (loaded on first use)."""
 

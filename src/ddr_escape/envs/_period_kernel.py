@@ -1,0 +1,186 @@
+"""The one-period reply's per-play math, in plain floats for numba: the play, the arc, the exit.
+
+Used by :func:`ddr_escape.envs._period_reply.reply_one` (compiled with it, or run by CPython):
+
+* :func:`evaluate`: the optimal play at a reduced state, as the value kernel's
+  :func:`~ddr_escape.solution._kernel.play_one` computes it, with the pursuer's heading as a
+  unit vector (no trigonometry in the primary region);
+* :func:`direction_guess`: that heading cheaply, for the fixed-point step;
+* :func:`arc_at`: the held controls' closed-form motion, :func:`ddr_escape.sim._arcs.arc_at`
+  (:func:`~ddr_escape.sim._arcs.propagate_one` in plain floats), re-exported;
+* :func:`exit_time`: the first exit of held controls from the disk, by the rule of
+  :func:`ddr_escape.sim._arcs.escape_one`: its grid here, its Newton refine
+  :func:`ddr_escape.sim._arcs.refine_exit` itself (the tests check it against the original).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model._policy import CIRCLE_ULPS, EPS
+from ..sim._arcs import arc_at, gap_and_slope_at, refine_exit
+from ..solution._kernel import (
+    excess_of,
+    guess_at,
+    onto_circle_one,
+    primary_one,
+    radius,
+    rotation_one,
+    unfold,
+)
+
+__all__ = ["arc_at", "direction_guess", "evaluate", "exit_time"]
+
+
+def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
+             s_c: float, s_d: float, upper: bool, table):
+    """(value s, region, u1, u2, p_x, p_y) at one reduced state (x, y), m: the optimal play.
+
+    :func:`ddr_escape.solution._kernel.play_one`'s value, region and wheels (the same
+    operations; at the centre the closed form of
+    :func:`ddr_escape.solution._folded.centre_value`, as the solve gives it), with the
+    pursuer's optimal heading v2* as its reduced unit vector (p_x, p_y) = (sin v2*, cos v2*)
+    instead of an angle: the primary region (the closed form) then needs no trigonometry.
+    """
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
+    X = abs(x)
+    Y = abs(y)
+    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
+    over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
+    value = 0.0
+    sin_p = cos_p = 0.0
+    rot_t = 0.0
+    s = 0.0
+    flags = 0
+    if not over:
+        if r > rd:
+            X, Y, r = onto_circle_one(X, Y, r, rd)
+        if b != 1.0:  # (the unit game's radius is the same bits when b = 1)
+            X = X / b
+            Y = Y / b
+            r = radius(X, Y)
+        ru = r
+        rdu = rd / b
+        out = primary_one(X, Y, ru, rdu, rho, False)
+        flags = out[5]
+        if flags >= 0:
+            value = out[0]
+            along = Y + value
+            norm = math.sqrt(X * X + along * along)
+            if norm > 0.0:
+                sin_p = X / norm
+                cos_p = along / norm
+        else:
+            beta = math.atan2(X, Y)
+            lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
+            s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
+            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho,
+                                                           excess_of(X, Y, ru, rdu))
+            phi = s + rot_t
+            sin_p = math.sin(phi)
+            cos_p = math.cos(phi)
+        value *= b / vr
+        rot_t *= b / vr
+        over = value <= 0.0
+    if over:
+        u = -vr if y > 0 else vr
+        d = math.sqrt(x * x + y * y)
+        return 0.0, 0, u, u, -x / d, -y / d
+    if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
+        value = rd / (vr - vd)
+    region, sx, sy = unfold(x, y, flags, rot_t, upper)
+    px = -sx * sin_p
+    py = -sy * cos_p
+    if flags & 1:  # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
+        u = -sy * vr
+        return value, region, u, u, px, py
+    if 0.0 < s < 0.5 * math.pi:  # sin s, cos s > 0: the signs of play_one's sin 2s_un, cos s_un
+        sign_sin2 = sx * sy
+        sign_cos = sy
+    else:
+        s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
+        sign_sin2 = math.copysign(1.0, math.sin(2 * s_un))
+        sign_cos = math.copysign(1.0, math.cos(s_un))
+    if rot_t > 0:
+        w = -(vr / b) * sign_sin2
+        return value, region, -w * b, w * b, px, py
+    u = -sign_cos * vr
+    return value, region, u, u, px, py
+
+
+def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: float,
+                    s_d: float, upper: bool, table):
+    """The optimal pursuer's reduced unit direction at (x, y), m, cheaply: (p_x, p_y).
+
+    Exact (as :func:`evaluate`) in the primary region and outside the disk; in the rotation
+    region from the table's s (:mod:`ddr_escape.solution._guess`) without Newton's method,
+    good to the table's error (a direction for the fixed-point step, never a value: a
+    Newton step more changes the reply's end value by about 1e-14 of it).
+    """
+    X = abs(x)
+    Y = abs(y)
+    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
+    if not r <= rd * (1.0 + CIRCLE_ULPS * EPS):  # outside (or not finite), as evaluate
+        d = math.sqrt(x * x + y * y)
+        return -x / d, -y / d
+    if r > rd:
+        X, Y, r = onto_circle_one(X, Y, r, rd)
+    if b != 1.0:
+        X = X / b
+        Y = Y / b
+        r = radius(X, Y)
+    ru = r
+    out = primary_one(X, Y, ru, rd / b, rho, False)
+    if out[5] >= 0:
+        along = Y + out[0]
+        norm = math.sqrt(X * X + along * along)
+        sin_p = X / norm
+        cos_p = along / norm
+    else:
+        beta = math.atan2(X, Y)
+        lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
+        q = min(math.cos(guess_at(table, ru, beta, lo, s_d)) / ru, 1.0)
+        # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
+        root = math.sqrt((1.0 - q) * (1.0 + q))
+        sin_p = (X * root - Y * q) / ru
+        cos_p = (Y * root + X * q) / ru
+    sx = -1.0 if x < 0 else 1.0
+    if upper:
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    return -sx * sin_p, -sy * cos_p
+
+
+def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+              cx: float, cy: float, vp: float, b: float, rd: float, dur: float) -> float:
+    """The first t in [0, dur] s at which the held controls take the play out, or -1.
+
+    The escape rule of :func:`ddr_escape.sim._arcs.escape_one` (the first sign change of
+    g from <= 0 to > 0, counted from g(0) for a play outside by rounding), found as it
+    finds it on arcs: a grid with a displacement <= r_d/100 and a turn <= 0.05 rad per
+    interval, then Newton's method kept in the bracket, to g's rounding level.
+    """
+    speed = 0.5 * abs(u1 + u2) + vp
+    w = abs(u2 - u1) / (2.0 * b)
+    h = math.inf
+    if speed > 0:
+        h = 0.01 * rd / speed
+    if w > 0:
+        h = min(h, 0.05 / w)
+    n = 1 if not math.isfinite(h) else max(1, math.ceil(dur / h))
+    g0 = gap_and_slope_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, 0.0)[0]
+    lift = max(g0, 0.0)
+    g_old = g0 - lift
+    t_old = 0.0
+    for k in range(1, n + 1):
+        t = dur if k == n else dur * k / n
+        g = gap_and_slope_at(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, t)[0] - lift
+        if g_old <= 0.0 < g:
+            if g_old == 0.0:
+                return t_old
+            return refine_exit(xp, yp, xe, ye, th, u1, u2, cx, cy, vp, b, rd, lift, t_old, t)
+        g_old = g
+        t_old = t
+    return -1.0

@@ -1,0 +1,31 @@
+"""Angle constants and the two wraps of an angle, in one place.
+
+Every module of the package that needs 2π or wraps an angle imports it from here
+(``math`` only, so that one-play paths pay no numpy call):
+
+* :data:`TWO_PI`: 2π, rad;
+* :func:`wrap_pi`: an angle to (-π, π], rad (the heading error of a steering law);
+* :func:`wrap_two_pi`: an angle to [0, 2π), rad (a world heading, eq. 2's v2).
+
+The array twin of :func:`wrap_two_pi` is :func:`ddr_escape.model.wrap_angle`.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["TWO_PI", "wrap_pi", "wrap_two_pi"]
+
+TWO_PI = 2.0 * math.pi
+"""2π, rad."""
+
+
+def wrap_pi(angle: float) -> float:
+    """``angle`` (rad) reduced to (-π, π]."""
+    return math.pi - (math.pi - angle) % TWO_PI
+
+
+def wrap_two_pi(angle: float) -> float:
+    """``angle`` (rad) reduced to [0, 2π): a tiny negative angle gives 0, not 2π."""
+    out = angle % TWO_PI
+    return 0.0 if out >= TWO_PI else out

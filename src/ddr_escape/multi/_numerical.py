@@ -1,0 +1,378 @@
+"""The numerical value of the several-regions game (N = 1 or 2), inside the certified bounds.
+
+:func:`numerical_value` solves the minimum escape time on a uniform grid of the
+reduced state (the centres in the robot's frame of eq. 2) with the monotone
+semi-Lagrangian scheme of :mod:`._semi_lagrangian`, using what is known exactly:
+
+* **Dirichlet data** where the certified bounds agree (lower = upper, about half
+  of the states: there the value is one region's single-region value, exact);
+* **projection** of every other node into [lower, upper] after each step (the
+  value lies there, proved in docs/multi.md; the projection is monotone);
+* outside every region (the target), the signed extension
+  T = -min_i (|p_i| - r_i) / (V_r - V_i), the time since the last exit at the
+  fastest relative speed, which removes the O(Δt) bias of the last step; it is
+  also used at the translations' departure points beyond the box (when they are
+  outside every region), instead of the edge value (:mod:`._grid_data`).
+
+The time step is Δt = k h / V_r (``step_cells`` k, default 2: docs/multi.md,
+"Convergence", measures k = 1 to 4). Only the nodes with a positive gap are updated. The result
+(:class:`NumericalValue`) interpolates the grid multilinearly and clips the
+result into the bounds computed exactly at the query (so it is exact where the
+bounds agree and never outside them). Its ``error`` is the stated error of the
+default grid, measured by the convergence study of docs/multi.md
+(``benchmarks/bench_multi_value.py``). numpy and scipy only; CPU.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from numbers import Integral
+from typing import Any
+
+import numpy as np
+
+from ..model._atomic import atomic_path
+from ..model._validation import check_grid, check_real_scalar
+from ._grid_data import edge_data, exit_extension, grid_bounds
+from ._semi_lagrangian import iterate, rotation_matrix, scheme_step
+
+__all__ = [
+    "DEFAULT_GRID_POINTS",
+    "DEFAULT_STEP_CELLS",
+    "ERROR_ORDER",
+    "SELF_CONVERGENCE_ORDER",
+    "STATED_ERROR",
+    "NumericalValue",
+    "grid_bounds",
+    "load_numerical",
+    "numerical_value",
+]
+
+DEFAULT_GRID_POINTS = 65
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 182 CPU s for
+the bounds and 108 CPU s for the solve, 2.1 GB, for the game (0.5, 2), (0.3, 2.5)."""
+
+STATED_ERROR = 0.04
+"""The stated error of the default grid, s: 95 % of the interior nodes where the bounds differ
+lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of the
+robot-informed solves, which converge at order 1 from one side; 95.1 % and 95.5 % with the
+references of Δt = 2 h and h; mean errors 0.010 s and 0.012 s; docs/multi.md, "Convergence").
+An estimate, not a certificate: the certified pointwise bound is the gap."""
+
+ERROR_ORDER = 0.87
+"""The order of the stated error: its value at 33^4 (0.073 s) against 65^4 (0.040 s); it
+scales the stated error to other grids, error = STATED_ERROR (h / h_default)^order."""
+
+SELF_CONVERGENCE_ORDER = 0.74
+"""The measured order of the default scheme's mean self-convergence |T_h - T_2h| at the fixed
+interior gap nodes of 17^4, from 17^4, 33^4 and 65^4 (docs/multi.md). Not used to scale."""
+
+DEFAULT_STEP_CELLS = 2
+"""Δt = 2 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": with
+Δt = h the robot-favouring interpolation error and the regions-favouring information error
+nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
+
+DEFAULT_INFORMED = "regions"
+"""The information pattern of the default scheme."""
+
+MAX_STEP_CELLS = 8
+"""The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 4)."""
+
+INFORMED = ("regions", "robot", "split", "both")
+"""The information patterns of a step (:func:`._semi_lagrangian.scheme_step`)."""
+
+_AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
+
+
+@dataclass(frozen=True)
+class NumericalValue:
+    """A grid solution of the several-regions game and its interpolation.
+
+    Attributes
+    ----------
+    game : MultiGame
+    axis : ndarray (n,)
+        Node coordinates of every axis, m.
+    values : ndarray (n,)*(2N)
+        The solution at the nodes, s (``values[i1, j1, i2, j2]`` at
+        (x1, y1, x2, y2) = axis[i1], axis[j1], axis[i2], axis[j2]); 0 outside
+        every region.
+    lower, upper : ndarray (n,)*(2N)
+        The certified bounds at the nodes, s.
+    error : float
+        The stated error, s (docs/multi.md): :data:`STATED_ERROR` for the default
+        grid and time step, scaled by (h / h_default)^:data:`ERROR_ORDER` for other
+        grids; an estimate of the 95th percentile of the error where the bounds differ
+        (NaN for N = 1).
+    metadata : dict
+        Grid, time step, iterations, last change, solve time (CPU and wall).
+    """
+
+    game: Any
+    axis: np.ndarray
+    values: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    error: float
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def spacing(self) -> float:
+        """h, the grid spacing, m."""
+        return float(self.axis[1] - self.axis[0])
+
+    def interpolate(self, centres: Any) -> np.ndarray:
+        """Multilinear interpolation of the nodes at reduced centres (..., N, 2), s.
+
+        Centres outside the box are moved onto it; no projection into the bounds.
+        """
+        arr = self.game.check_centres(centres)
+        shape = arr.shape[:-2]
+        n = self.axis.size
+        pts = arr.reshape(-1, 2 * self.game.n_regions)
+        f = (np.clip(pts, self.axis[0], self.axis[-1]) - self.axis[0]) / self.spacing
+        base = np.clip(np.floor(f).astype(np.int64), 0, n - 2)
+        frac = np.clip(f - base, 0.0, 1.0)
+        dims = pts.shape[1]
+        out = np.zeros(pts.shape[0])
+        for corner in range(1 << dims):
+            w = np.ones(pts.shape[0])
+            idx = []
+            for d in range(dims):
+                up = (corner >> d) & 1
+                w *= frac[:, d] if up else 1.0 - frac[:, d]
+                idx.append(base[:, d] + up)
+            out += w * self.values[tuple(idx)]
+        return out.reshape(shape)
+
+    def gradient(self, centres: Any) -> np.ndarray:
+        """∇ of the grid interpolant at reduced centres (..., N, 2) -> (..., N, 2), s/m.
+
+        Central differences of :meth:`interpolate` over ±h/2 along each axis (for the
+        feedback strategies of :mod:`ddr_escape.multi._strategies`, which take any object with
+        ``gradient``).
+        """
+        arr = self.game.check_centres(centres)
+        d = 0.5 * self.spacing
+        out = np.empty(arr.shape)
+        for i in range(arr.shape[-2]):
+            for k in range(2):
+                step = np.zeros(arr.shape[-2:])
+                step[i, k] = d
+                out[..., i, k] = (self.interpolate(arr + step) - self.interpolate(arr - step)) / (
+                    2 * d
+                )
+        return out
+
+    def save(self, path: Any) -> None:
+        """Write the nodes, bounds, error and metadata as .npz (atomically)."""
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez_compressed(
+                fh, axis=self.axis, values=self.values, lower=self.lower, upper=self.upper,
+                error=np.array(self.error), metadata=np.array(json.dumps(self.metadata)),
+            )
+
+    def value(self, centres: Any) -> np.ndarray:
+        """The numerical value at reduced centres of shape (..., N, 2), s, shape (...).
+
+        The interpolated grid solution clipped into the certified bounds computed
+        exactly at ``centres``: exact where the bounds agree, never outside them.
+        NaN for non-finite input.
+        """
+        arr = self.game.check_centres(centres)
+        lower, upper = self.game.bounds(arr)
+        with np.errstate(invalid="ignore"):
+            interp = self.interpolate(np.nan_to_num(arr))
+            # where the bounds agree (to rounding: they may cross by a few ulp) the value
+            # is the lower bound, one region's exact single-region value
+            agree = upper - lower <= _AGREE * np.maximum(1.0, upper)
+            out = np.where(agree, lower, np.minimum(np.maximum(interp, lower), upper))
+        return np.where(np.isfinite(lower) & np.isfinite(upper), out, np.nan)
+
+
+def load_numerical(game: Any, path: Any) -> NumericalValue:
+    """Read a :meth:`NumericalValue.save` file; ``ValueError`` if it is of another game."""
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["metadata"]))
+        if meta.get("game") != game.as_dict():
+            raise ValueError(f"path: {path} holds a solution of another game ({meta.get('game')})")
+        return NumericalValue(
+            game=game, axis=data["axis"], values=data["values"], lower=data["lower"],
+            upper=data["upper"], error=float(data["error"]), metadata=meta,
+        )
+
+
+def numerical_value(
+    game: Any,
+    grid_points: int | None = None,
+    *,
+    margin: float = 0.05,
+    use_bounds: bool = True,
+    start: str = "upper",
+    informed: str = DEFAULT_INFORMED,
+    tolerance: float = 1e-9,
+    max_iterations: int = 5000,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+    step_cells: int = DEFAULT_STEP_CELLS,
+) -> NumericalValue:
+    """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
+
+    Parameters
+    ----------
+    game : MultiGame
+        One or two regions.
+    grid_points : int, optional
+        Nodes per axis, odd, >= 7; default :data:`DEFAULT_GRID_POINTS` for N = 2
+        and 201 for N = 1.
+    margin : float
+        Relative padding of the box [-L, L] beyond the largest radius, L = (1 + margin) max r_i.
+    use_bounds : bool
+        True (default): Dirichlet data where the bounds agree and projection into
+        them elsewhere. False: the scheme alone (only the target data), for the
+        independent checks of docs/multi.md.
+    start : {"upper", "lower"}
+        The iteration's start with ``use_bounds`` (the certified bound; from the
+        upper the iterates decrease, from the lower they increase: both tend to
+        a fixed point). Without bounds the start is 0.
+    informed : {"regions", "robot", "split", "both"}
+        Who answers the other's move within a step: the regions (the discrete
+        upper value, default) or the robot (the discrete lower value). Both tend
+        to the value; their difference is an O(h) error estimate. "split": the
+        regions move by half before and half after the robot. "both": the mean of
+        the "regions" and "robot" solutions (two solves; their information-pattern
+        errors cancel to first order: docs/multi.md, "Convergence", measures it).
+    tolerance : float
+        Stop when the largest change of an iteration is at most this, s.
+    max_iterations : int
+        A limit on work.
+    bounds : (lower, upper), optional
+        Precomputed :func:`grid_bounds` for the same grid (they take most of
+        the set-up time).
+    step_cells : int
+        The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r
+        (a whole number, so that the translation is an exact shift); default
+        :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
+
+    Returns
+    -------
+    NumericalValue
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter and the rule.
+    """
+    planes = game.n_regions
+    if planes not in (1, 2):
+        raise ValueError(f"game must have 1 or 2 regions, got {planes}")
+    if grid_points is None:
+        grid_points = DEFAULT_GRID_POINTS if planes == 2 else 201
+    n, margin = check_grid(grid_points, margin)
+    if start not in ("upper", "lower"):
+        raise ValueError(f"start must be 'upper' or 'lower', got {start!r}")
+    if informed not in INFORMED:
+        raise ValueError(f"informed must be one of {INFORMED}, got {informed!r}")
+    tolerance = check_real_scalar("tolerance", tolerance)
+    if not tolerance > 0:
+        raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, Integral) or (
+        max_iterations < 1
+    ):
+        raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    if isinstance(step_cells, bool) or not isinstance(step_cells, Integral) or not (
+        1 <= step_cells <= MAX_STEP_CELLS
+    ):
+        raise ValueError(
+            f"step_cells must be an integer in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
+        )
+    step_cells = int(step_cells)
+
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    vr, b = game.evader_speed, game.half_axle
+    half_width = float(np.max(game.radii)) * (1.0 + margin)
+    axis = np.linspace(-half_width, half_width, n)
+    h = float(axis[1] - axis[0])
+    dt = step_cells * h / vr
+    rotations = (rotation_matrix(axis, dt * vr / b), rotation_matrix(axis, -dt * vr / b))
+    rhos = tuple(float(v) * dt for v in game.speeds)
+    if bounds is None:
+        lower, upper = grid_bounds(game, axis)
+    else:
+        lower, upper = bounds
+        if lower.shape != (n,) * (2 * planes) or upper.shape != lower.shape:
+            raise ValueError(f"bounds must have shape {(n,) * (2 * planes)}, got {lower.shape}")
+    setup = time.process_time() - cpu0
+    extension = exit_extension(game, axis)
+    target = extension < 0
+    if use_bounds:
+        fixed = upper - lower <= _AGREE * np.maximum(1.0, upper)
+        lo = np.where(target, extension, lower)
+        hi = np.where(fixed | target, lo, upper)
+        del fixed
+
+        def project(T: np.ndarray) -> np.ndarray:
+            np.maximum(T, lo, out=T)
+            np.minimum(T, hi, out=T)
+            return T
+
+        first = hi if start == "upper" else lo
+    else:
+        data = np.where(target, extension, 0.0)
+
+        def project(T: np.ndarray) -> np.ndarray:
+            T[target] = data[target]
+            return T
+
+        first = data
+
+    def solve_pattern(pattern: str) -> tuple[np.ndarray, int, float]:
+        moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(pattern)
+        edges = tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
+
+        def step(T: np.ndarray) -> np.ndarray:
+            return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges)
+
+        return iterate(first.copy(), step, project, tolerance=tolerance,
+                       max_iterations=max_iterations)
+
+    if informed == "both":  # the mean of the two discrete values, solved one after the other
+        T, iterations, change = solve_pattern("regions")
+        T2, iterations2, change2 = solve_pattern("robot")
+        T += T2
+        T *= 0.5
+        del T2
+        iterations, change = iterations + iterations2, max(change, change2)
+    else:
+        T, iterations, change = solve_pattern(informed)
+    values = np.where(target, 0.0, T)
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
+    error = STATED_ERROR * (h / h_default) ** ERROR_ORDER if planes == 2 else math.nan
+    return NumericalValue(
+        game=game,
+        axis=axis,
+        values=values,
+        lower=lower,
+        upper=upper,
+        error=float(error),
+        metadata={
+            "game": game.as_dict(),
+            "grid_points": n,
+            "half_width": half_width,
+            "spacing": h,
+            "time_step": dt,
+            "step_cells": step_cells,
+            "use_bounds": bool(use_bounds),
+            "start": start,
+            "informed": informed,
+            "iterations": iterations,
+            "last_change": change,
+            "converged": bool(change <= tolerance),
+            "cpu_seconds": cpu,
+            "bounds_cpu_seconds": setup,
+            "wall_seconds": wall,
+        },
+    )

@@ -1,0 +1,236 @@
+"""A monotone semi-Lagrangian scheme for the minimum escape time, N = 1 or 2 regions.
+
+State: the N centres in the robot's frame of eq. (2) on a uniform grid of the box
+[-L, L]^(2N), ``T[i1, j1, ..., iN, jN]`` at (x_1, y_1, ..., x_N, y_N) =
+(axis[i1], axis[j1], ...). Reduced dynamics (eq. 3 for every centre, one robot):
+
+    ẋ_i = ω y_i + d_ix,   ẏ_i = -ω x_i - v + d_iy,   |d_i| <= V_i,
+
+with v = (u1 + u2)/2, ω = (u2 - u1)/(2b) and the wheel speeds (u1, u2) in
+[-V_r, V_r]². One step of length Δt = k h / V_r (h the spacing, k a whole number of
+nodes, the robot's translation in one step; docs/multi.md measures k = 1, 2, 3) is
+
+    S[T](p) = Δt + min_u  I[ M_N ∘ ... ∘ M_1 [T] ]( Φ_u(p) ),
+
+* the regions' move M_i (the regions maximise, jointly: the cooperative value),
+  an upwind (Rouy-Tourin) approximation of max over |d| <= V_i Δt of
+  T(p_i + d): M_i[T] = T + ρ_i |∇_i T|_+, with one-sided differences
+  D = max(T(+h) - T, T(-h) - T, 0) / h per axis and ρ_i = V_i Δt, split in
+  sub-steps of at most h/√2 (the condition for monotonicity);
+* the robot's move Φ_u (it minimises) over the four vertices of the wheel box,
+  exactly: forward / backward (every centre shifts by ∓k h in y, k nodes) and
+  rotation in place by ±V_r Δt / b (every centre rotates about the robot; a
+  bilinear interpolation I per plane, a sparse matrix applied on the plane's
+  axes). The Hamiltonian is linear in (u1, u2), so the vertices suffice.
+
+Departure points outside the box are moved onto it (edge values), except the
+translations' departure points outside every region, where the exact target data
+is used (``edges``, computed by :mod:`._numerical`). Every piece is
+monotone (non-negative interpolation weights, max and min, and the upwind move
+under the stated sub-step), so S is monotone; the proofs and the consistency
+argument are in docs/multi.md ("The numerical value").
+
+The solve iterates T <- P(S[T]) from a given start, where P fixes Dirichlet
+nodes and clips into [lower, upper] elsewhere (P is monotone too). Memory: a
+few arrays of the grid's size; the robot step runs over chunks of plane-1 rows.
+numpy and scipy only.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"]
+
+_ROWS_PER_CHUNK = 256  # plane-1 rows per chunk of the robot step (bounds temporaries)
+
+
+def rotation_matrix(axis: np.ndarray, angle: float) -> Any:
+    """Bilinear interpolation at the nodes of one plane rotated clockwise by ``angle``.
+
+    Row q (node (axis[i], axis[j]), q = i n + j) holds the weights of the value at
+    (x cos θ + y sin θ, -x sin θ + y cos θ), the position of a still point after
+    the robot turns by θ = ``angle`` in place (rad, clockwise, eq. 3 with v = 0).
+    Points outside the box are moved onto it. Non-negative weights summing to 1.
+    Returns a ``scipy.sparse.csr_matrix`` of shape (n², n²).
+    """
+    from scipy import sparse  # deferred: scipy (heavy), only when a solve runs
+
+    n = axis.size
+    h = axis[1] - axis[0]
+    X, Y = np.meshgrid(axis, axis, indexing="ij")
+    c, s = math.cos(angle), math.sin(angle)
+    xd = np.clip(X * c + Y * s, axis[0], axis[-1])
+    yd = np.clip(-X * s + Y * c, axis[0], axis[-1])
+    fx = (xd - axis[0]) / h
+    fy = (yd - axis[0]) / h
+    i0 = np.clip(np.floor(fx).astype(np.int64), 0, n - 2)
+    j0 = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
+    wx = np.clip(fx - i0, 0.0, 1.0)
+    wy = np.clip(fy - j0, 0.0, 1.0)
+    rows = np.repeat(np.arange(n * n), 4)
+    cols = np.stack(
+        [i0 * n + j0, i0 * n + j0 + 1, (i0 + 1) * n + j0, (i0 + 1) * n + j0 + 1], axis=-1
+    ).reshape(-1)
+    vals = np.stack(
+        [(1 - wx) * (1 - wy), (1 - wx) * wy, wx * (1 - wy), wx * wy], axis=-1
+    ).reshape(-1)
+    return sparse.csr_matrix((vals, (rows, cols.reshape(-1))), shape=(n * n, n * n))
+
+
+def _upwind_gain(T: np.ndarray, ax: int, h: float) -> np.ndarray:
+    """max(T(+h) - T, T(-h) - T, 0) / h along axis ``ax``, edges replicated, squared."""
+    d = np.zeros_like(T)
+    n = T.shape[ax]
+    lo = [slice(None)] * T.ndim
+    hi = [slice(None)] * T.ndim
+    lo[ax], hi[ax] = slice(0, n - 1), slice(1, n)
+    lo, hi = tuple(lo), tuple(hi)
+    diff = T[hi] - T[lo]  # T(k+1) - T(k) at k = 0 .. n-2
+    np.maximum(d[lo], diff, out=d[lo])  # forward difference at k
+    np.maximum(d[hi], -diff, out=d[hi])  # backward difference at k + 1
+    d *= 1.0 / h
+    d *= d
+    return d
+
+
+def region_move(T: np.ndarray, plane: int, rho: float, h: float) -> np.ndarray:
+    """Region ``plane`` moves by at most ``rho`` m to maximise T (upwind, monotone).
+
+    M[T] = T + ρ sqrt(Dx² + Dy²) on the plane's axes (2 plane, 2 plane + 1), in
+    sub-steps of at most h/√2 (the monotonicity condition: ∂M/∂T(node) =
+    1 - ρ (Dx + Dy)/(h |D|) >= 1 - ρ √2 / h).
+    """
+    if rho <= 0:
+        return T
+    steps = max(1, math.ceil(rho * math.sqrt(2.0) / h - 1e-12))
+    r = rho / steps
+    for _ in range(steps):
+        g = _upwind_gain(T, 2 * plane, h)
+        g += _upwind_gain(T, 2 * plane + 1, h)
+        np.sqrt(g, out=g)
+        g *= r
+        T = T + g
+    return T
+
+
+def _shift_y(W: np.ndarray, step: int) -> np.ndarray:
+    """W at every node with every centre moved by ``step`` nodes in y (edges replicated)."""
+    out = W
+    for plane in range(W.ndim // 2):
+        ax = 2 * plane + 1
+        n = out.shape[ax]
+        idx = np.clip(np.arange(n) + step, 0, n - 1)
+        out = np.take(out, idx, axis=ax)
+    return out
+
+
+def robot_step(
+    W: np.ndarray, rotations: tuple[Any, ...], shift: int = 1, edges: tuple | None = None
+) -> np.ndarray:
+    """min over the robot's four vertex controls of W at the departure point, shape of W.
+
+    Forward (v = V_r, ω = 0) for Δt = ``shift`` h / V_r: every centre moves by
+    -``shift`` h in y, node index - ``shift`` (exact, no interpolation); backward:
+    + ``shift``; the two rotations in place: ``rotations`` (one sparse bilinear
+    matrix per sense, for the same Δt) applied on every plane.
+
+    ``edges``: optional data for the translations' departure points that leave the
+    box, ``((index, values), (index, values))`` for the shifts -``shift`` and
+    +``shift``: the flat node indices and the known value at their departure points
+    (they replace the edge values there; data, so the step stays monotone).
+    """
+    forward = _shift_y(W, -shift)
+    backward = _shift_y(W, shift)
+    if edges is not None:
+        for arr, (index, values) in zip((forward, backward), edges, strict=True):
+            arr.reshape(-1)[index] = values
+    out = np.minimum(forward, backward, out=forward)
+    n = W.shape[0]
+    planes = W.ndim // 2
+    m = n * n
+    if planes == 1:
+        flat = W.reshape(m)
+        res = out.reshape(m)
+        for R in rotations:
+            np.minimum(res, R @ flat, out=res)
+        return out
+    M = W.reshape(m, m)
+    res = out.reshape(m, m)
+    for R in rotations:
+        for start in range(0, m, _ROWS_PER_CHUNK):
+            rows = slice(start, min(m, start + _ROWS_PER_CHUNK))
+            part = R[rows] @ M  # rotate plane 1 (rows)
+            part = (R @ part.T).T  # rotate plane 2 (columns)
+            np.minimum(res[rows], part, out=res[rows])
+    return out
+
+
+def _regions(T: np.ndarray, rhos: tuple[float, ...], h: float) -> np.ndarray:
+    for plane, rho in enumerate(rhos):
+        T = region_move(T, plane, rho, h)
+    return T
+
+
+def scheme_step(
+    T: np.ndarray,
+    dt: float,
+    rhos: tuple[float, ...],
+    h: float,
+    rotations: tuple,
+    informed: str = "regions",
+    shift: int = 1,
+    edges: tuple | None = None,
+) -> np.ndarray:
+    """One step of the scheme (not yet projected).
+
+    ``informed="regions"``: S[T](p) = Δt + min_u I[M_N ... M_1 T](Φ_u(p)), the
+    robot moves and the regions answer (the discrete upper value).
+    ``informed="robot"``: S[T] = Δt + M_N ... M_1[min_u I[T](Φ_u(.))], the
+    regions move and the robot answers (the discrete lower value).
+    ``informed="split"``: S[T] = Δt + M^½[min_u I[M^½ T](Φ_u(.))], the regions move
+    by half of ρ_i before the robot and by half after it.
+    ``shift``: Δt = ``shift`` h / V_r, the robot's translation in nodes; ``dt``,
+    ``rhos`` (V_i Δt) and ``rotations`` must be for the same Δt. ``edges``: see
+    :func:`robot_step` (the values of what the robot step is applied to: after the
+    regions' move when they answer, before it when the robot answers).
+    """
+    if informed == "regions":
+        out = robot_step(_regions(T, rhos, h), rotations, shift, edges)
+    elif informed == "split":
+        half = tuple(0.5 * r for r in rhos)
+        out = _regions(robot_step(_regions(T, half, h), rotations, shift, edges), half, h)
+    else:
+        out = _regions(robot_step(T, rotations, shift, edges), rhos, h)
+        out = out.copy() if out is T else out
+    out += dt
+    return out
+
+
+def iterate(
+    start: np.ndarray,
+    step,
+    project,
+    *,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, int, float]:
+    """T <- project(step(T)) from ``start`` until the largest change is <= ``tolerance``.
+
+    Returns (T, iterations, last largest change). The count is a limit on work,
+    not on time.
+    """
+    T = start
+    change = math.inf
+    k = 0
+    while k < max_iterations:
+        new = project(step(T))
+        change = float(np.max(np.abs(new - T)))
+        T = new
+        k += 1
+        if change <= tolerance:
+            break
+    return T, k, change

@@ -1,0 +1,296 @@
+"""Continuous-time play of any strategies: an adaptive Runge-Kutta step in the reduced frame.
+
+The play is integrated in the coordinates z = (x, y, θ_e, x_e, y_e): the reduced
+state (x, y) of eq. (2), m, and the evader's pose (rad, m, m). With controls
+(u1, u2, v_p, ψ_p), v = (u1 + u2)/2 and ω = (u2 - u1)/(2b) (eqs. 1-3):
+
+    ẋ = ω y + v_p sin(θ_e - ψ_p),   ẏ = -ω x - v + v_p cos(θ_e - ψ_p),
+    θ̇_e = ω,   ẋ_e = v cos θ_e,   ẏ_e = v sin θ_e.
+
+The pursuer's world position is recovered from z
+(:func:`ddr_escape.model._frames.world_of_reduced`) whenever a strategy asks for the
+realistic state. In this frame a play in which the robot turns in place while the
+region circles it is a fixed point, so steps are long where nothing changes.
+
+**The step** is the Dormand-Prince 5(4) pair (coefficients from Dormand and Prince,
+1980), with its error estimate and a per-play step size, on all the running plays at
+once (:func:`rk_step`). The continuous-time engine (:mod:`._engine`) adds the events.
+
+**Dense output.** Inside a step, the escape is looked for and located on Dormand and
+Prince's continuous extension of the step (:func:`dense`, Shampine 1986): a quartic in
+the fraction of the step, built from the step's own seven stage rates, so it costs no
+evaluation of the strategies; its error is of the order of the step's controlled local
+error. Samples of a play for output use the cubic Hermite interpolant of the end points
+and their rates (:func:`hermite`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model._frames import world_of_reduced
+
+if TYPE_CHECKING:
+    from ..model._parameters import GameParameters as Game
+
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
+           "dense_poly_rate", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
+           "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
+
+RTOL = 1e-11
+"""Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
+MAX_TURN = 2.0
+"""rad: the robot's turn in one step at most."""
+MAX_MOVE = 0.1
+"""Of r_d: the reduced state's move in one step at most."""
+
+# Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
+# rate at the new point, "first same as last"), and the error weights (5th - 4th order).
+C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_C = [float(c) for c in C]
+_A = (
+    (),
+    (1 / 5,),
+    (3 / 40, 9 / 40),
+    (44 / 45, -56 / 15, 32 / 9),
+    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+)
+_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+# The continuous extension: z(t + θh) = z + h Σ_i k_i Σ_j P[i, j] θ^(j+1) (Shampine 1986);
+# at θ = 1 the weights are the 5th-order ones.
+_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933,
+     87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+     701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+_NONZERO = [[(j, a) for j, a in enumerate(row) if a != 0.0] for row in _A]
+_NONZERO_E = [(j, float(e)) for j, e in enumerate(_E) if e != 0.0]
+# Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j, j < 6 (the stiffness estimate's denominator)
+_DSTIFF = np.array([a7 - (_A[5][j] if j < 5 else 0.0) for j, a7 in enumerate(_A[6])])
+_DSTIFF_NZ = [(j, float(d)) for j, d in enumerate(_DSTIFF) if d != 0.0]
+
+
+def realistic_rows(z: np.ndarray) -> np.ndarray:
+    """Realistic states (M, 5) (x_p, y_p, x_e, y_e, θ_e) of reduced coordinates z (M, 5)."""
+    x, y, th, xe, ye = z[:, 0], z[:, 1], z[:, 2], z[:, 3], z[:, 4]
+    s, c = np.sin(th), np.cos(th)
+    out = np.empty(z.shape)
+    out[:, 0] = xe + x * s + y * c
+    out[:, 1] = ye - x * c + y * s
+    out[:, 2], out[:, 3], out[:, 4] = xe, ye, th
+    return out
+
+
+def realistic_one(z: np.ndarray) -> tuple[float, float, float, float, float]:
+    """The realistic state of one row of reduced coordinates."""
+    x, y, th, xe, ye = (float(v) for v in z)
+    return world_of_reduced(x, y, xe, ye, th)
+
+
+def reduced_coordinates(states: np.ndarray) -> np.ndarray:
+    """Reduced coordinates z (M, 5) of realistic states (M, 5) (eq. 2)."""
+    dx, dy = states[:, 0] - states[:, 2], states[:, 1] - states[:, 3]
+    s, c = np.sin(states[:, 4]), np.cos(states[:, 4])
+    z = np.empty(states.shape)
+    z[:, 0], z[:, 1] = dx * s - dy * c, dx * c + dy * s
+    z[:, 2], z[:, 3], z[:, 4] = states[:, 4], states[:, 2], states[:, 3]
+    return z
+
+
+def rate(game: Game, z: np.ndarray, controls: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) under controls (M, 4) = (u1, u2, v_p, ψ_p) (module docstring)."""
+    u1, u2, vp, psi = controls[:, 0], controls[:, 1], controls[:, 2], controls[:, 3]
+    v = 0.5 * (u1 + u2)
+    w = (u2 - u1) / (2.0 * game.half_axle)
+    v2 = z[:, 2] - psi
+    out = np.empty(z.shape)
+    out[:, 0] = w * z[:, 1] + vp * np.sin(v2)
+    out[:, 1] = -w * z[:, 0] - v + vp * np.cos(v2)
+    out[:, 2] = w
+    out[:, 3] = v * np.cos(z[:, 2])
+    out[:, 4] = v * np.sin(z[:, 2])
+    return out
+
+
+def rate_one(game: Game, z, c) -> list[float]:
+    """:func:`rate` for one play: z and controls as sequences of floats."""
+    u1, u2, vp, psi = c
+    v = 0.5 * (u1 + u2)
+    w = (u2 - u1) / (2.0 * game.half_axle)
+    v2 = z[2] - psi
+    return [w * z[1] + vp * math.sin(v2), -w * z[0] - v + vp * math.cos(v2), w,
+            v * math.cos(z[2]), v * math.sin(z[2])]
+
+
+def _combine(pairs, k) -> tuple[float, float, float, float, float]:
+    """The five components of sum(a k[j]) over ``pairs`` (j, a), in floats."""
+    a0 = a1 = a2 = a3 = a4 = 0.0
+    for j, a in pairs:
+        kj = k[j]
+        a0 += a * kj[0]
+        a1 += a * kj[1]
+        a2 += a * kj[2]
+        a3 += a * kj[3]
+        a4 += a * kj[4]
+    return a0, a1, a2, a3, a4
+
+
+def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
+    """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
+
+    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates.
+    """
+    k = [list(f0)]
+    cs = []
+    zi = z
+    for i in range(1, 7):
+        a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
+        zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+        ci = controls_one(min(t + _C[i] * h, t_cap), zi)
+        cs.append(ci)
+        k.append(rate_one(game, zi, ci))
+    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
+
+
+def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
+            h: np.ndarray, t_cap: np.ndarray | None = None, controls_one=None):
+    """One Dormand-Prince step of length h (M,) from (t, z) with rate f0 at the start.
+
+    ``controls_at(t (M,), z (M, 5)) -> (M, 4)`` gives the clipped controls (for one
+    play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
+    ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
+
+    Returns
+    -------
+    z_new : ndarray (M, 5)
+        The 5th-order solution at t + h.
+    err : ndarray (M, 5)
+        Its error estimate (5th minus 4th order).
+    controls : ndarray (7, M, 4)
+        The controls at the seven stages (the last at t + h, z_new).
+    f_new : ndarray (M, 5)
+        The rate at z_new (the next step's first stage).
+    k : ndarray (M, 7, 5)
+        The seven stage rates, for the continuous extension (:func:`dense`).
+    """
+    if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
+        def one(tt, zz):
+            if controls_one is not None:
+                return controls_one(tt, zz)
+            return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
+
+        cap = math.inf if t_cap is None else float(t_cap[0])
+        z1, err, cs, f1, k1 = rk_step_one(game, one, float(t[0]), z[0].tolist(),
+                                          f0[0].tolist(), float(h[0]), cap)
+        return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
+                np.array([f1]), np.array([k1]))
+    k = [f0]
+    cs = []
+    for i in range(1, 7):
+        zi = z.copy()
+        for j, a in enumerate(_A[i]):
+            if a != 0.0:
+                zi += (h * a)[:, None] * k[j]
+        ti = t + C[i] * h
+        if t_cap is not None:
+            ti = np.minimum(ti, t_cap)
+        ci = controls_at(ti, zi)
+        cs.append(ci)
+        k.append(rate(game, zi, ci))
+        if i == 6:
+            z_new = zi
+    err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
+    return z_new, err, cs, k[6], np.stack(k, axis=1)
+
+
+def dense_coefficients(k: np.ndarray) -> np.ndarray:
+    """The continuous extension of Dormand-Prince steps as coefficients (M, 4, 5).
+
+    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j
+    (:func:`dense_poly`), the form every step of the engine gives its extension in.
+    """
+    return np.einsum("ij,mic->mjc", _P, k)
+
+
+def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """A step's continuous extension at fractions ``theta`` (M,) of it: (M, 5).
+
+    ``q`` (M, 4, 5) the coefficients of its polynomial, z0 + h Σ_{j=1..4} θ^j q[:, j-1]
+    (:func:`dense_coefficients` for a Dormand-Prince step, :func:`._radau.radau_step`'s
+    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s.
+    """
+    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)  # (M, 4)
+    return z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+
+
+def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of a step's continuous extension (:func:`dense_poly`) at ``theta``."""
+    pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3], axis=1)
+    return np.einsum("mj,mjc->mc", pw, q)
+
+
+def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The continuous extension of steps at fractions ``theta`` (M,) of them: (M, 5).
+
+    ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
+    ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
+    """
+    return dense_poly(z0, dense_coefficients(k), h, theta)
+
+
+def dense_rate(k: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``."""
+    return dense_poly_rate(dense_coefficients(k), theta)
+
+
+def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """h |λ| (M,) seen by Dormand-Prince steps: Hairer and Wanner's estimate (II, IV.2).
+
+    Stages 6 and 7 are at the same time t + h, so ‖k7 - k6‖ / ‖Y7 - Y6‖ estimates the
+    largest |eigenvalue| of the field's Jacobian (a power iteration's step), and
+    Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j: the product with h is a ratio of the stage rates
+    alone. ``scale`` (5,) the coordinates' units (the norm is the scaled Euclidean one).
+    0 where the two stages coincide.
+    """
+    num = np.sqrt(np.sum(((k[:, 6] - k[:, 5]) / scale) ** 2, axis=1))
+    dy = np.einsum("j,mjc->mc", _DSTIFF, k[:, :6])
+    den = np.sqrt(np.sum((dy / scale) ** 2, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / den, 0.0)
+
+
+def stiffness_one(k, scale) -> float:
+    """:func:`stiffness` for one step in floats (``scale`` a sequence of 5 floats)."""
+    num = den = 0.0
+    k6, k7 = k[5], k[6]
+    for c in range(5):
+        dy = 0.0
+        for j, d in _DSTIFF_NZ:
+            dy += d * k[j][c]
+        s = scale[c]
+        num += ((k7[c] - k6[c]) / s) ** 2
+        den += (dy / s) ** 2
+    return math.sqrt(num / den) if den > 0 else 0.0
+
+
+def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
+            h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5)."""
+    th = theta[:, None]
+    hh = h[:, None]
+    h00 = (1 + 2 * th) * (1 - th) ** 2
+    h10 = th * (1 - th) ** 2
+    h01 = th * th * (3 - 2 * th)
+    h11 = th * th * (th - 1)
+    return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1

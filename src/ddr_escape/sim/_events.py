@@ -1,0 +1,226 @@
+"""The continuous-time engine's events: control switches, sliding modes, and the escape.
+
+The controls of a play are smooth between *switches* (the bang-bang jumps of the
+optimal feedback on its surfaces, of ``straight`` at y = 0, of a user's relay, the
+time breakpoints of open-loop strategies). A Runge-Kutta step across a switch is
+wrong to O(h) whatever its order, and its error estimate need not see it. So:
+
+1. **Detection.** A step *contains a switch* when the controls at two neighbouring stages
+   (the start of the step first; seven stages for Dormand-Prince, three for Radau) differ by
+   more than :data:`JUMP` of their range: a wheel speed by JUMP 2 V_r, the pursuer's
+   velocity vector by JUMP V_d (:func:`change` above 1).
+   Breakpoints are hit exactly instead (the step ends there). Controls that change
+   smoothly move by O(h) in a step: each switch-free step limits the next one so that
+   they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
+   a smooth change is never taken for a switch (a false alarm would cost a location).
+2. **Location.** From a step that contains a switch and passes the error test, or that
+   fails it and crosses a declared surface, the step length is bisected (on a declared
+   surface, one play's bracket is narrowed by regula falsi on σ instead): a trial step that
+   contains no switch
+   moves the lower end of the bracket, one that does the upper end, down to
+   :data:`LOCATE_TOL` time units. The play then advances by the last switch-free
+   trial (its own accurate step) and crosses the remaining sliver of the bracket at
+   the controls in force (an error of the sliver's length times the jump, about
+   1e-12 of the game's unit). The switch instant is exact to that tolerance, so
+   every transversal crossing of a switching surface is integrated to the
+   integrator's own accuracy: this is exact event handling (the convergence proof is
+   in docs/game.md, "The play engine").
+3. **Sliding modes.** Where the fields on both sides push the state into the
+   surface, the crossings come back at once: :data:`ZENO_COUNT` switches within
+   :data:`ZENO_GAP` time units of each other. The play is then on the surface, and
+   Filippov's solution is the one on which the sampled plays converge: the engine
+   follows a sliding mode on a surface that a strategy declares by Filippov's rule
+   (:mod:`._flow`). On any other surface it falls back on zero-order hold at the short
+   period :data:`HOLD_PERIOD` (exact arcs between samples, :mod:`._arcs`) for
+   :data:`HOLD_STEPS` periods, then tries the Runge-Kutta step again (the period
+   doubling, up to :data:`HOLD_GROWTH` times, while the sliding lasts). The hold's
+   error is O(period) (Filippov 1988, Ch. 2).
+4. **Escape.** The gap g = x² + y² - r_d² is looked at the end of each step and at
+   three points of the step's continuous extension; a sign change from <= 0 to > 0
+   brackets the escape, which is then refined by Newton's method on that extension
+   (:func:`escape_in_step`), inside the bracket: no strategy is called again.
+
+All thresholds are in the game's units (b and b/V_r), so a rescaled play takes the
+same steps.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ._continuous import dense_poly, dense_poly_rate
+
+if TYPE_CHECKING:
+    from ..model._parameters import GameParameters as Game
+
+__all__ = [
+    "HOLD_GROWTH",
+    "HOLD_PERIOD",
+    "HOLD_STEPS",
+    "JUMP",
+    "LOCATE_TOL",
+    "ZENO_COUNT",
+    "SMOOTH_SHARE",
+    "ZENO_GAP",
+    "change",
+    "change_one",
+    "escape_in_step",
+    "gap",
+    "smooth_cap",
+    "smooth_cap_one",
+]
+
+JUMP = 0.25
+"""A control moved by more than this fraction of its range between two stages: a switch."""
+LOCATE_TOL = 1e-12
+"""Switches are located to this many time units b/V_r."""
+ZENO_COUNT = 6
+"""This many switches, each within ZENO_GAP of the one before, are a sliding mode."""
+ZENO_GAP = 1e-6
+"""Time units b/V_r between switches that count toward ZENO_COUNT."""
+HOLD_PERIOD = 2e-5
+"""Time units b/V_r: the zero-order-hold period that follows a sliding mode."""
+HOLD_STEPS = 500
+"""Periods of hold per sliding window, after which the Runge-Kutta step is tried again."""
+HOLD_GROWTH = 64
+"""A sliding mode that resumes right after its window gets twice the period and twice the
+window, up to this factor (a long sliding mode costs O(log) windows; its error grows to
+O(64 periods))."""
+SMOOTH_SHARE = 0.8
+"""A switch-free step limits the next one so that smooth controls move by at most this
+share of the switch threshold (:func:`smooth_cap`)."""
+_INSIDE = np.array([0.25, 0.5, 0.75])
+_NEWTON = 30  # Newton's iterations on the extension (cheap: no strategy calls)
+
+
+def gap(game: Game, z: np.ndarray) -> np.ndarray:
+    """x² + y² - r_d² (m²) of reduced coordinates z (M, 5): < 0 inside the disk."""
+    return z[:, 0] * z[:, 0] + z[:, 1] * z[:, 1] - game.detection_radius ** 2
+
+
+def change(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """How far (M,) the controls moved between neighbouring stages of steps, in thresholds.
+
+    ``before`` (M, 4) are the controls at the steps' start and ``stages`` those at their
+    stages, in the order of the stages' times (which both steps' nodes are). The largest,
+    over neighbouring pairs (the start and the first stage included), of a wheel speed's
+    move over :data:`JUMP` of its range (2 V_r) and of the pursuer's velocity vector's move
+    over :data:`JUMP` of V_d (so that a heading that turns while the speed is nearly 0, as
+    a Filippov combination's can, is no switch). Above 1 the step contains a switch. A
+    jump shows whole between the two stages on either side of it; a smooth change is
+    spread over the step, so that between neighbours it is about half its move over the
+    step at most (the widest gap between nodes, 0.3 to 0.8 of the step for Dormand-Prince,
+    0.16 to 0.64 for Radau IIA).
+    """
+    vr, vd = game.evader_speed, game.pursuer_speed
+    c = np.stack(stages)
+    p = np.concatenate([before[None], c[:-1]])
+    out = np.max(np.abs(c[..., :2] - p[..., :2]), axis=(0, 2)) / (2 * JUMP * vr)
+    if vd > 0:
+        dvx = c[..., 2] * np.cos(c[..., 3]) - p[..., 2] * np.cos(p[..., 3])
+        dvy = c[..., 2] * np.sin(c[..., 3]) - p[..., 2] * np.sin(p[..., 3])
+        out = np.maximum(out, np.sqrt(np.max(dvx * dvx + dvy * dvy, axis=0)) / (JUMP * vd))
+    return out
+
+
+def change_one(game: Game, before, stages) -> float:
+    """:func:`change` for one play, in floats (the same rule)."""
+    vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    p0, p1 = before[0], before[1]
+    bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
+    worst = 0.0
+    for c in stages:
+        worst = max(worst, abs(c[0] - p0) / vr2, abs(c[1] - p1) / vr2)
+        p0, p1 = c[0], c[1]
+        if vd > 0:
+            cx, cy = c[2] * math.cos(c[3]), c[2] * math.sin(c[3])
+            dvx, dvy = cx - bx, cy - by
+            worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
+            bx, by = cx, cy
+    return worst
+
+
+def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """The next step's longest length after a switch-free step of length h that moved
+    the controls by ``moved`` thresholds (:func:`change`): :data:`SMOOTH_SHARE` / moved
+    of it, so that controls that change smoothly (a pursuer's heading that turns with
+    the robot) never reach the threshold and are never taken for a switch."""
+    with np.errstate(divide="ignore"):
+        return np.where(moved > 0, h * (SMOOTH_SHARE / moved), np.inf)
+
+
+def smooth_cap_one(h: float, moved: float) -> float:
+    """:func:`smooth_cap` for one play, in floats (the same rule)."""
+    return h * (SMOOTH_SHARE / moved) if moved > 0 else math.inf
+
+
+def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,
+                   h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
+
+    ``z0``, ``z1`` (M, 5) are the steps' ends, ``q`` (M, 4, 5) the coefficients of their
+    continuous extensions (:func:`._continuous.dense_poly`: a Dormand-Prince step's or a
+    Radau step's) and ``h`` (M,) their lengths. The gap g = x² + y² - r_d² is read at the
+    step's end and at three fractions (1/4, 1/2, 3/4) of its continuous extension; the
+    first bracket of a change from <= 0 to > 0 is refined by Newton's method on g along
+    the extension (its slope from the extension's rate), falling back on bisection outside
+    the bracket. No strategy is called: the extension is the step's own polynomial.
+    A row that starts outside within rounding and moves out escapes at dt = 0.
+    """
+    m = z0.shape[0]
+    dt = np.full(m, np.nan)
+    g0 = gap(game, z0)
+    g1 = gap(game, z1)
+    # |d/dt (x, y)| <= V_r + V_d: a step that ends and starts well inside cannot get out
+    rd = game.detection_radius
+    reach = 0.5 * h * (game.evader_speed + game.pursuer_speed)
+    near = np.sqrt(np.maximum(np.maximum(g0, g1) + rd * rd, 0.0)) + reach >= rd
+    if not near.any():
+        return dt, z1
+    fr = np.concatenate([_INSIDE, [1.0]])
+    gs = np.empty((m, fr.size))
+    for j, f in enumerate(_INSIDE):
+        gs[:, j] = gap(game, dense_poly(z0, q, h, np.full(m, f)))
+    gs[:, -1] = g1
+    prev = np.column_stack([g0, gs[:, :-1]])
+    cross = (prev <= 0.0) & (gs > 0.0) & near[:, None]
+    outward_at_start = (g0 > 0.0) & (gs[:, 0] > g0)
+    zesc = z1.copy()
+    dt[outward_at_start] = 0.0
+    zesc[outward_at_start] = z0[outward_at_start]
+    rows = np.nonzero(cross.any(axis=1) & ~outward_at_start)[0]
+    if rows.size == 0:
+        return dt, zesc
+    kk = np.argmax(cross[rows], axis=1)
+    lo = np.where(kk > 0, fr[np.maximum(kk - 1, 0)], 0.0)  # fractions of the step
+    hi = fr[kk]
+    zr, qr, hr, tr = z0[rows], q[rows], h[rows], t[rows]
+    # start from the secant of g on the bracket's ends
+    glo = np.where(kk > 0, prev[rows, kk], g0[rows])
+    ghi = gs[rows, kk]
+    th = lo + (hi - lo) * (-glo) / (ghi - glo)
+    unit = game.half_axle / game.evader_speed
+    for _ in range(_NEWTON):
+        zt = dense_poly(zr, qr, hr, th)
+        ft = dense_poly_rate(qr, th)
+        g = gap(game, zt)
+        slope = 2.0 * hr * (zt[:, 0] * ft[:, 0] + zt[:, 1] * ft[:, 1])
+        lo = np.where(g <= 0.0, th, lo)
+        hi = np.where(g > 0.0, th, hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = th - g / slope
+        # Newton's step where it stays in the bracket (its ends included: at the root
+        # the step is 0 and th is an end), else bisection
+        new = np.where((new >= lo) & (new <= hi), new, 0.5 * (lo + hi))
+        # to rounding: g is known to a few ulps of r_d², the time to about 1e-15 of itself
+        tol = 2e-15 * np.maximum(tr + th * hr, unit)
+        done = (np.abs(new - th) * hr <= tol) | ((hi - lo) * hr <= tol)
+        th = new
+        if done.all():
+            break
+    dt[rows] = th * hr
+    zesc[rows] = dense_poly(zr, qr, hr, th)
+    return dt, zesc

@@ -1,0 +1,293 @@
+"""The continuous-time loop of the play engine: any strategies, switches and sliding modes.
+
+:class:`Flow` advances a chunk of plays with the adaptive steps of :mod:`._continuous`
+(explicit) and :mod:`._radau` (implicit, where a play is stiff: :mod:`._stiff` chooses),
+each play with its own step size and step, until its escape or its horizon. Each loop
+iteration tries one step for every running play (one play alone: :mod:`._flow_one`, the
+same loop in floats); a play is in one of three states:
+
+* **stepping**: a step whose error is within tolerance and that contains no switch
+  is accepted (the escape is looked for inside it, :func:`._events.escape_in_step`);
+* **locating** a switch: the step length is bisected (:mod:`._events`, item 2), then
+  the play advances to the switch and crosses it;
+* **sliding** on a declared surface (:meth:`~ddr_escape.sim.Strategy.surfaces`): where
+  both sides' fields push into the surface, the play follows Filippov's field (the
+  convex combination of the two one-sided fields tangent to the surface: the
+  evader's wheel speeds and the pursuer's velocity vector are combined with the same
+  weight α), projected back onto the surface after each step. The field is
+  continuous where a side stops pushing in (α reaches 0 or 1), so the play leaves the
+  surface without an event.
+
+Switches that come back at once on a surface that no strategy declared are a sliding
+mode the engine cannot see: it follows it by short holds (:data:`._events.HOLD_PERIOD`).
+Filippov's rule and the holds are in :mod:`._sliding`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model._frames import world_of_reduced
+from ..model._policy import MAX_PLAY_STEPS, PROGRESS_STEPS
+from . import _events as events
+from . import _flow_kernels as flow_kernels
+from ._continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
+from ._flow_one import OnePlay
+from ._record import controls_of
+from ._sliding import SIDE, Sliding
+from ._stiff import Stiff, step_factor
+
+if TYPE_CHECKING:
+    from ..model._parameters import GameParameters as Game
+    from ._pair import Pair
+    from ._record import Out
+
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
+
+
+
+class Flow(OnePlay, Sliding, Stiff):
+    """The continuous-time loop on one chunk of plays (module docstring)."""
+
+    def __init__(self, game: Game, pair: Pair, s0: np.ndarray, horizon: np.ndarray,
+                 out: Out, max_steps: int = MAX_PLAY_STEPS, progress=None) -> None:
+        self.game, self.pair, self.out = game, pair, out
+        self.max_steps = max_steps
+        self.progress = progress  # progress(t, horizon) every PROGRESS_STEPS steps
+        self.progress_steps = PROGRESS_STEPS
+        self.unit = game.half_axle / game.evader_speed
+        self.horizon = horizon
+        rd = game.detection_radius
+        self.scale = np.array([rd, rd, 1.0, rd, rd])
+        self.breaks = np.array(pair.breakpoints(float(np.max(horizon)) if horizon.size
+                                                else 0.0) + [np.inf])
+        self.z = reduced_coordinates(s0)
+        n = s0.shape[0]
+        self.slide = np.full(n, -1)  # the surface a play slides on, -1 for none
+        self.alpha = np.full(n, np.nan)
+        self.hold_level = np.ones(n)
+        self.hold_end = np.full(n, -np.inf)
+        self.hold_left = np.zeros(n, dtype=np.int64)  # periods left in a window of holds
+        self.hold_period = np.zeros(n)
+        self.hold_state = np.zeros((n, 5))  # the realistic state of a held play
+        self.c0 = np.zeros((n, 4))
+        self.f0 = np.zeros((n, 5))
+        self.rtol = RTOL
+        self._stiff_setup(n)
+
+    # ------------------------------------------------------------------ controls
+    def controls_at(self, rows: np.ndarray, t: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """The controls of plays ``rows`` at (t, z): the pair's, or Filippov's where sliding."""
+        sl = self.slide[rows]
+        if not (sl >= 0).any():
+            return controls_of(self.pair, t, realistic_rows(z))
+        out = np.empty((rows.size, 4))
+        free = sl < 0
+        if free.any():
+            out[free] = controls_of(self.pair, t[free], realistic_rows(z[free]))
+        for j in np.unique(sl[~free]):
+            m = sl == j
+            out[m], self.alpha[rows[m]] = self._filippov(j, t[m], z[m])
+        return out
+
+    def controls_one(self, row: int):
+        """The one-play twin of :meth:`controls_at` for play ``row``: (t, z) -> 4 floats."""
+        one = self.pair.one
+        if self.slide[row] >= 0:
+            surface = self.pair.surfaces[self.slide[row]]
+            return lambda t, z: self._filippov_one(row, surface, t, z)
+
+        def controls(t: float, z) -> tuple[float, float, float, float]:
+            x, y, th, xe, ye = z
+            return one(t, world_of_reduced(x, y, xe, ye, th))
+
+        return controls
+
+    def _refresh(self, rows: np.ndarray) -> None:
+        t = self.out.t
+        self.c0[rows] = self.controls_at(rows, t[rows], self.z[rows])
+        self.f0[rows] = rate(self.game, self.z[rows], self.c0[rows])
+
+    def _cap(self, t: np.ndarray, f: np.ndarray):
+        """The longest step (s) of each row: a bounded move and turn, the next breakpoint."""
+        speed = np.hypot(f[:, 0], f[:, 1])
+        turn = np.abs(f[:, 2])
+        with np.errstate(divide="ignore"):
+            cap = np.minimum(MAX_MOVE * self.game.detection_radius / speed, MAX_TURN / turn)
+        nxt = self.breaks[np.searchsorted(self.breaks, t, side="right")]
+        return np.minimum(cap, nxt - t), nxt
+
+    # ------------------------------------------------------------------ the loop
+    def run(self) -> None:
+        """Play every running play to its escape or its horizon (module docstring)."""
+        game, out, unit = self.game, self.out, self.unit
+        n = self.z.shape[0]
+        if n == 1 and np.isnan(out.escape[0]):
+            self._setup(n)
+            self._refresh(np.array([0]))
+            self._run_one()
+            if out.steps[0] > 0:
+                out.final[0] = realistic_rows(self.z)[0]
+            return
+        rows = np.nonzero(np.isnan(out.escape))[0]
+        t, z = out.t, self.z
+        if rows.size:
+            self._refresh(rows)
+        h = np.full(n, 1e-3 * unit)
+        self._setup(n)
+        work = np.zeros(n, dtype=np.int64)
+        # the compiled loop if both strategies have compiled twins (and numba runs), or None
+        fast = flow_kernels.stepper(self, RTOL * self.scale, MAX_MOVE, MAX_TURN)
+        while rows.size:
+            rows = rows[t[rows] < self.horizon[rows] * (1 - 4e-16)]
+            if rows.size == 0:
+                break
+            if fast is not None and fast(rows, h, work):  # to the next switches, crossed
+                rows = rows[np.isnan(out.escape[rows])]
+                continue
+            running = rows
+            held = self.hold_left[rows] > 0
+            if held.any():  # plays in a window of holds take one period, all at once
+                self._hold_period(rows[held])
+                rows = rows[~held]
+                if rows.size == 0:
+                    rows = running[np.isnan(out.escape[running])]
+                    continue
+            if np.any(work[rows] >= self.max_steps):
+                raise ValueError(
+                    f"max_steps: a play needs more than {self.max_steps} steps of the "
+                    f"continuous-time engine by t = {float(np.max(t[rows])):.6g} s (at most "
+                    "ddr_escape.model._policy.MAX_PLAY_STEPS); give a shorter max_time or a "
+                    "control_period")
+            work[rows] += 1
+            if self.progress is not None and work[rows[0]] % self.progress_steps == 0:
+                self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
+            tr, zr = t[rows], z[rows]
+            cap, nxt = self._cap(tr, self.f0[rows])
+            room = self.horizon[rows] - tr
+            lr = self.loc[rows]
+            h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
+            h_try = np.minimum(h_try, np.minimum(cap, room))
+            at_break = h_try >= nxt - tr
+            t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
+            st = self.stiff[rows]
+            z1, err, cs, f1, qs, ks = self._step(rows, st, tr, zr, h_try, t_cap)
+            moved = events.change(game, self.c0[rows], cs)
+            jump = moved > 1.0
+            enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
+            enorm = np.where(np.isfinite(enorm), enorm, np.inf)
+            if lr.any():
+                self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
+                             z1[lr], f1[lr], cs[-1][lr], qs[lr])
+            nr = ~lr
+            accept = nr & (enorm <= 1.0) & ~jump
+            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1))
+            if start.any():
+                si = rows[start]
+                self.loc[si] = True
+                self.lo[si], self.hi[si] = 0.0, h_try[start]
+                self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
+            if accept.any():
+                self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
+                             cs[-1][accept], qs[accept], at_break[accept], nxt[accept])
+            fac = step_factor(enorm, st, self.last_iter)
+            grow = nr & ~start
+            h_new = h_try * fac
+            h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
+            h[rows[grow]] = h_new[grow]
+            ae, ai = accept & ~st, accept & st
+            if ae.any():
+                self._explicit_done(rows[ae], ks[ae[~st]])
+            if ai.any():
+                ri = rows[ai]
+                self._implicit_done(ri, t[ri], z[ri], qs[ai], h_try[ai], h_new[ai])
+            rows = running[np.isnan(out.escape[running])]
+        moved = out.steps > 0
+        out.final[moved] = realistic_rows(z[moved])
+
+    def _setup(self, n: int) -> None:
+        self.loc = np.zeros(n, dtype=bool)
+        self.lo, self.hi = np.zeros(n), np.zeros(n)
+        self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
+        self.q_lo = np.zeros((n, 4, 5))
+        self.last_switch = np.full(n, -np.inf)
+        self.fast = np.zeros(n, dtype=np.int64)
+        self.tol_t = events.LOCATE_TOL * self.unit
+
+    def _bisect(self, li, h_try, ok, z1, f1, c1, q1) -> None:
+        """One bisection of the switch brackets of plays ``li``; cross those located."""
+        self.lo[li] = np.where(ok, h_try, self.lo[li])
+        self.hi[li] = np.where(ok, self.hi[li], h_try)
+        self.z_lo[li] = np.where(ok[:, None], z1, self.z_lo[li])
+        self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
+        self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
+        self.q_lo[li] = np.where(ok[:, None, None], q1, self.q_lo[li])
+        done = self.hi[li] - self.lo[li] <= self.tol_t
+        if done.any():
+            self._cross(li[done])
+
+    def _accept(self, ai, hh, z1, f1, c1, q1, at_break, nxt) -> None:
+        """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
+        game, out = self.game, self.out
+        t, z = out.t, self.z
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh)
+        esc = ~np.isnan(dt)
+        length = np.where(esc, dt, hh)
+        out.phases(ai, self.c0[ai], length)
+        end = np.where(esc[:, None], zesc, z1)
+        out.rk(ai, t[ai], z[ai], end, self.f0[ai], np.where(esc[:, None], self.f0[ai], f1),
+               length)
+        t[ai] = t[ai] + length
+        t[ai[at_break & ~esc]] = nxt[at_break & ~esc]
+        z[ai] = end
+        out.escape[ai[esc]] = t[ai[esc]]
+        live = ~esc
+        self.c0[ai[live]], self.f0[ai[live]] = c1[live], f1[live]
+        was = live & (self.slide[ai] >= 0)
+        sliding = ai[was]
+        if sliding.size:
+            a = self.alpha[sliding]
+            off = ~((a > 0) & (a < 1))
+            self.slide[sliding[off]] = -1  # a side stopped pushing in: off the surface
+            moved = self._project(sliding[~off])
+            sliding = np.concatenate([sliding[off], moved])  # those whose controls change
+        fresh = np.union1d(ai[live & at_break], sliding)
+        if fresh.size:
+            self._refresh(fresh)
+
+    def _cross(self, di) -> None:
+        """Plays whose switch is located: advance to it, then cross it or slide on it."""
+        out = self.out
+        t, z = out.t, self.z
+        part = self.lo[di]
+        moved = part > 0
+        if moved.any():
+            mi = di[moved]
+            self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
+                         self.q_lo[mi],
+                         np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
+        di = di[np.isnan(out.escape[di])]
+        self.loc[di] = False
+        if di.size == 0:
+            return
+        self._stale(di)  # the field changes across the switch
+        # the sliver to the switch, at the controls in force, and as much again across it
+        sliver = self.hi[di] - self.lo[di] + self.tol_t
+        z[di] = z[di] + sliver[:, None] * self.f0[di]
+        t[di] = t[di] + sliver
+        if out.tracks is not None:
+            for r in di:
+                out.tracks[r].switches.append(float(t[r]))
+        self._enter_sliding(di)
+        self._refresh(di)
+        free = di[self.slide[di] < 0]
+        quick = t[free] - self.last_switch[free] < events.ZENO_GAP * self.unit
+        self.fast[free] = np.where(quick, self.fast[free] + 1, 0)
+        self.last_switch[free] = t[free]
+        zeno = free[self.fast[free] >= events.ZENO_COUNT]
+        if zeno.size:
+            self.fast[zeno] = 0
+            self._hold(zeno)
+

@@ -1,0 +1,346 @@
+"""The compiled hot path of the continuous-time loop (the ``fast`` extra): built-in pairs.
+
+:class:`~ddr_escape.sim._flow.Flow` tries one Dormand-Prince step for every running play
+per loop iteration, each stage a few numpy operations on all of them. For a pair of
+strategies that both have a compiled twin (:meth:`~ddr_escape.sim.Strategy.kernel_form`:
+the built-ins), :func:`advance` runs the same loop *row by row* in one compiled call:
+each play is stepped, its error and switch tests made, a switch bracketed and bisected,
+the escape looked for on the step's continuous extension and refined by Newton's
+method, until the play escapes, reaches its horizon, or has located a switch. The
+located switch (crossing, sliding, holds) and every sliding or held play stay with the
+numpy methods of :class:`~._flow.Flow`, which remain the reference: the formulas here are
+theirs, operation for operation (:func:`._continuous.rk_step`, :func:`._events.change`,
+:func:`._events.smooth_cap`, :func:`._events.escape_in_step`,
+:meth:`._record.Out.phases`), and the tests check that both paths give the same plays
+(tests/sim/test_flow_kernels.py).
+
+The plays of a chunk are independent (each has its own step size and state), so
+running them one after the other instead of side by side changes nothing but the order
+of the work. :func:`stepper` gives the compiled loop for a flow, or None: without
+numba (or with ``DDR_ESCAPE_KERNEL=numpy``), for strategies without a compiled twin, for
+a recorded or watched play (``record=True``, a ``progress`` callback), the numpy loop
+runs alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model._controls import dispersal_surface
+from ..model._policy import STIFF_CALM_STEPS, STIFF_RATIO, STIFF_STEPS
+from ..solution import _compiled as compiled
+from ..solution._guess import guess_table
+from . import _events as events
+from ._continuous import _A, _DSTIFF, _E, dense_coefficients
+from ._sliding import _KEEP, SIDE
+from ._step_kernels import _surface, escape_one, evaluate, project
+from ._strategies import KERNEL_OPTIMAL
+
+__all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
+
+DONE, CROSS, MAX_STEPS, STIFF = 0, 1, 2, 3
+"""What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
+cross, ``Flow._cross``); the work limit (the caller raises)."""
+
+_STAGE_A = np.zeros((7, 7))
+for _i, _row in enumerate(_A):
+    _STAGE_A[_i, :len(_row)] = _row
+_ERR = np.array(_E)
+_JUMP = events.JUMP
+_SMOOTH_SHARE = events.SMOOTH_SHARE
+_INF = math.inf
+_NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
+_NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
+
+
+def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
+            c_lo, k_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
+            vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
+            scode, sparam, eps, suspect, calm, sscale) -> None:
+    """Step each play of ``rows`` to its escape, its horizon, or a located switch.
+
+    The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
+    (``h`` and ``work`` the loop's step sizes and work counts); ``status`` (rows.size,)
+    receives :data:`DONE`, :data:`CROSS` or :data:`MAX_STEPS` (module docstring).
+    ``err_scale`` (5,) is RTOL times the error scale; ``max_move`` MAX_MOVE r_d (m) and
+    ``max_turn`` MAX_TURN (rad). A play that slides (``slide`` >= 0) follows Filippov's
+    field on that surface (codes ``scode``, parameters ``sparam``: ``_step_kernels._surface``),
+    read ``eps`` = SIDE r_d off it, and is projected back after each step.
+    """
+    k = np.empty((7, 5))
+    cs = np.empty((7, 4))
+    zi = np.empty(5)
+    err = np.empty(5)
+    zesc = np.empty(5)
+    zt = np.empty(5)
+    ft = np.empty(5)
+    vr2 = 2 * _JUMP * vr
+    vdj = _JUMP * vd
+    phase_tol = 1e-9 * vr
+    keep = _KEEP * rd  # Sliding._project's rounding-size move
+    for n in range(rows.size):
+        r = rows[n]
+        status[n] = DONE
+        while math.isnan(escape[r]):
+            tr = t[r]
+            if not tr < horizon[r] * (1 - 4e-16):
+                break
+            if work[r] >= max_steps:
+                status[n] = MAX_STEPS
+                break
+            work[r] += 1
+            # the longest step: a bounded move and turn, the next breakpoint (Flow._cap)
+            speed = math.hypot(f0[r, 0], f0[r, 1])
+            turn = abs(f0[r, 2])
+            cap = min(max_move / speed if speed > 0 else _INF,
+                      max_turn / turn if turn > 0 else _INF)
+            nxt = breaks[np.searchsorted(breaks, tr, side="right")]
+            cap = min(cap, nxt - tr)
+            room = horizon[r] - tr
+            locating = loc[r]
+            h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
+            h_try = min(h_try, min(cap, room))
+            at_break = h_try >= nxt - tr
+            # the Dormand-Prince step (_continuous.rk_step, the same operations)
+            for c in range(5):
+                k[0, c] = f0[r, c]
+            for i in range(1, 7):
+                for c in range(5):
+                    acc = z[r, c]
+                    for j in range(i):
+                        a = _STAGE_A[i, j]
+                        if a != 0.0:
+                            acc += (h_try * a) * k[j, c]
+                    zi[c] = acc
+                # (the built-ins are timeless: no stage time is needed)
+                weight = evaluate(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi,
+                               cs[i], k[i])
+                if slide[r] >= 0:
+                    alpha[r] = weight
+            # zi is now z_new, k[6] the rate there
+            enorm = 0.0
+            for c in range(5):
+                acc = 0.0
+                for j in range(7):
+                    e = _ERR[j]
+                    if e != 0.0:
+                        acc = acc + e * k[j, c]
+                err[c] = h_try * acc
+                q = abs(err[c]) / err_scale[c]
+                if math.isnan(q):
+                    enorm = _INF
+                elif q > enorm:
+                    enorm = q
+            if not math.isfinite(enorm):
+                enorm = _INF
+            # the controls' move between neighbouring stages (_events.change)
+            wheel = 0.0
+            vel = 0.0
+            p0, p1 = c0[r, 0], c0[r, 1]
+            bx = c0[r, 2] * math.cos(c0[r, 3])
+            by = c0[r, 2] * math.sin(c0[r, 3])
+            for i in range(1, 7):
+                wheel = max(wheel, abs(cs[i, 0] - p0), abs(cs[i, 1] - p1))
+                p0, p1 = cs[i, 0], cs[i, 1]
+                cx = cs[i, 2] * math.cos(cs[i, 3])
+                cy = cs[i, 2] * math.sin(cs[i, 3])
+                dvx = cx - bx
+                dvy = cy - by
+                vel = max(vel, dvx * dvx + dvy * dvy)
+                bx, by = cx, cy
+            moved = wheel / vr2
+            if vd > 0:
+                moved = max(moved, math.sqrt(vel) / vdj)
+            jump = moved > 1.0
+            ok = enorm <= 1.0
+            if locating:  # one bisection of the bracket (Flow._bisect)
+                if ok and not jump:
+                    lo[r] = h_try
+                    for c in range(5):
+                        z_lo[r, c] = zi[c]
+                        f_lo[r, c] = k[6, c]
+                    for c in range(4):
+                        c_lo[r, c] = cs[6, c]
+                    for i in range(7):
+                        for c in range(5):
+                            k_lo[r, i, c] = k[i, c]
+                else:
+                    hi[r] = h_try
+                if hi[r] - lo[r] <= tol_t:
+                    status[n] = CROSS
+                    break
+                continue
+            crosses = False  # a declared surface's σ changes sign over the step
+            if jump and not ok:
+                for j in range(scode.size):
+                    sa = _surface(scode[j], sparam[j], z[r, 0], z[r, 1])[0]
+                    sb = _surface(scode[j], sparam[j], zi[0], zi[1])[0]
+                    if (sa < 0) != (sb < 0):
+                        crosses = True
+            if jump and (ok or crosses):  # a switch in the step: bracket it (Flow.run)
+                loc[r] = True
+                lo[r] = 0.0
+                hi[r] = h_try
+                for c in range(5):
+                    z_lo[r, c] = z[r, c]
+                    f_lo[r, c] = f0[r, c]
+                for c in range(4):
+                    c_lo[r, c] = c0[r, c]
+                continue
+            fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
+            h_new = h_try * fac
+            if ok:  # accept (Flow._accept): the escape inside the step, the phases
+                dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, zesc, zt, ft)
+                esc = not math.isnan(dt)
+                length = dt if esc else h_try
+                u1, u2 = c0[r, 0], c0[r, 1]
+                still = abs(u1 + u2) <= phase_tol
+                straight = abs(u1 - u2) <= phase_tol
+                if still and not straight:
+                    rot[r] += length
+                elif straight and not still:
+                    trans[r] += length
+                else:
+                    other[r] += length
+                steps[r] += 1
+                t[r] = tr + length
+                if at_break and not esc:
+                    t[r] = nxt
+                for c in range(5):
+                    z[r, c] = zesc[c]
+                if esc:
+                    escape[r] = t[r]
+                else:
+                    for c in range(4):
+                        c0[r, c] = cs[6, c]
+                    for c in range(5):
+                        f0[r, c] = k[6, c]
+                    fresh = at_break
+                    if slide[r] >= 0:  # on the surface still, or off it: a side stopped
+                        if alpha[r] > 0 and alpha[r] < 1:  # pushing in
+                            x0, y0 = z[r, 0], z[r, 1]
+                            project(scode[slide[r]], sparam[slide[r]], z[r])
+                            # a rounding-size move keeps the step's end controls (Sliding)
+                            if math.hypot(z[r, 0] - x0, z[r, 1] - y0) > keep:
+                                fresh = True
+                        else:
+                            slide[r] = -1
+                            fresh = True
+                    if fresh:  # the controls anew (right of a breakpoint, or off a surface)
+                        weight = evaluate(slide[r], ev, pe, pu, pp, table, scode, sparam, b,
+                                       eps, z[r], c0[r], f0[r])
+                        if slide[r] >= 0:
+                            alpha[r] = weight
+                if moved > 0:
+                    h_new = min(h_new, h_try * (_SMOOTH_SHARE / moved))
+                # the stiffness test of an accepted explicit step (Stiff._explicit_done,
+                # _continuous.stiffness): a play that turns stiff goes back to the numpy
+                # loop, which takes the implicit step
+                num = 0.0
+                den = 0.0
+                for c in range(5):
+                    dy = 0.0
+                    for j in range(6):
+                        dy += _DSTIFF[j] * k[j, c]
+                    num += ((k[6, c] - k[5, c]) / sscale[c]) ** 2
+                    den += (dy / sscale[c]) ** 2
+                ratio = math.sqrt(num) / math.sqrt(den) if den > 0 else 0.0
+                if ratio > STIFF_RATIO:
+                    suspect[r] += 1
+                    calm[r] = 0
+                else:
+                    calm[r] += 1
+                if calm[r] >= STIFF_CALM_STEPS:
+                    suspect[r] = 0
+                if suspect[r] >= STIFF_STEPS and not esc:
+                    suspect[r] = 0
+                    calm[r] = 0
+                    h[r] = h_new
+                    status[n] = STIFF
+                    break
+            h[r] = h_new
+
+
+def _pair_forms(pair):
+    """(ev, pe, pu, pp, table, surface codes, their parameters) of a pair with compiled
+    twins (both strategies and their surfaces), or None."""
+    fe, fp = pair.evader.kernel_form(), pair.pursuer.kernel_form()
+    if fe is None or fp is None or pair._joint is not None or not pair.timeless:
+        return None
+    games = [s.game for s, f in ((pair.evader, fe), (pair.pursuer, fp))
+             if f[0] == KERNEL_OPTIMAL]
+    if len(games) == 2 and games[0] != games[1]:
+        return None
+    codes, params = [], []
+    for fn in pair.surfaces:
+        form = (0, 0.0) if fn is dispersal_surface else getattr(fn, "kernel_form", None)
+        if form is None:
+            return None
+        codes.append(form[0])
+        params.append(form[1])
+    table = guess_table(games[0]) if games else _NO_TABLE
+    limits = (pair.game.evader_speed, pair.game.pursuer_speed)
+    pe = np.array((*fe[1], *limits))  # the clip's limits ride at the end of pe
+    pp = np.array((*fp[1], *limits))
+    return (fe[0], pe, fp[0], pp, table, np.array(codes + [0], dtype=np.int64),
+            np.array(params + [0.0]))
+
+
+def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
+    """The compiled :func:`advance` bound to ``flow`` (a :class:`~._flow.Flow`), or None.
+
+    ``err_scale`` (5,) is the flow's RTOL times its error scale, ``max_move`` its longest
+    move (of r_d) and ``max_turn`` its longest turn (rad) in one step. The returned
+    ``run(rows, h, work) -> bool`` steps the plays of ``rows`` (:meth:`~._flow.Flow.run`'s
+    step sizes and work counts) that are not in a window of holds.
+    """
+    if flow.out.tracks is not None or flow.progress is not None:
+        return None
+    forms = _pair_forms(flow.pair)
+    if forms is None:
+        return None
+    fused = compiled.function(advance)
+    if fused is None:
+        return None
+    game, out = flow.game, flow.out
+    ev, pe, pu, pp, table, scode, sparam = forms
+    rd = game.detection_radius
+
+    # the stage rates of each play's last switch-free trial step; the numpy loop takes a
+    # step's extension as polynomial coefficients (Flow.q_lo), made from them below
+    k_lo = np.zeros((flow.z.shape[0], 7, 5))
+
+    def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
+        """The plays of ``rows`` not in a window of holds to their next located switch,
+        crossed (``Flow._cross``); False if there are none."""
+        plain = rows[(flow.hold_left[rows] <= 0) & ~flow.stiff[rows]]
+        if plain.size == 0:
+            return False
+        status = np.empty(plain.size, dtype=np.int64)
+        fused(plain, out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
+              flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
+              k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
+              out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
+              game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
+              ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,
+              flow.scale)
+        over = plain[status == MAX_STEPS]
+        if over.size:  # the message of Flow.run
+            raise ValueError(
+                f"max_steps: a play needs more than {flow.max_steps} steps of the "
+                f"continuous-time engine by t = {float(np.max(out.t[over])):.6g} s (at most "
+                "ddr_escape.model._policy.MAX_PLAY_STEPS); give a shorter max_time or a "
+                "control_period")
+        turned = plain[status == STIFF]
+        if turned.size:  # as Stiff._explicit_done: the implicit step from now on
+            flow.stiff[turned] = True
+            flow._stale(turned)
+        cross = plain[status == CROSS]
+        if cross.size:
+            flow.q_lo[cross] = dense_coefficients(k_lo[cross])
+            flow._cross(cross)
+        return True
+
+    return run

@@ -1,0 +1,244 @@
+"""Compiled twins of one Runge-Kutta stage and of the escape test (the ``fast`` extra).
+
+Plain-float functions for numba, used by the compiled loop of
+:mod:`ddr_escape.sim._flow_kernels`; each repeats the formulas of its numpy original, which
+stays the reference (tests/sim/test_flow_kernels.py):
+
+* :func:`evaluate`: the controls and the rate at one stage: the pair of built-in
+  strategies (their plain-float functions in :mod:`ddr_escape.sim._strategies`, clipped by
+  :func:`ddr_escape.model._controls.clip_values`) and :func:`._continuous.rate`, or
+  Filippov's combination on a declared surface (``Sliding._filippov``);
+  :func:`project` puts a sliding play back on its surface;
+* :func:`escape_one`: :func:`._events.escape_in_step` for one accepted step, on the step's
+  continuous extension (:func:`dense_into`, :func:`._continuous.dense`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model._controls import clip_values
+from ..model._frames import world_of_reduced
+from . import _events as events
+from ._continuous import _P
+from ._strategies import (
+    KERNEL_CHASE,
+    KERNEL_FLEE,
+    KERNEL_OPTIMAL,
+    chase_controls,
+    flee_controls,
+    optimal_controls,
+    straight_controls,
+)
+
+__all__ = ["controls", "dense_into", "dense_rate_into", "escape_one", "evaluate", "gap",
+           "project"]
+
+_DENSE = np.array(_P)
+_INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
+_NEWTON = events._NEWTON
+_TWO_PI = 2.0 * math.pi
+
+
+def _strategies(ev: int, pe, pu: int, pp, table, xp: float, yp: float, xe: float,
+                ye: float, th: float):
+    """The pair's clipped controls (u1, u2, v_p, ψ_p) at one realistic state (floats).
+
+    ``ev``, ``pu`` the strategies' codes and ``pe``, ``pp`` their parameters
+    (:meth:`~ddr_escape.sim.Strategy.kernel_form`), the clip's speed limits at
+    the end of ``pe``; ``table`` the optimal strategy's guess table.
+    """
+    if ev == KERNEL_OPTIMAL:
+        u1, u2, _, _ = optimal_controls(pe[0], pe[1], pe[2], pe[3], pe[4], pe[5], pe[6],
+                                        pe[7], table, xp, yp, xe, ye, th)
+    elif ev == KERNEL_FLEE:
+        u1, u2 = flee_controls(pe[0], pe[1], pe[2], xp, yp, xe, ye, th)
+    else:
+        u1, u2 = straight_controls(pe[0], xp, yp, xe, ye, th)
+    if pu == KERNEL_OPTIMAL:
+        _, _, vp, psi = optimal_controls(pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6],
+                                         pp[7], table, xp, yp, xe, ye, th)
+    elif pu == KERNEL_CHASE:
+        vp, psi = chase_controls(pp[0], pp[1], xp, yp, xe, ye, th)
+    else:
+        vp, psi = 0.0, 0.0
+    return clip_values(pe[-2], pe[-1], u1, u2, vp, psi)
+
+
+def controls(ev: int, pe, pu: int, pp, table, x: float, y: float, th: float, xe: float,
+             ye: float):
+    """The pair's clipped controls at reduced coordinates z = (x, y, θ_e, x_e, y_e)."""
+    xp, yp, xe, ye, th = world_of_reduced(x, y, xe, ye, th)
+    return _strategies(ev, pe, pu, pp, table, xp, yp, xe, ye, th)
+
+
+def _at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, th: float,
+        xe: float, ye: float):
+    """:func:`controls` with sin θ_e, cos θ_e given (world_of_reduced's formula)."""
+    return _strategies(ev, pe, pu, pp, table, xe + x * s + y * c, ye - x * c + y * s, xe,
+                       ye, th)
+
+
+def _surface(code: int, param: float, x: float, y: float):
+    """(σ, ∂σ/∂x, ∂σ/∂y) of a declared surface: the dispersal surface σ = y (code 0) or
+    the circle σ = x² + y² - param² (code 1, :func:`~._strategies.on_top_surface`)."""
+    if code == 0:
+        return y, 0.0, 1.0
+    return x * x + y * y - param * param, 2.0 * x, 2.0 * y
+
+
+def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z, cout,
+          kout) -> float:
+    """The controls into ``cout`` (4,) and the rate into ``kout`` (5,) at reduced z (5,):
+    the pair's, or Filippov's on surface ``j`` >= 0 (``Sliding._filippov``,
+    its weight α returned; NaN off a surface). :func:`._continuous.rate`'s formulas."""
+    s = math.sin(z[2])
+    c = math.cos(z[2])
+    alpha = math.nan
+    if j < 0:
+        u = _at(ev, pe, pu, pp, table, s, c, z[0], z[1], z[2], z[3], z[4])
+        u0, u1, u2, u3 = u[0], u[1], u[2], u[3]
+    else:
+        sig, gx, gy = _surface(scode[j], sparam[j], z[0], z[1])
+        norm = math.hypot(gx, gy)
+        nx = gx / norm
+        ny = gy / norm
+        d = sig / norm
+        lo = _at(ev, pe, pu, pp, table, s, c, z[0] - (d + eps) * nx, z[1] - (d + eps) * ny,
+                 z[2], z[3], z[4])
+        hi = _at(ev, pe, pu, pp, table, s, c, z[0] - (d - eps) * nx, z[1] - (d - eps) * ny,
+                 z[2], z[3], z[4])
+        w = (lo[1] - lo[0]) / (2.0 * b)
+        v2 = z[2] - lo[3]
+        f0 = w * z[1] + lo[2] * math.sin(v2)
+        f1 = -w * z[0] - 0.5 * (lo[0] + lo[1]) + lo[2] * math.cos(v2)
+        a = nx * f0 + ny * f1
+        w = (hi[1] - hi[0]) / (2.0 * b)
+        v2 = z[2] - hi[3]
+        f0 = w * z[1] + hi[2] * math.sin(v2)
+        f1 = -w * z[0] - 0.5 * (hi[0] + hi[1]) + hi[2] * math.cos(v2)
+        bb = nx * f0 + ny * f1
+        if a > 0 and bb < 0:
+            alpha = bb / (bb - a)
+        elif bb < 0:
+            alpha = 1.0
+        elif a > 0:
+            alpha = 0.0
+        else:
+            alpha = 1.0 if d <= 0 else 0.0
+        u0 = alpha * lo[0] + (1 - alpha) * hi[0]
+        u1 = alpha * lo[1] + (1 - alpha) * hi[1]
+        vx = alpha * lo[2] * math.cos(lo[3]) + (1 - alpha) * hi[2] * math.cos(hi[3])
+        vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
+        u2 = math.hypot(vx, vy)
+        u3 = math.atan2(vy, vx) % _TWO_PI
+    cout[0], cout[1], cout[2], cout[3] = u0, u1, u2, u3
+    v = 0.5 * (u0 + u1)
+    w = (u1 - u0) / (2.0 * b)
+    if u2 == 0.0:  # a pursuer at rest: its terms are 0 (the same bits, no trigonometry)
+        kout[0] = w * z[1] + 0.0
+        kout[1] = -w * z[0] - v + 0.0
+    else:
+        v2 = z[2] - u3
+        kout[0] = w * z[1] + u2 * math.sin(v2)
+        kout[1] = -w * z[0] - v + u2 * math.cos(v2)
+    kout[2] = w
+    kout[3] = v * c
+    kout[4] = v * s
+    return alpha
+
+
+def project(code: int, param: float, z) -> None:
+    """Put a sliding play back on its surface (``Sliding._project``)."""
+    sig, gx, gy = _surface(code, param, z[0], z[1])
+    g2 = gx * gx + gy * gy
+    z[0] -= sig * gx / g2
+    z[1] -= sig * gy / g2
+
+
+def gap(rd: float, z) -> float:
+    return z[0] * z[0] + z[1] * z[1] - rd ** 2
+
+
+def dense_into(z0, k, h: float, theta: float, out) -> None:
+    """:func:`._continuous.dense` of one step at the fraction ``theta`` into ``out`` (5,)."""
+    p1, p2, p3, p4 = theta, theta ** 2, theta ** 3, theta ** 4
+    for c in range(5):
+        acc = 0.0
+        for i in range(7):
+            w = _DENSE[i, 0] * p1 + _DENSE[i, 1] * p2 + _DENSE[i, 2] * p3 + _DENSE[i, 3] * p4
+            acc += w * k[i, c]
+        out[c] = z0[c] + h * acc
+
+
+def dense_rate_into(k, theta: float, out) -> None:
+    """:func:`._continuous.dense_rate` of one step at the fraction ``theta`` into ``out``."""
+    q1, q2, q3, q4 = 1.0, 2 * theta, 3 * theta ** 2, 4 * theta ** 3
+    for c in range(5):
+        acc = 0.0
+        for i in range(7):
+            w = _DENSE[i, 0] * q1 + _DENSE[i, 1] * q2 + _DENSE[i, 2] * q3 + _DENSE[i, 3] * q4
+            acc += w * k[i, c]
+        out[c] = acc
+
+
+def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, h: float,
+               zesc, zt, ft) -> float:
+    """:func:`._events.escape_in_step` for one accepted step: dt (s) or NaN; the state at
+    the escape into ``zesc`` (5,) (``zt``, ``ft`` work rows)."""
+    for c in range(5):
+        zesc[c] = z1[c]
+    g0 = gap(rd, z0)
+    g1 = gap(rd, z1)
+    reach = 0.5 * h * reach_speed
+    if not math.sqrt(max(max(g0, g1) + rd * rd, 0.0)) + reach >= rd:
+        return math.nan
+    gs0 = gs1 = gs2 = 0.0
+    for j in range(3):
+        dense_into(z0, k, h, _INSIDE[j], zt)
+        g = gap(rd, zt)
+        if j == 0:
+            gs0 = g
+        elif j == 1:
+            gs1 = g
+        else:
+            gs2 = g
+    if g0 > 0.0 and gs0 > g0:  # outward at the start
+        for c in range(5):
+            zesc[c] = z0[c]
+        return 0.0
+    prev = (g0, gs0, gs1, gs2)
+    gs = (gs0, gs1, gs2, g1)
+    kk = -1
+    for j in range(4):
+        if prev[j] <= 0.0 and gs[j] > 0.0:
+            kk = j
+            break
+    if kk < 0:
+        return math.nan
+    lo = _INSIDE[kk - 1] if kk > 0 else 0.0
+    hi = _INSIDE[kk]
+    glo = prev[kk]
+    ghi = gs[kk]
+    th = lo + (hi - lo) * (-glo) / (ghi - glo)
+    for _ in range(_NEWTON):
+        dense_into(z0, k, h, th, zt)
+        dense_rate_into(k, th, ft)
+        g = gap(rd, zt)
+        slope = 2.0 * h * (zt[0] * ft[0] + zt[1] * ft[1])
+        if g <= 0.0:
+            lo = th
+        if g > 0.0:
+            hi = th
+        new = th - g / slope
+        if not (new >= lo and new <= hi):
+            new = 0.5 * (lo + hi)
+        tol = 2e-15 * max(t + th * h, unit)
+        done = abs(new - th) * h <= tol or (hi - lo) * h <= tol
+        th = new
+        if done:
+            break
+    dense_into(z0, k, h, th, zesc)
+    return th * h

@@ -1,0 +1,288 @@
+"""The value's per-state kernel: one folded state at a time, in plain floats and ``math``.
+
+This is the algorithm of :mod:`._folded` and :mod:`._rotation` written once for a single
+state, in the units of :func:`~ddr_escape.model.unit_game` (V_r = b = 1, so the
+turn rate is 1 and V_d = ρ_v, r_d = ρ_l). It is run two ways:
+
+* by CPython as it is, for one state (:mod:`._scalar`: the feedback of a control loop);
+* compiled by numba, unchanged, into one fused loop over arrays
+  (:mod:`ddr_escape.solution._compiled`, the ``fast`` extra), with no temporaries.
+
+So it uses only what numba compiles: floats, ints, tuples, 1-D and 2-D float arrays,
+``math`` and the functions of this module and of :mod:`._compensated`. It imports nothing
+heavy.
+
+* **Primary region:** the positive root of eq. (18)'s quadratic in τ (closed form).
+* **Rotation region:** the root of the residual G(s) of :mod:`._rotation`, by Newton steps
+  kept inside a shrinking bracket (:mod:`._kernel_rotation`, this module's rotation half,
+  re-exported here).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model._policy import (
+    CIRCLE_ULPS,
+    EPS,
+    NEAR_CIRCLE,
+    TRANSITION_TOL,
+)
+from ._compensated import circle_gap, product_difference
+from ._kernel_rotation import excess_of, guess_at, residual, rotation_one, solve_rotation_one
+
+__all__ = [
+    "fold_many",
+    "fold_one",
+    "play_one",
+    "guess_at",
+    "onto_circle_one",
+    "primary_one",
+    "radius",
+    "excess_of",
+    "residual",
+    "rotation_one",
+    "solve_rotation_one",
+    "unfold",
+    "value_many",
+    "wrap",
+]
+
+
+def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_d: float,
+             table, full: bool = True):
+    """Solve one folded state X, Y >= 0 with r = √(X² + Y²) <= r_d (unit game).
+
+    Returns ``(value, s, rotation time, translation time, cos, flags, evaluations)``:
+    times in b/V_r, s in rad; ``cos`` is cos s (in the primary region the closed form's
+    own, which stays > ρ_v where cos(atan2(...)) may round onto it; NaN in the rotation
+    region); ``flags`` is primary + 2 transition; and the number of residual evaluations
+    (0 if primary). With ``full=False`` a primary state's s and cos are not computed
+    (NaN). Newton starts from the game's ``table`` (:mod:`ddr_escape.solution._guess`), or from the
+    bracket's midpoint if ``table`` is None: for one compiled call, passing an array
+    costs more than the few evaluations the table saves (docs/benchmarks.md).
+    """
+    out = primary_one(X, Y, r, rd, rho, full)
+    if out[5] >= 0:
+        return out
+    beta = math.atan2(X, Y)
+    lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
+    if table is None:
+        s0 = 0.5 * (lo + s_d)
+    else:
+        s0 = guess_at(table, r, beta, lo, s_d)
+    return rotation_one(r, beta, lo, s_d, s0, rd, rho, excess_of(X, Y, r, rd))
+
+
+def primary_one(X: float, Y: float, r: float, rd: float, rho: float, full: bool):
+    """:func:`fold_one`'s answer if the state is primary (closed form), else flags = -1."""
+    a_coef = (1.0 - rho) * (1.0 + rho)
+    if r > NEAR_CIRCLE * rd:  # both cancel next to the circle: compensated arithmetic
+        half_b = product_difference(Y, rd, rho)
+        c = min(circle_gap(X, Y, rd), 0.0)
+    else:
+        half_b = Y - rd * rho
+        c = min((r - rd) * (r + rd), 0.0)
+    if c == 0.0 and half_b >= 0.0:  # on the circle, at the boundary of the usable part
+        return 0.0, math.atan2(X, Y), 0.0, 0.0, Y / rd, 1, 0
+    disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
+    tau = -c / (half_b + disc) if half_b > 0.0 else (disc - half_b) / a_coef
+    reach = rd + tau * rho
+    # primary iff cos s > ρ_v and τ <= τ_s (τ sin s <= cos s), both times reach > 0
+    along = Y + tau
+    slack = along - tau * X
+    tol = TRANSITION_TOL * (1.0 + rd) * reach
+    if (along > rho * reach and slack >= -tol) or tau == 0.0:
+        on = 2 if (abs(slack) <= tol and tau > 0.0) else 0
+        if not full:
+            return tau, math.nan, 0.0, tau, math.nan, 1 + on, 0
+        cos_p = along / reach
+        return tau, math.atan2(X / reach, cos_p), 0.0, tau, cos_p, 1 + on, 0
+    return math.nan, math.nan, 0.0, 0.0, math.nan, -1, 0
+
+
+def fold_many(X, Y, R, rd: float, rho: float, s_c: float, s_d: float, table, value, angle,
+              rotation, translation, cosine, flags):
+    """:func:`fold_one` over 1-D arrays, written into the output arrays.
+
+    Returns ``(rotation states, residual evaluations)``. With ``angle`` of size 0 only
+    the value is written (the other outputs are then ignored, and may be empty).
+    """
+    full = angle.size > 0
+    evaluations = 0
+    rotating = 0
+    for n in range(X.size):
+        v, s, rt, tt, cs, fl, ev = fold_one(X[n], Y[n], R[n], rd, rho, s_c, s_d, table, full)
+        value[n] = v
+        evaluations += ev
+        if fl & 1 == 0:
+            rotating += 1
+        if full:
+            angle[n] = s
+            rotation[n] = rt
+            translation[n] = tt
+            cosine[n] = math.cos(s) if fl & 1 == 0 else cs
+            flags[n] = fl
+    return rotating, evaluations
+
+
+def radius(X: float, Y: float) -> float:
+    """√(X² + Y²), m, as both kernels compute it (an overflow gives inf: far outside)."""
+    return math.sqrt(X * X + Y * Y)
+
+
+def onto_circle_one(X: float, Y: float, r: float, rd: float):
+    """(X, Y, r) of a point within rounding outside the circle, moved onto it."""
+    scale = rd / r
+    X = X * scale
+    Y = Y * scale
+    if radius(X, Y) > rd:
+        X = math.nextafter(X, 0.0)
+    return X, Y, radius(X, Y)
+
+
+def value_many(x, y, b: float, rd: float, rho: float, s_c: float, s_d: float, table,
+               time_unit: float, out):
+    """V(x, y) in s of 1-D arrays of reduced states (m), from start to end, into ``out``.
+
+    Fold, solve (:func:`fold_one`) and scale, as :func:`ddr_escape.solution._value.value`:
+    NaN for a non-finite state, 0 outside the disk (beyond CIRCLE_ULPS ulps of r_d), and
+    points within rounding outside the circle moved onto it. ``rd`` is r_d in m, ``rho``
+    is ρ_v, ``time_unit`` is b/V_r; ``s_c``, ``s_d`` and ``table`` belong to the game
+    (:mod:`._rotation`, :mod:`ddr_escape.solution._guess`). Returns ``(rotation states,
+    residual evaluations)``.
+    """
+    evaluations = 0
+    rotating = 0
+    rdu = rd / b
+    lim = 2.0 * rd
+    circle = rd * (1.0 + CIRCLE_ULPS * EPS)
+    # Pass 1, without branches (so that the compiler can vectorise it): the primary
+    # closed form of fold_one for every state; those that pass its test away from the
+    # circle are done, bit for bit as fold_one would do them.
+    a_coef = (1.0 - rho) * (1.0 + rho)
+    near = NEAR_CIRCLE * rdu
+    tol_base = TRANSITION_TOL * (1.0 + rdu)
+    pending = np.empty(x.size, dtype=np.bool_)
+    for n in range(x.size):
+        ax = abs(x[n])
+        ay = abs(y[n])
+        X = ax / b
+        Y = ay / b
+        ru = radius(X, Y)  # in the game's units, so that a rescaled game is the same game
+        half_b = Y - rdu * rho
+        c = (ru - rdu) * (ru + rdu)  # < 0 for the states this pass keeps
+        disc = math.sqrt(max(half_b * half_b - a_coef * c, 0.0))
+        # both roots' forms, then the stable one (no branch; the 1.0 keeps the unused
+        # form's denominator from vanishing on the circle)
+        far = -c / (half_b + disc + (1.0 if half_b <= 0.0 else 0.0))
+        close = (disc - half_b) / a_coef
+        tau = far if half_b > 0.0 else close
+        reach = rdu + tau * rho
+        along = Y + tau
+        slack = along - tau * X
+        done = (ru <= near) & (along > rho * reach) & (slack >= -tol_base * reach)
+        out[n] = tau * time_unit
+        pending[n] = not done
+    # Pass 2: the rest, one by one (rotation, next to or outside the circle, non-finite).
+    for n in range(x.size):
+        if not pending[n]:
+            continue
+        xn = x[n]
+        yn = y[n]
+        if not (math.isfinite(xn) and math.isfinite(yn)):
+            out[n] = math.nan
+            continue
+        X = abs(xn)
+        Y = abs(yn)
+        if X > lim or Y > lim:
+            out[n] = 0.0
+            continue
+        r = radius(X, Y)
+        if r > circle:
+            out[n] = 0.0
+            continue
+        if r > rd:
+            X, Y, r = onto_circle_one(X, Y, r, rd)
+        X = X / b
+        Y = Y / b
+        v, _, _, _, _, fl, ev = fold_one(X, Y, radius(X, Y), rdu, rho, s_c, s_d, table, False)
+        out[n] = v * time_unit
+        evaluations += ev
+        if fl & 1 == 0:
+            rotating += 1
+    return rotating, evaluations
+
+
+def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
+             s_c: float, s_d: float, upper: bool, table):
+    """(value, region, u1, u2, v1, v2, T, s) at one reduced state (x, y), m: the optimal play.
+
+    ``vr``, ``vd`` in m/s, ``b`` and ``rd`` in m; ``rho`` = ρ_v; ``upper`` chooses the
+    play on the dispersal surface (see :func:`ddr_escape.solution.solve`); ``table``
+    as :func:`fold_one`. ``value`` in s (0 where the game is over, NaN for non-finite
+    input); ``region`` a :class:`~ddr_escape.solution.Region` code (the measure-zero
+    primary side of the transition surface counts as primary); the controls as
+    :func:`ddr_escape.feedback` (m/s, m/s, m/s, rad); T the rotation
+    time still to come (s) and s the terminal angle (rad; NaN where the game is over).
+    """
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return math.nan, -1, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan
+    X = abs(x)
+    Y = abs(y)
+    # a coordinate beyond 2 r_d is far outside, and skipping the radius there keeps huge
+    # states from overflowing
+    r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
+    over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
+    value = 0.0
+    s = 0.0
+    phi = 0.0
+    rot_t = 0.0
+    flags = 0
+    if not over:
+        if r > rd:  # within rounding outside: onto the circle, as _folded.onto_circle
+            X, Y, r = onto_circle_one(X, Y, r, rd)
+        X = X / b
+        Y = Y / b
+        value, s, rot_t, _, _, flags, _ = fold_one(X, Y, radius(X, Y), rd / b, rho, s_c, s_d,
+                                                   table)
+        phi = s + rot_t  # the costate angle (eq. 21), the turn rate being 1 in these units
+        value *= b / vr
+        rot_t *= b / vr
+        over = value <= 0.0
+    if over:
+        u = -vr if y > 0 else vr
+        return 0.0, 0, u, u, vd, wrap(math.atan2(-x, -y)), 0.0, math.nan
+    region, sx, sy = unfold(x, y, flags, rot_t, upper)
+    s_un = math.atan2(sx * math.sin(s), sy * math.cos(s))
+    v2 = wrap(math.atan2(sx * math.sin(phi), sy * math.cos(phi)) + math.pi)
+    if rot_t > 0:
+        w = -(vr / b) * math.copysign(1.0, math.sin(2 * s_un))
+        return value, region, -w * b, w * b, vd, v2, rot_t, s_un
+    u = -math.copysign(vr, math.cos(s_un))
+    return value, region, u, u, vd, v2, rot_t, s_un
+
+
+
+def unfold(x: float, y: float, flags: int, rot_t: float, upper: bool):
+    """(region, sx, sy) of a state solved folded: its region code and the signs of x and y.
+
+    The region code is the ``Region`` value (4 on the x-axis, 1 primary, 2 rotating, 3 on
+    the transition surface); on the x-axis (y = 0) ``upper`` says which side the dispersal
+    surface's play takes.
+    """
+    region = 4 if y == 0.0 else (1 if flags & 1 else (2 if rot_t > 0 else 3))
+    sx = -1.0 if x < 0 else 1.0
+    if upper:
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    return region, sx, sy
+
+
+def wrap(angle: float) -> float:
+    """angle (rad) reduced to [0, 2π), as :func:`ddr_escape.model.wrap_angle`."""
+    w = angle % (2.0 * math.pi)
+    return 0.0 if w >= 2.0 * math.pi else w
