@@ -49,9 +49,9 @@ def test_the_rule_can_fail(tmp_path, monkeypatch):
     """A module without the underscore is caught (a copy of the check on a planted tree)."""
     (tmp_path / "ddr_escape" / "sim").mkdir(parents=True)
     (tmp_path / "ddr_escape" / "sim" / "__init__.py").write_text("")
-    (tmp_path / "ddr_escape" / "sim" / "_arcs.py").write_text("")
+    (tmp_path / "ddr_escape" / "sim" / "arcs.py").write_text("")
     monkeypatch.setattr(sys.modules[__name__], "PACKAGE", tmp_path / "ddr_escape")
-    with pytest.raises(AssertionError, match="ddr_escape.sim._arcs"):
+    with pytest.raises(AssertionError, match="ddr_escape.sim.arcs"):
         test_every_module_but_the_public_ones_is_private()
 
 
