@@ -1,7 +1,7 @@
 """The ROS 2 package ros2/ddr_escape_ros parses and is wired as colcon expects (no ROS here).
 
 rclpy is not installed, so the node itself is not run: its logic is
-ddr_escape.sim._escape_node, tested in tests/sim/test_escape_node.py. What can break without
+ddr_escape.sim.EscapeNodeLogic, tested in tests/sim/test_escape_node.py. What can break without
 ROS is checked here: package.xml is format-3 XML of build type ament_python, setup.py names
 the entry point and installs the marker, the launch file and the parameters, setup.cfg puts
 the executable where ``ros2 run`` looks, the parameter file holds the library's defaults,
@@ -111,7 +111,7 @@ def test_the_node_is_a_thin_shell_with_dynamically_typed_parameters():
     imported = {a.name if isinstance(n, ast.Import) else n.module
                 for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)
                 for a in (n.names if isinstance(n, ast.Import) else [n])}
-    assert {"ddr_escape.sim._escape_node", "ddr_escape.model._policy"} <= imported
+    assert {"ddr_escape.sim", "ddr_escape.model"} <= imported
     assert "ParameterDescriptor(dynamic_typing=True)" in text
     assert "for name, default in NODE_DEFAULTS.items()" in text
     # every decision is the library's: no geometry or timing in the shell
