@@ -25,6 +25,9 @@ def start(*argv: str) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
         [sys.executable, "-m", "ddr_escape", "explore", "--no-browser", *argv],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        # as in a terminal: a shell's background job (CI's, say) starts with SIGINT ignored,
+        # and Python then installs no KeyboardInterrupt handler, so Ctrl-C would be lost
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     line = proc.stdout.readline()
     assert line.startswith("ddr-escape explorer at http://127.0.0.1:"), line

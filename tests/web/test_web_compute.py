@@ -129,3 +129,38 @@ def test_the_workers_do_not_outlive_a_killed_server():
     for w in left:  # (a failure must not leave them behind either)
         os.kill(w, signal.SIGKILL)
     assert left == []
+
+
+def _cpu_ticks(pid: int) -> int:
+    with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as f:
+        stat = f.read().rsplit(")", 1)[1].split()
+    return int(stat[11]) + int(stat[12])  # utime + stime, in clock ticks
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_closing_abandons_a_computation_under_way():
+    """Ctrl-C stops the server at once: close() ends the workers, not waiting for a play
+    (which, on a loaded machine, could take many times its CPU time)."""
+    import threading
+
+    computer = Computer(processes=True, workers=1)
+    computer.start()  # the worker is up, the library imported
+    (worker,) = computer._pool._processes  # the executor's record: pid -> process
+    idle = _cpu_ticks(worker)
+    outcome: list[object] = []
+
+    def play() -> None:  # about 0.7 s of CPU (flee against chase from (1, 0.5))
+        try:
+            outcome.append(computer.call("/api/play", {"x": "1", "y": "0.5", "evader": "flee",
+                                                       "pursuer": "chase"}))
+        except RuntimeError as exc:
+            outcome.append(exc)
+
+    caller = threading.Thread(target=play)
+    caller.start()
+    while _cpu_ticks(worker) < idle + 2:  # the worker is computing the play
+        time.sleep(0.005)
+    computer.close()
+    caller.join(timeout=60)
+    assert len(outcome) == 1 and isinstance(outcome[0], RuntimeError), outcome
+    assert not _running(worker)

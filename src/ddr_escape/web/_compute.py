@@ -117,12 +117,24 @@ class Computer:
         return self._closed
 
     def close(self) -> None:
-        """Stop the worker processes (a computation under way ends first)."""
+        """Stop the worker processes at once.
+
+        A computation under way is abandoned, not waited for (its caller gets the
+        ``RuntimeError`` of a died worker): Ctrl-C stops the server in about the time
+        it takes to end a process, however long the computation or the workers' start
+        would have taken on a loaded machine.
+        """
         with self._lock:
             self._closed = True
             pool, self._pool = self._pool, None
         if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+            # the executor's own record of its workers (a dict pid -> Process; None once shut)
+            workers = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in workers:
+                process.terminate()
+            for process in workers:
+                process.join()
 
 
 _SWITCHING = threading.Lock()
