@@ -27,8 +27,17 @@ from ..model._parameters import GameParameters
 from ..model._policy import EPS, REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
 from ..solution import _compiled as compiled
 from ..solution._guess import game_constants, guess_table
-from ._period_kernel import evaluate
-from ._period_reply import ESCAPED, FALLBACK, play_at, reply_arc, reply_direction, reply_finish
+from ._period_batch import direction_pass, evaluate_pass
+from ._period_kernel import direction_guess, evaluate
+from ._period_reply import (
+    ESCAPED,
+    FALLBACK,
+    _candidate,
+    play_at,
+    reply_arc,
+    reply_direction,
+    reply_settle,
+)
 from ._reply import reply_many as continuous_many
 
 __all__ = ["INLINE", "NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback",
@@ -61,6 +70,41 @@ def parameters(game: GameParameters, period: float, max_time: float, dispersal: 
                      1.0 if dispersal == "upper" else 0.0])
 
 
+# columns of step_rows's scratch ``work`` (one row per quantity, a column per play of the block)
+_XP, _YP, _EX, _EY, _TH, _SN, _CS, _U1, _U2, _DUR, _LIVE, _ACTIVE = range(12)
+_C = 12  # the chosen candidate: (wx, wy, x_p, y_p, x, y), rows _C .. _C + 5
+_DX, _DY, _HARD = 18, 19, 20  # the cheap heading, and the points the batched pass leaves
+_P = 21  # the play at the candidate: (value, region, u1, u2, p_x, p_y), rows _P .. _P + 5
+_CHORD = 27  # 1.0 where the disk meets the dispersal surface
+_CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each)
+_PP, _PM = 40, 46  # the plays there (6 rows each)
+_HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends
+WORK_ROWS = 54
+"""Rows of step_rows's scratch (``work`` is (WORK_ROWS, BLOCK))."""
+
+
+def _fill_play(work, row: int, k: int, p) -> None:
+    """work[row .. row + 5, k] = the play p (value, region, u1, u2, p_x, p_y)."""
+    work[row, k] = p[0]
+    work[row + 1, k] = p[1]
+    work[row + 2, k] = p[2]
+    work[row + 3, k] = p[3]
+    work[row + 4, k] = p[4]
+    work[row + 5, k] = p[5]
+
+
+def _candidate_pass(work, count: int, vd: float, rd: float, row: int) -> None:
+    """The candidate of the direction (work[_DX], work[_DY]) into rows row .. row + 5 for the
+    active plays (``_candidate``'s operations, vectorised); the others keep theirs."""
+    for k in range(count):
+        step = vd * work[_DUR, k]
+        c = _candidate(work[_XP, k], work[_YP, k], step, work[_DX, k], work[_DY, k],
+                       work[_SN, k], work[_CS, k], work[_EX, k], work[_EY, k])
+        keep = work[_ACTIVE, k] == 0.0
+        for j in range(6):
+            work[row + j, k] = work[row + j, k] if keep else c[j]
+
+
 def step_rows(actions, states, times, done, held, value, optimal, params, table,
               iterations: int, out_states, out_times, out_reward, out_terminated,
               out_truncated, out_xy, out_obs, out_value, out_region, out_action, out_held,
@@ -75,7 +119,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     and clocks (N,), the reward (-elapsed s), terminated and truncated (bool), the reduced
     new state (N, 2) and the observation (N, 2) (untouched in the world form), V, the
     region code (int8), the optimal action (N, 2), the next held direction (2, N) and the
-    reply's status (int8); ``work`` (min(N, ``BLOCK``), 17) is scratch.
+    reply's status (int8); ``work`` (:data:`WORK_ROWS`, min(N, :data:`BLOCK`)) is scratch.
 
     Returns ``(bad, fallbacks, ended)``: 1 if an action is not finite (then nothing is
     written), the number of rows with status ``FALLBACK``, and of rows that ended.
@@ -89,43 +133,104 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     period, horizon, truncate_at, tol, form = (params[7], params[8], params[9], params[10],
                                                params[11])
     upper = params[12] != 0.0
-    # reply_one's stages in passes over the rows (each a short chain, so that the processor
-    # overlaps the rows; the same operations as reply_one row by row, the same bits):
-    # work[n - lo] holds reply_arc's 5 floats, reply_direction's 6, evaluate's 6
+    centre = evaluate(0.0, 0.0, vr, vd, b, rd, rho, s_c, s_d, upper, table)  # a constant
+    # reply_one's stages in passes over a block of plays, one quantity per row of ``work``:
+    # the arc (libm) play by play, then the closed forms of the primary region in batched
+    # passes (_period_batch: vectorised, the same bits), the points they leave to the scalar
+    # functions, and the choice, the certificate and the outputs play by play
     fallbacks = 0
     ended = 0
     for lo in range(0, n_rows, BLOCK):  # blocks whose work rows stay in the cache
         hi = min(lo + BLOCK, n_rows)
-        for n in range(lo, hi):
+        m = hi - lo
+        for k in range(m):  # the arc, its end frame and the held direction's candidate
+            n = lo + k
             if done[n]:
+                work[_LIVE, k] = 0.0
+                work[_ACTIVE, k] = 0.0
+                for j in range(_C, _C + 6):
+                    work[j, k] = 0.0
+                for j in range(_XP, _DUR + 1):
+                    work[j, k] = 0.0
                 continue
             u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
             u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
+            dur = min(period, horizon - times[n])
             e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                          u1, u2, min(period, horizon - times[n]), b)
-            for j in range(5):
-                work[n - lo, j] = e[j]
-        for n in range(lo, hi):
-            if done[n]:
-                continue
-            w = work[n - lo]
-            c = reply_direction(states[n, 0], states[n, 1], min(period, horizon - times[n]),
-                                held[0, n], held[1, n], w[0], w[1], w[3], w[4], vd, b, rd, rho,
-                                s_c, s_d, upper, table, iterations)
+                          u1, u2, dur, b)
+            c = reply_direction(states[n, 0], states[n, 1], dur, held[0, n], held[1, n], e[0],
+                                e[1], e[3], e[4], vd, b, rd, rho, s_c, s_d, upper, table, 0)
+            work[_XP, k] = states[n, 0]
+            work[_YP, k] = states[n, 1]
+            work[_EX, k] = e[0]
+            work[_EY, k] = e[1]
+            work[_TH, k] = e[2]
+            work[_SN, k] = e[3]
+            work[_CS, k] = e[4]
+            work[_U1, k] = u1
+            work[_U2, k] = u2
+            work[_DUR, k] = dur
+            work[_LIVE, k] = 1.0
+            work[_ACTIVE, k] = 1.0
             for j in range(6):
-                work[n - lo, 5 + j] = c[j]
-        for n in range(lo, hi):
-            if done[n]:
-                continue
-            p = evaluate(work[n - lo, 9], work[n - lo, 10], vr, vd, b, rd, rho, s_c, s_d, upper,
-                         table)
-            work[n - lo, 11] = p[0]
-            work[n - lo, 12] = p[1]
-            work[n - lo, 13] = p[2]
-            work[n - lo, 14] = p[3]
-            work[n - lo, 15] = p[4]
-            work[n - lo, 16] = p[5]
-        for n in range(lo, hi):
+                work[_C + j, k] = c[j]
+        for _ in range(iterations):  # reply_direction's fixed-point steps, batched
+            for k in range(m):  # a play out of the disk keeps its direction from then on
+                inside = (work[_C + 4, k] * work[_C + 4, k] + work[_C + 5, k] * work[_C + 5, k]
+                          < rd * rd)
+                work[_ACTIVE, k] = work[_ACTIVE, k] if inside else 0.0
+            direction_pass(work[_C + 4], work[_C + 5], m, b, rd, rho, upper, work[_DX],
+                                 work[_DY], work[_HARD])
+            for k in range(m):
+                if work[_ACTIVE, k] != 0.0 and work[_HARD, k] != 0.0:
+                    d = direction_guess(work[_C + 4, k], work[_C + 5, k], b, rd, rho, s_c, s_d,
+                                        upper, table)
+                    work[_DX, k] = d[0]
+                    work[_DY, k] = d[1]
+            _candidate_pass(work, m, vd, rd, _C)
+        # the play at the candidate
+        evaluate_pass(work[_C + 4], work[_C + 5], m, vr, b, rd, rho, upper, work[_P],
+                            work[_P + 1], work[_P + 2], work[_P + 3], work[_P + 4],
+                            work[_P + 5], work[_HARD])
+        for k in range(m):
+            if work[_LIVE, k] != 0.0 and work[_HARD, k] != 0.0:
+                _fill_play(work, _P, k, evaluate(work[_C + 4, k], work[_C + 5, k], vr, vd, b,
+                                                 rd, rho, s_c, s_d, upper, table))
+        # the dispersal chord's ends (reply_finish's candidates on the ridge of V)
+        for k in range(m):
+            step = vd * work[_DUR, k]
+            xp = work[_XP, k]
+            yp = work[_YP, k]
+            ex = work[_EX, k]
+            ey = work[_EY, k]
+            sn = work[_SN, k]
+            cs = work[_CS, k]
+            y0 = (xp - ex) * cs + (yp - ey) * sn
+            chord = work[_LIVE, k] != 0.0 and abs(y0) < step
+            half_chord = math.sqrt((step - y0) * (step + y0)) if chord else 0.0
+            over = step if step > 0.0 else 1.0  # (step > 0 on a chord; no 0/0 elsewhere)
+            p = _candidate(xp, yp, step, half_chord / over, -y0 / over, sn, cs, ex, ey)
+            q = _candidate(xp, yp, step, -1.0 * half_chord / over, -y0 / over, sn, cs, ex, ey)
+            work[_CHORD, k] = 1.0 if chord else 0.0
+            for j in range(6):
+                work[_CP + j, k] = p[j]
+                work[_CM + j, k] = q[j]
+        evaluate_pass(work[_CP + 4], work[_CP + 5], m, vr, b, rd, rho, upper, work[_PP],
+                            work[_PP + 1], work[_PP + 2], work[_PP + 3], work[_PP + 4],
+                            work[_PP + 5], work[_HP])
+        evaluate_pass(work[_CM + 4], work[_CM + 5], m, vr, b, rd, rho, upper, work[_PM],
+                            work[_PM + 1], work[_PM + 2], work[_PM + 3], work[_PM + 4],
+                            work[_PM + 5], work[_HM])
+        for k in range(m):
+            if work[_CHORD, k] != 0.0:
+                if work[_HP, k] != 0.0:
+                    _fill_play(work, _PP, k, evaluate(work[_CP + 4, k], work[_CP + 5, k], vr,
+                                                      vd, b, rd, rho, s_c, s_d, upper, table))
+                if work[_HM, k] != 0.0:
+                    _fill_play(work, _PM, k, evaluate(work[_CM + 4, k], work[_CM + 5, k], vr,
+                                                      vd, b, rd, rho, s_c, s_d, upper, table))
+        for k in range(m):  # the choice (as reply_finish's), the certificate, the outputs
+            n = lo + k
             if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it
                 for j in range(5):
                     out_states[n, j] = states[n, j]
@@ -146,15 +251,44 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                 out_held[1, n] = 0.0
                 out_status[n] = 0
                 continue
-            u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
-            u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
-            dur = min(period, horizon - times[n])
-            w = work[n - lo]
-            r = reply_finish(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                             u1, u2, dur, held[0, n], held[1, n], value[n], times[n], optimal[n],
-                             vr, vd, b, rd, rho, s_c, s_d, upper, table, tol,
-                             (w[0], w[1], w[2], w[3], w[4]), (w[5], w[6], w[7], w[8], w[9], w[10]),
-                             (w[11], int(w[12]), w[13], w[14], w[15], w[16]))
+            u1 = work[_U1, k]
+            u2 = work[_U2, k]
+            dur = work[_DUR, k]
+            xp = work[_XP, k]
+            yp = work[_YP, k]
+            ex = work[_EX, k]
+            ey = work[_EY, k]
+            sn = work[_SN, k]
+            cs = work[_CS, k]
+            e = (ex, ey, work[_TH, k], sn, cs)
+            c = (work[_C, k], work[_C + 1, k], work[_C + 2, k], work[_C + 3, k],
+                 work[_C + 4, k], work[_C + 5, k])
+            play = (work[_P, k], int(work[_P + 1, k]), work[_P + 2, k], work[_P + 3, k],
+                    work[_P + 4, k], work[_P + 5, k])
+            speed = vd
+            if work[_CHORD, k] != 0.0:
+                if work[_PP, k] > play[0]:
+                    play = (work[_PP, k], int(work[_PP + 1, k]), work[_PP + 2, k],
+                            work[_PP + 3, k], work[_PP + 4, k], work[_PP + 5, k])
+                    c = (work[_CP, k], work[_CP + 1, k], work[_CP + 2, k], work[_CP + 3, k],
+                         work[_CP + 4, k], work[_CP + 5, k])
+                if work[_PM, k] > play[0]:
+                    play = (work[_PM, k], int(work[_PM + 1, k]), work[_PM + 2, k],
+                            work[_PM + 3, k], work[_PM + 4, k], work[_PM + 5, k])
+                    c = (work[_CM, k], work[_CM + 1, k], work[_CM + 2, k], work[_CM + 3, k],
+                         work[_CM + 4, k], work[_CM + 5, k])
+            step = vd * dur
+            y0 = (xp - ex) * cs + (yp - ey) * sn
+            x0 = (xp - ex) * sn - (yp - ey) * cs
+            if x0 * x0 + y0 * y0 < step * step:  # the disk holds the centre, where V is largest
+                gap = math.sqrt((ex - xp) * (ex - xp) + (ey - yp) * (ey - yp))
+                if centre[0] > play[0] and gap > 0.0:
+                    play = centre  # the pursuer ends on the robot: at the speed gap / T
+                    c = ((ex - xp) / gap, (ey - yp) / gap, ex, ey, 0.0, 0.0)
+                    speed = gap / dur
+            r = reply_settle(xp, yp, states[n, 2], states[n, 3], states[n, 4], u1, u2, dur,
+                             held[0, n], held[1, n], value[n], times[n], optimal[n], vr, vd, b,
+                             rd, rho, s_c, s_d, upper, table, tol, e, c, play, speed)
             out_states[n, 0] = r[0]
             out_states[n, 1] = r[1]
             out_states[n, 2] = r[2]
@@ -201,7 +335,7 @@ class Outputs:
         self.xy, self.obs, self.value = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
         self.region, self.status = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8)
         self.action, self.held = np.empty((n, 2)), np.empty((2, n))
-        self.work = np.empty((min(n, BLOCK), 17))  # step_rows's stages (internal)
+        self.work = np.empty((WORK_ROWS, min(n, BLOCK)))  # step_rows's stages (internal)
 
 
 def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.ndarray,

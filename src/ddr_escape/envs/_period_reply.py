@@ -63,7 +63,7 @@ if TYPE_CHECKING:
 
 __all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
            "play_rows", "reply_arc", "reply_direction", "reply_finish", "reply_many",
-           "reply_one", "reply_rows", "reply_single"]
+           "reply_one", "reply_rows", "reply_settle", "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -168,6 +168,23 @@ def reply_finish(xp: float, yp: float, xe: float, ye: float, th: float, u1: floa
             play = more  # the pursuer ends on the robot: at the speed gap / T <= V_d
             c = ((ex - xp) / gap, (ey - yp) / gap, ex, ey, 0.0, 0.0)
             speed = gap / dur
+    return reply_settle(xp, yp, xe, ye, th, u1, u2, dur, cx, cy, value, time, optimal, vr, vd,
+                        b, rd, rho, s_c, s_d, upper, table, tol, e, c, play, speed)
+
+
+def reply_settle(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+                 dur: float, cx: float, cy: float, value: float, time: float, optimal: float,
+                 vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
+                 s_d: float, upper: bool, table, tol: float, e, c, play, speed: float):
+    """:func:`reply_finish`'s tail, once the candidate ``c`` (its play ``play``, the pursuer's
+    ``speed``) is chosen: the certificate, the exit and the direction at the new state (module
+    docstring, steps 2-3); the fused step (:mod:`ddr_escape.envs._fused`) calls it after
+    choosing among the candidates it evaluated in batches."""
+    ex = e[0]
+    ey = e[1]
+    sn = e[3]
+    cs = e[4]
+    step = vd * dur
     floor = min(value + time - optimal, -tol)
     status = ACCEPTED
     if not (play[0] + time + dur - optimal >= floor):
