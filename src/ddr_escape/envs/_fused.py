@@ -30,6 +30,7 @@ from ..solution._guess import game_constants, guess_table
 from ._period_batch import direction_pass, evaluate_pass
 from ._period_kernel import direction_guess, evaluate
 from ._period_reply import (
+    DEFERRED,
     ESCAPED,
     FALLBACK,
     _candidate,
@@ -41,7 +42,7 @@ from ._period_reply import (
 from ._reply import reply_many as continuous_many
 
 __all__ = ["INLINE", "NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback",
-           "parameters", "step", "step_rows"]
+           "parameters", "settle_deferred", "step", "step_rows"]
 
 REDUCED, NORMALIZED, WORLD = 0, 1, 2
 """Observation forms of :func:`step_rows` (``params[11]``): reduced (x, y) m, the same over
@@ -49,14 +50,18 @@ r_d, or none (the world form is built by the caller from the new states)."""
 BLOCK = 256
 """Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
 rows)."""
-INLINE = ("reply_arc", "reply_direction", "arc_at", "_candidate", "direction_guess", "evaluate",
+INLINE = ("reply_arc", "reply_direction", "reply_settle", "_fill_play", "arc_at", "_candidate",
+          "direction_guess", "evaluate",
           "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
 """The callees numba inlines into :func:`step_rows` (by
 :func:`ddr_escape.solution._compiled.function`): its passes' bodies, down to the residual of the
-rotation solve; not the rotation solve's loop, nor
-:func:`~ddr_escape.envs._period_reply.reply_finish` (whose rare branches would only lengthen the
-compilation). About a fifth off the step (docs/benchmarks.md), the same bits."""
+rotation solve, and :func:`~ddr_escape.envs._period_reply.reply_settle` (called there without
+the guess table: a compiled call, and an inlined one too, increments and decrements the
+reference count of an array it takes, two atomic operations, a tenth of the step when every
+play did it; the rare plays that need the table go to :func:`settle_deferred`); not the
+rotation solve's loop, nor :func:`~ddr_escape.envs._period_reply.reply_finish`. The same bits
+(docs/benchmarks.md)."""
 _TRUNCATE = 1.0 - 4 * EPS  # a play is truncated once its clock is this fraction of the horizon
 
 
@@ -288,7 +293,12 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                     speed = gap / dur
             r = reply_settle(xp, yp, states[n, 2], states[n, 3], states[n, 4], u1, u2, dur,
                              held[0, n], held[1, n], value[n], times[n], optimal[n], vr, vd, b,
-                             rd, rho, s_c, s_d, upper, table, tol, e, c, play, speed)
+                             rd, rho, s_c, s_d, upper, None, tol, e, c, play, speed)
+            if r[14] == DEFERRED:  # rare: the branches that take the table (not inlined)
+                r = settle_deferred(xp, yp, states[n, 2], states[n, 3], states[n, 4], u1, u2,
+                                    dur, held[0, n], held[1, n], value[n], times[n],
+                                    optimal[n], vr, vd, b, rd, rho, s_c, s_d, upper, table,
+                                    tol, e, c, play, speed)
             out_states[n, 0] = r[0]
             out_states[n, 1] = r[1]
             out_states[n, 2] = r[2]
@@ -321,6 +331,19 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             out_held[0, n] = r[12]
             out_held[1, n] = r[13]
     return 0, fallbacks, ended
+
+
+def settle_deferred(xp: float, yp: float, xe: float, ye: float, th: float, u1: float,
+                    u2: float, dur: float, cx: float, cy: float, value: float, time: float,
+                    optimal: float, vr: float, vd: float, b: float, rd: float, rho: float,
+                    s_c: float, s_d: float, upper: bool, table, tol: float, e, c, play,
+                    speed: float):
+    """:func:`~ddr_escape.envs._period_reply.reply_settle` with the guess table, for a play
+    whose table-free settle (:func:`step_rows`'s common path) returned
+    :data:`~ddr_escape.envs._period_reply.DEFERRED`: a compiled call of its own, so that
+    the table's reference count is touched for these plays only."""
+    return reply_settle(xp, yp, xe, ye, th, u1, u2, dur, cx, cy, value, time, optimal, vr, vd,
+                        b, rd, rho, s_c, s_d, upper, table, tol, e, c, play, speed)
 
 
 class Outputs:

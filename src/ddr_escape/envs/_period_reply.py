@@ -61,7 +61,7 @@ from ._reply import reply_many as continuous_many
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
-__all__ = ["ACCEPTED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
+__all__ = ["ACCEPTED", "DEFERRED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
            "play_rows", "reply_arc", "reply_direction", "reply_finish", "reply_many",
            "reply_one", "reply_rows", "reply_settle", "reply_single"]
 
@@ -71,6 +71,12 @@ the exact instant); played by the continuous reply."""
 _MARGIN = 1e-12  # relative margin of the escape bound (module docstring)
 _PLAY = np.array([0, 1, 3, 4, 5, 6, 7, 8])  # the rows of reply_rows's out_play but elapsed
 _MORE = 4  # exact fixed-point steps of a reply that the first does not certify
+DEFERRED = 3
+"""Status of :func:`reply_settle` called without the guess table (``table`` None, the fused
+step's common path): the play needs the rare branches, which take the table; nothing else of
+the result is meaningful, and the caller settles the play again with the table."""
+_DEFERRED = (math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
+             math.nan, 0, math.nan, math.nan, math.nan, math.nan, DEFERRED)
 
 
 # ---------------------------------------------------------------------------- the kernel
@@ -179,7 +185,11 @@ def reply_settle(xp: float, yp: float, xe: float, ye: float, th: float, u1: floa
     """:func:`reply_finish`'s tail, once the candidate ``c`` (its play ``play``, the pursuer's
     ``speed``) is chosen: the certificate, the exit and the direction at the new state (module
     docstring, steps 2-3); the fused step (:mod:`ddr_escape.envs._fused`) calls it after
-    choosing among the candidates it evaluated in batches."""
+    choosing among the candidates it evaluated in batches, first with ``table`` None: then
+    a play that needs the guess table (the certificate refuses its candidate, or it leaves
+    the disk inside the period) returns the status :data:`DEFERRED` at once, and the caller
+    calls again with the table (so that the common path passes no array: numba counts an
+    array's references at each call, with atomic operations)."""
     ex = e[0]
     ey = e[1]
     sn = e[3]
@@ -187,23 +197,12 @@ def reply_settle(xp: float, yp: float, xe: float, ye: float, th: float, u1: floa
     step = vd * dur
     floor = min(value + time - optimal, -tol)
     status = ACCEPTED
-    if not (play[0] + time + dur - optimal >= floor):
-        # not certified: the held direction and more fixed-point steps, exact; the best
-        dx = cx * sn - cy * cs
-        dy = cx * cs + cy * sn
-        for _ in range(_MORE):
-            cand = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
-            more = evaluate(cand[4], cand[5], vr, vd, b, rd, rho, s_c, s_d, upper, table)
-            if more[0] > play[0]:
-                play = more
-                c = cand
-                speed = vd
-            if not math.isfinite(more[4]):
-                break
-            dx = more[4]
-            dy = more[5]
-        if not (play[0] + time + dur - optimal >= floor):
-            status = FALLBACK
+    if not (play[0] + time + dur - optimal >= floor):  # rare: more steps, exact
+        if table is None:
+            return _DEFERRED
+        play, c, speed, status = _recertify(xp, yp, step, cx, cy, sn, cs, ex, ey, vr, vd, b, rd,
+                                            rho, s_c, s_d, upper, table, c, play, speed,
+                                            time, dur, optimal, floor)
     elapsed = dur
     out = (c[2], c[3], ex, ey, e[2])
     x1 = c[4]
@@ -215,21 +214,63 @@ def reply_settle(xp: float, yp: float, xe: float, ye: float, th: float, u1: floa
         if not (reach > 0.0 and far < reach * reach):  # next to the circle: the exact arcs
             hit = exit_time(xp, yp, xe, ye, th, u1, u2, c[0], c[1], speed, b, rd, dur)
             if hit >= 0.0:
+                if table is None:
+                    return _DEFERRED
                 elapsed = hit
-                out = arc_at(xp, yp, xe, ye, th, u1, u2, c[0], c[1], speed, b, hit)
-                status = ESCAPED if time + hit - optimal >= floor else FALLBACK
-                sn = math.sin(out[4])
-                cs = math.cos(out[4])
-                x1 = (out[0] - out[2]) * sn - (out[1] - out[3]) * cs
-                y1 = (out[0] - out[2]) * cs + (out[1] - out[3]) * sn
-                play = evaluate(x1, y1, vr, vd, b, rd, rho, s_c, s_d, upper, table)
-                # the game is over, whatever the rounding of the state on the circle
-                play = (0.0, 0, play[2], play[3], play[4], play[5])
+                out, sn, cs, x1, y1, play, status = _escape(
+                    xp, yp, xe, ye, th, u1, u2, c[0], c[1], speed, hit,
+                    time + hit - optimal >= floor, vr, vd, b, rd, rho, s_c, s_d, upper, table)
     # the optimal pursuer's direction at the new state, in the world frame
     pcx = play[4] * sn + play[5] * cs
     pcy = -play[4] * cs + play[5] * sn
     return (out[0], out[1], out[2], out[3], out[4], x1, y1, elapsed, play[0], play[1],
             play[2], play[3], pcx, pcy, status)
+
+
+def _recertify(xp: float, yp: float, step: float, cx: float, cy: float, sn: float, cs: float,
+               ex: float, ey: float, vr: float, vd: float, b: float, rd: float, rho: float,
+               s_c: float, s_d: float, upper: bool, table, c, play, speed: float,
+               time: float, dur: float, optimal: float, floor: float):
+    """:func:`reply_settle`'s rare branch, a candidate the certificate refuses: the held
+    direction and more fixed-point steps, exact; the best. Returns ``(play, c, speed,
+    status)``, status :data:`FALLBACK` if still refused (the clock ``time``, the period
+    ``dur`` and V(s_0) ``optimal``, s, as :func:`reply_settle` takes them).
+    A function of its own: the fused step inlines :func:`reply_settle`, not its rare
+    branches."""
+    dx = cx * sn - cy * cs
+    dy = cx * cs + cy * sn
+    for _ in range(_MORE):
+        cand = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
+        more = evaluate(cand[4], cand[5], vr, vd, b, rd, rho, s_c, s_d, upper, table)
+        if more[0] > play[0]:
+            play = more
+            c = cand
+            speed = vd
+        if not math.isfinite(more[4]):
+            break
+        dx = more[4]
+        dy = more[5]
+    status = ACCEPTED if play[0] + time + dur - optimal >= floor else FALLBACK
+    return play, c, speed, status
+
+
+def _escape(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
+            wx: float, wy: float, speed: float, hit: float, certified: bool, vr: float,
+            vd: float, b: float, rd: float, rho: float, s_c: float, s_d: float, upper: bool,
+            table):
+    """:func:`reply_settle`'s exit inside the period at ``hit`` s: the state there, its end
+    frame (sin, cos), reduced (x, y), the play (value 0: the game is over) and the status
+    (:data:`ESCAPED`, or :data:`FALLBACK` if not ``certified``)."""
+    out = arc_at(xp, yp, xe, ye, th, u1, u2, wx, wy, speed, b, hit)
+    status = ESCAPED if certified else FALLBACK
+    sn = math.sin(out[4])
+    cs = math.cos(out[4])
+    x1 = (out[0] - out[2]) * sn - (out[1] - out[3]) * cs
+    y1 = (out[0] - out[2]) * cs + (out[1] - out[3]) * sn
+    play = evaluate(x1, y1, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    # the game is over, whatever the rounding of the state on the circle
+    play = (0.0, 0, play[2], play[3], play[4], play[5])
+    return out, sn, cs, x1, y1, play, status
 
 
 def reply_rows(states, wheels, dur, held, value, times, optimal, vr: float, vd: float,
