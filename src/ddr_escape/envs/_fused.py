@@ -80,10 +80,10 @@ _XP, _YP, _EX, _EY, _TH, _SN, _CS, _U1, _U2, _DUR, _LIVE, _ACTIVE = range(12)
 _C = 12  # the chosen candidate: (wx, wy, x_p, y_p, x, y), rows _C .. _C + 5
 _DX, _DY, _HARD = 18, 19, 20  # the cheap heading, and the points the batched pass leaves
 _P = 21  # the play at the candidate: (value, region, u1, u2, p_x, p_y), rows _P .. _P + 5
-_CHORD = 27  # 1.0 where the disk meets the dispersal surface
-_CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each)
-_PP, _PM = 40, 46  # the plays there (6 rows each)
-_HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends
+_CHORD = 27  # the play's column in the chord rows below (-1: the disk misses the surface)
+_CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each; packed: a column per chord)
+_PP, _PM = 40, 46  # the plays there (6 rows each, packed)
+_HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
 WORK_ROWS = 54
 """Rows of step_rows's scratch (``work`` is (WORK_ROWS, BLOCK))."""
 
@@ -201,7 +201,10 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             if work[_LIVE, k] != 0.0 and work[_HARD, k] != 0.0:
                 _fill_play(work, _P, k, evaluate(work[_C + 4, k], work[_C + 5, k], vr, vd, b,
                                                  rd, rho, s_c, s_d, upper, table))
-        # the dispersal chord's ends (reply_finish's candidates on the ridge of V)
+        # the dispersal chord's ends (reply_finish's candidates on the ridge of V), for the
+        # plays whose disk meets it (a few in a hundred): packed into the columns 0 .. chords
+        # of their rows, work[_CHORD, k] the play's column there (-1: none)
+        chords = 0
         for k in range(m):
             step = vd * work[_DUR, k]
             xp = work[_XP, k]
@@ -211,29 +214,31 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             sn = work[_SN, k]
             cs = work[_CS, k]
             y0 = (xp - ex) * cs + (yp - ey) * sn
-            chord = work[_LIVE, k] != 0.0 and abs(y0) < step
-            half_chord = math.sqrt((step - y0) * (step + y0)) if chord else 0.0
-            over = step if step > 0.0 else 1.0  # (step > 0 on a chord; no 0/0 elsewhere)
-            p = _candidate(xp, yp, step, half_chord / over, -y0 / over, sn, cs, ex, ey)
-            q = _candidate(xp, yp, step, -1.0 * half_chord / over, -y0 / over, sn, cs, ex, ey)
-            work[_CHORD, k] = 1.0 if chord else 0.0
-            for j in range(6):
-                work[_CP + j, k] = p[j]
-                work[_CM + j, k] = q[j]
-        evaluate_pass(work[_CP + 4], work[_CP + 5], m, vr, b, rd, rho, upper, work[_PP],
-                            work[_PP + 1], work[_PP + 2], work[_PP + 3], work[_PP + 4],
-                            work[_PP + 5], work[_HP])
-        evaluate_pass(work[_CM + 4], work[_CM + 5], m, vr, b, rd, rho, upper, work[_PM],
-                            work[_PM + 1], work[_PM + 2], work[_PM + 3], work[_PM + 4],
-                            work[_PM + 5], work[_HM])
-        for k in range(m):
-            if work[_CHORD, k] != 0.0:
-                if work[_HP, k] != 0.0:
-                    _fill_play(work, _PP, k, evaluate(work[_CP + 4, k], work[_CP + 5, k], vr,
-                                                      vd, b, rd, rho, s_c, s_d, upper, table))
-                if work[_HM, k] != 0.0:
-                    _fill_play(work, _PM, k, evaluate(work[_CM + 4, k], work[_CM + 5, k], vr,
-                                                      vd, b, rd, rho, s_c, s_d, upper, table))
+            work[_CHORD, k] = -1.0
+            if work[_LIVE, k] != 0.0 and abs(y0) < step:  # (then step > 0)
+                half_chord = math.sqrt((step - y0) * (step + y0))
+                p = _candidate(xp, yp, step, 1.0 * half_chord / step, -y0 / step, sn, cs, ex,
+                               ey)
+                q = _candidate(xp, yp, step, -1.0 * half_chord / step, -y0 / step, sn, cs, ex,
+                               ey)
+                work[_CHORD, k] = chords
+                for j in range(6):
+                    work[_CP + j, chords] = p[j]
+                    work[_CM + j, chords] = q[j]
+                chords += 1
+        evaluate_pass(work[_CP + 4], work[_CP + 5], chords, vr, b, rd, rho, upper, work[_PP],
+                      work[_PP + 1], work[_PP + 2], work[_PP + 3], work[_PP + 4],
+                      work[_PP + 5], work[_HP])
+        evaluate_pass(work[_CM + 4], work[_CM + 5], chords, vr, b, rd, rho, upper, work[_PM],
+                      work[_PM + 1], work[_PM + 2], work[_PM + 3], work[_PM + 4],
+                      work[_PM + 5], work[_HM])
+        for j in range(chords):
+            if work[_HP, j] != 0.0:
+                _fill_play(work, _PP, j, evaluate(work[_CP + 4, j], work[_CP + 5, j], vr, vd,
+                                                  b, rd, rho, s_c, s_d, upper, table))
+            if work[_HM, j] != 0.0:
+                _fill_play(work, _PM, j, evaluate(work[_CM + 4, j], work[_CM + 5, j], vr, vd,
+                                                  b, rd, rho, s_c, s_d, upper, table))
         for k in range(m):  # the choice (as reply_finish's), the certificate, the outputs
             n = lo + k
             if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it
@@ -271,17 +276,18 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             play = (work[_P, k], int(work[_P + 1, k]), work[_P + 2, k], work[_P + 3, k],
                     work[_P + 4, k], work[_P + 5, k])
             speed = vd
-            if work[_CHORD, k] != 0.0:
-                if work[_PP, k] > play[0]:
-                    play = (work[_PP, k], int(work[_PP + 1, k]), work[_PP + 2, k],
-                            work[_PP + 3, k], work[_PP + 4, k], work[_PP + 5, k])
-                    c = (work[_CP, k], work[_CP + 1, k], work[_CP + 2, k], work[_CP + 3, k],
-                         work[_CP + 4, k], work[_CP + 5, k])
-                if work[_PM, k] > play[0]:
-                    play = (work[_PM, k], int(work[_PM + 1, k]), work[_PM + 2, k],
-                            work[_PM + 3, k], work[_PM + 4, k], work[_PM + 5, k])
-                    c = (work[_CM, k], work[_CM + 1, k], work[_CM + 2, k], work[_CM + 3, k],
-                         work[_CM + 4, k], work[_CM + 5, k])
+            j = int(work[_CHORD, k])
+            if j >= 0:
+                if work[_PP, j] > play[0]:
+                    play = (work[_PP, j], int(work[_PP + 1, j]), work[_PP + 2, j],
+                            work[_PP + 3, j], work[_PP + 4, j], work[_PP + 5, j])
+                    c = (work[_CP, j], work[_CP + 1, j], work[_CP + 2, j], work[_CP + 3, j],
+                         work[_CP + 4, j], work[_CP + 5, j])
+                if work[_PM, j] > play[0]:
+                    play = (work[_PM, j], int(work[_PM + 1, j]), work[_PM + 2, j],
+                            work[_PM + 3, j], work[_PM + 4, j], work[_PM + 5, j])
+                    c = (work[_CM, j], work[_CM + 1, j], work[_CM + 2, j], work[_CM + 3, j],
+                         work[_CM + 4, j], work[_CM + 5, j])
             step = vd * dur
             y0 = (xp - ex) * cs + (yp - ey) * sn
             x0 = (xp - ex) * sn - (yp - ey) * cs
