@@ -34,9 +34,9 @@ from ._period_reply import (
     ESCAPED,
     FALLBACK,
     _candidate,
+    held_candidate,
     play_at,
     reply_arc,
-    reply_direction,
     reply_settle,
 )
 from ._reply import reply_many as continuous_many
@@ -50,7 +50,7 @@ r_d, or none (the world form is built by the caller from the new states)."""
 BLOCK = 256
 """Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
 rows)."""
-INLINE = ("reply_arc", "reply_direction", "reply_settle", "_fill_play", "arc_at", "_candidate",
+INLINE = ("reply_arc", "held_candidate", "reply_settle", "_fill_play", "arc_at", "_candidate",
           "direction_guess", "evaluate",
           "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
@@ -163,8 +163,8 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             dur = min(period, horizon - times[n])
             e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
                           u1, u2, dur, b)
-            c = reply_direction(states[n, 0], states[n, 1], dur, held[0, n], held[1, n], e[0],
-                                e[1], e[3], e[4], vd, b, rd, rho, s_c, s_d, upper, table, 0)
+            c = held_candidate(states[n, 0], states[n, 1], dur, held[0, n], held[1, n], e[0],
+                               e[1], e[3], e[4], vd)  # (reply_direction's start: no table)
             work[_XP, k] = states[n, 0]
             work[_YP, k] = states[n, 1]
             work[_EX, k] = e[0]

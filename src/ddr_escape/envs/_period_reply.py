@@ -61,9 +61,10 @@ from ._reply import reply_many as continuous_many
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
-__all__ = ["ACCEPTED", "DEFERRED", "ESCAPED", "FALLBACK", "build", "held_directions", "play_at",
-           "play_rows", "reply_arc", "reply_direction", "reply_finish", "reply_many",
-           "reply_one", "reply_rows", "reply_settle", "reply_single"]
+__all__ = ["ACCEPTED", "DEFERRED", "ESCAPED", "FALLBACK", "build", "held_candidate",
+           "held_directions", "play_at", "play_rows", "reply_arc", "reply_direction",
+           "reply_finish", "reply_many", "reply_one", "reply_rows", "reply_settle",
+           "reply_single"]
 
 ACCEPTED, ESCAPED, FALLBACK = 0, 1, 2
 """Status of a row after the kernel: kept; kept, and the play escaped inside the period (at
@@ -130,16 +131,23 @@ def reply_direction(xp: float, yp: float, dur: float, cx: float, cy: float, ex: 
     """:func:`reply_one`'s second stage: the candidate of the held direction (cx, cy) and
     its fixed-point steps (module docstring, step 1), as ``_candidate`` gives it."""
     step = vd * dur
-    # the held direction in the end frame
-    dx = cx * sn - cy * cs
-    dy = cx * cs + cy * sn
-    c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
+    c = held_candidate(xp, yp, dur, cx, cy, ex, ey, sn, cs, vd)
     for _ in range(iterations):  # fixed-point steps from the cheap direction
         if c[4] * c[4] + c[5] * c[5] >= rd * rd:
             break  # out of the disk: the held direction, the optimal straight line there
         dx, dy = direction_guess(c[4], c[5], b, rd, rho, s_c, s_d, upper, table)
         c = _candidate(xp, yp, step, dx, dy, sn, cs, ex, ey)
     return c
+
+
+def held_candidate(xp: float, yp: float, dur: float, cx: float, cy: float, ex: float,
+                   ey: float, sn: float, cs: float, vd: float):
+    """:func:`reply_direction`'s start: the candidate of the held world direction (cx, cy)
+    (no guess table: the fused step calls it for every play)."""
+    # the held direction in the end frame
+    dx = cx * sn - cy * cs
+    dy = cx * cs + cy * sn
+    return _candidate(xp, yp, vd * dur, dx, dy, sn, cs, ex, ey)
 
 
 def reply_finish(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
