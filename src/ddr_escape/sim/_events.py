@@ -14,7 +14,8 @@ wrong to O(h) whatever its order, and its error estimate need not see it. So:
    they move by at most :data:`SMOOTH_SHARE` of the threshold (:func:`smooth_cap`), and
    a smooth change is never taken for a switch (a false alarm would cost a location).
 2. **Location.** From a step that contains a switch and passes the error test, or that
-   fails it and crosses a declared surface, the step length is bisected (on a declared
+   fails it and crosses a declared surface or jumps once and cleanly (:func:`clean_jump`),
+   the step length is bisected (on a declared
    surface, one play's bracket is narrowed by regula falsi on σ instead): a trial step that
    contains no switch
    moves the lower end of the bracket, one that does the upper end, down to
@@ -60,6 +61,8 @@ __all__ = [
     "HOLD_GROWTH",
     "HOLD_PERIOD",
     "HOLD_STEPS",
+    "CLEAN",
+    "EXTEND",
     "JUMP",
     "LOCATE_TOL",
     "ZENO_COUNT",
@@ -67,6 +70,8 @@ __all__ = [
     "ZENO_GAP",
     "change",
     "change_one",
+    "clean_jump",
+    "clean_jump_one",
     "escape_in_step",
     "gap",
     "smooth_cap",
@@ -77,6 +82,14 @@ JUMP = 0.25
 """A control moved by more than this fraction of its range between two stages: a switch."""
 LOCATE_TOL = 1e-12
 """Switches are located to this many time units b/V_r."""
+CLEAN = 0.25
+"""A jump between one pair of neighbouring stages, the controls moving by at most this
+fraction of the threshold between the others, is a clean switch (:func:`clean_jump`)."""
+EXTEND = 0.125
+"""A switch bracketed within this fraction of the last switch-free trial step beyond that
+step's end is located on the step's continuous extension, extended past its end (the
+compiled loop, :mod:`._flow_kernels`): one evaluation of the strategies per bisection
+instead of a step."""
 ZENO_COUNT = 6
 """This many switches, each within ZENO_GAP of the one before, are a sliding mode."""
 ZENO_GAP = 1e-6
@@ -141,6 +154,50 @@ def change_one(game: Game, before, stages) -> float:
             worst = max(worst, math.sqrt(dvx * dvx + dvy * dvy) / vd)
             bx, by = cx, cy
     return worst
+
+
+def _pair_moves(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """The controls' move (6, M) between each pair of neighbouring stages, in thresholds."""
+    vr, vd = game.evader_speed, game.pursuer_speed
+    c = np.stack(stages)
+    p = np.concatenate([before[None], c[:-1]])
+    out = np.max(np.abs(c[..., :2] - p[..., :2]), axis=2) / (2 * JUMP * vr)
+    if vd > 0:
+        dvx = c[..., 2] * np.cos(c[..., 3]) - p[..., 2] * np.cos(p[..., 3])
+        dvy = c[..., 2] * np.sin(c[..., 3]) - p[..., 2] * np.sin(p[..., 3])
+        out = np.maximum(out, np.sqrt(dvx * dvx + dvy * dvy) / (JUMP * vd))
+    return out
+
+
+def clean_jump(game: Game, before: np.ndarray, stages: list[np.ndarray]) -> np.ndarray:
+    """Whether the steps' controls jump once (M,) bools: between one pair of neighbouring
+    stages by more than a threshold (:func:`change`), and between every other pair by at
+    most :data:`CLEAN` of it. Such a jump is a switch even where the step fails the error
+    test (the error is the jump's): it is located, not left to the step's rejections
+    (which would close in on it a factor 5 at a time, two trials a factor)."""
+    d = _pair_moves(game, before, stages)
+    big = d > 1.0
+    return (big.sum(axis=0) == 1) & (np.max(np.where(big, 0.0, d), axis=0) <= CLEAN)
+
+
+def clean_jump_one(game: Game, before, stages) -> bool:
+    """:func:`clean_jump` for one play, in floats (the same rule)."""
+    vr2, vd = 2 * JUMP * game.evader_speed, JUMP * game.pursuer_speed
+    p0, p1 = before[0], before[1]
+    bx, by = before[2] * math.cos(before[3]), before[2] * math.sin(before[3])
+    big, rest = 0, 0.0
+    for c in stages:
+        d = max(abs(c[0] - p0), abs(c[1] - p1)) / vr2
+        p0, p1 = c[0], c[1]
+        if vd > 0:
+            cx, cy = c[2] * math.cos(c[3]), c[2] * math.sin(c[3])
+            d = max(d, math.sqrt((cx - bx) ** 2 + (cy - by) ** 2) / vd)
+            bx, by = cx, cy
+        if d > 1.0:
+            big += 1
+        else:
+            rest = max(rest, d)
+    return big == 1 and rest <= CLEAN
 
 
 def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:

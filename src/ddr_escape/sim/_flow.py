@@ -183,7 +183,8 @@ class Flow(OnePlay, Sliding, Stiff):
                              z1[lr], f1[lr], cs[-1][lr], qs[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
-            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1))
+            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1)
+                                 | events.clean_jump(game, self.c0[rows], cs))
             if start.any():
                 si = rows[start]
                 self.loc[si] = True

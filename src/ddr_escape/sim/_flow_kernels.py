@@ -33,9 +33,17 @@ from ..model._policy import STIFF_CALM_STEPS, STIFF_RATIO, STIFF_STEPS
 from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
-from ._continuous import _A, _DSTIFF, _E, dense_coefficients
+from ._continuous import _A, _DSTIFF, _E
 from ._sliding import _KEEP, SIDE
-from ._step_kernels import _surface, escape_one, evaluate, project
+from ._step_kernels import (
+    _surface,
+    coefficients_into,
+    escape_one,
+    evaluate,
+    locate_on_extension,
+    project,
+    rescale,
+)
 from ._strategies import KERNEL_OPTIMAL
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
@@ -49,6 +57,8 @@ for _i, _row in enumerate(_A):
     _STAGE_A[_i, :len(_row)] = _row
 _ERR = np.array(_E)
 _JUMP = events.JUMP
+_EXTEND = events.EXTEND
+_CLEAN = events.CLEAN
 _SMOOTH_SHARE = events.SMOOTH_SHARE
 _INF = math.inf
 _NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
@@ -56,7 +66,7 @@ _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled 
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
-            c_lo, k_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
+            c_lo, k_lo, q_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
             vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
             scode, sparam, eps, suspect, calm, sscale) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
@@ -76,6 +86,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     zesc = np.empty(5)
     zt = np.empty(5)
     ft = np.empty(5)
+    cp = np.empty(4)
     vr2 = 2 * _JUMP * vr
     vdj = _JUMP * vd
     phase_tol = 1e-9 * vr
@@ -139,6 +150,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             wheel = 0.0
             vel = 0.0
             p0, p1 = c0[r, 0], c0[r, 1]
+            q0, q1 = p0, p1
+            nbig = 0
+            rest = 0.0
             bx = c0[r, 2] * math.cos(c0[r, 3])
             by = c0[r, 2] * math.sin(c0[r, 3])
             for i in range(1, 7):
@@ -150,6 +164,14 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 dvy = cy - by
                 vel = max(vel, dvx * dvx + dvy * dvy)
                 bx, by = cx, cy
+                d = max(abs(cs[i, 0] - q0), abs(cs[i, 1] - q1)) / vr2
+                q0, q1 = cs[i, 0], cs[i, 1]
+                if vd > 0:
+                    d = max(d, math.sqrt(dvx * dvx + dvy * dvy) / vdj)
+                if d > 1.0:
+                    nbig += 1
+                elif d > rest:
+                    rest = d
             moved = wheel / vr2
             if vd > 0:
                 moved = max(moved, math.sqrt(vel) / vdj)
@@ -169,6 +191,23 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 else:
                     hi[r] = h_try
                 if hi[r] - lo[r] <= tol_t:
+                    coefficients_into(k_lo[r], q_lo[r])
+                    status[n] = CROSS
+                    break
+                if lo[r] > 0 and hi[r] - lo[r] <= _EXTEND * lo[r]:
+                    # the last bisections on the lower trial's extension, past its end
+                    tau = lo[r]
+                    coefficients_into(k_lo[r], q_lo[r])
+                    a, bb, weight = locate_on_extension(
+                        slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, vr2, vdj,
+                        vd, z[r], q_lo[r], tau, hi[r], tol_t, z_lo[r], f_lo[r], c_lo[r], zt,
+                        ft, cp)
+                    if a > tau:
+                        rescale(q_lo[r], a / tau)
+                        if slide[r] >= 0:
+                            alpha[r] = weight
+                    lo[r] = a
+                    hi[r] = bb
                     status[n] = CROSS
                     break
                 continue
@@ -179,7 +218,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     sb = _surface(scode[j], sparam[j], zi[0], zi[1])[0]
                     if (sa < 0) != (sb < 0):
                         crosses = True
-            if jump and (ok or crosses):  # a switch in the step: bracket it (Flow.run)
+            clean = nbig == 1 and rest <= _CLEAN
+            if jump and (ok or crosses or clean):  # a switch in the step: bracket it (Flow.run)
                 loc[r] = True
                 lo[r] = 0.0
                 hi[r] = h_try
@@ -309,7 +349,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     rd = game.detection_radius
 
     # the stage rates of each play's last switch-free trial step; the numpy loop takes a
-    # step's extension as polynomial coefficients (Flow.q_lo), made from them below
+    # step's extension as polynomial coefficients (Flow.q_lo), which advance makes from them
     k_lo = np.zeros((flow.z.shape[0], 7, 5))
 
     def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
@@ -321,7 +361,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
         status = np.empty(plain.size, dtype=np.int64)
         fused(plain, out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
               flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
-              k_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
+              k_lo, flow.q_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
               out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
               game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
               ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,
@@ -339,7 +379,6 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
             flow._stale(turned)
         cross = plain[status == CROSS]
         if cross.size:
-            flow.q_lo[cross] = dense_coefficients(k_lo[cross])
             flow._cross(cross)
         return True
 

@@ -97,9 +97,9 @@ class OnePlay:
                     self._cross(row)
                     lo = hi = 0.0
                 continue
-            if jump:  # located if the step is accurate, or crosses a declared surface
-                guide = self._start_guide(z, z1)
-                if ok or guide is not None:
+            if jump:  # located if the step is accurate, crosses a declared surface, or
+                guide = self._start_guide(z, z1)  # jumps once and cleanly
+                if ok or guide is not None or events.clean_jump_one(game, c0, cs):
                     locating, lo, hi = True, 0.0, h_try
                     z_lo, f_lo, c_lo, q_lo = z, f0, c0, None
                     continue

@@ -10,7 +10,10 @@ stays the reference (tests/sim/test_flow_kernels.py):
   Filippov's combination on a declared surface (``Sliding._filippov``);
   :func:`project` puts a sliding play back on its surface;
 * :func:`escape_one`: :func:`._events.escape_in_step` for one accepted step, on the step's
-  continuous extension (:func:`dense_into`, :func:`._continuous.dense`).
+  continuous extension (:func:`dense_into`, :func:`._continuous.dense`);
+* :func:`locate_on_extension`: the last bisections of a switch's bracket on the continuous
+  extension of the last switch-free trial step, extended past its end (one evaluation of
+  the strategies per bisection instead of a step; see the function).
 """
 
 from __future__ import annotations
@@ -33,8 +36,9 @@ from ._strategies import (
     straight_controls,
 )
 
-__all__ = ["controls", "dense_into", "dense_rate_into", "escape_one", "evaluate", "gap",
-           "project"]
+__all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_one",
+           "evaluate", "gap", "locate_on_extension", "moved_by", "project",
+           "rescale"]
 
 _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
@@ -242,3 +246,80 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
             break
     dense_into(z0, k, h, th, zesc)
     return th * h
+
+
+def coefficients_into(k, q) -> None:
+    """:func:`._continuous.dense_coefficients` of one step: q (4, 5) from its stage rates
+    k (7, 5), z(t + θh) = z + h Σ_j θ^(j+1) q[j]."""
+    for j in range(4):
+        for c in range(5):
+            acc = 0.0
+            for i in range(7):
+                acc += _DENSE[i, j] * k[i, c]
+            q[j, c] = acc
+
+
+def moved_by(vr2: float, vdj: float, vd: float, a, b) -> float:
+    """:func:`._events.change` between two sets of controls a, b (4,), in thresholds
+    (``vr2`` = 2 JUMP V_r, ``vdj`` = JUMP V_d)."""
+    moved = max(abs(b[0] - a[0]), abs(b[1] - a[1])) / vr2
+    if vd > 0:
+        dvx = b[2] * math.cos(b[3]) - a[2] * math.cos(a[3])
+        dvy = b[2] * math.sin(b[3]) - a[2] * math.sin(a[3])
+        moved = max(moved, math.sqrt(dvx * dvx + dvy * dvy) / vdj)
+    return moved
+
+
+def locate_on_extension(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
+                        vr2: float, vdj: float, vd: float, z0, q, tau: float, hi: float,
+                        tol: float, z_lo, f_lo, c_lo, zp, fp, cp):
+    """Bisect a switch's bracket [tau, hi] (s from the step's start z0) on the extension.
+
+    ``tau`` is the length of the last switch-free trial step from z0 (its error within
+    tolerance, no jump between its stages) and ``q`` (4, 5) its continuous extension's
+    coefficients (:func:`coefficients_into`); ``z_lo``, ``f_lo``, ``c_lo`` its end's
+    state, rate and controls. The switch lies in (tau, hi], hi - tau at most
+    :data:`~._events.EXTEND` tau. The extension, a quartic in the fraction θ of the
+    step, is read at θ in (1, 1 + EXTEND]: its error there is that of the step plus
+    (θ - 1) tau times the error of its rate, O(tau^5) (the solution is smooth up to the
+    switch), so each bisection is one evaluation of the controls at an extended state
+    instead of a trial step. A point whose controls moved by at most a threshold from
+    those of the lower end (:func:`moved_by`, the switch test of the steps) moves the
+    lower end, with its state, rate and controls into ``z_lo``, ``f_lo``, ``c_lo``;
+    down to ``tol`` s. ``zp``, ``fp``, ``cp`` are work rows.
+
+    Returns (lo, hi, α at lo): the bracket, lo >= tau (lo = tau: the trial's end), and
+    Filippov's weight at lo (NaN off a surface or at lo = tau).
+    """
+    lo = tau
+    alpha = math.nan
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if not (mid > lo and mid < hi):
+            break
+        th = mid / tau
+        p1, p2, p3, p4 = th, th * th, th * th * th, th * th * th * th
+        for c in range(5):
+            zp[c] = z0[c] + tau * (p1 * q[0, c] + p2 * q[1, c] + p3 * q[2, c] + p4 * q[3, c])
+        weight = evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
+        if moved_by(vr2, vdj, vd, c_lo, cp) <= 1.0:
+            lo = mid
+            alpha = weight
+            for c in range(5):
+                z_lo[c] = zp[c]
+                f_lo[c] = fp[c]
+            for c in range(4):
+                c_lo[c] = cp[c]
+        else:
+            hi = mid
+    return lo, hi, alpha
+
+
+def rescale(q, s: float) -> None:
+    """The extension's coefficients q (4, 5) of a step of length tau, made those of its
+    first s tau (z + s tau Σ_j θ^(j+1) q'[j] = z + tau Σ_j (s θ)^(j+1) q[j])."""
+    f = 1.0
+    for j in range(1, 4):
+        f *= s
+        for c in range(5):
+            q[j, c] *= f
