@@ -121,10 +121,14 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
     scale = 1.0 + np.abs(ref.final_states).max()
     np.testing.assert_allclose(fast.final_states[close], ref.final_states[close], rtol=0,
                                atol=max(1e-9, 10 * tol) * scale)
-    if pu != "optimal" and not stiff:  # the same steps, bisections and phases
+    if pu != "optimal" and not stiff:  # the same steps; the phases to the switches' brackets
         np.testing.assert_array_equal(fast.steps, ref.steps)
+        # the compiled loop ends a switch's bracket on the last switch-free trial's
+        # extension, the numpy loop on trial steps: each puts the switch within LOCATE_TOL
+        # time units of the instant, so a phase may differ by that much per switch
+        unit = game.half_axle / game.evader_speed
         np.testing.assert_allclose(fast.rotation_time, ref.rotation_time, rtol=SAME,
-                                   atol=1e-15)
+                                   atol=10 * events.LOCATE_TOL * unit)
 
 
 def test_the_compiled_loop_gives_simulates_plays():

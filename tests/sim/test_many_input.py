@@ -61,8 +61,10 @@ def test_continuous_feedback_of_any_strategies_is_simulates():
         assert res.method == "continuous"
         # a chase that lands on the robot slides on the circle of 1e-6 b where flee's "away"
         # turns by 1/r per metre: the 1e-12 b/V_r to which the two loops locate its switches
-        # (regula falsi for one play, bisection for many) moves the escape by about 1e-9
-        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=1e-8)
+        # (regula falsi for one play; bisection, ended on the step's extension, for many)
+        # moves the escape by up to 2.1e-8 (measured; tests/sim/test_flow_kernels.py allows
+        # the two loops 1e-7 on these plays)
+        assert plays.escape_time[i] == pytest.approx(res.escape_time, rel=5e-8)
     # two optimal players that disagree on the dispersal surface are not optimal play
     mixed = simulate_many(GAME, STARTS, OptimalEvader(GAME, "lower"), OptimalPursuer(GAME, "upper"))
     assert mixed.method == "continuous"
