@@ -63,6 +63,10 @@ _SMOOTH_SHARE = events.SMOOTH_SHARE
 _INF = math.inf
 _NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
 _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
+# the callees numba inlines into advance (the same operations: no bit of a result changes)
+_INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
+           "chase_controls", "clip_values", "reduced_one", "world_of_reduced", "wrap_pi",
+           "wrap_two_pi", "_surface")
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
@@ -341,7 +345,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     forms = _pair_forms(flow.pair)
     if forms is None:
         return None
-    fused = compiled.function(advance)
+    fused = compiled.function(advance, inline=_INLINE)
     if fused is None:
         return None
     game, out = flow.game, flow.out
