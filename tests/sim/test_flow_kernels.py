@@ -3,6 +3,8 @@ against the numpy loop it twins, which stays the reference."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -11,15 +13,18 @@ from ddr_escape.model._frames import reduced_to_realistic
 from ddr_escape.sim import _engine as engine
 from ddr_escape.sim import _events as events
 from ddr_escape.sim import _flow_kernels as flow_kernels
+from ddr_escape.sim import _radau as radau
+from ddr_escape.sim import _radau_kernels as radau_kernels
 from ddr_escape.sim import _step_kernels as step_kernels
 from ddr_escape.sim._continuous import (
     dense_coefficients,
     rate,
+    rate_one,
     realistic_rows,
     reduced_coordinates,
     rk_step,
 )
-from ddr_escape.sim._flow import MAX_MOVE, MAX_TURN, RTOL, Flow
+from ddr_escape.sim._flow import MAX_MOVE, MAX_TURN, RTOL, SIDE, Flow
 from ddr_escape.sim._pair import Pair
 from ddr_escape.sim._record import Out
 from ddr_escape.sim._strategies import (
@@ -99,13 +104,13 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
     # simulate's promise (recorded: 1.4e-10 at most). Of the other pairs against the
     # optimal pursuer, a play that slides on it may be sensitive at 1e-12
     # flee's steering band makes its plays stiff once the robot is aligned: both loops apply
-    # the same stiffness test, and a play that turns stiff is handed from the compiled loop
-    # to the numpy loop's implicit step; but the test's ratio is computed in another order,
-    # so a play may turn stiff a step apart in the two, and they agree to the error control,
-    # not to the ulps. The flee pairs against chase land on the robot and slide on the
-    # on-top circle: they multiply a change of their start by up to 1e4 (a 1e-13 m move of
-    # the start moves their escape by 1.2e-9 relative), and the loops agree to 2.6e-8
-    # (measured, paper and fast_region). The accuracy of each against solve_ivp is held by
+    # the same stiffness test and take the same implicit step (the compiled loop its twin,
+    # radau_kernels, whose linear algebra rounds otherwise); but the test's ratio is computed
+    # in another order, so a play may turn stiff a step apart in the two, and they agree to
+    # the error control, not to the ulps. The flee pairs against chase land on the robot and
+    # slide on the on-top circle: they multiply a change of their start by up to 1e4 (a
+    # 1e-13 m move of the start moves their escape by 1.2e-9 relative), and the loops agree
+    # to 2.6e-8 (measured, paper and fast_region). The accuracy of each against solve_ivp is held by
     # tests/sim/test_radau.py and tests/sim/test_play_accuracy.py.
     stiff = ev == "flee"
     tol = SAME
@@ -212,6 +217,58 @@ def test_the_escape_twin_is_escape_in_step():
         else:
             assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
             np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+
+
+@pytest.mark.parametrize(("ev", "pu"), [("flee", "stationary"), ("flee", "chase"),
+                                         ("flee", "optimal")])
+def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
+    """radau_kernels.jacobian_into and radau_try against radau.jacobian_one and
+    radau_step_one (the one-play step on floats) on flee's stiff states, at steps far
+    beyond the explicit step's stability (h |λ| up to 50): the same Jacobian, new point,
+    error estimate, stage controls and collocation polynomial, to the rounding of the
+    linear algebra."""
+    game = GAMES["paper"]
+    pair = Pair(game, ev, pu)
+    e, pe, p, pp, table, scode, sparam = flow_kernels._pair_forms(pair)
+    s0 = starts(game, 12, seed=11)
+    s0[:, 4] = np.arctan2(s0[:, 3] - s0[:, 1], s0[:, 2] - s0[:, 0]) + 0.004  # in the band
+    z = reduced_coordinates(s0)
+    flow = flow_of(game, pair, s0)
+    scale = flow.scale
+    tol = RTOL * scale
+    jac_of = compiled.function(radau_kernels.jacobian_into)
+    step = compiled.function(radau_kernels.radau_try)
+    eps = SIDE * game.detection_radius
+    b = game.half_axle
+    converged = 0
+    for i in range(len(z)):
+        one = flow.controls_one(i)
+        c0 = one(0.0, z[i].tolist())
+        f0 = rate_one(game, z[i].tolist(), c0)
+        want_j = radau.jacobian_one(game, one, 0.0, z[i].tolist(), f0, scale.tolist())
+        jac = np.empty((5, 5))
+        jac_of(-1, e, pe, p, pp, table, scode, sparam, b, eps, z[i], np.array(f0), scale, jac,
+               np.empty(5), np.empty(4), np.empty(5))
+        np.testing.assert_allclose(jac, want_j, rtol=1e-12, atol=1e-9)
+        for h in (0.02, 0.1, 0.5):
+            z1, err, cs, f1, q, (its, eta, _) = radau.radau_step_one(
+                game, one, 0.0, z[i].tolist(), f0, h, want_j, tol, np.inf)
+            zs, cs3, zn, er, fn, qq = (np.zeros((3, 5)), np.empty((3, 4)), np.empty(5),
+                                       np.empty(5), np.empty(5), np.empty((4, 5)))
+            got = step(-1, e, pe, p, pp, table, scode, sparam, b, eps, z[i], np.array(f0), h,
+                       want_j, tol, zs, 1.0, cs3, zn, er, fn, qq, np.empty((3, 5)),
+                       np.empty((3, 5)), np.empty(4))
+            assert got[2] == math.isfinite(err[0])
+            if not got[2]:
+                continue
+            converged += 1
+            assert got[0] == its
+            np.testing.assert_allclose(zn, z1, rtol=0, atol=1e-13 * game.detection_radius)
+            np.testing.assert_allclose(er / tol, np.array(err) / tol, rtol=1e-6, atol=1e-6)
+            np.testing.assert_allclose(fn, f1, rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(cs3, np.array(cs), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(qq * h, q * h, rtol=0, atol=1e-13 * game.detection_radius)
+    assert converged >= 12
 
 
 # ---------------------------------------------------------------------- which loop runs

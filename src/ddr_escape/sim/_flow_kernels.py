@@ -4,7 +4,8 @@
 per loop iteration, each stage a few numpy operations on all of them. For a pair of
 strategies that both have a compiled twin (:meth:`~ddr_escape.sim.Strategy.kernel_form`:
 the built-ins), :func:`advance` runs the same loop *row by row* in one compiled call:
-each play is stepped, its error and switch tests made, a switch bracketed and bisected,
+each play is stepped (Dormand-Prince, or Radau IIA while it is stiff:
+:mod:`._radau_kernels`), its error and switch tests made, a switch bracketed and bisected,
 the escape looked for on the step's continuous extension and refined by Newton's
 method, until the play escapes, reaches its horizon, or has located a switch. The
 located switch (crossing, sliding, holds) and every sliding or held play stay with the
@@ -20,6 +21,11 @@ of the work. :func:`stepper` gives the compiled loop for a flow, or None: withou
 numba (or with ``DDR_ESCAPE_KERNEL=numpy``), for strategies without a compiled twin, for
 a recorded or watched play (``record=True``, a ``progress`` callback), the numpy loop
 runs alone.
+
+The module is over 400 lines because :func:`advance` is one compiled loop (the explicit
+and the implicit step, the location, the acceptance and the stiffness test of
+``Flow.run``, each of which it twins): the pieces it calls are in :mod:`._step_kernels`
+and :mod:`._radau_kernels`.
 """
 
 from __future__ import annotations
@@ -29,11 +35,19 @@ import math
 import numpy as np
 
 from ..model._controls import dispersal_surface
-from ..model._policy import STIFF_CALM_STEPS, STIFF_RATIO, STIFF_STEPS
+from ..model._policy import (
+    JACOBIAN_AGE,
+    MAX_NEWTON_ITERATIONS,
+    STIFF_BACK_STEPS,
+    STIFF_CALM_STEPS,
+    STIFF_RATIO,
+    STIFF_STEPS,
+)
 from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
 from ._continuous import _A, _DSTIFF, _E
+from ._radau_kernels import escape_poly, guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
     _surface,
@@ -48,7 +62,7 @@ from ._strategies import KERNEL_OPTIMAL
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
 
-DONE, CROSS, MAX_STEPS, STIFF = 0, 1, 2, 3
+DONE, CROSS, MAX_STEPS = 0, 1, 2
 """What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
 cross, ``Flow._cross``); the work limit (the caller raises)."""
 
@@ -60,6 +74,9 @@ _JUMP = events.JUMP
 _EXTEND = events.EXTEND
 _CLEAN = events.CLEAN
 _SMOOTH_SHARE = events.SMOOTH_SHARE
+_JACOBIAN_AGE = JACOBIAN_AGE
+_MAX_NEWTON = MAX_NEWTON_ITERATIONS
+_SAFETY = 0.9 * (2 * MAX_NEWTON_ITERATIONS + 1)  # step_factor's, over 2 n_max + n
 _INF = math.inf
 _NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
 _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
@@ -72,7 +89,8 @@ _INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
             c_lo, k_lo, q_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
             vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
-            scode, sparam, eps, suspect, calm, sscale) -> None:
+            scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
+            g_t, g_z, g_q, g_h) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
@@ -81,7 +99,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     ``err_scale`` (5,) is RTOL times the error scale; ``max_move`` MAX_MOVE r_d (m) and
     ``max_turn`` MAX_TURN (rad). A play that slides (``slide`` >= 0) follows Filippov's
     field on that surface (codes ``scode``, parameters ``sparam``: ``_step_kernels._surface``),
-    read ``eps`` = SIDE r_d off it, and is projected back after each step.
+    read ``eps`` = SIDE r_d off it, and is projected back after each step. A play that is
+    stiff (``stiff``) takes Radau IIA steps (:func:`._radau_kernels.radau_try`) with the
+    state of :class:`~._stiff.Stiff` (``jac``, ``jac_age``, ``rho``, ``eta`` and the last
+    step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
     """
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
@@ -91,6 +112,13 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     zt = np.empty(5)
     ft = np.empty(5)
     cp = np.empty(4)
+    zs = np.empty((3, 5))
+    cs3 = np.empty((3, 4))
+    ys = np.empty((3, 5))
+    fs = np.empty((3, 5))
+    qr = np.empty((4, 5))
+    zp = np.empty(5)
+    fp = np.empty(5)
     vr2 = 2 * _JUMP * vr
     vdj = _JUMP * vd
     phase_tol = 1e-9 * vr
@@ -118,10 +146,37 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
             h_try = min(h_try, min(cap, room))
             at_break = h_try >= nxt - tr
+            implicit = stiff[r]
+            its = 0
+            if implicit:  # the Radau IIA step (Stiff._implicit_one, _radau.radau_step_one)
+                if jac_age[r] >= _JACOBIAN_AGE:
+                    jacobian_into(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, z[r],
+                                  f0[r], sscale, jac[r], zp, cp, fp)
+                    rho[r] = spectral_radius_of(jac[r])
+                    jac_age[r] = 0
+                guess_into(zs, tr, z[r], h_try, g_t[r], g_z[r], g_q[r], g_h[r])
+                its, eta_r, conv, weight = radau_try(
+                    slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, z[r], f0[r],
+                    h_try, jac[r], err_scale, zs, eta[r], cs3, zi, err, k[6], qr, ys, fs, cp)
+                eta[r] = eta_r
+                if not conv:
+                    jac_age[r] = _JACOBIAN_AGE
+                if slide[r] >= 0 and conv:
+                    alpha[r] = weight
+                for i in range(1, 7):  # the stages' controls as Stiff._step gives them
+                    for c in range(4):
+                        cs[i, c] = cs3[min(i - 1, 2), c]
+                enorm = 0.0
+                for c in range(5):
+                    q = abs(err[c]) / err_scale[c]
+                    if math.isnan(q):
+                        enorm = _INF
+                    elif q > enorm:
+                        enorm = q
             # the Dormand-Prince step (_continuous.rk_step, the same operations)
             for c in range(5):
                 k[0, c] = f0[r, c]
-            for i in range(1, 7):
+            for i in range(1 if not implicit else 7, 7):
                 for c in range(5):
                     acc = z[r, c]
                     for j in range(i):
@@ -135,19 +190,20 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 if slide[r] >= 0:
                     alpha[r] = weight
             # zi is now z_new, k[6] the rate there
-            enorm = 0.0
-            for c in range(5):
-                acc = 0.0
-                for j in range(7):
-                    e = _ERR[j]
-                    if e != 0.0:
-                        acc = acc + e * k[j, c]
-                err[c] = h_try * acc
-                q = abs(err[c]) / err_scale[c]
-                if math.isnan(q):
-                    enorm = _INF
-                elif q > enorm:
-                    enorm = q
+            if not implicit:
+                enorm = 0.0
+                for c in range(5):
+                    acc = 0.0
+                    for j in range(7):
+                        e = _ERR[j]
+                        if e != 0.0:
+                            acc = acc + e * k[j, c]
+                    err[c] = h_try * acc
+                    q = abs(err[c]) / err_scale[c]
+                    if math.isnan(q):
+                        enorm = _INF
+                    elif q > enorm:
+                        enorm = q
             if not math.isfinite(enorm):
                 enorm = _INF
             # the controls' move between neighbouring stages (_events.change)
@@ -189,16 +245,22 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         f_lo[r, c] = k[6, c]
                     for c in range(4):
                         c_lo[r, c] = cs[6, c]
-                    for i in range(7):
-                        for c in range(5):
-                            k_lo[r, i, c] = k[i, c]
+                    if implicit:  # the step's collocation polynomial
+                        for i in range(4):
+                            for c in range(5):
+                                q_lo[r, i, c] = qr[i, c]
+                    else:
+                        for i in range(7):
+                            for c in range(5):
+                                k_lo[r, i, c] = k[i, c]
                 else:
                     hi[r] = h_try
                 if hi[r] - lo[r] <= tol_t:
-                    coefficients_into(k_lo[r], q_lo[r])
+                    if not implicit:
+                        coefficients_into(k_lo[r], q_lo[r])
                     status[n] = CROSS
                     break
-                if lo[r] > 0 and hi[r] - lo[r] <= _EXTEND * lo[r]:
+                if not implicit and lo[r] > 0 and hi[r] - lo[r] <= _EXTEND * lo[r]:
                     # the last bisections on the lower trial's extension, past its end
                     tau = lo[r]
                     coefficients_into(k_lo[r], q_lo[r])
@@ -233,10 +295,20 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 for c in range(4):
                     c_lo[r, c] = c0[r, c]
                 continue
-            fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
+            if implicit:  # _stiff.step_factor_one
+                if not math.isfinite(enorm):
+                    fac = 0.5
+                else:
+                    fac = min(max(_SAFETY / (2 * _MAX_NEWTON + max(its, 1))
+                                  * (enorm if enorm > 0 else 1e-10) ** -0.25, 0.2), 5.0)
+            else:
+                fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
             h_new = h_try * fac
             if ok:  # accept (Flow._accept): the escape inside the step, the phases
-                dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, zesc, zt, ft)
+                if implicit:
+                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qr, h_try, zesc, zt, ft)
+                else:
+                    dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, zesc, zt, ft)
                 esc = not math.isnan(dt)
                 length = dt if esc else h_try
                 u1, u2 = c0[r, 0], c0[r, 1]
@@ -279,9 +351,28 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                             alpha[r] = weight
                 if moved > 0:
                     h_new = min(h_new, h_try * (_SMOOTH_SHARE / moved))
+                if implicit:  # Stiff._implicit_done: the next guess, the way back
+                    g_t[r] = t[r]
+                    for c in range(5):
+                        g_z[r, c] = z[r, c]
+                    for i in range(3):
+                        for c in range(5):
+                            g_q[r, i, c] = qr[i, c]
+                    g_h[r] = h_try
+                    jac_age[r] += 1
+                    if h_new * rho[r] <= 0.5 * STIFF_RATIO:
+                        calm[r] += 1
+                    else:
+                        calm[r] = 0
+                    if calm[r] >= STIFF_BACK_STEPS:
+                        stiff[r] = False
+                        calm[r] = 0
+                        suspect[r] = 0
+                    h[r] = h_new
+                    continue
                 # the stiffness test of an accepted explicit step (Stiff._explicit_done,
-                # _continuous.stiffness): a play that turns stiff goes back to the numpy
-                # loop, which takes the implicit step
+                # _continuous.stiffness): a play that turns stiff takes the implicit step
+                # from its next trial on
                 num = 0.0
                 den = 0.0
                 for c in range(5):
@@ -298,12 +389,11 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     calm[r] += 1
                 if calm[r] >= STIFF_CALM_STEPS:
                     suspect[r] = 0
-                if suspect[r] >= STIFF_STEPS and not esc:
+                if suspect[r] >= STIFF_STEPS and not esc:  # the implicit step from now on
                     suspect[r] = 0
                     calm[r] = 0
-                    h[r] = h_new
-                    status[n] = STIFF
-                    break
+                    stiff[r] = True
+                    jac_age[r] = _JACOBIAN_AGE
             h[r] = h_new
 
 
@@ -359,7 +449,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     def run(rows: np.ndarray, h: np.ndarray, work: np.ndarray) -> bool:
         """The plays of ``rows`` not in a window of holds to their next located switch,
         crossed (``Flow._cross``); False if there are none."""
-        plain = rows[(flow.hold_left[rows] <= 0) & ~flow.stiff[rows]]
+        plain = rows[flow.hold_left[rows] <= 0]
         if plain.size == 0:
             return False
         status = np.empty(plain.size, dtype=np.int64)
@@ -369,7 +459,8 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
               game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
               ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,
-              flow.scale)
+              flow.scale, flow.stiff, flow.jac, flow.jac_age, flow.rho, flow.eta, flow.g_t,
+              flow.g_z, flow.g_q, flow.g_h)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(
@@ -377,10 +468,6 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
                 f"continuous-time engine by t = {float(np.max(out.t[over])):.6g} s (at most "
                 "ddr_escape.model._policy.MAX_PLAY_STEPS); give a shorter max_time or a "
                 "control_period")
-        turned = plain[status == STIFF]
-        if turned.size:  # as Stiff._explicit_done: the implicit step from now on
-            flow.stiff[turned] = True
-            flow._stale(turned)
         cross = plain[status == CROSS]
         if cross.size:
             flow._cross(cross)
