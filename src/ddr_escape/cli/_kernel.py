@@ -77,7 +77,7 @@ def _build_multi() -> None:
 def _build_flow() -> None:
     """Compile the continuous-time loop of the built-in strategies
     (:mod:`ddr_escape.sim._flow_kernels`) into numba's cache: two short plays."""
-    if compiled.function(flow_kernels.advance) is not None:
+    if flow_kernels.compiled_advance() is not None:
         simulate_many(GameParameters.paper(), [(1.0, 0.5, 0.0, 0.0, 1.2),
                                                (0.3, -1.0, 0.0, 0.0, 0.0)],
                       "flee", "optimal", max_time=0.5)

@@ -60,7 +60,7 @@ from ._step_kernels import (
 )
 from ._strategies import KERNEL_OPTIMAL
 
-__all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "stepper"]
+__all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "compiled_advance", "stepper"]
 
 DONE, CROSS, MAX_STEPS = 0, 1, 2
 """What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
@@ -397,6 +397,13 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             h[r] = h_new
 
 
+def compiled_advance():
+    """:func:`advance` compiled, its hot callees inlined (:data:`_INLINE`), or None (the
+    numpy path runs): the one build that :func:`stepper` and ``ddr-escape kernel --build``
+    use."""
+    return compiled.function(advance, inline=_INLINE)
+
+
 def _pair_forms(pair):
     """(ev, pe, pu, pp, table, surface codes, their parameters) of a pair with compiled
     twins (both strategies and their surfaces), or None."""
@@ -435,7 +442,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
     forms = _pair_forms(flow.pair)
     if forms is None:
         return None
-    fused = compiled.function(advance, inline=_INLINE)
+    fused = compiled_advance()
     if fused is None:
         return None
     game, out = flow.game, flow.out
