@@ -213,13 +213,14 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             q0, q1 = p0, p1
             nbig = 0
             rest = 0.0
-            bx = c0[r, 2] * math.cos(c0[r, 3])
-            by = c0[r, 2] * math.sin(c0[r, 3])
+            # a pursuer at rest moves by 0 (0 cos ψ is ±0: the same squares, no trigonometry)
+            bx = c0[r, 2] * math.cos(c0[r, 3]) if c0[r, 2] != 0.0 else 0.0
+            by = c0[r, 2] * math.sin(c0[r, 3]) if c0[r, 2] != 0.0 else 0.0
             for i in range(1, 7):
                 wheel = max(wheel, abs(cs[i, 0] - p0), abs(cs[i, 1] - p1))
                 p0, p1 = cs[i, 0], cs[i, 1]
-                cx = cs[i, 2] * math.cos(cs[i, 3])
-                cy = cs[i, 2] * math.sin(cs[i, 3])
+                cx = cs[i, 2] * math.cos(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
+                cy = cs[i, 2] * math.sin(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
                 dvx = cx - bx
                 dvy = cy - by
                 vel = max(vel, dvx * dvx + dvy * dvy)
