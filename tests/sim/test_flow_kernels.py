@@ -271,6 +271,39 @@ def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
     assert converged >= 12
 
 
+def test_the_escape_on_a_polynomial_is_escape_in_step():
+    """radau_kernels.escape_poly against events.escape_in_step on steps given by their
+    extension's coefficients (cubics with q[3] = 0, as a Radau step's; quartics too)
+    that start near the circle: the same escapes, instants and states."""
+    game = GAMES["paper"]
+    rd = game.detection_radius
+    rng = np.random.default_rng(9)
+    n = 80
+    r = rd * rng.uniform(0.85, 1.0, n)
+    a = rng.uniform(0, 2 * np.pi, n)
+    z0 = np.column_stack([r * np.sin(a), r * np.cos(a), rng.uniform(-3, 3, n),
+                          rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    h = rng.uniform(0.05, 0.4, n)
+    q = rng.normal(0.0, 1.0, (n, 4, 5)) * np.array([1.0, 0.5, 0.3, 0.1])[None, :, None]
+    q[: n // 2, 3] = 0.0  # Radau's collocation polynomial is a cubic
+    z1 = z0 + h[:, None] * q.sum(axis=1)
+    t = rng.uniform(0, 3, n)
+    dt, zesc = events.escape_in_step(game, t, z0, z1, q, h)
+    assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
+    escape = compiled.function(radau_kernels.escape_poly)
+    unit = game.half_axle / game.evader_speed
+    for i in range(n):
+        ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
+        got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z0[i], z1[i],
+                     q[i], h[i], ze, zt, ft)
+        if np.isnan(dt[i]):
+            assert np.isnan(got)
+            np.testing.assert_array_equal(ze, z1[i])
+        else:
+            assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
+            np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+
+
 # ---------------------------------------------------------------------- which loop runs
 def test_built_ins_have_compiled_twins_and_other_strategies_do_not():
     game = GAMES["paper"]
