@@ -3,6 +3,8 @@ against the numpy loop it twins, which stays the reference."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -11,15 +13,18 @@ from ddr_escape.model._frames import reduced_to_realistic
 from ddr_escape.sim import _engine as engine
 from ddr_escape.sim import _events as events
 from ddr_escape.sim import _flow_kernels as flow_kernels
+from ddr_escape.sim import _radau as radau
+from ddr_escape.sim import _radau_kernels as radau_kernels
 from ddr_escape.sim import _step_kernels as step_kernels
 from ddr_escape.sim._continuous import (
     dense_coefficients,
     rate,
+    rate_one,
     realistic_rows,
     reduced_coordinates,
     rk_step,
 )
-from ddr_escape.sim._flow import MAX_MOVE, MAX_TURN, RTOL, Flow
+from ddr_escape.sim._flow import MAX_MOVE, MAX_TURN, RTOL, SIDE, Flow
 from ddr_escape.sim._pair import Pair
 from ddr_escape.sim._record import Out
 from ddr_escape.sim._strategies import (
@@ -99,13 +104,13 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
     # simulate's promise (recorded: 1.4e-10 at most). Of the other pairs against the
     # optimal pursuer, a play that slides on it may be sensitive at 1e-12
     # flee's steering band makes its plays stiff once the robot is aligned: both loops apply
-    # the same stiffness test, and a play that turns stiff is handed from the compiled loop
-    # to the numpy loop's implicit step; but the test's ratio is computed in another order,
-    # so a play may turn stiff a step apart in the two, and they agree to the error control,
-    # not to the ulps. The flee pairs against chase land on the robot and slide on the
-    # on-top circle: they multiply a change of their start by up to 1e4 (a 1e-13 m move of
-    # the start moves their escape by 1.2e-9 relative), and the loops agree to 2.6e-8
-    # (measured, paper and fast_region). The accuracy of each against solve_ivp is held by
+    # the same stiffness test and take the same implicit step (the compiled loop its twin,
+    # radau_kernels, whose linear algebra rounds otherwise); but the test's ratio is computed
+    # in another order, so a play may turn stiff a step apart in the two, and they agree to
+    # the error control, not to the ulps. The flee pairs against chase land on the robot and
+    # slide on the on-top circle: they multiply a change of their start by up to 1e4 (a
+    # 1e-13 m move of the start moves their escape by 1.2e-9 relative), and the loops agree
+    # to 2.6e-8 (measured, paper and fast_region). The accuracy of each against solve_ivp is held by
     # tests/sim/test_radau.py and tests/sim/test_play_accuracy.py.
     stiff = ev == "flee"
     tol = SAME
@@ -133,12 +138,19 @@ def test_the_compiled_loop_plays_as_the_numpy_loop(monkeypatch, gname, ev, pu):
     scale = 1.0 + np.abs(ref.final_states).max()
     np.testing.assert_allclose(fast.final_states[close], ref.final_states[close], rtol=0,
                                atol=max(1e-9, 10 * tol) * scale)
-    if not value_pair and not stiff:  # the same steps, bisections and phases
+    if not value_pair and not stiff:  # the same steps
         np.testing.assert_array_equal(fast.steps, ref.steps)
     if not stiff:
+        # the phases to the switches' brackets: the compiled loop ends a switch's bracket on
+        # the last switch-free trial's extension, the numpy loop on trial steps: each puts the
+        # switch within LOCATE_TOL time units of the instant, so a phase may differ by that
+        # much per switch (and, where a player evaluates the value, by what the plays amplify)
+        unit = game.half_axle / game.evader_speed
+        atol = 10 * events.LOCATE_TOL * unit
+        if value_pair:
+            atol = max(atol, max(1e-9, 10 * tol) * scale)
         np.testing.assert_allclose(fast.rotation_time[close], ref.rotation_time[close],
-                                   rtol=0 if value_pair else SAME,
-                                   atol=max(1e-9, 10 * tol) * scale if value_pair else 1e-15)
+                                   rtol=SAME, atol=atol)
 
 
 def test_the_compiled_loop_gives_simulates_plays():
@@ -216,6 +228,91 @@ def test_the_escape_twin_is_escape_in_step():
         ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
         got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], k[i],
                      h[i], ze, zt, ft)
+        if np.isnan(dt[i]):
+            assert np.isnan(got)
+            np.testing.assert_array_equal(ze, z1[i])
+        else:
+            assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
+            np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+
+
+@pytest.mark.parametrize(("ev", "pu"), [("flee", "stationary"), ("flee", "chase"),
+                                         ("flee", "optimal")])
+def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
+    """radau_kernels.jacobian_into and radau_try against radau.jacobian_one and
+    radau_step_one (the one-play step on floats) on flee's stiff states, at steps far
+    beyond the explicit step's stability (h |λ| up to 50): the same Jacobian, new point,
+    error estimate, stage controls and collocation polynomial, to the rounding of the
+    linear algebra."""
+    game = GAMES["paper"]
+    pair = Pair(game, ev, pu)
+    e, pe, p, pp, table, scode, sparam = flow_kernels._pair_forms(pair)
+    s0 = starts(game, 12, seed=11)
+    s0[:, 4] = np.arctan2(s0[:, 3] - s0[:, 1], s0[:, 2] - s0[:, 0]) + 0.004  # in the band
+    z = reduced_coordinates(s0)
+    flow = flow_of(game, pair, s0)
+    scale = flow.scale
+    tol = RTOL * scale
+    jac_of = compiled.function(radau_kernels.jacobian_into)
+    step = compiled.function(radau_kernels.radau_try)
+    eps = SIDE * game.detection_radius
+    b = game.half_axle
+    converged = 0
+    for i in range(len(z)):
+        one = flow.controls_one(i)
+        c0 = one(0.0, z[i].tolist())
+        f0 = rate_one(game, z[i].tolist(), c0)
+        want_j = radau.jacobian_one(game, one, 0.0, z[i].tolist(), f0, scale.tolist())
+        jac = np.empty((5, 5))
+        jac_of(-1, e, pe, p, pp, table, scode, sparam, b, eps, z[i], np.array(f0), scale, jac,
+               np.empty(5), np.empty(4), np.empty(5))
+        np.testing.assert_allclose(jac, want_j, rtol=1e-12, atol=1e-9)
+        for h in (0.02, 0.1, 0.5):
+            z1, err, cs, f1, q, (its, eta, _) = radau.radau_step_one(
+                game, one, 0.0, z[i].tolist(), f0, h, want_j, tol, np.inf)
+            zs, cs3, zn, er, fn, qq = (np.zeros((3, 5)), np.empty((3, 4)), np.empty(5),
+                                       np.empty(5), np.empty(5), np.empty((4, 5)))
+            got = step(-1, e, pe, p, pp, table, scode, sparam, b, eps, z[i], np.array(f0), h,
+                       want_j, tol, zs, 1.0, cs3, zn, er, fn, qq, np.empty((3, 5)),
+                       np.empty((3, 5)), np.empty(4))
+            assert got[2] == math.isfinite(err[0])
+            if not got[2]:
+                continue
+            converged += 1
+            assert got[0] == its
+            np.testing.assert_allclose(zn, z1, rtol=0, atol=1e-13 * game.detection_radius)
+            np.testing.assert_allclose(er / tol, np.array(err) / tol, rtol=1e-6, atol=1e-6)
+            np.testing.assert_allclose(fn, f1, rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(cs3, np.array(cs), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(qq * h, q * h, rtol=0, atol=1e-13 * game.detection_radius)
+    assert converged >= 12
+
+
+def test_the_escape_on_a_polynomial_is_escape_in_step():
+    """radau_kernels.escape_poly against events.escape_in_step on steps given by their
+    extension's coefficients (cubics with q[3] = 0, as a Radau step's; quartics too)
+    that start near the circle: the same escapes, instants and states."""
+    game = GAMES["paper"]
+    rd = game.detection_radius
+    rng = np.random.default_rng(9)
+    n = 80
+    r = rd * rng.uniform(0.85, 1.0, n)
+    a = rng.uniform(0, 2 * np.pi, n)
+    z0 = np.column_stack([r * np.sin(a), r * np.cos(a), rng.uniform(-3, 3, n),
+                          rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    h = rng.uniform(0.05, 0.4, n)
+    q = rng.normal(0.0, 1.0, (n, 4, 5)) * np.array([1.0, 0.5, 0.3, 0.1])[None, :, None]
+    q[: n // 2, 3] = 0.0  # Radau's collocation polynomial is a cubic
+    z1 = z0 + h[:, None] * q.sum(axis=1)
+    t = rng.uniform(0, 3, n)
+    dt, zesc = events.escape_in_step(game, t, z0, z1, q, h)
+    assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
+    escape = compiled.function(radau_kernels.escape_poly)
+    unit = game.half_axle / game.evader_speed
+    for i in range(n):
+        ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
+        got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z0[i], z1[i],
+                     q[i], h[i], ze, zt, ft)
         if np.isnan(dt[i]):
             assert np.isnan(got)
             np.testing.assert_array_equal(ze, z1[i])

@@ -15,6 +15,11 @@ bit for bit (tested). The plays the reply leaves to the continuous-time reply (s
 
 Without numba, CPython runs the same loop (the same bits, slowly), as for
 :func:`~ddr_escape.envs._period_reply.reply_rows`.
+
+The module is a little over 400 lines because :func:`step_rows` is one compiled loop (about
+230 lines: the step's stages must share one call, since each call between them costs the
+reference counts of its arrays, a tenth of the step), with the rare plays' tail
+(:func:`settle_deferred`, :func:`finish_fallback`) beside it.
 """
 
 from __future__ import annotations
