@@ -39,6 +39,11 @@ instant) is :mod:`._period_kernel`.
 |v| |ω| T²/8 of the chord between f(0) and f(T), and |f(t)| <= max(|f(0)|, |f(T)|) +
 |v| |ω| T²/8. A play whose bound is below r_d (1 - 1e-12) cannot escape in the period; the
 others search the exact arcs (:func:`~._period_kernel.exit_time`).
+
+The module is a little over 400 lines because it is one rule in its three forms, kept side
+by side so that their bits can be read against each other: the per-play function and its
+stages (which the fused step inlines), the compiled loop over N plays, and the numpy driver
+with the continuous-time fallback.
 """
 
 from __future__ import annotations
