@@ -3,7 +3,8 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--step 1 2 3] [--out DIR]
-        [--solves values robot split pure] [--bounds DIR]
+        [--solves values robot split pure] [--bounds DIR] [--regions 0.5,2 0.3,2.5]
+        [--weights 0.5 0.7]
     .venv/bin/python benchmarks/bench_multi_value.py --load DIR [--grid ...] [--step ...]
     .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321 [--step 1 2]  # N = 1
 
@@ -18,8 +19,17 @@ Game: regions (0.5, 2) and (0.3, 2.5), V_r = b = 1. For each time step Δt = k h
   elsewhere;
 * **split** (``informed="split"``): the regions move by half before and half after the robot.
 
-The mean of the regions- and robot-informed solutions (``informed="both"``) is reported too,
-from those two solves; the self-convergence lines give the signed mean drift T_h - T_2h.
+The blends w T_regions + (1 - w) T_robot of the regions- and robot-informed solutions
+(``informed="blend"``, ``weight=w``; w = 0.5 is ``informed="both"``, the mean) are reported
+for every ``--weights`` w, from those two solves (no further solve); the self-convergence
+lines give the signed mean drift T_h - T_2h.
+
+**Near and away from the jumps.** The self-convergence is also split between the fixed
+nodes near a jump of the value and the others: a jump is a pair of axis neighbours of the
+finest grid whose values (regions informed, smallest step) differ by more than
+``JUMP`` s (about three times the largest difference of the smooth part), and a node is
+near one when it lies within ``NEAR`` m (one cell of 17^4) of such a pair in every axis
+(a box window). The sets are fixed, so each order is measured on the same nodes.
 
 Self-convergence is measured **on fixed points**: the interior gap nodes of the coarsest grid,
 where every finer grid has a node (the grids must be nested, n = 2^k + 1). (Measured on each
@@ -55,9 +65,14 @@ from ddr_escape.multi._numerical import grid_bounds, numerical_value
 from ddr_escape.solution._value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
-INFORMED = (("values", "regions"), ("robot", "robot"), ("mean", "mean of both"),
-            ("split", "split"))
-HALF_WIDTH = 2.625  # 1.05 max r_i, the box of numerical_value's default margin
+INFORMED = (("values", "regions"), ("robot", "robot"), ("split", "split"))
+JUMP = 0.4  # s between axis neighbours of the finest grid: a jump of the value
+NEAR = 0.33  # m: a fixed node this close to a jump (box window) is "near" it
+
+
+def half_width(regions) -> float:
+    """1.05 max r_i, the box of numerical_value's default margin, m."""
+    return 1.05 * max(r for _, r in regions)
 
 
 def interior(axis: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -79,7 +94,8 @@ def bounds_of(mg: MultiGame, n: int, reuse: Path | None) -> tuple[np.ndarray, np
         with np.load(reuse / f"value_{n}.npz") as f:
             return f["lower"], f["upper"], float(f["bounds_cpu"])
     c0 = time.process_time()
-    lower, upper = grid_bounds(mg, np.linspace(-HALF_WIDTH, HALF_WIDTH, n))
+    L = half_width(mg.regions)
+    lower, upper = grid_bounds(mg, np.linspace(-L, L, n))
     return lower, upper, time.process_time() - c0
 
 
@@ -107,7 +123,8 @@ def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
         lower, upper = res["lower"], res["upper"]
     else:
         lower, upper, bounds_cpu = bounds_of(mg, n, reuse)
-        res.update(axis=np.linspace(-HALF_WIDTH, HALF_WIDTH, n), lower=lower, upper=upper,
+        L = half_width(mg.regions)
+        res.update(axis=np.linspace(-L, L, n), lower=lower, upper=upper,
                    bounds_cpu=bounds_cpu)
     w0 = time.perf_counter()
     for key in missing:
@@ -128,14 +145,39 @@ def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
 
 
 def at(sol: dict, key: str, n: int) -> np.ndarray:
-    """sol[key] at the nodes of the n-grid (a coarser nested grid)."""
+    """sol[key] at the nodes of the n-grid (a coarser nested grid); "w<w>": the blend."""
+    if key.startswith("w"):
+        w = float(key[1:])
+        robot = at(sol, "robot", n)
+        return robot + w * (at(sol, "values", n) - robot)  # as numerical_value's "blend"
     s = (sol["axis"].size - 1) // (n - 1)
     return sol[key][::s, ::s, ::s, ::s]
 
 
+def near_jumps(sol: dict, n: int) -> np.ndarray:
+    """Nodes of the n-grid within NEAR m (box window) of a jump of sol["values"] (JUMP s)."""
+    from scipy import ndimage  # deferred, as in the library
+
+    T = sol["values"]
+    jump = np.zeros(T.shape, dtype=bool)
+    for ax in range(T.ndim):
+        big = np.abs(np.diff(T, axis=ax)) > JUMP
+        lo = [slice(None)] * T.ndim
+        hi = [slice(None)] * T.ndim
+        lo[ax], hi[ax] = slice(0, -1), slice(1, None)
+        jump[tuple(lo)] |= big
+        jump[tuple(hi)] |= big
+    h = sol["axis"][1] - sol["axis"][0]
+    cells = int(round(NEAR / h))
+    near = ndimage.maximum_filter(jump, size=2 * cells + 1, mode="nearest")
+    s = (sol["axis"].size - 1) // (n - 1)
+    return near[::s, ::s, ::s, ::s]
+
+
 def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | None,
-           reuse: Path | None, keys: tuple[str, ...]) -> None:
-    mg = MultiGame(1.0, 1.0, REGIONS)
+           reuse: Path | None, keys: tuple[str, ...], regions=REGIONS,
+           weights: tuple[float, ...] = (0.5,)) -> None:
+    mg = MultiGame(1.0, 1.0, regions)
     grids = sorted(grids)
     for a, b in itertools.pairwise(grids):
         if b - 1 != 2 * (a - 1):
@@ -143,9 +185,8 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
     steps = sorted(steps)
     keys = tuple(dict.fromkeys(("values", "robot", *keys)))  # the reference needs both
     sols = {(k, n): solve(mg, n, k, out, load, reuse, keys) for k in steps[::-1] for n in grids}
-    for s in sols.values():  # the mean of the two informed solutions (the discrete values)
-        s["mean"] = 0.5 * (s["values"] + s["robot"])
-    informed = [(key, label) for key, label in INFORMED if key in keys or key == "mean"]
+    informed = [(key, label) for key, label in INFORMED if key in keys]
+    informed += [(f"w{w:g}", "mean of both" if w == 0.5 else f"blend w = {w:g}") for w in weights]
     c0 = grids[0]
     first = sols[(steps[0], c0)]
     fixed = interior(first["axis"], mg.radii) & (first["upper"] - first["lower"] > 1e-12)
@@ -180,15 +221,19 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
             rows.append(row)
     print(format_table(rows, markdown=True))
     print(f"\nself-convergence on the {fixed.sum()} interior gap nodes of the {c0}^4 grid")
+    near = near_jumps(sols[(steps[0], grids[-1])], c0) & fixed
+    parts = (("all", fixed), (f"away from jumps ({(fixed & ~near).sum()})", fixed & ~near),
+             (f"near jumps ({near.sum()})", near))
     for k in steps:
         for key, label in informed:
-            diff = [(at(sols[(k, b)], key, c0) - at(sols[(k, a)], key, c0))[fixed]
-                    for a, b in itertools.pairwise(grids)]
-            d = [np.abs(x).mean() for x in diff]
-            orders = ", ".join(f"{math.log2(x / y):.2f}" for x, y in itertools.pairwise(d))
-            print(f"  Δt = {k} h, {label}: mean |T_h - T_2h| "
-                  f"{', '.join(f'{x:.4f}' for x in d)} s (signed "
-                  f"{', '.join(f'{x.mean():+.4f}' for x in diff)} s); order {orders}")
+            for part, sel in parts:
+                diff = [(at(sols[(k, b)], key, c0) - at(sols[(k, a)], key, c0))[sel]
+                        for a, b in itertools.pairwise(grids)]
+                d = [np.abs(x).mean() for x in diff]
+                orders = ", ".join(f"{math.log2(x / y):.2f}" for x, y in itertools.pairwise(d))
+                print(f"  Δt = {k} h, {label}, {part}: mean |T_h - T_2h| "
+                      f"{', '.join(f'{x:.4f}' for x in d)} s (signed "
+                      f"{', '.join(f'{x.mean():+.4f}' for x in diff)} s); order {orders}")
     if len(grids) < 3:
         return
     # Richardson references at the second-finest grid's interior gap nodes
@@ -196,9 +241,10 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
     base = sols[(steps[0], mid)]
     lo, up = base["lower"], base["upper"]
     mask = interior(base["axis"], mg.radii) & (up - lo > 1e-12)
+    ref_steps = [k for k in steps if k <= 2] or steps[:1]  # robot-informed order ~1 (docs)
     refs = {k: np.clip(2 * at(sols[(k, fine)], "robot", mid) - sols[(k, mid)]["robot"], lo, up)
-            for k in steps}
-    for a, b in itertools.combinations(steps, 2):
+            for k in ref_steps}
+    for a, b in itertools.combinations(ref_steps, 2):
         print(f"  Richardson references V_R, Δt = {a} h against {b} h: mean |diff| "
               f"{np.abs(refs[a] - refs[b])[mask].mean():.4f} s")
     print(f"\nerror of the {fine}^4 solutions against V_R = clip(2 T_{fine} - T_{mid}) of the "
@@ -207,11 +253,24 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
     for k in steps:
         for key, label in informed:
             row = {"Δt / h": k, "informed": label}
-            for r in steps:
+            for r in ref_steps:
                 e = (refs[r] - at(sols[(k, fine)], key, mid))[mask]
                 tag = f"V_R(Δt = {r} h)"
                 row[f"{tag}: mean |e| (s)"] = f"{np.abs(e).mean():.4f}"
                 row[f"{tag}: mean e (s)"] = f"{e.mean():.4f}"
+                row[f"{tag}: 95 % (s)"] = f"{np.percentile(np.abs(e), 95):.4f}"
+                row[f"{tag}: within 0.05 s"] = f"{np.mean(np.abs(e) <= 0.05):.3f}"
+            table.append(row)
+    print(format_table(table, markdown=True))
+    print(f"\nerror of the {mid}^4 solutions against the same references (same nodes):")
+    table = []
+    for k in steps:
+        for key, label in informed:
+            row = {"Δt / h": k, "informed": label}
+            for r in ref_steps:
+                e = (refs[r] - at(sols[(k, mid)], key, mid))[mask]
+                tag = f"V_R(Δt = {r} h)"
+                row[f"{tag}: mean |e| (s)"] = f"{np.abs(e).mean():.4f}"
                 row[f"{tag}: 95 % (s)"] = f"{np.percentile(np.abs(e), 95):.4f}"
                 row[f"{tag}: within 0.05 s"] = f"{np.mean(np.abs(e) <= 0.05):.3f}"
             table.append(row)
@@ -249,6 +308,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path)
     parser.add_argument("--load", type=Path, help="read DIR/value_k<k>_<n>.npz instead of solving")
     parser.add_argument("--bounds", type=Path, help="read the grid bounds from DIR/value_<n>.npz")
+    parser.add_argument("--regions", nargs="+", default=[f"{v:g},{r:g}" for v, r in REGIONS],
+                        help="the game's regions, speed,radius each (default: the table's game)")
+    parser.add_argument("--weights", type=float, nargs="+", default=[0.5],
+                        help="blend weights w of the regions-informed solve (0.5: the mean)")
     parser.add_argument("--solves", nargs="+", choices=sorted(SOLVES),
                         default=["values", "robot", "split", "pure"],
                         help="the solves of each grid (values: regions informed)")
@@ -256,7 +319,9 @@ def main() -> None:
     if args.plane:
         plane(args.plane, args.step)
     else:
-        four_d(args.grid, args.step, args.out, args.load, args.bounds, tuple(args.solves))
+        regions = [tuple(float(x) for x in r.split(",")) for r in args.regions]
+        four_d(args.grid, args.step, args.out, args.load, args.bounds, tuple(args.solves),
+               regions, tuple(args.weights))
 
 
 if __name__ == "__main__":

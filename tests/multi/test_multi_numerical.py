@@ -309,3 +309,29 @@ def test_the_grid_bounds_mirror_is_the_direct_computation():
     lo, up = MG.bounds(states(axis, 2))
     np.testing.assert_allclose(lower, lo, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(upper, up, rtol=1e-12, atol=1e-12)
+
+
+def test_blend_is_the_weighted_combination_inside_the_bounds_and_monotone_in_the_data():
+    """informed="blend": T_robot + w (T_regions - T_robot), w = ``weight``. Each solution is a
+    monotone scheme's fixed point inside the bounds and increasing in the data, so a
+    combination with weights in [0, 1] is inside the bounds and increasing in the data too
+    (what is proved; docs/multi.md). It is exact at the Dirichlet nodes."""
+    n = 13
+    a, b = solved(n, informed="regions"), solved(n, informed="robot")
+    for w in (0.0, 0.7, 1.0):
+        nv = solved(n, informed="blend", weight=w)
+        np.testing.assert_array_equal(nv.values, b.values + w * (a.values - b.values))
+        assert nv.metadata["weight"] == w
+    nv = solved(n, informed="blend", weight=0.7)
+    assert np.all(nv.values >= nv.lower - 1e-12) and np.all(nv.values <= nv.upper + 1e-12)
+    agree = (nv.upper - nv.lower <= 1e-12 * np.maximum(1.0, nv.upper)) & (nv.upper > 0)
+    np.testing.assert_array_equal(nv.values[agree], nv.lower[agree])
+    # larger data, larger blend (and smaller data, smaller)
+    rng = np.random.default_rng(5)
+    bump = rng.uniform(0, 0.5, nv.lower.shape) * (nv.upper > 0)
+    up = numerical_value(MG, n, bounds=(nv.lower + bump, nv.upper + bump), informed="blend")
+    assert np.all(up.values >= nv.values - 1e-9) and np.any(up.values > nv.values + 1e-3)
+    for kw in ({"informed": "blend", "weight": 1.5}, {"informed": "blend", "weight": -0.1},
+               {"informed": "regions", "weight": 0.7}, {"informed": "blend", "weight": "a"}):
+        with pytest.raises(ValueError, match="weight"):
+            numerical_value(MG, 9, **kw)

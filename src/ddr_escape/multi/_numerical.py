@@ -41,6 +41,7 @@ from ._semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
+    "BLEND_WEIGHT",
     "DEFAULT_STEP_CELLS",
     "ERROR_ORDER",
     "SELF_CONVERGENCE_ORDER",
@@ -81,8 +82,13 @@ DEFAULT_INFORMED = "regions"
 MAX_STEP_CELLS = 8
 """The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 4)."""
 
-INFORMED = ("regions", "robot", "split", "both")
-"""The information patterns of a step (:func:`._semi_lagrangian.scheme_step`)."""
+BLEND_WEIGHT = 0.7
+"""The weight w of the regions-informed solution in ``informed="blend"``,
+w T_regions + (1 - w) T_robot (docs/multi.md, "Order 1: what was tried")."""
+
+INFORMED = ("regions", "robot", "split", "both", "blend")
+"""The information patterns of a step (:func:`._semi_lagrangian.scheme_step`); "both" and
+"blend" combine two solves (the regions- and the robot-informed one)."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 
@@ -217,6 +223,7 @@ def numerical_value(
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
     step_cells: int = DEFAULT_STEP_CELLS,
+    weight: float | None = None,
 ) -> NumericalValue:
     """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
 
@@ -237,13 +244,15 @@ def numerical_value(
         The iteration's start with ``use_bounds`` (the certified bound; from the
         upper the iterates decrease, from the lower they increase: both tend to
         a fixed point). Without bounds the start is 0.
-    informed : {"regions", "robot", "split", "both"}
+    informed : {"regions", "robot", "split", "both", "blend"}
         Who answers the other's move within a step: the regions (the discrete
-        upper value, default) or the robot (the discrete lower value). Both tend
-        to the value; their difference is an O(h) error estimate. "split": the
-        regions move by half before and half after the robot. "both": the mean of
-        the "regions" and "robot" solutions (two solves; their information-pattern
-        errors cancel to first order: docs/multi.md, "Convergence", measures it).
+        upper value) or the robot (the discrete lower value). Both tend to the
+        value; their difference is an O(h) error estimate. "split": the regions
+        move by half before and half after the robot. "both": the mean of the
+        "regions" and "robot" solutions (two solves; their information-pattern
+        errors cancel to first order). "blend": w T_regions + (1 - w) T_robot with
+        w = ``weight`` (two solves). docs/multi.md, "Order 1: what was tried",
+        measures them all; default :data:`DEFAULT_INFORMED`.
     tolerance : float
         Stop when the largest change of an iteration is at most this, s.
     max_iterations : int
@@ -255,6 +264,9 @@ def numerical_value(
         The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r
         (a whole number, so that the translation is an exact shift); default
         :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
+    weight : float, optional
+        With ``informed="blend"`` only: the weight w in [0, 1] of the regions-informed
+        solution; default :data:`BLEND_WEIGHT`.
 
     Returns
     -------
@@ -289,6 +301,12 @@ def numerical_value(
             f"step_cells must be an integer in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
         )
     step_cells = int(step_cells)
+    if weight is not None and informed != "blend":
+        raise ValueError(f"weight applies to informed='blend' only, got informed={informed!r}")
+    if informed == "blend":
+        weight = BLEND_WEIGHT if weight is None else check_real_scalar("weight", weight)
+        if not 0.0 <= weight <= 1.0:
+            raise ValueError(f"weight must be in [0, 1], got {weight!r}")
 
     wall0, cpu0 = time.perf_counter(), time.process_time()
     vr, b = game.evader_speed, game.half_axle
@@ -338,11 +356,17 @@ def numerical_value(
         return iterate(first.copy(), step, project, tolerance=tolerance,
                        max_iterations=max_iterations)
 
-    if informed == "both":  # the mean of the two discrete values, solved one after the other
+    if informed in ("both", "blend"):  # two discrete values, solved one after the other
+        w = 0.5 if informed == "both" else weight
         T, iterations, change = solve_pattern("regions")
         T2, iterations2, change2 = solve_pattern("robot")
-        T += T2
-        T *= 0.5
+        if informed == "both":  # the mean, exactly as before
+            T += T2
+            T *= 0.5
+        else:  # T_robot + w (T_regions - T_robot): exact where the two agree (the data)
+            T -= T2
+            T *= w
+            T += T2
         del T2
         iterations, change = iterations + iterations2, max(change, change2)
     else:
@@ -368,6 +392,7 @@ def numerical_value(
             "use_bounds": bool(use_bounds),
             "start": start,
             "informed": informed,
+            "weight": None if informed not in ("both", "blend") else float(w),
             "iterations": iterations,
             "last_change": change,
             "converged": bool(change <= tolerance),
