@@ -46,13 +46,14 @@ def states(axis: np.ndarray, planes: int) -> np.ndarray:
 # ---------------------------------------------------------------- monotone
 @pytest.mark.parametrize("planes", [1, 2])
 @pytest.mark.parametrize("informed", ["regions", "robot", "split"])
-@pytest.mark.parametrize("shift", [1, 2])
+@pytest.mark.parametrize("shift", [1, 2, 2.5])
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_the_step_is_monotone(planes, informed, shift, seed):
     """T <= T' at every node implies S[T] <= S[T'] at every node (the three information
-    patterns, Δt = h and 2 h with the target data beyond the box), including a region of
-    speed 0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
+    patterns, Δt = h, 2 h and 2.5 h (a fractional translation, interpolated) with the target
+    data beyond the box), including a region of speed 0.8 V_r, whose move needs two (Δt = h)
+    to three (2 h, 2.5 h) sub-steps."""
     from ddr_escape.multi._grid_data import edge_data
 
     rng = np.random.default_rng(seed)
@@ -73,6 +74,28 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges)
     S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges)
     assert np.all(S2 >= S1 - 1e-12)
+
+
+def test_a_fractional_translation_interpolates_between_the_whole_ones():
+    """_shift_y by s + f nodes is (1 - f) times the shift by s plus f times the shift by
+    s + 1 (per plane; on two planes the product weights), and a whole step is exact."""
+    rng = np.random.default_rng(1)
+    W = rng.uniform(0, 5, (7, 7, 7, 7))
+    a, b = sl._shift_y(W, 2), sl._shift_y(W, 3)
+    np.testing.assert_array_equal(sl._shift_y(W, 2.0), a)
+    mixed = sl._shift_y(sl._shift_y(W, 2), 0)  # sanity: shift 0 is the identity
+    np.testing.assert_array_equal(mixed, a)
+    half = sl._shift_y(W, 2.25)
+    assert np.all(half >= np.minimum(a, b).min() - 1e-12)
+    # on one plane: exactly the linear interpolation
+    P = rng.uniform(0, 5, (9, 9))
+    np.testing.assert_allclose(sl._shift_y(P, -1.25),
+                               0.25 * sl._shift_y(P, -2) + 0.75 * sl._shift_y(P, -1), atol=1e-12)
+    # an affine field in y moves exactly (away from the replicated edges)
+    axis = np.arange(9.0)
+    F = np.broadcast_to(0.5 * axis, (9, 9)).copy()  # F[i, j] = 0.5 j
+    np.testing.assert_allclose(sl._shift_y(F, 1.5)[:, :6],
+                               np.broadcast_to(0.5 * (axis[:6] + 1.5), (9, 6)), atol=1e-12)
 
 
 def test_a_move_faster_than_the_substep_rule_would_not_be_monotone():
@@ -269,7 +292,8 @@ def test_multigame_numerical_value_and_bad_arguments():
                      ({"grid_points": 9.0}, "grid_points"), ({"margin": -1}, "margin"),
                      ({"start": "middle"}, "start"), ({"informed": "nobody"}, "informed"),
                      ({"tolerance": 0.0}, "tolerance"), ({"max_iterations": 0}, "max_iterations"),
-                     ({"step_cells": 0}, "step_cells"), ({"step_cells": 1.5}, "step_cells"),
+                     ({"step_cells": 0}, "step_cells"), ({"step_cells": 0.5}, "step_cells"),
+                     ({"step_cells": float("nan")}, "step_cells"),
                      ({"step_cells": 9}, "step_cells"), ({"step_cells": True}, "step_cells")]:
         with pytest.raises(ValueError, match=name):
             numerical_value(mg, **{"grid_points": 9, **kw})

@@ -29,7 +29,7 @@ import json
 import math
 import time
 from dataclasses import dataclass, field
-from numbers import Integral
+from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
@@ -222,7 +222,7 @@ def numerical_value(
     tolerance: float = 1e-9,
     max_iterations: int = 5000,
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
-    step_cells: int = DEFAULT_STEP_CELLS,
+    step_cells: float = DEFAULT_STEP_CELLS,
     weight: float | None = None,
 ) -> NumericalValue:
     """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
@@ -260,9 +260,10 @@ def numerical_value(
     bounds : (lower, upper), optional
         Precomputed :func:`grid_bounds` for the same grid (they take most of
         the set-up time).
-    step_cells : int
-        The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r
-        (a whole number, so that the translation is an exact shift); default
+    step_cells : float
+        The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r,
+        in [1, :data:`MAX_STEP_CELLS`] (a whole number makes the translation an exact
+        shift; a fractional one interpolates it linearly in y); default
         :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
     weight : float, optional
         With ``informed="blend"`` only: the weight w in [0, 1] of the regions-informed
@@ -294,13 +295,13 @@ def numerical_value(
         max_iterations < 1
     ):
         raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
-    if isinstance(step_cells, bool) or not isinstance(step_cells, Integral) or not (
+    if isinstance(step_cells, bool) or not isinstance(step_cells, Real) or not (
         1 <= step_cells <= MAX_STEP_CELLS
     ):
         raise ValueError(
-            f"step_cells must be an integer in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
+            f"step_cells must be a number in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
         )
-    step_cells = int(step_cells)
+    step_cells = int(step_cells) if float(step_cells).is_integer() else float(step_cells)
     if weight is not None and informed != "blend":
         raise ValueError(f"weight applies to informed='blend' only, got informed={informed!r}")
     if informed == "blend":

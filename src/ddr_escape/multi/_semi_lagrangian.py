@@ -8,7 +8,8 @@ State: the N centres in the robot's frame of eq. (2) on a uniform grid of the bo
 
 with v = (u1 + u2)/2, ω = (u2 - u1)/(2b) and the wheel speeds (u1, u2) in
 [-V_r, V_r]². One step of length Δt = k h / V_r (h the spacing, k a whole number of
-nodes, the robot's translation in one step; docs/multi.md measures k = 1, 2, 3) is
+nodes, the robot's translation in one step, whole by default; docs/multi.md measures
+k = 1 to 4 and two fractional ones) is
 
     S[T](p) = Δt + min_u  I[ M_N ∘ ... ∘ M_1 [T] ]( Φ_u(p) ),
 
@@ -18,7 +19,8 @@ nodes, the robot's translation in one step; docs/multi.md measures k = 1, 2, 3) 
   D = max(T(+h) - T, T(-h) - T, 0) / h per axis and ρ_i = V_i Δt, split in
   sub-steps of at most h/√2 (the condition for monotonicity);
 * the robot's move Φ_u (it minimises) over the four vertices of the wheel box,
-  exactly: forward / backward (every centre shifts by ∓k h in y, k nodes) and
+  exactly: forward / backward (every centre shifts by ∓k h in y, k nodes; for a
+  fractional k, a linear interpolation in y) and
   rotation in place by ±V_r Δt / b (every centre rotates about the robot; a
   bilinear interpolation I per plane, a sparse matrix applied on the plane's
   axes). The Hamiltonian is linear in (u1, u2), so the vertices suffice.
@@ -117,26 +119,44 @@ def region_move(T: np.ndarray, plane: int, rho: float, h: float) -> np.ndarray:
     return T
 
 
-def _shift_y(W: np.ndarray, step: int) -> np.ndarray:
-    """W at every node with every centre moved by ``step`` nodes in y (edges replicated)."""
+def _shift_y(W: np.ndarray, step: float) -> np.ndarray:
+    """W at every node with every centre moved by ``step`` nodes in y (edges replicated).
+
+    A whole ``step`` is an exact shift. A fractional one, step = s + f (s whole, 0 < f < 1),
+    is the linear interpolation (1 - f) W(j + s) + f W(j + s + 1) per plane (non-negative
+    weights: monotone; on two planes their product, the bilinear interpolation).
+    """
     out = W
+    whole = math.floor(step)
+    frac = step - whole
     for plane in range(W.ndim // 2):
         ax = 2 * plane + 1
         n = out.shape[ax]
-        idx = np.clip(np.arange(n) + step, 0, n - 1)
-        out = np.take(out, idx, axis=ax)
+        idx = np.clip(np.arange(n) + whole, 0, n - 1)
+        if frac <= 1e-12:
+            out = np.take(out, idx, axis=ax)
+            continue
+        nxt = np.clip(np.arange(n) + whole + 1, 0, n - 1)
+        lo = np.take(out, idx, axis=ax)
+        lo *= 1.0 - frac
+        hi = np.take(out, nxt, axis=ax)
+        hi *= frac
+        lo += hi
+        del hi
+        out = lo
     return out
 
 
 def robot_step(
-    W: np.ndarray, rotations: tuple[Any, ...], shift: int = 1, edges: tuple | None = None
+    W: np.ndarray, rotations: tuple[Any, ...], shift: float = 1, edges: tuple | None = None
 ) -> np.ndarray:
     """min over the robot's four vertex controls of W at the departure point, shape of W.
 
     Forward (v = V_r, ω = 0) for Δt = ``shift`` h / V_r: every centre moves by
-    -``shift`` h in y, node index - ``shift`` (exact, no interpolation); backward:
-    + ``shift``; the two rotations in place: ``rotations`` (one sparse bilinear
-    matrix per sense, for the same Δt) applied on every plane.
+    -``shift`` h in y, node index - ``shift`` (exact for a whole ``shift``, linear
+    interpolation in y otherwise); backward: + ``shift``; the two rotations in place:
+    ``rotations`` (one sparse bilinear matrix per sense, for the same Δt) applied on
+    every plane.
 
     ``edges``: optional data for the translations' departure points that leave the
     box, ``((index, values), (index, values))`` for the shifts -``shift`` and
@@ -182,7 +202,7 @@ def scheme_step(
     h: float,
     rotations: tuple,
     informed: str = "regions",
-    shift: int = 1,
+    shift: float = 1,
     edges: tuple | None = None,
 ) -> np.ndarray:
     """One step of the scheme (not yet projected).
