@@ -65,7 +65,8 @@ from ddr_escape.multi._numerical import grid_bounds, numerical_value
 from ddr_escape.solution._value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
-INFORMED = (("values", "regions"), ("robot", "robot"), ("split", "split"))
+INFORMED = (("values", "regions"), ("robot", "robot"), ("split", "split"),
+            ("mixed", "mixed step w = 0.7"))
 JUMP = 0.4  # s between axis neighbours of the finest grid: a jump of the value
 NEAR = 0.33  # m: a fixed node this close to a jump (box window) is "near" it
 
@@ -99,8 +100,9 @@ def bounds_of(mg: MultiGame, n: int, reuse: Path | None) -> tuple[np.ndarray, np
     return lower, upper, time.process_time() - c0
 
 
-SOLVES = {"values": {}, "robot": {"informed": "robot"}, "split": {"informed": "split"},
-          "pure": {"use_bounds": False}}
+SOLVES = {"values": {"informed": "regions"}, "robot": {"informed": "robot"},
+          "split": {"informed": "split"}, "pure": {"informed": "regions", "use_bounds": False},
+          "mixed": {"informed": "mixed", "weight": 0.7}}
 """The solves of a grid: regions informed (the default), robot informed, split, scheme alone."""
 
 
@@ -300,10 +302,17 @@ def plane(grids: list[int], steps: list[int]) -> None:
     print(format_table(rows, markdown=True))
 
 
+def _step(text: str) -> float:
+    """A --step value: an int when whole (the cache's file names stay value_k2_65.npz)."""
+    k = float(text)
+    return int(k) if k.is_integer() else k
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", type=int, nargs="+", default=[17, 33])
-    parser.add_argument("--step", type=int, nargs="+", default=[2])
+    parser.add_argument("--step", type=_step, nargs="+", default=[2],
+                        help="time steps Δt = k h / V_r (whole or fractional k)")
     parser.add_argument("--plane", type=int, nargs="+")
     parser.add_argument("--out", type=Path)
     parser.add_argument("--load", type=Path, help="read DIR/value_k<k>_<n>.npz instead of solving")

@@ -359,3 +359,24 @@ def test_blend_is_the_weighted_combination_inside_the_bounds_and_monotone_in_the
                {"informed": "regions", "weight": 0.7}, {"informed": "blend", "weight": "a"}):
         with pytest.raises(ValueError, match="weight"):
             numerical_value(MG, 9, **kw)
+
+
+def test_mixed_is_one_monotone_solve_between_the_two_steps():
+    """informed="mixed": the fixed point of w S_regions + (1 - w) S_robot (a combination of
+    monotone steps with non-negative weights: monotone). w = 0 is the robot-informed solve,
+    w = 1 the regions-informed one; the solution lies in the bounds and grows with the data."""
+    n = 13
+    a, b = solved(n, informed="regions"), solved(n, informed="robot")
+    np.testing.assert_array_equal(solved(n, informed="mixed", weight=0.0).values, b.values)
+    np.testing.assert_allclose(solved(n, informed="mixed", weight=1.0).values, a.values,
+                               atol=1e-8)
+    nv = solved(n, informed="mixed", weight=0.7)
+    assert nv.metadata["converged"] and nv.metadata["weight"] == 0.7
+    assert np.all(nv.values >= nv.lower - 1e-12) and np.all(nv.values <= nv.upper + 1e-12)
+    blend = solved(n, informed="blend", weight=0.7)
+    assert not np.allclose(nv.values, blend.values, atol=1e-6)  # another scheme, not the blend
+    rng = np.random.default_rng(6)
+    bump = rng.uniform(0, 0.5, nv.lower.shape) * (nv.upper > 0)
+    up = numerical_value(MG, n, bounds=(nv.lower + bump, nv.upper + bump), informed="mixed",
+                         weight=0.7)
+    assert np.all(up.values >= nv.values - 1e-9) and np.any(up.values > nv.values + 1e-3)

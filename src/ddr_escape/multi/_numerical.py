@@ -86,9 +86,10 @@ BLEND_WEIGHT = 0.7
 """The weight w of the regions-informed solution in ``informed="blend"``,
 w T_regions + (1 - w) T_robot (docs/multi.md, "Order 1: what was tried")."""
 
-INFORMED = ("regions", "robot", "split", "both", "blend")
+INFORMED = ("regions", "robot", "split", "both", "blend", "mixed")
 """The information patterns of a step (:func:`._semi_lagrangian.scheme_step`); "both" and
-"blend" combine two solves (the regions- and the robot-informed one)."""
+"blend" combine two solves (the regions- and the robot-informed one), "mixed" the two steps
+within one solve."""
 
 _AGREE = 1e-12  # relative: bounds this close agree (the value is known exactly there)
 
@@ -251,7 +252,8 @@ def numerical_value(
         move by half before and half after the robot. "both": the mean of the
         "regions" and "robot" solutions (two solves; their information-pattern
         errors cancel to first order). "blend": w T_regions + (1 - w) T_robot with
-        w = ``weight`` (two solves). docs/multi.md, "Order 1: what was tried",
+        w = ``weight`` (two solves). "mixed": one solve of the monotone step
+        w S_regions + (1 - w) S_robot. docs/multi.md, "Order 1: what was tried",
         measures them all; default :data:`DEFAULT_INFORMED`.
     tolerance : float
         Stop when the largest change of an iteration is at most this, s.
@@ -266,8 +268,8 @@ def numerical_value(
         shift; a fractional one interpolates it linearly in y); default
         :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
     weight : float, optional
-        With ``informed="blend"`` only: the weight w in [0, 1] of the regions-informed
-        solution; default :data:`BLEND_WEIGHT`.
+        With ``informed="blend"`` or ``"mixed"`` only: the weight w in [0, 1] of the
+        regions-informed solution (or step); default :data:`BLEND_WEIGHT`.
 
     Returns
     -------
@@ -302,9 +304,10 @@ def numerical_value(
             f"step_cells must be a number in [1, {MAX_STEP_CELLS}], got {step_cells!r}"
         )
     step_cells = int(step_cells) if float(step_cells).is_integer() else float(step_cells)
-    if weight is not None and informed != "blend":
-        raise ValueError(f"weight applies to informed='blend' only, got informed={informed!r}")
-    if informed == "blend":
+    if weight is not None and informed not in ("blend", "mixed"):
+        raise ValueError(
+            f"weight applies to informed='blend' or 'mixed' only, got informed={informed!r}")
+    if informed in ("blend", "mixed"):
         weight = BLEND_WEIGHT if weight is None else check_real_scalar("weight", weight)
         if not 0.0 <= weight <= 1.0:
             raise ValueError(f"weight must be in [0, 1], got {weight!r}")
@@ -347,12 +350,26 @@ def numerical_value(
 
         first = data
 
-    def solve_pattern(pattern: str) -> tuple[np.ndarray, int, float]:
+    def edges_of(pattern: str) -> tuple:
         moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(pattern)
-        edges = tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
+        return tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
 
-        def step(T: np.ndarray) -> np.ndarray:
-            return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges)
+    def solve_pattern(pattern: str) -> tuple[np.ndarray, int, float]:
+        if pattern == "mixed":  # one scheme: w S_regions + (1 - w) S_robot, monotone
+            e_regions, e_robot = edges_of("regions"), edges_of("robot")
+
+            def step(T: np.ndarray) -> np.ndarray:
+                out = scheme_step(T, dt, rhos, h, rotations, "robot", step_cells, e_robot)
+                out2 = scheme_step(T, dt, rhos, h, rotations, "regions", step_cells, e_regions)
+                out2 -= out
+                out2 *= weight
+                out += out2
+                return out
+        else:
+            edges = edges_of(pattern)
+
+            def step(T: np.ndarray) -> np.ndarray:
+                return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges)
 
         return iterate(first.copy(), step, project, tolerance=tolerance,
                        max_iterations=max_iterations)
@@ -371,6 +388,7 @@ def numerical_value(
         del T2
         iterations, change = iterations + iterations2, max(change, change2)
     else:
+        w = weight
         T, iterations, change = solve_pattern(informed)
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
@@ -393,7 +411,7 @@ def numerical_value(
             "use_bounds": bool(use_bounds),
             "start": start,
             "informed": informed,
-            "weight": None if informed not in ("both", "blend") else float(w),
+            "weight": None if informed not in ("both", "blend", "mixed") else float(w),
             "iterations": iterations,
             "last_change": change,
             "converged": bool(change <= tolerance),
