@@ -45,15 +45,15 @@ def states(axis: np.ndarray, planes: int) -> np.ndarray:
 
 # ---------------------------------------------------------------- monotone
 @pytest.mark.parametrize("planes", [1, 2])
-@pytest.mark.parametrize("informed", ["regions", "robot", "split"])
-@pytest.mark.parametrize("shift", [1, 2, 2.5])
+@pytest.mark.parametrize("informed", ["regions", "robot", "split", "mixed"])
+@pytest.mark.parametrize("shift", [1, 2, 2.5, 3])
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_the_step_is_monotone(planes, informed, shift, seed):
-    """T <= T' at every node implies S[T] <= S[T'] at every node (the three information
-    patterns, Δt = h, 2 h and 2.5 h (a fractional translation, interpolated) with the target
-    data beyond the box), including a region of speed 0.8 V_r, whose move needs two (Δt = h)
-    to three (2 h, 2.5 h) sub-steps."""
+    """T <= T' at every node implies S[T] <= S[T'] at every node (the four information
+    patterns, "mixed" with w = 0.7; Δt = h, 2 h, 2.5 h (a fractional translation,
+    interpolated) and 3 h, with the target data beyond the box), including a region of speed
+    0.8 V_r, whose move needs two (Δt = h) to four (3 h) sub-steps."""
     from ddr_escape.multi._grid_data import edge_data
 
     rng = np.random.default_rng(seed)
@@ -64,15 +64,20 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     rhos = tuple(v * dt for v in speeds)
     rot = (sl.rotation_matrix(axis, dt), sl.rotation_matrix(axis, -dt))
     game = MultiGame(1.0, 1.0, [(0.8, 2.0), (0.3, 2.5)][:planes])
-    moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(informed)
-    edges = tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
-    assert all(e[0].size > 0 for e in edges)
+
+    def edges_of(pattern):
+        moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(pattern)
+        return tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
+
+    edges = ((edges_of("regions"), edges_of("robot")) if informed == "mixed"
+             else edges_of(informed))
+    assert all(e[0].size > 0 for e in (edges[0] + edges[1] if informed == "mixed" else edges))
     shape = (n,) * (2 * planes)
     T = rng.uniform(0, 5, shape)
     # rough data (jumps of several seconds) and a non-negative increase on a random set
     bump = rng.uniform(0, 3, shape) * (rng.random(shape) < 0.3)
-    S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges)
-    S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges)
+    S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges, weight=0.7)
+    S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges, weight=0.7)
     assert np.all(S2 >= S1 - 1e-12)
 
 

@@ -355,21 +355,13 @@ def numerical_value(
         return tuple(edge_data(game, axis, s, moved) for s in (-step_cells, step_cells))
 
     def solve_pattern(pattern: str) -> tuple[np.ndarray, int, float]:
-        if pattern == "mixed":  # one scheme: w S_regions + (1 - w) S_robot, monotone
-            e_regions, e_robot = edges_of("regions"), edges_of("robot")
+        # "mixed": one scheme, w S_regions + (1 - w) S_robot (monotone), with both edges
+        edges = ((edges_of("regions"), edges_of("robot")) if pattern == "mixed"
+                 else edges_of(pattern))
 
-            def step(T: np.ndarray) -> np.ndarray:
-                out = scheme_step(T, dt, rhos, h, rotations, "robot", step_cells, e_robot)
-                out2 = scheme_step(T, dt, rhos, h, rotations, "regions", step_cells, e_regions)
-                out2 -= out
-                out2 *= weight
-                out += out2
-                return out
-        else:
-            edges = edges_of(pattern)
-
-            def step(T: np.ndarray) -> np.ndarray:
-                return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges)
+        def step(T: np.ndarray) -> np.ndarray:
+            return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges,
+                               weight=weight if pattern == "mixed" else 0.5)
 
         return iterate(first.copy(), step, project, tolerance=tolerance,
                        max_iterations=max_iterations)

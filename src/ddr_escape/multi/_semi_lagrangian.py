@@ -204,6 +204,7 @@ def scheme_step(
     informed: str = "regions",
     shift: float = 1,
     edges: tuple | None = None,
+    weight: float = 0.5,
 ) -> np.ndarray:
     """One step of the scheme (not yet projected).
 
@@ -213,11 +214,23 @@ def scheme_step(
     regions move and the robot answers (the discrete lower value).
     ``informed="split"``: S[T] = Δt + M^½[min_u I[M^½ T](Φ_u(.))], the regions move
     by half of ρ_i before the robot and by half after it.
+    ``informed="mixed"``: w S_regions[T] + (1 - w) S_robot[T] with w = ``weight`` in
+    [0, 1] (non-negative weights of two monotone steps: monotone; both are consistent
+    with the same Isaacs equation, so is the combination); ``edges`` is then the pair
+    (regions' edges, robot's edges).
     ``shift``: Δt = ``shift`` h / V_r, the robot's translation in nodes; ``dt``,
     ``rhos`` (V_i Δt) and ``rotations`` must be for the same Δt. ``edges``: see
     :func:`robot_step` (the values of what the robot step is applied to: after the
     regions' move when they answer, before it when the robot answers).
     """
+    if informed == "mixed":
+        e_regions, e_robot = (None, None) if edges is None else edges
+        out = scheme_step(T, dt, rhos, h, rotations, "robot", shift, e_robot)
+        other = scheme_step(T, dt, rhos, h, rotations, "regions", shift, e_regions)
+        other -= out
+        other *= weight
+        out += other  # (1 - w) S_robot + w S_regions, Δt included once
+        return out
     if informed == "regions":
         out = robot_step(_regions(T, rhos, h), rotations, shift, edges)
     elif informed == "split":
