@@ -195,18 +195,21 @@ def test_the_scheme_is_consistent_to_first_order(planes):
 
 
 # ---------------------------------------------------------------- exact slices
-@pytest.mark.parametrize("step_cells", [1, 2])
-def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
+@pytest.mark.parametrize(("informed", "step_cells"),
+                         [("regions", 1), ("regions", 2), ("mixed", 3)])
+def test_one_region_the_scheme_alone_converges_to_the_exact_value(informed, step_cells):
     """N = 1 (2-D), the scheme alone (no bounds): mean error below 0.15 h and decreasing with
     h, against ddr_escape.solution._value, at nodes more than 1.5 h inside the circle
-    (measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h: the order is 0.8,
-    docs/multi.md). At 41^2 the box reaches 0.1 m beyond the circle, less than 2 h: with
+    (regions informed: measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h:
+    the order is 0.8, docs/multi.md; the default scheme, mixed with Δt = 3 h: 0.11 h to
+    0.12 h, 0.0120, 0.0064, 0.0030 s). At 41^2 the box reaches 0.1 m beyond the circle, less
+    than 2 h: with
     Δt = 2 h the translations' departure points leave the box, and with the edge value there
     instead of the exact target data the mean error was 0.11 s (1.05 h)."""
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0)])
     means = []
     for n in (41, 81, 161):
-        nv = numerical_value(mg, n, use_bounds=False, step_cells=step_cells)
+        nv = numerical_value(mg, n, use_bounds=False, step_cells=step_cells, informed=informed)
         h = nv.spacing
         X, Y = np.meshgrid(nv.axis, nv.axis, indexing="ij")
         m = np.hypot(X, Y) < 2.0 - 1.5 * h
@@ -217,19 +220,21 @@ def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
 
 
 @pytest.mark.parametrize(
-    ("step_cells", "err_ratio", "out_ratio"), [(1, 0.8, 0.85), (2, 0.85, 0.95)]
+    ("informed", "step_cells", "err_ratio", "out_ratio"),
+    [("regions", 1, 0.8, 0.85), ("regions", 2, 0.85, 0.95), ("mixed", 3, 0.8, 0.9)],
 )
 def test_two_regions_the_scheme_alone_is_exact_where_the_bounds_agree_within_its_error(
-    step_cells, err_ratio, out_ratio
+    informed, step_cells, err_ratio, out_ratio
 ):
     """4-D, the scheme alone (no bounds, only the target): at interior nodes where the bounds
     agree (the value is known exactly there) its mean error is below h and falls with h;
     its mean distance outside the bounds falls too. With Δt = 2 h the step is 0.9 s at
-    13^4, and both fall more slowly on these coarse grids (measured ratios 0.77 and 0.91;
-    at 17^4 to 65^4 see docs/multi.md)."""
+    13^4, and both fall more slowly on these coarse grids (regions informed: measured ratios
+    0.77 and 0.91; the default scheme, mixed with Δt = 3 h: 0.68 and 0.81; at 17^4 to 65^4
+    see docs/multi.md)."""
     errs, outs = [], []
     for n in (13, 17):
-        nv = solved(n, use_bounds=False, step_cells=step_cells)
+        nv = solved(n, use_bounds=False, step_cells=step_cells, informed=informed)
         h = nv.spacing
         P = states(nv.axis, 2)
         d = np.linalg.norm(P, axis=-1)
@@ -266,10 +271,12 @@ def test_the_value_lies_inside_the_bounds_and_is_exact_where_they_agree():
 
 def test_the_value_is_between_the_two_information_patterns_scale():
     """The two discrete information patterns (regions answer / robot answers) differ by O(h):
-    their mean difference at gap nodes falls from 9^4 to 17^4."""
+    their mean difference at gap nodes falls from 9^4 to 17^4 (Δt = 2 h; with 3 h the step
+    at 9^4 is 2 s, too coarse for the comparison)."""
     diffs = []
     for n in (9, 17):
-        a, b = solved(n), solved(n, informed="robot")
+        a = solved(n, informed="regions", step_cells=2)
+        b = solved(n, informed="robot", step_cells=2)
         gap = a.upper - a.lower > 1e-12
         diffs.append(np.abs(a.values - b.values)[gap].mean())
     assert diffs[1] < diffs[0]
@@ -292,6 +299,13 @@ def test_multigame_numerical_value_and_bad_arguments():
     nv = mg.numerical_value(9)
     assert isinstance(nv, NumericalValue) and nv.values.shape == (9,) * 4
     assert nv.error > 0 and np.isfinite(nv.error)
+    assert nv.metadata["informed"] == "mixed" and nv.metadata["step_cells"] == 3
+    assert nv.metadata["weight"] == 0.7
+    # the stated error is measured for the default scheme only: NaN for the others
+    for kw in ({"informed": "regions"}, {"step_cells": 2}, {"weight": 0.5},
+               {"use_bounds": False}):
+        assert np.isnan(numerical_value(mg, 9, **kw).error), kw
+    assert numerical_value(mg, 9, start="lower").error == nv.error
     assert np.isnan(nv.value([[np.nan, 0.0], [0.0, 0.0]]))
     for kw, name in [({"grid_points": 8}, "grid_points"), ({"grid_points": 5}, "grid_points"),
                      ({"grid_points": 9.0}, "grid_points"), ({"margin": -1}, "margin"),

@@ -14,8 +14,11 @@ semi-Lagrangian scheme of :mod:`._semi_lagrangian`, using what is known exactly:
   also used at the translations' departure points beyond the box (when they are
   outside every region), instead of the edge value (:mod:`._grid_data`).
 
-The time step is Δt = k h / V_r (``step_cells`` k, default 2: docs/multi.md,
-"Convergence", measures k = 1 to 4). Only the nodes with a positive gap are updated. The result
+The time step is Δt = k h / V_r (``step_cells`` k, default 3) and the default step is
+the monotone combination 0.7 S_regions + 0.3 S_robot of the two information patterns
+(``informed="mixed"``): docs/multi.md, "Convergence", measures k = 1 to 4 and the
+patterns, and why this one (order 1.03, within the accuracy target). Only the nodes with
+a positive gap are updated. The result
 (:class:`NumericalValue`) interpolates the grid multilinearly and clips the
 result into the bounds computed exactly at the query (so it is exact where the
 bounds agree and never outside them). Its ``error`` is the stated error of the
@@ -41,8 +44,9 @@ from ._semi_lagrangian import iterate, rotation_matrix, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
-    "BLEND_WEIGHT",
+    "DEFAULT_INFORMED",
     "DEFAULT_STEP_CELLS",
+    "DEFAULT_WEIGHT",
     "ERROR_ORDER",
     "SELF_CONVERGENCE_ORDER",
     "STATED_ERROR",
@@ -53,38 +57,44 @@ __all__ = [
 ]
 
 DEFAULT_GRID_POINTS = 65
-"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"): 182 CPU s for
-the bounds and 108 CPU s for the solve, 2.1 GB, for the game (0.5, 2), (0.3, 2.5)."""
+"""Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"), for the game
+(0.5, 2), (0.3, 2.5): about 50 CPU s for the bounds and 65 CPU s for the default solve (see
+docs/multi.md for the measured times and memory)."""
 
-STATED_ERROR = 0.04
-"""The stated error of the default grid, s: 95 % of the interior nodes where the bounds differ
-lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of the
-robot-informed solves, which converge at order 1 from one side; 95.1 % and 95.5 % with the
-references of Δt = 2 h and h; mean errors 0.010 s and 0.012 s; docs/multi.md, "Convergence").
-An estimate, not a certificate: the certified pointwise bound is the gap."""
+STATED_ERROR = 0.045
+"""The stated error of the default grid and scheme, s: 95 % of the interior nodes where the
+bounds differ lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of
+the robot-informed solves, which converge at order 1 from one side; 95.0 % and 95.7 % with
+the references of Δt = 2 h and h; mean errors 0.011 s and 0.013 s; docs/multi.md,
+"Convergence"). An estimate, not a certificate: the certified pointwise bound is the gap."""
 
-ERROR_ORDER = 0.87
-"""The order of the stated error: its value at 33^4 (0.073 s) against 65^4 (0.040 s); it
-scales the stated error to other grids, error = STATED_ERROR (h / h_default)^order."""
+ERROR_ORDER = 0.89
+"""The order of the stated error: the 95th percentile at 33^4 (0.083 s) against 65^4
+(0.045 s), default scheme, reference of Δt = 2 h; it scales the stated error to other grids,
+error = STATED_ERROR (h / h_default)^order."""
 
-SELF_CONVERGENCE_ORDER = 0.74
+SELF_CONVERGENCE_ORDER = 1.03
 """The measured order of the default scheme's mean self-convergence |T_h - T_2h| at the fixed
-interior gap nodes of 17^4, from 17^4, 33^4 and 65^4 (docs/multi.md). Not used to scale."""
+interior gap nodes of 17^4, from 17^4, 33^4 and 65^4 (docs/multi.md; 1.07 away from the
+value's jumps, 0.88 near them). Not used to scale."""
 
-DEFAULT_STEP_CELLS = 2
-"""Δt = 2 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": with
-Δt = h the robot-favouring interpolation error and the regions-favouring information error
-nearly cancel and change balance with h; Δt = 2 h halves the self-convergence error)."""
+DEFAULT_STEP_CELLS = 3
+"""Δt = 3 h / V_r: the time step of the default scheme (docs/multi.md, "Convergence": the
+information pattern's error grows with Δt and the interpolation's error of the turns falls
+with it; of k = 1 to 4, k = 3 is where the default pattern converges at order >= 1 within
+the accuracy target)."""
 
-DEFAULT_INFORMED = "regions"
-"""The information pattern of the default scheme."""
+DEFAULT_INFORMED = "mixed"
+"""The information pattern of the default scheme: one monotone solve of
+w S_regions + (1 - w) S_robot, w = :data:`DEFAULT_WEIGHT`."""
+
+DEFAULT_WEIGHT = 0.7
+"""The weight w of the regions-informed step in ``informed="mixed"`` (and of the
+regions-informed solution in ``informed="blend"``), chosen from the measured w = 0.5, 0.7,
+0.8 and 1 (docs/multi.md, "Convergence")."""
 
 MAX_STEP_CELLS = 8
 """The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 4)."""
-
-BLEND_WEIGHT = 0.7
-"""The weight w of the regions-informed solution in ``informed="blend"``,
-w T_regions + (1 - w) T_robot (docs/multi.md, "Order 1: what was tried")."""
 
 INFORMED = ("regions", "robot", "split", "both", "blend", "mixed")
 """The information patterns of a step (:func:`._semi_lagrangian.scheme_step`); "both" and
@@ -111,9 +121,10 @@ class NumericalValue:
         The certified bounds at the nodes, s.
     error : float
         The stated error, s (docs/multi.md): :data:`STATED_ERROR` for the default
-        grid and time step, scaled by (h / h_default)^:data:`ERROR_ORDER` for other
-        grids; an estimate of the 95th percentile of the error where the bounds differ
-        (NaN for N = 1).
+        grid and scheme, scaled by (h / h_default)^:data:`ERROR_ORDER` for other
+        grids; an estimate of the 95th percentile of the error where the bounds differ.
+        NaN for N = 1 and for a scheme other than the default (another ``informed``,
+        ``step_cells`` or ``weight``, or without the bounds): not measured there.
     metadata : dict
         Grid, time step, iterations, last change, solve time (CPU and wall).
     """
@@ -245,16 +256,16 @@ def numerical_value(
         The iteration's start with ``use_bounds`` (the certified bound; from the
         upper the iterates decrease, from the lower they increase: both tend to
         a fixed point). Without bounds the start is 0.
-    informed : {"regions", "robot", "split", "both", "blend"}
+    informed : {"mixed", "regions", "robot", "split", "both", "blend"}
         Who answers the other's move within a step: the regions (the discrete
         upper value) or the robot (the discrete lower value). Both tend to the
-        value; their difference is an O(h) error estimate. "split": the regions
-        move by half before and half after the robot. "both": the mean of the
+        value; their difference is an O(h) error estimate. "mixed" (default,
+        :data:`DEFAULT_INFORMED`): one solve of the monotone step
+        w S_regions + (1 - w) S_robot, w = ``weight``. "split": the regions move
+        by half before and half after the robot. "both": the mean of the
         "regions" and "robot" solutions (two solves; their information-pattern
-        errors cancel to first order). "blend": w T_regions + (1 - w) T_robot with
-        w = ``weight`` (two solves). "mixed": one solve of the monotone step
-        w S_regions + (1 - w) S_robot. docs/multi.md, "Order 1: what was tried",
-        measures them all; default :data:`DEFAULT_INFORMED`.
+        errors cancel to first order). "blend": w T_regions + (1 - w) T_robot
+        (two solves). docs/multi.md, "Convergence", measures them all.
     tolerance : float
         Stop when the largest change of an iteration is at most this, s.
     max_iterations : int
@@ -268,8 +279,8 @@ def numerical_value(
         shift; a fractional one interpolates it linearly in y); default
         :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
     weight : float, optional
-        With ``informed="blend"`` or ``"mixed"`` only: the weight w in [0, 1] of the
-        regions-informed solution (or step); default :data:`BLEND_WEIGHT`.
+        With ``informed="mixed"`` or ``"blend"`` only: the weight w in [0, 1] of the
+        regions-informed step (or solution); default :data:`DEFAULT_WEIGHT`.
 
     Returns
     -------
@@ -308,7 +319,7 @@ def numerical_value(
         raise ValueError(
             f"weight applies to informed='blend' or 'mixed' only, got informed={informed!r}")
     if informed in ("blend", "mixed"):
-        weight = BLEND_WEIGHT if weight is None else check_real_scalar("weight", weight)
+        weight = DEFAULT_WEIGHT if weight is None else check_real_scalar("weight", weight)
         if not 0.0 <= weight <= 1.0:
             raise ValueError(f"weight must be in [0, 1], got {weight!r}")
 
@@ -385,7 +396,11 @@ def numerical_value(
     values = np.where(target, 0.0, T)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     h_default = 2 * half_width / (DEFAULT_GRID_POINTS - 1)
-    error = STATED_ERROR * (h / h_default) ** ERROR_ORDER if planes == 2 else math.nan
+    default_scheme = (use_bounds and informed == DEFAULT_INFORMED
+                      and step_cells == DEFAULT_STEP_CELLS and w == DEFAULT_WEIGHT)
+    # the stated error is measured for the default scheme only (others: NaN, not measured)
+    error = (STATED_ERROR * (h / h_default) ** ERROR_ORDER if planes == 2 and default_scheme
+             else math.nan)
     return NumericalValue(
         game=game,
         axis=axis,
