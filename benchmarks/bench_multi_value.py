@@ -3,7 +3,7 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--step 1 2 3] [--out DIR]
-        [--solves values robot split pure] [--bounds DIR] [--regions 0.5,2 0.3,2.5]
+        [--solves values robot split pure mixed puremixed] [--bounds DIR] [--regions 0.5,2 0.3,2.5]
         [--weights 0.5 0.7]
     .venv/bin/python benchmarks/bench_multi_value.py --load DIR [--grid ...] [--step ...]
     .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321 [--step 1 2]  # N = 1
@@ -14,10 +14,13 @@ Game: regions (0.5, 2) and (0.3, 2.5), V_r = b = 1. For each time step Δt = k h
 * **scheme alone** (``use_bounds=False``, only the target data): its error against the exact
   value at the interior nodes where the certified bounds agree (the exact slices: the value
   is one region's single-region value there), and how far it lies outside the bounds;
-* **with the bounds**, regions informed (the default ``informed="regions"``) and robot
-  informed (``informed="robot"``): Dirichlet data where the bounds agree, projection
+* **with the bounds**, regions informed (``informed="regions"``, the default before issue 24)
+  and robot informed (``informed="robot"``): Dirichlet data where the bounds agree, projection
   elsewhere;
-* **split** (``informed="split"``): the regions move by half before and half after the robot.
+* **split** (``informed="split"``): the regions move by half before and half after the robot;
+* **mixed** (``informed="mixed"``, w = 0.7: the default pattern, one monotone solve of
+  0.7 S_regions + 0.3 S_robot; the library's default time step is Δt = 3 h);
+* **puremixed**: the mixed scheme alone (``use_bounds=False``), as "scheme alone".
 
 The blends w T_regions + (1 - w) T_robot of the regions- and robot-informed solutions
 (``informed="blend"``, ``weight=w``; w = 0.5 is ``informed="both"``, the mean) are reported
@@ -66,7 +69,7 @@ from ddr_escape.solution._value import value
 
 REGIONS = [(0.5, 2.0), (0.3, 2.5)]
 INFORMED = (("values", "regions"), ("robot", "robot"), ("split", "split"),
-            ("mixed", "mixed step w = 0.7"))
+            ("mixed", "mixed w = 0.7"))
 JUMP = 0.4  # s between axis neighbours of the finest grid: a jump of the value
 NEAR = 0.33  # m: a fixed node this close to a jump (box window) is "near" it
 
@@ -102,8 +105,11 @@ def bounds_of(mg: MultiGame, n: int, reuse: Path | None) -> tuple[np.ndarray, np
 
 SOLVES = {"values": {"informed": "regions"}, "robot": {"informed": "robot"},
           "split": {"informed": "split"}, "pure": {"informed": "regions", "use_bounds": False},
-          "mixed": {"informed": "mixed", "weight": 0.7}}
-"""The solves of a grid: regions informed (the default), robot informed, split, scheme alone."""
+          "mixed": {"informed": "mixed", "weight": 0.7},
+          "puremixed": {"informed": "mixed", "weight": 0.7, "use_bounds": False}}
+"""The solves of a grid: regions informed, robot informed, split, the regions-informed scheme
+alone, mixed (the default pattern), the mixed scheme alone."""
+PURE = (("pure", "alone"), ("puremixed", "mixed alone"))
 
 
 def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
@@ -206,15 +212,20 @@ def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | No
                 if f"{key}_cpu" in s:
                     row[f"{label}: iterations, CPU (s)"] = (
                         f"{int(s[f'{key}_iterations'])}, {float(s[f'{key}_cpu']):.0f}")
-            if "pure" in keys:
-                lo, up, pure = s["lower"], s["upper"], s["pure"]
+            for pkey, plabel in PURE:
+                if pkey not in keys:
+                    continue
+                lo, up, pure = s["lower"], s["upper"], s[pkey]
                 m = interior(axis, mg.radii)
                 gap = up - lo > 1e-12
                 err = np.abs(pure - lo)[m & ~gap]
                 outside = (np.maximum(lo - pure, 0) + np.maximum(pure - up, 0))[m]
-                row["alone: mean err exact (s)"] = f"{err.mean():.4f}"
-                row["alone: within bounds ±0.05"] = f"{np.mean(outside <= 0.05):.3f}"
-                row["alone: mean outside (s)"] = f"{outside.mean():.4f}"
+                row[f"{plabel}: iterations, CPU (s)"] = (
+                    f"{int(s[f'{pkey}_iterations'])}, {float(s[f'{pkey}_cpu']):.0f}")
+                row[f"{plabel}: mean err exact (s)"] = f"{err.mean():.4f}"
+                row[f"{plabel}: within bounds ±0.05"] = f"{np.mean(outside <= 0.05):.3f}"
+                row[f"{plabel}: within bounds ±0.045"] = f"{np.mean(outside <= 0.045):.3f}"
+                row[f"{plabel}: mean outside (s)"] = f"{outside.mean():.4f}"
             if n != c0:
                 prev = sols[(k, n // 2 + 1)]
                 for key, label in informed:

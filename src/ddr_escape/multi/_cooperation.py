@@ -119,7 +119,8 @@ class _Base:
             raise ValueError(f"headings must be an integer >= 4, got {headings!r}")
         self.game, self.value = game, value
         self.units = _headings(headings)
-        # the scheme's own step by default: one time step of the default grid (2 h / V_r)
+        # 2 h / V_r by default: the time step of the grid before issue 24 (the cooperation
+        # table of docs/multi.md was measured with it; the scheme's default is now 3 h)
         self.tau = float(lookahead) if lookahead is not None else (
             2.0 * float(value.spacing) / game.evader_speed)
         if not self.tau > 0:
