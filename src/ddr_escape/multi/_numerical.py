@@ -66,7 +66,8 @@ STATED_ERROR = 0.045
 bounds differ lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of
 the robot-informed solves, which converge at order 1 from one side; 95.0 % and 95.7 % with
 the references of Δt = 2 h and h; mean errors 0.011 s and 0.013 s; docs/multi.md,
-"Convergence"). An estimate, not a certificate: the certified pointwise bound is the gap."""
+"Convergence"). Measured on that game: for two identical regions (0.5, 2) the 95th percentile
+is 0.057 s. An estimate, not a certificate: the certified pointwise bound is the gap."""
 
 ERROR_ORDER = 0.89
 """The order of the stated error: the 95th percentile at 33^4 (0.083 s) against 65^4
