@@ -183,7 +183,7 @@ class SchemePolicyPursuers(_Base):
     headings : int
         K, the headings tried per region (and standing still): (K + 1)² joint moves.
     lookahead : float, optional
-        τ, s; default one time step of the scheme, 2 h / V_r.
+        τ, s; default 2 h / V_r (the scheme's time step before issue 24; docs/multi.md).
     margin : float
         s, default :data:`DEFAULT_MARGIN` (module docstring).
     """
