@@ -4,7 +4,7 @@ Usage::
 
     .venv/bin/python benchmarks/bench_multi_value.py [--grid 17 33 65] [--step 1 2 3] [--out DIR]
         [--solves values robot split pure mixed puremixed] [--bounds DIR] [--regions 0.5,2 0.3,2.5]
-        [--weights 0.5 0.7]
+        [--weights 0.5 0.7] [--mixed-weights 0.6 0.8]
     .venv/bin/python benchmarks/bench_multi_value.py --load DIR [--grid ...] [--step ...]
     .venv/bin/python benchmarks/bench_multi_value.py --plane 41 81 161 321 [--step 1 2]  # N = 1
 
@@ -112,6 +112,13 @@ alone, mixed (the default pattern), the mixed scheme alone."""
 PURE = (("pure", "alone"), ("puremixed", "mixed alone"))
 
 
+def solve_kwargs(key: str) -> dict:
+    """numerical_value's arguments of a solve key; "mixed<w>" is the mixed step of weight w."""
+    if key.startswith("mixed") and key != "mixed":
+        return {"informed": "mixed", "weight": float(key[5:])}
+    return SOLVES[key]
+
+
 def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
           reuse: Path | None, keys: tuple[str, ...]) -> dict:
     """The solves ``keys`` (or the stored ones) of grid n, time step k, with their times."""
@@ -136,7 +143,7 @@ def solve(mg: MultiGame, n: int, k: int, out: Path | None, load: Path | None,
                    bounds_cpu=bounds_cpu)
     w0 = time.perf_counter()
     for key in missing:
-        nv = numerical_value(mg, n, bounds=(lower, upper), step_cells=k, **SOLVES[key])
+        nv = numerical_value(mg, n, bounds=(lower, upper), step_cells=k, **solve_kwargs(key))
         res[key] = nv.values
         res[f"{key}_cpu"] = nv.metadata["cpu_seconds"]
         res[f"{key}_iterations"] = nv.metadata["iterations"]
@@ -184,16 +191,18 @@ def near_jumps(sol: dict, n: int) -> np.ndarray:
 
 def four_d(grids: list[int], steps: list[int], out: Path | None, load: Path | None,
            reuse: Path | None, keys: tuple[str, ...], regions=REGIONS,
-           weights: tuple[float, ...] = (0.5,)) -> None:
+           weights: tuple[float, ...] = (0.5,), mixed_weights: tuple[float, ...] = ()) -> None:
     mg = MultiGame(1.0, 1.0, regions)
     grids = sorted(grids)
     for a, b in itertools.pairwise(grids):
         if b - 1 != 2 * (a - 1):
             raise SystemExit(f"--grid must be nested (n = 2^k + 1, each twice the last): {a}, {b}")
     steps = sorted(steps)
-    keys = tuple(dict.fromkeys(("values", "robot", *keys)))  # the reference needs both
+    extra = tuple(f"mixed{w:g}" for w in mixed_weights if w != 0.7)  # 0.7 is "mixed"
+    keys = tuple(dict.fromkeys(("values", "robot", *keys, *extra)))  # the reference needs both
     sols = {(k, n): solve(mg, n, k, out, load, reuse, keys) for k in steps[::-1] for n in grids}
     informed = [(key, label) for key, label in INFORMED if key in keys]
+    informed += [(key, f"mixed w = {key[5:]}") for key in extra]
     informed += [(f"w{w:g}", "mean of both" if w == 0.5 else f"blend w = {w:g}") for w in weights]
     c0 = grids[0]
     first = sols[(steps[0], c0)]
@@ -332,6 +341,9 @@ def main() -> None:
                         help="the game's regions, speed,radius each (default: the table's game)")
     parser.add_argument("--weights", type=float, nargs="+", default=[0.5],
                         help="blend weights w of the regions-informed solve (0.5: the mean)")
+    parser.add_argument("--mixed-weights", type=float, nargs="+", default=[],
+                        help="further weights w of the mixed step (one solve each; 0.7 is "
+                             "'mixed' of --solves)")
     parser.add_argument("--solves", nargs="+", choices=sorted(SOLVES),
                         default=["values", "robot", "split", "pure"],
                         help="the solves of each grid (values: regions informed)")
@@ -341,7 +353,7 @@ def main() -> None:
     else:
         regions = [tuple(float(x) for x in r.split(",")) for r in args.regions]
         four_d(args.grid, args.step, args.out, args.load, args.bounds, tuple(args.solves),
-               regions, tuple(args.weights))
+               regions, tuple(args.weights), tuple(args.mixed_weights))
 
 
 if __name__ == "__main__":
