@@ -58,16 +58,16 @@ __all__ = [
 
 DEFAULT_GRID_POINTS = 65
 """Nodes per axis of the default 4-D grid (docs/multi.md, "The numerical value"), for the game
-(0.5, 2), (0.3, 2.5): about 50 CPU s for the bounds and 65 CPU s for the default solve (see
-docs/multi.md for the measured times and memory)."""
+(0.5, 2), (0.3, 2.5): 59 CPU s for the bounds and 76 CPU s for the default solve, peak 2.4 GB
+(one fresh process at a load of 9; docs/multi.md, "Convergence")."""
 
 STATED_ERROR = 0.045
 """The stated error of the default grid and scheme, s: 95 % of the interior nodes where the
 bounds differ lie within it of the Richardson reference (the extrapolation 2 T_65 - T_33 of
 the robot-informed solves, which converge at order 1 from one side; 95.0 % and 95.7 % with
 the references of Δt = 2 h and h; mean errors 0.011 s and 0.013 s; docs/multi.md,
-"Convergence"). Measured on that game: for two identical regions (0.5, 2) the 95th percentile
-is 0.057 s. An estimate, not a certificate: the certified pointwise bound is the gap."""
+"Convergence"). Measured on the game (0.5, 2), (0.3, 2.5): for two identical regions (0.5, 2)
+the 95th percentile is 0.057 s. An estimate, not a certificate: the certified pointwise bound is the gap."""
 
 ERROR_ORDER = 0.89
 """The order of the stated error: the 95th percentile at 33^4 (0.083 s) against 65^4
