@@ -67,7 +67,8 @@ bounds differ lie within it of the Richardson reference (the extrapolation 2 T_6
 the robot-informed solves, which converge at order 1 from one side; 95.0 % and 95.7 % with
 the references of Δt = 2 h and h; mean errors 0.011 s and 0.013 s; docs/multi.md,
 "Convergence"). Measured on the game (0.5, 2), (0.3, 2.5): for two identical regions (0.5, 2)
-the 95th percentile is 0.057 s. An estimate, not a certificate: the certified pointwise bound is the gap."""
+the 95th percentile is 0.057 s. An estimate, not a certificate: the certified pointwise bound
+is the gap."""
 
 ERROR_ORDER = 0.89
 """The order of the stated error: the 95th percentile at 33^4 (0.083 s) against 65^4
