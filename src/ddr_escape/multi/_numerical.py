@@ -92,8 +92,10 @@ w S_regions + (1 - w) S_robot, w = :data:`DEFAULT_WEIGHT`."""
 
 DEFAULT_WEIGHT = 0.7
 """The weight w of the regions-informed step in ``informed="mixed"`` (and of the
-regions-informed solution in ``informed="blend"``), chosen from the measured w = 0.5, 0.7,
-0.8 and 1 (docs/multi.md, "Convergence")."""
+regions-informed solution in ``informed="blend"``). Measured for the mixed step at Δt = 3 h:
+w = 0.6, 0.7, 0.8 give orders 1.06, 1.03, 1.01 and 95th percentiles 0.050, 0.045, 0.041 s;
+both targets hold on that window and 0.7 is its middle (docs/multi.md, "Order 1: the mixed
+step")."""
 
 MAX_STEP_CELLS = 8
 """The largest time step accepted, in nodes (a rule on the input; docs/multi.md measures 1 to 4)."""
