@@ -47,7 +47,8 @@ faces (as in bench_multi_hji.py). Times are CPU seconds of this process (both co
 wall seconds, with the load. ``--bounds DIR`` reads the grid bounds from DIR/value_<n>.npz (a
 previous ``--out``) instead of computing them; ``--out DIR`` also caches: a solve stored
 there is read, not repeated. With ``--plane`` it prints the N = 1 table: the
-2-D scheme alone against the exact single-region value (ddr_escape.solution._value) of (0.5, 2).
+2-D scheme alone (regions informed, as in docs/multi.md) against the exact single-region value
+(ddr_escape.solution._value) of (0.5, 2).
 """
 
 from __future__ import annotations
@@ -306,7 +307,7 @@ def plane(grids: list[int], steps: list[int]) -> None:
         prev = None
         for n in grids:
             c0 = time.process_time()
-            nv = numerical_value(mg, n, use_bounds=False, step_cells=k)
+            nv = numerical_value(mg, n, use_bounds=False, step_cells=k, informed="regions")
             cpu = time.process_time() - c0
             axis = nv.axis
             h = axis[1] - axis[0]
