@@ -45,14 +45,15 @@ def states(axis: np.ndarray, planes: int) -> np.ndarray:
 
 # ---------------------------------------------------------------- monotone
 @pytest.mark.parametrize("planes", [1, 2])
-@pytest.mark.parametrize("informed", ["regions", "robot", "split"])
-@pytest.mark.parametrize("shift", [1, 2])
+@pytest.mark.parametrize("informed", ["regions", "robot", "split", "mixed"])
+@pytest.mark.parametrize("shift", [1, 2, 2.5, 3])
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_the_step_is_monotone(planes, informed, shift, seed):
-    """T <= T' at every node implies S[T] <= S[T'] at every node (the three information
-    patterns, Δt = h and 2 h with the target data beyond the box), including a region of
-    speed 0.8 V_r, whose move needs two (Δt = h) or three (2 h) sub-steps."""
+    """T <= T' at every node implies S[T] <= S[T'] at every node (the four information
+    patterns, "mixed" with w = 0.7; Δt = h, 2 h, 2.5 h (a fractional translation,
+    interpolated) and 3 h, with the target data beyond the box), including a region of speed
+    0.8 V_r, whose move needs two (Δt = h) to four (3 h) sub-steps."""
     from ddr_escape.multi._grid_data import edge_data
 
     rng = np.random.default_rng(seed)
@@ -63,16 +64,43 @@ def test_the_step_is_monotone(planes, informed, shift, seed):
     rhos = tuple(v * dt for v in speeds)
     rot = (sl.rotation_matrix(axis, dt), sl.rotation_matrix(axis, -dt))
     game = MultiGame(1.0, 1.0, [(0.8, 2.0), (0.3, 2.5)][:planes])
-    moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(informed)
-    edges = tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
-    assert all(e[0].size > 0 for e in edges)
+
+    def edges_of(pattern):
+        moved = {"regions": rhos, "split": tuple(0.5 * r for r in rhos)}.get(pattern)
+        return tuple(edge_data(game, axis, s, moved) for s in (-shift, shift))
+
+    edges = ((edges_of("regions"), edges_of("robot")) if informed == "mixed"
+             else edges_of(informed))
+    assert all(e[0].size > 0 for e in (edges[0] + edges[1] if informed == "mixed" else edges))
     shape = (n,) * (2 * planes)
     T = rng.uniform(0, 5, shape)
     # rough data (jumps of several seconds) and a non-negative increase on a random set
     bump = rng.uniform(0, 3, shape) * (rng.random(shape) < 0.3)
-    S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges)
-    S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges)
+    S1 = sl.scheme_step(T, dt, rhos, h, rot, informed, shift, edges, weight=0.7)
+    S2 = sl.scheme_step(T + bump, dt, rhos, h, rot, informed, shift, edges, weight=0.7)
     assert np.all(S2 >= S1 - 1e-12)
+
+
+def test_a_fractional_translation_interpolates_between_the_whole_ones():
+    """_shift_y by s + f nodes is (1 - f) times the shift by s plus f times the shift by
+    s + 1 (per plane; on two planes the product weights), and a whole step is exact."""
+    rng = np.random.default_rng(1)
+    W = rng.uniform(0, 5, (7, 7, 7, 7))
+    a, b = sl._shift_y(W, 2), sl._shift_y(W, 3)
+    np.testing.assert_array_equal(sl._shift_y(W, 2.0), a)
+    mixed = sl._shift_y(sl._shift_y(W, 2), 0)  # sanity: shift 0 is the identity
+    np.testing.assert_array_equal(mixed, a)
+    half = sl._shift_y(W, 2.25)
+    assert np.all(half >= np.minimum(a, b).min() - 1e-12)
+    # on one plane: exactly the linear interpolation
+    P = rng.uniform(0, 5, (9, 9))
+    np.testing.assert_allclose(sl._shift_y(P, -1.25),
+                               0.25 * sl._shift_y(P, -2) + 0.75 * sl._shift_y(P, -1), atol=1e-12)
+    # an affine field in y moves exactly (away from the replicated edges)
+    axis = np.arange(9.0)
+    F = np.broadcast_to(0.5 * axis, (9, 9)).copy()  # F[i, j] = 0.5 j
+    np.testing.assert_allclose(sl._shift_y(F, 1.5)[:, :6],
+                               np.broadcast_to(0.5 * (axis[:6] + 1.5), (9, 6)), atol=1e-12)
 
 
 def test_a_move_faster_than_the_substep_rule_would_not_be_monotone():
@@ -167,18 +195,21 @@ def test_the_scheme_is_consistent_to_first_order(planes):
 
 
 # ---------------------------------------------------------------- exact slices
-@pytest.mark.parametrize("step_cells", [1, 2])
-def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
+@pytest.mark.parametrize(("informed", "step_cells"),
+                         [("regions", 1), ("regions", 2), ("mixed", 3)])
+def test_one_region_the_scheme_alone_converges_to_the_exact_value(informed, step_cells):
     """N = 1 (2-D), the scheme alone (no bounds): mean error below 0.15 h and decreasing with
     h, against ddr_escape.solution._value, at nodes more than 1.5 h inside the circle
-    (measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h: the order is 0.8,
-    docs/multi.md). At 41^2 the box reaches 0.1 m beyond the circle, less than 2 h: with
+    (regions informed: measured 0.08 h to 0.11 h with Δt = h, 0.05 h to 0.09 h with Δt = 2 h:
+    the order is 0.8, docs/multi.md; the default scheme, mixed with Δt = 3 h: 0.11 h to
+    0.12 h, 0.0120, 0.0064, 0.0030 s). At 41^2 the box reaches 0.1 m beyond the circle, less
+    than 2 h: with
     Δt = 2 h the translations' departure points leave the box, and with the edge value there
     instead of the exact target data the mean error was 0.11 s (1.05 h)."""
     mg = MultiGame(1.0, 1.0, [(0.5, 2.0)])
     means = []
     for n in (41, 81, 161):
-        nv = numerical_value(mg, n, use_bounds=False, step_cells=step_cells)
+        nv = numerical_value(mg, n, use_bounds=False, step_cells=step_cells, informed=informed)
         h = nv.spacing
         X, Y = np.meshgrid(nv.axis, nv.axis, indexing="ij")
         m = np.hypot(X, Y) < 2.0 - 1.5 * h
@@ -189,19 +220,21 @@ def test_one_region_the_scheme_alone_converges_to_the_exact_value(step_cells):
 
 
 @pytest.mark.parametrize(
-    ("step_cells", "err_ratio", "out_ratio"), [(1, 0.8, 0.85), (2, 0.85, 0.95)]
+    ("informed", "step_cells", "err_ratio", "out_ratio"),
+    [("regions", 1, 0.8, 0.85), ("regions", 2, 0.85, 0.95), ("mixed", 3, 0.8, 0.9)],
 )
 def test_two_regions_the_scheme_alone_is_exact_where_the_bounds_agree_within_its_error(
-    step_cells, err_ratio, out_ratio
+    informed, step_cells, err_ratio, out_ratio
 ):
     """4-D, the scheme alone (no bounds, only the target): at interior nodes where the bounds
     agree (the value is known exactly there) its mean error is below h and falls with h;
     its mean distance outside the bounds falls too. With Δt = 2 h the step is 0.9 s at
-    13^4, and both fall more slowly on these coarse grids (measured ratios 0.77 and 0.91;
-    at 17^4 to 65^4 see docs/multi.md)."""
+    13^4, and both fall more slowly on these coarse grids (regions informed: measured ratios
+    0.77 and 0.91; the default scheme, mixed with Δt = 3 h: 0.68 and 0.81; at 17^4 to 65^4
+    see docs/multi.md)."""
     errs, outs = [], []
     for n in (13, 17):
-        nv = solved(n, use_bounds=False, step_cells=step_cells)
+        nv = solved(n, use_bounds=False, step_cells=step_cells, informed=informed)
         h = nv.spacing
         P = states(nv.axis, 2)
         d = np.linalg.norm(P, axis=-1)
@@ -238,10 +271,12 @@ def test_the_value_lies_inside_the_bounds_and_is_exact_where_they_agree():
 
 def test_the_value_is_between_the_two_information_patterns_scale():
     """The two discrete information patterns (regions answer / robot answers) differ by O(h):
-    their mean difference at gap nodes falls from 9^4 to 17^4."""
+    their mean difference at gap nodes falls from 9^4 to 17^4 (Δt = 2 h; with 3 h the step
+    at 9^4 is 2 s, too coarse for the comparison)."""
     diffs = []
     for n in (9, 17):
-        a, b = solved(n), solved(n, informed="robot")
+        a = solved(n, informed="regions", step_cells=2)
+        b = solved(n, informed="robot", step_cells=2)
         gap = a.upper - a.lower > 1e-12
         diffs.append(np.abs(a.values - b.values)[gap].mean())
     assert diffs[1] < diffs[0]
@@ -264,12 +299,20 @@ def test_multigame_numerical_value_and_bad_arguments():
     nv = mg.numerical_value(9)
     assert isinstance(nv, NumericalValue) and nv.values.shape == (9,) * 4
     assert nv.error > 0 and np.isfinite(nv.error)
+    assert nv.metadata["informed"] == "mixed" and nv.metadata["step_cells"] == 3
+    assert nv.metadata["weight"] == 0.7
+    # the stated error is measured for the default scheme only: NaN for the others
+    for kw in ({"informed": "regions"}, {"step_cells": 2}, {"weight": 0.5},
+               {"use_bounds": False}):
+        assert np.isnan(numerical_value(mg, 9, **kw).error), kw
+    assert numerical_value(mg, 9, start="lower").error == nv.error
     assert np.isnan(nv.value([[np.nan, 0.0], [0.0, 0.0]]))
     for kw, name in [({"grid_points": 8}, "grid_points"), ({"grid_points": 5}, "grid_points"),
                      ({"grid_points": 9.0}, "grid_points"), ({"margin": -1}, "margin"),
                      ({"start": "middle"}, "start"), ({"informed": "nobody"}, "informed"),
                      ({"tolerance": 0.0}, "tolerance"), ({"max_iterations": 0}, "max_iterations"),
-                     ({"step_cells": 0}, "step_cells"), ({"step_cells": 1.5}, "step_cells"),
+                     ({"step_cells": 0}, "step_cells"), ({"step_cells": 0.5}, "step_cells"),
+                     ({"step_cells": float("nan")}, "step_cells"),
                      ({"step_cells": 9}, "step_cells"), ({"step_cells": True}, "step_cells")]:
         with pytest.raises(ValueError, match=name):
             numerical_value(mg, **{"grid_points": 9, **kw})
@@ -309,3 +352,50 @@ def test_the_grid_bounds_mirror_is_the_direct_computation():
     lo, up = MG.bounds(states(axis, 2))
     np.testing.assert_allclose(lower, lo, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(upper, up, rtol=1e-12, atol=1e-12)
+
+
+def test_blend_is_the_weighted_combination_inside_the_bounds_and_monotone_in_the_data():
+    """informed="blend": T_robot + w (T_regions - T_robot), w = ``weight``. Each solution is a
+    monotone scheme's fixed point inside the bounds and increasing in the data, so a
+    combination with weights in [0, 1] is inside the bounds and increasing in the data too
+    (what is proved; docs/multi.md). It is exact at the Dirichlet nodes."""
+    n = 13
+    a, b = solved(n, informed="regions"), solved(n, informed="robot")
+    for w in (0.0, 0.7, 1.0):
+        nv = solved(n, informed="blend", weight=w)
+        np.testing.assert_array_equal(nv.values, b.values + w * (a.values - b.values))
+        assert nv.metadata["weight"] == w
+    nv = solved(n, informed="blend", weight=0.7)
+    assert np.all(nv.values >= nv.lower - 1e-12) and np.all(nv.values <= nv.upper + 1e-12)
+    agree = (nv.upper - nv.lower <= 1e-12 * np.maximum(1.0, nv.upper)) & (nv.upper > 0)
+    np.testing.assert_array_equal(nv.values[agree], nv.lower[agree])
+    # larger data, larger blend (and smaller data, smaller)
+    rng = np.random.default_rng(5)
+    bump = rng.uniform(0, 0.5, nv.lower.shape) * (nv.upper > 0)
+    up = numerical_value(MG, n, bounds=(nv.lower + bump, nv.upper + bump), informed="blend")
+    assert np.all(up.values >= nv.values - 1e-9) and np.any(up.values > nv.values + 1e-3)
+    for kw in ({"informed": "blend", "weight": 1.5}, {"informed": "blend", "weight": -0.1},
+               {"informed": "regions", "weight": 0.7}, {"informed": "blend", "weight": "a"}):
+        with pytest.raises(ValueError, match="weight"):
+            numerical_value(MG, 9, **kw)
+
+
+def test_mixed_is_one_monotone_solve_between_the_two_steps():
+    """informed="mixed": the fixed point of w S_regions + (1 - w) S_robot (a combination of
+    monotone steps with non-negative weights: monotone). w = 0 is the robot-informed solve,
+    w = 1 the regions-informed one; the solution lies in the bounds and grows with the data."""
+    n = 13
+    a, b = solved(n, informed="regions"), solved(n, informed="robot")
+    np.testing.assert_array_equal(solved(n, informed="mixed", weight=0.0).values, b.values)
+    np.testing.assert_allclose(solved(n, informed="mixed", weight=1.0).values, a.values,
+                               atol=1e-8)
+    nv = solved(n, informed="mixed", weight=0.7)
+    assert nv.metadata["converged"] and nv.metadata["weight"] == 0.7
+    assert np.all(nv.values >= nv.lower - 1e-12) and np.all(nv.values <= nv.upper + 1e-12)
+    blend = solved(n, informed="blend", weight=0.7)
+    assert not np.allclose(nv.values, blend.values, atol=1e-6)  # another scheme, not the blend
+    rng = np.random.default_rng(6)
+    bump = rng.uniform(0, 0.5, nv.lower.shape) * (nv.upper > 0)
+    up = numerical_value(MG, n, bounds=(nv.lower + bump, nv.upper + bump), informed="mixed",
+                         weight=0.7)
+    assert np.all(up.values >= nv.values - 1e-9) and np.any(up.values > nv.values + 1e-3)
