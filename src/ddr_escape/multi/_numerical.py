@@ -23,7 +23,8 @@ a positive gap are updated. The result
 result into the bounds computed exactly at the query (so it is exact where the
 bounds agree and never outside them). Its ``error`` is the stated error of the
 default grid, measured by the convergence study of docs/multi.md
-(``benchmarks/bench_multi_value.py``). numpy and scipy only; CPU.
+(``benchmarks/bench_multi_value.py``). numpy and scipy on the CPU; ``backend="jax"``
+iterates the same step in jax (:mod:`._semi_lagrangian_jax`, on a GPU if jax sees one).
 
 The module is a little over 400 lines because each of the scheme's measured constants
 (the default grid, step, pattern and weight, the stated error and its orders) keeps its
@@ -44,7 +45,8 @@ import numpy as np
 from ..model._atomic import atomic_path
 from ..model._validation import check_grid, check_real_scalar
 from ._grid_data import edge_data, exit_extension, grid_bounds
-from ._semi_lagrangian import iterate, rotation_matrix, scheme_step
+from . import _semi_lagrangian_jax
+from ._semi_lagrangian import iterate, rotation_matrix, rotation_weights, scheme_step
 
 __all__ = [
     "DEFAULT_GRID_POINTS",
@@ -244,6 +246,7 @@ def numerical_value(
     bounds: tuple[np.ndarray, np.ndarray] | None = None,
     step_cells: float = DEFAULT_STEP_CELLS,
     weight: float | None = None,
+    backend: str = "numpy",
 ) -> NumericalValue:
     """Solve the game's minimum escape time on a grid (N = 1: 2-D, N = 2: 4-D).
 
@@ -289,6 +292,10 @@ def numerical_value(
     weight : float, optional
         With ``informed="mixed"`` or ``"blend"`` only: the weight w in [0, 1] of the
         regions-informed step (or solution); default :data:`DEFAULT_WEIGHT`.
+    backend : {"numpy", "jax"}
+        "numpy" (default): numpy and scipy on the CPU. "jax": the same step and
+        iteration in jax (:mod:`._semi_lagrangian_jax`, float64), on the device jax
+        picks (a GPU if the installed jax sees one); needs jax (the hji extra).
 
     Returns
     -------
@@ -298,7 +305,13 @@ def numerical_value(
     ------
     ValueError
         Naming the parameter and the rule.
+    ImportError
+        With ``backend="jax"`` if jax is not installed.
     """
+    if backend not in ("numpy", "jax"):
+        raise ValueError(f"backend must be 'numpy' or 'jax', got {backend!r}")
+    if backend == "jax":
+        _semi_lagrangian_jax.import_jax()
     planes = game.n_regions
     if planes not in (1, 2):
         raise ValueError(f"game must have 1 or 2 regions, got {planes}")
@@ -337,7 +350,8 @@ def numerical_value(
     axis = np.linspace(-half_width, half_width, n)
     h = float(axis[1] - axis[0])
     dt = step_cells * h / vr
-    rotations = (rotation_matrix(axis, dt * vr / b), rotation_matrix(axis, -dt * vr / b))
+    rotate = rotation_weights if backend == "jax" else rotation_matrix
+    rotations = (rotate(axis, dt * vr / b), rotate(axis, -dt * vr / b))
     rhos = tuple(float(v) * dt for v in game.speeds)
     if bounds is None:
         lower, upper = grid_bounds(game, axis)
@@ -378,9 +392,18 @@ def numerical_value(
         edges = ((edges_of("regions"), edges_of("robot")) if pattern == "mixed"
                  else edges_of(pattern))
 
+        w_step = weight if pattern == "mixed" else 0.5
+        if backend == "jax":  # the projection as a clip: ±inf at the free nodes
+            low, high = (lo, hi) if use_bounds else (
+                np.where(target, data, -np.inf), np.where(target, data, np.inf))
+            return _semi_lagrangian_jax.solve(
+                first, low, high, dt=dt, rhos=rhos, h=h, rotations=rotations,
+                informed=pattern, shift=step_cells, edges=edges, weight=w_step,
+                tolerance=tolerance, max_iterations=max_iterations)
+
         def step(T: np.ndarray) -> np.ndarray:
             return scheme_step(T, dt, rhos, h, rotations, pattern, step_cells, edges,
-                               weight=weight if pattern == "mixed" else 0.5)
+                               weight=w_step)
 
         return iterate(first.copy(), step, project, tolerance=tolerance,
                        max_iterations=max_iterations)
@@ -433,5 +456,6 @@ def numerical_value(
             "cpu_seconds": cpu,
             "bounds_cpu_seconds": setup,
             "wall_seconds": wall,
+            "backend": backend,
         },
     )

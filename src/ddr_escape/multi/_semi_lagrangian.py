@@ -35,7 +35,8 @@ argument are in docs/multi.md ("The numerical value").
 The solve iterates T <- P(S[T]) from a given start, where P fixes Dirichlet
 nodes and clips into [lower, upper] elsewhere (P is monotone too). Memory: a
 few arrays of the grid's size; the robot step runs over chunks of plane-1 rows.
-numpy and scipy only.
+numpy and scipy only; the same step in jax (on a GPU if jax sees one) is
+:mod:`._semi_lagrangian_jax`.
 """
 
 from __future__ import annotations
@@ -45,22 +46,22 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"]
+__all__ = ["rotation_weights", "rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"]
 
 _ROWS_PER_CHUNK = 256  # plane-1 rows per chunk of the robot step (bounds temporaries)
 
 
-def rotation_matrix(axis: np.ndarray, angle: float) -> Any:
-    """Bilinear interpolation at the nodes of one plane rotated clockwise by ``angle``.
+def rotation_weights(axis: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray]:
+    """The bilinear gather of one plane rotated clockwise by ``angle``: 4 nodes, 4 weights each.
 
-    Row q (node (axis[i], axis[j]), q = i n + j) holds the weights of the value at
+    Node q = i n + j (at (axis[i], axis[j])) takes the value at
     (x cos θ + y sin θ, -x sin θ + y cos θ), the position of a still point after
-    the robot turns by θ = ``angle`` in place (rad, clockwise, eq. 3 with v = 0).
+    the robot turns by θ = ``angle`` in place (rad, clockwise, eq. 3 with v = 0),
+    as sum_k weights[q, k] T[index[q, k]] (flat plane indices, increasing in k).
     Points outside the box are moved onto it. Non-negative weights summing to 1.
-    Returns a ``scipy.sparse.csr_matrix`` of shape (n², n²).
+    Returns (index int64 (n², 4), weights float64 (n², 4)); :func:`rotation_matrix`
+    and the jax step (:mod:`._semi_lagrangian_jax`) both use it.
     """
-    from scipy import sparse  # deferred: scipy (heavy), only when a solve runs
-
     n = axis.size
     h = axis[1] - axis[0]
     X, Y = np.meshgrid(axis, axis, indexing="ij")
@@ -73,14 +74,29 @@ def rotation_matrix(axis: np.ndarray, angle: float) -> Any:
     j0 = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
     wx = np.clip(fx - i0, 0.0, 1.0)
     wy = np.clip(fy - j0, 0.0, 1.0)
-    rows = np.repeat(np.arange(n * n), 4)
-    cols = np.stack(
+    index = np.stack(
         [i0 * n + j0, i0 * n + j0 + 1, (i0 + 1) * n + j0, (i0 + 1) * n + j0 + 1], axis=-1
-    ).reshape(-1)
-    vals = np.stack(
+    ).reshape(n * n, 4)
+    weights = np.stack(
         [(1 - wx) * (1 - wy), (1 - wx) * wy, wx * (1 - wy), wx * wy], axis=-1
-    ).reshape(-1)
-    return sparse.csr_matrix((vals, (rows, cols.reshape(-1))), shape=(n * n, n * n))
+    ).reshape(n * n, 4)
+    return index, weights
+
+
+def rotation_matrix(axis: np.ndarray, angle: float) -> Any:
+    """Bilinear interpolation at the nodes of one plane rotated clockwise by ``angle``.
+
+    Row q (node (axis[i], axis[j]), q = i n + j) holds the weights of
+    :func:`rotation_weights` (the value at the position of a still point after the
+    robot turns by θ = ``angle`` in place, rad, clockwise). Returns a
+    ``scipy.sparse.csr_matrix`` of shape (n², n²).
+    """
+    from scipy import sparse  # deferred: scipy (heavy), only when a solve runs
+
+    m = axis.size ** 2
+    index, weights = rotation_weights(axis, angle)
+    rows = np.repeat(np.arange(m), 4)
+    return sparse.csr_matrix((weights.reshape(-1), (rows, index.reshape(-1))), shape=(m, m))
 
 
 def _upwind_gain(T: np.ndarray, ax: int, h: float) -> np.ndarray:
