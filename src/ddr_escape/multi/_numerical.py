@@ -44,8 +44,8 @@ import numpy as np
 
 from ..model._atomic import atomic_path
 from ..model._validation import check_grid, check_real_scalar
-from ._grid_data import edge_data, exit_extension, grid_bounds
 from . import _semi_lagrangian_jax
+from ._grid_data import edge_data, exit_extension, grid_bounds
 from ._semi_lagrangian import iterate, rotation_matrix, rotation_weights, scheme_step
 
 __all__ = [

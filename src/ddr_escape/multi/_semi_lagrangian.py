@@ -46,7 +46,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["rotation_weights", "rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"]
+__all__ = [
+    "rotation_weights", "rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"
+]
 
 _ROWS_PER_CHUNK = 256  # plane-1 rows per chunk of the robot step (bounds temporaries)
 

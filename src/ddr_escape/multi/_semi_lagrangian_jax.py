@@ -208,4 +208,4 @@ def solve(
 
         T, k, change = jax.jit(run)(to(start, dtype=jnp.float64), to(lower, dtype=jnp.float64),
                                     to(upper, dtype=jnp.float64), rot, data)
-        return np.asarray(T), int(k), float(change)
+        return np.array(T), int(k), float(change)  # a writable host copy
