@@ -190,22 +190,39 @@ def solve(
         to = jnp.asarray
         rot = tuple((to(i), to(w, dtype=jnp.float64)) for i, w in rotations)
         data = jax.tree_util.tree_map(to, edges)
-
-        def run(T0, lo, hi, rot, data):
-            def body(state):
-                T, k, _ = state
-                new = jnp.minimum(jnp.maximum(
-                    _scheme_step(jnp, T, dt, rhos, h, rot, informed, shift, data, weight),
-                    lo), hi)
-                return new, k + 1, jnp.max(jnp.abs(new - T))
-
-            def cond(state):
-                _, k, change = state
-                return (k < max_iterations) & (change > tolerance)
-
-            state = (T0, jnp.asarray(0, dtype=jnp.int64), jnp.asarray(jnp.inf))
-            return jax.lax.while_loop(cond, body, state)
-
-        T, k, change = jax.jit(run)(to(start, dtype=jnp.float64), to(lower, dtype=jnp.float64),
-                                    to(upper, dtype=jnp.float64), rot, data)
+        scheme = (float(dt), tuple(float(r) for r in rhos), float(h), informed, shift,
+                  float(weight), float(tolerance), int(max_iterations))
+        T, k, change = _compiled(jax)(to(start, dtype=jnp.float64),
+                                      to(lower, dtype=jnp.float64),
+                                      to(upper, dtype=jnp.float64), rot, data, scheme)
         return np.array(T), int(k), float(change)  # a writable host copy
+
+
+_JITTED: dict[str, Any] = {}  # the jitted iteration, built once (jax's cache then keys the shapes)
+
+
+def _compiled(jax: Any) -> Any:
+    """``jax.jit`` of :func:`_run`, the scheme's constants static (one compile per scheme)."""
+    if "run" not in _JITTED:
+        _JITTED["run"] = jax.jit(_run, static_argnames=("scheme",))
+    return _JITTED["run"]
+
+
+def _run(T0: Any, lo: Any, hi: Any, rot: tuple, data: Any, scheme: tuple) -> tuple:
+    """The while loop of :func:`solve` (traced by jax: T0, lo, hi, rot, data are arrays)."""
+    jax = import_jax()
+    jnp = jax.numpy
+    dt, rhos, h, informed, shift, weight, tolerance, max_iterations = scheme
+
+    def body(state):
+        T, k, _ = state
+        new = _scheme_step(jnp, T, dt, rhos, h, rot, informed, shift, data, weight)
+        new = jnp.minimum(jnp.maximum(new, lo), hi)
+        return new, k + 1, jnp.max(jnp.abs(new - T))
+
+    def cond(state):
+        _, k, change = state
+        return (k < max_iterations) & (change > tolerance)
+
+    state = (T0, jnp.asarray(0, dtype=jnp.int64), jnp.asarray(jnp.inf, dtype=jnp.float64))
+    return jax.lax.while_loop(cond, body, state)
