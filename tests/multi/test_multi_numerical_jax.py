@@ -118,3 +118,12 @@ def test_the_module_does_not_import_jax():
     code = ("import sys, ddr_escape.multi._numerical, ddr_escape.multi._semi_lagrangian_jax; "
             "assert 'jax' not in sys.modules, 'jax imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_game_method_takes_the_backend():
+    """MultiGame.numerical_value(grid_points, backend=...) is the function's solve (N = 1)."""
+    a = ONE.numerical_value(41)
+    b = ONE.numerical_value(41, backend="jax")
+    assert_same(a, b)
+    with pytest.raises(ValueError, match="backend"):
+        ONE.numerical_value(41, backend="torch")

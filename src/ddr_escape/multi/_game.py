@@ -190,7 +190,8 @@ class MultiGame:
         return certified_bounds(self, self.check_centres(centres))
 
     # ------------------------------------------------------------------ value
-    def numerical_value(self, grid_points: int | None = None) -> NumericalValue:
+    def numerical_value(self, grid_points: int | None = None, *,
+                        backend: str = "numpy") -> NumericalValue:
         """The numerical value on a grid, inside the certified bounds (N = 1 or 2).
 
         A thin call of :func:`ddr_escape.multi._numerical.numerical_value` (monotone
@@ -199,6 +200,8 @@ class MultiGame:
         is the number of nodes per axis (odd); None is the default grid, the one
         that meets the targets of the convergence study. The result's
         ``value(centres)`` takes centres of shape (..., N, 2) and its ``error`` is
-        the stated error, s.
+        the stated error, s. ``backend``: ``"numpy"`` (default) or ``"jax"`` (the
+        same solve in ``jax.numpy``, on a GPU if jax sees one; the ``hji`` extra;
+        docs/multi.md, "GPU").
         """
-        return numerical_value(self, grid_points)
+        return numerical_value(self, grid_points, backend=backend)
