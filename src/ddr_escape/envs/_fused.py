@@ -129,7 +129,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     and clocks (N,), the reward (-elapsed s), terminated and truncated (bool), the reduced
     new state (N, 2) and the observation (N, 2) (untouched in the world form), V, the
     region code (int8), the optimal action (N, 2), the next held direction (2, N) and the
-    reply's status (int8); ``work`` (:data:`WORK_ROWS`, min(N, :data:`BLOCK`)) is scratch.
+    reply's status (int8); ``work`` (``WORK_ROWS``, min(N, ``BLOCK``)) is scratch.
 
     Returns ``(bad, fallbacks, ended)``: 1 if an action is not finite (then nothing is
     written), the number of rows with status ``FALLBACK``, and of rows that ended.

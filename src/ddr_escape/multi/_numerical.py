@@ -286,7 +286,7 @@ def numerical_value(
         the set-up time).
     step_cells : float
         The time step in nodes of the robot's translation, Δt = ``step_cells`` h / V_r,
-        in [1, :data:`MAX_STEP_CELLS`] (a whole number makes the translation an exact
+        in [1, ``MAX_STEP_CELLS``] (a whole number makes the translation an exact
         shift; a fractional one interpolates it linearly in y); default
         :data:`DEFAULT_STEP_CELLS` (docs/multi.md, "Convergence": the time step).
     weight : float, optional

@@ -399,7 +399,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
 
 
 def compiled_advance():
-    """:func:`advance` compiled, its hot callees inlined (:data:`_INLINE`), or None (the
+    """:func:`advance` compiled, its hot callees inlined (``_INLINE``), or None (the
     numpy path runs): the one build that :func:`stepper` and ``ddr-escape kernel --build``
     use."""
     return compiled.function(advance, inline=_INLINE)
