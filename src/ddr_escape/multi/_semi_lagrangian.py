@@ -47,7 +47,8 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "rotation_weights", "rotation_matrix", "region_move", "robot_step", "scheme_step", "iterate"
+    "rotation_weights", "rotation_matrix", "shift_indices", "region_move", "robot_step",
+    "scheme_step", "iterate",
 ]
 
 _ROWS_PER_CHUNK = 256  # plane-1 rows per chunk of the robot step (bounds temporaries)
@@ -137,6 +138,20 @@ def region_move(T: np.ndarray, plane: int, rho: float, h: float) -> np.ndarray:
     return T
 
 
+def shift_indices(n: int, step: float) -> tuple[np.ndarray, np.ndarray | None, float]:
+    """The nodes a shift by ``step`` nodes reads on an axis of ``n`` nodes (edges replicated).
+
+    Returns (idx, nxt, f): the value at node j is (1 - f) W[idx[j]] + f W[nxt[j]], with
+    ``nxt`` None for a whole ``step`` (f = 0: an exact shift). Used by both backends.
+    """
+    whole = math.floor(step)
+    frac = step - whole
+    idx = np.clip(np.arange(n) + whole, 0, n - 1)
+    if frac <= 1e-12:
+        return idx, None, 0.0
+    return idx, np.clip(np.arange(n) + whole + 1, 0, n - 1), frac
+
+
 def _shift_y(W: np.ndarray, step: float) -> np.ndarray:
     """W at every node with every centre moved by ``step`` nodes in y (edges replicated).
 
@@ -145,16 +160,12 @@ def _shift_y(W: np.ndarray, step: float) -> np.ndarray:
     weights: monotone; on two planes their product, the bilinear interpolation).
     """
     out = W
-    whole = math.floor(step)
-    frac = step - whole
     for plane in range(W.ndim // 2):
         ax = 2 * plane + 1
-        n = out.shape[ax]
-        idx = np.clip(np.arange(n) + whole, 0, n - 1)
-        if frac <= 1e-12:
+        idx, nxt, frac = shift_indices(out.shape[ax], step)
+        if nxt is None:
             out = np.take(out, idx, axis=ax)
             continue
-        nxt = np.clip(np.arange(n) + whole + 1, 0, n - 1)
         lo = np.take(out, idx, axis=ax)
         lo *= 1.0 - frac
         hi = np.take(out, nxt, axis=ax)

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..verify._hji import _x64_context
+from ._semi_lagrangian import shift_indices
 
 __all__ = ["import_jax", "solve"]
 
@@ -73,16 +74,12 @@ def _regions(jnp: Any, T: Any, rhos: tuple[float, ...], h: float) -> Any:
 def _shift_y(jnp: Any, W: Any, step: float) -> Any:
     """:func:`._semi_lagrangian._shift_y`: every centre moved by ``step`` nodes in y."""
     out = W
-    whole = math.floor(step)
-    frac = step - whole
     for plane in range(W.ndim // 2):
         ax = 2 * plane + 1
-        n = out.shape[ax]
-        idx = np.clip(np.arange(n) + whole, 0, n - 1)
-        if frac <= 1e-12:
+        idx, nxt, frac = shift_indices(out.shape[ax], step)
+        if nxt is None:
             out = jnp.take(out, idx, axis=ax)
             continue
-        nxt = np.clip(np.arange(n) + whole + 1, 0, n - 1)
         out = jnp.take(out, idx, axis=ax) * (1.0 - frac) + jnp.take(out, nxt, axis=ax) * frac
     return out
 
