@@ -43,8 +43,10 @@ def test_the_extension_meets_the_step_at_both_ends():
     assert np.array_equal(dense(z0, k, np.array([0.3]), np.zeros(1)), z0)
     np.testing.assert_allclose(dense(z0, k, np.array([0.3]), np.ones(1)), z1, rtol=0,
                                atol=1e-15)
-    np.testing.assert_allclose(dense_rate(k, np.zeros(1)), k[:, 0], rtol=0, atol=1e-15)
-    np.testing.assert_allclose(dense_rate(k, np.ones(1)), f1, rtol=0, atol=1e-14)
+    f0 = rate(GAME, z0, HELD)
+    hh = np.array([0.3])
+    np.testing.assert_allclose(dense_rate(z0, k, hh, np.zeros(1)), f0, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dense_rate(z0, k, hh, np.ones(1)), f1, rtol=0, atol=1e-14)
 
 
 @pytest.mark.parametrize("theta", [0.25, 0.5, 0.9])
@@ -64,8 +66,8 @@ def test_the_extension_rate_is_the_flow_rate():
     z0, _, _, k = _step(h)
     for theta in (0.3, 0.7):
         z = dense(z0, k, np.array([h]), np.array([theta]))
-        np.testing.assert_allclose(dense_rate(k, np.array([theta])), rate(GAME, z, HELD),
-                                   rtol=0, atol=1e-7)
+        np.testing.assert_allclose(dense_rate(z0, k, np.array([h]), np.array([theta])),
+                                   rate(GAME, z, HELD), rtol=0, atol=1e-7)
 
 
 def test_realistic_and_reduced_coordinates_are_inverse():
@@ -90,7 +92,7 @@ def test_the_escape_located_on_the_extension_is_the_exact_one():
     z0 = reduced_coordinates(states)
     f0 = rate(GAME, z0, held)
     z1, _, _, _, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
-    dt, _ = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h)
+    dt, _ = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h, f0[:, 2])
     exact = escape_many(GAME, states, held, h)
     both = ~np.isnan(exact)
     assert both.sum() > n // 4 and np.array_equal(np.isnan(dt), np.isnan(exact))

@@ -149,18 +149,41 @@ def _combine(pairs, k) -> tuple[float, float, float, float, float]:
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
     """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
 
-    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates.
+    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates (in
+    the frame that turns at ω0 = f0[2]: :func:`rk_step`).
     """
-    k = [list(f0)]
+    w = f0[2]
+    if w == 0.0:  # Q = identity: the plain Dormand-Prince step (the same bits as ever)
+        k = [list(f0)]
+        cs = []
+        zi = z
+        for i in range(1, 7):
+            a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
+            zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+            ci = controls_one(min(t + _C[i] * h, t_cap), zi)
+            cs.append(ci)
+            k.append(rate_one(game, zi, ci))
+        return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
+    # Lawson: the stages in the turning frame, p = Q(φ)^-1 (x, y) (module docstring)
+    k = [[f0[0] - w * z[1], f0[1] + w * z[0], f0[2], f0[3], f0[4]]]
     cs = []
-    zi = z
+    zi = fi = z
+    co = si = 1.0
     for i in range(1, 7):
         a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
-        zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+        if i < 6:  # stages 6 and 7 are both at c = 1
+            phi = (_C[i] * h) * w
+            co, si = math.cos(phi), math.sin(phi)
+        x, y = turn(co, si, z[0] + h * a0, z[1] + h * a1)
+        zi = [x, y, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
         ci = controls_one(min(t + _C[i] * h, t_cap), zi)
         cs.append(ci)
-        k.append(rate_one(game, zi, ci))
-    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
+        fi = rate_one(game, zi, ci)
+        kx, ky = unturn(co, si, fi[0] - w * y, fi[1] + w * x)
+        k.append([kx, ky, fi[2], fi[3], fi[4]])
+    err = [h * e for e in _combine(_NONZERO_E, k)]
+    err[0], err[1] = turn(co, si, err[0], err[1])
+    return zi, err, cs, fi, k
 
 
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
@@ -195,47 +218,98 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
                                           f0[0].tolist(), float(h[0]), cap)
         return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
                 np.array([f1]), np.array([k1]))
-    k = [f0]
+    w = f0[:, 2]
+    rot = np.nonzero(w != 0.0)[0]  # rows that turn: Lawson's step (Q = identity elsewhere)
+    wr = w[rot]
+    k0 = f0.copy()
+    k0[rot, 0] = f0[rot, 0] - wr * z[rot, 1]
+    k0[rot, 1] = f0[rot, 1] + wr * z[rot, 0]
+    k = [k0]
     cs = []
     for i in range(1, 7):
         zi = z.copy()
         for j, a in enumerate(_A[i]):
             if a != 0.0:
                 zi += (h * a)[:, None] * k[j]
+        if rot.size:
+            if i < 6:  # stages 6 and 7 are both at c = 1
+                phi = (C[i] * h[rot]) * wr
+                co, si = np.cos(phi), np.sin(phi)
+            zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
         ti = t + C[i] * h
         if t_cap is not None:
             ti = np.minimum(ti, t_cap)
         ci = controls_at(ti, zi)
         cs.append(ci)
-        k.append(rate(game, zi, ci))
+        fi = rate(game, zi, ci)
+        ki = fi
+        if rot.size:
+            ki = fi.copy()
+            ki[rot, 0], ki[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
+                                            fi[rot, 1] + wr * zi[rot, 0])
+        k.append(ki)
         if i == 6:
-            z_new = zi
+            z_new, f_new = zi, fi
     err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
-    return z_new, err, cs, k[6], np.stack(k, axis=1)
+    if rot.size:
+        err[rot, 0], err[rot, 1] = turn(co, si, err[rot, 0], err[rot, 1])
+    return z_new, err, cs, f_new, np.stack(k, axis=1)
+
+
+def turn(co, si, x, y):
+    """Q(φ)(x, y), ``co`` = cos φ and ``si`` = sin φ: the flow of ẋ = ω0 y, ẏ = -ω0 x over
+    φ = ω0 t (floats or arrays alike; the same operations in every loop)."""
+    return co * x + si * y, co * y - si * x
+
+
+def unturn(co, si, x, y):
+    """Q(φ)^-1 (x, y) = Q(-φ)(x, y) (:func:`turn`)."""
+    return co * x - si * y, co * y + si * x
+
+
+def turned(z: np.ndarray, w: np.ndarray | None, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """States z (M, 5) in a step's turning frame at fractions ``theta`` of it, made actual:
+    (x, y) turned by Q(ω0 θ h) where ``w`` = ω0 (M,) is not 0 (a copy; z itself if
+    ``w`` is None or all 0)."""
+    if w is None:
+        return z
+    rot = np.nonzero(w != 0.0)[0]
+    if rot.size == 0:
+        return z
+    phi = (theta[rot] * h[rot]) * w[rot]
+    out = z.copy()
+    out[rot, 0], out[rot, 1] = turn(np.cos(phi), np.sin(phi), z[rot, 0], z[rot, 1])
+    return out
 
 
 def dense_coefficients(k: np.ndarray) -> np.ndarray:
     """The continuous extension of Dormand-Prince steps as coefficients (M, 4, 5).
 
-    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j
-    (:func:`dense_poly`), the form every step of the engine gives its extension in.
+    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j in
+    the step's turning frame (:func:`dense_poly`), the form every step of the engine gives
+    its extension in (with the frame's rate ω0, ``k[:, 0, 2]``).
     """
     return np.einsum("ij,mic->mjc", _P, k)
 
 
-def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray,
+               w: np.ndarray | None = None) -> np.ndarray:
     """A step's continuous extension at fractions ``theta`` (M,) of it: (M, 5).
 
     ``q`` (M, 4, 5) the coefficients of its polynomial, z0 + h Σ_{j=1..4} θ^j q[:, j-1]
     (:func:`dense_coefficients` for a Dormand-Prince step, :func:`._radau.radau_step`'s
-    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s.
+    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s. ``w`` (M,)
+    the rate ω0 (rad/s) of the steps' turning frame (Lawson's step, module docstring):
+    (x, y) is the polynomial's turned by Q(ω0 θ h); None (or 0) for none. Without ``w``
+    the polynomial itself: the state in the turning frame, whose |(x, y)| is the actual one.
     """
     pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)  # (M, 4)
-    return z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+    return turned(z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q), w, h, theta)
 
 
 def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """dz/dt (M, 5) of a step's continuous extension (:func:`dense_poly`) at ``theta``."""
+    """d/dt (M, 5) of a step's polynomial (:func:`dense_poly` without ``w``) at ``theta``:
+    the rate in the step's turning frame."""
     pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3], axis=1)
     return np.einsum("mj,mjc->mc", pw, q)
 
@@ -246,12 +320,19 @@ def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np
     ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
     ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
     """
-    return dense_poly(z0, dense_coefficients(k), h, theta)
+    return dense_poly(z0, dense_coefficients(k), h, theta, k[:, 0, 2])
 
 
-def dense_rate(k: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``."""
-    return dense_poly_rate(dense_coefficients(k), theta)
+def dense_rate(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``:
+    d/dt Q(φ) p = Q(φ) (ṗ + ω0 (p_y, -p_x)) on (x, y)."""
+    q = dense_coefficients(k)
+    w = k[:, 0, 2]
+    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)
+    p = z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+    rp = dense_poly_rate(q, theta)
+    rp[:, 0], rp[:, 1] = rp[:, 0] + w * p[:, 1], rp[:, 1] - w * p[:, 0]
+    return turned(rp, w, h, theta)
 
 
 def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -286,11 +367,25 @@ def stiffness_one(k, scale) -> float:
 
 def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
             h: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5)."""
+    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5).
+
+    Where the robot turns at the start (ω0 = f0[2] not 0), (x, y) is interpolated in the
+    frame that turns at ω0 (that of Lawson's step, module docstring) and turned back, so
+    that a turn in place is interpolated exactly however long its step.
+    """
     th = theta[:, None]
     hh = h[:, None]
     h00 = (1 + 2 * th) * (1 - th) ** 2
     h10 = th * (1 - th) ** 2
     h01 = th * th * (3 - 2 * th)
     h11 = th * th * (th - 1)
-    return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1
+    w = f0[:, 2]
+    if not np.any(w != 0.0):
+        return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1
+    # the ends and their rates in the turning frame: p = Q(ω0 (t - t0))^-1 (x, y)
+    end = np.cos(h * w), np.sin(h * w)
+    p1, g0, g1 = z1.copy(), f0.copy(), f1.copy()
+    p1[:, 0], p1[:, 1] = unturn(*end, z1[:, 0], z1[:, 1])
+    g0[:, 0], g0[:, 1] = f0[:, 0] - w * z0[:, 1], f0[:, 1] + w * z0[:, 0]
+    g1[:, 0], g1[:, 1] = unturn(*end, f1[:, 0] - w * z1[:, 1], f1[:, 1] + w * z1[:, 0])
+    return turned(h00 * z0 + h10 * hh * g0 + h01 * p1 + h11 * hh * g1, w, h, theta)

@@ -215,7 +215,7 @@ def smooth_cap_one(h: float, moved: float) -> float:
 
 
 def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,
-                   h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                   h: np.ndarray, w: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The escape inside accepted steps: (dt (M,) s from t, or NaN; state z at the escape).
 
     ``z0``, ``z1`` (M, 5) are the steps' ends, ``q`` (M, 4, 5) the coefficients of their
@@ -225,6 +225,10 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q:
     first bracket of a change from <= 0 to > 0 is refined by Newton's method on g along
     the extension (its slope from the extension's rate), falling back on bisection outside
     the bracket. No strategy is called: the extension is the step's own polynomial.
+    ``w`` (M,) the rate ω0 of the steps' turning frame (Lawson's step,
+    :mod:`._continuous`; None or 0 for none): the polynomial is the state in that frame,
+    whose |(x, y)| is the actual one, so g and its slope are read on the polynomial and
+    only the state at the escape is turned.
     A row that starts outside within rounding and moves out escapes at dt = 0.
     """
     m = z0.shape[0]
@@ -279,5 +283,5 @@ def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q:
         if done.all():
             break
     dt[rows] = th * hr
-    zesc[rows] = dense_poly(zr, qr, hr, th)
+    zesc[rows] = dense_poly(zr, qr, hr, th, None if w is None else w[rows])
     return dt, zesc

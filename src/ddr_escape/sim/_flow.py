@@ -173,14 +173,14 @@ class Flow(OnePlay, Sliding, Stiff):
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
             st = self.stiff[rows]
-            z1, err, cs, f1, qs, ks = self._step(rows, st, tr, zr, h_try, t_cap)
+            z1, err, cs, f1, qs, ks, ws = self._step(rows, st, tr, zr, h_try, t_cap)
             moved = events.change(game, self.c0[rows], cs)
             jump = moved > 1.0
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
                 self._bisect(rows[lr], h_try[lr], ~jump[lr] & (enorm[lr] <= 1.0),
-                             z1[lr], f1[lr], cs[-1][lr], qs[lr])
+                             z1[lr], f1[lr], cs[-1][lr], qs[lr], ws[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
             start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1)
@@ -192,7 +192,8 @@ class Flow(OnePlay, Sliding, Stiff):
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
-                             cs[-1][accept], qs[accept], at_break[accept], nxt[accept])
+                             cs[-1][accept], qs[accept], ws[accept], at_break[accept],
+                             nxt[accept])
             fac = step_factor(enorm, st, self.last_iter)
             grow = nr & ~start
             h_new = h_try * fac
@@ -213,11 +214,12 @@ class Flow(OnePlay, Sliding, Stiff):
         self.lo, self.hi = np.zeros(n), np.zeros(n)
         self.z_lo, self.f_lo, self.c_lo = self.z.copy(), self.f0.copy(), self.c0.copy()
         self.q_lo = np.zeros((n, 4, 5))
+        self.w_lo = np.zeros(n)  # the rate of q_lo's turning frame (Lawson's step)
         self.last_switch = np.full(n, -np.inf)
         self.fast = np.zeros(n, dtype=np.int64)
         self.tol_t = events.LOCATE_TOL * self.unit
 
-    def _bisect(self, li, h_try, ok, z1, f1, c1, q1) -> None:
+    def _bisect(self, li, h_try, ok, z1, f1, c1, q1, w1) -> None:
         """One bisection of the switch brackets of plays ``li``; cross those located."""
         self.lo[li] = np.where(ok, h_try, self.lo[li])
         self.hi[li] = np.where(ok, self.hi[li], h_try)
@@ -225,15 +227,19 @@ class Flow(OnePlay, Sliding, Stiff):
         self.f_lo[li] = np.where(ok[:, None], f1, self.f_lo[li])
         self.c_lo[li] = np.where(ok[:, None], c1, self.c_lo[li])
         self.q_lo[li] = np.where(ok[:, None, None], q1, self.q_lo[li])
+        self.w_lo[li] = np.where(ok, w1, self.w_lo[li])
         done = self.hi[li] - self.lo[li] <= self.tol_t
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, q1, at_break, nxt) -> None:
-        """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding."""
+    def _accept(self, ai, hh, z1, f1, c1, q1, w1, at_break, nxt) -> None:
+        """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding.
+
+        ``q1``, ``w1`` the steps' continuous extensions and the rates of their turning
+        frames (:func:`._continuous.dense_poly`)."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh)
+        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh, w1)
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)
@@ -267,7 +273,7 @@ class Flow(OnePlay, Sliding, Stiff):
         if moved.any():
             mi = di[moved]
             self._accept(mi, part[moved], self.z_lo[mi], self.f_lo[mi], self.c_lo[mi],
-                         self.q_lo[mi],
+                         self.q_lo[mi], self.w_lo[mi],
                          np.zeros(mi.size, dtype=bool), np.full(mi.size, np.inf))
         di = di[np.isnan(out.escape[di])]
         self.loc[di] = False

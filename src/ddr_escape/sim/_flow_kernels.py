@@ -46,7 +46,7 @@ from ..model._policy import (
 from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
-from ._continuous import _A, _DSTIFF, _E
+from ._continuous import _A, _DSTIFF, _E, C, turn, unturn
 from ._radau_kernels import escape_poly, guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -70,6 +70,7 @@ _STAGE_A = np.zeros((7, 7))
 for _i, _row in enumerate(_A):
     _STAGE_A[_i, :len(_row)] = _row
 _ERR = np.array(_E)
+_NODES = np.array(C)
 _JUMP = events.JUMP
 _EXTEND = events.EXTEND
 _CLEAN = events.CLEAN
@@ -83,18 +84,19 @@ _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled 
 # the callees numba inlines into advance (the same operations: no bit of a result changes)
 _INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
            "chase_controls", "clip_values", "reduced_one", "world_of_reduced", "wrap_pi",
-           "wrap_two_pi", "_surface")
+           "wrap_two_pi", "_surface", "turn", "unturn")
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
-            c_lo, k_lo, q_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
+            c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
             vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
             scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
             g_t, g_z, g_q, g_h) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
-    (``h`` and ``work`` the loop's step sizes and work counts); ``status`` (rows.size,)
+    (``h`` and ``work`` the loop's step sizes and work counts; ``w_lo`` the rate of
+    ``q_lo``'s turning frame); ``status`` (rows.size,)
     receives :data:`DONE`, :data:`CROSS` or :data:`MAX_STEPS` (module docstring).
     ``err_scale`` (5,) is RTOL times the error scale; ``max_move`` MAX_MOVE r_d (m) and
     ``max_turn`` MAX_TURN (rad). A play that slides (``slide`` >= 0) follows Filippov's
@@ -107,6 +109,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
     zi = np.empty(5)
+    f1 = np.empty(5)  # the rate at the step's end (k[6] is in the turning frame)
     err = np.empty(5)
     zesc = np.empty(5)
     zt = np.empty(5)
@@ -136,9 +139,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             work[r] += 1
             # the longest step: a bounded move and turn, the next breakpoint (Flow._cap)
             speed = math.hypot(f0[r, 0], f0[r, 1])
-            turn = abs(f0[r, 2])
+            spin = abs(f0[r, 2])
             cap = min(max_move / speed if speed > 0 else _INF,
-                      max_turn / turn if turn > 0 else _INF)
+                      max_turn / spin if spin > 0 else _INF)
             nxt = breaks[np.searchsorted(breaks, tr, side="right")]
             cap = min(cap, nxt - tr)
             room = horizon[r] - tr
@@ -173,9 +176,17 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         enorm = _INF
                     elif q > enorm:
                         enorm = q
-            # the Dormand-Prince step (_continuous.rk_step, the same operations)
+            # the Dormand-Prince step (_continuous.rk_step, the same operations): Lawson's,
+            # in the frame turning at w0 = f0[2], where the robot turns
+            w0 = 0.0 if implicit else f0[r, 2]
+            turning = w0 != 0.0
             for c in range(5):
                 k[0, c] = f0[r, c]
+            if turning:
+                k[0, 0] = f0[r, 0] - w0 * z[r, 1]
+                k[0, 1] = f0[r, 1] + w0 * z[r, 0]
+            co = 1.0
+            si = 0.0
             for i in range(1 if not implicit else 7, 7):
                 for c in range(5):
                     acc = z[r, c]
@@ -184,12 +195,27 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         if a != 0.0:
                             acc += (h_try * a) * k[j, c]
                     zi[c] = acc
+                if turning:
+                    if i < 6:  # stages 6 and 7 are both at c = 1
+                        phi = (_NODES[i] * h_try) * w0
+                        co = math.cos(phi)
+                        si = math.sin(phi)
+                    zi[0], zi[1] = turn(co, si, zi[0], zi[1])
                 # (the built-ins are timeless: no stage time is needed)
                 weight = evaluate(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi,
                                cs[i], k[i])
                 if slide[r] >= 0:
                     alpha[r] = weight
-            # zi is now z_new, k[6] the rate there
+                if turning:
+                    if i == 6:
+                        for c in range(5):
+                            f1[c] = k[6, c]
+                    k[i, 0], k[i, 1] = unturn(co, si, k[i, 0] - w0 * zi[1],
+                                              k[i, 1] + w0 * zi[0])
+            if not turning:
+                for c in range(5):
+                    f1[c] = k[6, c]
+            # zi is now z_new, f1 the rate there
             if not implicit:
                 enorm = 0.0
                 for c in range(5):
@@ -199,6 +225,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         if e != 0.0:
                             acc = acc + e * k[j, c]
                     err[c] = h_try * acc
+                if turning:
+                    err[0], err[1] = turn(co, si, err[0], err[1])
+                for c in range(5):
                     q = abs(err[c]) / err_scale[c]
                     if math.isnan(q):
                         enorm = _INF
@@ -241,9 +270,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             if locating:  # one bisection of the bracket (Flow._bisect)
                 if ok and not jump:
                     lo[r] = h_try
+                    w_lo[r] = w0
                     for c in range(5):
                         z_lo[r, c] = zi[c]
-                        f_lo[r, c] = k[6, c]
+                        f_lo[r, c] = f1[c]
                     for c in range(4):
                         c_lo[r, c] = cs[6, c]
                     if implicit:  # the step's collocation polynomial
@@ -267,8 +297,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     coefficients_into(k_lo[r], q_lo[r])
                     a, bb, weight = locate_on_extension(
                         slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, vr2, vdj,
-                        vd, z[r], q_lo[r], tau, hi[r], tol_t, z_lo[r], f_lo[r], c_lo[r], zt,
-                        ft, cp)
+                        vd, z[r], q_lo[r], w_lo[r], tau, hi[r], tol_t, err_scale, z_lo[r],
+                        f_lo[r], c_lo[r], zt, ft, cp)
                     if a > tau:
                         rescale(q_lo[r], a / tau)
                         if slide[r] >= 0:
@@ -309,7 +339,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 if implicit:
                     dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qr, h_try, zesc, zt, ft)
                 else:
-                    dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, zesc, zt, ft)
+                    dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, w0, zesc, zt,
+                                    ft)
                 esc = not math.isnan(dt)
                 length = dt if esc else h_try
                 u1, u2 = c0[r, 0], c0[r, 1]
@@ -333,7 +364,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     for c in range(4):
                         c0[r, c] = cs[6, c]
                     for c in range(5):
-                        f0[r, c] = k[6, c]
+                        f0[r, c] = f1[c]
                     fresh = at_break
                     if slide[r] >= 0:  # on the surface still, or off it: a side stopped
                         if alpha[r] > 0 and alpha[r] < 1:  # pushing in
@@ -463,7 +494,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
         status = np.empty(plain.size, dtype=np.int64)
         fused(plain, out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
               flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
-              k_lo, flow.q_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
+              k_lo, flow.q_lo, flow.w_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
               out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
               game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
               ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,

@@ -41,6 +41,7 @@ class OnePlay:
         lo = hi = 0.0
         locating = False
         z_lo = f_lo = c_lo = q_lo = None
+        w_lo = 0.0
         guide = None
         work = 0
         while np.isnan(out.escape[0]):
@@ -72,9 +73,11 @@ class OnePlay:
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
                 ks = None
+                w1 = 0.0  # the rate of the extension's turning frame (Lawson's step)
             else:
                 z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
                 q1 = None
+                w1 = f0[2]
             moved = events.change_one(game, c0, cs)
             jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
@@ -83,7 +86,7 @@ class OnePlay:
             ok = enorm <= 1.0
             if locating:
                 if ok and not jump:
-                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                    lo, z_lo, f_lo, c_lo, w_lo = h_try, z1, f1, cs[-1], w1
                     q_lo = q1 if stiff else dense_coefficients(np.array([ks]))[0]
                 else:
                     hi = h_try
@@ -94,6 +97,7 @@ class OnePlay:
                     self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
                     if q_lo is not None:
                         self.q_lo[0] = q_lo
+                        self.w_lo[0] = w_lo
                     self._cross(row)
                     lo = hi = 0.0
                 continue
@@ -109,8 +113,8 @@ class OnePlay:
                     if q1 is None:
                         q1 = dense_coefficients(np.array([ks]))[0]
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([q1]), np.array([at_break]),
-                                 np.array([nxt]))
+                                 np.array([cs[-1]]), np.array([q1]), np.array([w1]),
+                                 np.array([at_break]), np.array([nxt]))
                 else:  # the common step: no escape possible, no event
                     out.phase_one(0, c0, h_try)
                     if out.tracks is not None:

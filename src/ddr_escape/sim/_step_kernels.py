@@ -25,7 +25,7 @@ import numpy as np
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
 from . import _events as events
-from ._continuous import _P
+from ._continuous import _P, turn
 from ._strategies import (
     KERNEL_CHASE,
     KERNEL_FLEE,
@@ -189,9 +189,11 @@ def dense_rate_into(k, theta: float, out) -> None:
 
 
 def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, h: float,
-               zesc, zt, ft) -> float:
+               w0: float, zesc, zt, ft) -> float:
     """:func:`._events.escape_in_step` for one accepted step: dt (s) or NaN; the state at
-    the escape into ``zesc`` (5,) (``zt``, ``ft`` work rows)."""
+    the escape into ``zesc`` (5,) (``zt``, ``ft`` work rows). ``w0`` the rate of the
+    step's turning frame (Lawson's step, :mod:`._continuous`): the extension is read in
+    that frame (the same |(x, y)|), the state at the escape turned back."""
     for c in range(5):
         zesc[c] = z1[c]
     g0 = gap(rd, z0)
@@ -245,6 +247,9 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
         if done:
             break
     dense_into(z0, k, h, th, zesc)
+    if w0 != 0.0:
+        phi = (th * h) * w0
+        zesc[0], zesc[1] = turn(math.cos(phi), math.sin(phi), zesc[0], zesc[1])
     return th * h
 
 
@@ -271,15 +276,16 @@ def moved_by(vr2: float, vdj: float, vd: float, a, b) -> float:
 
 
 def locate_on_extension(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
-                        vr2: float, vdj: float, vd: float, z0, q, tau: float, hi: float,
-                        tol: float, z_lo, f_lo, c_lo, zp, fp, cp):
+                        vr2: float, vdj: float, vd: float, z0, q, w0: float, tau: float,
+                        hi: float, tol: float, err_scale, z_lo, f_lo, c_lo, zp, fp, cp):
     """Bisect a switch's bracket [tau, hi] (s from the step's start z0) on the extension.
 
     ``tau`` is the length of the last switch-free trial step from z0 (its error within
     tolerance, no jump between its stages) and ``q`` (4, 5) its continuous extension's
-    coefficients (:func:`coefficients_into`); ``z_lo``, ``f_lo``, ``c_lo`` its end's
-    state, rate and controls. The switch lies in (tau, hi], hi - tau at most
-    :data:`~._events.EXTEND` tau. The extension, a quartic in the fraction θ of the
+    coefficients (:func:`coefficients_into`) in its frame turning at ``w0`` (Lawson's
+    step: the actual (x, y) is the polynomial's turned by Q(w0 θ tau)); ``z_lo``,
+    ``f_lo``, ``c_lo`` its end's state, rate and controls. The switch lies in (tau, hi],
+    hi - tau at most :data:`~._events.EXTEND` tau. The extension, a quartic in the fraction θ of the
     step, is read at θ in (1, 1 + EXTEND]: its error there is that of the step plus
     (θ - 1) tau times the error of its rate, O(tau^5) (the solution is smooth up to the
     switch), so each bisection is one evaluation of the controls at an extended state
@@ -287,6 +293,14 @@ def locate_on_extension(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, 
     those of the lower end (:func:`moved_by`, the switch test of the steps) moves the
     lower end, with its state, rate and controls into ``z_lo``, ``f_lo``, ``c_lo``;
     down to ``tol`` s. ``zp``, ``fp``, ``cp`` are work rows.
+
+    The premise (smooth up to the switch) is checked at each point: the field there must
+    be the extension's own rate to within the local tolerance ``err_scale`` (5,) over the
+    extrapolated stretch, |f(z(mid)) - ż(mid)| (mid - tau) <= err_scale. Where the
+    controls have a kink instead of a jump (continuous, their rate not: the ``flee``
+    evader entering its steering band), the extension is wrong past it although the
+    controls move by less than a threshold; such a point moves the upper end, so the
+    bracket closes on the kink (to the tolerance) rather than extrapolating past it.
 
     Returns (lo, hi, α at lo): the bracket, lo >= tau (lo = tau: the trial's end), and
     Filippov's weight at lo (NaN off a surface or at lo = tau).
@@ -301,8 +315,22 @@ def locate_on_extension(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, 
         p1, p2, p3, p4 = th, th * th, th * th * th, th * th * th * th
         for c in range(5):
             zp[c] = z0[c] + tau * (p1 * q[0, c] + p2 * q[1, c] + p3 * q[2, c] + p4 * q[3, c])
+        # the extension's rate there (in the turning frame, then turned: _continuous.dense_rate)
+        r0 = q[0, 0] + 2 * th * q[1, 0] + 3 * p2 * q[2, 0] + 4 * p3 * q[3, 0]
+        r1 = q[0, 1] + 2 * th * q[1, 1] + 3 * p2 * q[2, 1] + 4 * p3 * q[3, 1]
+        if w0 != 0.0:
+            phi = (th * tau) * w0
+            co, si = math.cos(phi), math.sin(phi)
+            r0, r1 = turn(co, si, r0 + w0 * zp[1], r1 - w0 * zp[0])
+            zp[0], zp[1] = turn(co, si, zp[0], zp[1])
         weight = evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
-        if moved_by(vr2, vdj, vd, c_lo, cp) <= 1.0:
+        span = mid - tau
+        smooth = (abs(fp[0] - r0) * span <= err_scale[0]
+                  and abs(fp[1] - r1) * span <= err_scale[1])
+        for c in range(2, 5):
+            rc = q[0, c] + 2 * th * q[1, c] + 3 * p2 * q[2, c] + 4 * p3 * q[3, c]
+            smooth = smooth and abs(fp[c] - rc) * span <= err_scale[c]
+        if smooth and moved_by(vr2, vdj, vd, c_lo, cp) <= 1.0:
             lo = mid
             alpha = weight
             for c in range(5):
@@ -317,7 +345,8 @@ def locate_on_extension(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, 
 
 def rescale(q, s: float) -> None:
     """The extension's coefficients q (4, 5) of a step of length tau, made those of its
-    first s tau (z + s tau Σ_j θ^(j+1) q'[j] = z + tau Σ_j (s θ)^(j+1) q[j])."""
+    first s tau (z + s tau Σ_j θ^(j+1) q'[j] = z + tau Σ_j (s θ)^(j+1) q[j]; the turning
+    frame's rate is the same)."""
     f = 1.0
     for j in range(1, 4):
         f *= s

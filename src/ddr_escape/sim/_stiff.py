@@ -204,14 +204,16 @@ class Stiff:
         """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`._stiff`).
 
         Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
-        extensions' coefficients q, the explicit rows' stage rates k or None).
+        extensions' coefficients q, the explicit rows' stage rates k or None, the rates ω0
+        (M,) of the extensions' turning frames: f0[:, 2] for an explicit step (Lawson's,
+        :mod:`._continuous`), 0 for an implicit one).
         """
         game, f0 = self.game, self.f0[rows]
         if not st.any():
             one = self.controls_one(rows[0]) if rows.size == 1 else None
             z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
                                           tr, zr, f0, h_try, t_cap, one)
-            return z1, err, cs, f1, dense_coefficients(ks), ks
+            return z1, err, cs, f1, dense_coefficients(ks), ks, f0[:, 2].copy()
         m = rows.size
         z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
         qs = np.empty((m, 4, 5))
@@ -233,4 +235,4 @@ class Stiff:
             lambda i, tt, zz: self.controls_at(r[i], tt, zz))
         for j in range(6):
             cs[j][st] = c_im[min(j, 2)]
-        return z1, err, cs, f1, qs, ks
+        return z1, err, cs, f1, qs, ks, np.where(st, 0.0, f0[:, 2])
