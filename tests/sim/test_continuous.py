@@ -92,11 +92,128 @@ def test_the_escape_located_on_the_extension_is_the_exact_one():
     z0 = reduced_coordinates(states)
     f0 = rate(GAME, z0, held)
     z1, _, _, _, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
-    dt, _ = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h, f0[:, 2])
+    dt, zesc = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h, f0[:, 2])
     exact = escape_many(GAME, states, held, h)
     both = ~np.isnan(exact)
     assert both.sum() > n // 4 and np.array_equal(np.isnan(dt), np.isnan(exact))
     np.testing.assert_allclose(dt[both], exact[both], rtol=0, atol=1e-10)
+    # the state at the escape is the actual one (turned out of the step's turning frame)
+    at = reduced_coordinates(propagate_many(GAME, states[both], held[both], dt[both]))
+    np.testing.assert_allclose(zesc[both], at, rtol=0, atol=1e-10)
+
+
+# --------------------------------------------------------------- Lawson's step (ω0 = f0[2])
+def _turn_in_place(n: int = 4):
+    """Reduced starts (n, 5), the controls of a turn in place at full rate against a
+    pursuer at rest (n, 4), and the exact motion z(t) of that play."""
+    rng = np.random.default_rng(11)
+    z0 = np.column_stack([rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(-3, 3, n),
+                          rng.uniform(-2, 2, (n, 2))])
+    vr = GAME.evader_speed
+    held = np.tile([-vr, vr, 0.0, 0.0], (n, 1))  # ω = V_r / b, v = 0
+    w = vr / GAME.half_axle
+
+    def exact(t: np.ndarray) -> np.ndarray:
+        phi = w * t
+        out = z0.copy()
+        out[:, 0] = z0[:, 0] * np.cos(phi) + z0[:, 1] * np.sin(phi)
+        out[:, 1] = z0[:, 1] * np.cos(phi) - z0[:, 0] * np.sin(phi)
+        out[:, 2] = z0[:, 2] + phi
+        return out
+
+    return z0, held, w, exact
+
+
+@pytest.mark.parametrize("turn", [0.01, 0.3, 1.0, 2.0])
+def test_lawsons_step_turns_in_place_exactly_in_one_step(turn):
+    """A turn in place against a pursuer at rest is the rotation the step's frame turns
+    by: one step of any length up to MAX_TURN is exact to rounding, with a zero error
+    estimate (so the step control takes the longest step the caps allow)."""
+    from ddr_escape.sim._continuous import MAX_TURN, rk_step_one
+
+    assert turn <= MAX_TURN
+    z0, held, w, exact = _turn_in_place()
+    n = z0.shape[0]
+    h = np.full(n, turn / w)
+    f0 = rate(GAME, z0, held)
+    z1, err, _, f1, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
+    np.testing.assert_allclose(z1, exact(h), rtol=0, atol=4e-16 * 4)
+    assert np.max(np.abs(err)) <= 1e-15 * turn
+    np.testing.assert_allclose(f1, rate(GAME, exact(h), held), rtol=0, atol=1e-15)
+    # the extension inside the step is the rotation too, its rate the field's
+    for theta in (0.2, 0.5, 0.9):
+        th = np.full(n, theta)
+        np.testing.assert_allclose(dense(z0, k, h, th), exact(theta * h), rtol=0, atol=2e-15)
+        np.testing.assert_allclose(dense_rate(z0, k, h, th),
+                                   rate(GAME, exact(theta * h), held), rtol=0, atol=2e-15)
+    # the one-play step, in floats, is the same motion
+    for i in range(n):
+        z1i, erri, _, _, _ = rk_step_one(GAME, lambda t, z, i=i: tuple(held[i]), 0.0,
+                                         z0[i].tolist(), f0[i].tolist(), float(h[i]),
+                                         np.inf)
+        np.testing.assert_allclose(z1i, exact(h)[i], rtol=0, atol=4e-16 * 4)
+        assert max(abs(e) for e in erri) <= 1e-15 * turn
+
+
+def _plain_dormand_prince(game, controls, z, f0, h):
+    """The Dormand-Prince step without a turning frame, written from the tableau in the
+    order of operations of rk_step before Lawson's step (the reference for ω0 = 0)."""
+    from ddr_escape.sim import _continuous as continuous
+
+    k = [f0]
+    for i in range(1, 7):
+        zi = z.copy()
+        for j, a in enumerate(continuous._A[i]):
+            if a != 0.0:
+                zi += (h * a)[:, None] * k[j]
+        k.append(rate(game, zi, controls))
+        if i == 6:
+            z_new = zi
+    err = h[:, None] * sum(e * kk for e, kk in zip(continuous._E, k, strict=True) if e != 0.0)
+    return z_new, err, k[6], np.stack(k, axis=1)
+
+
+def test_a_step_that_starts_without_turning_is_the_plain_step_bit_for_bit():
+    """ω0 = 0 (wheels at equal speeds at the step's start): Q is the identity and the step
+    is the plain Dormand-Prince step, the same bits, alone or among turning plays."""
+    from ddr_escape.sim._continuous import rk_step_one
+
+    rng = np.random.default_rng(5)
+    n = 6
+    z0 = np.column_stack([rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(-3, 3, n),
+                          rng.uniform(-2, 2, (n, 2))])
+    u = rng.uniform(-1, 1, n)
+    straight = np.column_stack([u, u, rng.uniform(0, 0.6, n), rng.uniform(0, 6, n)])
+    h = rng.uniform(0.01, 0.3, n)
+    f0 = rate(GAME, z0, straight)
+    assert np.all(f0[:, 2] == 0.0)
+    want = _plain_dormand_prince(GAME, straight, z0, f0, h)
+    got = rk_step(GAME, lambda t, z: straight, np.zeros(n), z0, f0, h)
+    for a, b in zip(want, (got[0], got[1], got[3], got[4]), strict=True):
+        assert np.array_equal(a, b)
+    # among plays that turn (Lawson's step on those rows only)
+    turning = straight.copy()
+    turning[::2, 1] += 0.3
+    f_mix = rate(GAME, z0, turning)
+    mixed = rk_step(GAME, lambda t, z: turning, np.zeros(n), z0, f_mix, h)
+    for a, b in zip(want, (mixed[0], mixed[1], mixed[3], mixed[4]), strict=True):
+        assert np.array_equal(a[1::2], b[1::2])
+    assert not np.array_equal(want[0][::2], mixed[0][::2])
+    # the one-play step: its own order of operations, unchanged where ω0 = 0
+    from ddr_escape.sim._continuous import _NONZERO, _NONZERO_E, _combine, rate_one
+
+    for i in range(n):
+        zi0, fi0, hi = z0[i].tolist(), f0[i].tolist(), float(h[i])
+        k = [fi0]
+        zi = zi0
+        for s in range(1, 7):
+            a = _combine(_NONZERO[s], k)
+            zi = [zi0[c] + hi * a[c] for c in range(5)]
+            k.append(rate_one(GAME, zi, tuple(straight[i])))
+        one = rk_step_one(GAME, lambda t, z, i=i: tuple(straight[i]), 0.0, zi0, fi0, hi,
+                          np.inf)
+        assert one[0] == zi and one[3] == k[6] and one[4] == k
+        assert one[1] == [hi * e for e in _combine(_NONZERO_E, k)]
 
 
 def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():

@@ -200,13 +200,23 @@ def test_a_stage_is_the_numpy_stage(ev, pu):
         np.testing.assert_allclose(k, rate(game, zz, want), rtol=1e-12, atol=1e-12)
 
 
-def test_the_escape_twin_is_escape_in_step():
-    """step_kernels.escape_one against events.escape_in_step on real steps near the circle."""
+@pytest.mark.parametrize("arc", [False, True])
+def test_the_escape_twin_is_escape_in_step(arc):
+    """step_kernels.escape_one against events.escape_in_step on real steps near the circle
+    (straight against chase: no turning frame; the robot on an arc, its left wheel at 0.9
+    V_r, against chase: Lawson's step, turning at the start)."""
     game = GAMES["paper"]
     pair = Pair(game, "straight", "chase")
+
+    def controls(zz):
+        out = pair.many(0.0, realistic_rows(zz))
+        if arc:
+            out[:, 0] = 0.9 * out[:, 1]
+        return out
+
     rd = game.detection_radius
     rng = np.random.default_rng(8)
-    n = 60
+    n = 120
     r = rd * rng.uniform(0.9, 1.0, n)
     a = rng.uniform(0, 2 * np.pi, n)
     x, y = r * np.sin(a), r * np.cos(a)
@@ -214,20 +224,20 @@ def test_the_escape_twin_is_escape_in_step():
     s0 = np.column_stack([xp, yp, np.zeros(n), np.zeros(n), np.zeros(n)])
     s0[:, 4] = rng.uniform(-np.pi, np.pi, n)
     z = reduced_coordinates(s0)
-    c = pair.many(0.0, realistic_rows(z))
-    f0 = rate(game, z, c)
+    f0 = rate(game, z, controls(z))
     h = rng.uniform(0.05, 0.4, n) * game.half_axle / game.evader_speed
     t = rng.uniform(0, 3, n)
-    z1, _, _, _, k = rk_step(game, lambda tt, zz: pair.many(0.0, realistic_rows(zz)), t, z, f0,
-                             h)
-    dt, zesc = events.escape_in_step(game, t, z, z1, dense_coefficients(k), h)
+    z1, _, _, _, k = rk_step(game, lambda tt, zz: controls(zz), t, z, f0, h)
+    w = f0[:, 2]
+    assert np.all(w != 0.0) if arc else np.all(w == 0.0)
+    dt, zesc = events.escape_in_step(game, t, z, z1, dense_coefficients(k), h, w)
     assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
     escape = compiled.function(step_kernels.escape_one)
     unit = game.half_axle / game.evader_speed
     for i in range(n):
         ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
         got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], k[i],
-                     h[i], ze, zt, ft)
+                     h[i], w[i], ze, zt, ft)
         if np.isnan(dt[i]):
             assert np.isnan(got)
             np.testing.assert_array_equal(ze, z1[i])

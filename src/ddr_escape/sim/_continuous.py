@@ -14,14 +14,49 @@ region circles it is a fixed point, so steps are long where nothing changes.
 
 **The step** is the Dormand-Prince 5(4) pair (coefficients from Dormand and Prince,
 1980), with its error estimate and a per-play step size, on all the running plays at
-once (:func:`rk_step`). The continuous-time engine (:mod:`._engine`) adds the events.
+once (:func:`rk_step`), taken as Lawson's integrating-factor ("generalized") Runge-Kutta
+method (Lawson 1967) in the frame that turns with the robot. The continuous-time engine
+(:mod:`._engine`) adds the events.
+
+**Lawson's step.** Let ω0 = f0[2] be the robot's turn rate at the step's start (the θ_e
+component of the first stage rate) and Q(φ) the rotation that solves ẋ = ω0 y,
+ẏ = -ω0 x over φ = ω0 (t - t0): Q(φ)(x, y) = (x cos φ + y sin φ, y cos φ - x sin φ)
+(:func:`turn`). With (x, y) = Q(φ) p,
+
+    ṗ = Q(φ)^-1 [(ω - ω0)(y, -x) + v_p (sin(θ_e - ψ_p), cos(θ_e - ψ_p)) + (0, -v)],
+
+and the same Dormand-Prince tableau runs on (p, θ_e, x_e, y_e): stage i's state is
+(x, y)_i = Q(ω0 c_i h) p_i (the other components as they are), its rate is turned back,
+k_i = Q(ω0 c_i h)^-1 (f_i - ω0 (y_i, -x_i)), and the step ends at Q(ω0 h) p_1. This is
+the plain Dormand-Prince step on the ODE ṗ = g(t, p) above (its stages at the times
+t0 + c_i h), a smooth field wherever f is, followed by the exact change of variables
+(x, y) = Q p: so it is 5th order for any ω0, its estimate 4th order, as the plain step
+(Lawson's methods keep the order of their tableau; Hochbruck and Ostermann, Acta
+Numerica 19, 2010, on Lawson methods). And it is *exact*
+on the rotation: where the controls do not change in the step and ω = ω0, v = 0 and the
+pursuer is at rest, ṗ = 0 and the step is the rotation itself, to rounding, however long
+(the robot's turn in place against a pursuer at rest: one step of up to
+:data:`MAX_TURN`, instead of ω h ≈ 0.03 rad per step at :data:`RTOL`; against a chasing
+pursuer ṗ is slow instead of 0). The error estimate is the transformed one turned to the
+actual frame, Q(ω0 h) (p_1 - p̂_1); Q is an isometry of (x, y), both scaled by r_d. With
+ω0 = 0 (the wheels at equal speeds: ``straight``, a ``flee`` robot that runs straight)
+Q is the identity and the step is the plain one, the same bits (the code takes the
+plain branch). The stage rates :func:`rk_step` returns are the k_i of the turning frame
+(the stiffness test reads them: the rotation's eigenvalues ±iω0 are taken out, so a
+turn no longer counts as stiffness). The Radau steps (:mod:`._radau`) have no turning
+frame (ω0 = 0 for them).
 
 **Dense output.** Inside a step, the escape is looked for and located on Dormand and
 Prince's continuous extension of the step (:func:`dense`, Shampine 1986): a quartic in
 the fraction of the step, built from the step's own seven stage rates, so it costs no
 evaluation of the strategies; its error is of the order of the step's controlled local
-error. Samples of a play for output use the cubic Hermite interpolant of the end points
-and their rates (:func:`hermite`).
+error. In Lawson's step the quartic is p's: (x, y)(θ) = Q(ω0 θ h) p(θ), the other
+components the quartic's own (:func:`dense_poly` with the frame's rate; every user of
+an extension gets ω0 with its coefficients). Since |Q p| = |p|, the escape test
+|(x, y)| = r_d and Newton's method on it (:func:`._events.escape_in_step`) run on the
+quartic p(θ) unchanged; only the state at the escape is turned. Samples of a play for
+output use the cubic Hermite interpolant of the end points and their rates
+(:func:`hermite`), in the frame turning at ω0 (exact on a turn in place).
 """
 
 from __future__ import annotations
@@ -43,7 +78,9 @@ __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
 MAX_TURN = 2.0
-"""rad: the robot's turn in one step at most."""
+"""rad: the robot's turn in one step at most (Lawson's step is exact on a turn in place
+at any length; the cap keeps the other terms' variation over a step, and the controls'
+move between stages that the switch test reads, to what a 2 rad turn gives)."""
 MAX_MOVE = 0.1
 """Of r_d: the reduced state's move in one step at most."""
 
@@ -194,18 +231,22 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
     ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
 
+    The step is Lawson's, in the frame turning at ω0 = f0[:, 2] (module docstring); rows
+    with ω0 = 0 take the plain Dormand-Prince step.
+
     Returns
     -------
     z_new : ndarray (M, 5)
         The 5th-order solution at t + h.
     err : ndarray (M, 5)
-        Its error estimate (5th minus 4th order).
+        Its error estimate (5th minus 4th order), in the actual frame.
     controls : ndarray (7, M, 4)
         The controls at the seven stages (the last at t + h, z_new).
     f_new : ndarray (M, 5)
         The rate at z_new (the next step's first stage).
     k : ndarray (M, 7, 5)
-        The seven stage rates, for the continuous extension (:func:`dense`).
+        The seven stage rates in the turning frame, for the continuous extension
+        (:func:`dense`); ``k[:, 0, 2]`` is ω0.
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
         def one(tt, zz):

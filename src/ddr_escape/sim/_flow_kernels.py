@@ -88,9 +88,9 @@ _INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
-            c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks, status, vr,
-            vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp, table,
-            scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
+            c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks,
+            status, vr, vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp,
+            table, scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
             g_t, g_z, g_q, g_h) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
@@ -494,12 +494,12 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
         status = np.empty(plain.size, dtype=np.int64)
         fused(plain, out.t, flow.z, flow.f0, flow.c0, h, flow.horizon, work,
               flow.max_steps, flow.loc, flow.lo, flow.hi, flow.z_lo, flow.f_lo, flow.c_lo,
-              k_lo, flow.q_lo, flow.w_lo, flow.slide, flow.alpha, out.escape, out.steps, out.rot, out.trans,
-              out.other, flow.breaks, status, game.evader_speed, game.pursuer_speed,
-              game.half_axle, rd, flow.unit, flow.tol_t, err_scale, max_move * rd, max_turn,
-              ev, pe, pu, pp, table, scode, sparam, SIDE * rd, flow.suspect, flow.calm,
-              flow.scale, flow.stiff, flow.jac, flow.jac_age, flow.rho, flow.eta, flow.g_t,
-              flow.g_z, flow.g_q, flow.g_h)
+              k_lo, flow.q_lo, flow.w_lo, flow.slide, flow.alpha, out.escape, out.steps,
+              out.rot, out.trans, out.other, flow.breaks, status, game.evader_speed,
+              game.pursuer_speed, game.half_axle, rd, flow.unit, flow.tol_t, err_scale,
+              max_move * rd, max_turn, ev, pe, pu, pp, table, scode, sparam, SIDE * rd,
+              flow.suspect, flow.calm, flow.scale, flow.stiff, flow.jac, flow.jac_age,
+              flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(
