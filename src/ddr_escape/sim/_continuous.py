@@ -82,7 +82,9 @@ MAX_TURN = 2.0
 at any length; the cap keeps the other terms' variation over a step, and the controls'
 move between stages that the switch test reads, to what a 2 rad turn gives)."""
 MAX_MOVE = 0.1
-"""Of r_d: the reduced state's move in one step at most."""
+"""Of r_d: the reduced state's move in one step at most, at its rate at the step's start in
+the step's turning frame (the rotation at ω0, which Lawson's step integrates exactly and
+which leaves |(x, y)| as it is, does not count; the plain rate for a Radau step)."""
 
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
 # rate at the new point, "first same as last"), and the error weights (5th - 4th order).

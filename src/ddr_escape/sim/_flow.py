@@ -110,9 +110,15 @@ class Flow(OnePlay, Sliding, Stiff):
         self.c0[rows] = self.controls_at(rows, t[rows], self.z[rows])
         self.f0[rows] = rate(self.game, self.z[rows], self.c0[rows])
 
-    def _cap(self, t: np.ndarray, f: np.ndarray):
-        """The longest step (s) of each row: a bounded move and turn, the next breakpoint."""
-        speed = np.hypot(f[:, 0], f[:, 1])
+    def _cap(self, t: np.ndarray, z: np.ndarray, f: np.ndarray, stiff: np.ndarray):
+        """The longest step (s) of each row: a bounded move and turn, the next breakpoint.
+
+        The move is that of (x, y) in the step's turning frame (Lawson's step,
+        :mod:`._continuous`: the rate less the rotation at ω0 = f[:, 2], which the step
+        integrates exactly; |(x, y)| moves as in that frame), the plain rate for a stiff
+        row's Radau step (no turning frame)."""
+        w = np.where(stiff, 0.0, f[:, 2])
+        speed = np.hypot(f[:, 0] - w * z[:, 1], f[:, 1] + w * z[:, 0])
         turn = np.abs(f[:, 2])
         with np.errstate(divide="ignore"):
             cap = np.minimum(MAX_MOVE * self.game.detection_radius / speed, MAX_TURN / turn)
@@ -165,14 +171,14 @@ class Flow(OnePlay, Sliding, Stiff):
             if self.progress is not None and work[rows[0]] % self.progress_steps == 0:
                 self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
-            cap, nxt = self._cap(tr, self.f0[rows])
+            st = self.stiff[rows]
+            cap, nxt = self._cap(tr, zr, self.f0[rows], st)
             room = self.horizon[rows] - tr
             lr = self.loc[rows]
             h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            st = self.stiff[rows]
             z1, err, cs, f1, qs, ks, ws = self._step(rows, st, tr, zr, h_try, t_cap)
             moved = events.change(game, self.c0[rows], cs)
             jump = moved > 1.0

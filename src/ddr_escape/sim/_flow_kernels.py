@@ -137,8 +137,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 status[n] = MAX_STEPS
                 break
             work[r] += 1
-            # the longest step: a bounded move and turn, the next breakpoint (Flow._cap)
-            speed = math.hypot(f0[r, 0], f0[r, 1])
+            # the longest step: a bounded move (in the step's turning frame) and turn, the
+            # next breakpoint (Flow._cap)
+            wc = 0.0 if stiff[r] else f0[r, 2]
+            speed = math.hypot(f0[r, 0] - wc * z[r, 1], f0[r, 1] + wc * z[r, 0])
             spin = abs(f0[r, 2])
             cap = min(max_move / speed if speed > 0 else _INF,
                       max_turn / spin if spin > 0 else _INF)

@@ -60,7 +60,9 @@ class OnePlay:
             z = self.z[0].tolist()
             f0 = self.f0[0].tolist()
             c0 = self.c0[0].tolist()
-            move = math.hypot(f0[0], f0[1])
+            stiff = bool(self.stiff[0])
+            w = 0.0 if stiff else f0[2]  # the move in the step's turning frame (Flow._cap)
+            move = math.hypot(f0[0] - w * z[1], f0[1] + w * z[0])
             cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
                       MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
@@ -68,7 +70,6 @@ class OnePlay:
             h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            stiff = bool(self.stiff[0])
             one = self.controls_one(0)
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
