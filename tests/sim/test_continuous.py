@@ -15,6 +15,7 @@ from ddr_escape.sim._continuous import (
     dense,
     dense_coefficients,
     dense_rate,
+    frame_rate,
     rate,
     realistic_rows,
     reduced_coordinates,
@@ -24,50 +25,69 @@ from ddr_escape.sim._continuous import (
 GAME = Game(1.0, 0.6, 1.0, 2.0)
 STATE = np.array([[0.4, 1.1, 0.1, -0.2, 0.7]])  # realistic (x_p, y_p, x_e, y_e, θ_e)
 HELD = np.array([[0.3, 1.0, 0.5, 2.0]])  # an arc of the robot, the pursuer on a line
+# a tight arc, the pursuer slow: (x, y) moves more slowly in the frame turning with the
+# robot, which Lawson's step takes (frame_rate); HELD's steps are in the reduced frame
+TIGHT = np.array([[-0.5, 1.0, 0.2, 1.0]])
+ARCS = pytest.mark.parametrize("held", [HELD, TIGHT], ids=["reduced-frame", "turning-frame"])
 
 
-def _step(h: float):
+def _step(h: float, held: np.ndarray = HELD):
     z0 = reduced_coordinates(STATE)
-    controls = lambda t, z: np.repeat(HELD, z.shape[0], axis=0)  # noqa: E731
-    f0 = rate(GAME, z0, HELD)
+    controls = lambda t, z: np.repeat(held, z.shape[0], axis=0)  # noqa: E731
+    f0 = rate(GAME, z0, held)
     z1, _, _, f1, k = rk_step(GAME, controls, np.zeros(1), z0, f0, np.array([h]))
     return z0, z1, f1, k
 
 
-def _exact(t: float) -> np.ndarray:
-    return reduced_coordinates(propagate_many(GAME, STATE, HELD, np.array([t])))
+def _frame(held: np.ndarray = HELD) -> np.ndarray:
+    z0 = reduced_coordinates(STATE)
+    return frame_rate(z0, rate(GAME, z0, held))
 
 
-def test_the_extension_meets_the_step_at_both_ends():
-    z0, z1, f1, k = _step(0.3)
-    assert np.array_equal(dense(z0, k, np.array([0.3]), np.zeros(1)), z0)
-    np.testing.assert_allclose(dense(z0, k, np.array([0.3]), np.ones(1)), z1, rtol=0,
+def _exact(t: float, held: np.ndarray = HELD) -> np.ndarray:
+    return reduced_coordinates(propagate_many(GAME, STATE, held, np.array([t])))
+
+
+def test_the_two_arcs_are_stepped_in_the_two_frames():
+    assert _frame(HELD)[0] == 0.0
+    assert _frame(TIGHT)[0] == rate(GAME, reduced_coordinates(STATE), TIGHT)[0, 2] != 0.0
+
+
+@ARCS
+def test_the_extension_meets_the_step_at_both_ends(held):
+    z0, z1, f1, k = _step(0.3, held)
+    w = _frame(held)
+    assert np.array_equal(dense(z0, k, np.array([0.3]), np.zeros(1), w), z0)
+    np.testing.assert_allclose(dense(z0, k, np.array([0.3]), np.ones(1), w), z1, rtol=0,
                                atol=1e-15)
-    f0 = rate(GAME, z0, HELD)
+    f0 = rate(GAME, z0, held)
     hh = np.array([0.3])
-    np.testing.assert_allclose(dense_rate(z0, k, hh, np.zeros(1)), f0, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(dense_rate(z0, k, hh, np.ones(1)), f1, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(dense_rate(z0, k, hh, np.zeros(1), w), f0, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dense_rate(z0, k, hh, np.ones(1), w), f1, rtol=0, atol=1e-14)
 
 
+@ARCS
 @pytest.mark.parametrize("theta", [0.25, 0.5, 0.9])
-def test_the_extension_is_fourth_order_against_the_exact_arc(theta):
+def test_the_extension_is_fourth_order_against_the_exact_arc(theta, held):
     errors = []
     for h in (0.4, 0.2, 0.1):
-        z0, _, _, k = _step(h)
-        got = dense(z0, k, np.array([h]), np.array([theta]))
-        errors.append(float(np.max(np.abs(got - _exact(theta * h)))))
+        z0, _, _, k = _step(h, held)
+        got = dense(z0, k, np.array([h]), np.array([theta]), _frame(held))
+        errors.append(float(np.max(np.abs(got - _exact(theta * h, held)))))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(orders > 4.5), (errors, orders)  # local error O(h^5)
     assert errors[-1] < 1e-9
 
 
-def test_the_extension_rate_is_the_flow_rate():
+@ARCS
+def test_the_extension_rate_is_the_flow_rate(held):
     h = 0.1
-    z0, _, _, k = _step(h)
+    z0, _, _, k = _step(h, held)
     for theta in (0.3, 0.7):
-        z = dense(z0, k, np.array([h]), np.array([theta]))
-        np.testing.assert_allclose(dense_rate(z0, k, np.array([h]), np.array([theta])),
-                                   rate(GAME, z, HELD), rtol=0, atol=1e-7)
+        z = dense(z0, k, np.array([h]), np.array([theta]), _frame(held))
+        np.testing.assert_allclose(dense_rate(z0, k, np.array([h]), np.array([theta]),
+                                              _frame(held)), rate(GAME, z, held), rtol=0,
+                                   atol=1e-7)
 
 
 def test_realistic_and_reduced_coordinates_are_inverse():
@@ -92,7 +112,9 @@ def test_the_escape_located_on_the_extension_is_the_exact_one():
     z0 = reduced_coordinates(states)
     f0 = rate(GAME, z0, held)
     z1, _, _, _, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
-    dt, zesc = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h, f0[:, 2])
+    w = frame_rate(z0, f0)
+    assert 0 < np.sum(w != 0.0) < n  # steps in both frames
+    dt, zesc = escape_in_step(GAME, np.zeros(n), z0, z1, dense_coefficients(k), h, w)
     exact = escape_many(GAME, states, held, h)
     both = ~np.isnan(exact)
     assert both.sum() > n // 4 and np.array_equal(np.isnan(dt), np.isnan(exact))
@@ -136,6 +158,8 @@ def test_lawsons_step_turns_in_place_exactly_in_one_step(turn):
     n = z0.shape[0]
     h = np.full(n, turn / w)
     f0 = rate(GAME, z0, held)
+    w0 = frame_rate(z0, f0)
+    assert np.all(w0 == w)  # (x, y) is at rest in the turning frame: that frame is chosen
     z1, err, _, f1, k = rk_step(GAME, lambda t, z: held, np.zeros(n), z0, f0, h)
     np.testing.assert_allclose(z1, exact(h), rtol=0, atol=4e-16 * 4)
     assert np.max(np.abs(err)) <= 1e-15 * turn
@@ -143,8 +167,9 @@ def test_lawsons_step_turns_in_place_exactly_in_one_step(turn):
     # the extension inside the step is the rotation too, its rate the field's
     for theta in (0.2, 0.5, 0.9):
         th = np.full(n, theta)
-        np.testing.assert_allclose(dense(z0, k, h, th), exact(theta * h), rtol=0, atol=2e-15)
-        np.testing.assert_allclose(dense_rate(z0, k, h, th),
+        np.testing.assert_allclose(dense(z0, k, h, th, w0), exact(theta * h), rtol=0,
+                                   atol=2e-15)
+        np.testing.assert_allclose(dense_rate(z0, k, h, th, w0),
                                    rate(GAME, exact(theta * h), held), rtol=0, atol=2e-15)
     # the one-play step, in floats, is the same motion
     for i in range(n):

@@ -18,6 +18,7 @@ from ddr_escape.sim import _radau_kernels as radau_kernels
 from ddr_escape.sim import _step_kernels as step_kernels
 from ddr_escape.sim._continuous import (
     dense_coefficients,
+    frame_rate,
     rate,
     rate_one,
     realistic_rows,
@@ -228,8 +229,8 @@ def test_the_escape_twin_is_escape_in_step(arc):
     h = rng.uniform(0.05, 0.4, n) * game.half_axle / game.evader_speed
     t = rng.uniform(0, 3, n)
     z1, _, _, _, k = rk_step(game, lambda tt, zz: controls(zz), t, z, f0, h)
-    w = f0[:, 2]
-    assert np.all(w != 0.0) if arc else np.all(w == 0.0)
+    w = frame_rate(z, f0)
+    assert np.sum(w != 0.0) >= n // 4 if arc else np.all(w == 0.0)
     dt, zesc = events.escape_in_step(game, t, z, z1, dense_coefficients(k), h, w)
     assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
     escape = compiled.function(step_kernels.escape_one)

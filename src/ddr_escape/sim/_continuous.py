@@ -72,8 +72,9 @@ if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
-           "dense_poly_rate", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
-           "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
+           "dense_poly_rate", "dense_rate", "frame_rate", "frame_rate_one", "hermite", "rate",
+           "rate_one", "realistic_rows", "reduced_coordinates", "rk_step", "rk_step_one",
+           "stiffness", "stiffness_one", "turn", "turned", "unturn"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
@@ -185,13 +186,39 @@ def _combine(pairs, k) -> tuple[float, float, float, float, float]:
     return a0, a1, a2, a3, a4
 
 
+def frame_rate(z: np.ndarray, f0: np.ndarray) -> np.ndarray:
+    """The rate ω0 (M,) of the frame each step from (z, f0) (M, 5) turns in (rad/s).
+
+    The robot's turn rate f0[:, 2] where (x, y) moves more slowly in the frame turning at
+    it than in the reduced frame, |f_xy - ω0 (y, -x)| < |f_xy| (a turn in place against a
+    pursuer at rest: 0 against ω r); 0 elsewhere (the robot not turning, or a reduced
+    state that turns with the robot, as a pursuer that circles it: fixed in the reduced
+    frame, turning in the other). Either frame gives a 5th-order step (module docstring);
+    this one is the frame in which the step's solution changes least at its start.
+    """
+    w = f0[:, 2]
+    gx, gy = f0[:, 0] - w * z[:, 1], f0[:, 1] + w * z[:, 0]
+    slower = gx * gx + gy * gy < f0[:, 0] * f0[:, 0] + f0[:, 1] * f0[:, 1]
+    return np.where((w != 0.0) & slower, w, 0.0)
+
+
+def frame_rate_one(z, f0) -> float:
+    """:func:`frame_rate` for one step (z and f0 sequences of 5 floats), in floats."""
+    w = f0[2]
+    if w == 0.0:
+        return 0.0
+    gx = f0[0] - w * z[1]
+    gy = f0[1] + w * z[0]
+    return w if gx * gx + gy * gy < f0[0] * f0[0] + f0[1] * f0[1] else 0.0
+
+
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
     """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
 
     Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates (in
-    the frame that turns at ω0 = f0[2]: :func:`rk_step`).
+    the frame that turns at ω0 = :func:`frame_rate_one`: :func:`rk_step`).
     """
-    w = f0[2]
+    w = frame_rate_one(z, f0)
     if w == 0.0:  # Q = identity: the plain Dormand-Prince step (the same bits as ever)
         k = [list(f0)]
         cs = []
@@ -233,8 +260,8 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
     ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
 
-    The step is Lawson's, in the frame turning at ω0 = f0[:, 2] (module docstring); rows
-    with ω0 = 0 take the plain Dormand-Prince step.
+    The step is Lawson's, in the frame turning at ω0 = :func:`frame_rate` (module
+    docstring); rows with ω0 = 0 take the plain Dormand-Prince step.
 
     Returns
     -------
@@ -248,7 +275,7 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         The rate at z_new (the next step's first stage).
     k : ndarray (M, 7, 5)
         The seven stage rates in the turning frame, for the continuous extension
-        (:func:`dense`); ``k[:, 0, 2]`` is ω0.
+        (:func:`dense`, with ω0 = :func:`frame_rate` of (z, f0)).
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
         def one(tt, zz):
@@ -261,7 +288,7 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
                                           f0[0].tolist(), float(h[0]), cap)
         return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
                 np.array([f1]), np.array([k1]))
-    w = f0[:, 2]
+    w = frame_rate(z, f0)
     rot = np.nonzero(w != 0.0)[0]  # rows that turn: Lawson's step (Q = identity elsewhere)
     wr = w[rot]
     k0 = f0.copy()
@@ -330,7 +357,7 @@ def dense_coefficients(k: np.ndarray) -> np.ndarray:
 
     ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j in
     the step's turning frame (:func:`dense_poly`), the form every step of the engine gives
-    its extension in (with the frame's rate ω0, ``k[:, 0, 2]``).
+    its extension in (with the frame's rate ω0, :func:`frame_rate`).
     """
     return np.einsum("ij,mic->mjc", _P, k)
 
@@ -357,20 +384,23 @@ def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return np.einsum("mj,mjc->mc", pw, q)
 
 
-def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
+          w: np.ndarray) -> np.ndarray:
     """The continuous extension of steps at fractions ``theta`` (M,) of them: (M, 5).
 
     ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
-    ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
+    ``h`` (M,) their lengths, s, ``w`` (M,) the rates of their turning frames
+    (:func:`frame_rate` of their starts). Fourth order in h; at θ = 1 the 5th-order
+    solution.
     """
-    return dense_poly(z0, dense_coefficients(k), h, theta, k[:, 0, 2])
+    return dense_poly(z0, dense_coefficients(k), h, theta, w)
 
 
-def dense_rate(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def dense_rate(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
+               w: np.ndarray) -> np.ndarray:
     """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``:
     d/dt Q(φ) p = Q(φ) (ṗ + ω0 (p_y, -p_x)) on (x, y)."""
     q = dense_coefficients(k)
-    w = k[:, 0, 2]
     pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)
     p = z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
     rp = dense_poly_rate(q, theta)
@@ -412,8 +442,8 @@ def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
             h: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5).
 
-    Where the robot turns at the start (ω0 = f0[2] not 0), (x, y) is interpolated in the
-    frame that turns at ω0 (that of Lawson's step, module docstring) and turned back, so
+    Where the step's frame turns (ω0 = :func:`frame_rate` of (z0, f0) not 0), (x, y) is
+    interpolated in that frame (Lawson's step's, module docstring) and turned back, so
     that a turn in place is interpolated exactly however long its step.
     """
     th = theta[:, None]
@@ -422,7 +452,7 @@ def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
     h10 = th * (1 - th) ** 2
     h01 = th * th * (3 - 2 * th)
     h11 = th * th * (th - 1)
-    w = f0[:, 2]
+    w = frame_rate(z0, f0)
     if not np.any(w != 0.0):
         return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1
     # the ends and their rates in the turning frame: p = Q(ω0 (t - t0))^-1 (x, y)

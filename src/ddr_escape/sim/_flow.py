@@ -33,7 +33,15 @@ from ..model._frames import world_of_reduced
 from ..model._policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import _events as events
 from . import _flow_kernels as flow_kernels
-from ._continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
+from ._continuous import (
+    MAX_MOVE,
+    MAX_TURN,
+    RTOL,
+    frame_rate,
+    rate,
+    realistic_rows,
+    reduced_coordinates,
+)
 from ._flow_one import OnePlay
 from ._record import controls_of
 from ._sliding import SIDE, Sliding
@@ -113,11 +121,11 @@ class Flow(OnePlay, Sliding, Stiff):
     def _cap(self, t: np.ndarray, z: np.ndarray, f: np.ndarray, stiff: np.ndarray):
         """The longest step (s) of each row: a bounded move and turn, the next breakpoint.
 
-        The move is that of (x, y) in the step's turning frame (Lawson's step,
-        :mod:`._continuous`: the rate less the rotation at ω0 = f[:, 2], which the step
-        integrates exactly; |(x, y)| moves as in that frame), the plain rate for a stiff
+        The move is that of (x, y) in the step's frame (Lawson's step,
+        :func:`._continuous.frame_rate`: the rate less the rotation at ω0, which the step
+        integrates exactly and which leaves |(x, y)| as it is), the plain rate for a stiff
         row's Radau step (no turning frame)."""
-        w = np.where(stiff, 0.0, f[:, 2])
+        w = np.where(stiff, 0.0, frame_rate(z, f))
         speed = np.hypot(f[:, 0] - w * z[:, 1], f[:, 1] + w * z[:, 0])
         turn = np.abs(f[:, 2])
         with np.errstate(divide="ignore"):

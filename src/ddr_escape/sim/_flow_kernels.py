@@ -46,7 +46,7 @@ from ..model._policy import (
 from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
-from ._continuous import _A, _DSTIFF, _E, C, turn, unturn
+from ._continuous import _A, _DSTIFF, _E, C, frame_rate_one, turn, unturn
 from ._radau_kernels import escape_poly, guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -84,7 +84,7 @@ _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled 
 # the callees numba inlines into advance (the same operations: no bit of a result changes)
 _INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
            "chase_controls", "clip_values", "reduced_one", "world_of_reduced", "wrap_pi",
-           "wrap_two_pi", "_surface", "turn", "unturn")
+           "wrap_two_pi", "_surface", "turn", "unturn", "frame_rate_one")
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
@@ -139,8 +139,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             work[r] += 1
             # the longest step: a bounded move (in the step's turning frame) and turn, the
             # next breakpoint (Flow._cap)
-            wc = 0.0 if stiff[r] else f0[r, 2]
-            speed = math.hypot(f0[r, 0] - wc * z[r, 1], f0[r, 1] + wc * z[r, 0])
+            # (the frame's rate, _continuous.frame_rate: 0 for a Radau step)
+            w0 = 0.0 if stiff[r] else frame_rate_one(z[r], f0[r])
+            speed = math.hypot(f0[r, 0] - w0 * z[r, 1], f0[r, 1] + w0 * z[r, 0])
             spin = abs(f0[r, 2])
             cap = min(max_move / speed if speed > 0 else _INF,
                       max_turn / spin if spin > 0 else _INF)
@@ -179,8 +180,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     elif q > enorm:
                         enorm = q
             # the Dormand-Prince step (_continuous.rk_step, the same operations): Lawson's,
-            # in the frame turning at w0 = f0[2], where the robot turns
-            w0 = 0.0 if implicit else f0[r, 2]
+            # in the frame turning at w0 (above; 0: the plain step)
             turning = w0 != 0.0
             for c in range(5):
                 k[0, c] = f0[r, c]

@@ -13,7 +13,15 @@ import math
 import numpy as np
 
 from . import _events as events
-from ._continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
+from ._continuous import (
+    MAX_MOVE,
+    MAX_TURN,
+    RTOL,
+    dense_coefficients,
+    frame_rate_one,
+    rate_one,
+    rk_step_one,
+)
 from ._record import Piece
 from ._stiff import step_factor_one
 
@@ -61,7 +69,7 @@ class OnePlay:
             f0 = self.f0[0].tolist()
             c0 = self.c0[0].tolist()
             stiff = bool(self.stiff[0])
-            w = 0.0 if stiff else f0[2]  # the move in the step's turning frame (Flow._cap)
+            w = 0.0 if stiff else frame_rate_one(z, f0)  # the step's frame (Flow._cap)
             move = math.hypot(f0[0] - w * z[1], f0[1] + w * z[0])
             cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
                       MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
@@ -78,7 +86,7 @@ class OnePlay:
             else:
                 z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
                 q1 = None
-                w1 = f0[2]
+                w1 = w
             moved = events.change_one(game, c0, cs)
             jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))

@@ -43,7 +43,7 @@ from ..model._policy import (
     STIFF_RATIO,
     STIFF_STEPS,
 )
-from ._continuous import dense_coefficients, rk_step, stiffness, stiffness_one
+from ._continuous import dense_coefficients, frame_rate, rk_step, stiffness, stiffness_one
 from ._radau import C, jacobian, jacobian_one, radau_step, radau_step_one, spectral_radius
 
 __all__ = ["Stiff", "step_factor", "step_factor_one"]
@@ -205,15 +205,15 @@ class Stiff:
 
         Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
         extensions' coefficients q, the explicit rows' stage rates k or None, the rates ω0
-        (M,) of the extensions' turning frames: f0[:, 2] for an explicit step (Lawson's,
-        :mod:`._continuous`), 0 for an implicit one).
+        (M,) of the extensions' turning frames: :func:`._continuous.frame_rate` for an
+        explicit step (Lawson's), 0 for an implicit one).
         """
         game, f0 = self.game, self.f0[rows]
         if not st.any():
             one = self.controls_one(rows[0]) if rows.size == 1 else None
             z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
                                           tr, zr, f0, h_try, t_cap, one)
-            return z1, err, cs, f1, dense_coefficients(ks), ks, f0[:, 2].copy()
+            return z1, err, cs, f1, dense_coefficients(ks), ks, frame_rate(zr, f0)
         m = rows.size
         z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
         qs = np.empty((m, 4, 5))
@@ -235,4 +235,4 @@ class Stiff:
             lambda i, tt, zz: self.controls_at(r[i], tt, zz))
         for j in range(6):
             cs[j][st] = c_im[min(j, 2)]
-        return z1, err, cs, f1, qs, ks, np.where(st, 0.0, f0[:, 2])
+        return z1, err, cs, f1, qs, ks, np.where(st, 0.0, frame_rate(zr, f0))
