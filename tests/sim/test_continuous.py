@@ -15,12 +15,12 @@ from ddr_escape.sim._continuous import (
     dense,
     dense_coefficients,
     dense_rate,
-    frame_rate,
     rate,
     realistic_rows,
     reduced_coordinates,
     rk_step,
 )
+from ddr_escape.sim._turning import frame_rate
 
 GAME = Game(1.0, 0.6, 1.0, 2.0)
 STATE = np.array([[0.4, 1.1, 0.1, -0.2, 0.7]])  # realistic (x_p, y_p, x_e, y_e, θ_e)

@@ -18,7 +18,6 @@ from ddr_escape.sim import _radau_kernels as radau_kernels
 from ddr_escape.sim import _step_kernels as step_kernels
 from ddr_escape.sim._continuous import (
     dense_coefficients,
-    frame_rate,
     rate,
     rate_one,
     realistic_rows,
@@ -36,6 +35,7 @@ from ddr_escape.sim._strategies import (
     StraightEvader,
     as_strategy,
 )
+from ddr_escape.sim._turning import frame_rate
 from ddr_escape.solution import _compiled as compiled
 from ddr_escape.solution._guess import guess_table
 

@@ -21,30 +21,36 @@ method (Lawson 1967) in the frame that turns with the robot. The continuous-time
 **Lawson's step.** Let ω0 = f0[2] be the robot's turn rate at the step's start (the θ_e
 component of the first stage rate) and Q(φ) the rotation that solves ẋ = ω0 y,
 ẏ = -ω0 x over φ = ω0 (t - t0): Q(φ)(x, y) = (x cos φ + y sin φ, y cos φ - x sin φ)
-(:func:`turn`). With (x, y) = Q(φ) p,
+(:func:`._turning.turn`). With (x, y) = Q(φ) p,
 
     ṗ = Q(φ)^-1 [(ω - ω0)(y, -x) + v_p (sin(θ_e - ψ_p), cos(θ_e - ψ_p)) + (0, -v)],
 
 and the same Dormand-Prince tableau runs on (p, θ_e, x_e, y_e): stage i's state is
 (x, y)_i = Q(ω0 c_i h) p_i (the other components as they are), its rate is turned back,
 k_i = Q(ω0 c_i h)^-1 (f_i - ω0 (y_i, -x_i)), and the step ends at Q(ω0 h) p_1. This is
-the plain Dormand-Prince step on the ODE ṗ = g(t, p) above (its stages at the times
-t0 + c_i h), a smooth field wherever f is, followed by the exact change of variables
-(x, y) = Q p: so it is 5th order for any ω0, its estimate 4th order, as the plain step
-(Lawson's methods keep the order of their tableau; Hochbruck and Ostermann, Acta
-Numerica 19, 2010, on Lawson methods). And it is *exact*
-on the rotation: where the controls do not change in the step and ω = ω0, v = 0 and the
-pursuer is at rest, ṗ = 0 and the step is the rotation itself, to rounding, however long
-(the robot's turn in place against a pursuer at rest: one step of up to
-:data:`MAX_TURN`, instead of ω h ≈ 0.03 rad per step at :data:`RTOL`; against a chasing
-pursuer ṗ is slow instead of 0). The error estimate is the transformed one turned to the
-actual frame, Q(ω0 h) (p_1 - p̂_1); Q is an isometry of (x, y), both scaled by r_d. With
-ω0 = 0 (the wheels at equal speeds: ``straight``, a ``flee`` robot that runs straight)
-Q is the identity and the step is the plain one, the same bits (the code takes the
-plain branch). The stage rates :func:`rk_step` returns are the k_i of the turning frame
-(the stiffness test reads them: the rotation's eigenvalues ±iω0 are taken out, so a
-turn no longer counts as stiffness). The Radau steps (:mod:`._radau`) have no turning
-frame (ω0 = 0 for them).
+the plain Dormand-Prince step on the ODE ṗ = g(t, p) above (its stages at the times t0 +
+c_i h), a smooth field wherever f is, followed by the exact change of variables (x, y) =
+Q p: so it is 5th order for any ω0, its estimate 4th order, as the plain step (Lawson's
+methods keep the order of their tableau; Hochbruck and Ostermann, Acta Numerica 19,
+2010, on Lawson methods). And it is *exact* on the rotation: where the controls do not
+change in the step and ω = ω0, v = 0 and the pursuer is at rest, ṗ = 0 and the step is
+the rotation itself, to rounding, however long (the robot's turn in place against a
+pursuer at rest: one step of up to :data:`MAX_TURN`, instead of ω h ≈ 0.03 rad per step
+at :data:`RTOL`; against a chasing pursuer ṗ is slow instead of 0). The error estimate
+is the transformed one turned to the actual frame, Q(ω0 h) (p_1 - p̂_1); Q is an
+isometry of (x, y), both scaled by r_d.
+
+*Which frame.* The reduced frame is itself the best one where (x, y) turns with the robot
+(a pursuer that circles the robot, as on the on-top circle: (x, y) at rest there, turning
+at -ω0 in the other frame). So each step takes ω0 = f0[2] where (x, y) moves more slowly
+in the turning frame at the step's start, |f_xy - ω0 (y, -x)| < |f_xy|, and ω0 = 0 (the
+reduced frame) elsewhere (:func:`._turning.frame_rate`, the same rule in the three
+loops); either choice is a 5th-order step. With ω0 = 0 (also: the wheels at equal speeds,
+``straight``, a ``flee`` robot that runs straight) Q is the identity and the step is the
+plain one, the same bits (the code takes the plain branch). The stage rates
+:func:`rk_step` returns are the k_i of the step's frame (the stiffness test reads them:
+in the turning frame the rotation's eigenvalues ±iω0 are taken out). The Radau steps
+(:mod:`._radau`) have no turning frame (ω0 = 0 for them).
 
 **Dense output.** Inside a step, the escape is looked for and located on Dormand and
 Prince's continuous extension of the step (:func:`dense`, Shampine 1986): a quartic in
@@ -56,7 +62,7 @@ an extension gets ω0 with its coefficients). Since |Q p| = |p|, the escape test
 |(x, y)| = r_d and Newton's method on it (:func:`._events.escape_in_step`) run on the
 quartic p(θ) unchanged; only the state at the escape is turned. Samples of a play for
 output use the cubic Hermite interpolant of the end points and their rates
-(:func:`hermite`), in the frame turning at ω0 (exact on a turn in place).
+(:func:`._turning.hermite`), in the step's frame (exact on a turn in place).
 """
 
 from __future__ import annotations
@@ -67,14 +73,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model._frames import world_of_reduced
+from ._turning import frame_rate, frame_rate_one, turn, turned, unturn
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
-           "dense_poly_rate", "dense_rate", "frame_rate", "frame_rate_one", "hermite", "rate",
-           "rate_one", "realistic_rows", "reduced_coordinates", "rk_step", "rk_step_one",
-           "stiffness", "stiffness_one", "turn", "turned", "unturn"]
+           "dense_poly_rate", "dense_rate", "rate", "rate_one", "realistic_rows",
+           "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
@@ -186,37 +192,11 @@ def _combine(pairs, k) -> tuple[float, float, float, float, float]:
     return a0, a1, a2, a3, a4
 
 
-def frame_rate(z: np.ndarray, f0: np.ndarray) -> np.ndarray:
-    """The rate ω0 (M,) of the frame each step from (z, f0) (M, 5) turns in (rad/s).
-
-    The robot's turn rate f0[:, 2] where (x, y) moves more slowly in the frame turning at
-    it than in the reduced frame, |f_xy - ω0 (y, -x)| < |f_xy| (a turn in place against a
-    pursuer at rest: 0 against ω r); 0 elsewhere (the robot not turning, or a reduced
-    state that turns with the robot, as a pursuer that circles it: fixed in the reduced
-    frame, turning in the other). Either frame gives a 5th-order step (module docstring);
-    this one is the frame in which the step's solution changes least at its start.
-    """
-    w = f0[:, 2]
-    gx, gy = f0[:, 0] - w * z[:, 1], f0[:, 1] + w * z[:, 0]
-    slower = gx * gx + gy * gy < f0[:, 0] * f0[:, 0] + f0[:, 1] * f0[:, 1]
-    return np.where((w != 0.0) & slower, w, 0.0)
-
-
-def frame_rate_one(z, f0) -> float:
-    """:func:`frame_rate` for one step (z and f0 sequences of 5 floats), in floats."""
-    w = f0[2]
-    if w == 0.0:
-        return 0.0
-    gx = f0[0] - w * z[1]
-    gy = f0[1] + w * z[0]
-    return w if gx * gx + gy * gy < f0[0] * f0[0] + f0[1] * f0[1] else 0.0
-
-
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
     """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
 
     Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates (in
-    the frame that turns at ω0 = :func:`frame_rate_one`: :func:`rk_step`).
+    the frame that turns at ω0 = :func:`._turning.frame_rate_one`: :func:`rk_step`).
     """
     w = frame_rate_one(z, f0)
     if w == 0.0:  # Q = identity: the plain Dormand-Prince step (the same bits as ever)
@@ -260,8 +240,8 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
     ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
 
-    The step is Lawson's, in the frame turning at ω0 = :func:`frame_rate` (module
-    docstring); rows with ω0 = 0 take the plain Dormand-Prince step.
+    The step is Lawson's, in the frame turning at ω0 = :func:`._turning.frame_rate`
+    (module docstring); rows with ω0 = 0 take the plain Dormand-Prince step.
 
     Returns
     -------
@@ -275,7 +255,7 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         The rate at z_new (the next step's first stage).
     k : ndarray (M, 7, 5)
         The seven stage rates in the turning frame, for the continuous extension
-        (:func:`dense`, with ω0 = :func:`frame_rate` of (z, f0)).
+        (:func:`dense`, with ω0 = :func:`._turning.frame_rate` of (z, f0)).
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
         def one(tt, zz):
@@ -326,38 +306,12 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     return z_new, err, cs, f_new, np.stack(k, axis=1)
 
 
-def turn(co, si, x, y):
-    """Q(φ)(x, y), ``co`` = cos φ and ``si`` = sin φ: the flow of ẋ = ω0 y, ẏ = -ω0 x over
-    φ = ω0 t (floats or arrays alike; the same operations in every loop)."""
-    return co * x + si * y, co * y - si * x
-
-
-def unturn(co, si, x, y):
-    """Q(φ)^-1 (x, y) = Q(-φ)(x, y) (:func:`turn`)."""
-    return co * x - si * y, co * y + si * x
-
-
-def turned(z: np.ndarray, w: np.ndarray | None, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """States z (M, 5) in a step's turning frame at fractions ``theta`` of it, made actual:
-    (x, y) turned by Q(ω0 θ h) where ``w`` = ω0 (M,) is not 0 (a copy; z itself if
-    ``w`` is None or all 0)."""
-    if w is None:
-        return z
-    rot = np.nonzero(w != 0.0)[0]
-    if rot.size == 0:
-        return z
-    phi = (theta[rot] * h[rot]) * w[rot]
-    out = z.copy()
-    out[rot, 0], out[rot, 1] = turn(np.cos(phi), np.sin(phi), z[rot, 0], z[rot, 1])
-    return out
-
-
 def dense_coefficients(k: np.ndarray) -> np.ndarray:
     """The continuous extension of Dormand-Prince steps as coefficients (M, 4, 5).
 
     ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j in
     the step's turning frame (:func:`dense_poly`), the form every step of the engine gives
-    its extension in (with the frame's rate ω0, :func:`frame_rate`).
+    its extension in (with the frame's rate ω0, :func:`._turning.frame_rate`).
     """
     return np.einsum("ij,mic->mjc", _P, k)
 
@@ -390,7 +344,7 @@ def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
 
     ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
     ``h`` (M,) their lengths, s, ``w`` (M,) the rates of their turning frames
-    (:func:`frame_rate` of their starts). Fourth order in h; at θ = 1 the 5th-order
+    (:func:`._turning.frame_rate` of their starts). Fourth order in h; at θ = 1 the 5th-order
     solution.
     """
     return dense_poly(z0, dense_coefficients(k), h, theta, w)
@@ -436,29 +390,3 @@ def stiffness_one(k, scale) -> float:
         num += ((k7[c] - k6[c]) / s) ** 2
         den += (dy / s) ** 2
     return math.sqrt(num / den) if den > 0 else 0.0
-
-
-def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
-            h: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5).
-
-    Where the step's frame turns (ω0 = :func:`frame_rate` of (z0, f0) not 0), (x, y) is
-    interpolated in that frame (Lawson's step's, module docstring) and turned back, so
-    that a turn in place is interpolated exactly however long its step.
-    """
-    th = theta[:, None]
-    hh = h[:, None]
-    h00 = (1 + 2 * th) * (1 - th) ** 2
-    h10 = th * (1 - th) ** 2
-    h01 = th * th * (3 - 2 * th)
-    h11 = th * th * (th - 1)
-    w = frame_rate(z0, f0)
-    if not np.any(w != 0.0):
-        return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1
-    # the ends and their rates in the turning frame: p = Q(ω0 (t - t0))^-1 (x, y)
-    end = np.cos(h * w), np.sin(h * w)
-    p1, g0, g1 = z1.copy(), f0.copy(), f1.copy()
-    p1[:, 0], p1[:, 1] = unturn(*end, z1[:, 0], z1[:, 1])
-    g0[:, 0], g0[:, 1] = f0[:, 0] - w * z0[:, 1], f0[:, 1] + w * z0[:, 0]
-    g1[:, 0], g1[:, 1] = unturn(*end, f1[:, 0] - w * z1[:, 1], f1[:, 1] + w * z1[:, 0])
-    return turned(h00 * z0 + h10 * hh * g0 + h01 * p1 + h11 * hh * g1, w, h, theta)

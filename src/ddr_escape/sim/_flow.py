@@ -33,19 +33,12 @@ from ..model._frames import world_of_reduced
 from ..model._policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import _events as events
 from . import _flow_kernels as flow_kernels
-from ._continuous import (
-    MAX_MOVE,
-    MAX_TURN,
-    RTOL,
-    frame_rate,
-    rate,
-    realistic_rows,
-    reduced_coordinates,
-)
+from ._continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
 from ._flow_one import OnePlay
 from ._record import controls_of
 from ._sliding import SIDE, Sliding
 from ._stiff import Stiff, step_factor
+from ._turning import frame_rate
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game

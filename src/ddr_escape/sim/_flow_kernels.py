@@ -46,7 +46,7 @@ from ..model._policy import (
 from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
-from ._continuous import _A, _DSTIFF, _E, C, frame_rate_one, turn, unturn
+from ._continuous import _A, _DSTIFF, _E, C
 from ._radau_kernels import escape_poly, guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -59,6 +59,7 @@ from ._step_kernels import (
     rescale,
 )
 from ._strategies import KERNEL_OPTIMAL
+from ._turning import frame_rate_one, turn, unturn
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "compiled_advance", "stepper"]
 

@@ -13,17 +13,10 @@ import math
 import numpy as np
 
 from . import _events as events
-from ._continuous import (
-    MAX_MOVE,
-    MAX_TURN,
-    RTOL,
-    dense_coefficients,
-    frame_rate_one,
-    rate_one,
-    rk_step_one,
-)
+from ._continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
 from ._record import Piece
 from ._stiff import step_factor_one
+from ._turning import frame_rate_one
 
 __all__ = ["OnePlay"]
 

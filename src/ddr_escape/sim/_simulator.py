@@ -44,10 +44,11 @@ from ..model._validation import check_real_scalar
 from ..solution._value import Region, solve
 from . import _engine as engine
 from . import _escape as escape_rule
-from ._continuous import hermite, realistic_rows
+from ._continuous import realistic_rows
 from ._flow import MAX_MOVE
 from ._pair import Pair
 from ._result import SimulationResult
+from ._turning import hermite
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike

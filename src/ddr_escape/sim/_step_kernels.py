@@ -25,7 +25,7 @@ import numpy as np
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
 from . import _events as events
-from ._continuous import _P, turn
+from ._continuous import _P
 from ._strategies import (
     KERNEL_CHASE,
     KERNEL_FLEE,
@@ -35,6 +35,7 @@ from ._strategies import (
     optimal_controls,
     straight_controls,
 )
+from ._turning import turn
 
 __all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_one",
            "evaluate", "gap", "locate_on_extension", "moved_by", "project",

@@ -43,8 +43,9 @@ from ..model._policy import (
     STIFF_RATIO,
     STIFF_STEPS,
 )
-from ._continuous import dense_coefficients, frame_rate, rk_step, stiffness, stiffness_one
+from ._continuous import dense_coefficients, rk_step, stiffness, stiffness_one
 from ._radau import C, jacobian, jacobian_one, radau_step, radau_step_one, spectral_radius
+from ._turning import frame_rate
 
 __all__ = ["Stiff", "step_factor", "step_factor_one"]
 

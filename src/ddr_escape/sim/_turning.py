@@ -1,0 +1,91 @@
+"""Lawson's turning frame of the continuous-time step: its rotation and its choice.
+
+The rotation Q(φ) that solves ẋ = ω0 y, ẏ = -ω0 x over φ (:func:`turn`, its inverse
+:func:`unturn`, applied to states :func:`turned`), the choice of the frame's rate ω0 for a
+step (:func:`frame_rate`), and the output samples' interpolant in that frame
+(:func:`hermite`). The step itself, and the method, are in :mod:`._continuous`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["frame_rate", "frame_rate_one", "hermite", "turn", "turned", "unturn"]
+
+
+def turn(co, si, x, y):
+    """Q(φ)(x, y), ``co`` = cos φ and ``si`` = sin φ: the flow of ẋ = ω0 y, ẏ = -ω0 x over
+    φ = ω0 t (floats or arrays alike; the same operations in every loop)."""
+    return co * x + si * y, co * y - si * x
+
+
+def unturn(co, si, x, y):
+    """Q(φ)^-1 (x, y) = Q(-φ)(x, y) (:func:`turn`)."""
+    return co * x - si * y, co * y + si * x
+
+
+def turned(z: np.ndarray, w: np.ndarray | None, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """States z (M, 5) in a step's turning frame at fractions ``theta`` of it, made actual:
+    (x, y) turned by Q(ω0 θ h) where ``w`` = ω0 (M,) is not 0 (a copy; z itself if
+    ``w`` is None or all 0)."""
+    if w is None:
+        return z
+    rot = np.nonzero(w != 0.0)[0]
+    if rot.size == 0:
+        return z
+    phi = (theta[rot] * h[rot]) * w[rot]
+    out = z.copy()
+    out[rot, 0], out[rot, 1] = turn(np.cos(phi), np.sin(phi), z[rot, 0], z[rot, 1])
+    return out
+
+
+def frame_rate(z: np.ndarray, f0: np.ndarray) -> np.ndarray:
+    """The rate ω0 (M,) of the frame each step from (z, f0) (M, 5) turns in (rad/s).
+
+    The robot's turn rate f0[:, 2] where (x, y) moves more slowly in the frame turning at
+    it than in the reduced frame, |f_xy - ω0 (y, -x)| < |f_xy| (a turn in place against a
+    pursuer at rest: 0 against ω r); 0 elsewhere (the robot not turning, or a reduced
+    state that turns with the robot, as a pursuer that circles it: fixed in the reduced
+    frame, turning in the other). Either frame gives a 5th-order step (:mod:`._continuous`);
+    this one is the frame in which the step's solution changes least at its start.
+    """
+    w = f0[:, 2]
+    gx, gy = f0[:, 0] - w * z[:, 1], f0[:, 1] + w * z[:, 0]
+    slower = gx * gx + gy * gy < f0[:, 0] * f0[:, 0] + f0[:, 1] * f0[:, 1]
+    return np.where((w != 0.0) & slower, w, 0.0)
+
+
+def frame_rate_one(z, f0) -> float:
+    """:func:`frame_rate` for one step (z and f0 sequences of 5 floats), in floats."""
+    w = f0[2]
+    if w == 0.0:
+        return 0.0
+    gx = f0[0] - w * z[1]
+    gy = f0[1] + w * z[0]
+    return w if gx * gx + gy * gy < f0[0] * f0[0] + f0[1] * f0[1] else 0.0
+
+
+def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
+            h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5).
+
+    Where the step's frame turns (ω0 = :func:`frame_rate` of (z0, f0) not 0), (x, y) is
+    interpolated in that frame (Lawson's step's, module docstring) and turned back, so
+    that a turn in place is interpolated exactly however long its step.
+    """
+    th = theta[:, None]
+    hh = h[:, None]
+    h00 = (1 + 2 * th) * (1 - th) ** 2
+    h10 = th * (1 - th) ** 2
+    h01 = th * th * (3 - 2 * th)
+    h11 = th * th * (th - 1)
+    w = frame_rate(z0, f0)
+    if not np.any(w != 0.0):
+        return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1
+    # the ends and their rates in the turning frame: p = Q(ω0 (t - t0))^-1 (x, y)
+    end = np.cos(h * w), np.sin(h * w)
+    p1, g0, g1 = z1.copy(), f0.copy(), f1.copy()
+    p1[:, 0], p1[:, 1] = unturn(*end, z1[:, 0], z1[:, 1])
+    g0[:, 0], g0[:, 1] = f0[:, 0] - w * z0[:, 1], f0[:, 1] + w * z0[:, 0]
+    g1[:, 0], g1[:, 1] = unturn(*end, f1[:, 0] - w * z1[:, 1], f1[:, 1] + w * z1[:, 0])
+    return turned(h00 * z0 + h10 * hh * g0 + h01 * p1 + h11 * hh * g1, w, h, theta)
