@@ -197,3 +197,22 @@ def test_nan_control_names_strategy_and_time():
     with pytest.raises(ValueError, match=r"badbot.*NaN.*t = "):
         simulate(GAME, world_state(GAME, 0.3, -0.5), evader=bad, pursuer="stationary",
                  control_period=0.1)
+
+
+def test_a_turn_in_place_against_a_pursuer_at_rest_is_sampled_exactly():
+    """The optimal robot turns in place, then drives, against a pursuer at rest, in continuous
+    time: Lawson's step integrates the turn exactly in a few steps of up to 2 rad, and the
+    samples inside those steps (interpolated in the step's turning frame) keep the pursuer and
+    the robot where they are and the heading on its line, to rounding."""
+    x, y = 1.2, 0.5
+    s0 = world_state(GAME, x, y)
+    res = simulate(GAME, s0, "optimal", "stationary", samples=400)
+    assert res.method == "continuous" and res.switch_times.size == 1
+    rot = res.times < res.switch_times[0]
+    assert rot.sum() >= 10
+    np.testing.assert_allclose(res.states[rot, :4] - s0[:4], 0.0, rtol=0, atol=1e-12)
+    w = (res.controls[1, 1] - res.controls[1, 0]) / (2 * GAME.half_axle)
+    np.testing.assert_allclose(res.states[rot, 4], s0[4] + w * res.times[rot], rtol=0,
+                               atol=1e-12)
+    # the turn (a full-rate turn through at most π) and the drive: a few steps in all
+    assert res.extra["steps"] <= 12, res.extra["steps"]
