@@ -14,14 +14,55 @@ region circles it is a fixed point, so steps are long where nothing changes.
 
 **The step** is the Dormand-Prince 5(4) pair (coefficients from Dormand and Prince,
 1980), with its error estimate and a per-play step size, on all the running plays at
-once (:func:`rk_step`). The continuous-time engine (:mod:`._engine`) adds the events.
+once (:func:`rk_step`), taken as Lawson's integrating-factor ("generalized") Runge-Kutta
+method (Lawson 1967) in the frame that turns with the robot. The continuous-time engine
+(:mod:`._engine`) adds the events.
+
+**Lawson's step.** Let ω0 = f0[2] be the robot's turn rate at the step's start (the θ_e
+component of the first stage rate) and Q(φ) the rotation that solves ẋ = ω0 y,
+ẏ = -ω0 x over φ = ω0 (t - t0): Q(φ)(x, y) = (x cos φ + y sin φ, y cos φ - x sin φ)
+(:func:`._turning.turn`). With (x, y) = Q(φ) p,
+
+    ṗ = Q(φ)^-1 [(ω - ω0)(y, -x) + v_p (sin(θ_e - ψ_p), cos(θ_e - ψ_p)) + (0, -v)],
+
+and the same Dormand-Prince tableau runs on (p, θ_e, x_e, y_e): stage i's state is
+(x, y)_i = Q(ω0 c_i h) p_i (the other components as they are), its rate is turned back,
+k_i = Q(ω0 c_i h)^-1 (f_i - ω0 (y_i, -x_i)), and the step ends at Q(ω0 h) p_1. This is
+the plain Dormand-Prince step on the ODE ṗ = g(t, p) above (its stages at the times t0 +
+c_i h), a smooth field wherever f is, followed by the exact change of variables (x, y) =
+Q p: so it is 5th order for any ω0, its estimate 4th order, as the plain step (Lawson's
+methods keep the order of their tableau; Hochbruck and Ostermann, Acta Numerica 19,
+2010, on Lawson methods). And it is *exact* on the rotation: where the controls do not
+change in the step and ω = ω0, v = 0 and the pursuer is at rest, ṗ = 0 and the step is
+the rotation itself, to rounding, however long (the robot's turn in place against a
+pursuer at rest: one step of up to :data:`MAX_TURN`, instead of ω h ≈ 0.03 rad per step
+at :data:`RTOL`; against a chasing pursuer ṗ is slow instead of 0). The error estimate
+is the transformed one turned to the actual frame, Q(ω0 h) (p_1 - p̂_1); Q is an
+isometry of (x, y), both scaled by r_d.
+
+*Which frame.* The reduced frame is itself the best one where (x, y) turns with the robot
+(a pursuer that circles the robot, as on the on-top circle: (x, y) at rest there, turning
+at -ω0 in the other frame). So each step takes ω0 = f0[2] where (x, y) moves more slowly
+in the turning frame at the step's start, |f_xy - ω0 (y, -x)| < |f_xy|, and ω0 = 0 (the
+reduced frame) elsewhere (:func:`._turning.frame_rate`, the same rule in the three
+loops); either choice is a 5th-order step. With ω0 = 0 (also: the wheels at equal speeds,
+``straight``, a ``flee`` robot that runs straight) Q is the identity and the step is the
+plain one, the same bits (the code takes the plain branch). The stage rates
+:func:`rk_step` returns are the k_i of the step's frame (the stiffness test reads them:
+in the turning frame the rotation's eigenvalues ±iω0 are taken out). The Radau steps
+(:mod:`._radau`) have no turning frame (ω0 = 0 for them).
 
 **Dense output.** Inside a step, the escape is looked for and located on Dormand and
 Prince's continuous extension of the step (:func:`dense`, Shampine 1986): a quartic in
 the fraction of the step, built from the step's own seven stage rates, so it costs no
 evaluation of the strategies; its error is of the order of the step's controlled local
-error. Samples of a play for output use the cubic Hermite interpolant of the end points
-and their rates (:func:`hermite`).
+error. In Lawson's step the quartic is p's: (x, y)(θ) = Q(ω0 θ h) p(θ), the other
+components the quartic's own (:func:`dense_poly` with the frame's rate; every user of
+an extension gets ω0 with its coefficients). Since |Q p| = |p|, the escape test
+|(x, y)| = r_d and Newton's method on it (:func:`._events.escape_in_step`) run on the
+quartic p(θ) unchanged; only the state at the escape is turned. Samples of a play for
+output use the cubic Hermite interpolant of the end points and their rates
+(:func:`._turning.hermite`), in the step's frame (exact on a turn in place).
 """
 
 from __future__ import annotations
@@ -32,20 +73,25 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model._frames import world_of_reduced
+from ._turning import frame_rate, frame_rate_one, turn, turned, unturn
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
-           "dense_poly_rate", "dense_rate", "hermite", "rate", "rate_one", "realistic_rows",
+           "dense_poly_rate", "dense_rate", "rate", "rate_one", "realistic_rows",
            "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
 MAX_TURN = 2.0
-"""rad: the robot's turn in one step at most."""
+"""rad: the robot's turn in one step at most (Lawson's step is exact on a turn in place
+at any length; the cap keeps the other terms' variation over a step, and the controls'
+move between stages that the switch test reads, to what a 2 rad turn gives)."""
 MAX_MOVE = 0.1
-"""Of r_d: the reduced state's move in one step at most."""
+"""Of r_d: the reduced state's move in one step at most, at its rate at the step's start in
+the step's turning frame (the rotation at ω0, which Lawson's step integrates exactly and
+which leaves |(x, y)| as it is, does not count; the plain rate for a Radau step)."""
 
 # Dormand-Prince 5(4): nodes, stage weights, 5th-order weights (the last stage is the
 # rate at the new point, "first same as last"), and the error weights (5th - 4th order).
@@ -149,18 +195,41 @@ def _combine(pairs, k) -> tuple[float, float, float, float, float]:
 def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float):
     """:func:`rk_step` for one play, in floats: ``controls_one(t, z) -> 4 floats``.
 
-    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates.
+    Returns ``(z_new, err, controls, f_new, k)`` as lists, k the seven stage rates (in
+    the frame that turns at ω0 = :func:`._turning.frame_rate_one`: :func:`rk_step`).
     """
-    k = [list(f0)]
+    w = frame_rate_one(z, f0)
+    if w == 0.0:  # Q = identity: the plain Dormand-Prince step (the same bits as ever)
+        k = [list(f0)]
+        cs = []
+        zi = z
+        for i in range(1, 7):
+            a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
+            zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+            ci = controls_one(min(t + _C[i] * h, t_cap), zi)
+            cs.append(ci)
+            k.append(rate_one(game, zi, ci))
+        return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
+    # Lawson: the stages in the turning frame, p = Q(φ)^-1 (x, y) (module docstring)
+    k = [[f0[0] - w * z[1], f0[1] + w * z[0], f0[2], f0[3], f0[4]]]
     cs = []
-    zi = z
+    zi = fi = z
+    co = si = 1.0
     for i in range(1, 7):
         a0, a1, a2, a3, a4 = _combine(_NONZERO[i], k)
-        zi = [z[0] + h * a0, z[1] + h * a1, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
+        if i < 6:  # stages 6 and 7 are both at c = 1
+            phi = (_C[i] * h) * w
+            co, si = math.cos(phi), math.sin(phi)
+        x, y = turn(co, si, z[0] + h * a0, z[1] + h * a1)
+        zi = [x, y, z[2] + h * a2, z[3] + h * a3, z[4] + h * a4]
         ci = controls_one(min(t + _C[i] * h, t_cap), zi)
         cs.append(ci)
-        k.append(rate_one(game, zi, ci))
-    return zi, [h * e for e in _combine(_NONZERO_E, k)], cs, k[6], k
+        fi = rate_one(game, zi, ci)
+        kx, ky = unturn(co, si, fi[0] - w * y, fi[1] + w * x)
+        k.append([kx, ky, fi[2], fi[3], fi[4]])
+    err = [h * e for e in _combine(_NONZERO_E, k)]
+    err[0], err[1] = turn(co, si, err[0], err[1])
+    return zi, err, cs, fi, k
 
 
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
@@ -171,18 +240,22 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     play, ``controls_one(t, z) -> 4 floats`` if given). Stage times are kept below
     ``t_cap`` (M,) where given (a breakpoint: the controls on the left).
 
+    The step is Lawson's, in the frame turning at ω0 = :func:`._turning.frame_rate`
+    (module docstring); rows with ω0 = 0 take the plain Dormand-Prince step.
+
     Returns
     -------
     z_new : ndarray (M, 5)
         The 5th-order solution at t + h.
     err : ndarray (M, 5)
-        Its error estimate (5th minus 4th order).
+        Its error estimate (5th minus 4th order), in the actual frame.
     controls : ndarray (7, M, 4)
         The controls at the seven stages (the last at t + h, z_new).
     f_new : ndarray (M, 5)
         The rate at z_new (the next step's first stage).
     k : ndarray (M, 7, 5)
-        The seven stage rates, for the continuous extension (:func:`dense`).
+        The seven stage rates in the turning frame, for the continuous extension
+        (:func:`dense`, with ω0 = :func:`._turning.frame_rate` of (z, f0)).
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
         def one(tt, zz):
@@ -195,63 +268,98 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
                                           f0[0].tolist(), float(h[0]), cap)
         return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
                 np.array([f1]), np.array([k1]))
-    k = [f0]
+    w = frame_rate(z, f0)
+    rot = np.nonzero(w != 0.0)[0]  # rows that turn: Lawson's step (Q = identity elsewhere)
+    wr = w[rot]
+    k0 = f0.copy()
+    k0[rot, 0] = f0[rot, 0] - wr * z[rot, 1]
+    k0[rot, 1] = f0[rot, 1] + wr * z[rot, 0]
+    k = [k0]
     cs = []
     for i in range(1, 7):
         zi = z.copy()
         for j, a in enumerate(_A[i]):
             if a != 0.0:
                 zi += (h * a)[:, None] * k[j]
+        if rot.size:
+            if i < 6:  # stages 6 and 7 are both at c = 1
+                phi = (C[i] * h[rot]) * wr
+                co, si = np.cos(phi), np.sin(phi)
+            zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
         ti = t + C[i] * h
         if t_cap is not None:
             ti = np.minimum(ti, t_cap)
         ci = controls_at(ti, zi)
         cs.append(ci)
-        k.append(rate(game, zi, ci))
+        fi = rate(game, zi, ci)
+        ki = fi
+        if rot.size:
+            ki = fi.copy()
+            ki[rot, 0], ki[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
+                                            fi[rot, 1] + wr * zi[rot, 0])
+        k.append(ki)
         if i == 6:
-            z_new = zi
+            z_new, f_new = zi, fi
     err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
-    return z_new, err, cs, k[6], np.stack(k, axis=1)
+    if rot.size:
+        err[rot, 0], err[rot, 1] = turn(co, si, err[rot, 0], err[rot, 1])
+    return z_new, err, cs, f_new, np.stack(k, axis=1)
 
 
 def dense_coefficients(k: np.ndarray) -> np.ndarray:
     """The continuous extension of Dormand-Prince steps as coefficients (M, 4, 5).
 
-    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j
-    (:func:`dense_poly`), the form every step of the engine gives its extension in.
+    ``k`` (M, 7, 5) their stage rates (:func:`rk_step`); z(t + θh) = z + h Σ_j θ^j q_j in
+    the step's turning frame (:func:`dense_poly`), the form every step of the engine gives
+    its extension in (with the frame's rate ω0, :func:`._turning.frame_rate`).
     """
     return np.einsum("ij,mic->mjc", _P, k)
 
 
-def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray,
+               w: np.ndarray | None = None) -> np.ndarray:
     """A step's continuous extension at fractions ``theta`` (M,) of it: (M, 5).
 
     ``q`` (M, 4, 5) the coefficients of its polynomial, z0 + h Σ_{j=1..4} θ^j q[:, j-1]
     (:func:`dense_coefficients` for a Dormand-Prince step, :func:`._radau.radau_step`'s
-    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s.
+    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s. ``w`` (M,)
+    the rate ω0 (rad/s) of the steps' turning frame (Lawson's step, module docstring):
+    (x, y) is the polynomial's turned by Q(ω0 θ h); None (or 0) for none. Without ``w``
+    the polynomial itself: the state in the turning frame, whose |(x, y)| is the actual one.
     """
     pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)  # (M, 4)
-    return z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+    return turned(z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q), w, h, theta)
 
 
 def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """dz/dt (M, 5) of a step's continuous extension (:func:`dense_poly`) at ``theta``."""
+    """d/dt (M, 5) of a step's polynomial (:func:`dense_poly` without ``w``) at ``theta``:
+    the rate in the step's turning frame."""
     pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3], axis=1)
     return np.einsum("mj,mjc->mc", pw, q)
 
 
-def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def dense(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
+          w: np.ndarray) -> np.ndarray:
     """The continuous extension of steps at fractions ``theta`` (M,) of them: (M, 5).
 
     ``z0`` (M, 5) the steps' starts, ``k`` (M, 7, 5) their stage rates (:func:`rk_step`),
-    ``h`` (M,) their lengths, s. Fourth order in h; at θ = 1 the 5th-order solution.
+    ``h`` (M,) their lengths, s, ``w`` (M,) the rates of their turning frames
+    (:func:`._turning.frame_rate` of their starts). Fourth order in h; at θ = 1 the 5th-order
+    solution.
     """
-    return dense_poly(z0, dense_coefficients(k), h, theta)
+    return dense_poly(z0, dense_coefficients(k), h, theta, w)
 
 
-def dense_rate(k: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``."""
-    return dense_poly_rate(dense_coefficients(k), theta)
+def dense_rate(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
+               w: np.ndarray) -> np.ndarray:
+    """dz/dt (M, 5) of the continuous extension (:func:`dense`) at fractions ``theta``:
+    d/dt Q(φ) p = Q(φ) (ṗ + ω0 (p_y, -p_x)) on (x, y)."""
+    q = dense_coefficients(k)
+    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)
+    p = z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q)
+    rp = dense_poly_rate(q, theta)
+    rp[:, 0], rp[:, 1] = rp[:, 0] + w * p[:, 1], rp[:, 1] - w * p[:, 0]
+    return turned(rp, w, h, theta)
 
 
 def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -282,15 +390,3 @@ def stiffness_one(k, scale) -> float:
         num += ((k7[c] - k6[c]) / s) ** 2
         den += (dy / s) ** 2
     return math.sqrt(num / den) if den > 0 else 0.0
-
-
-def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
-            h: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """The cubic Hermite interpolant of a step at fractions ``theta`` (M,) of it: (M, 5)."""
-    th = theta[:, None]
-    hh = h[:, None]
-    h00 = (1 + 2 * th) * (1 - th) ** 2
-    h10 = th * (1 - th) ** 2
-    h01 = th * th * (3 - 2 * th)
-    h11 = th * th * (th - 1)
-    return h00 * z0 + h10 * hh * f0 + h01 * z1 + h11 * hh * f1

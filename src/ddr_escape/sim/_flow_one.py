@@ -16,6 +16,7 @@ from . import _events as events
 from ._continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
 from ._record import Piece
 from ._stiff import step_factor_one
+from ._turning import frame_rate_one
 
 __all__ = ["OnePlay"]
 
@@ -41,6 +42,7 @@ class OnePlay:
         lo = hi = 0.0
         locating = False
         z_lo = f_lo = c_lo = q_lo = None
+        w_lo = 0.0
         guide = None
         work = 0
         while np.isnan(out.escape[0]):
@@ -59,7 +61,9 @@ class OnePlay:
             z = self.z[0].tolist()
             f0 = self.f0[0].tolist()
             c0 = self.c0[0].tolist()
-            move = math.hypot(f0[0], f0[1])
+            stiff = bool(self.stiff[0])
+            w = 0.0 if stiff else frame_rate_one(z, f0)  # the step's frame (Flow._cap)
+            move = math.hypot(f0[0] - w * z[1], f0[1] + w * z[0])
             cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
                       MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
@@ -67,14 +71,15 @@ class OnePlay:
             h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
-            stiff = bool(self.stiff[0])
             one = self.controls_one(0)
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
                 ks = None
+                w1 = 0.0  # the rate of the extension's turning frame (Lawson's step)
             else:
                 z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
                 q1 = None
+                w1 = w
             moved = events.change_one(game, c0, cs)
             jump = moved > 1.0
             enorm = max(abs(e) / sc for e, sc in zip(err, scale, strict=True))
@@ -83,7 +88,7 @@ class OnePlay:
             ok = enorm <= 1.0
             if locating:
                 if ok and not jump:
-                    lo, z_lo, f_lo, c_lo = h_try, z1, f1, cs[-1]
+                    lo, z_lo, f_lo, c_lo, w_lo = h_try, z1, f1, cs[-1], w1
                     q_lo = q1 if stiff else dense_coefficients(np.array([ks]))[0]
                 else:
                     hi = h_try
@@ -94,6 +99,7 @@ class OnePlay:
                     self.z_lo[0], self.f_lo[0], self.c_lo[0] = z_lo, f_lo, c_lo
                     if q_lo is not None:
                         self.q_lo[0] = q_lo
+                        self.w_lo[0] = w_lo
                     self._cross(row)
                     lo = hi = 0.0
                 continue
@@ -109,8 +115,8 @@ class OnePlay:
                     if q1 is None:
                         q1 = dense_coefficients(np.array([ks]))[0]
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
-                                 np.array([cs[-1]]), np.array([q1]), np.array([at_break]),
-                                 np.array([nxt]))
+                                 np.array([cs[-1]]), np.array([q1]), np.array([w1]),
+                                 np.array([at_break]), np.array([nxt]))
                 else:  # the common step: no escape possible, no event
                     out.phase_one(0, c0, h_try)
                     if out.tracks is not None:
