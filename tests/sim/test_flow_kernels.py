@@ -203,9 +203,10 @@ def test_a_stage_is_the_numpy_stage(ev, pu):
 
 @pytest.mark.parametrize("arc", [False, True])
 def test_the_escape_twin_is_escape_in_step(arc):
-    """step_kernels.escape_one against events.escape_in_step on real steps near the circle
-    (straight against chase: no turning frame; the robot on an arc, its left wheel at 0.9
-    V_r, against chase: Lawson's step, turning at the start)."""
+    """step_kernels.escape_poly (on the extension's coefficients) against
+    events.escape_in_step on real steps near the circle (straight against chase: no turning
+    frame; the robot on an arc, its left wheel at 0.9 V_r, against chase: Lawson's step,
+    turning at the start)."""
     game = GAMES["paper"]
     pair = Pair(game, "straight", "chase")
 
@@ -233,11 +234,13 @@ def test_the_escape_twin_is_escape_in_step(arc):
     assert np.sum(w != 0.0) >= n // 4 if arc else np.all(w == 0.0)
     dt, zesc = events.escape_in_step(game, t, z, z1, dense_coefficients(k), h, w)
     assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
-    escape = compiled.function(step_kernels.escape_one)
+    escape = compiled.function(step_kernels.escape_poly)
+    coefficients = compiled.function(step_kernels.coefficients_into)
     unit = game.half_axle / game.evader_speed
     for i in range(n):
-        ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
-        got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], k[i],
+        ze, zt, ft, q = np.empty(5), np.empty(5), np.empty(5), np.empty((4, 5))
+        coefficients(k[i], q)  # as the compiled loop does before the escape test
+        got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], q,
                      h[i], w[i], ze, zt, ft)
         if np.isnan(dt[i]):
             assert np.isnan(got)
@@ -300,7 +303,7 @@ def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
 
 
 def test_the_escape_on_a_polynomial_is_escape_in_step():
-    """radau_kernels.escape_poly against events.escape_in_step on steps given by their
+    """step_kernels.escape_poly against events.escape_in_step on steps given by their
     extension's coefficients (cubics with q[3] = 0, as a Radau step's; quartics too)
     that start near the circle: the same escapes, instants and states."""
     game = GAMES["paper"]
@@ -318,12 +321,12 @@ def test_the_escape_on_a_polynomial_is_escape_in_step():
     t = rng.uniform(0, 3, n)
     dt, zesc = events.escape_in_step(game, t, z0, z1, q, h)
     assert np.isfinite(dt).sum() >= 10 and np.isnan(dt).sum() >= 10
-    escape = compiled.function(radau_kernels.escape_poly)
+    escape = compiled.function(step_kernels.escape_poly)
     unit = game.half_axle / game.evader_speed
     for i in range(n):
         ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
         got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z0[i], z1[i],
-                     q[i], h[i], ze, zt, ft)
+                     q[i], h[i], 0.0, ze, zt, ft)
         if np.isnan(dt[i]):
             assert np.isnan(got)
             np.testing.assert_array_equal(ze, z1[i])

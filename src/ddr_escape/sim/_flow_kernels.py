@@ -47,12 +47,12 @@ from ..solution import _compiled as compiled
 from ..solution._guess import guess_table
 from . import _events as events
 from ._continuous import _A, _DSTIFF, _E, C
-from ._radau_kernels import escape_poly, guess_into, jacobian_into, radau_try, spectral_radius_of
+from ._radau_kernels import guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
     _surface,
     coefficients_into,
-    escape_one,
+    escape_poly,
     evaluate,
     locate_on_extension,
     project,
@@ -121,6 +121,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     ys = np.empty((3, 5))
     fs = np.empty((3, 5))
     qr = np.empty((4, 5))
+    qe = np.empty((4, 5))  # an explicit step's extension (its escape)
     zp = np.empty(5)
     fp = np.empty(5)
     vr2 = 2 * _JUMP * vr
@@ -340,10 +341,12 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             h_new = h_try * fac
             if ok:  # accept (Flow._accept): the escape inside the step, the phases
                 if implicit:
-                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qr, h_try, zesc, zt, ft)
+                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qr, h_try, 0.0, zesc, zt,
+                                     ft)
                 else:
-                    dt = escape_one(rd, vr + vd, unit, tr, z[r], zi, k, h_try, w0, zesc, zt,
-                                    ft)
+                    coefficients_into(k, qe)
+                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qe, h_try, w0, zesc, zt,
+                                     ft)
                 esc = not math.isnan(dt)
                 length = dt if esc else h_try
                 u1, u2 = c0[r, 0], c0[r, 1]

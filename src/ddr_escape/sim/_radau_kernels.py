@@ -11,9 +11,10 @@ the same test in both loops); each repeats the method of its numpy original in
   collocation method by simplified Newton iterations, its filtered error estimate and
   its collocation polynomial (the step's continuous extension);
 * :func:`spectral_radius_of`: the largest |eigenvalue| of the Jacobian (:mod:`._stiff`'s
-  way back to the explicit step);
-* :func:`escape_poly`: :func:`._events.escape_in_step` for one accepted step given as
-  the coefficients of its continuous extension.
+  way back to the explicit step).
+
+The escape inside an accepted Radau step is :func:`._step_kernels.escape_poly` on its
+collocation polynomial, as for an explicit step.
 
 The linear algebra is numba's (LAPACK's inverses, as numpy's), summed in loops: the
 results agree with the numpy step to the rounding of those sums, and a play to the
@@ -28,11 +29,10 @@ import math
 import numpy as np
 
 from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_SHARE
-from . import _events as events
 from ._radau import _VINV, GAMMA0, A, C, E
 from ._step_kernels import evaluate
 
-__all__ = ["escape_poly", "guess_into", "jacobian_into", "radau_try", "spectral_radius_of"]
+__all__ = ["guess_into", "jacobian_into", "radau_try", "spectral_radius_of"]
 
 _A = np.array(A)
 _C = np.array(C)
@@ -41,8 +41,6 @@ _G0 = float(GAMMA0)
 _V = np.array(_VINV)
 _MAX_IT = MAX_NEWTON_ITERATIONS
 _SHARE = NEWTON_SHARE
-_INSIDE = np.array([0.25, 0.5, 0.75])
-_NEWTON = events._NEWTON
 
 
 def jacobian_into(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z,
@@ -194,70 +192,3 @@ def guess_into(zs, t: float, z, h: float, g_t: float, g_z, g_q, g_h: float) -> N
         p1, p2, p3 = th - 1, th ** 2 - 1, th ** 3 - 1
         for c in range(5):
             zs[i, c] = g_h * (p1 * g_q[0, c] + p2 * g_q[1, c] + p3 * g_q[2, c]) if same else 0.0
-
-
-def _poly(z0, q, h: float, th: float, out) -> None:
-    p1, p2, p3, p4 = th, th * th, th * th * th, th * th * th * th
-    for c in range(5):
-        out[c] = z0[c] + h * (p1 * q[0, c] + p2 * q[1, c] + p3 * q[2, c] + p4 * q[3, c])
-
-
-def _poly_rate(q, th: float, out) -> None:
-    for c in range(5):
-        out[c] = q[0, c] + 2 * th * q[1, c] + 3 * th * th * q[2, c] + 4 * th * th * th * q[3, c]
-
-
-def escape_poly(rd: float, reach_speed: float, unit: float, t: float, z0, z1, q, h: float,
-                zesc, zt, ft) -> float:
-    """:func:`._events.escape_in_step` for one accepted step given by its extension's
-    coefficients ``q`` (4, 5): dt (s) or NaN; the state at the escape into ``zesc``."""
-    for c in range(5):
-        zesc[c] = z1[c]
-    r2 = rd * rd
-    g0 = z0[0] * z0[0] + z0[1] * z0[1] - r2
-    g1 = z1[0] * z1[0] + z1[1] * z1[1] - r2
-    reach = 0.5 * h * reach_speed
-    if not math.sqrt(max(max(g0, g1) + r2, 0.0)) + reach >= rd:
-        return math.nan
-    gs = np.empty(4)
-    for jj in range(3):
-        _poly(z0, q, h, _INSIDE[jj], zt)
-        gs[jj] = zt[0] * zt[0] + zt[1] * zt[1] - r2
-    gs[3] = g1
-    if g0 > 0.0 and gs[0] > g0:  # outward at the start
-        for c in range(5):
-            zesc[c] = z0[c]
-        return 0.0
-    kk = -1
-    prev = g0
-    for jj in range(4):
-        if prev <= 0.0 and gs[jj] > 0.0:
-            kk = jj
-            break
-        prev = gs[jj]
-    if kk < 0:
-        return math.nan
-    lo = _INSIDE[kk - 1] if kk > 0 else 0.0
-    hi = _INSIDE[kk] if kk < 3 else 1.0
-    glo = prev
-    ghi = gs[kk]
-    th = lo + (hi - lo) * (-glo) / (ghi - glo)
-    for _ in range(_NEWTON):
-        _poly(z0, q, h, th, zt)
-        _poly_rate(q, th, ft)
-        g = zt[0] * zt[0] + zt[1] * zt[1] - r2
-        slope = 2.0 * h * (zt[0] * ft[0] + zt[1] * ft[1])
-        if g <= 0.0:
-            lo = th
-        if g > 0.0:
-            hi = th
-        new = th - g / slope
-        if not (new >= lo and new <= hi):
-            new = 0.5 * (lo + hi)
-        tol = 2e-15 * max(t + th * h, unit)
-        done = abs(new - th) * h <= tol or (hi - lo) * h <= tol
-        th = new
-        if done:
-            break
-    _poly(z0, q, h, th, zesc)
-    return th * h

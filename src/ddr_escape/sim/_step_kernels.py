@@ -9,8 +9,9 @@ stays the reference (tests/sim/test_flow_kernels.py):
   :func:`ddr_escape.model._controls.clip_values`) and :func:`._continuous.rate`, or
   Filippov's combination on a declared surface (``Sliding._filippov``);
   :func:`project` puts a sliding play back on its surface;
-* :func:`escape_one`: :func:`._events.escape_in_step` for one accepted step, on the step's
-  continuous extension (:func:`dense_into`, :func:`._continuous.dense`);
+* :func:`escape_poly`: :func:`._events.escape_in_step` for one accepted step, explicit or
+  implicit, on the step's continuous extension given by its coefficients (:func:`poly_into`,
+  :func:`._continuous.dense_poly`);
 * :func:`locate_on_extension`: the last bisections of a switch's bracket on the continuous
   extension of the last switch-free trial step, extended past its end (one evaluation of
   the strategies per bisection instead of a step; see the function).
@@ -37,9 +38,9 @@ from ._strategies import (
 )
 from ._turning import turn
 
-__all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_one",
-           "evaluate", "gap", "locate_on_extension", "moved_by", "project",
-           "rescale"]
+__all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_poly",
+           "evaluate", "gap", "locate_on_extension", "moved_by", "poly_into", "poly_rate_into",
+           "project", "rescale"]
 
 _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
@@ -189,12 +190,31 @@ def dense_rate_into(k, theta: float, out) -> None:
         out[c] = acc
 
 
-def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, h: float,
-               w0: float, zesc, zt, ft) -> float:
+def poly_into(z0, q, h: float, th: float, out) -> None:
+    """A step's continuous extension from its coefficients ``q`` (4, 5) at the fraction
+    ``th`` into ``out`` (5,): z0 + h Σ_j θ^j q[j-1] (:func:`._continuous.dense_poly`)."""
+    p1, p2, p3, p4 = th, th * th, th * th * th, th * th * th * th
+    for c in range(5):
+        out[c] = z0[c] + h * (p1 * q[0, c] + p2 * q[1, c] + p3 * q[2, c] + p4 * q[3, c])
+
+
+def poly_rate_into(q, th: float, out) -> None:
+    """dz/dt of :func:`poly_into` at ``th`` into ``out`` (:func:`._continuous.dense_poly_rate`)."""
+    for c in range(5):
+        out[c] = q[0, c] + 2 * th * q[1, c] + 3 * th * th * q[2, c] + 4 * th * th * th * q[3, c]
+
+
+def escape_poly(rd: float, reach_speed: float, unit: float, t: float, z0, z1, q, h: float,
+                w0: float, zesc, zt, ft) -> float:
     """:func:`._events.escape_in_step` for one accepted step: dt (s) or NaN; the state at
-    the escape into ``zesc`` (5,) (``zt``, ``ft`` work rows). ``w0`` the rate of the
-    step's turning frame (Lawson's step, :mod:`._continuous`): the extension is read in
-    that frame (the same |(x, y)|), the state at the escape turned back."""
+    the escape into ``zesc`` (5,) (``zt``, ``ft`` work rows).
+
+    The step is given by its continuous extension's coefficients ``q`` (4, 5): a
+    Dormand-Prince step's (:func:`coefficients_into` of its stage rates) or a Radau step's
+    collocation polynomial. ``w0`` the rate of the step's turning frame (Lawson's step,
+    :mod:`._continuous`; 0 for a Radau step): the extension is read in that frame (the
+    same |(x, y)|), the state at the escape turned back.
+    """
     for c in range(5):
         zesc[c] = z1[c]
     g0 = gap(rd, z0)
@@ -204,7 +224,7 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
         return math.nan
     gs0 = gs1 = gs2 = 0.0
     for j in range(3):
-        dense_into(z0, k, h, _INSIDE[j], zt)
+        poly_into(z0, q, h, _INSIDE[j], zt)
         g = gap(rd, zt)
         if j == 0:
             gs0 = g
@@ -231,8 +251,8 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
     ghi = gs[kk]
     th = lo + (hi - lo) * (-glo) / (ghi - glo)
     for _ in range(_NEWTON):
-        dense_into(z0, k, h, th, zt)
-        dense_rate_into(k, th, ft)
+        poly_into(z0, q, h, th, zt)
+        poly_rate_into(q, th, ft)
         g = gap(rd, zt)
         slope = 2.0 * h * (zt[0] * ft[0] + zt[1] * ft[1])
         if g <= 0.0:
@@ -247,7 +267,7 @@ def escape_one(rd: float, reach_speed: float, unit: float, t: float, z0, z1, k, 
         th = new
         if done:
             break
-    dense_into(z0, k, h, th, zesc)
+    poly_into(z0, q, h, th, zesc)
     if w0 != 0.0:
         phi = (th * h) * w0
         zesc[0], zesc[1] = turn(math.cos(phi), math.sin(phi), zesc[0], zesc[1])
