@@ -61,7 +61,7 @@ from ._step_kernels import (
 from ._strategies import KERNEL_OPTIMAL
 from ._turning import frame_rate_one, turn, unturn
 
-__all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "compiled_advance", "stepper"]
+__all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "compiled_advance", "error_norm", "stepper"]
 
 DONE, CROSS, MAX_STEPS = 0, 1, 2
 """What stopped a row in :func:`advance`: its escape or horizon; a located switch (to
@@ -83,9 +83,21 @@ _INF = math.inf
 _NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
 _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
 # the callees numba inlines into advance (the same operations: no bit of a result changes)
-_INLINE = ("evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
+_INLINE = ("error_norm", "evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
            "chase_controls", "clip_values", "reduced_one", "world_of_reduced", "wrap_pi",
            "wrap_two_pi", "_surface", "turn", "unturn", "frame_rate_one")
+
+
+def error_norm(err, scale) -> float:
+    """A step's error in units of the tolerance: max |err[c]| / scale[c], inf if one is NaN."""
+    enorm = 0.0
+    for c in range(5):
+        q = abs(err[c]) / scale[c]
+        if math.isnan(q):
+            return _INF
+        if q > enorm:
+            enorm = q
+    return enorm
 
 
 def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, f_lo,
@@ -174,13 +186,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 for i in range(1, 7):  # the stages' controls as Stiff._step gives them
                     for c in range(4):
                         cs[i, c] = cs3[min(i - 1, 2), c]
-                enorm = 0.0
-                for c in range(5):
-                    q = abs(err[c]) / err_scale[c]
-                    if math.isnan(q):
-                        enorm = _INF
-                    elif q > enorm:
-                        enorm = q
+                enorm = error_norm(err, err_scale)
             # the Dormand-Prince step (_continuous.rk_step, the same operations): Lawson's,
             # in the frame turning at w0 (above; 0: the plain step)
             turning = w0 != 0.0
@@ -221,7 +227,6 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     f1[c] = k[6, c]
             # zi is now z_new, f1 the rate there
             if not implicit:
-                enorm = 0.0
                 for c in range(5):
                     acc = 0.0
                     for j in range(7):
@@ -231,12 +236,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     err[c] = h_try * acc
                 if turning:
                     err[0], err[1] = turn(co, si, err[0], err[1])
-                for c in range(5):
-                    q = abs(err[c]) / err_scale[c]
-                    if math.isnan(q):
-                        enorm = _INF
-                    elif q > enorm:
-                        enorm = q
+                enorm = error_norm(err, err_scale)
             if not math.isfinite(enorm):
                 enorm = _INF
             # the controls' move between neighbouring stages (_events.change)
