@@ -20,12 +20,23 @@ TWO_PI = 2.0 * math.pi
 """2π, rad."""
 
 
+def _mod_two_pi(angle: float) -> float:
+    """``angle % TWO_PI`` (Python's floor modulo), to the bit, without the call to ``fmod``
+    where |angle| < 2π (0 excluded): there ``fmod`` is the angle itself, and the modulo is
+    the angle or the angle + 2π (so numba's compiled wraps skip its ``fmod`` helper)."""
+    if 0.0 < angle < TWO_PI:
+        return angle
+    if -TWO_PI < angle < 0.0:
+        return angle + TWO_PI
+    return angle % TWO_PI
+
+
 def wrap_pi(angle: float) -> float:
     """``angle`` (rad) reduced to (-π, π]."""
-    return math.pi - (math.pi - angle) % TWO_PI
+    return math.pi - _mod_two_pi(math.pi - angle)
 
 
 def wrap_two_pi(angle: float) -> float:
     """``angle`` (rad) reduced to [0, 2π): a tiny negative angle gives 0, not 2π."""
-    out = angle % TWO_PI
+    out = _mod_two_pi(angle)
     return 0.0 if out >= TWO_PI else out

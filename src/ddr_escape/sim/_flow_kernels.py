@@ -54,12 +54,13 @@ from ._step_kernels import (
     coefficients_into,
     escape_poly,
     evaluate,
+    evaluate_values,
     locate_on_extension,
     project,
     rescale,
 )
 from ._strategies import KERNEL_OPTIMAL
-from ._turning import frame_rate_one, turn, unturn
+from ._turning import frame_rate_of, turn, unturn
 
 __all__ = ["CROSS", "DONE", "MAX_STEPS", "advance", "compiled_advance", "error_norm", "stepper"]
 
@@ -80,12 +81,15 @@ _JACOBIAN_AGE = JACOBIAN_AGE
 _MAX_NEWTON = MAX_NEWTON_ITERATIONS
 _SAFETY = 0.9 * (2 * MAX_NEWTON_ITERATIONS + 1)  # step_factor's, over 2 n_max + n
 _INF = math.inf
+_PARAMETERS = 10  # the strategies' parameters and the clip's two limits, padded (_pair_forms)
+_SURFACES = 4  # declared surfaces of a pair at most, codes padded with -1 (_pair_forms)
 _NO_TABLE = np.zeros((1, 1))  # the table argument of a pair without an optimal player
 _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled signature)
 # the callees numba inlines into advance (the same operations: no bit of a result changes)
-_INLINE = ("error_norm", "evaluate", "_at", "_strategies", "straight_controls", "flee_controls",
-           "chase_controls", "clip_values", "reduced_one", "world_of_reduced", "wrap_pi",
-           "wrap_two_pi", "_surface", "turn", "unturn", "frame_rate_one")
+_INLINE = ("error_norm", "evaluate", "evaluate_values", "_at", "_strategies",
+           "straight_controls", "flee_controls", "chase_controls", "clip_values", "reduced_one",
+           "world_of_reduced", "wrap_pi", "wrap_two_pi", "_surface", "turn", "unturn",
+           "frame_rate_of", "_mod_two_pi")
 
 
 def error_norm(err, scale) -> float:
@@ -134,6 +138,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     fs = np.empty((3, 5))
     qr = np.empty((4, 5))
     qe = np.empty((4, 5))  # an explicit step's extension (its escape)
+    zr = np.empty(5)  # the step's start
     zp = np.empty(5)
     fp = np.empty(5)
     vr2 = 2 * _JUMP * vr
@@ -154,7 +159,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             # the longest step: a bounded move (in the step's turning frame) and turn, the
             # next breakpoint (Flow._cap)
             # (the frame's rate, _continuous.frame_rate: 0 for a Radau step)
-            w0 = 0.0 if stiff[r] else frame_rate_one(z[r], f0[r])
+            w0 = 0.0 if stiff[r] else frame_rate_of(z[r, 0], z[r, 1], f0[r, 0], f0[r, 1], f0[r, 2])
             speed = math.hypot(f0[r, 0] - w0 * z[r, 1], f0[r, 1] + w0 * z[r, 0])
             spin = abs(f0[r, 2])
             cap = min(max_move / speed if speed > 0 else _INF,
@@ -212,8 +217,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                         si = math.sin(phi)
                     zi[0], zi[1] = turn(co, si, zi[0], zi[1])
                 # (the built-ins are timeless: no stage time is needed)
-                weight = evaluate(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi,
-                               cs[i], k[i])
+                (weight, cs[i, 0], cs[i, 1], cs[i, 2], cs[i, 3], k[i, 0], k[i, 1], k[i, 2],
+                 k[i, 3], k[i, 4]) = evaluate_values(slide[r], ev, pe, pu, pp, table, scode,
+                                                     sparam, b, eps, zi[0], zi[1], zi[2],
+                                                     zi[3], zi[4])
                 if slide[r] >= 0:
                     alpha[r] = weight
                 if turning:
@@ -314,7 +321,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 continue
             crosses = False  # a declared surface's σ changes sign over the step
             if jump and not ok:
-                for j in range(scode.size):
+                for j in range(len(scode)):
+                    if scode[j] < 0:  # (the tuple's padding)
+                        break
                     sa = _surface(scode[j], sparam[j], z[r, 0], z[r, 1])[0]
                     sb = _surface(scode[j], sparam[j], zi[0], zi[1])[0]
                     if (sa < 0) != (sb < 0):
@@ -340,12 +349,14 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
             h_new = h_try * fac
             if ok:  # accept (Flow._accept): the escape inside the step, the phases
+                for c in range(5):  # (a copy, not the view z[r]: no reference to count)
+                    zr[c] = z[r, c]
                 if implicit:
-                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qr, h_try, 0.0, zesc, zt,
+                    dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, qr, h_try, 0.0, zesc, zt,
                                      ft)
                 else:
                     coefficients_into(k, qe)
-                    dt = escape_poly(rd, vr + vd, unit, tr, z[r], zi, qe, h_try, w0, zesc, zt,
+                    dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, qe, h_try, w0, zesc, zt,
                                      ft)
                 esc = not math.isnan(dt)
                 length = dt if esc else h_try
@@ -460,11 +471,18 @@ def _pair_forms(pair):
         codes.append(form[0])
         params.append(form[1])
     table = guess_table(games[0]) if games else _NO_TABLE
+    if len(codes) > _SURFACES or max(len(fe[1]), len(fp[1])) > _PARAMETERS - 2:
+        return None
     limits = (pair.game.evader_speed, pair.game.pursuer_speed)
-    pe = np.array((*fe[1], *limits))  # the clip's limits ride at the end of pe
-    pp = np.array((*fp[1], *limits))
-    return (fe[0], pe, fp[0], pp, table, np.array(codes + [0], dtype=np.int64),
-            np.array(params + [0.0]))
+
+    def padded(params):  # the clip's limits ride at the end
+        return tuple(params) + (0.0,) * (_PARAMETERS - 2 - len(params)) + limits
+
+    # tuples of one length for every pair (one compiled signature): values, not arrays, so
+    # that the inlined strategies count no references (an atomic operation per use)
+    return (fe[0], padded(fe[1]), fp[0], padded(fp[1]), table,
+            tuple(codes) + (-1,) * (_SURFACES - len(codes)),
+            tuple(params) + (0.0,) * (_SURFACES - len(params)))
 
 
 def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):

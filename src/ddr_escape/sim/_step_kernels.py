@@ -39,8 +39,8 @@ from ._strategies import (
 from ._turning import turn
 
 __all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_poly",
-           "evaluate", "gap", "locate_on_extension", "moved_by", "poly_into", "poly_rate_into",
-           "project", "rescale"]
+           "evaluate", "evaluate_values", "gap", "locate_on_extension", "moved_by", "poly_into",
+           "poly_rate_into", "project", "rescale"]
 
 _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
@@ -96,35 +96,46 @@ def _surface(code: int, param: float, x: float, y: float):
 
 
 def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z, cout,
-          kout) -> float:
+             kout) -> float:
     """The controls into ``cout`` (4,) and the rate into ``kout`` (5,) at reduced z (5,):
     the pair's, or Filippov's on surface ``j`` >= 0 (``Sliding._filippov``,
-    its weight α returned; NaN off a surface). :func:`._continuous.rate`'s formulas."""
-    s = math.sin(z[2])
-    c = math.cos(z[2])
+    its weight α returned; NaN off a surface). :func:`._continuous.rate`'s formulas
+    (:func:`evaluate_values`)."""
+    (alpha, cout[0], cout[1], cout[2], cout[3], kout[0], kout[1], kout[2], kout[3],
+     kout[4]) = evaluate_values(j, ev, pe, pu, pp, table, scode, sparam, b, eps, z[0], z[1],
+                                z[2], z[3], z[4])
+    return alpha
+
+
+def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
+                    z0: float, z1: float, z2: float, z3: float, z4: float):
+    """:func:`evaluate` on floats: (α, u1, u2, v_p, ψ_p, the five rates) at reduced
+    (z0, ..., z4) (no array in or out: the compiled loop's stages count no references)."""
+    s = math.sin(z2)
+    c = math.cos(z2)
     alpha = math.nan
     if j < 0:
-        u = _at(ev, pe, pu, pp, table, s, c, z[0], z[1], z[2], z[3], z[4])
+        u = _at(ev, pe, pu, pp, table, s, c, z0, z1, z2, z3, z4)
         u0, u1, u2, u3 = u[0], u[1], u[2], u[3]
     else:
-        sig, gx, gy = _surface(scode[j], sparam[j], z[0], z[1])
+        sig, gx, gy = _surface(scode[j], sparam[j], z0, z1)
         norm = math.hypot(gx, gy)
         nx = gx / norm
         ny = gy / norm
         d = sig / norm
-        lo = _at(ev, pe, pu, pp, table, s, c, z[0] - (d + eps) * nx, z[1] - (d + eps) * ny,
-                 z[2], z[3], z[4])
-        hi = _at(ev, pe, pu, pp, table, s, c, z[0] - (d - eps) * nx, z[1] - (d - eps) * ny,
-                 z[2], z[3], z[4])
+        lo = _at(ev, pe, pu, pp, table, s, c, z0 - (d + eps) * nx, z1 - (d + eps) * ny,
+                 z2, z3, z4)
+        hi = _at(ev, pe, pu, pp, table, s, c, z0 - (d - eps) * nx, z1 - (d - eps) * ny,
+                 z2, z3, z4)
         w = (lo[1] - lo[0]) / (2.0 * b)
-        v2 = z[2] - lo[3]
-        f0 = w * z[1] + lo[2] * math.sin(v2)
-        f1 = -w * z[0] - 0.5 * (lo[0] + lo[1]) + lo[2] * math.cos(v2)
+        v2 = z2 - lo[3]
+        f0 = w * z1 + lo[2] * math.sin(v2)
+        f1 = -w * z0 - 0.5 * (lo[0] + lo[1]) + lo[2] * math.cos(v2)
         a = nx * f0 + ny * f1
         w = (hi[1] - hi[0]) / (2.0 * b)
-        v2 = z[2] - hi[3]
-        f0 = w * z[1] + hi[2] * math.sin(v2)
-        f1 = -w * z[0] - 0.5 * (hi[0] + hi[1]) + hi[2] * math.cos(v2)
+        v2 = z2 - hi[3]
+        f0 = w * z1 + hi[2] * math.sin(v2)
+        f1 = -w * z0 - 0.5 * (hi[0] + hi[1]) + hi[2] * math.cos(v2)
         bb = nx * f0 + ny * f1
         if a > 0 and bb < 0:
             alpha = bb / (bb - a)
@@ -140,20 +151,16 @@ def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
         vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
         u2 = math.hypot(vx, vy)
         u3 = math.atan2(vy, vx) % _TWO_PI
-    cout[0], cout[1], cout[2], cout[3] = u0, u1, u2, u3
     v = 0.5 * (u0 + u1)
     w = (u1 - u0) / (2.0 * b)
     if u2 == 0.0:  # a pursuer at rest: its terms are 0 (the same bits, no trigonometry)
-        kout[0] = w * z[1] + 0.0
-        kout[1] = -w * z[0] - v + 0.0
+        k0 = w * z1 + 0.0
+        k1 = -w * z0 - v + 0.0
     else:
-        v2 = z[2] - u3
-        kout[0] = w * z[1] + u2 * math.sin(v2)
-        kout[1] = -w * z[0] - v + u2 * math.cos(v2)
-    kout[2] = w
-    kout[3] = v * c
-    kout[4] = v * s
-    return alpha
+        v2 = z2 - u3
+        k0 = w * z1 + u2 * math.sin(v2)
+        k1 = -w * z0 - v + u2 * math.cos(v2)
+    return alpha, u0, u1, u2, u3, k0, k1, w, v * c, v * s
 
 
 def project(code: int, param: float, z) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["frame_rate", "frame_rate_one", "hermite", "turn", "turned", "unturn"]
+__all__ = ["frame_rate", "frame_rate_of", "frame_rate_one", "hermite", "turn", "turned", "unturn"]
 
 
 def turn(co, si, x, y):
@@ -57,12 +57,17 @@ def frame_rate(z: np.ndarray, f0: np.ndarray) -> np.ndarray:
 
 def frame_rate_one(z, f0) -> float:
     """:func:`frame_rate` for one step (z and f0 sequences of 5 floats), in floats."""
-    w = f0[2]
+    return frame_rate_of(z[0], z[1], f0[0], f0[1], f0[2])
+
+
+def frame_rate_of(x: float, y: float, fx: float, fy: float, w: float) -> float:
+    """:func:`frame_rate` of one step from its start's (x, y), their rates (fx, fy) and the
+    robot's turn rate ``w`` (floats: no array, for the compiled loop)."""
     if w == 0.0:
         return 0.0
-    gx = f0[0] - w * z[1]
-    gy = f0[1] + w * z[0]
-    return w if gx * gx + gy * gy < f0[0] * f0[0] + f0[1] * f0[1] else 0.0
+    gx = fx - w * y
+    gy = fy + w * x
+    return w if gx * gx + gy * gy < fx * fx + fy * fy else 0.0
 
 
 def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
