@@ -135,7 +135,10 @@ def test_the_info_of_every_step_is_the_games_value_at_the_new_state(name):
         actions = info["optimal_action"] if k % 2 else rng.uniform(-1, 1, (64, 2))
         obs, _, terminated, _, info = vec.step(actions)
         x, y = reduced_rows(vec.states)
-        assert np.array_equal(obs, np.column_stack([x, y]))
+        # the observation is the reduced state in the reply's end frame, whose (sin, cos) come
+        # from the sum rule (_period_kernel.arc_frame: within 2 ulps of libm's sin and cos of
+        # the stored heading), so it is reduced_rows's to a few ulps of r_d, not bit for bit
+        assert np.max(np.abs(obs - np.column_stack([x, y]))) <= 8 * EPS * game.detection_radius
         live = ~terminated
         value = game.value(x, y)
         assert np.max(np.abs(info["value"][live] - value[live])) <= 1e-12 * value.max()

@@ -22,7 +22,7 @@ from ddr_escape.envs import _period_kernel as pk  # noqa: E402
 from ddr_escape.envs import _period_reply as pr  # noqa: E402
 from ddr_escape.envs._core import world_of_reduced  # noqa: E402
 from ddr_escape.envs._reply import reply_many as continuous  # noqa: E402
-from ddr_escape.model._policy import REPLY_CERTIFICATE_TOL  # noqa: E402
+from ddr_escape.model._policy import EPS, REPLY_CERTIFICATE_TOL  # noqa: E402
 from ddr_escape.sim._arcs import escape_many  # noqa: E402
 from ddr_escape.solution import _compiled as compiled  # noqa: E402
 from ddr_escape.solution import _kernel as kernel  # noqa: E402
@@ -140,7 +140,14 @@ def test_one_period_is_certified_and_at_least_the_continuous_reply(name, period)
         check = pr.play_at(game, new)
     live = ~escaped
     assert np.max(np.abs(check[2][live] - out[3][live])) <= 1e-13
-    assert np.array_equal(check[3][live], out[4][live])
+    # the region codes are the solve's but on the x-axis (the dispersal surface, y = 0,
+    # region code 4), where the reply's end frame (its sin and cos by the sum rule,
+    # _period_kernel.arc_frame, within 2 ulps of libm's) and the state's may put y on 0 or
+    # next to it: there both are at rounding level
+    axis = 8 * EPS * game.detection_radius
+    off = live & (np.abs(out[1]) > axis)
+    assert np.array_equal(check[3][off], out[4][off])
+    assert np.all(np.abs(check[1][live & ~off]) <= axis)
     assert np.max(np.abs(check[0] - out[0])) <= 1e-14
     # against the continuous-time reply
     cnew, _, chit = continuous(game, states, wheels, "evader", np.full(states.shape[0],

@@ -177,6 +177,10 @@ class Play:
         self.escaped = False
         self.opt: tuple = (math.nan, 0, 0.0, 0.0, 0.0, 0.0)
         self.held: tuple[float, float] | None = None  # the optimal pursuer's world direction
+        # the reduced state in the frame of the one-period reply that made it (its end
+        # frame's sin and cos are a few ulps from libm's: _period_kernel.arc_frame), so that
+        # the observation and the info are the vector environment's; None: from the state
+        self._xy: tuple[float, float] | None = None
 
     def start(self, state: tuple[float, ...]) -> None:
         """Begin a play at a realistic state, which must have V > 0."""
@@ -184,6 +188,7 @@ class Play:
         self.time = 0.0
         self.escaped = False
         self.held = None
+        self._xy = None
         self._solve()
         if not self.opt[0] > 0.0:
             raise ValueError(
@@ -193,13 +198,13 @@ class Play:
         self.optimal_time = self.opt[0]
 
     def _solve(self) -> None:
-        x, y = reduced_of(self.state)
+        x, y = self.reduced
         self.opt = optimal_at(self.game, x, y, self.dispersal)
 
     @property
     def reduced(self) -> tuple[float, float]:
-        """The reduced state (x, y), m."""
-        return reduced_of(self.state)
+        """The reduced state (x, y), m (after a one-period reply, in its end frame)."""
+        return reduced_of(self.state) if self._xy is None else self._xy
 
     @property
     def optimal_controls(self) -> tuple[float, float, float, float]:
@@ -222,6 +227,7 @@ class Play:
         duration = min(self.period, self.max_time - self.time)
         self.state, elapsed, hit = step_one(self.game, self.state, (u1, u2, vp, psi), duration)
         self.held = None
+        self._xy = None
         return self._moved(elapsed, hit)
 
     def reply(self, role: str, held: tuple[float, float]) -> tuple[float, bool, bool]:
@@ -238,7 +244,7 @@ class Play:
             if self.held is None:  # the optimal pursuer's world direction now
                 psi = self.state[4] - self.opt[5]
                 self.held = (math.cos(psi), math.sin(psi))
-            self.state, elapsed, hit, direction = period_reply.reply_single(
+            self.state, elapsed, hit, direction, self._xy = period_reply.reply_single(
                 self.game, self.state, held, duration, self.held, self.opt[0], self.time,
                 self.optimal_time, self.dispersal)
             out = self._moved(elapsed, hit)
@@ -247,6 +253,7 @@ class Play:
         new, elapsed, hit = reply_many(self.game, np.array([self.state]), np.array([held]),
                                        role, np.array([duration]), self.dispersal)
         self.state = tuple(new[0].tolist())
+        self._xy = None
         return self._moved(float(elapsed[0]), bool(hit[0]))
 
     def _moved(self, elapsed: float, hit: bool) -> tuple[float, bool, bool]:

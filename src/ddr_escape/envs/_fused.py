@@ -55,8 +55,8 @@ r_d, or none (the world form is built by the caller from the new states)."""
 BLOCK = 256
 """Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
 rows)."""
-INLINE = ("reply_arc", "held_candidate", "reply_settle", "_fill_play", "arc_at", "_candidate",
-          "direction_guess", "evaluate",
+INLINE = ("reply_arc", "arc_frame", "turn", "held_candidate", "reply_settle", "_fill_play",
+          "arc_at", "_candidate", "direction_guess", "evaluate",
           "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
 """The callees numba inlines into :func:`step_rows` (by

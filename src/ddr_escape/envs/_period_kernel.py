@@ -8,6 +8,8 @@ Used by :func:`ddr_escape.envs._period_reply.reply_one` (compiled with it, or ru
 * :func:`direction_guess`: that heading cheaply, for the fixed-point step;
 * :func:`arc_at`: the held controls' closed-form motion, :func:`ddr_escape.sim._arcs.arc_at`
   (:func:`~ddr_escape.sim._arcs.propagate_one` in plain floats), re-exported;
+* :func:`arc_frame`: the robot's end of that arc (the same bits) with the end frame's
+  (sin θ, cos θ) by the sum rule from the arc's own sine and cosine (one sincos fewer);
 * :func:`exit_time`: the first exit of held controls from the disk, by the rule of
   :func:`ddr_escape.sim._arcs.escape_one`: its grid here, its Newton refine
   :func:`ddr_escape.sim._arcs.refine_exit` itself (the tests check it against the original).
@@ -29,7 +31,13 @@ from ..solution._kernel import (
     unfold,
 )
 
-__all__ = ["arc_at", "direction_guess", "evaluate", "exit_time"]
+__all__ = ["arc_at", "arc_frame", "direction_guess", "evaluate", "exit_time", "turn"]
+
+_SMALL_TURN = 0.125
+"""|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
+(the terms left out are below 1e-20 there); beyond it, from libm."""
+_SIN = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
+_COS = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0)
 
 
 def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
@@ -107,6 +115,42 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         return value, region, -w * b, w * b, px, py
     u = -sign_cos * vr
     return value, region, u, u, px, py
+
+
+def turn(sa: float, ca: float, r: float):
+    """(sin, cos) of a + r (rad) from (sin a, cos a) and the turn r, by the sum rule: within
+    about 2 ulps of libm's sin and cos of a + r."""
+    if abs(r) <= _SMALL_TURN:
+        r2 = r * r
+        sr = r + r * r2 * (_SIN[0] + r2 * (_SIN[1] + r2 * (_SIN[2] + r2 * (_SIN[3]
+                                                                         + r2 * _SIN[4]))))
+        cr = 1.0 + r2 * (_COS[0] + r2 * (_COS[1] + r2 * (_COS[2] + r2 * (_COS[3]
+                                                                        + r2 * _COS[4]))))
+    else:
+        sr = math.sin(r)
+        cr = math.cos(r)
+    return sa * cr + ca * sr, ca * cr - sa * sr
+
+
+def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t: float):
+    """The robot's end (x_e, y_e, θ) of :func:`arc_at` (the same operations, the same bits)
+    and (sin θ, cos θ) of that end heading, m, m, rad.
+
+    The arc already takes sin and cos of its mid-heading θ_0 + ω t/2; the end heading θ
+    (as :func:`arc_at` rounds it) is that mid-heading plus r = θ - mid (exact: the two are
+    within a factor 2 of each other, or both small), so (sin θ, cos θ) is :func:`turn` of
+    it: a few ulps from libm's sin θ and cos θ, without their call (a fifth of the fused
+    step's time).
+    """
+    v = 0.5 * (u1 + u2)
+    half = 0.25 * (u2 - u1) / b * t
+    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
+    mid = th + half
+    cm = math.cos(mid)
+    sm = math.sin(mid)
+    end = th + 2.0 * half
+    sn, cs = turn(sm, cm, end - mid)
+    return xe + chord * cm, ye + chord * sm, end, sn, cs
 
 
 def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: float,

@@ -60,7 +60,7 @@ from ..solution import _compiled as compiled
 from ..solution._feedback import solution_controls
 from ..solution._guess import game_constants, guess_table
 from ..solution._value import solve
-from ._period_kernel import arc_at, direction_guess, evaluate, exit_time
+from ._period_kernel import arc_at, arc_frame, direction_guess, evaluate, exit_time
 from ._reply import reply_many as continuous_many
 
 if TYPE_CHECKING:
@@ -125,9 +125,10 @@ def reply_one(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, 
 
 def reply_arc(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
               dur: float, b: float):
-    """:func:`reply_one`'s first stage: the robot's end (x_e, y_e, θ) and (sin θ, cos θ)."""
-    e = arc_at(xp, yp, xe, ye, th, u1, u2, 0.0, 0.0, 0.0, b, dur)
-    return e[2], e[3], e[4], math.sin(e[4]), math.cos(e[4])
+    """:func:`reply_one`'s first stage: the robot's end (x_e, y_e, θ) and (sin θ, cos θ) (the
+    end frame, by :func:`~._period_kernel.arc_frame`: a few ulps from libm's sin θ, cos θ;
+    every later stage, the reduced end state and the ``info`` included, uses this frame)."""
+    return arc_frame(xe, ye, th, u1, u2, b, dur)
 
 
 def reply_direction(xp: float, yp: float, dur: float, cx: float, cy: float, ex: float,
@@ -432,12 +433,13 @@ def build() -> bool:
 def reply_single(game: Game, state: tuple[float, ...], wheels: tuple[float, float],
                  duration: float, held: tuple[float, float], value: float, time: float,
                  optimal: float, dispersal: str = "upper"):
-    """:func:`reply_many` for one play in floats: (state, elapsed s, escaped, direction).
+    """:func:`reply_many` for one play in floats: (state, elapsed s, escaped, direction, xy).
 
     ``direction`` is the optimal pursuer's world direction at the new state (the next
-    period's ``held``), None where the continuous reply played the period (the caller
-    takes it from its solve then). :func:`reply_one`, compiled once the kernel is ready,
-    by CPython until then.
+    period's ``held``) and ``xy`` the reduced new state (m) in the reply's end frame (as the
+    vector environment observes it: :func:`reply_arc`), both None where the continuous reply
+    played the period (the caller takes them from the state and its solve then).
+    :func:`reply_one`, compiled once the kernel is ready, by CPython until then.
     """
     one = compiled.function(reply_one)
     r = (one or reply_one)(*state, *wheels, duration, *held, value, time, optimal,
@@ -448,6 +450,6 @@ def reply_single(game: Game, state: tuple[float, ...], wheels: tuple[float, floa
         new, elapsed, hit = continuous_many(game, np.array([state], dtype=float),
                                             np.array([wheels], dtype=float), "evader",
                                             np.array([duration]), dispersal)
-        return tuple(new[0].tolist()), float(elapsed[0]), bool(hit[0]), None
+        return tuple(new[0].tolist()), float(elapsed[0]), bool(hit[0]), None, None
     return (tuple(float(c) for c in r[:5]), float(r[7]), status == ESCAPED,
-            (float(r[12]), float(r[13])))
+            (float(r[12]), float(r[13])), (float(r[5]), float(r[6])))
