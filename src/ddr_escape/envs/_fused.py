@@ -55,8 +55,8 @@ r_d, or none (the world form is built by the caller from the new states)."""
 BLOCK = 256
 """Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
 rows)."""
-INLINE = ("reply_arc", "arc_frame", "turn", "held_candidate", "reply_settle", "_fill_play",
-          "arc_at", "_candidate", "direction_guess", "evaluate",
+INLINE = ("reply_arc", "arc_frame", "turn", "sinc_one", "held_candidate", "reply_settle",
+          "_fill_play", "arc_at", "_candidate", "direction_guess", "evaluate",
           "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
 """The callees numba inlines into :func:`step_rows` (by
@@ -67,6 +67,10 @@ reference count of an array it takes, two atomic operations, a tenth of the step
 play did it; the rare plays that need the table go to :func:`settle_deferred`); not the
 rotation solve's loop, nor :func:`~ddr_escape.envs._period_reply.reply_finish`. The same bits
 (docs/benchmarks.md)."""
+_UINT = np.uint64
+"""The type of step_rows's row index n: numba adds a branch-free fix for negative indices to
+every access with a signed index (a few instructions per array and play), none with an
+unsigned one (CPython indexes with it as with an int)."""
 _TRUNCATE = 1.0 - 4 * EPS  # a play is truncated once its clock is this fraction of the horizon
 
 
@@ -135,8 +139,8 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     written), the number of rows with status ``FALLBACK``, and of rows that ended.
     """
     n_rows = states.shape[0]
-    for n in range(n_rows):
-        if not (math.isfinite(actions[n, 0]) and math.isfinite(actions[n, 1])):
+    for i in range(n_rows):
+        if not (math.isfinite(actions[i, 0]) and math.isfinite(actions[i, 1])):
             return 1, 0, 0
     vr, vd, b, rd, rho, s_c, s_d = (params[0], params[1], params[2], params[3], params[4],
                                     params[5], params[6])
@@ -154,7 +158,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
         hi = min(lo + BLOCK, n_rows)
         m = hi - lo
         for k in range(m):  # the arc, its end frame and the held direction's candidate
-            n = lo + k
+            n = _UINT(lo + k)  # (unsigned: numba indexes without the negative-index fix)
             if done[n]:
                 work[_LIVE, k] = 0.0
                 work[_ACTIVE, k] = 0.0
@@ -245,7 +249,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                 _fill_play(work, _PM, j, evaluate(work[_CM + 4, j], work[_CM + 5, j], vr, vd,
                                                   b, rd, rho, s_c, s_d, upper, table))
         for k in range(m):  # the choice (as reply_finish's), the certificate, the outputs
-            n = lo + k
+            n = _UINT(lo + k)  # (unsigned: numba indexes without the negative-index fix)
             if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it
                 for j in range(5):
                     out_states[n, j] = states[n, j]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 from ..model._policy import CIRCLE_ULPS, EPS
-from ..sim._arcs import arc_at, gap_and_slope_at, refine_exit
+from ..sim._arcs import arc_at, gap_and_slope_at, refine_exit, sinc_one
 from ..solution._kernel import (
     excess_of,
     guess_at,
@@ -133,7 +133,8 @@ def turn(sa: float, ca: float, r: float):
 
 
 def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t: float):
-    """The robot's end (x_e, y_e, θ) of :func:`arc_at` (the same operations, the same bits)
+    """The robot's end (x_e, y_e, θ) of :func:`arc_at` (the same operations, the same bits,
+    its sinc by :func:`ddr_escape.sim._arcs.sinc_one`)
     and (sin θ, cos θ) of that end heading, m, m, rad.
 
     The arc already takes sin and cos of its mid-heading θ_0 + ω t/2; the end heading θ
@@ -144,7 +145,7 @@ def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t
     """
     v = 0.5 * (u1 + u2)
     half = 0.25 * (u2 - u1) / b * t
-    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
+    chord = v * t * sinc_one(half)
     mid = th + half
     cm = math.cos(mid)
     sm = math.sin(mid)

@@ -66,6 +66,7 @@ __all__ = [
     "propagate_many",
     "propagate_one",
     "refine_exit",
+    "sinc_one",
     "step_many",
     "step_one",
 ]
@@ -74,6 +75,21 @@ _EPS = 2.220446049250313e-16
 _REJECT = 1e-12  # relative margin of the cheap "cannot escape in this step" test
 _FLOOR = 4 * _EPS  # |g| <= this times r_d² is rounding: the root is found
 _ITERATIONS = 100  # cap of the Newton-bisection refinement (it needs about 5-10)
+_SMALL_HALF = 0.125
+"""|a| (rad) up to which sinc(a) = sin(a)/a is its Taylor polynomial (the terms left out are
+below 3e-21 there: the polynomial is within an ulp, as sin(a)/a is); beyond it sin(a)/a."""
+_SINC = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
+
+
+def sinc_one(a: float) -> float:
+    """sin(a)/a (1 at a = 0) of the arc's half-turn a (rad): by its Taylor polynomial for
+    |a| <= 1/8 (a control period's turn: no libm call, a tenth of the fused step), else
+    by libm; :func:`propagate_many` computes the same in numpy, bit for bit."""
+    if abs(a) <= _SMALL_HALF:
+        a2 = a * a
+        return 1.0 + a2 * (_SINC[0] + a2 * (_SINC[1] + a2 * (_SINC[2] + a2 * (_SINC[3]
+                                                                           + a2 * _SINC[4]))))
+    return math.sin(a) / a
 
 
 def _grid_count(game: Game, speed: float, w: float, duration: float) -> int:
@@ -115,7 +131,7 @@ def propagate_one(
     u1, u2, vp, psi = controls
     v = 0.5 * (u1 + u2)
     half = 0.25 * (u2 - u1) / game.half_axle * dt
-    chord = v * dt * (math.sin(half) / half if half != 0.0 else 1.0)
+    chord = v * dt * sinc_one(half)
     mid = th + half
     return (
         xp + vp * dt * math.cos(psi),
@@ -139,7 +155,7 @@ def arc_at(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2:
     operations, bit for bit (with cx = cos ψ_p, cy = sin ψ_p)."""
     v = 0.5 * (u1 + u2)
     half = 0.25 * (u2 - u1) / b * t
-    chord = v * t * (math.sin(half) / half if half != 0.0 else 1.0)
+    chord = v * t * sinc_one(half)
     mid = th + half
     return (xp + vp * t * cx, yp + vp * t * cy, xe + chord * math.cos(mid),
             ye + chord * math.sin(mid), th + 2.0 * half)
@@ -271,8 +287,11 @@ def propagate_many(
     dt = np.asarray(dt, dtype=float)
     v = 0.5 * (c[:, 0] + c[:, 1])
     half = 0.25 * (c[:, 1] - c[:, 0]) / game.half_axle * dt
+    a2 = half * half  # sinc_one's polynomial and its libm branch, element by element
+    poly = 1.0 + a2 * (_SINC[0] + a2 * (_SINC[1] + a2 * (_SINC[2] + a2 * (_SINC[3]
+                                                                       + a2 * _SINC[4]))))
     with np.errstate(invalid="ignore", divide="ignore"):
-        ratio = np.where(half != 0.0, np.sin(half) / half, 1.0)
+        ratio = np.where(np.abs(half) <= _SMALL_HALF, poly, np.sin(half) / half)
     chord = v * dt * ratio
     mid = s[:, 4] + half
     step = c[:, 2] * dt
