@@ -9,7 +9,9 @@ from hypothesis import strategies as st
 
 from ddr_escape.model._constants import TWO_PI, _mod_two_pi, wrap_pi, wrap_two_pi
 
-EDGES = [0.0, -0.0, TWO_PI, -TWO_PI, math.pi, -math.pi, math.nextafter(TWO_PI, 0.0),
+EDGES = [0.0, -0.0, TWO_PI, -TWO_PI, 2 * TWO_PI, -2 * TWO_PI, math.nextafter(2 * TWO_PI, 0.0),
+         math.nextafter(-2 * TWO_PI, 0.0), math.nextafter(TWO_PI, 10.0),
+         math.nextafter(-TWO_PI, -10.0), math.pi, -math.pi, math.nextafter(TWO_PI, 0.0),
          math.nextafter(-TWO_PI, 0.0), -1e-17, 1e-17, 5e-324, -5e-324, 100.0, -100.0,
          math.inf, -math.inf]
 
@@ -21,7 +23,8 @@ def same(a: float, b: float) -> bool:
     return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
 
 
-@given(st.one_of(st.floats(-20.0, 20.0), st.floats(allow_nan=True), st.sampled_from(EDGES)))
+@given(st.one_of(st.floats(-20.0, 20.0), st.floats(-13.0, 13.0), st.floats(allow_nan=True),
+                 st.sampled_from(EDGES)))
 def test_the_fast_modulo_is_python_modulo_to_the_bit(x):
     assert same(_mod_two_pi(x), x % TWO_PI)
 
