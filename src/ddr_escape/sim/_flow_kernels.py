@@ -44,6 +44,7 @@ from ..model._policy import (
     STIFF_STEPS,
 )
 from ..solution import _compiled as compiled
+from ..solution._borrowed import borrowed
 from ..solution._guess import guess_table
 from . import _events as events
 from ._continuous import _A, _DSTIFF, _E, C
@@ -123,6 +124,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     state of :class:`~._stiff.Stiff` (``jac``, ``jac_age``, ``rho``, ``eta`` and the last
     step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
     """
+    # the guess table, passed down every stage's inlined calls, without reference counts
+    table = borrowed(table)
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
     zi = np.empty(5)

@@ -46,19 +46,10 @@ import numpy as np
 
 from ..model._policy import KERNEL_CHOICES, KERNEL_ENV
 from . import _kernel as kernel
+from ._borrowed import borrowed, borrowed_intrinsic
 
-__all__ = [
-    "available",
-    "build",
-    "function",
-    "fold_many",
-    "play_one",
-    "kernel_choice",
-    "status",
-    "use",
-    "value_many",
-    "warm",
-]
+__all__ = ["available", "build", "function", "fold_many", "play_one", "kernel_choice", "status",
+           "use", "value_many", "warm"]
 
 _built: dict[str, Any] = {}
 _lock = threading.Lock()
@@ -176,7 +167,9 @@ def _build(fn: types.FunctionType, loop: str = "", inline: frozenset[str] = froz
         env = dict(fn.__globals__)
         for name in fn.__code__.co_names:
             target = env.get(name)
-            if isinstance(target, types.FunctionType) and target.__module__.startswith(
+            if target is borrowed:
+                env[name] = borrowed_intrinsic()
+            elif isinstance(target, types.FunctionType) and target.__module__.startswith(
                     "ddr_escape."):
                 env[name] = _build(target, loop, inline)
         clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__)

@@ -135,6 +135,10 @@ class Computer:
                 process.terminate()
             for process in workers:
                 process.join()
+            # the executor's thread sees its workers gone and closes its queues: waited for,
+            # so that their semaphores are released before the process exits (else
+            # multiprocessing's resource tracker reports them leaked on stderr)
+            pool.shutdown(wait=True)
 
 
 _SWITCHING = threading.Lock()
