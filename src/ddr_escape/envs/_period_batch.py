@@ -85,6 +85,8 @@ def direction_pass(xs, ys, count: int, b: float, rd: float, rho: float, upper: b
     """:func:`~ddr_escape.envs._period_kernel.direction_guess` at (xs[k], ys[k]), m, as
     :func:`evaluate_pass` (``hard`` where the scalar function is to run)."""
     rdu = rd / b
+    # (evaluate_pass's reading of the closed form, written out in both passes: as one float
+    # function called by both, the fused step ran 37 % slower, numba's call in the loop)
     for k in range(count):
         x = xs[k]
         y = ys[k]

@@ -203,7 +203,8 @@ states once asked for 52 GB."""
 # ---------------------------------------------------------------------- work limits (web server)
 __all__ += [
     "SERVER_EVICT_AFTER", "SERVER_HEAD_TIMEOUT", "SERVER_LANES", "SERVER_MAX_CONNECTIONS",
-    "SERVER_MAX_HEAD", "SERVER_RETRY_AFTER", "SERVER_SWITCH_INTERVAL", "SERVER_WRITE_TIMEOUT",
+    "SERVER_MAX_HEAD", "SERVER_POOL_CLOSE_WAIT", "SERVER_RETRY_AFTER", "SERVER_SWITCH_INTERVAL",
+    "SERVER_WRITE_TIMEOUT",
 ]
 SERVER_LANES: dict[str, tuple[int, int]] = {"fast": (2, 256), "solve": (1, 256), "work": (1, 16)}
 """The explorer server's lanes, (worker threads, most queued requests) each (docs/optional/
@@ -225,6 +226,10 @@ SERVER_WRITE_TIMEOUT = 30.0
 """Seconds a client may take to read its answer before the connection is dropped (I/O)."""
 SERVER_RETRY_AFTER = 1
 """The ``Retry-After`` of the server's 503 answers, s."""
+SERVER_POOL_CLOSE_WAIT = 10.0
+"""How long stopping the explorer (Ctrl-C) waits, at most, for its worker pool's thread to
+close the pool's queues after the workers have ended (s): a safety net of a shutdown, on
+which no result depends."""
 SERVER_SWITCH_INTERVAL = 0.001
 """The interpreter's thread switch interval (``sys.setswitchinterval``, s) while a server serves
 (5 ms by default): after each system call the I/O thread waits up to this long for the GIL

@@ -129,16 +129,21 @@ class Computer:
             pool, self._pool = self._pool, None
         if pool is not None:
             # the executor's own record of its workers (a dict pid -> Process; None once shut)
+            # and its thread (shutdown forgets both)
             workers = list((getattr(pool, "_processes", None) or {}).values())
+            thread = getattr(pool, "_executor_manager_thread", None)
             pool.shutdown(wait=False, cancel_futures=True)
             for process in workers:
                 process.terminate()
             for process in workers:
                 process.join()
-            # the executor's thread sees its workers gone and closes its queues: waited for,
-            # so that their semaphores are released before the process exits (else
-            # multiprocessing's resource tracker reports them leaked on stderr)
-            pool.shutdown(wait=True)
+            # the thread sees its workers gone, closes its queues and ends: waited for, so
+            # that the process does not exit while it runs (its queues' semaphores would be
+            # reported leaked by multiprocessing's resource tracker, and the interpreter's
+            # exit hook can race it for its wake-up pipe: both print to stderr). The bound
+            # is a safety net for a shutdown, not a limit on any result.
+            if thread is not None:
+                thread.join(timeout=policy.SERVER_POOL_CLOSE_WAIT)
 
 
 _SWITCHING = threading.Lock()
