@@ -201,6 +201,18 @@ def test_a_stage_is_the_numpy_stage(ev, pu):
         np.testing.assert_allclose(k, rate(game, zz, want), rtol=1e-12, atol=1e-12)
 
 
+def _same_escape(got, ze, want, want_state, end, unit, rd) -> None:
+    """The compiled escape test's answer (``got``, its state ``ze``) is escape_in_step's
+    (``want``, ``want_state``): none (NaN, the state left at the step's ``end``), or the same
+    instant and state to rounding."""
+    if np.isnan(want):
+        assert np.isnan(got)
+        np.testing.assert_array_equal(ze, end)
+    else:
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-15 * unit)
+        np.testing.assert_allclose(ze, want_state, rtol=0, atol=1e-12 * rd)
+
+
 @pytest.mark.parametrize("arc", [False, True])
 def test_the_escape_twin_is_escape_in_step(arc):
     """step_kernels.escape_poly (on the extension's coefficients) against
@@ -242,12 +254,7 @@ def test_the_escape_twin_is_escape_in_step(arc):
         coefficients(k[i], q)  # as the compiled loop does before the escape test
         got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z[i], z1[i], q,
                      h[i], w[i], ze, zt, ft)
-        if np.isnan(dt[i]):
-            assert np.isnan(got)
-            np.testing.assert_array_equal(ze, z1[i])
-        else:
-            assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
-            np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+        _same_escape(got, ze, dt[i], zesc[i], z1[i], unit, rd)
 
 
 @pytest.mark.parametrize(("ev", "pu"), [("flee", "stationary"), ("flee", "chase"),
@@ -327,12 +334,7 @@ def test_the_escape_on_a_polynomial_is_escape_in_step():
         ze, zt, ft = np.empty(5), np.empty(5), np.empty(5)
         got = escape(rd, game.evader_speed + game.pursuer_speed, unit, t[i], z0[i], z1[i],
                      q[i], h[i], 0.0, ze, zt, ft)
-        if np.isnan(dt[i]):
-            assert np.isnan(got)
-            np.testing.assert_array_equal(ze, z1[i])
-        else:
-            assert got == pytest.approx(dt[i], rel=1e-12, abs=1e-15 * unit)
-            np.testing.assert_allclose(ze, zesc[i], rtol=0, atol=1e-12 * rd)
+        _same_escape(got, ze, dt[i], zesc[i], z1[i], unit, rd)
 
 
 # ---------------------------------------------------------------------- which loop runs
