@@ -287,7 +287,13 @@ def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
         jac = np.empty((5, 5))
         jac_of(-1, e, pe, p, pp, table, scode, sparam, b, eps, z[i], np.array(f0), scale, jac,
                np.empty(5), np.empty(4), np.empty(5))
-        np.testing.assert_allclose(jac, want_j, rtol=1e-12, atol=1e-9)
+        # finite differences (jacobian_one: increments 1e-8 max(|z_j|, scale_j)) of rates
+        # that the two evaluate in other orders (the compiled stage in the reduced frame,
+        # step_kernels._reduced_at; the numpy one through the world state): the rates agree
+        # to a few ulps, so column j to a few ulps of |f| over its increment
+        inc = 1e-8 * np.maximum(np.abs(z[i]), scale)
+        assert np.all(np.abs(jac - want_j) <= 1e-12 * np.abs(want_j)
+                      + 16 * np.finfo(float).eps * (1.0 + np.abs(f0).max()) / inc[None, :])
         for h in (0.02, 0.1, 0.5):
             z1, err, cs, f1, q, (its, eta, _) = radau.radau_step_one(
                 game, one, 0.0, z[i].tolist(), f0, h, want_j, tol, np.inf)

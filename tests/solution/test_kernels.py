@@ -5,6 +5,7 @@ and the facts the faster rotation solve relies on (G monotone, the table only a 
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -110,6 +111,38 @@ def test_the_compiled_kernel_is_the_kernel_module_compiled(compiled_ready):
     counts_c = compiled._built["value_many"](x, y, *args, out_c)
     assert counts_py[0] == counts_c[0] > 0
     assert np.nanmax(np.abs(out_py - out_c)) <= 1e-13 * _time_scale(game)
+
+
+@pytest.mark.parametrize("name", ["paper", "fast_region", "large_l", "stationary",
+                                  "rho_v=0.6,rho_l=100", "huge_scale"])
+@pytest.mark.parametrize("upper", [True, False])
+def test_the_play_with_the_pursuers_heading_as_a_vector_is_the_play(name, upper):
+    """kernel.play_controls_one: play_one's controls (the wheels and the speed the same
+    bits), the pursuer's heading v2 as (sin v2, cos v2) to a few ulps of 2π (play_one's v2
+    is an angle in [0, 2π), wrapped: its sine is no closer), trig-free in the
+    primary region (most states of the paper's game), play_one's own answer elsewhere."""
+    game = ALL_GAMES[name]
+    x, y = _states(game, n=3000, seed=9)
+    x = np.concatenate([x, -x, x[:200], np.full(20, 0.3)])
+    y = np.concatenate([y, -y, np.zeros(200), np.zeros(20)])  # and on the dispersal axis
+    rd, rho, s_c, s_d = guess.game_constants(game)
+    table = guess.guess_table(game)
+    args = (game.evader_speed, game.pursuer_speed, game.half_axle, game.detection_radius,
+            rho, s_c, s_d, upper, table)
+    primary = 0
+    for xi, yi in zip(x.tolist(), y.tolist(), strict=True):
+        play = kernel.play_one(xi, yi, *args)
+        got = kernel.play_controls_one(xi, yi, *args)
+        assert (got[0], got[1], got[2]) == (play[2], play[3], play[4]) or (
+            math.isnan(play[2]) and all(math.isnan(g) for g in got[:3]))
+        if math.isnan(play[5]):
+            assert math.isnan(got[3]) and math.isnan(got[4])
+            continue
+        assert abs(got[3] - math.sin(play[5])) <= 4e-15
+        assert abs(got[4] - math.cos(play[5])) <= 4e-15
+        assert abs(math.hypot(got[3], got[4]) - 1.0) <= 4e-16
+        primary += play[1] == 1 and math.hypot(xi, yi) <= 0.98 * game.detection_radius
+    assert primary >= 50
 
 
 # ---------------------------------------------------------------------- the faster rotation solve

@@ -90,7 +90,8 @@ _NO_TABLE.flags.writeable = False  # (read-only, as guess_table's: one compiled 
 _INLINE = ("error_norm", "evaluate", "evaluate_values", "_at", "_strategies",
            "straight_controls", "flee_controls", "chase_controls", "clip_values", "reduced_one",
            "world_of_reduced", "wrap_pi", "wrap_two_pi", "_surface", "turn", "unturn",
-           "frame_rate_of", "_mod_two_pi")
+           "frame_rate_of", "_mod_two_pi", "_reduced_at", "chase_reduced", "straight_reduced",
+           "play_controls_one", "primary_one", "unfold", "radius")
 
 
 def error_norm(err, scale) -> float:

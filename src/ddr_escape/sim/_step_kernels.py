@@ -5,9 +5,10 @@ Plain-float functions for numba, used by the compiled loop of
 stays the reference (tests/sim/test_flow_kernels.py):
 
 * :func:`evaluate`: the controls and the rate at one stage: the pair of built-in
-  strategies (their plain-float functions in :mod:`ddr_escape.sim._strategies`, clipped by
-  :func:`ddr_escape.model._controls.clip_values`) and :func:`._continuous.rate`, or
-  Filippov's combination on a declared surface (``Sliding._filippov``);
+  strategies (:mod:`._stage_controls`: their plain-float functions of
+  :mod:`ddr_escape.sim._strategies` taken in the reduced frame, clipped by
+  :func:`ddr_escape.model._controls.clip_values`) and :func:`._continuous.rate`'s
+  formulas, or Filippov's combination on a declared surface (``Sliding._filippov``);
   :func:`project` puts a sliding play back on its surface;
 * :func:`escape_poly`: :func:`._events.escape_in_step` for one accepted step, explicit or
   implicit, on the step's continuous extension given by its coefficients (:func:`poly_into`,
@@ -23,19 +24,9 @@ import math
 
 import numpy as np
 
-from ..model._controls import clip_values
-from ..model._frames import world_of_reduced
 from . import _events as events
 from ._continuous import _P
-from ._strategies import (
-    KERNEL_CHASE,
-    KERNEL_FLEE,
-    KERNEL_OPTIMAL,
-    chase_controls,
-    flee_controls,
-    optimal_controls,
-    straight_controls,
-)
+from ._stage_controls import _reduced_at, controls
 from ._turning import turn
 
 __all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "escape_poly",
@@ -46,45 +37,6 @@ _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
 _NEWTON = events._NEWTON
 _TWO_PI = 2.0 * math.pi
-
-
-def _strategies(ev: int, pe, pu: int, pp, table, xp: float, yp: float, xe: float,
-                ye: float, th: float):
-    """The pair's clipped controls (u1, u2, v_p, ψ_p) at one realistic state (floats).
-
-    ``ev``, ``pu`` the strategies' codes and ``pe``, ``pp`` their parameters
-    (:meth:`~ddr_escape.sim.Strategy.kernel_form`), the clip's speed limits at
-    the end of ``pe``; ``table`` the optimal strategy's guess table.
-    """
-    if ev == KERNEL_OPTIMAL:
-        u1, u2, _, _ = optimal_controls(pe[0], pe[1], pe[2], pe[3], pe[4], pe[5], pe[6],
-                                        pe[7], table, xp, yp, xe, ye, th)
-    elif ev == KERNEL_FLEE:
-        u1, u2 = flee_controls(pe[0], pe[1], pe[2], xp, yp, xe, ye, th)
-    else:
-        u1, u2 = straight_controls(pe[0], xp, yp, xe, ye, th)
-    if pu == KERNEL_OPTIMAL:
-        _, _, vp, psi = optimal_controls(pp[0], pp[1], pp[2], pp[3], pp[4], pp[5], pp[6],
-                                         pp[7], table, xp, yp, xe, ye, th)
-    elif pu == KERNEL_CHASE:
-        vp, psi = chase_controls(pp[0], pp[1], xp, yp, xe, ye, th)
-    else:
-        vp, psi = 0.0, 0.0
-    return clip_values(pe[-2], pe[-1], u1, u2, vp, psi)
-
-
-def controls(ev: int, pe, pu: int, pp, table, x: float, y: float, th: float, xe: float,
-             ye: float):
-    """The pair's clipped controls at reduced coordinates z = (x, y, θ_e, x_e, y_e)."""
-    xp, yp, xe, ye, th = world_of_reduced(x, y, xe, ye, th)
-    return _strategies(ev, pe, pu, pp, table, xp, yp, xe, ye, th)
-
-
-def _at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, th: float,
-        xe: float, ye: float):
-    """:func:`controls` with sin θ_e, cos θ_e given (world_of_reduced's formula)."""
-    return _strategies(ev, pe, pu, pp, table, xe + x * s + y * c, ye - x * c + y * s, xe,
-                       ye, th)
 
 
 def _surface(code: int, param: float, x: float, y: float):
@@ -115,27 +67,24 @@ def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps:
     c = math.cos(z2)
     alpha = math.nan
     if j < 0:
-        u = _at(ev, pe, pu, pp, table, s, c, z0, z1, z2, z3, z4)
-        u0, u1, u2, u3 = u[0], u[1], u[2], u[3]
+        u0, u1, u2, u3, vx, vy = _reduced_at(ev, pe, pu, pp, table, s, c, z0, z1, z2, z3, z4)
     else:
         sig, gx, gy = _surface(scode[j], sparam[j], z0, z1)
         norm = math.hypot(gx, gy)
         nx = gx / norm
         ny = gy / norm
         d = sig / norm
-        lo = _at(ev, pe, pu, pp, table, s, c, z0 - (d + eps) * nx, z1 - (d + eps) * ny,
-                 z2, z3, z4)
-        hi = _at(ev, pe, pu, pp, table, s, c, z0 - (d - eps) * nx, z1 - (d - eps) * ny,
-                 z2, z3, z4)
+        lo = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d + eps) * nx,
+                         z1 - (d + eps) * ny, z2, z3, z4)
+        hi = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d - eps) * nx,
+                         z1 - (d - eps) * ny, z2, z3, z4)
         w = (lo[1] - lo[0]) / (2.0 * b)
-        v2 = z2 - lo[3]
-        f0 = w * z1 + lo[2] * math.sin(v2)
-        f1 = -w * z0 - 0.5 * (lo[0] + lo[1]) + lo[2] * math.cos(v2)
+        f0 = w * z1 + lo[4]
+        f1 = -w * z0 - 0.5 * (lo[0] + lo[1]) + lo[5]
         a = nx * f0 + ny * f1
         w = (hi[1] - hi[0]) / (2.0 * b)
-        v2 = z2 - hi[3]
-        f0 = w * z1 + hi[2] * math.sin(v2)
-        f1 = -w * z0 - 0.5 * (hi[0] + hi[1]) + hi[2] * math.cos(v2)
+        f0 = w * z1 + hi[4]
+        f1 = -w * z0 - 0.5 * (hi[0] + hi[1]) + hi[5]
         bb = nx * f0 + ny * f1
         if a > 0 and bb < 0:
             alpha = bb / (bb - a)
@@ -147,20 +96,18 @@ def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps:
             alpha = 1.0 if d <= 0 else 0.0
         u0 = alpha * lo[0] + (1 - alpha) * hi[0]
         u1 = alpha * lo[1] + (1 - alpha) * hi[1]
-        vx = alpha * lo[2] * math.cos(lo[3]) + (1 - alpha) * hi[2] * math.cos(hi[3])
-        vy = alpha * lo[2] * math.sin(lo[3]) + (1 - alpha) * hi[2] * math.sin(hi[3])
+        # the combined velocity, in the reduced frame (the same rotation for both sides),
+        # then its speed and world heading (the world vector (vx s + vy c, vy s - vx c))
+        vx = alpha * lo[4] + (1 - alpha) * hi[4]
+        vy = alpha * lo[5] + (1 - alpha) * hi[5]
         u2 = math.hypot(vx, vy)
-        u3 = math.atan2(vy, vx) % _TWO_PI
+        # (at rest: heading 0, as the stationary strategy's; the signed zeros of the
+        # rotated vector would give atan2 π)
+        u3 = math.atan2(vy * s - vx * c, vx * s + vy * c) % _TWO_PI if u2 > 0.0 else 0.0
     v = 0.5 * (u0 + u1)
     w = (u1 - u0) / (2.0 * b)
-    if u2 == 0.0:  # a pursuer at rest: its terms are 0 (the same bits, no trigonometry)
-        k0 = w * z1 + 0.0
-        k1 = -w * z0 - v + 0.0
-    else:
-        v2 = z2 - u3
-        k0 = w * z1 + u2 * math.sin(v2)
-        k1 = -w * z0 - v + u2 * math.cos(v2)
-    return alpha, u0, u1, u2, u3, k0, k1, w, v * c, v * s
+    # (a pursuer at rest: vx = vy = 0.0, the terms of old, w z1 + 0.0)
+    return alpha, u0, u1, u2, u3, w * z1 + vx, -w * z0 - v + vy, w, v * c, v * s
 
 
 def project(code: int, param: float, z) -> None:

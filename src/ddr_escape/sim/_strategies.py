@@ -115,6 +115,7 @@ __all__ = [
     "StraightEvader",
     "as_strategy",
     "chase_controls",
+    "chase_reduced",
     "flee_controls",
     "builtin_names",
     "evader_strategy",
@@ -124,6 +125,7 @@ __all__ = [
     "pursuer_strategy",
     "resolve_strategy",
     "straight_controls",
+    "straight_reduced",
     "summaries",
 ]
 
@@ -301,6 +303,11 @@ def straight_controls(vr: float, xp: float, yp: float, xe: float, ye: float,
                       th: float) -> tuple[float, float]:
     """:class:`StraightEvader`'s wheel speeds (m/s) at one realistic state, in plain floats."""
     _, y = reduced_one((xp, yp, xe, ye, th))
+    return straight_reduced(vr, y)
+
+
+def straight_reduced(vr: float, y: float) -> tuple[float, float]:
+    """:func:`straight_controls` at the reduced ordinate y (m) of the state (eq. 2)."""
     u = -vr if y > 0 else vr
     return u, u
 
@@ -312,6 +319,24 @@ def chase_controls(vd: float, b: float, xp: float, yp: float, xe: float, ye: flo
     if dx * dx + dy * dy <= (_ON_TOP * b) ** 2:
         return vd, wrap_two_pi(th)
     return vd, wrap_two_pi(math.atan2(dy, dx))
+
+
+def chase_reduced(vd: float, b: float, x: float, y: float,
+                  th: float) -> tuple[float, float, float, float]:
+    """:func:`chase_controls` at the reduced state (x, y) (m) and heading θ_e (rad), with the
+    pursuer's heading also as the unit vector (p_x, p_y) of the reduced frame.
+
+    The centre runs toward the robot, along -(x, y)/|(x, y)| in the reduced frame; on top
+    of it (|(x, y)| <= 1e-6 b, inside the declared circle of :meth:`ChasePursuer.surfaces`)
+    along the robot's heading, (0, 1). Returns (speed m/s, world heading ψ_p rad, p_x,
+    p_y), ψ_p = θ_e - atan2(p_x, p_y) (the reduced frame's angles are clockwise from the
+    heading): the same rule as :func:`chase_controls`, to rounding.
+    """
+    r2 = x * x + y * y
+    if r2 <= (_ON_TOP * b) ** 2:
+        return vd, wrap_two_pi(th), 0.0, 1.0
+    r = math.sqrt(r2)
+    return vd, wrap_two_pi(th - math.atan2(-x, -y)), -x / r, -y / r
 
 
 # ---------------------------------------------------------------------------- evaders

@@ -37,6 +37,7 @@ __all__ = [
     "fold_many",
     "fold_one",
     "play_one",
+    "play_controls_one",
     "guess_at",
     "onto_circle_one",
     "primary_one",
@@ -264,6 +265,45 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     u = -math.copysign(vr, math.cos(s_un))
     return value, region, u, u, vd, v2, rot_t, s_un
 
+
+
+def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: float,
+                      rho: float, s_c: float, s_d: float, upper: bool, table):
+    """(u1, u2, v1, p_x, p_y): :func:`play_one`'s controls, the pursuer's heading as a vector.
+
+    The optimal controls at the reduced state (x, y), m (arguments as :func:`play_one`):
+    the evader's wheel speeds u1, u2 (m/s), the pursuer's speed v1 (m/s), and instead of
+    its heading v2 (rad, clockwise from +y in the reduced frame) the unit vector
+    (p_x, p_y) = (sin v2, cos v2) in that frame: what the equations of motion (eq. 3)
+    read. For the simulators' inner loops, which then need no trigonometry to use it.
+
+    In the primary region away from the circle (closed form, :func:`primary_one`) the
+    vector is the terminal direction's own: with τ eq. (18)'s root (units b, b/V_r) and
+    sx, sy the signs of x, y (:func:`unfold`), the robot ends at (X, Y + τ) (folded), so
+    (sin s, cos s) = (X, Y + τ)/|(X, Y + τ)| and the pursuer runs along
+    -(sx sin s, sy cos s) (eq. 13), the evader straight at u = -sy V_r; no sine, cosine
+    or arctangent is evaluated (:func:`play_one` takes s = atan2(...), then the sine and
+    cosine of its unfolded s and v2: the same vector to rounding, within a few ulps).
+    Elsewhere (rotation region, at or next to the circle, at the centre, outside, not
+    finite) the answer is :func:`play_one`'s, with (p_x, p_y) = (sin v2, cos v2).
+    """
+    X = abs(x)
+    Y = abs(y)
+    rdu = rd / b
+    if X <= rd and Y <= rd:  # (a NaN fails both: play_one's answer)
+        Xu = X / b
+        Yu = Y / b
+        r = radius(Xu, Yu)
+        if r <= NEAR_CIRCLE * rdu:  # away from the circle: primary_one's plain branch
+            tau, _, _, _, _, flags, _ = primary_one(Xu, Yu, r, rdu, rho, False)
+            if flags >= 1 and tau > 0.0:
+                along = Yu + tau
+                norm = math.sqrt(Xu * Xu + along * along)
+                _, sx, sy = unfold(x, y, flags, 0.0, upper)
+                u = -sy * vr
+                return u, u, vd, -sx * (Xu / norm), -sy * (along / norm)
+    play = play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    return play[2], play[3], play[4], math.sin(play[5]), math.cos(play[5])
 
 
 def unfold(x: float, y: float, flags: int, rot_t: float, upper: bool):
