@@ -129,6 +129,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     table = borrowed(table)
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
+    cv = np.empty((7, 2))  # the stages' pursuer velocities in the world, m/s (the switch test)
     zi = np.empty(5)
     f1 = np.empty(5)  # the rate at the step's end (k[6] is in the turning frame)
     err = np.empty(5)
@@ -195,6 +196,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 for i in range(1, 7):  # the stages' controls as Stiff._step gives them
                     for c in range(4):
                         cs[i, c] = cs3[min(i - 1, 2), c]
+                    # (0 cos ψ is ±0 for a pursuer at rest: the same squares below)
+                    cv[i, 0] = cs[i, 2] * math.cos(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
+                    cv[i, 1] = cs[i, 2] * math.sin(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
                 enorm = error_norm(err, err_scale)
             # the Dormand-Prince step (_continuous.rk_step, the same operations): Lawson's,
             # in the frame turning at w0 (above; 0: the plain step)
@@ -222,9 +226,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     zi[0], zi[1] = turn(co, si, zi[0], zi[1])
                 # (the built-ins are timeless: no stage time is needed)
                 (weight, cs[i, 0], cs[i, 1], cs[i, 2], cs[i, 3], k[i, 0], k[i, 1], k[i, 2],
-                 k[i, 3], k[i, 4]) = evaluate_values(slide[r], ev, pe, pu, pp, table, scode,
-                                                     sparam, b, eps, zi[0], zi[1], zi[2],
-                                                     zi[3], zi[4])
+                 k[i, 3], k[i, 4], cv[i, 0], cv[i, 1]) = evaluate_values(
+                    slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi[0], zi[1],
+                    zi[2], zi[3], zi[4])
                 if slide[r] >= 0:
                     alpha[r] = weight
                 if turning:
@@ -263,8 +267,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             for i in range(1, 7):
                 wheel = max(wheel, abs(cs[i, 0] - p0), abs(cs[i, 1] - p1))
                 p0, p1 = cs[i, 0], cs[i, 1]
-                cx = cs[i, 2] * math.cos(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
-                cy = cs[i, 2] * math.sin(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
+                cx = cv[i, 0]  # (the stage's own velocity vector: no trigonometry)
+                cy = cv[i, 1]
                 dvx = cx - bx
                 dvy = cy - by
                 vel = max(vel, dvx * dvx + dvy * dvy)

@@ -54,15 +54,18 @@ def evaluate(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
     its weight α returned; NaN off a surface). :func:`._continuous.rate`'s formulas
     (:func:`evaluate_values`)."""
     (alpha, cout[0], cout[1], cout[2], cout[3], kout[0], kout[1], kout[2], kout[3],
-     kout[4]) = evaluate_values(j, ev, pe, pu, pp, table, scode, sparam, b, eps, z[0], z[1],
-                                z[2], z[3], z[4])
+     kout[4], _, _) = evaluate_values(j, ev, pe, pu, pp, table, scode, sparam, b, eps, z[0],
+                                      z[1], z[2], z[3], z[4])
     return alpha
 
 
 def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float,
                     z0: float, z1: float, z2: float, z3: float, z4: float):
-    """:func:`evaluate` on floats: (α, u1, u2, v_p, ψ_p, the five rates) at reduced
-    (z0, ..., z4) (no array in or out: the compiled loop's stages count no references)."""
+    """:func:`evaluate` on floats: (α, u1, u2, v_p, ψ_p, the five rates, v_p cos ψ_p,
+    v_p sin ψ_p) at reduced (z0, ..., z4) (no array in or out: the compiled loop's stages
+    count no references). The last two, the pursuer's world velocity (m/s), are what the
+    switch test compares between stages; they come from its velocity in the reduced frame,
+    turned by θ_e (no trigonometry)."""
     s = math.sin(z2)
     c = math.cos(z2)
     alpha = math.nan
@@ -107,7 +110,8 @@ def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps:
     v = 0.5 * (u0 + u1)
     w = (u1 - u0) / (2.0 * b)
     # (a pursuer at rest: vx = vy = 0.0, the terms of old, w z1 + 0.0)
-    return alpha, u0, u1, u2, u3, w * z1 + vx, -w * z0 - v + vy, w, v * c, v * s
+    return (alpha, u0, u1, u2, u3, w * z1 + vx, -w * z0 - v + vy, w, v * c, v * s,
+            vx * s + vy * c, vy * s - vx * c)
 
 
 def project(code: int, param: float, z) -> None:
