@@ -25,8 +25,10 @@ def test_kernel_build_makes_the_compiled_kernel_run(tmp_path):
     with a cache of its own: the value's, the environments' and the several-regions bounds'
     loops all land in it."""
     pytest.importorskip("numba")  # the fast extra; make test installs it
+    # (the build is 2-3 CPU-minutes; the timeout only guards against a hang, at a size that
+    # a machine loaded by other work still meets: 600 s was missed at load 6 on 2 cores)
     proc = subprocess.run([sys.executable, "-m", "ddr_escape", "kernel", "--build"],
-                          capture_output=True, text=True, timeout=600,
+                          capture_output=True, text=True, timeout=3600,
                           env={**os.environ, "DDR_ESCAPE_KERNEL": "auto",
                                "NUMBA_CACHE_DIR": str(tmp_path)})
     assert proc.returncode == 0, proc.stderr

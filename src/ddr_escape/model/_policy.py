@@ -51,6 +51,7 @@ __all__ = [
     "MAX_SWEEP_VALUES",
     "MIN_SCALE",
     "NEAR_CIRCLE",
+    "SIGN_MARGIN",
     "NEWTON_ACCEPT_RATIO",
     "NEWTON_ACCEPT_TOL",
     "NEWTON_ITERATIONS",
@@ -255,6 +256,10 @@ distance from the origin) is the state's own rounding: the state is on the trans
 surface. (Until 0.2 it was 1e-12 (1 + τ_s), which at ρ_v near 1 and large ρ_l labelled
 most of the rotation region as the transition surface, so that the feedback translated
 where it should rotate.)"""
+SIGN_MARGIN = 1e-6
+"""rad: :func:`ddr_escape.solution._kernel.play_controls_one` reads the signs of a rotation
+state's controls off the quadrant of its terminal angle s only when s is at least this far
+from 0 and π/2 (where a rounding could flip them it takes ``play_one``'s own)."""
 NEAR_CIRCLE = 1.0 - 1e-2
 """States with r > NEAR_CIRCLE r_d get x² + y² − r_d² and y V_r − r_d V_d in compensated
 arithmetic (:mod:`ddr_escape.solution._compensated`); farther in, plain arithmetic loses

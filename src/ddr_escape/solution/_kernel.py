@@ -28,6 +28,7 @@ from ..model._policy import (
     CIRCLE_ULPS,
     EPS,
     NEAR_CIRCLE,
+    SIGN_MARGIN,
     TRANSITION_TOL,
 )
 from ._compensated import circle_gap, product_difference
@@ -68,6 +69,12 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
     out = primary_one(X, Y, r, rd, rho, full)
     if out[5] >= 0:
         return out
+    return _rotation_fold(X, Y, r, rd, rho, s_c, s_d, table)
+
+
+def _rotation_fold(X: float, Y: float, r: float, rd: float, rho: float, s_c: float,
+                   s_d: float, table):
+    """:func:`fold_one`'s answer for a state that is not primary: the rotation solve."""
     beta = math.atan2(X, Y)
     lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
     if table is None:
@@ -284,8 +291,14 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
     -(sx sin s, sy cos s) (eq. 13), the evader straight at u = -sy V_r; no sine, cosine
     or arctangent is evaluated (:func:`play_one` takes s = atan2(...), then the sine and
     cosine of its unfolded s and v2: the same vector to rounding, within a few ulps).
-    Elsewhere (rotation region, at or next to the circle, at the centre, outside, not
-    finite) the answer is :func:`play_one`'s, with (p_x, p_y) = (sin v2, cos v2).
+    In the rotation region away from the circle, :func:`play_one`'s solve (s, T) and its
+    signs without its angles: the pursuer runs along -(sx sin φ, sy cos φ), φ = s + T the
+    costate angle (eq. 21), and the robot turns at the rate -(V_r/b) sx sy (the sign of
+    sin 2s for the unfolded s, s in (0, π/2) folded: one sine and cosine instead of
+    three arctangents and three of each; s within 1e-6 rad of 0 or π/2, where a rounding
+    could flip those signs, takes :func:`play_one`). Elsewhere (at or next to the circle,
+    at the centre, outside, not finite, the game over) the answer is :func:`play_one`'s,
+    with (p_x, p_y) = (sin v2, cos v2).
     """
     X = abs(x)
     Y = abs(y)
@@ -302,6 +315,19 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
                 _, sx, sy = unfold(x, y, flags, 0.0, upper)
                 u = -sy * vr
                 return u, u, vd, -sx * (Xu / norm), -sy * (along / norm)
+            if flags < 0:  # the rotation region: the solve of play_one, then its signs
+                value, s, rot_t, _, _, flags, _ = _rotation_fold(Xu, Yu, r, rdu, rho, s_c,
+                                                                 s_d, table)
+                if value > 0.0 and SIGN_MARGIN < s < 0.5 * math.pi - SIGN_MARGIN:
+                    _, sx, sy = unfold(x, y, flags, rot_t, upper)
+                    phi = s + rot_t  # the costate angle (eq. 21)
+                    px = -sx * math.sin(phi)
+                    py = -sy * math.cos(phi)
+                    if rot_t > 0.0:
+                        w = -(vr / b) * (sx * sy)
+                        return -w * b, w * b, vd, px, py
+                    u = -sy * vr
+                    return u, u, vd, px, py
     play = play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
     return play[2], play[3], play[4], math.sin(play[5]), math.cos(play[5])
 
