@@ -114,6 +114,51 @@ def test_exit_time_is_the_engines_escape(name):
     assert hits > n // 8
 
 
+
+def test_sincos_is_within_an_ulp_of_libm():
+    """The plain-arithmetic sine and cosine of the arc's mid-heading (no libm call)."""
+    rng = np.random.default_rng(11)
+    xs = np.concatenate([rng.uniform(-10.0, 10.0, 40_000),
+                         rng.uniform(-pk.SINCOS_LIMIT, pk.SINCOS_LIMIT, 20_000),
+                         np.arange(-400, 400) * (math.pi / 2)
+                         * (1 + rng.uniform(-1e-15, 1e-15, 800)),
+                         rng.uniform(-1e-8, 1e-8, 1000), [0.0, -0.0, pk.SINCOS_LIMIT]])
+    worst = 0.0
+    for x in xs.tolist():
+        s, c = pk.sincos(x)
+        for got, want in ((s, math.sin(x)), (c, math.cos(x))):
+            worst = max(worst, abs(got - want) / math.ulp(want) if want else abs(got))
+    assert worst <= 1.0
+    assert pk.sincos(3 * pk.SINCOS_LIMIT) == (math.sin(3 * pk.SINCOS_LIMIT),
+                                              math.cos(3 * pk.SINCOS_LIMIT))
+
+
+def test_the_branch_free_arc_is_the_arcs_bits():
+    """arc_poly (the fused step's batched pass) is arc_frame's bits where it says it holds, and
+    flags the long turns; arc_frame's end is within a few ulps of sim's arc_at."""
+    rng = np.random.default_rng(12)
+    game = GAMES["paper"]
+    b, vr = game.half_axle, game.evader_speed
+    flagged = 0
+    for _ in range(3000):
+        xe, ye = rng.uniform(-2.0, 2.0, 2)
+        th = rng.uniform(-50.0, 50.0)
+        u1, u2 = vr * rng.uniform(-1.0, 1.0, 2)
+        t = rng.choice([0.01, 0.05, 0.1, 1.0])
+        *poly, exact = pk.arc_poly(xe, ye, th, u1, u2, b, t)
+        frame = pk.arc_frame(xe, ye, th, u1, u2, b, t)
+        if exact:
+            assert tuple(poly) == frame
+        else:
+            flagged += 1
+        ref = pk.arc_at(0.0, 0.0, xe, ye, th, u1, u2, 0.0, 0.0, 0.0, b, t)
+        assert abs(frame[0] - ref[2]) <= 4 * EPS * (abs(xe) + vr * t)
+        assert abs(frame[1] - ref[3]) <= 4 * EPS * (abs(ye) + vr * t)
+        assert frame[2] == ref[4]
+        assert abs(frame[3] - math.sin(ref[4])) <= 4 * EPS
+        assert abs(frame[4] - math.cos(ref[4])) <= 4 * EPS
+    assert 0 < flagged < 3000
+
 def one_period(game, states, wheels, period):
     play = pr.play_at(game, states)
     n = states.shape[0]

@@ -32,7 +32,37 @@ from ..model._parameters import GameParameters
 from ..model._policy import EPS, REPLY_CERTIFICATE_TOL, REPLY_ITERATIONS
 from ..solution import _compiled as compiled
 from ..solution._guess import game_constants, guess_table
-from ._period_batch import direction_pass, evaluate_pass
+from ._period_batch import (
+    _ACTIVE,
+    _C,
+    _CHORD,
+    _CM,
+    _CP,
+    _CS,
+    _DUR,
+    _DX,
+    _DY,
+    _EX,
+    _EY,
+    _HARD,
+    _HM,
+    _HP,
+    _LIVE,
+    _P,
+    _PM,
+    _PP,
+    _SN,
+    _TH,
+    _U1,
+    _U2,
+    _XP,
+    _YP,
+    BLOCK,
+    WORK_ROWS,
+    arc_pass,
+    direction_pass,
+    evaluate_pass,
+)
 from ._period_kernel import direction_guess, evaluate
 from ._period_reply import (
     DEFERRED,
@@ -46,16 +76,15 @@ from ._period_reply import (
 )
 from ._reply import reply_many as continuous_many
 
-__all__ = ["INLINE", "NORMALIZED", "REDUCED", "WORLD", "Outputs", "build", "finish_fallback",
-           "parameters", "settle_deferred", "step", "step_rows"]
+__all__ = ["BLOCK", "INLINE", "NORMALIZED", "REDUCED", "WORK_ROWS", "WORLD", "Outputs", "build",
+           "finish_fallback", "parameters", "settle_deferred", "step", "step_rows"]
 
 REDUCED, NORMALIZED, WORLD = 0, 1, 2
 """Observation forms of :func:`step_rows` (``params[11]``): reduced (x, y) m, the same over
 r_d, or none (the world form is built by the caller from the new states)."""
-BLOCK = 256
-"""Plays per block of :func:`step_rows` (its passes run block by block; ``work`` has this many
-rows)."""
-INLINE = ("reply_arc", "arc_frame", "turn", "sinc_one", "held_candidate", "reply_settle",
+INLINE = ("arc_pass", "arc_poly", "reply_arc", "arc_frame", "turn", "turn_poly", "sincos",
+          "sincos_poly", "sinc_one",
+          "held_candidate", "reply_settle",
           "_fill_play", "arc_at", "_candidate", "direction_guess", "evaluate",
           "primary_one", "residual", "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
@@ -84,17 +113,6 @@ def parameters(game: GameParameters, period: float, max_time: float, dispersal: 
                      1.0 if dispersal == "upper" else 0.0])
 
 
-# columns of step_rows's scratch ``work`` (one row per quantity, a column per play of the block)
-_XP, _YP, _EX, _EY, _TH, _SN, _CS, _U1, _U2, _DUR, _LIVE, _ACTIVE = range(12)
-_C = 12  # the chosen candidate: (wx, wy, x_p, y_p, x, y), rows _C .. _C + 5
-_DX, _DY, _HARD = 18, 19, 20  # the cheap heading, and the points the batched pass leaves
-_P = 21  # the play at the candidate: (value, region, u1, u2, p_x, p_y), rows _P .. _P + 5
-_CHORD = 27  # the play's column in the chord rows below (-1: the disk misses the surface)
-_CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each; packed: a column per chord)
-_PP, _PM = 40, 46  # the plays there (6 rows each, packed)
-_HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
-WORK_ROWS = 54
-"""Rows of step_rows's scratch (``work`` is (WORK_ROWS, BLOCK))."""
 
 
 def _fill_play(work, row: int, k: int, p) -> None:
@@ -133,7 +151,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     and clocks (N,), the reward (-elapsed s), terminated and truncated (bool), the reduced
     new state (N, 2) and the observation (N, 2) (untouched in the world form), V, the
     region code (int8), the optimal action (N, 2), the next held direction (2, N) and the
-    reply's status (int8); ``work`` (``WORK_ROWS``, min(N, ``BLOCK``)) is scratch.
+    reply's status (int8); ``work`` (``WORK_ROWS``, ``BLOCK``), C order, is scratch.
 
     Returns ``(bad, fallbacks, ended)``: 1 if an action is not finite (then nothing is
     written), the number of rows with status ``FALLBACK``, and of rows that ended.
@@ -148,6 +166,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                                                params[11])
     upper = params[12] != 0.0
     centre = evaluate(0.0, 0.0, vr, vd, b, rd, rho, s_c, s_d, upper, table)  # a constant
+    flat = work.reshape(WORK_ROWS * BLOCK)  # the same memory, for the arc pass
     # reply_one's stages in passes over a block of plays, one quantity per row of ``work``:
     # the arc (libm) play by play, then the closed forms of the primary region in batched
     # passes (_period_batch: vectorised, the same bits), the points they leave to the scalar
@@ -157,37 +176,43 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     for lo in range(0, n_rows, BLOCK):  # blocks whose work rows stay in the cache
         hi = min(lo + BLOCK, n_rows)
         m = hi - lo
-        for k in range(m):  # the arc, its end frame and the held direction's candidate
+        for k in range(m):  # the arc pass's inputs: the state, the wheels, the held direction
             n = _UINT(lo + k)  # (unsigned: numba indexes without the negative-index fix)
             if done[n]:
                 work[_LIVE, k] = 0.0
                 work[_ACTIVE, k] = 0.0
-                for j in range(_C, _C + 6):
-                    work[j, k] = 0.0
                 for j in range(_XP, _DUR + 1):
                     work[j, k] = 0.0
+                work[_DX, k] = 0.0
+                work[_DY, k] = 0.0
                 continue
-            u1 = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
-            u2 = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
-            dur = min(period, horizon - times[n])
-            e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3], states[n, 4],
-                          u1, u2, dur, b)
-            c = held_candidate(states[n, 0], states[n, 1], dur, held[0, n], held[1, n], e[0],
-                               e[1], e[3], e[4], vd)  # (reply_direction's start: no table)
             work[_XP, k] = states[n, 0]
             work[_YP, k] = states[n, 1]
-            work[_EX, k] = e[0]
-            work[_EY, k] = e[1]
-            work[_TH, k] = e[2]
-            work[_SN, k] = e[3]
-            work[_CS, k] = e[4]
-            work[_U1, k] = u1
-            work[_U2, k] = u2
-            work[_DUR, k] = dur
+            work[_EX, k] = states[n, 2]
+            work[_EY, k] = states[n, 3]
+            work[_TH, k] = states[n, 4]
+            work[_U1, k] = vr * min(max(float(actions[n, 0]), -1.0), 1.0)
+            work[_U2, k] = vr * min(max(float(actions[n, 1]), -1.0), 1.0)
+            work[_DUR, k] = min(period, horizon - times[n])
+            work[_DX, k] = held[0, n]
+            work[_DY, k] = held[1, n]
             work[_LIVE, k] = 1.0
             work[_ACTIVE, k] = 1.0
-            for j in range(6):
-                work[_C + j, k] = c[j]
+        # the arc, its end frame and the held direction's candidate, by polynomials (batched:
+        # vectorised), then by the scalar functions where they do not hold (a long turn)
+        arc_pass(flat, m, b, vd)
+        for k in range(m):
+            if work[_HARD, k] != 0.0:
+                n = _UINT(lo + k)
+                dur = work[_DUR, k]
+                e = reply_arc(states[n, 0], states[n, 1], states[n, 2], states[n, 3],
+                              states[n, 4], work[_U1, k], work[_U2, k], dur, b)
+                c = held_candidate(states[n, 0], states[n, 1], dur, held[0, n], held[1, n],
+                                   e[0], e[1], e[3], e[4], vd)
+                for j in range(5):
+                    work[_EX + j, k] = e[j]
+                for j in range(6):
+                    work[_C + j, k] = c[j]
         for _ in range(iterations):  # reply_direction's fixed-point steps, batched
             for k in range(m):  # a play out of the disk keeps its direction from then on
                 inside = (work[_C + 4, k] * work[_C + 4, k] + work[_C + 5, k] * work[_C + 5, k]
@@ -373,7 +398,7 @@ class Outputs:
         self.xy, self.obs, self.value = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
         self.region, self.status = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.int8)
         self.action, self.held = np.empty((n, 2)), np.empty((2, n))
-        self.work = np.empty((WORK_ROWS, min(n, BLOCK)))  # step_rows's stages (internal)
+        self.work = np.empty((WORK_ROWS, BLOCK))  # step_rows's stages (internal)
 
 
 def step(actions: np.ndarray, states: np.ndarray, times: np.ndarray, done: np.ndarray,

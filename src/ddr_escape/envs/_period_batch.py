@@ -14,15 +14,88 @@ on those. For a point it settles, a pass computes the scalar function's operatio
 same order, so its results are the same bits (as pass 1 of
 :func:`ddr_escape.solution._kernel.value_many` is :func:`~ddr_escape.solution._kernel.fold_one`'s;
 tested through the fused step against the per-play reply, ``tests/envs/test_fused.py``).
+
+The module also holds the layout of the fused step's scratch (a row per quantity, a column per
+play of a block) and :func:`arc_pass`, the period's arc and the held direction's candidate over
+a block, which reads and writes that scratch through one flat array at constant offsets: a
+loop on one array whose accesses are a known distance apart needs no runtime alias check, so
+the compiler vectorises it (numba marks no array ``noalias``; with the rows as separate arrays
+the checks would be past LLVM's limit).
 """
 
 from __future__ import annotations
 
 import math
 
-from ..model._policy import NEAR_CIRCLE, TRANSITION_TOL
+import numpy as np
 
-__all__ = ["direction_pass", "evaluate_pass"]
+from ..model._policy import NEAR_CIRCLE, TRANSITION_TOL
+from ._period_kernel import arc_poly
+from ._period_reply import held_candidate
+
+__all__ = ["BLOCK", "WORK_ROWS", "arc_pass", "direction_pass", "evaluate_pass"]
+
+BLOCK = 256
+"""Plays per block of :func:`ddr_escape.envs._fused.step_rows` (its passes run block by block;
+the scratch ``work`` is (:data:`WORK_ROWS`, BLOCK), whatever the number of plays)."""
+# rows of the scratch ``work`` (one row per quantity, a column per play of the block)
+_XP, _YP, _EX, _EY, _TH, _SN, _CS, _U1, _U2, _DUR, _LIVE, _ACTIVE = range(12)
+_C = 12  # the chosen candidate: (wx, wy, x_p, y_p, x, y), rows _C .. _C + 5
+_DX, _DY, _HARD = 18, 19, 20  # the cheap heading, and the points the batched pass leaves
+_P = 21  # the play at the candidate: (value, region, u1, u2, p_x, p_y), rows _P .. _P + 5
+_CHORD = 27  # the play's column in the chord rows below (-1: the disk misses the surface)
+_CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each; packed: a column per chord)
+_PP, _PM = 40, 46  # the plays there (6 rows each, packed)
+_HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
+WORK_ROWS = 54
+"""Rows of the fused step's scratch."""
+_UINT = np.uint64  # (unsigned indices: numba adds no negative-index fix)
+
+
+def _at(row: int):
+    """The flat index of (row, 0) of the scratch (an unsigned constant for numba)."""
+    return _UINT(row * BLOCK)
+
+
+_R_XP, _R_YP, _R_EX, _R_EY, _R_TH, _R_SN, _R_CS = (_at(r) for r in range(_XP, _CS + 1))
+_R_U1, _R_U2, _R_DUR, _R_DX, _R_DY, _R_HARD = (_at(r) for r in (_U1, _U2, _DUR, _DX, _DY,
+                                                                _HARD))
+_R_C0, _R_C1, _R_C2, _R_C3, _R_C4, _R_C5 = (_at(r) for r in range(_C, _C + 6))
+
+
+def arc_pass(flat, count: int, b: float, vd: float) -> None:
+    """The arc of each play of the block and the candidate of its held direction, k <
+    ``count``: :func:`~ddr_escape.envs._period_reply.reply_arc` and
+    :func:`~ddr_escape.envs._period_reply.held_candidate` by their polynomials
+    (:func:`~ddr_escape.envs._period_kernel.arc_poly`, the same bits where they hold).
+
+    ``flat`` is the scratch ``work`` flattened; the pass reads the pursuer's position (rows
+    ``_XP``, ``_YP``), the robot's state (``_EX``, ``_EY``, ``_TH``: overwritten by its end),
+    the wheels (``_U1``, ``_U2``, m/s), the period (``_DUR``, s) and the held world direction
+    (``_DX``, ``_DY``), and writes the end frame (``_SN``, ``_CS``), the candidate (``_C`` ..
+    ``_C + 5``) and ``_HARD`` (1.0 where the polynomials do not hold: the caller recomputes
+    those plays by the scalar functions)."""
+    for i in range(count):
+        k = _UINT(i)
+        xp = flat[_R_XP + k]
+        yp = flat[_R_YP + k]
+        dur = flat[_R_DUR + k]
+        ex, ey, th, sn, cs, exact = arc_poly(flat[_R_EX + k], flat[_R_EY + k],
+                                             flat[_R_TH + k], flat[_R_U1 + k],
+                                             flat[_R_U2 + k], b, dur)
+        c = held_candidate(xp, yp, dur, flat[_R_DX + k], flat[_R_DY + k], ex, ey, sn, cs, vd)
+        flat[_R_EX + k] = ex
+        flat[_R_EY + k] = ey
+        flat[_R_TH + k] = th
+        flat[_R_SN + k] = sn
+        flat[_R_CS + k] = cs
+        flat[_R_C0 + k] = c[0]
+        flat[_R_C1 + k] = c[1]
+        flat[_R_C2 + k] = c[2]
+        flat[_R_C3 + k] = c[3]
+        flat[_R_C4 + k] = c[4]
+        flat[_R_C5 + k] = c[5]
+        flat[_R_HARD + k] = 0.0 if exact else 1.0
 
 
 def _primary(ax: float, ay: float, b: float, rdu: float, rho: float):

@@ -8,8 +8,11 @@ Used by :func:`ddr_escape.envs._period_reply.reply_one` (compiled with it, or ru
 * :func:`direction_guess`: that heading cheaply, for the fixed-point step;
 * :func:`arc_at`: the held controls' closed-form motion, :func:`ddr_escape.sim._arcs.arc_at`
   (:func:`~ddr_escape.sim._arcs.propagate_one` in plain floats), re-exported;
-* :func:`arc_frame`: the robot's end of that arc (the same bits) with the end frame's
-  (sin θ, cos θ) by the sum rule from the arc's own sine and cosine (one sincos fewer);
+* :func:`arc_frame`: the robot's end of that arc with the end frame's (sin θ, cos θ) by the
+  sum rule from the arc's own sine and cosine (one sincos fewer), that sine and cosine by
+  :func:`sincos` (within an ulp of libm's, in plain arithmetic: no libm call);
+* :func:`arc_poly`: :func:`arc_frame` without a branch where its polynomials hold (for the
+  fused step's batched pass, :func:`ddr_escape.envs._period_batch.arc_pass`);
 * :func:`exit_time`: the first exit of held controls from the disk, by the rule of
   :func:`ddr_escape.sim._arcs.escape_one`: its grid here, its Newton refine
   :func:`ddr_escape.sim._arcs.refine_exit` itself (the tests check it against the original).
@@ -20,7 +23,7 @@ from __future__ import annotations
 import math
 
 from ..model._policy import CIRCLE_ULPS, EPS
-from ..sim._arcs import arc_at, gap_and_slope_at, refine_exit, sinc_one
+from ..sim._arcs import _SINC, _SMALL_HALF, arc_at, gap_and_slope_at, refine_exit, sinc_one
 from ..solution._kernel import (
     excess_of,
     guess_at,
@@ -31,13 +34,28 @@ from ..solution._kernel import (
     unfold,
 )
 
-__all__ = ["arc_at", "arc_frame", "direction_guess", "evaluate", "exit_time", "turn"]
+__all__ = ["arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate", "exit_time",
+           "sincos", "sincos_poly", "turn", "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
 (the terms left out are below 1e-20 there); beyond it, from libm."""
 _SIN = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
 _COS = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0)
+SINCOS_LIMIT = 1.0e5
+"""|x| (rad) up to which :func:`sincos` reduces x by π/2 in plain arithmetic (the quotient
+below 2^16, so that its products with the three parts of π/2 are exact); beyond it, libm."""
+# the reduction by pi/2 and the kernels on [-pi/4, pi/4]: fdlibm's (as musl's __rem_pio2
+# medium case, both rounds, and __sin, __cos with the reduction's tail)
+_INV_PIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00  # the first 33 bits of pi/2
+_PIO2_2 = 6.07710050630396597660e-11  # the next 33
+_PIO2_2T = 2.02226624879595063154e-21  # pi/2 - _PIO2_1 - _PIO2_2
+_TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
+_KS = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
+       2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
+_KC = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
+       -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
 def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
@@ -117,25 +135,69 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     return value, region, u, u, px, py
 
 
+def sincos_poly(x: float):
+    """(sin x, cos x) of x (rad), |x| <= :data:`SINCOS_LIMIT`, without a branch (selects):
+    fdlibm's reduction by π/2 (two rounds, with its tail) and its polynomial kernels on
+    [-π/4, π/4]; within an ulp of libm's (random x up to the limit, and next to the
+    multiples of π/2: tests/envs/test_period_reply.py). Plain float arithmetic, so CPython and
+    the compiled code give the same bits."""
+    fn = (x * _INV_PIO2 + _TO_INT) - _TO_INT  # the nearest multiple of pi/2
+    r = x - fn * _PIO2_1  # exact (fn * _PIO2_1 is, and r is x's difference to it)
+    w = fn * _PIO2_2
+    t = r
+    r = t - w
+    w = fn * _PIO2_2T - ((t - r) - w)
+    y0 = r - w  # the reduced argument, and its tail y1
+    y1 = (r - y0) - w
+    z = y0 * y0
+    zz = z * z
+    rs = _KS[1] + z * (_KS[2] + z * _KS[3]) + z * zz * (_KS[4] + z * _KS[5])
+    v = z * y0
+    s = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _KS[0])
+    rc = z * (_KC[0] + z * (_KC[1] + z * _KC[2])) + zz * zz * (_KC[3] + z * (_KC[4]
+                                                                          + z * _KC[5]))
+    hz = 0.5 * z
+    w1 = 1.0 - hz
+    c = w1 + (((1.0 - w1) - hz) + (z * rc - y0 * y1))
+    q = fn - 4.0 * ((fn * 0.25 + _TO_INT) - _TO_INT)  # the quadrant: -2 .. 2 (-1 is 3)
+    odd = (q == 1.0) | (q == -1.0)
+    sv = c if odd else s
+    cv = s if odd else c
+    return (-sv if (q > 1.5) | (q < -0.5) else sv), (-cv if (q > 0.5) | (q < -1.5) else cv)
+
+
+def sincos(x: float):
+    """(sin x, cos x) of x (rad): :func:`sincos_poly` where it holds, else libm's."""
+    if abs(x) <= SINCOS_LIMIT:
+        return sincos_poly(x)
+    return math.sin(x), math.cos(x)
+
+
+def turn_poly(sa: float, ca: float, r: float):
+    """:func:`turn` for |r| <= 1/8 (its Taylor polynomials: no branch)."""
+    r2 = r * r
+    sr = r + r * r2 * (_SIN[0] + r2 * (_SIN[1] + r2 * (_SIN[2] + r2 * (_SIN[3]
+                                                                     + r2 * _SIN[4]))))
+    cr = 1.0 + r2 * (_COS[0] + r2 * (_COS[1] + r2 * (_COS[2] + r2 * (_COS[3]
+                                                                    + r2 * _COS[4]))))
+    return sa * cr + ca * sr, ca * cr - sa * sr
+
+
 def turn(sa: float, ca: float, r: float):
     """(sin, cos) of a + r (rad) from (sin a, cos a) and the turn r, by the sum rule: within
     about 2 ulps of libm's sin and cos of a + r."""
     if abs(r) <= _SMALL_TURN:
-        r2 = r * r
-        sr = r + r * r2 * (_SIN[0] + r2 * (_SIN[1] + r2 * (_SIN[2] + r2 * (_SIN[3]
-                                                                         + r2 * _SIN[4]))))
-        cr = 1.0 + r2 * (_COS[0] + r2 * (_COS[1] + r2 * (_COS[2] + r2 * (_COS[3]
-                                                                        + r2 * _COS[4]))))
-    else:
-        sr = math.sin(r)
-        cr = math.cos(r)
+        return turn_poly(sa, ca, r)
+    sr = math.sin(r)
+    cr = math.cos(r)
     return sa * cr + ca * sr, ca * cr - sa * sr
 
 
 def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t: float):
-    """The robot's end (x_e, y_e, θ) of :func:`arc_at` (the same operations, the same bits,
-    its sinc by :func:`ddr_escape.sim._arcs.sinc_one`)
-    and (sin θ, cos θ) of that end heading, m, m, rad.
+    """The robot's end (x_e, y_e, θ) of :func:`arc_at` (the same operations, its sinc by
+    :func:`ddr_escape.sim._arcs.sinc_one`, the mid-heading's sine and cosine by
+    :func:`sincos`: within an ulp of libm's, so the end point within an ulp or two of
+    :func:`arc_at`'s) and (sin θ, cos θ) of that end heading, m, m, rad.
 
     The arc already takes sin and cos of its mid-heading θ_0 + ω t/2; the end heading θ
     (as :func:`arc_at` rounds it) is that mid-heading plus r = θ - mid (exact: the two are
@@ -147,11 +209,30 @@ def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t
     half = 0.25 * (u2 - u1) / b * t
     chord = v * t * sinc_one(half)
     mid = th + half
-    cm = math.cos(mid)
-    sm = math.sin(mid)
+    sm, cm = sincos(mid)
     end = th + 2.0 * half
     sn, cs = turn(sm, cm, end - mid)
     return xe + chord * cm, ye + chord * sm, end, sn, cs
+
+
+def arc_poly(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t: float):
+    """:func:`arc_frame` without a branch, and whether its polynomials hold: ``(x_e, y_e, θ,
+    sin θ, cos θ, exact)``, the same bits as :func:`arc_frame` where ``exact`` (the half-turn
+    and the turn to the end within 1/8, the mid-heading within :data:`SINCOS_LIMIT`), to be
+    recomputed by it where not."""
+    v = 0.5 * (u1 + u2)
+    half = 0.25 * (u2 - u1) / b * t
+    a2 = half * half
+    sinc = 1.0 + a2 * (_SINC[0] + a2 * (_SINC[1] + a2 * (_SINC[2] + a2 * (_SINC[3]
+                                                                       + a2 * _SINC[4]))))
+    chord = v * t * sinc
+    mid = th + half
+    sm, cm = sincos_poly(mid if abs(mid) <= SINCOS_LIMIT else 0.0)
+    end = th + 2.0 * half
+    r = end - mid
+    sn, cs = turn_poly(sm, cm, r)
+    exact = (abs(half) <= _SMALL_HALF) & (abs(mid) <= SINCOS_LIMIT) & (abs(r) <= _SMALL_TURN)
+    return xe + chord * cm, ye + chord * sm, end, sn, cs, exact
 
 
 def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: float,
