@@ -168,9 +168,10 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
     centre = evaluate(0.0, 0.0, vr, vd, b, rd, rho, s_c, s_d, upper, table)  # a constant
     flat = work.reshape(WORK_ROWS * BLOCK)  # the same memory, for the arc pass
     # reply_one's stages in passes over a block of plays, one quantity per row of ``work``:
-    # the arc (libm) play by play, then the closed forms of the primary region in batched
-    # passes (_period_batch: vectorised, the same bits), the points they leave to the scalar
-    # functions, and the choice, the certificate and the outputs play by play
+    # the inputs gathered play by play, the arc by polynomials and the closed forms of the
+    # primary region in batched passes (_period_batch: vectorised, the same bits), the points
+    # they leave to the scalar functions, and the choice, the certificate and the outputs play
+    # by play
     fallbacks = 0
     ended = 0
     for lo in range(0, n_rows, BLOCK):  # blocks whose work rows stay in the cache
