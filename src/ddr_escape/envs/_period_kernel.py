@@ -45,17 +45,16 @@ _COS = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0)
 SINCOS_LIMIT = 1.0e5
 """|x| (rad) up to which :func:`sincos` reduces x by π/2 in plain arithmetic (the quotient
 below 2^16, so that its products with the three parts of π/2 are exact); beyond it, libm."""
-# the reduction by pi/2 and the kernels on [-pi/4, pi/4]: fdlibm's (as musl's __rem_pio2
-# medium case, both rounds, and __sin, __cos with the reduction's tail)
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00  # the first 33 bits of pi/2
-_PIO2_2 = 6.07710050630396597660e-11  # the next 33
-_PIO2_2T = 2.02226624879595063154e-21  # pi/2 - _PIO2_1 - _PIO2_2
+# Cody and Waite's reduction by π/2 with π/2 in three parts (its digits split here: the first
+# two of 33 bits, so that their products with the quotient n, |n| < 2^16, are exact), then
+# the Taylor polynomials of sin and cos on [-π/4, π/4] (the terms left out below 1e-19)
+_INV_PIO2 = 0.6366197723675814  # 2/π
+_PIO2_1 = 1.5707963267341256  # π/2 to 33 bits
+_PIO2_2 = 6.077100506303966e-11  # the next 33 bits
+_PIO2_3 = 2.0222662487959506e-21  # the rest, to double precision
 _TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
-_KS = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
-       2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
-_KC = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
-       -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
+_SIN_R = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 9))  # r^3 .. r^17
+_COS_R = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(2, 10))  # r^4 .. r^18
 
 
 def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
@@ -136,30 +135,36 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 
 
 def sincos_poly(x: float):
-    """(sin x, cos x) of x (rad), |x| <= :data:`SINCOS_LIMIT`, without a branch (selects):
-    fdlibm's reduction by π/2 (two rounds, with its tail) and its polynomial kernels on
-    [-π/4, π/4]; within an ulp of libm's (random x up to the limit, and next to the
-    multiples of π/2: tests/envs/test_period_reply.py). Plain float arithmetic, so CPython and
-    the compiled code give the same bits."""
-    fn = (x * _INV_PIO2 + _TO_INT) - _TO_INT  # the nearest multiple of pi/2
-    r = x - fn * _PIO2_1  # exact (fn * _PIO2_1 is, and r is x's difference to it)
-    w = fn * _PIO2_2
-    t = r
-    r = t - w
-    w = fn * _PIO2_2T - ((t - r) - w)
-    y0 = r - w  # the reduced argument, and its tail y1
-    y1 = (r - y0) - w
-    z = y0 * y0
-    zz = z * z
-    rs = _KS[1] + z * (_KS[2] + z * _KS[3]) + z * zz * (_KS[4] + z * _KS[5])
-    v = z * y0
-    s = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _KS[0])
-    rc = z * (_KC[0] + z * (_KC[1] + z * _KC[2])) + zz * zz * (_KC[3] + z * (_KC[4]
-                                                                          + z * _KC[5]))
-    hz = 0.5 * z
-    w1 = 1.0 - hz
-    c = w1 + (((1.0 - w1) - hz) + (z * rc - y0 * y1))
-    q = fn - 4.0 * ((fn * 0.25 + _TO_INT) - _TO_INT)  # the quadrant: -2 .. 2 (-1 is 3)
+    """(sin x, cos x) of x (rad), |x| <= :data:`SINCOS_LIMIT`, without a branch (selects).
+
+    x = n π/2 + r with n the nearest integer to 2x/π and r in [-π/4, π/4] to about 2^-100
+    relative: x - n P1 is exact (n P1 is, and the two are within a factor 2: Sterbenz's
+    lemma), n P2 is exact, and the rounding of their difference is kept as a tail t with the
+    third part n P3 (Dekker's two-sum). Then sin r and cos r by their Taylor polynomials in
+    z = r² (Horner), the tail by its first-order term, the leading 1 of cos r added last with
+    the rounding of 1 - z/2 kept; and the quadrant of n picks ±sin, ±cos. Within an ulp of
+    libm's (random x up to the limit, and next to the multiples of π/2:
+    tests/envs/test_period_reply.py). Plain float arithmetic, so CPython and the compiled
+    code give the same bits."""
+    n = (x * _INV_PIO2 + _TO_INT) - _TO_INT  # the nearest integer to 2x/π
+    a = x - n * _PIO2_1  # exact
+    b = n * _PIO2_2  # exact
+    hi = a - b
+    tail = ((a - hi) - b) - n * _PIO2_3  # a - b's rounding, and the third part
+    r = hi + tail
+    t = (hi - r) + tail  # r + t = the reduced argument
+    z = r * r
+    ks = _SIN_R
+    ps = ks[0] + z * (ks[1] + z * (ks[2] + z * (ks[3] + z * (ks[4] + z * (ks[5] + z * (
+        ks[6] + z * ks[7]))))))
+    s = r + (r * z * ps + t * (1.0 - 0.5 * z))  # sin(r + t) = sin r + t cos r
+    kc = _COS_R
+    pc = kc[0] + z * (kc[1] + z * (kc[2] + z * (kc[3] + z * (kc[4] + z * (kc[5] + z * (
+        kc[6] + z * kc[7]))))))
+    half = 0.5 * z
+    w = 1.0 - half
+    c = w + (((1.0 - w) - half) + (z * z * pc - r * t))  # cos(r + t) = cos r - t sin r
+    q = n - 4.0 * ((n * 0.25 + _TO_INT) - _TO_INT)  # n mod 4, in -2 .. 2 (-1 is 3)
     odd = (q == 1.0) | (q == -1.0)
     sv = c if odd else s
     cv = s if odd else c
