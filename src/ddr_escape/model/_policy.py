@@ -151,8 +151,8 @@ PROGRESS_STEPS = 20_000
 progress=...)``; the command line's ``simulate`` prints them on stderr): a count of work, so
 the same play reports at the same points on any machine."""
 # ---------------------------------------------------------------------- the stiff step (library)
-__all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_SHARE", "STIFF_BACK_STEPS",
-            "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_STEPS"]
+__all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_NOISE", "NEWTON_SHARE",
+            "STIFF_BACK_STEPS", "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_STEPS"]
 MAX_NEWTON_ITERATIONS = 7
 """Most simplified Newton iterations of one implicit step of the play engine
 (:mod:`ddr_escape.sim._radau`); a step whose iterations do not converge within them is
@@ -160,8 +160,14 @@ retried shorter (Hairer and Wanner's RADAU5 uses 7)."""
 NEWTON_SHARE = 0.03
 """The Newton iterations of an implicit step stop when their remaining error (estimated from
 their contraction) is at most this share of the step's local error tolerance."""
+NEWTON_NOISE = 1.0
+"""The Newton iterations of an implicit step also stop at a correction below this many times
+their rounding floor: the rounding of the state the strategies read (the world
+coordinates, of size |x_e| + |y_e| + |(x, y)| m, and θ_e), one unit of it per coordinate,
+through the step's Jacobian over the step, h Σ_j |J_cj| ε m_j (:mod:`ddr_escape.sim._radau`).
+Below it the corrections are the rates' rounding, their ratios no contraction."""
 JACOBIAN_AGE = 20
-"""Implicit steps of a play that one Jacobian serves at most (a Jacobian is 5 evaluations of
+"""Implicit steps of a play that one Jacobian serves at most (a Jacobian is 10 evaluations of
 the strategies; it is also recomputed when Newton's iterations contract slowly or fail)."""
 STIFF_RATIO = 2.5
 """h |λ| of an explicit step beyond which it is taken as limited by stability, not accuracy.

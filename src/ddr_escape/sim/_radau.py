@@ -13,12 +13,36 @@ L-stable (its stability function is the (2, 3) Padé approximant of e^z, which v
 at infinity), and stiffly accurate (the new point is the last stage). The stage
 increments Z_i = Y_i - z0 solve Z = h (A ⊗ I) F(z0 + Z), by simplified Newton
 iterations with the matrix I - h A ⊗ J, J the closed loop's Jacobian by forward
-differences of the strategies as black boxes (:func:`jacobian`). The iterations
+differences of the strategies as black boxes (:func:`jacobian`: central, for the kinks
+of the field that plays converge onto). The iterations
 converge to the collocation solution whatever the accuracy of J (only their rate
 depends on it) and stop when their remaining error, estimated from the contraction,
 is :data:`~ddr_escape.model._policy.NEWTON_SHARE` of the local error tolerance, or fail
 (the step is then retried shorter) if they do not contract within
 :data:`~ddr_escape.model._policy.MAX_NEWTON_ITERATIONS`.
+
+*The rounding floor.* The strategies read the world coordinates (eq. 1), and the rates
+they give carry those coordinates' rounding: ε (|x_e| + |y_e| + |(x, y)|) on the
+pursuer's position relative to the robot, which a steering gain amplifies (``flee``
+running from a centre in line behind it, 20 m out and 0.25 m behind: a heading error of
+1 ulp/0.25 m, ω = 100 e, over a step of 4 s: 0.1-0.3 of the tolerance on θ_e). No
+iteration resolves a correction below that: its ratios are then noise, not a
+contraction (about 1: the steps failed, were halved, and failed again). So the
+iterations also stop, converged, at a correction below
+:data:`~ddr_escape.model._policy.NEWTON_NOISE` times h Σ_j |J_cj| ε m_j
+(:func:`newton_floor`: m_j the size of what coordinate j is rounded with; the largest
+over c in units of the tolerance), Hairer and Wanner's floor 10 uround/rtol of RADAU5's
+Newton tolerance with the rounding carried through the step's Jacobian. It is below the
+tolerance wherever h |J| ε |z| is, and the explicit step's own rounding is the same.
+
+*One ratio forgiven.* Where the stages straddle a kink of the field (the same ``flee``
+play: x at the rounding of 0, V_r - b|ω| kinked there), the first correction of x moves
+y, x_e, y_e by the kink's slope times it, which no Jacobian predicts (the central
+difference's mean slope is the best one): the second correction can be as large as the
+first, and the third is the contraction's again once x has converged. So the first ratio
+of a step that fails the tests (θ >= 1, or too slow for the iterations left) is forgiven:
+the iterations go on (at most the :data:`~ddr_escape.model._policy.MAX_NEWTON_ITERATIONS`)
+and the contraction estimate keeps its last value; a second such ratio fails the step.
 
 **The error estimate** is Hairer and Wanner's (Sec. IV.8, eq. 8.20): the difference
 between the solution and an embedded third-order one, filtered by (I - γ0 h J)^-1 so
@@ -38,14 +62,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_SHARE
+from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_NOISE, NEWTON_SHARE
 from ._continuous import rate, rate_one
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
-__all__ = ["A", "C", "E", "GAMMA0", "jacobian", "jacobian_one", "radau_step", "radau_step_one",
-           "spectral_radius"]
+__all__ = ["A", "C", "E", "GAMMA0", "jacobian", "jacobian_one", "newton_floor",
+           "newton_floor_one", "radau_step", "radau_step_one", "spectral_radius"]
 
 _S6 = math.sqrt(6.0)
 C = np.array([(4 - _S6) / 10, (4 + _S6) / 10, 1.0])
@@ -67,6 +91,7 @@ E = GAMMA0 * np.array([-(13 + 7 * _S6) / 3, (-13 + 7 * _S6) / 3, -1 / 3])
 _VINV = np.linalg.inv(np.vander(C, 4, increasing=True)[:, 1:])
 _KRON_I = np.eye(15)
 _C_LIST = [float(c) for c in C]
+_EPS = float(np.finfo(float).eps)
 
 
 def spectral_radius(jac: np.ndarray) -> np.ndarray:
@@ -76,26 +101,70 @@ def spectral_radius(jac: np.ndarray) -> np.ndarray:
 
 def jacobian(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
              scale: np.ndarray) -> np.ndarray:
-    """The closed loop's Jacobian d(dz/dt)/dz (M, 5, 5) at (t, z), by forward differences.
+    """The closed loop's Jacobian d(dz/dt)/dz (M, 5, 5) at (t, z), by central differences.
 
     ``controls(rows (K,), t (K,), z (K, 5)) -> (K, 4)`` are the clipped controls of the
     steps' rows ``rows`` (indices into the M rows; the strategies as black boxes, called once
-    on the 5 M perturbed states); ``f0`` (M, 5) the rates at z,
-    ``scale`` (5,) the coordinates' units (r_d and 1 rad). The increment of coordinate j
-    is 1e-8 of max(|z_j|, its unit): about the square root of the rounding, the usual
-    choice for a forward difference.
+    on the 10 M perturbed states); ``f0`` (M, 5) the rates at z (unused by the central
+    difference; kept for the callers), ``scale`` (5,) the coordinates' units (r_d and
+    1 rad). Column j is (f(z + δ e_j) - f(z - δ e_j)) / (2δ), δ = 1e-8 of max(|z_j|, its
+    unit) (the increments actually made, after rounding).
+
+    *Why central.* A play often converges onto a kink of its field, where the controls
+    are continuous and their rate is not: ``flee``'s forward speed V_r - b|ω| at ω = 0,
+    the robot running straight away from a centre in line behind it (x -> 0, the heading
+    error decaying at about -V_r/(b band)). There a forward difference takes the slope of
+    one side (|x| << δ), which is wrong by the whole jump on the other; the simplified
+    Newton iterations then predict the reaction of y, x_e, y_e to each correction of x with
+    the wrong sign and contract at about 1 (the steps failed, a Jacobian and 7 iterations
+    each, then halved). The central difference takes the mean of the two sides' slopes,
+    the point of the kink's generalized Jacobian that is nearest both, and the iterations
+    contract as fast as x converges. On a smooth field it is a second-order difference.
     """
     m = z.shape[0]
     step = 1e-8 * np.maximum(np.abs(z), scale)  # (M, 5)
-    zz = np.repeat(z[:, None, :], 5, axis=1)  # (M, 5 perturbations, 5)
     idx = np.arange(5)
-    zz[:, idx, idx] += step
-    step = zz[:, idx, idx] - z  # the increments actually made (rounding)
-    flat = zz.reshape(5 * m, 5)
-    f = rate(game, flat, controls(np.repeat(np.arange(m), 5), np.repeat(t, 5), flat))
-    f = f.reshape(m, 5, 5)
-    # f[m, j, :] is the rate with coordinate j moved: column j of the Jacobian
-    return np.transpose((f - f0[:, None, :]) / step[:, :, None], (0, 2, 1))
+    up = np.repeat(z[:, None, :], 5, axis=1)  # (M, 5 perturbations, 5)
+    down = up.copy()
+    up[:, idx, idx] += step
+    down[:, idx, idx] -= step
+    span = up[:, idx, idx] - down[:, idx, idx]  # the increments actually made (rounding)
+    flat = np.concatenate([up.reshape(5 * m, 5), down.reshape(5 * m, 5)])
+    rows = np.tile(np.repeat(np.arange(m), 5), 2)
+    f = rate(game, flat, controls(rows, np.tile(np.repeat(t, 5), 2), flat))
+    f = f.reshape(2, m, 5, 5)
+    # f[., m, j, :] is the rate with coordinate j moved: column j of the Jacobian
+    return np.transpose((f[0] - f[1]) / span[:, :, None], (0, 2, 1))
+
+
+def newton_floor(jac: np.ndarray, z: np.ndarray, h: np.ndarray,
+                 tol: np.ndarray) -> np.ndarray:
+    """The Newton iterations' rounding floor (M,) in units of the tolerance (module docstring).
+
+    NEWTON_NOISE max_c h Σ_j |J_cj| ε m_j / tol_c, m_j = |x| + |y| + |x_e| + |y_e| (m) for
+    the positions (j != 2), max(|θ_e|, 1) (rad) for the heading; ``jac`` (M, 5, 5), ``z``
+    (M, 5), ``h`` (M,) s, ``tol`` (5,).
+    """
+    a = np.abs(z)
+    w = a[:, 0] + a[:, 1] + a[:, 3] + a[:, 4]
+    m = np.stack([w, w, np.maximum(a[:, 2], 1.0), w, w], axis=1)  # (M, 5)
+    eps = np.finfo(float).eps
+    noise = np.einsum("mcj,mj->mc", np.abs(jac), m) * (h * eps)[:, None]
+    return NEWTON_NOISE * np.max(noise / tol, axis=1)
+
+
+def newton_floor_one(jac: np.ndarray, z, h: float, tol) -> float:
+    """:func:`newton_floor` for one play, in floats (the same sums, in the same order)."""
+    w = abs(z[0]) + abs(z[1]) + abs(z[3]) + abs(z[4])
+    m = (w, w, max(abs(z[2]), 1.0), w, w)
+    eps = _EPS
+    worst = 0.0
+    for c in range(5):
+        acc = 0.0
+        for j in range(5):
+            acc += abs(float(jac[c, j])) * m[j]
+        worst = max(worst, acc * (h * eps) / float(tol[c]))
+    return NEWTON_NOISE * worst
 
 
 def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
@@ -150,6 +219,8 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     last = np.full(m, np.inf)
     cs = np.empty((m, 3, 4))
     iterations = 0
+    floor = newton_floor(jac, z, h, tol)
+    forgiven = np.zeros(m, dtype=bool)
     for it in range(MAX_NEWTON_ITERATIONS):
         a = np.nonzero(~(done | failed))[0]  # the rows still iterating
         if a.size == 0:
@@ -165,6 +236,7 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         size = np.where(np.isfinite(size), size, np.inf)
         ea = eta[a]
         bad = np.zeros(a.size, dtype=bool)
+        quiet = size <= floor[a]  # at the rounding floor: converged (module docstring)
         if it > 0:
             prev = last[a]
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -173,12 +245,16 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
             # diverging, or not converging within the iterations left
             bad = (th >= 1.0) | (th ** (MAX_NEWTON_ITERATIONS - 1 - it)
                                  / np.maximum(1 - th, 1e-300) * size > NEWTON_SHARE)
-            ea = np.where(th < 1, th / np.maximum(1 - th, 1e-300), ea)
+            bad &= ~quiet
+            spare = bad & ~forgiven[a]  # the first ratio that fails is forgiven (a kink)
+            forgiven[a[spare]] = True
+            bad &= ~spare
+            ea = np.where((th < 1) & ~spare, th / np.maximum(1 - th, 1e-300), ea)
             eta[a] = ea
         failed[a[bad]] = True
         ok = a[~bad]
         zs[ok] += dz[~bad]
-        done[ok] = (ea * size)[~bad] <= NEWTON_SHARE
+        done[ok] = ((ea * size <= NEWTON_SHARE) | quiet)[~bad]
         last[a] = size
     failed |= ~done
     z_new = z + zs[:, 2]
@@ -210,15 +286,18 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
 
 def jacobian_one(game: Game, controls_one, t: float, z, f0, scale) -> np.ndarray:
     """:func:`jacobian` for one play: ``controls_one(t, z) -> 4 floats``, z and f0 sequences
-    of 5 floats; the Jacobian (5, 5) (the same increments)."""
+    of 5 floats; the Jacobian (5, 5) (the same central differences and increments)."""
     jac = np.empty((5, 5))
     for j in range(5):
-        zj = list(z)
-        zj[j] = z[j] + 1e-8 * max(abs(z[j]), scale[j])
-        step = zj[j] - z[j]
-        fj = rate_one(game, zj, controls_one(t, zj))
+        zu, zd = list(z), list(z)
+        d = 1e-8 * max(abs(z[j]), scale[j])
+        zu[j] = z[j] + d
+        zd[j] = z[j] - d
+        span = zu[j] - zd[j]
+        fu = rate_one(game, zu, controls_one(t, zu))
+        fd = rate_one(game, zd, controls_one(t, zd))
         for i in range(5):
-            jac[i, j] = (fj[i] - f0[i]) / step
+            jac[i, j] = (fu[i] - fd[i]) / span
     return jac
 
 
@@ -239,6 +318,8 @@ def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.
     eta = max(eta, 1e-16) ** 0.8
     theta, last, done, iterations = 0.0, math.inf, False, 0
     cs = None
+    floor = newton_floor_one(jac, z, h, tol)
+    forgiven = False
     for it in range(MAX_NEWTON_ITERATIONS):
         iterations = it + 1
         ys = (z_arr + zs).tolist()
@@ -248,15 +329,19 @@ def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.
         size = float(np.max(np.abs(dz) / tol))
         if not math.isfinite(size):
             break
+        quiet = size <= floor  # at the rounding floor: converged (module docstring)
         if it > 0:
             theta = size / last if last > 0 else 0.0
-            if theta >= 1.0 or theta ** (MAX_NEWTON_ITERATIONS - 1 - it) / (1 - theta) * size \
-                    > NEWTON_SHARE:
-                break
-            eta = theta / (1 - theta)
+            if not quiet and (theta >= 1.0 or theta ** (MAX_NEWTON_ITERATIONS - 1 - it)
+                              / (1 - theta) * size > NEWTON_SHARE):
+                if forgiven:
+                    break
+                forgiven = True  # the first ratio that fails is forgiven (a kink)
+            elif theta < 1.0:
+                eta = theta / (1 - theta)
         zs = zs + dz
         last = size
-        if eta * size <= NEWTON_SHARE:
+        if quiet or eta * size <= NEWTON_SHARE:
             done = True
             break
     z_new = (z_arr + zs[2]).tolist()

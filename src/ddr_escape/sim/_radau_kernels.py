@@ -6,7 +6,7 @@ the same test in both loops); each repeats the method of its numpy original in
 :mod:`._radau`, which stays the reference (tests/sim/test_flow_kernels.py):
 
 * :func:`jacobian_into`: :func:`._radau.jacobian_one`, the closed loop's Jacobian by
-  forward differences of the strategies (the same increments);
+  central differences of the strategies (the same increments);
 * :func:`radau_try`: :func:`._radau.radau_step_one`, one step of the 3-stage Radau IIA
   collocation method by simplified Newton iterations, its filtered error estimate and
   its collocation polynomial (the step's continuous extension);
@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_SHARE
+from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_NOISE, NEWTON_SHARE
 from ._radau import _VINV, GAMMA0, A, C, E
 from ._step_kernels import evaluate
 
@@ -41,21 +41,32 @@ _G0 = float(GAMMA0)
 _V = np.array(_VINV)
 _MAX_IT = MAX_NEWTON_ITERATIONS
 _SHARE = NEWTON_SHARE
+_NOISE = NEWTON_NOISE
+_EPS = float(np.finfo(np.float64).eps)
 
 
 def jacobian_into(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z,
                   f0, scale, jac, zp, cp, fp) -> None:
-    """:func:`._radau.jacobian_one` into ``jac`` (5, 5): column i is (f(z + δ e_i) - f0) / δ,
-    δ = 1e-8 max(|z_i|, scale_i), the controls those of :func:`._step_kernels.evaluate`
-    on surface ``j`` (-1: none). ``zp``, ``cp``, ``fp`` are work rows."""
+    """:func:`._radau.jacobian_one` into ``jac`` (5, 5): column i is (f(z + δ e_i) -
+    f(z - δ e_i)) / (2δ), δ = 1e-8 max(|z_i|, scale_i) (central differences: the kinks a
+    play converges onto), the controls those of :func:`._step_kernels.evaluate` on surface
+    ``j`` (-1: none). ``zp``, ``cp``, ``fp`` are work rows (the lower side's rates wait in
+    ``jac``'s column); ``f0`` is unused (the callers' signature)."""
     for col in range(5):
         for c in range(5):
             zp[c] = z[c]
-        zp[col] = z[col] + 1e-8 * max(abs(z[col]), scale[col])
-        step = zp[col] - z[col]
+        d = 1e-8 * max(abs(z[col]), scale[col])
+        up = z[col] + d
+        down = z[col] - d
+        span = up - down
+        zp[col] = down
         evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
         for i in range(5):
-            jac[i, col] = (fp[i] - f0[i]) / step
+            jac[i, col] = fp[i]
+        zp[col] = up
+        evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
+        for i in range(5):
+            jac[i, col] = (fp[i] - jac[i, col]) / span
 
 
 def spectral_radius_of(jac) -> float:
@@ -92,6 +103,16 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
     last = math.inf
     done = False
     its = 0
+    # the rounding floor (_radau.newton_floor_one: the same sums, in the same order)
+    w = abs(z[0]) + abs(z[1]) + abs(z[3]) + abs(z[4])
+    floor = 0.0
+    for r in range(5):
+        acc = 0.0
+        for c in range(5):
+            acc += abs(jac[r, c]) * (max(abs(z[2]), 1.0) if c == 2 else w)
+        floor = max(floor, acc * (h * _EPS) / tol[r])
+    floor = _NOISE * floor
+    forgiven = False
     for it in range(_MAX_IT):
         its = it + 1
         for i in range(3):
@@ -115,16 +136,21 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
                 size = s
         if not math.isfinite(size):
             break
+        quiet = size <= floor  # at the rounding floor: converged (_radau)
         if it > 0:
             theta = size / last if last > 0 else 0.0
-            if theta >= 1.0 or theta ** (_MAX_IT - 1 - it) / (1 - theta) * size > _SHARE:
-                break
-            eta = theta / (1 - theta)
+            if not quiet and (theta >= 1.0
+                              or theta ** (_MAX_IT - 1 - it) / (1 - theta) * size > _SHARE):
+                if forgiven:
+                    break
+                forgiven = True  # the first ratio that fails is forgiven (a kink)
+            elif theta < 1.0:
+                eta = theta / (1 - theta)
         for i in range(3):
             for c in range(5):
                 zs[i, c] += dz[5 * i + c]
         last = size
-        if eta * size <= _SHARE:
+        if quiet or eta * size <= _SHARE:
             done = True
             break
     for c in range(5):
