@@ -289,7 +289,7 @@ def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
                np.empty(5), np.empty(4), np.empty(5))
         np.testing.assert_allclose(jac, want_j, rtol=1e-12, atol=1e-9)
         for h in (0.02, 0.1, 0.5):
-            z1, err, cs, f1, q, (its, eta, _) = radau.radau_step_one(
+            z1, err, cs, f1, q, (its, eta, theta) = radau.radau_step_one(
                 game, one, 0.0, z[i].tolist(), f0, h, want_j, tol, np.inf)
             zs, cs3, zn, er, fn, qq = (np.zeros((3, 5)), np.empty((3, 4)), np.empty(5),
                                        np.empty(5), np.empty(5), np.empty((4, 5)))
@@ -301,6 +301,7 @@ def test_the_radau_twin_is_the_numpy_radau_step(ev, pu):
                 continue
             converged += 1
             assert got[0] == its
+            assert got[4] == pytest.approx(theta, rel=1e-4, abs=1e-9)  # (the rule for J anew)
             np.testing.assert_allclose(zn, z1, rtol=0, atol=1e-13 * game.detection_radius)
             np.testing.assert_allclose(er / tol, np.array(err) / tol, rtol=1e-6, atol=1e-6)
             np.testing.assert_allclose(fn, f1, rtol=1e-9, atol=1e-12)

@@ -151,8 +151,9 @@ PROGRESS_STEPS = 20_000
 progress=...)``; the command line's ``simulate`` prints them on stderr): a count of work, so
 the same play reports at the same points on any machine."""
 # ---------------------------------------------------------------------- the stiff step (library)
-__all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_NOISE", "NEWTON_SHARE",
-            "STIFF_BACK_STEPS", "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_STEPS"]
+__all__ += ["JACOBIAN_AGE", "JACOBIAN_THETA", "MAX_NEWTON_ITERATIONS", "NEWTON_NOISE",
+            "NEWTON_SHARE", "STIFF_BACK_STEPS", "STIFF_CALM_STEPS", "STIFF_RATIO",
+            "STIFF_STEPS"]
 MAX_NEWTON_ITERATIONS = 7
 """Most simplified Newton iterations of one implicit step of the play engine
 (:mod:`ddr_escape.sim._radau`); a step whose iterations do not converge within them is
@@ -168,7 +169,12 @@ through the step's Jacobian over the step, h Σ_j |J_cj| ε m_j (:mod:`ddr_escap
 Below it the corrections are the rates' rounding, their ratios no contraction."""
 JACOBIAN_AGE = 20
 """Implicit steps of a play that one Jacobian serves at most (a Jacobian is 10 evaluations of
-the strategies; it is also recomputed when Newton's iterations contract slowly or fail)."""
+the strategies; it is also recomputed when Newton's iterations contract slowly,
+:data:`JACOBIAN_THETA`, or fail)."""
+JACOBIAN_THETA = 0.2
+"""The last contraction ratio θ of an accepted implicit step's Newton iterations above which
+the play's Jacobian is recomputed for its next step (stale; RADAU5 recomputes it above
+θ = 0.001, where a Jacobian costs less than here: 10 evaluations of the strategies)."""
 STIFF_RATIO = 2.5
 """h |λ| of an explicit step beyond which it is taken as limited by stability, not accuracy.
 The Dormand-Prince pair is stable on the negative real axis down to about -3.3 (Hairer and

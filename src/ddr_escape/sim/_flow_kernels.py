@@ -37,6 +37,7 @@ import numpy as np
 from ..model._controls import dispersal_surface
 from ..model._policy import (
     JACOBIAN_AGE,
+    JACOBIAN_THETA,
     MAX_NEWTON_ITERATIONS,
     STIFF_BACK_STEPS,
     STIFF_CALM_STEPS,
@@ -79,6 +80,7 @@ _EXTEND = events.EXTEND
 _CLEAN = events.CLEAN
 _SMOOTH_SHARE = events.SMOOTH_SHARE
 _JACOBIAN_AGE = JACOBIAN_AGE
+_JACOBIAN_THETA = JACOBIAN_THETA
 _MAX_NEWTON = MAX_NEWTON_ITERATIONS
 _SAFETY = 0.9 * (2 * MAX_NEWTON_ITERATIONS + 1)  # step_factor's, over 2 n_max + n
 _INF = math.inf
@@ -176,6 +178,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             at_break = h_try >= nxt - tr
             implicit = stiff[r]
             its = 0
+            theta_r = 0.0
             if implicit:  # the Radau IIA step (Stiff._implicit_one, _radau.radau_step_one)
                 if jac_age[r] >= _JACOBIAN_AGE:
                     jacobian_into(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, z[r],
@@ -183,7 +186,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     rho[r] = spectral_radius_of(jac[r])
                     jac_age[r] = 0
                 guess_into(zs, tr, z[r], h_try, g_t[r], g_z[r], g_q[r], g_h[r])
-                its, eta_r, conv, weight = radau_try(
+                its, eta_r, conv, weight, theta_r = radau_try(
                     slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, z[r], f0[r],
                     h_try, jac[r], err_scale, zs, eta[r], cs3, zi, err, k[6], qr, ys, fs, cp)
                 eta[r] = eta_r
@@ -412,6 +415,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                             g_q[r, i, c] = qr[i, c]
                     g_h[r] = h_try
                     jac_age[r] += 1
+                    if theta_r > _JACOBIAN_THETA:  # a slow contraction: the Jacobian anew
+                        jac_age[r] = _JACOBIAN_AGE
                     if h_new * rho[r] <= 0.5 * STIFF_RATIO:
                         calm[r] += 1
                     else:

@@ -201,7 +201,8 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     q : ndarray (M, 4, 5)
         The collocation polynomial: z(t + θh) = z + h Σ_j θ^j q[:, j-1] (the 4th is 0).
     stats : tuple (iterations (int), eta (M,), theta (M,))
-        Newton's iterations taken, its last contraction estimate and rate.
+        Newton's iterations taken, its last contraction estimate and its last ratio above
+        the rounding floor (0 if none).
     """
     m = z.shape[0]
     hh = h[:, None, None]
@@ -241,7 +242,7 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
             prev = last[a]
             with np.errstate(divide="ignore", invalid="ignore"):
                 th = np.where(prev > 0, size / prev, 0.0)
-            theta[a] = th
+            theta[a] = np.where(quiet, theta[a], th)  # (a ratio at the floor is noise)
             # diverging, or not converging within the iterations left
             bad = (th >= 1.0) | (th ** (MAX_NEWTON_ITERATIONS - 1 - it)
                                  / np.maximum(1 - th, 1e-300) * size > NEWTON_SHARE)
@@ -331,14 +332,16 @@ def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.
             break
         quiet = size <= floor  # at the rounding floor: converged (module docstring)
         if it > 0:
-            theta = size / last if last > 0 else 0.0
-            if not quiet and (theta >= 1.0 or theta ** (MAX_NEWTON_ITERATIONS - 1 - it)
-                              / (1 - theta) * size > NEWTON_SHARE):
+            ratio = size / last if last > 0 else 0.0
+            if not quiet:  # (a ratio at the floor is noise)
+                theta = ratio
+            if not quiet and (ratio >= 1.0 or ratio ** (MAX_NEWTON_ITERATIONS - 1 - it)
+                              / (1 - ratio) * size > NEWTON_SHARE):
                 if forgiven:
                     break
                 forgiven = True  # the first ratio that fails is forgiven (a kink)
-            elif theta < 1.0:
-                eta = theta / (1 - theta)
+            elif ratio < 1.0:
+                eta = ratio / (1 - ratio)
         zs = zs + dz
         last = size
         if quiet or eta * size <= NEWTON_SHARE:

@@ -86,7 +86,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
     collocation polynomial's coefficients (z(t + θh) = z + h Σ_j θ^(j+1) q[j]); ``ys``,
     ``fs`` (3, 5), ``cp`` work arrays. Returns (Newton's iterations, their contraction
     estimate η, whether they converged, Filippov's weight at the new point (NaN off a
-    surface)).
+    surface), their last ratio θ above the rounding floor (0 if none)).
     """
     m = np.empty((15, 15))
     for a in range(3):
@@ -138,14 +138,16 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
             break
         quiet = size <= floor  # at the rounding floor: converged (_radau)
         if it > 0:
-            theta = size / last if last > 0 else 0.0
-            if not quiet and (theta >= 1.0
-                              or theta ** (_MAX_IT - 1 - it) / (1 - theta) * size > _SHARE):
+            ratio = size / last if last > 0 else 0.0
+            if not quiet:  # (a ratio at the floor is noise)
+                theta = ratio
+            if not quiet and (ratio >= 1.0
+                              or ratio ** (_MAX_IT - 1 - it) / (1 - ratio) * size > _SHARE):
                 if forgiven:
                     break
                 forgiven = True  # the first ratio that fails is forgiven (a kink)
-            elif theta < 1.0:
-                eta = theta / (1 - theta)
+            elif ratio < 1.0:
+                eta = ratio / (1 - ratio)
         for i in range(3):
             for c in range(5):
                 zs[i, c] += dz[5 * i + c]
@@ -162,7 +164,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
         for jj in range(4):
             for c in range(5):
                 q[jj, c] = 0.0
-        return its, eta, False, math.nan
+        return its, eta, False, math.nan, theta
     # the error estimate (Hairer and Wanner IV.8): (I - γ0 h J)^-1 (γ0 h f0 + Σ E_i Z_i)
     g = np.empty((5, 5))
     for r in range(5):
@@ -202,7 +204,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
             q[jj, c] = acc / h
     for c in range(5):
         q[3, c] = 0.0
-    return its, eta, True, alpha
+    return its, eta, True, alpha, theta
 
 
 def guess_into(zs, t: float, z, h: float, g_t: float, g_z, g_q, g_h: float) -> None:

@@ -25,8 +25,14 @@ each step gives the same things (the new point, an error estimate, the stages' c
 the rate at the new point and its continuous extension as polynomial coefficients).
 
 The Jacobian is recomputed when a play turns stiff, after a switch is crossed, when a hold
-starts, when Newton's iterations fail, and at least every
-:data:`~ddr_escape.model._policy.JACOBIAN_AGE` implicit steps.
+starts, when Newton's iterations fail, after an accepted step whose iterations contracted
+slowly (their last ratio θ above :data:`~ddr_escape.model._policy.JACOBIAN_THETA`:
+RADAU5's rule, with its threshold θ = 0.001 raised to 0.2, a Jacobian being 10 evaluations
+of the strategies; none where the first iteration converged), and at least every
+:data:`~ddr_escape.model._policy.JACOBIAN_AGE` implicit steps. (The ``flee`` robot
+running from a chasing centre 0.1 mm behind it: the heading error's rate grows as 1/|y|
+while |y| doubles in a few steps; the stale Jacobian's iterations contracted at 0.4-0.6
+and then failed.)
 """
 
 from __future__ import annotations
@@ -37,6 +43,7 @@ import numpy as np
 
 from ..model._policy import (
     JACOBIAN_AGE,
+    JACOBIAN_THETA,
     MAX_NEWTON_ITERATIONS,
     STIFF_BACK_STEPS,
     STIFF_CALM_STEPS,
@@ -91,6 +98,7 @@ class Stiff:
         self.jac_age = np.full(n, JACOBIAN_AGE, dtype=np.int64)  # >= JACOBIAN_AGE: stale
         self.rho = np.zeros(n)  # the spectral radius of the play's Jacobian, 1/s
         self.eta = np.ones(n)  # Newton's last contraction estimate
+        self.theta = np.zeros(n)  # its last ratio in the last implicit step (0: none)
         self.last_iter = 0  # Newton's iterations in the last implicit step
         # the last accepted implicit step, for the next one's starting value
         self.g_t = np.full(n, np.nan)
@@ -126,10 +134,11 @@ class Stiff:
             pw = np.stack([th - 1, th ** 2 - 1, th ** 3 - 1], axis=2)  # (K, 3, 3)
             guess[same] = self.g_h[r][:, None, None] * np.einsum("kij,kjc->kic", pw,
                                                                   self.g_q[r])
-        z1, err, cs, f1, q, (its, eta, _) = radau_step(
+        z1, err, cs, f1, q, (its, eta, theta) = radau_step(
             self.game, controls, t, z, f0, h, self.jac[rows], self.tol, t_cap, guess,
             self.eta[rows])
         self.eta[rows] = eta
+        self.theta[rows] = theta
         self.last_iter = its
         failed = ~np.isfinite(err).all(axis=1)
         self._stale(rows[failed])
@@ -149,10 +158,11 @@ class Stiff:
             th = 1.0 + C * (h / self.g_h[0])
             pw = np.stack([th - 1, th ** 2 - 1, th ** 3 - 1], axis=1)  # (3, 3)
             guess = self.g_h[0] * (pw @ self.g_q[0])
-        z1, err, cs, f1, q, (its, eta, _) = radau_step_one(
+        z1, err, cs, f1, q, (its, eta, theta) = radau_step_one(
             self.game, one, t, z, f0, h, self.jac[0], self.tol, t_cap, guess,
             float(self.eta[0]))
         self.eta[0] = eta
+        self.theta[0] = theta
         self.last_iter = its
         if not math.isfinite(err[0]):
             self._stale(0)
@@ -179,6 +189,7 @@ class Stiff:
         self.g_q[rows] = q[:, :3]
         self.g_h[rows] = h
         self.jac_age[rows] += 1
+        self._stale(rows[self.theta[rows] > JACOBIAN_THETA])  # a slow contraction: J anew
         calm = h_next * self.rho[rows] <= 0.5 * STIFF_RATIO
         self.calm[rows] = np.where(calm, self.calm[rows] + 1, 0)
         back = rows[self.calm[rows] >= STIFF_BACK_STEPS]
