@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 from ddr_escape import Game
 from ddr_escape.model._frames import reduced_one, reduced_to_realistic
+from ddr_escape.model._policy import NEWTON_NOISE
 from ddr_escape.sim import _radau as radau
 from ddr_escape.sim import _stiff as stiff
 from ddr_escape.sim._arcs import propagate_many
@@ -338,3 +339,59 @@ def test_a_declared_switch_is_located_with_the_implicit_step_in_force(monkeypatc
                          method="Radau", max_nfev=400_000)
     assert ref.escape_time is not None and res.escape_time is not None
     assert res.escape_time == pytest.approx(ref.escape_time, rel=1e-8)
+
+
+def _flee_behind(game: Game):
+    """Controls (rows, t, z) -> (M, 4) of flee against a chasing centre, and a state where the
+    centre is in line behind the robot (x = 0: flee's V_r - b|ω| is kinked there), 20 m out."""
+    fle, cha = evader_strategy(game, "flee"), pursuer_strategy(game, "chase")
+
+    def controls(rows, t, z):
+        out = np.empty((z.shape[0], 4))
+        for i, (x, y, th, xe, ye) in enumerate(z):
+            xp, yp = reduced_to_realistic(x, y, xe, ye, th)
+            s = (float(xp), float(yp), float(xe), float(ye), float(th))
+            out[i, :2], out[i, 2:] = fle.one(0.0, s), cha.one(0.0, s)
+        return out
+
+    return controls, np.array([[0.0, -0.25, 3.3, -20.0, -4.0]])
+
+
+def test_the_jacobian_takes_the_mean_slope_of_a_kink():
+    """At flee's kink (x = 0, the centre behind) the two one-sided slopes of ẏ in x are
+    ±V_r/(band |y|) = ±400/s (the forward speed V_r - b|ω|); the central difference gives
+    their mean, 0 to the differences' rounding, and θ_e's row keeps the gain ω = 100 e."""
+    game = Game(1.0, 0.95, 1.0, 2.0)
+    controls, z0 = _flee_behind(game)
+    scale = np.array([2.0, 2.0, 1.0, 2.0, 2.0])
+    f0 = rate(game, z0, controls(None, None, z0))
+    jac = radau.jacobian(game, controls, np.zeros(1), z0, f0, scale)[0]
+    d = 2e-8
+    for side in (1.0, -1.0):
+        z1 = z0.copy()
+        z1[0, 0] = side * d
+        slope = (rate(game, z1, controls(None, None, z1)) - f0)[0, 1] / (side * d)
+        assert slope == pytest.approx(side * 400.0, rel=1e-3)
+    assert abs(jac[1, 0]) < 1e-3 * 400.0
+    assert jac[2, 0] == pytest.approx(400.0, rel=1e-3)  # dω/dx = (V_r/b)/(band |y|)
+    np.testing.assert_allclose(radau.jacobian_one(game, lambda t, z: tuple(
+        controls(None, None, np.array([z]))[0]), 0.0, z0[0].tolist(), f0[0].tolist(),
+        scale.tolist()), jac, rtol=1e-12, atol=1e-9)
+
+
+def test_the_rounding_floor_is_the_world_coordinates_through_the_jacobian():
+    """newton_floor: NEWTON_NOISE h Σ_j |J_cj| ε m_j per coordinate, m_j the world
+    coordinates' size (|x| + |y| + |x_e| + |y_e|) and θ_e's; its one-play twin the same."""
+    game = Game(1.0, 0.95, 1.0, 2.0)
+    controls, z0 = _flee_behind(game)
+    scale = np.array([2.0, 2.0, 1.0, 2.0, 2.0])
+    f0 = rate(game, z0, controls(None, None, z0))
+    jac = radau.jacobian(game, controls, np.zeros(1), z0, f0, scale)
+    floor = radau.newton_floor(jac, z0, np.array([4.0]))[0]
+    w = 0.25 + 20.0 + 4.0
+    m = np.array([w, w, 3.3, w, w])
+    want = NEWTON_NOISE * 4.0 * np.finfo(float).eps * (np.abs(jac[0]) @ m)
+    np.testing.assert_allclose(floor, want, rtol=1e-12)
+    assert floor[2] == pytest.approx(NEWTON_NOISE * 4 * 400 * w * 2.22e-16, rel=0.01)
+    np.testing.assert_allclose(radau.newton_floor_one(jac[0], z0[0].tolist(), 4.0), floor,
+                               rtol=1e-15)

@@ -162,11 +162,12 @@ NEWTON_SHARE = 0.03
 """The Newton iterations of an implicit step stop when their remaining error (estimated from
 their contraction) is at most this share of the step's local error tolerance."""
 NEWTON_NOISE = 1.0
-"""The Newton iterations of an implicit step also stop at a correction below this many times
-their rounding floor: the rounding of the state the strategies read (the world
-coordinates, of size |x_e| + |y_e| + |(x, y)| m, and θ_e), one unit of it per coordinate,
-through the step's Jacobian over the step, h Σ_j |J_cj| ε m_j (:mod:`ddr_escape.sim._radau`).
-Below it the corrections are the rates' rounding, their ratios no contraction."""
+"""The Newton iterations of an implicit step also stop where every coordinate's correction is
+below this many times its rounding floor: the rounding of the state the strategies read (the
+world coordinates, of size |x_e| + |y_e| + |(x, y)| m, and θ_e), one unit of it per
+coordinate, through the step's Jacobian over the step, h Σ_j |J_cj| ε m_j
+(:mod:`ddr_escape.sim._radau`). Below it the corrections are the rates' rounding, their
+ratios no contraction."""
 JACOBIAN_AGE = 20
 """Implicit steps of a play that one Jacobian serves at most (a Jacobian is 10 evaluations of
 the strategies; it is also recomputed when Newton's iterations contract slowly,

@@ -28,10 +28,11 @@ running from a centre in line behind it, 20 m out and 0.25 m behind: a heading e
 1 ulp/0.25 m, ω = 100 e, over a step of 4 s: 0.1-0.3 of the tolerance on θ_e). No
 iteration resolves a correction below that: its ratios are then noise, not a
 contraction (about 1: the steps failed, were halved, and failed again). So the
-iterations also stop, converged, at a correction below
-:data:`~ddr_escape.model._policy.NEWTON_NOISE` times h Σ_j |J_cj| ε m_j
-(:func:`newton_floor`: m_j the size of what coordinate j is rounded with; the largest
-over c in units of the tolerance), Hairer and Wanner's floor 10 uround/rtol of RADAU5's
+iterations also stop, converged, where the correction of every coordinate c (at every
+stage) is below :data:`~ddr_escape.model._policy.NEWTON_NOISE` times h Σ_j |J_cj| ε m_j
+(:func:`newton_floor`: m_j the size of what coordinate j is rounded with; each coordinate
+its own floor, so that x, whose rate is the rounding's source and not its receiver, is
+held to its own), Hairer and Wanner's floor 10 uround/rtol of RADAU5's
 Newton tolerance with the rounding carried through the step's Jacobian. It is below the
 tolerance wherever h |J| ε |z| is, and the explicit step's own rounding is the same.
 
@@ -137,34 +138,31 @@ def jacobian(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
     return np.transpose((f[0] - f[1]) / span[:, :, None], (0, 2, 1))
 
 
-def newton_floor(jac: np.ndarray, z: np.ndarray, h: np.ndarray,
-                 tol: np.ndarray) -> np.ndarray:
-    """The Newton iterations' rounding floor (M,) in units of the tolerance (module docstring).
+def newton_floor(jac: np.ndarray, z: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The Newton iterations' rounding floor (M, 5) of each coordinate (module docstring).
 
-    NEWTON_NOISE max_c h Σ_j |J_cj| ε m_j / tol_c, m_j = |x| + |y| + |x_e| + |y_e| (m) for
-    the positions (j != 2), max(|θ_e|, 1) (rad) for the heading; ``jac`` (M, 5, 5), ``z``
-    (M, 5), ``h`` (M,) s, ``tol`` (5,).
+    NEWTON_NOISE h Σ_j |J_cj| ε m_j (m, rad), m_j = |x| + |y| + |x_e| + |y_e| (m) for the
+    positions (j != 2), max(|θ_e|, 1) (rad) for the heading; ``jac`` (M, 5, 5), ``z``
+    (M, 5), ``h`` (M,) s.
     """
     a = np.abs(z)
     w = a[:, 0] + a[:, 1] + a[:, 3] + a[:, 4]
     m = np.stack([w, w, np.maximum(a[:, 2], 1.0), w, w], axis=1)  # (M, 5)
-    eps = np.finfo(float).eps
-    noise = np.einsum("mcj,mj->mc", np.abs(jac), m) * (h * eps)[:, None]
-    return NEWTON_NOISE * np.max(noise / tol, axis=1)
+    noise = np.einsum("mcj,mj->mc", np.abs(jac), m) * (h * _EPS)[:, None]
+    return NEWTON_NOISE * noise
 
 
-def newton_floor_one(jac: np.ndarray, z, h: float, tol) -> float:
+def newton_floor_one(jac: np.ndarray, z, h: float) -> list[float]:
     """:func:`newton_floor` for one play, in floats (the same sums, in the same order)."""
     w = abs(z[0]) + abs(z[1]) + abs(z[3]) + abs(z[4])
     m = (w, w, max(abs(z[2]), 1.0), w, w)
-    eps = _EPS
-    worst = 0.0
+    out = []
     for c in range(5):
         acc = 0.0
         for j in range(5):
             acc += abs(float(jac[c, j])) * m[j]
-        worst = max(worst, acc * (h * eps) / float(tol[c]))
-    return NEWTON_NOISE * worst
+        out.append(NEWTON_NOISE * (acc * (h * _EPS)))
+    return out
 
 
 def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
@@ -220,7 +218,7 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
     last = np.full(m, np.inf)
     cs = np.empty((m, 3, 4))
     iterations = 0
-    floor = newton_floor(jac, z, h, tol)
+    floor = newton_floor(jac, z, h)[:, None, :]  # (M, 1, 5)
     forgiven = np.zeros(m, dtype=bool)
     for it in range(MAX_NEWTON_ITERATIONS):
         a = np.nonzero(~(done | failed))[0]  # the rows still iterating
@@ -237,7 +235,8 @@ def radau_step(game: Game, controls, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         size = np.where(np.isfinite(size), size, np.inf)
         ea = eta[a]
         bad = np.zeros(a.size, dtype=bool)
-        quiet = size <= floor[a]  # at the rounding floor: converged (module docstring)
+        # every correction at its coordinate's rounding floor: converged (module docstring)
+        quiet = np.all(np.abs(dz) <= floor[a], axis=(1, 2))
         if it > 0:
             prev = last[a]
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -319,7 +318,7 @@ def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.
     eta = max(eta, 1e-16) ** 0.8
     theta, last, done, iterations = 0.0, math.inf, False, 0
     cs = None
-    floor = newton_floor_one(jac, z, h, tol)
+    floor = np.array(newton_floor_one(jac, z, h))
     forgiven = False
     for it in range(MAX_NEWTON_ITERATIONS):
         iterations = it + 1
@@ -330,7 +329,8 @@ def radau_step_one(game: Game, controls_one, t: float, z, f0, h: float, jac: np.
         size = float(np.max(np.abs(dz) / tol))
         if not math.isfinite(size):
             break
-        quiet = size <= floor  # at the rounding floor: converged (module docstring)
+        # every correction at its coordinate's rounding floor: converged (module docstring)
+        quiet = bool(np.all(np.abs(dz) <= floor))
         if it > 0:
             ratio = size / last if last > 0 else 0.0
             if not quiet:  # (a ratio at the floor is noise)

@@ -103,15 +103,15 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
     last = math.inf
     done = False
     its = 0
-    # the rounding floor (_radau.newton_floor_one: the same sums, in the same order)
+    # the rounding floor of each coordinate (_radau.newton_floor_one: the same sums, in the
+    # same order)
     w = abs(z[0]) + abs(z[1]) + abs(z[3]) + abs(z[4])
-    floor = 0.0
+    floor = np.empty(5)
     for r in range(5):
         acc = 0.0
         for c in range(5):
             acc += abs(jac[r, c]) * (max(abs(z[2]), 1.0) if c == 2 else w)
-        floor = max(floor, acc * (h * _EPS) / tol[r])
-    floor = _NOISE * floor
+        floor[r] = _NOISE * (acc * (h * _EPS))
     forgiven = False
     for it in range(_MAX_IT):
         its = it + 1
@@ -126,6 +126,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
                     acc += (h * _A[i, k]) * fs[k, c]
                 resid[5 * i + c] = acc - zs[i, c]
         size = 0.0
+        quiet = True  # every correction at its coordinate's rounding floor (_radau)
         for i in range(15):
             acc = 0.0
             for k in range(15):
@@ -134,9 +135,10 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
             s = abs(acc) / tol[i % 5]
             if not s <= size:  # NaN too
                 size = s
+            if not abs(acc) <= floor[i % 5]:
+                quiet = False
         if not math.isfinite(size):
             break
-        quiet = size <= floor  # at the rounding floor: converged (_radau)
         if it > 0:
             ratio = size / last if last > 0 else 0.0
             if not quiet:  # (a ratio at the floor is noise)
