@@ -182,9 +182,12 @@ The Dormand-Prince pair is stable on the negative real axis down to about -3.3 (
 Wanner II, Sec. IV.2, test 3.25); on a smooth stiff play its step-size control settles just
 below, at h |λ| = 3.14-3.24 (the `flee` robot aligned with a moving centre), so the test is
 made at 2.5. It stays above the engine's turn cap (h |ω| <= 2 for a rotation)."""
-STIFF_STEPS = 15
+STIFF_STEPS = 6
 """Accepted explicit steps of a play with h |λ| > STIFF_RATIO, with fewer than
-STIFF_CALM_STEPS others between them, after which the play takes implicit steps."""
+STIFF_CALM_STEPS others between them, after which the play takes implicit steps (15 before
+issue 21's flee rows: the `flee` robot aligned then took 9 more stability-limited explicit
+steps; at 6, 2-6 % fewer trials on the flee rows of benchmarks/bench_plays.py and none more on
+the others, docs/benchmarks.md)."""
 STIFF_CALM_STEPS = 6
 """Consecutive explicit steps with h |λ| <= STIFF_RATIO that clear the count toward
 STIFF_STEPS."""
