@@ -152,8 +152,9 @@ PROGRESS_STEPS = 20_000
 progress=...)``; the command line's ``simulate`` prints them on stderr): a count of work, so
 the same play reports at the same points on any machine."""
 # ---------------------------------------------------------------------- the stiff step (library)
-__all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_SHARE", "STIFF_BACK_STEPS",
-            "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_STEPS"]
+__all__ += ["JACOBIAN_AGE", "JACOBIAN_THETA", "MAX_NEWTON_ITERATIONS", "NEWTON_NOISE",
+            "NEWTON_SHARE", "STIFF_BACK_STEPS", "STIFF_CALM_STEPS", "STIFF_RATIO",
+            "STIFF_STEPS"]
 MAX_NEWTON_ITERATIONS = 7
 """Most simplified Newton iterations of one implicit step of the play engine
 (:mod:`ddr_escape.sim._radau`); a step whose iterations do not converge within them is
@@ -161,18 +162,33 @@ retried shorter (Hairer and Wanner's RADAU5 uses 7)."""
 NEWTON_SHARE = 0.03
 """The Newton iterations of an implicit step stop when their remaining error (estimated from
 their contraction) is at most this share of the step's local error tolerance."""
+NEWTON_NOISE = 1.0
+"""The Newton iterations of an implicit step also stop where every coordinate's correction is
+below this many times its rounding floor: the rounding of the state the strategies read (the
+world coordinates, of size |x_e| + |y_e| + |(x, y)| m, and θ_e), one unit of it per
+coordinate, through the step's Jacobian over the step, h Σ_j |J_cj| ε m_j
+(:mod:`ddr_escape.sim._radau`). Below it the corrections are the rates' rounding, their
+ratios no contraction."""
 JACOBIAN_AGE = 20
-"""Implicit steps of a play that one Jacobian serves at most (a Jacobian is 5 evaluations of
-the strategies; it is also recomputed when Newton's iterations contract slowly or fail)."""
+"""Implicit steps of a play that one Jacobian serves at most (a Jacobian is 10 evaluations of
+the strategies; it is also recomputed when Newton's iterations contract slowly,
+:data:`JACOBIAN_THETA`, or fail)."""
+JACOBIAN_THETA = 0.2
+"""The last contraction ratio θ of an accepted implicit step's Newton iterations above which
+the play's Jacobian is recomputed for its next step (stale; RADAU5 recomputes it above
+θ = 0.001, where a Jacobian costs less than here: 10 evaluations of the strategies)."""
 STIFF_RATIO = 2.5
 """h |λ| of an explicit step beyond which it is taken as limited by stability, not accuracy.
 The Dormand-Prince pair is stable on the negative real axis down to about -3.3 (Hairer and
 Wanner II, Sec. IV.2, test 3.25); on a smooth stiff play its step-size control settles just
 below, at h |λ| = 3.14-3.24 (the `flee` robot aligned with a moving centre), so the test is
 made at 2.5. It stays above the engine's turn cap (h |ω| <= 2 for a rotation)."""
-STIFF_STEPS = 15
+STIFF_STEPS = 6
 """Accepted explicit steps of a play with h |λ| > STIFF_RATIO, with fewer than
-STIFF_CALM_STEPS others between them, after which the play takes implicit steps."""
+STIFF_CALM_STEPS others between them, after which the play takes implicit steps (15 before
+issue 21's flee rows: the `flee` robot aligned then took 9 more stability-limited explicit
+steps; at 6, 2-6 % fewer trials on the flee rows of benchmarks/bench_plays.py and none more on
+the others, docs/benchmarks.md)."""
 STIFF_CALM_STEPS = 6
 """Consecutive explicit steps with h |λ| <= STIFF_RATIO that clear the count toward
 STIFF_STEPS."""

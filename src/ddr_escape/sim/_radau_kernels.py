@@ -6,7 +6,7 @@ the same test in both loops); each repeats the method of its numpy original in
 :mod:`._radau`, which stays the reference (tests/sim/test_flow_kernels.py):
 
 * :func:`jacobian_into`: :func:`._radau.jacobian_one`, the closed loop's Jacobian by
-  forward differences of the strategies (the same increments);
+  central differences of the strategies (the same increments);
 * :func:`radau_try`: :func:`._radau.radau_step_one`, one step of the 3-stage Radau IIA
   collocation method by simplified Newton iterations, its filtered error estimate and
   its collocation polynomial (the step's continuous extension);
@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_SHARE
+from ..model._policy import MAX_NEWTON_ITERATIONS, NEWTON_NOISE, NEWTON_SHARE
 from ._radau import _VINV, GAMMA0, A, C, E
 from ._step_kernels import evaluate
 
@@ -41,21 +41,32 @@ _G0 = float(GAMMA0)
 _V = np.array(_VINV)
 _MAX_IT = MAX_NEWTON_ITERATIONS
 _SHARE = NEWTON_SHARE
+_NOISE = NEWTON_NOISE
+_EPS = float(np.finfo(np.float64).eps)
 
 
 def jacobian_into(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z,
                   f0, scale, jac, zp, cp, fp) -> None:
-    """:func:`._radau.jacobian_one` into ``jac`` (5, 5): column i is (f(z + δ e_i) - f0) / δ,
-    δ = 1e-8 max(|z_i|, scale_i), the controls those of :func:`._step_kernels.evaluate`
-    on surface ``j`` (-1: none). ``zp``, ``cp``, ``fp`` are work rows."""
+    """:func:`._radau.jacobian_one` into ``jac`` (5, 5): column i is (f(z + δ e_i) -
+    f(z - δ e_i)) / (2δ), δ = 1e-8 max(|z_i|, scale_i) (central differences: the kinks a
+    play converges onto), the controls those of :func:`._step_kernels.evaluate` on surface
+    ``j`` (-1: none). ``zp``, ``cp``, ``fp`` are work rows (the lower side's rates wait in
+    ``jac``'s column); ``f0`` is unused (the callers' signature)."""
     for col in range(5):
         for c in range(5):
             zp[c] = z[c]
-        zp[col] = z[col] + 1e-8 * max(abs(z[col]), scale[col])
-        step = zp[col] - z[col]
+        d = 1e-8 * max(abs(z[col]), scale[col])
+        up = z[col] + d
+        down = z[col] - d
+        span = up - down
+        zp[col] = down
         evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
         for i in range(5):
-            jac[i, col] = (fp[i] - f0[i]) / step
+            jac[i, col] = fp[i]
+        zp[col] = up
+        evaluate(j, ev, pe, pu, pp, table, scode, sparam, b, eps, zp, cp, fp)
+        for i in range(5):
+            jac[i, col] = (fp[i] - jac[i, col]) / span
 
 
 def spectral_radius_of(jac) -> float:
@@ -75,7 +86,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
     collocation polynomial's coefficients (z(t + θh) = z + h Σ_j θ^(j+1) q[j]); ``ys``,
     ``fs`` (3, 5), ``cp`` work arrays. Returns (Newton's iterations, their contraction
     estimate η, whether they converged, Filippov's weight at the new point (NaN off a
-    surface)).
+    surface), their last ratio θ above the rounding floor (0 if none)).
     """
     m = np.empty((15, 15))
     for a in range(3):
@@ -92,6 +103,16 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
     last = math.inf
     done = False
     its = 0
+    # the rounding floor of each coordinate (_radau.newton_floor_one: the same sums, in the
+    # same order)
+    w = abs(z[0]) + abs(z[1]) + abs(z[3]) + abs(z[4])
+    floor = np.empty(5)
+    for r in range(5):
+        acc = 0.0
+        for c in range(5):
+            acc += abs(jac[r, c]) * (max(abs(z[2]), 1.0) if c == 2 else w)
+        floor[r] = _NOISE * (acc * (h * _EPS))
+    forgiven = False
     for it in range(_MAX_IT):
         its = it + 1
         for i in range(3):
@@ -105,6 +126,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
                     acc += (h * _A[i, k]) * fs[k, c]
                 resid[5 * i + c] = acc - zs[i, c]
         size = 0.0
+        quiet = True  # every correction at its coordinate's rounding floor (_radau)
         for i in range(15):
             acc = 0.0
             for k in range(15):
@@ -113,18 +135,26 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
             s = abs(acc) / tol[i % 5]
             if not s <= size:  # NaN too
                 size = s
+            if not abs(acc) <= floor[i % 5]:
+                quiet = False
         if not math.isfinite(size):
             break
         if it > 0:
-            theta = size / last if last > 0 else 0.0
-            if theta >= 1.0 or theta ** (_MAX_IT - 1 - it) / (1 - theta) * size > _SHARE:
-                break
-            eta = theta / (1 - theta)
+            ratio = size / last if last > 0 else 0.0
+            if not quiet:  # (a ratio at the floor is noise)
+                theta = ratio
+            if not quiet and (ratio >= 1.0
+                              or ratio ** (_MAX_IT - 1 - it) / (1 - ratio) * size > _SHARE):
+                if forgiven:
+                    break
+                forgiven = True  # the first ratio that fails is forgiven (a kink)
+            elif ratio < 1.0:
+                eta = ratio / (1 - ratio)
         for i in range(3):
             for c in range(5):
                 zs[i, c] += dz[5 * i + c]
         last = size
-        if eta * size <= _SHARE:
+        if quiet or eta * size <= _SHARE:
             done = True
             break
     for c in range(5):
@@ -136,7 +166,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
         for jj in range(4):
             for c in range(5):
                 q[jj, c] = 0.0
-        return its, eta, False, math.nan
+        return its, eta, False, math.nan, theta
     # the error estimate (Hairer and Wanner IV.8): (I - γ0 h J)^-1 (γ0 h f0 + Σ E_i Z_i)
     g = np.empty((5, 5))
     for r in range(5):
@@ -176,7 +206,7 @@ def radau_try(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float
             q[jj, c] = acc / h
     for c in range(5):
         q[3, c] = 0.0
-    return its, eta, True, alpha
+    return its, eta, True, alpha, theta
 
 
 def guess_into(zs, t: float, z, h: float, g_t: float, g_z, g_q, g_h: float) -> None:
