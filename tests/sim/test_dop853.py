@@ -31,6 +31,7 @@ from ddr_escape.sim._dop853 import (
     stiffness8,
     stiffness8_one,
 )
+from ddr_escape.sim._dop853_dense import MONOMIAL, dense8, dense8_one
 from ddr_escape.sim._turning import frame_rate
 
 GAME = Game(1.0, 0.6, 1.0, 2.0)
@@ -189,11 +190,63 @@ def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():
 def test_the_gap_test_proves_the_step_inside_and_is_the_same_in_floats():
     rd, speed = GAME.detection_radius, GAME.evader_speed + GAME.pursuer_speed
     rng = np.random.default_rng(1)
-    z = np.column_stack([rng.uniform(-2.1, 2.1, (400, 2)), np.zeros((400, 3))])
+    z0 = np.column_stack([rng.uniform(-2.1, 2.1, (400, 2)), np.zeros((400, 3))])
+    z1 = z0 + np.column_stack([rng.uniform(-0.3, 0.3, (400, 2)), np.zeros((400, 3))])
     h = rng.uniform(0.0, 0.5, 400)
-    got = clear_of_escape(GAME, z, h)
+    got = clear_of_escape(GAME, z0, z1, h)
     assert got.any() and not got.all()
     for i in range(400):
-        assert got[i] == clear_of_escape_one(rd, speed, z[i, 0], z[i, 1], h[i])
-        if got[i]:  # no path at speed V_r + V_d from inside reaches r_d within h
-            assert math.hypot(z[i, 0], z[i, 1]) + speed * h[i] < rd
+        assert got[i] == clear_of_escape_one(rd, speed, z0[i, 0], z0[i, 1], z1[i, 0],
+                                             z1[i, 1], h[i])
+        if got[i]:  # a path at speed V_r + V_d from p0 to p1 in h cannot reach r_d
+            assert (rd - math.hypot(z0[i, 0], z0[i, 1])) + (rd - math.hypot(z1[i, 0], z1[i, 1])) \
+                > speed * h[i]
+
+
+def _extended(turning: bool, h: float):
+    one, at = _loop(turning)
+    z = [0.3, -0.4, 0.2, 0.1, -0.1]
+    f = rate_one(GAME, z, one(0.0, z))
+    z1, _, _, f1, k = dop853_step_one(GAME, one, 0.0, z, f, h, math.inf, TOL.tolist())
+    w = frame_rate(np.array([z]), np.array([f]))
+    q = dense8(GAME, at, np.zeros(1), np.array([z]), np.array([h]), np.array([k]), w)
+    return np.array([z]), np.array(z1), np.array(f1), q, w
+
+
+@pytest.mark.parametrize("turning", [False, True], ids=["reduced-frame", "turning-frame"])
+def test_the_continuous_extension_meets_the_ends_and_is_of_order_seven(turning):
+    from ddr_escape.sim._continuous import dense_poly
+
+    h = 0.3
+    z0, z1, f1, q, w = _extended(turning, h)
+    hh = np.array([h])
+    assert np.array_equal(dense_poly(z0, q, hh, np.zeros(1), w), z0)
+    np.testing.assert_allclose(dense_poly(z0, q, hh, np.ones(1), w)[0], z1, rtol=0, atol=1e-15)
+    # against a fine fixed-step run to θ h: the local error O(h^8) on halving h
+    errors = []
+    for h in (0.4, 0.2):
+        z0, _, _, q, w = _extended(turning, h)
+        fine = _run(turning, 64, 0.5 * h)
+        got = dense_poly(z0, q, np.array([h]), np.full(1, 0.5), w)[0]
+        errors.append(np.max(np.abs(got - fine)))
+    assert errors[1] < 1e-11 and errors[0] / errors[1] > 2 ** 6.5, errors
+    # the many-step extension (numpy, two rows) is the one-step one in floats
+    one, at = _loop(turning)
+    z = [0.3, -0.4, 0.2, 0.1, -0.1]
+    f = rate_one(GAME, z, one(0.0, z))
+    k = dop853_step_one(GAME, one, 0.0, z, f, 0.2, math.inf, TOL.tolist())[4]
+    two = dense8(GAME, at, np.zeros(2), np.array([z, z]), np.full(2, 0.2), np.array([k, k]),
+                 np.repeat(w, 2))
+    assert np.array_equal(np.array(dense8_one(GAME, one, 0.0, z, 0.2, k, float(w[0]),
+                                              math.inf)), two[1])
+
+
+def test_the_nested_form_is_the_monomial_form():
+    rng = np.random.default_rng(2)
+    f = rng.normal(size=7)
+    for th in (0.0, 0.3, 0.77, 1.0):
+        nested = 0.0
+        for i in range(6, -1, -1):
+            nested = (f[i] + nested) * (th if i % 2 == 0 else 1 - th)
+        mono = sum((MONOMIAL @ f)[j] * th ** (j + 1) for j in range(7))
+        assert mono == pytest.approx(nested, rel=1e-13, abs=1e-15)

@@ -152,7 +152,8 @@ progress=...)``; the command line's ``simulate`` prints them on stderr): a count
 the same play reports at the same points on any machine."""
 # ---------------------------------------------------------------------- the stiff step (library)
 __all__ += ["JACOBIAN_AGE", "MAX_NEWTON_ITERATIONS", "NEWTON_SHARE", "STIFF_BACK_STEPS",
-            "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_RATIO_8", "STIFF_STEPS"]
+            "STIFF_CALM_STEPS", "STIFF_RATIO", "STIFF_RATIO_8", "STIFF_STEPS",
+            "HIGH_ORDER_STEP"]
 MAX_NEWTON_ITERATIONS = 7
 """Most simplified Newton iterations of one implicit step of the play engine
 (:mod:`ddr_escape.sim._radau`); a step whose iterations do not converge within them is
@@ -169,6 +170,10 @@ The Dormand-Prince pair is stable on the negative real axis down to about -3.3 (
 Wanner II, Sec. IV.2, test 3.25); on a smooth stiff play its step-size control settles just
 below, at h |λ| = 3.14-3.24 (the `flee` robot aligned with a moving centre), so the test is
 made at 2.5. It stays above the engine's turn cap (h |ω| <= 2 for a rotation)."""
+HIGH_ORDER_STEP = True
+"""The play engine takes the 8th-order explicit step (Dormand-Prince 8(5,3),
+:mod:`ddr_escape.sim._dop853`) on smooth stretches that cannot contain the escape, the
+Dormand-Prince 5(4) step elsewhere (False: 5(4) everywhere, the engine before issue 21)."""
 STIFF_RATIO_8 = 4.7
 """STIFF_RATIO for the 8th-order explicit step (:mod:`ddr_escape.sim._dop853`): stable on
 the negative real axis down to about -6 (Hairer's DOP853 tests 6.1), so the same share of

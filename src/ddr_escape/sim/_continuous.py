@@ -322,19 +322,22 @@ def dense_poly(z0: np.ndarray, q: np.ndarray, h: np.ndarray, theta: np.ndarray,
 
     ``q`` (M, 4, 5) the coefficients of its polynomial, z0 + h Σ_{j=1..4} θ^j q[:, j-1]
     (:func:`dense_coefficients` for a Dormand-Prince step, :func:`._radau.radau_step`'s
-    collocation polynomial for a Radau one); ``h`` (M,) the steps' lengths, s. ``w`` (M,)
+    collocation polynomial for a Radau one; (M, 7, 5) and degree 7 for an 8th-order step,
+    :func:`._dop853_dense.dense8`); ``h`` (M,) the steps' lengths, s. ``w`` (M,)
     the rate ω0 (rad/s) of the steps' turning frame (Lawson's step, module docstring):
     (x, y) is the polynomial's turned by Q(ω0 θ h); None (or 0) for none. Without ``w``
     the polynomial itself: the state in the turning frame, whose |(x, y)| is the actual one.
     """
-    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4], axis=1)  # (M, 4)
+    pw = np.stack([theta, theta ** 2, theta ** 3, theta ** 4]
+                  + [theta ** j for j in range(5, q.shape[1] + 1)], axis=1)  # (M, degree)
     return turned(z0 + h[:, None] * np.einsum("mj,mjc->mc", pw, q), w, h, theta)
 
 
 def dense_poly_rate(q: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """d/dt (M, 5) of a step's polynomial (:func:`dense_poly` without ``w``) at ``theta``:
     the rate in the step's turning frame."""
-    pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3], axis=1)
+    pw = np.stack([np.ones_like(theta), 2 * theta, 3 * theta ** 2, 4 * theta ** 3]
+                  + [j * theta ** (j - 1) for j in range(5, q.shape[1] + 1)], axis=1)
     return np.einsum("mj,mjc->mc", pw, q)
 
 

@@ -11,16 +11,24 @@ strategies against six of :func:`._continuous.rk_step`'s, and at :data:`~._conti
 
 **Where.** The engine (the three loops: :mod:`._flow`, :mod:`._flow_one`,
 :mod:`._flow_kernels`) takes this step for a play that is explicit (not stiff), not
-locating a switch, not sliding, whose step does not end at a breakpoint, and whose step
-cannot contain the escape: with the gap g0 = r_d - |(x, y)| at the step's start and
-|d/dt (x, y)| . (x, y)/|(x, y)| <= V_r + V_d (the rotation term ω (y, -x) is orthogonal
-to (x, y)), g0 > (V_r + V_d) h + :data:`GAP_MARGIN` r_d proves |(x, y)| < r_d over the
-whole step (:func:`clear_of_escape`). Such a step needs no continuous extension (no escape
-to locate, no switch to bisect; output samples use the cubic Hermite interpolant of the
-ends). Everywhere else the play takes the Dormand-Prince 5(4) step as before. A trial
-of this step whose stages show a jump of the controls (:func:`._events.change`, the
-stages in the order of their times, :data:`TIME_ORDER`) is not used: the play tries the
-same step again as Dormand-Prince 5(4), whose rules locate the switch.
+locating a switch, not sliding, and whose step does not end at a breakpoint; the
+Dormand-Prince 5(4) step everywhere else, as before (switches are located on its trial
+steps and its quartic extension). A trial of this step whose stages show a jump of the
+controls (:func:`._events.change`, the stages in the order of their times,
+:data:`TIME_ORDER`) is not used: the play tries the same step again as Dormand-Prince
+5(4), whose rules locate the switch.
+
+**The escape.** With the gaps g = r_d - |(x, y)| at the step's ends and |d/dt (x, y)| .
+(x, y)/|(x, y)| <= V_r + V_d (the rotation term ω (y, -x) is orthogonal to (x, y)),
+g0 + g1 > (V_r + V_d) h + :data:`GAP_MARGIN` r_d proves |(x, y)| < r_d over the whole step
+(:func:`clear_of_escape`): most steps, which need no continuous extension (output samples
+use the cubic Hermite interpolant of the ends). An accepted step that fails the test gets
+Hairer's continuous extension of order 7 (three more evaluations,
+:mod:`._dop853_dense`), on which the escape is looked for and located as on any step's
+(:func:`._events.escape_in_step`). The proof alone would not do: the bound V_r + V_d is
+far above the radial speed of most plays, and an 8th-order step at RTOL is several times
+a 5(4) step, so that half the steps of the plays that run near the circle (the optimal
+pursuer's) fail it; falling back on the 5(4) step there would give most of the gain away.
 
 **Lawson's frame.** As :func:`._continuous.rk_step`: stage i's (x, y) is Q(ω0 c_i h) p_i,
 its rate turned back (:mod:`._continuous`'s docstring; any tableau keeps its order).
@@ -156,17 +164,23 @@ def combined(e5: np.ndarray, e3: np.ndarray, tol: np.ndarray) -> np.ndarray:
     return e5 * f[:, None]
 
 
-def clear_of_escape_one(rd: float, speed: float, x: float, y: float, h: float) -> bool:
-    """Whether a step of length h (s) from reduced (x, y) stays inside the circle: r_d -
-    |(x, y)| > ``speed`` h + GAP_MARGIN r_d, ``speed`` = V_r + V_d (module docstring)."""
-    return rd - math.sqrt(x * x + y * y) > speed * h + GAP_MARGIN * rd
+def clear_of_escape_one(rd: float, speed: float, x0: float, y0: float, x1: float, y1: float,
+                        h: float) -> bool:
+    """Whether a step of length h (s) from reduced (x0, y0) to (x1, y1) stayed inside the
+    circle: g0 + g1 > ``speed`` h + GAP_MARGIN r_d with g = r_d - |(x, y)|, ``speed`` =
+    V_r + V_d (module docstring)."""
+    g0 = rd - math.sqrt(x0 * x0 + y0 * y0)
+    g1 = rd - math.sqrt(x1 * x1 + y1 * y1)
+    return g0 + g1 > speed * h + GAP_MARGIN * rd
 
 
-def clear_of_escape(game: Game, z: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """:func:`clear_of_escape_one` of steps (M,) from z (M, 5): the same operations."""
+def clear_of_escape(game: Game, z0: np.ndarray, z1: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """:func:`clear_of_escape_one` of steps (M,) from z0 to z1 (M, 5): the same operations."""
     rd = game.detection_radius
     speed = game.evader_speed + game.pursuer_speed
-    return rd - np.sqrt(z[:, 0] * z[:, 0] + z[:, 1] * z[:, 1]) > speed * h + GAP_MARGIN * rd
+    g0 = rd - np.sqrt(z0[:, 0] * z0[:, 0] + z0[:, 1] * z0[:, 1])
+    g1 = rd - np.sqrt(z1[:, 0] * z1[:, 0] + z1[:, 1] * z1[:, 1])
+    return g0 + g1 > speed * h + GAP_MARGIN * rd
 
 
 def dop853_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: float, tol):

@@ -29,11 +29,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..model import _policy as policy
 from ..model._frames import world_of_reduced
 from ..model._policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import _events as events
 from . import _flow_kernels as flow_kernels
 from ._continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
+from ._dop853 import clear_of_escape
+from ._dop853_dense import dense8
 from ._flow_one import OnePlay
 from ._record import controls_of
 from ._sliding import SIDE, Sliding
@@ -76,6 +79,9 @@ class Flow(OnePlay, Sliding, Stiff):
         self.c0 = np.zeros((n, 4))
         self.f0 = np.zeros((n, 5))
         self.rtol = RTOL
+        # the 8th-order step on smooth stretches (:mod:`._dop853`), read once per flow
+        self.order8 = bool(policy.HIGH_ORDER_STEP)
+        self.retry5 = np.zeros(n, dtype=bool)  # an 8th-order trial jumped: Dormand-Prince next
         self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
@@ -180,9 +186,17 @@ class Flow(OnePlay, Sliding, Stiff):
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
-            z1, err, cs, f1, qs, ks, ws = self._step(rows, st, tr, zr, h_try, t_cap)
+            e8 = None
+            if self.order8:  # the 8th-order step where it needs no extension (_dop853)
+                e8 = ~st & ~lr & (self.slide[rows] < 0) & ~at_break & ~self.retry5[rows]
+            z1, err, cs, f1, qs, limited, ws, k8 = self._step(rows, st, tr, zr, h_try, t_cap,
+                                                              e8)
             moved = events.change(game, self.c0[rows], cs)
             jump = moved > 1.0
+            if e8 is None:
+                e8 = np.zeros(rows.size, dtype=bool)
+            again = e8 & jump  # tried again as Dormand-Prince 5(4), the same length
+            self.retry5[rows] = again
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
@@ -190,25 +204,33 @@ class Flow(OnePlay, Sliding, Stiff):
                              z1[lr], f1[lr], cs[-1][lr], qs[lr], ws[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
-            start = nr & jump & ((enorm <= 1.0) | self._crosses(zr, z1)
-                                 | events.clean_jump(game, self.c0[rows], cs))
+            start = nr & jump & ~e8 & ((enorm <= 1.0) | self._crosses(zr, z1)
+                                       | events.clean_jump(game, self.c0[rows], cs))
             if start.any():
                 si = rows[start]
                 self.loc[si] = True
                 self.lo[si], self.hi[si] = 0.0, h_try[start]
                 self.z_lo[si], self.f_lo[si], self.c_lo[si] = z[si], self.f0[si], self.c0[si]
             if accept.any():
+                a8, near8, q8 = e8[accept], None, None
+                if a8.any():  # the 8th-order steps that might contain the escape: extended
+                    ia = np.nonzero(accept)[0]
+                    near8 = a8 & ~clear_of_escape(game, zr[ia], z1[ia], h_try[ia])
+                    if near8.any():
+                        j = ia[near8]
+                        q8 = dense8(game, lambda tt, zz, rj=rows[j]: self.controls_at(rj, tt, zz),
+                                    tr[j], zr[j], h_try[j], k8[j], ws[j], t_cap[j])
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
                              cs[-1][accept], qs[accept], ws[accept], at_break[accept],
-                             nxt[accept])
-            fac = step_factor(enorm, st, self.last_iter)
-            grow = nr & ~start
+                             nxt[accept], a8, near8, q8)
+            fac = step_factor(enorm, st, self.last_iter, e8)
+            grow = nr & ~start & ~again
             h_new = h_try * fac
             h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
             h[rows[grow]] = h_new[grow]
             ae, ai = accept & ~st, accept & st
             if ae.any():
-                self._explicit_done(rows[ae], ks[ae[~st]])
+                self._explicit_done(rows[ae], limited[ae])
             if ai.any():
                 ri = rows[ai]
                 self._implicit_done(ri, t[ri], z[ri], qs[ai], h_try[ai], h_new[ai])
@@ -239,14 +261,26 @@ class Flow(OnePlay, Sliding, Stiff):
         if done.any():
             self._cross(li[done])
 
-    def _accept(self, ai, hh, z1, f1, c1, q1, w1, at_break, nxt) -> None:
+    def _accept(self, ai, hh, z1, f1, c1, q1, w1, at_break, nxt, e8=None, near8=None,
+                q8=None) -> None:
         """Accept steps of plays ``ai``: the escape inside them, the breakpoints, sliding.
 
         ``q1``, ``w1`` the steps' continuous extensions and the rates of their turning
-        frames (:func:`._continuous.dense_poly`)."""
+        frames (:func:`._continuous.dense_poly`). ``e8`` (bools) the 8th-order steps, whose
+        ``q1`` is not used: the escape is looked for on those of ``near8`` (the others
+        are proved free of it, :func:`._dop853.clear_of_escape`), on their extensions
+        ``q8`` (:func:`._dop853_dense.dense8`, one per row of ``near8``)."""
         game, out = self.game, self.out
         t, z = out.t, self.z
-        dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh, w1)
+        if e8 is None or not e8.any():
+            dt, zesc = events.escape_in_step(game, t[ai], z[ai], z1, q1, hh, w1)
+        else:
+            dt, zesc = np.full(ai.size, np.nan), z1.copy()
+            for look, q in ((~e8, None), (near8, q8)):
+                if look is not None and look.any():
+                    dt[look], zesc[look] = events.escape_in_step(
+                        game, t[ai[look]], z[ai[look]], z1[look],
+                        q1[look] if q is None else q, hh[look], w1[look])
         esc = ~np.isnan(dt)
         length = np.where(esc, dt, hh)
         out.phases(ai, self.c0[ai], length)

@@ -41,6 +41,7 @@ from ..model._policy import (
     STIFF_BACK_STEPS,
     STIFF_CALM_STEPS,
     STIFF_RATIO,
+    STIFF_RATIO_8,
     STIFF_STEPS,
 )
 from ..solution import _compiled as compiled
@@ -48,6 +49,15 @@ from ..solution._borrowed import borrowed
 from ..solution._guess import guess_table
 from . import _events as events
 from ._continuous import _A, _DSTIFF, _E, C
+from ._dop853 import DSTIFF as _DSTIFF8_PAIRS
+from ._dop853 import E3 as _E3_PAIRS
+from ._dop853 import E5 as _E5_PAIRS
+from ._dop853 import GAP_MARGIN, TIME_ORDER
+from ._dop853 import NODES as _NODES8_LIST
+from ._dop853 import ROWS as _ROWS8
+from ._dop853 import WEIGHTS as _WEIGHTS8
+from ._dop853_dense import EXTRA_NODES, EXTRA_ROWS
+from ._dop853_kernels import extension8
 from ._radau_kernels import guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -74,6 +84,23 @@ for _i, _row in enumerate(_A):
     _STAGE_A[_i, :len(_row)] = _row
 _ERR = np.array(_E)
 _NODES = np.array(C)
+# the 8th-order step (_dop853): its thirteen stages' rows (13: the weights), nodes, error
+# weights, stiffness weights, the stages' time order (its extension: _dop853_kernels)
+_STAGE_A8 = np.zeros((16, 16))
+for _i, _row in enumerate(_ROWS8 + (_WEIGHTS8,) + EXTRA_ROWS):
+    for _j, _a in _row:
+        _STAGE_A8[_i, _j] = _a
+_NODES8 = np.array(_NODES8_LIST + EXTRA_NODES)
+_E5_8 = np.zeros(13)
+_E3_8 = np.zeros(13)
+_DST8 = np.zeros(13)
+for _arr, _pairs in ((_E5_8, _E5_PAIRS), (_E3_8, _E3_PAIRS), (_DST8, _DSTIFF8_PAIRS)):
+    for _j, _a in _pairs:
+        _arr[_j] = _a
+_PLACE8 = np.zeros(13, dtype=np.int64)  # stage i's place in the order of their times
+for _i, _s in enumerate(TIME_ORDER):
+    _PLACE8[_s] = _i + 1
+_GAP_MARGIN = GAP_MARGIN
 _JUMP = events.JUMP
 _EXTEND = events.EXTEND
 _CLEAN = events.CLEAN
@@ -109,7 +136,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks,
             status, vr, vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp,
             table, scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
-            g_t, g_z, g_q, g_h) -> None:
+            g_t, g_z, g_q, g_h, order8) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
@@ -123,11 +150,19 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     stiff (``stiff``) takes Radau IIA steps (:func:`._radau_kernels.radau_try`) with the
     state of :class:`~._stiff.Stiff` (``jac``, ``jac_age``, ``rho``, ``eta`` and the last
     step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
+    With ``order8`` a play takes the 8th-order step where ``Flow.run`` does (:mod:`._dop853`:
+    explicit, not locating, not sliding, no breakpoint; a trial whose stages jump is tried
+    again as Dormand-Prince 5(4); the extension only where the escape is not excluded).
     """
     # the guess table, passed down every stage's inlined calls, without reference counts
     table = borrowed(table)
     k = np.empty((7, 5))
     cs = np.empty((7, 4))
+    k8 = np.empty((16, 5))  # the 8th-order step's stage rates (14-16: its extension's)
+    cs8 = np.empty((13, 4))  # its stages' controls, in the order of their times
+    g8 = np.empty((7, 5))
+    q8 = np.empty((7, 5))
+    speed = vr + vd
     zi = np.empty(5)
     f1 = np.empty(5)  # the rate at the step's end (k[6] is in the turning frame)
     err = np.empty(5)
@@ -151,6 +186,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     for n in range(rows.size):
         r = rows[n]
         status[n] = DONE
+        retry = False  # an 8th-order trial jumped: the same step as Dormand-Prince next
         while math.isnan(escape[r]):
             tr = t[r]
             if not tr < horizon[r] * (1 - 4e-16):
@@ -163,9 +199,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             # next breakpoint (Flow._cap)
             # (the frame's rate, _continuous.frame_rate: 0 for a Radau step)
             w0 = 0.0 if stiff[r] else frame_rate_of(z[r, 0], z[r, 1], f0[r, 0], f0[r, 1], f0[r, 2])
-            speed = math.hypot(f0[r, 0] - w0 * z[r, 1], f0[r, 1] + w0 * z[r, 0])
+            move = math.hypot(f0[r, 0] - w0 * z[r, 1], f0[r, 1] + w0 * z[r, 0])
             spin = abs(f0[r, 2])
-            cap = min(max_move / speed if speed > 0 else _INF,
+            cap = min(max_move / move if move > 0 else _INF,
                       max_turn / spin if spin > 0 else _INF)
             nxt = breaks[np.searchsorted(breaks, tr, side="right")]
             cap = min(cap, nxt - tr)
@@ -176,6 +212,77 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             at_break = h_try >= nxt - tr
             implicit = stiff[r]
             its = 0
+            use8 = (order8 and not implicit and not locating and slide[r] < 0 and not at_break
+                    and not retry)
+            retry = False
+            nst = 12 if use8 else 6  # the stages after the first
+            cst = cs8 if use8 else cs
+            if use8:  # the 8th-order step (_dop853.dop853_step_one, the same operations)
+                wt = w0 != 0.0
+                for c in range(5):
+                    k8[0, c] = f0[r, c]
+                if wt:
+                    k8[0, 0] = f0[r, 0] - w0 * z[r, 1]
+                    k8[0, 1] = f0[r, 1] + w0 * z[r, 0]
+                co = 1.0
+                si = 0.0
+                for i in range(1, 13):
+                    for c in range(5):
+                        acc = 0.0
+                        for j in range(i):
+                            a = _STAGE_A8[i, j]
+                            if a != 0.0:
+                                acc += a * k8[j, c]
+                        zi[c] = z[r, c] + h_try * acc
+                    if wt:
+                        if i < 12:  # stages 12 and 13 are both at c = 1
+                            phi = (_NODES8[i] * h_try) * w0
+                            co = math.cos(phi)
+                            si = math.sin(phi)
+                        zi[0], zi[1] = turn(co, si, zi[0], zi[1])
+                    pi = _PLACE8[i]  # its place in the order of the stages' times
+                    (weight, cs8[pi, 0], cs8[pi, 1], cs8[pi, 2], cs8[pi, 3], k8[i, 0],
+                     k8[i, 1], k8[i, 2], k8[i, 3], k8[i, 4]) = evaluate_values(
+                        -1, ev, pe, pu, pp, table, scode, sparam, b, eps, zi[0], zi[1],
+                        zi[2], zi[3], zi[4])
+                    if i == 12:
+                        for c in range(5):
+                            f1[c] = k8[12, c]
+                    if wt:
+                        k8[i, 0], k8[i, 1] = unturn(co, si, k8[i, 0] - w0 * zi[1],
+                                                    k8[i, 1] + w0 * zi[0])
+                # Hairer's combined estimate (_dop853.combined_one)
+                n5 = 0.0
+                n3 = 0.0
+                nan = False
+                for c in range(5):
+                    a5 = 0.0
+                    a3 = 0.0
+                    for j in range(12):
+                        if _E5_8[j] != 0.0:
+                            a5 += _E5_8[j] * k8[j, c]
+                        if _E3_8[j] != 0.0:
+                            a3 += _E3_8[j] * k8[j, c]
+                    err[c] = h_try * a5
+                    ft[c] = h_try * a3
+                if wt:
+                    err[0], err[1] = turn(co, si, err[0], err[1])
+                    ft[0], ft[1] = turn(co, si, ft[0], ft[1])
+                for c in range(5):
+                    q5 = abs(err[c]) / err_scale[c]
+                    q3 = abs(ft[c]) / err_scale[c]
+                    if math.isnan(q5) or math.isnan(q3):
+                        nan = True
+                    n5 = max(n5, q5)
+                    n3 = max(n3, q3)
+                if nan:
+                    enorm = _INF
+                else:
+                    den = math.sqrt(n5 * n5 + 0.01 * (n3 * n3))
+                    fe = n5 / den if den > 0 else 1.0
+                    for c in range(5):
+                        err[c] = err[c] * fe
+                    enorm = error_norm(err, err_scale)
             if implicit:  # the Radau IIA step (Stiff._implicit_one, _radau.radau_step_one)
                 if jac_age[r] >= _JACOBIAN_AGE:
                     jacobian_into(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, z[r],
@@ -205,7 +312,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 k[0, 1] = f0[r, 1] + w0 * z[r, 0]
             co = 1.0
             si = 0.0
-            for i in range(1 if not implicit else 7, 7):
+            for i in range(1 if not (implicit or use8) else 7, 7):
                 for c in range(5):
                     acc = z[r, c]
                     for j in range(i):
@@ -232,11 +339,11 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                             f1[c] = k[6, c]
                     k[i, 0], k[i, 1] = unturn(co, si, k[i, 0] - w0 * zi[1],
                                               k[i, 1] + w0 * zi[0])
-            if not turning:
+            if not turning and not use8:
                 for c in range(5):
                     f1[c] = k[6, c]
             # zi is now z_new, f1 the rate there
-            if not implicit:
+            if not implicit and not use8:
                 for c in range(5):
                     acc = 0.0
                     for j in range(7):
@@ -259,17 +366,17 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             # a pursuer at rest moves by 0 (0 cos ψ is ±0: the same squares, no trigonometry)
             bx = c0[r, 2] * math.cos(c0[r, 3]) if c0[r, 2] != 0.0 else 0.0
             by = c0[r, 2] * math.sin(c0[r, 3]) if c0[r, 2] != 0.0 else 0.0
-            for i in range(1, 7):
-                wheel = max(wheel, abs(cs[i, 0] - p0), abs(cs[i, 1] - p1))
-                p0, p1 = cs[i, 0], cs[i, 1]
-                cx = cs[i, 2] * math.cos(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
-                cy = cs[i, 2] * math.sin(cs[i, 3]) if cs[i, 2] != 0.0 else 0.0
+            for i in range(1, nst + 1):  # (cst: the stages in the order of their times)
+                wheel = max(wheel, abs(cst[i, 0] - p0), abs(cst[i, 1] - p1))
+                p0, p1 = cst[i, 0], cst[i, 1]
+                cx = cst[i, 2] * math.cos(cst[i, 3]) if cst[i, 2] != 0.0 else 0.0
+                cy = cst[i, 2] * math.sin(cst[i, 3]) if cst[i, 2] != 0.0 else 0.0
                 dvx = cx - bx
                 dvy = cy - by
                 vel = max(vel, dvx * dvx + dvy * dvy)
                 bx, by = cx, cy
-                d = max(abs(cs[i, 0] - q0), abs(cs[i, 1] - q1)) / vr2
-                q0, q1 = cs[i, 0], cs[i, 1]
+                d = max(abs(cst[i, 0] - q0), abs(cst[i, 1] - q1)) / vr2
+                q0, q1 = cst[i, 0], cst[i, 1]
                 if vd > 0:
                     d = max(d, math.sqrt(dvx * dvx + dvy * dvy) / vdj)
                 if d > 1.0:
@@ -281,6 +388,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 moved = max(moved, math.sqrt(vel) / vdj)
             jump = moved > 1.0
             ok = enorm <= 1.0
+            if use8 and jump:  # tried again as Dormand-Prince 5(4), the same length (Flow.run)
+                retry = True
+                continue
             if locating:  # one bisection of the bracket (Flow._bisect)
                 if ok and not jump:
                     lo[r] = h_try
@@ -348,6 +458,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 else:
                     fac = min(max(_SAFETY / (2 * _MAX_NEWTON + max(its, 1))
                                   * (enorm if enorm > 0 else 1e-10) ** -0.25, 0.2), 5.0)
+            elif use8:
+                fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.125, 0.2), 5.0)
             else:
                 fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
             h_new = h_try * fac
@@ -357,6 +469,17 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 if implicit:
                     dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, qr, h_try, 0.0, zesc, zt,
                                      ft)
+                elif use8:  # _dop853.clear_of_escape_one, else the extension (dense8_one)
+                    g0 = rd - math.sqrt(zr[0] * zr[0] + zr[1] * zr[1])
+                    g1 = rd - math.sqrt(zi[0] * zi[0] + zi[1] * zi[1])
+                    dt = math.nan
+                    for c in range(5):
+                        zesc[c] = zi[c]
+                    if not g0 + g1 > speed * h_try + _GAP_MARGIN * rd:
+                        extension8(ev, pe, pu, pp, table, scode, sparam, b, eps, zr, h_try, w0,
+                                   k8, g8, q8, zt, cp)
+                        dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, q8, h_try, w0, zesc,
+                                         zt, ft)
                 else:
                     coefficients_into(k, qe)
                     dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, qe, h_try, w0, zesc, zt,
@@ -382,7 +505,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     escape[r] = t[r]
                 else:
                     for c in range(4):
-                        c0[r, c] = cs[6, c]
+                        c0[r, c] = cst[nst, c]
                     for c in range(5):
                         f0[r, c] = f1[c]
                     fresh = at_break
@@ -427,14 +550,23 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 # from its next trial on
                 num = 0.0
                 den = 0.0
-                for c in range(5):
-                    dy = 0.0
-                    for j in range(6):
-                        dy += _DSTIFF[j] * k[j, c]
-                    num += ((k[6, c] - k[5, c]) / sscale[c]) ** 2
-                    den += (dy / sscale[c]) ** 2
+                if use8:  # _dop853.stiffness8_one
+                    for c in range(5):
+                        dy = 0.0
+                        for j in range(12):
+                            if _DST8[j] != 0.0:
+                                dy += _DST8[j] * k8[j, c]
+                        num += ((k8[12, c] - k8[11, c]) / sscale[c]) ** 2
+                        den += (dy / sscale[c]) ** 2
+                else:
+                    for c in range(5):
+                        dy = 0.0
+                        for j in range(6):
+                            dy += _DSTIFF[j] * k[j, c]
+                        num += ((k[6, c] - k[5, c]) / sscale[c]) ** 2
+                        den += (dy / sscale[c]) ** 2
                 ratio = math.sqrt(num) / math.sqrt(den) if den > 0 else 0.0
-                if ratio > STIFF_RATIO:
+                if ratio > (STIFF_RATIO_8 if use8 else STIFF_RATIO):
                     suspect[r] += 1
                     calm[r] = 0
                 else:
@@ -526,7 +658,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               game.pursuer_speed, game.half_axle, rd, flow.unit, flow.tol_t, err_scale,
               max_move * rd, max_turn, ev, pe, pu, pp, table, scode, sparam, SIDE * rd,
               flow.suspect, flow.calm, flow.scale, flow.stiff, flow.jac, flow.jac_age,
-              flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h)
+              flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h, flow.order8)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(

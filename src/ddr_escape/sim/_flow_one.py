@@ -14,6 +14,8 @@ import numpy as np
 
 from . import _events as events
 from ._continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
+from ._dop853 import clear_of_escape_one, dop853_step_one
+from ._dop853_dense import dense8_one
 from ._record import Piece
 from ._stiff import step_factor_one
 from ._turning import frame_rate_one
@@ -45,6 +47,7 @@ class OnePlay:
         w_lo = 0.0
         guide = None
         work = 0
+        retry5 = False  # an 8th-order trial jumped: the same step as Dormand-Prince next
         while np.isnan(out.escape[0]):
             t = float(out.t[0])
             if t >= horizon * (1 - 4e-16):
@@ -72,10 +75,19 @@ class OnePlay:
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
             one = self.controls_one(0)
+            # the 8th-order step where it needs no extension (Flow.run, _dop853)
+            order8 = (self.order8 and not stiff and not locating and self.slide[0] < 0
+                      and not at_break and not retry5)
+            retry5 = False
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
                 ks = None
                 w1 = 0.0  # the rate of the extension's turning frame (Lawson's step)
+            elif order8:
+                z1, err, cs, f1, ks = dop853_step_one(game, one, t, z, f0, h_try, t_cap,
+                                                      scale)
+                q1 = None
+                w1 = w
             else:
                 z1, err, cs, f1, ks = rk_step_one(game, one, t, z, f0, h_try, t_cap)
                 q1 = None
@@ -103,6 +115,9 @@ class OnePlay:
                     self._cross(row)
                     lo = hi = 0.0
                 continue
+            if jump and order8:  # tried again as Dormand-Prince 5(4), the same length
+                retry5 = True
+                continue
             if jump:  # located if the step is accurate, crosses a declared surface, or
                 guide = self._start_guide(z, z1)  # jumps once and cleanly
                 if ok or guide is not None or events.clean_jump_one(game, c0, cs):
@@ -111,7 +126,14 @@ class OnePlay:
                     continue
             if ok:
                 r0, r1 = math.hypot(z[0], z[1]), math.hypot(z1[0], z1[1])
-                if max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break:
+                if order8:  # the extension where the escape is not excluded (_dop853)
+                    near = not clear_of_escape_one(rd, speed_max, z[0], z[1], z1[0], z1[1],
+                                                   h_try)
+                    if near:
+                        q1 = np.array(dense8_one(game, one, t, z, h_try, ks, w1, t_cap))
+                else:
+                    near = max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break
+                if near:
                     if q1 is None:
                         q1 = dense_coefficients(np.array([ks]))[0]
                     self._accept(row, np.array([h_try]), np.array([z1]), np.array([f1]),
@@ -136,11 +158,11 @@ class OnePlay:
                             c = self.controls_one(0)(t + h_try, self.z[0].tolist())
                             self.c0[0] = c
                             self.f0[0] = rate_one(game, self.z[0].tolist(), c)
-            h = h_try * step_factor_one(enorm, stiff, self.last_iter)
+            h = h_try * step_factor_one(enorm, stiff, self.last_iter, order8)
             if ok:  # smooth controls stay below the switch threshold
                 h = min(h, events.smooth_cap_one(h_try, moved))
                 if stiff:
                     self._implicit_done(row, out.t[row], self.z[row], np.array([q1]),
                                         np.array([h_try]), np.array([h]))
                 else:
-                    self._explicit_done_one(ks)
+                    self._explicit_done_one(ks, order8)

@@ -198,8 +198,17 @@ def dense_rate_into(k, theta: float, out) -> None:
 
 
 def poly_into(z0, q, h: float, th: float, out) -> None:
-    """A step's continuous extension from its coefficients ``q`` (4, 5) at the fraction
-    ``th`` into ``out`` (5,): z0 + h Σ_j θ^j q[j-1] (:func:`._continuous.dense_poly`)."""
+    """A step's continuous extension from its coefficients ``q`` (4, 5) (or (7, 5): an
+    8th-order step's) at ``th`` into ``out`` (5,): z0 + h Σ_j θ^j q[j-1] (dense_poly)."""
+    if q.shape[0] != 4:
+        for c in range(5):
+            acc = 0.0
+            p = 1.0
+            for j in range(q.shape[0]):
+                p *= th
+                acc += p * q[j, c]
+            out[c] = z0[c] + h * acc
+        return
     p1, p2, p3, p4 = th, th * th, th * th * th, th * th * th * th
     for c in range(5):
         out[c] = z0[c] + h * (p1 * q[0, c] + p2 * q[1, c] + p3 * q[2, c] + p4 * q[3, c])
@@ -207,6 +216,15 @@ def poly_into(z0, q, h: float, th: float, out) -> None:
 
 def poly_rate_into(q, th: float, out) -> None:
     """dz/dt of :func:`poly_into` at ``th`` into ``out`` (:func:`._continuous.dense_poly_rate`)."""
+    if q.shape[0] != 4:
+        for c in range(5):
+            acc = 0.0
+            p = 1.0
+            for j in range(q.shape[0]):
+                acc += (j + 1) * p * q[j, c]
+                p *= th
+            out[c] = acc
+        return
     for c in range(5):
         out[c] = q[0, c] + 2 * th * q[1, c] + 3 * th * th * q[2, c] + 4 * th * th * th * q[3, c]
 
@@ -218,9 +236,9 @@ def escape_poly(rd: float, reach_speed: float, unit: float, t: float, z0, z1, q,
 
     The step is given by its continuous extension's coefficients ``q`` (4, 5): a
     Dormand-Prince step's (:func:`coefficients_into` of its stage rates) or a Radau step's
-    collocation polynomial. ``w0`` the rate of the step's turning frame (Lawson's step,
-    :mod:`._continuous`; 0 for a Radau step): the extension is read in that frame (the
-    same |(x, y)|), the state at the escape turned back.
+    collocation polynomial; (7, 5) an 8th-order step's (:mod:`._dop853_kernels`). ``w0``
+    the rate of the step's turning frame (Lawson's step, :mod:`._continuous`; 0 for a
+    Radau step): the extension is read in that frame, the state at the escape turned back.
     """
     for c in range(5):
         zesc[c] = z1[c]

@@ -41,19 +41,24 @@ from ..model._policy import (
     STIFF_BACK_STEPS,
     STIFF_CALM_STEPS,
     STIFF_RATIO,
+    STIFF_RATIO_8,
     STIFF_STEPS,
 )
 from ._continuous import dense_coefficients, rk_step, stiffness, stiffness_one
+from ._dop853 import dop853_step, stiffness8, stiffness8_one
 from ._radau import C, jacobian, jacobian_one, radau_step, radau_step_one, spectral_radius
 from ._turning import frame_rate
 
 __all__ = ["Stiff", "step_factor", "step_factor_one"]
 
 
-def step_factor(enorm: np.ndarray, stiff: np.ndarray, iterations: int = 0) -> np.ndarray:
+def step_factor(enorm: np.ndarray, stiff: np.ndarray, iterations: int = 0,
+                order8: np.ndarray | None = None) -> np.ndarray:
     """The next step length over this one (M,), from the error norms (1 = the tolerance).
 
-    0.9 enorm^(-1/5) for an explicit step (its estimate is O(h^5)); for an implicit step
+    0.9 enorm^(-1/5) for an explicit step (its estimate is O(h^5)), 0.9 enorm^(-1/8) for
+    the 8th-order one where ``order8`` (:mod:`._dop853`, its combined estimate O(h^8));
+    for an implicit step
     enorm^(-1/4) (O(h^4)) times a safety factor that shrinks with Newton's iterations
     (0.9 (2 n_max + 1) / (2 n_max + n), Hairer and Wanner's RADAU5), and 0.5 after
     iterations that failed (an infinite norm). Between 0.2 and 5.
@@ -63,11 +68,14 @@ def step_factor(enorm: np.ndarray, stiff: np.ndarray, iterations: int = 0) -> np
     safety = 0.9 * (2 * n_max + 1) / (2 * n_max + max(iterations, 1))
     with np.errstate(divide="ignore", over="ignore"):
         fac = np.where(stiff, safety * e ** -0.25, 0.9 * e ** -0.2)
+        if order8 is not None and order8.any():
+            fac = np.where(order8, 0.9 * e ** -0.125, fac)
     fac = np.where(stiff & ~np.isfinite(enorm), 0.5, fac)
     return np.clip(fac, 0.2, 5.0)
 
 
-def step_factor_one(enorm: float, stiff: bool, iterations: int = 0) -> float:
+def step_factor_one(enorm: float, stiff: bool, iterations: int = 0,
+                    order8: bool = False) -> float:
     """:func:`step_factor` for one step, in floats (the same rule)."""
     if stiff:
         if not math.isfinite(enorm):
@@ -75,6 +83,8 @@ def step_factor_one(enorm: float, stiff: bool, iterations: int = 0) -> float:
         n_max = MAX_NEWTON_ITERATIONS
         fac = 0.9 * (2 * n_max + 1) / (2 * n_max + max(iterations, 1)) * (
             enorm if enorm > 0 else 1e-10) ** -0.25
+    elif order8:
+        fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.125
     else:
         fac = 0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2
     return min(max(fac, 0.2), 5.0)
@@ -158,9 +168,11 @@ class Stiff:
             self._stale(0)
         return z1, err, cs, f1, q
 
-    def _explicit_done_one(self, k) -> None:
-        """:meth:`_explicit_done` for the one play of a call (stage rates ``k`` as lists)."""
-        if stiffness_one(k, self.scale_list) > STIFF_RATIO:
+    def _explicit_done_one(self, k, order8: bool = False) -> None:
+        """:meth:`_explicit_done` for the one play of a call (stage rates ``k`` as lists,
+        thirteen of an 8th-order step where ``order8``)."""
+        if (stiffness8_one(k, self.scale_list) > STIFF_RATIO_8 if order8
+                else stiffness_one(k, self.scale_list) > STIFF_RATIO):
             self.suspect[0] += 1
             self.calm[0] = 0
             if self.suspect[0] >= STIFF_STEPS:
@@ -187,10 +199,9 @@ class Stiff:
             self.calm[back] = 0
             self.suspect[back] = 0
 
-    def _explicit_done(self, rows, k) -> None:
-        """Accepted explicit steps of plays ``rows`` (stage rates ``k`` (M, 7, 5)): the
-        stiffness test (module docstring)."""
-        limited = stiffness(k, self.scale) > STIFF_RATIO
+    def _explicit_done(self, rows, limited) -> None:
+        """Accepted explicit steps of plays ``rows``, ``limited`` (M,) where h |λ| is beyond
+        the step's bound (:meth:`_step`): the stiffness test (module docstring)."""
         self.suspect[rows] = np.where(limited, self.suspect[rows] + 1, self.suspect[rows])
         self.calm[rows] = np.where(limited, 0, self.calm[rows] + 1)
         self.suspect[rows[self.calm[rows] >= STIFF_CALM_STEPS]] = 0
@@ -201,39 +212,55 @@ class Stiff:
             self.calm[turn] = 0
             self._stale(turn)
 
-    def _step(self, rows, st, tr, zr, h_try, t_cap):
-        """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`._stiff`).
+    def _step(self, rows, st, tr, zr, h_try, t_cap, e8=None):
+        """One trial step of plays ``rows``: explicit, or implicit where ``st`` (:mod:`._stiff`),
+        the 8th-order explicit step where ``e8`` (:mod:`._dop853`).
 
-        Returns (z_new, err, the stages' controls (6 arrays, the last at z_new), f_new, the
-        extensions' coefficients q, the explicit rows' stage rates k or None, the rates ω0
-        (M,) of the extensions' turning frames: :func:`._continuous.frame_rate` for an
-        explicit step (Lawson's), 0 for an implicit one).
+        Returns (z_new, err, the stages' controls (the last at z_new; 6 arrays, or 12 where
+        any row takes the 8th-order step: a shorter step's last stage repeated, which adds
+        no move to the switch test), f_new, the extensions' coefficients q (0 for the
+        8th-order rows, which need none), the explicit rows' stiffness test (M,) bools: h |λ|
+        beyond STIFF_RATIO (STIFF_RATIO_8), the rates ω0 (M,) of the extensions' turning
+        frames: :func:`._continuous.frame_rate` for an explicit step (Lawson's), 0 for an
+        implicit one), the 8th-order rows' stage rates k (M, 13, 5) (None if there are none;
+        their extension is made from them where needed, :func:`._dop853_dense.dense8`).
         """
         game, f0 = self.game, self.f0[rows]
-        if not st.any():
-            one = self.controls_one(rows[0]) if rows.size == 1 else None
-            z1, err, cs, f1, ks = rk_step(game, lambda tt, zz: self.controls_at(rows, tt, zz),
-                                          tr, zr, f0, h_try, t_cap, one)
-            return z1, err, cs, f1, dense_coefficients(ks), ks, frame_rate(zr, f0)
         m = rows.size
+        if e8 is None:
+            e8 = np.zeros(m, dtype=bool)
+        n_cs = 12 if e8.any() else 6
         z1, err, f1 = np.empty((m, 5)), np.empty((m, 5)), np.empty((m, 5))
-        qs = np.empty((m, 4, 5))
-        cs = [np.empty((m, 4)) for _ in range(6)]
-        ks = None
-        ex = ~st
-        if ex.any():
-            r = rows[ex]
+        qs = np.zeros((m, 4, 5))
+        cs = [np.empty((m, 4)) for _ in range(n_cs)]
+        limited = np.zeros(m, dtype=bool)
+        k8 = np.zeros((m, 13, 5)) if e8.any() else None
+        ex = ~st & ~e8
+        for group in (ex, e8):
+            if not group.any():
+                continue
+            r = rows[group]
             one = self.controls_one(r[0]) if r.size == 1 else None
-            z1[ex], err[ex], c_ex, f1[ex], ks = rk_step(
-                game, lambda tt, zz: self.controls_at(r, tt, zz), tr[ex], zr[ex], f0[ex],
-                h_try[ex], t_cap[ex], one)
-            qs[ex] = dense_coefficients(ks)
-            for j in range(6):
-                cs[j][ex] = c_ex[j]
-        r = rows[st]
-        z1[st], err[st], c_im, f1[st], qs[st] = self._implicit(
-            r, tr[st], zr[st], f0[st], h_try[st], t_cap[st],
-            lambda i, tt, zz: self.controls_at(r[i], tt, zz))
-        for j in range(6):
-            cs[j][st] = c_im[min(j, 2)]
-        return z1, err, cs, f1, qs, ks, np.where(st, 0.0, frame_rate(zr, f0))
+            controls = lambda tt, zz, r=r: self.controls_at(r, tt, zz)  # noqa: E731
+            if group is e8:
+                z1[group], err[group], c_g, f1[group], ks = dop853_step(
+                    game, controls, tr[group], zr[group], f0[group], h_try[group], self.tol,
+                    t_cap[group], one)
+                limited[group] = stiffness8(ks, self.scale) > STIFF_RATIO_8
+                k8[group] = ks
+            else:
+                z1[group], err[group], c_g, f1[group], ks = rk_step(
+                    game, controls, tr[group], zr[group], f0[group], h_try[group],
+                    t_cap[group], one)
+                qs[group] = dense_coefficients(ks)
+                limited[group] = stiffness(ks, self.scale) > STIFF_RATIO
+            for j in range(n_cs):
+                cs[j][group] = c_g[min(j, len(c_g) - 1)]
+        if st.any():
+            r = rows[st]
+            z1[st], err[st], c_im, f1[st], qs[st] = self._implicit(
+                r, tr[st], zr[st], f0[st], h_try[st], t_cap[st],
+                lambda i, tt, zz: self.controls_at(r[i], tt, zz))
+            for j in range(n_cs):
+                cs[j][st] = c_im[min(j, 2)]
+        return z1, err, cs, f1, qs, limited, np.where(st, 0.0, frame_rate(zr, f0)), k8
