@@ -250,3 +250,27 @@ def test_the_nested_form_is_the_monomial_form():
             nested = (f[i] + nested) * (th if i % 2 == 0 else 1 - th)
         mono = sum((MONOMIAL @ f)[j] * th ** (j + 1) for j in range(7))
         assert mono == pytest.approx(nested, rel=1e-13, abs=1e-15)
+
+
+def test_the_choice_of_step_is_the_same_rule_on_floats_and_arrays():
+    """next_mode (one play) and next_modes (many) agree on every case; the cases read as
+    the rule: a jump or a rejection of the 8th-order step hands the next trial(s) to 5(4),
+    a cut and easy 8th-order step too, and 5(4) counts down unless cut or easy."""
+    from itertools import product
+
+    from ddr_escape.sim._dop853 import EASY_5, EASY_8, FALLBACK, next_mode, next_modes
+
+    cases = list(product([0, 1, 2], [False, True], [False, True], [False, True],
+                         [0.5 * EASY_8, 0.5 * EASY_5, 0.5, 2.0], [False, True]))
+    cases = [c for c in cases if c[3] == (c[4] <= 1.0)]  # ok is the error test
+    arrays = [np.array(v) for v in zip(*cases, strict=True)]
+    many = next_modes(*arrays)
+    assert [next_mode(*c) for c in cases] == many.tolist()
+    assert next_mode(0, True, True, True, 0.5, False) == 1
+    assert next_mode(0, True, False, False, 2.0, False) == FALLBACK
+    assert next_mode(0, True, False, True, 0.5 * EASY_8, True) == 1
+    assert next_mode(0, True, False, True, 0.5 * EASY_8, False) == 0  # growth, not the caps
+    assert next_mode(2, False, False, True, 0.5, False) == 1
+    assert next_mode(1, False, False, True, 0.5, False) == 0
+    assert next_mode(1, False, False, True, 0.5, True) == 1
+    assert next_mode(1, False, False, False, 2.0, False) == 1

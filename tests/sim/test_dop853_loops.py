@@ -17,11 +17,16 @@ from ddr_escape.sim import _flow_kernels as flow_kernels
 from parameter_sets import GAMES
 
 FAST = Game(1.0, 0.95, 1.0, 2.0)
-REL = 1e-9  # simulate's promise (tests/sim/test_many.py)
+REL = 1e-9  # simulate's promise (tests/sim/test_many.py): the same steps, two loops
+# The 8th-order engine against the 5(4)-only one: each is accurate to its error control
+# (1e-11 a step), not the same steps; over a play the two differ by up to 1.3e-9 relative
+# (measured on 2,400 starts near the circle, flee's stiff and chattering plays 2e-8), the
+# accuracy promised against solve_ivp (tests/sim/test_play_accuracy.py) is 1e-8
+ENGINES = 1e-8
 
 
-def _plays(monkeypatch, game, s0, ev, pu, order8: bool, compiled_loop: bool = True):
-    with monkeypatch.context() as m:
+def _plays(game, s0, ev, pu, order8: bool, compiled_loop: bool = True):
+    with pytest.MonkeyPatch.context() as m:
         m.setattr(policy, "HIGH_ORDER_STEP", order8)
         if not compiled_loop:
             m.setattr(flow_kernels, "stepper", lambda *a: None)
@@ -44,7 +49,7 @@ def _near_circle(game, radii, angles, headings) -> np.ndarray:
        st.sampled_from([("straight", "chase"), ("optimal", "chase"), ("straight", "optimal"),
                         ("optimal", "stationary")]),
        st.sampled_from(["paper", "fast"]))
-def test_no_escape_is_missed_near_the_circle(monkeypatch, starts, pair, gname):
+def test_no_escape_is_missed_near_the_circle(starts, pair, gname):
     """Starts near the circle (where the 8th-order steps need the gap test or their
     extension): the same plays escape, at the same times to the error control, as with the
     Dormand-Prince 5(4) step alone (the engine before issue 21, itself held against
@@ -52,33 +57,32 @@ def test_no_escape_is_missed_near_the_circle(monkeypatch, starts, pair, gname):
     game = GAMES["paper"] if gname == "paper" else FAST
     radii, angles, headings = (np.array(v) for v in zip(*starts, strict=True))
     s0 = _near_circle(game, radii, angles, headings)
-    ref = _plays(monkeypatch, game, s0, *pair, order8=False, compiled_loop=False)
+    ref = _plays(game, s0, *pair, order8=False, compiled_loop=False)
     for compiled_loop in (True, False):
-        got = _plays(monkeypatch, game, s0, *pair, order8=True, compiled_loop=compiled_loop)
+        got = _plays(game, s0, *pair, order8=True, compiled_loop=compiled_loop)
         np.testing.assert_array_equal(got.escaped, ref.escaped)
         e = ref.escaped
-        np.testing.assert_allclose(got.escape_time[e], ref.escape_time[e], rtol=REL, atol=0)
+        np.testing.assert_allclose(got.escape_time[e], ref.escape_time[e], rtol=ENGINES,
+                                   atol=0)
 
 
 @pytest.mark.parametrize("pair", [("straight", "chase"), ("optimal", "chase"),
                                   ("straight", "optimal")])
-def test_the_8th_order_step_takes_fewer_steps_to_the_same_plays(monkeypatch, pair):
+def test_the_8th_order_step_takes_fewer_steps_to_the_same_plays(pair):
     rng = np.random.default_rng(4)
     n = 8
     s0 = _near_circle(FAST, np.sqrt(rng.uniform(0, 1, n)), rng.uniform(0, 6.283, n),
                       rng.uniform(0, 6.283, n))
-    old = _plays(monkeypatch, FAST, s0, *pair, order8=False)
-    new = _plays(monkeypatch, FAST, s0, *pair, order8=True)
+    old = _plays(FAST, s0, *pair, order8=False)
+    new = _plays(FAST, s0, *pair, order8=True)
     np.testing.assert_array_equal(new.escaped, old.escaped)
     e = old.escaped
     assert e.sum() >= n // 2
-    np.testing.assert_allclose(new.escape_time[e], old.escape_time[e], rtol=REL, atol=0)
+    np.testing.assert_allclose(new.escape_time[e], old.escape_time[e], rtol=ENGINES, atol=0)
     assert new.steps.sum() < 0.8 * old.steps.sum(), (new.steps, old.steps)
     # the one-play loop (simulate) plays the same plays
     for i in range(3):
-        with monkeypatch.context() as m:
-            m.setattr(policy, "HIGH_ORDER_STEP", True)
-            one = simulate(FAST, s0[i], *pair, samples=2)
+        one = simulate(FAST, s0[i], *pair, samples=2)
         if e[i]:
             assert one.escape_time == pytest.approx(new.escape_time[i], rel=REL)
         else:
@@ -87,13 +91,13 @@ def test_the_8th_order_step_takes_fewer_steps_to_the_same_plays(monkeypatch, pai
 
 @pytest.mark.parametrize("pair", [("straight", "chase"), ("optimal", "chase"),
                                   ("straight", "optimal"), ("flee", "chase")])
-def test_the_compiled_and_numpy_loops_take_the_same_8th_order_steps(monkeypatch, pair):
+def test_the_compiled_and_numpy_loops_take_the_same_8th_order_steps(pair):
     rng = np.random.default_rng(9)
     n = 6
     s0 = _near_circle(FAST, np.sqrt(rng.uniform(0, 1, n)), rng.uniform(0, 6.283, n),
                       rng.uniform(0, 6.283, n))
-    fast = _plays(monkeypatch, FAST, s0, *pair, order8=True)
-    ref = _plays(monkeypatch, FAST, s0, *pair, order8=True, compiled_loop=False)
+    fast = _plays(FAST, s0, *pair, order8=True)
+    ref = _plays(FAST, s0, *pair, order8=True, compiled_loop=False)
     np.testing.assert_array_equal(fast.escaped, ref.escaped)
     e = ref.escaped
     # the same formulas in the same order, but numpy's trigonometry and libm's may differ

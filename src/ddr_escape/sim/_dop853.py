@@ -11,12 +11,14 @@ strategies against six of :func:`._continuous.rk_step`'s, and at :data:`~._conti
 
 **Where.** The engine (the three loops: :mod:`._flow`, :mod:`._flow_one`,
 :mod:`._flow_kernels`) takes this step for a play that is explicit (not stiff), not
-locating a switch, not sliding, and whose step does not end at a breakpoint; the
-Dormand-Prince 5(4) step everywhere else, as before (switches are located on its trial
-steps and its quartic extension). A trial of this step whose stages show a jump of the
-controls (:func:`._events.change`, the stages in the order of their times,
-:data:`TIME_ORDER`) is not used: the play tries the same step again as Dormand-Prince
-5(4), whose rules locate the switch.
+locating a switch, not sliding, whose step does not end at a breakpoint and whose last
+trial did not hand the step to the 5(4) pair (:func:`next_mode`); the Dormand-Prince 5(4)
+step everywhere else, as before (switches are located on its trial steps and its quartic
+extension). A trial of this step whose stages show a jump of the controls
+(:func:`._events.change`, the stages in the order of their times, :data:`TIME_ORDER`) is
+not used: the play tries the same step again as Dormand-Prince 5(4), whose rules locate
+the switch. Where the caps, not the error control, set the length, the 5(4) step is half
+the cost for the same step (:data:`EASY_8`, :data:`EASY_5`).
 
 **The escape.** With the gaps g = r_d - |(x, y)| at the step's ends and |d/dt (x, y)| .
 (x, y)/|(x, y)| <= V_r + V_d (the rotation term ω (y, -x) is orthogonal to (x, y)),
@@ -58,13 +60,23 @@ from ._turning import frame_rate, frame_rate_one, turn, unturn
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
-__all__ = ["GAP_MARGIN", "NODES", "TIME_ORDER", "clear_of_escape", "clear_of_escape_one",
-           "combined", "combined_one", "dop853_step", "dop853_step_one", "stiffness8",
-           "stiffness8_one"]
+__all__ = ["EASY_5", "EASY_8", "FALLBACK", "GAP_MARGIN", "NODES", "TIME_ORDER",
+           "clear_of_escape", "clear_of_escape_one", "combined", "combined_one", "dop853_step",
+           "dop853_step_one", "next_mode", "next_modes", "stiffness8", "stiffness8_one"]
 
 GAP_MARGIN = 1e-8
 """Of r_d: the gap to the circle beyond (V_r + V_d) h that a step needs to be proved free
 of the escape (:func:`clear_of_escape`): far above the step's error and rounding."""
+EASY_8 = 1e-4
+"""An accepted 8th-order step that the caps cut, with its error norm at most this (in
+tolerances): the error control does not set the length, so the next step is a 5(4) step,
+at half the cost (:func:`next_mode`)."""
+EASY_5 = 1e-3
+"""A 5(4) step taken for that reason stays so while its error norm is at most this or the
+caps cut it (:func:`next_mode`)."""
+FALLBACK = 2
+"""5(4) steps after a rejected 8th-order trial (a kink of the controls, where the high
+order does not pay, or an overshoot: :func:`next_mode`)."""
 
 # The nodes of the twelve stages and of the rate at the new point (the 13th, c = 1).
 NODES = (0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274,
@@ -122,6 +134,39 @@ TIME_ORDER = (1, 2, 3, 6, 4, 7, 5, 9, 8, 10, 11, 12)
 their nodes (c_6 = 1/4 < c_4 = 0.28 < c_7 = 4/13 < c_5 = 1/3, c_9 = 0.6 < c_8 = 0.651), the
 order in which the switch test (:func:`._events.change`) reads their controls; the widest
 gap between neighbours is 0.27 of the step (0.33 to 0.6)."""
+
+
+def next_mode(mode: int, order8: bool, jump: bool, ok: bool, enorm: float, cut: bool) -> int:
+    """The count of 5(4) steps a play takes before its next 8th-order one, after a trial.
+
+    ``mode`` the count before the trial (0: the 8th-order step is taken where allowed),
+    ``order8`` whether the trial was one, ``jump`` whether its stages jumped, ``ok``
+    whether it passed the error test (``enorm``, in tolerances), ``cut`` whether the caps
+    or the horizon cut it below the proposed length. An 8th-order trial that jumps: 1 (the
+    same step as 5(4), which locates the switch); that fails: :data:`FALLBACK`; accepted,
+    cut and within :data:`EASY_8`: 1. An accepted 5(4) step counts down, but not below 1 while it
+    is cut or within :data:`EASY_5`. Plays start at 1 (the first steps are short: their
+    length is the growth limit's). The rule of the three loops (the compiled loop has it
+    inline).
+    """
+    if order8:
+        if jump:
+            return 1
+        if not ok:
+            return FALLBACK
+        return 1 if cut and enorm <= EASY_8 else 0
+    if jump or not ok or mode == 0:
+        return mode
+    return max(mode - 1, 1) if (cut or enorm <= EASY_5) else mode - 1
+
+
+def next_modes(mode: np.ndarray, order8: np.ndarray, jump: np.ndarray, ok: np.ndarray,
+               enorm: np.ndarray, cut: np.ndarray) -> np.ndarray:
+    """:func:`next_mode` of trials (M,), the same rule (int64)."""
+    five = np.where(jump | ~ok | (mode == 0), mode,
+                    np.where(cut | (enorm <= EASY_5), np.maximum(mode - 1, 1), mode - 1))
+    eight = np.where(jump, 1, np.where(~ok, FALLBACK, np.where(cut & (enorm <= EASY_8), 1, 0)))
+    return np.where(order8, eight, five).astype(np.int64)
 
 
 def _combine(pairs, k):

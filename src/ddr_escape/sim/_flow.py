@@ -35,7 +35,7 @@ from ..model._policy import MAX_PLAY_STEPS, PROGRESS_STEPS
 from . import _events as events
 from . import _flow_kernels as flow_kernels
 from ._continuous import MAX_MOVE, MAX_TURN, RTOL, rate, realistic_rows, reduced_coordinates
-from ._dop853 import clear_of_escape
+from ._dop853 import clear_of_escape, next_modes
 from ._dop853_dense import dense8
 from ._flow_one import OnePlay
 from ._record import controls_of
@@ -81,7 +81,7 @@ class Flow(OnePlay, Sliding, Stiff):
         self.rtol = RTOL
         # the 8th-order step on smooth stretches (:mod:`._dop853`), read once per flow
         self.order8 = bool(policy.HIGH_ORDER_STEP)
-        self.retry5 = np.zeros(n, dtype=bool)  # an 8th-order trial jumped: Dormand-Prince next
+        self.mode5 = np.ones(n, dtype=np.int64)  # 5(4) steps before the next 8th-order one
         self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
@@ -183,12 +183,13 @@ class Flow(OnePlay, Sliding, Stiff):
             room = self.horizon[rows] - tr
             lr = self.loc[rows]
             h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
+            cut = h_try > np.minimum(cap, room)  # (the 8th-order step's choice, _dop853)
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
             e8 = None
             if self.order8:  # the 8th-order step where it needs no extension (_dop853)
-                e8 = ~st & ~lr & (self.slide[rows] < 0) & ~at_break & ~self.retry5[rows]
+                e8 = ~st & ~lr & (self.slide[rows] < 0) & ~at_break & (self.mode5[rows] == 0)
             z1, err, cs, f1, qs, limited, ws, k8 = self._step(rows, st, tr, zr, h_try, t_cap,
                                                               e8)
             moved = events.change(game, self.c0[rows], cs)
@@ -196,7 +197,6 @@ class Flow(OnePlay, Sliding, Stiff):
             if e8 is None:
                 e8 = np.zeros(rows.size, dtype=bool)
             again = e8 & jump  # tried again as Dormand-Prince 5(4), the same length
-            self.retry5[rows] = again
             enorm = np.max(np.abs(err) / (RTOL * self.scale), axis=1)
             enorm = np.where(np.isfinite(enorm), enorm, np.inf)
             if lr.any():
@@ -204,6 +204,10 @@ class Flow(OnePlay, Sliding, Stiff):
                              z1[lr], f1[lr], cs[-1][lr], qs[lr], ws[lr])
             nr = ~lr
             accept = nr & (enorm <= 1.0) & ~jump
+            if self.order8:
+                free = nr & ~st
+                self.mode5[rows[free]] = next_modes(self.mode5[rows[free]], e8[free], jump[free],
+                                                    enorm[free] <= 1.0, enorm[free], cut[free])
             start = nr & jump & ~e8 & ((enorm <= 1.0) | self._crosses(zr, z1)
                                        | events.clean_jump(game, self.c0[rows], cs))
             if start.any():

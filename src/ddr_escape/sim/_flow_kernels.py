@@ -52,7 +52,7 @@ from ._continuous import _A, _DSTIFF, _E, C
 from ._dop853 import DSTIFF as _DSTIFF8_PAIRS
 from ._dop853 import E3 as _E3_PAIRS
 from ._dop853 import E5 as _E5_PAIRS
-from ._dop853 import GAP_MARGIN, TIME_ORDER
+from ._dop853 import EASY_5, EASY_8, FALLBACK, GAP_MARGIN, TIME_ORDER
 from ._dop853 import NODES as _NODES8_LIST
 from ._dop853 import ROWS as _ROWS8
 from ._dop853 import WEIGHTS as _WEIGHTS8
@@ -101,6 +101,7 @@ _PLACE8 = np.zeros(13, dtype=np.int64)  # stage i's place in the order of their 
 for _i, _s in enumerate(TIME_ORDER):
     _PLACE8[_s] = _i + 1
 _GAP_MARGIN = GAP_MARGIN
+_EASY_5, _EASY_8, _FALLBACK = EASY_5, EASY_8, FALLBACK
 _JUMP = events.JUMP
 _EXTEND = events.EXTEND
 _CLEAN = events.CLEAN
@@ -136,7 +137,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks,
             status, vr, vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp,
             table, scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
-            g_t, g_z, g_q, g_h, order8) -> None:
+            g_t, g_z, g_q, g_h, order8, mode5) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
@@ -151,8 +152,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     state of :class:`~._stiff.Stiff` (``jac``, ``jac_age``, ``rho``, ``eta`` and the last
     step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
     With ``order8`` a play takes the 8th-order step where ``Flow.run`` does (:mod:`._dop853`:
-    explicit, not locating, not sliding, no breakpoint; a trial whose stages jump is tried
-    again as Dormand-Prince 5(4); the extension only where the escape is not excluded).
+    explicit, not locating, not sliding, no breakpoint, ``mode5`` 0: ``_dop853.next_mode``;
+    the extension only where the escape is not excluded).
     """
     # the guess table, passed down every stage's inlined calls, without reference counts
     table = borrowed(table)
@@ -186,7 +187,6 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     for n in range(rows.size):
         r = rows[n]
         status[n] = DONE
-        retry = False  # an 8th-order trial jumped: the same step as Dormand-Prince next
         while math.isnan(escape[r]):
             tr = t[r]
             if not tr < horizon[r] * (1 - 4e-16):
@@ -208,13 +208,13 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             room = horizon[r] - tr
             locating = loc[r]
             h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
+            cut = h_try > min(cap, room)  # (the 8th-order step's choice, _dop853.next_mode)
             h_try = min(h_try, min(cap, room))
             at_break = h_try >= nxt - tr
             implicit = stiff[r]
             its = 0
             use8 = (order8 and not implicit and not locating and slide[r] < 0 and not at_break
-                    and not retry)
-            retry = False
+                    and mode5[r] == 0)
             nst = 12 if use8 else 6  # the stages after the first
             cst = cs8 if use8 else cs
             if use8:  # the 8th-order step (_dop853.dop853_step_one, the same operations)
@@ -388,8 +388,19 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                 moved = max(moved, math.sqrt(vel) / vdj)
             jump = moved > 1.0
             ok = enorm <= 1.0
+            if order8 and not implicit and not locating:  # _dop853.next_mode
+                m5 = mode5[r]
+                if use8:
+                    if jump:
+                        m5 = 1
+                    elif not ok:
+                        m5 = _FALLBACK
+                    else:
+                        m5 = 1 if cut and enorm <= _EASY_8 else 0
+                elif not (jump or not ok or m5 == 0):
+                    m5 = max(m5 - 1, 1) if (cut or enorm <= _EASY_5) else m5 - 1
+                mode5[r] = m5
             if use8 and jump:  # tried again as Dormand-Prince 5(4), the same length (Flow.run)
-                retry = True
                 continue
             if locating:  # one bisection of the bracket (Flow._bisect)
                 if ok and not jump:
@@ -658,7 +669,8 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               game.pursuer_speed, game.half_axle, rd, flow.unit, flow.tol_t, err_scale,
               max_move * rd, max_turn, ev, pe, pu, pp, table, scode, sparam, SIDE * rd,
               flow.suspect, flow.calm, flow.scale, flow.stiff, flow.jac, flow.jac_age,
-              flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h, flow.order8)
+              flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h, flow.order8,
+              flow.mode5)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(

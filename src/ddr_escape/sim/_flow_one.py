@@ -14,7 +14,7 @@ import numpy as np
 
 from . import _events as events
 from ._continuous import MAX_MOVE, MAX_TURN, RTOL, dense_coefficients, rate_one, rk_step_one
-from ._dop853 import clear_of_escape_one, dop853_step_one
+from ._dop853 import clear_of_escape_one, dop853_step_one, next_mode
 from ._dop853_dense import dense8_one
 from ._record import Piece
 from ._stiff import step_factor_one
@@ -47,7 +47,7 @@ class OnePlay:
         w_lo = 0.0
         guide = None
         work = 0
-        retry5 = False  # an 8th-order trial jumped: the same step as Dormand-Prince next
+        mode5 = int(self.mode5[0])  # 5(4) steps before the next 8th-order one (_dop853)
         while np.isnan(out.escape[0]):
             t = float(out.t[0])
             if t >= horizon * (1 - 4e-16):
@@ -71,14 +71,15 @@ class OnePlay:
                       MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
             cap = min(cap, nxt - t)
-            h_try = min(self._probe(lo, hi, guide) if locating else h, cap, horizon - t)
+            h_prop = self._probe(lo, hi, guide) if locating else h
+            cut = h_prop > min(cap, horizon - t)
+            h_try = min(h_prop, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
             one = self.controls_one(0)
             # the 8th-order step where it needs no extension (Flow.run, _dop853)
             order8 = (self.order8 and not stiff and not locating and self.slide[0] < 0
-                      and not at_break and not retry5)
-            retry5 = False
+                      and not at_break and mode5 == 0)
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
                 ks = None
@@ -115,8 +116,10 @@ class OnePlay:
                     self._cross(row)
                     lo = hi = 0.0
                 continue
+            if self.order8 and not stiff:
+                mode5 = next_mode(mode5, order8, jump, ok, enorm, cut)
+                self.mode5[0] = mode5
             if jump and order8:  # tried again as Dormand-Prince 5(4), the same length
-                retry5 = True
                 continue
             if jump:  # located if the step is accurate, crosses a declared surface, or
                 guide = self._start_guide(z, z1)  # jumps once and cleanly
