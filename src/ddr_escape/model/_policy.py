@@ -173,7 +173,8 @@ made at 2.5. It stays above the engine's turn cap (h |ω| <= 2 for a rotation)."
 HIGH_ORDER_STEP = True
 """The play engine takes the 8th-order explicit step (Dormand-Prince 8(5,3),
 :mod:`ddr_escape.sim._dop853`) on smooth stretches that cannot contain the escape, the
-Dormand-Prince 5(4) step elsewhere (False: 5(4) everywhere, the engine before issue 21)."""
+Dormand-Prince 5(4) step elsewhere, and an explicit step accepted right after a rejected
+trial does not grow the next one (False: 5(4) everywhere, the engine before issue 21)."""
 STIFF_RATIO_8 = 4.7
 """STIFF_RATIO for the 8th-order explicit step (:mod:`ddr_escape.sim._dop853`): stable on
 the negative real axis down to about -6 (Hairer's DOP853 tests 6.1), so the same share of

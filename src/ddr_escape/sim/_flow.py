@@ -82,6 +82,7 @@ class Flow(OnePlay, Sliding, Stiff):
         # the 8th-order step on smooth stretches (:mod:`._dop853`), read once per flow
         self.order8 = bool(policy.HIGH_ORDER_STEP)
         self.mode5 = np.ones(n, dtype=np.int64)  # 5(4) steps before the next 8th-order one
+        self.rejected = np.zeros(n, dtype=bool)  # the last explicit trial failed (no growth)
         self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
@@ -231,6 +232,11 @@ class Flow(OnePlay, Sliding, Stiff):
             grow = nr & ~start & ~again
             h_new = h_try * fac
             h_new = np.where(accept, np.minimum(h_new, events.smooth_cap(h_try, moved)), h_new)
+            if self.order8:  # no growth right after a rejection (Hairer, Nørsett and Wanner I,
+                free = grow & ~st  # II.4), with the 8th-order step
+                h_new = np.where(free & accept & self.rejected[rows], np.minimum(h_new, h_try),
+                                 h_new)
+                self.rejected[rows[free]] = ~accept[free]
             h[rows[grow]] = h_new[grow]
             ae, ai = accept & ~st, accept & st
             if ae.any():

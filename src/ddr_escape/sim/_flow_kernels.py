@@ -137,7 +137,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks,
             status, vr, vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp,
             table, scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
-            g_t, g_z, g_q, g_h, order8, mode5) -> None:
+            g_t, g_z, g_q, g_h, order8, mode5, rejected) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
@@ -153,7 +153,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
     With ``order8`` a play takes the 8th-order step where ``Flow.run`` does (:mod:`._dop853`:
     explicit, not locating, not sliding, no breakpoint, ``mode5`` 0: ``_dop853.next_mode``;
-    the extension only where the escape is not excluded).
+    the extension only where the escape is not excluded; no growth of an explicit step right
+    after a rejected one, ``rejected``).
     """
     # the guess table, passed down every stage's inlined calls, without reference counts
     table = borrowed(table)
@@ -474,6 +475,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             else:
                 fac = min(max(0.9 * (enorm if enorm > 0 else 1e-10) ** -0.2, 0.2), 5.0)
             h_new = h_try * fac
+            if order8 and not implicit:  # no growth right after a rejection (Flow.run)
+                if ok and rejected[r]:
+                    h_new = min(h_new, h_try)
+                rejected[r] = not ok
             if ok:  # accept (Flow._accept): the escape inside the step, the phases
                 for c in range(5):  # (a copy, not the view z[r]: no reference to count)
                     zr[c] = z[r, c]
@@ -670,7 +675,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               max_move * rd, max_turn, ev, pe, pu, pp, table, scode, sparam, SIDE * rd,
               flow.suspect, flow.calm, flow.scale, flow.stiff, flow.jac, flow.jac_age,
               flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h, flow.order8,
-              flow.mode5)
+              flow.mode5, flow.rejected)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(

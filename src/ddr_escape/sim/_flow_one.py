@@ -48,6 +48,7 @@ class OnePlay:
         guide = None
         work = 0
         mode5 = int(self.mode5[0])  # 5(4) steps before the next 8th-order one (_dop853)
+        rejected = bool(self.rejected[0])  # the last explicit trial failed (Flow.run)
         while np.isnan(out.escape[0]):
             t = float(out.t[0])
             if t >= horizon * (1 - 4e-16):
@@ -162,6 +163,11 @@ class OnePlay:
                             self.c0[0] = c
                             self.f0[0] = rate_one(game, self.z[0].tolist(), c)
             h = h_try * step_factor_one(enorm, stiff, self.last_iter, order8)
+            if self.order8 and not stiff:  # no growth right after a rejection (Flow.run)
+                if ok and rejected:
+                    h = min(h, h_try)
+                rejected = not ok
+                self.rejected[0] = rejected
             if ok:  # smooth controls stay below the switch threshold
                 h = min(h, events.smooth_cap_one(h_try, moved))
                 if stiff:
