@@ -20,7 +20,7 @@ FAST = Game(1.0, 0.95, 1.0, 2.0)
 REL = 1e-9  # simulate's promise (tests/sim/test_many.py): the same steps, two loops
 # The 8th-order engine against the 5(4)-only one: each is accurate to its error control
 # (1e-11 a step), not the same steps; over a play the two differ by up to 1.3e-9 relative
-# (measured on 2,400 starts near the circle, flee's stiff and chattering plays 2e-8), the
+# (measured on 14,400 starts near the circle, flee's stiff and chattering plays 2.2e-8), the
 # accuracy promised against solve_ivp (tests/sim/test_play_accuracy.py) is 1e-8
 ENGINES = 1e-8
 
