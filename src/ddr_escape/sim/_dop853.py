@@ -54,7 +54,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuous import rate, rate_one
+from ._continuous import _combine, rate, rate_one
 from ._turning import frame_rate, frame_rate_one, turn, unturn
 
 if TYPE_CHECKING:
@@ -167,19 +167,6 @@ def next_modes(mode: np.ndarray, order8: np.ndarray, jump: np.ndarray, ok: np.nd
                     np.where(cut | (enorm <= EASY_5), np.maximum(mode - 1, 1), mode - 1))
     eight = np.where(jump, 1, np.where(~ok, FALLBACK, np.where(cut & (enorm <= EASY_8), 1, 0)))
     return np.where(order8, eight, five).astype(np.int64)
-
-
-def _combine(pairs, k):
-    """sum(a k[j]) over ``pairs`` (j, a): five floats."""
-    a0 = a1 = a2 = a3 = a4 = 0.0
-    for j, a in pairs:
-        kj = k[j]
-        a0 += a * kj[0]
-        a1 += a * kj[1]
-        a2 += a * kj[2]
-        a3 += a * kj[3]
-        a4 += a * kj[4]
-    return [a0, a1, a2, a3, a4]
 
 
 def combined_one(e5, e3, tol) -> list[float]:
