@@ -135,7 +135,7 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 
 
 def sincos_poly(x: float):
-    """(sin x, cos x) of x (rad), |x| <= :data:`SINCOS_LIMIT`, without a branch (selects).
+    """(sin x, cos x) of x (rad), |x| <= ``SINCOS_LIMIT``, without a branch (selects).
 
     x = n π/2 + r with n the nearest integer to 2x/π and r in [-π/4, π/4] to about 2^-100
     relative: x - n P1 is exact (n P1 is, and the two are within a factor 2: Sterbenz's
@@ -223,7 +223,7 @@ def arc_frame(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t
 def arc_poly(xe: float, ye: float, th: float, u1: float, u2: float, b: float, t: float):
     """:func:`arc_frame` without a branch, and whether its polynomials hold: ``(x_e, y_e, θ,
     sin θ, cos θ, exact)``, the same bits as :func:`arc_frame` where ``exact`` (the half-turn
-    and the turn to the end within 1/8, the mid-heading within :data:`SINCOS_LIMIT`), to be
+    and the turn to the end within 1/8, the mid-heading within ``SINCOS_LIMIT``), to be
     recomputed by it where not."""
     v = 0.5 * (u1 + u2)
     half = 0.25 * (u2 - u1) / b * t

@@ -5,11 +5,11 @@ For the compiled loops (:mod:`ddr_escape.sim._flow_kernels`, through
 strategies (their codes and parameters from :meth:`~ddr_escape.sim.Strategy.kernel_form`)
 at a state of the engine's coordinates z = (x, y, θ_e, x_e, y_e):
 
-* :func:`_reduced_at`, what a stage reads: the controls and the pursuer's velocity in the
+* ``_reduced_at``, what a stage reads: the controls and the pursuer's velocity in the
   reduced frame, each strategy evaluated where it is simplest (the reduced state, as the
   built-ins are invariant under rotations of the world);
-* :func:`controls` and :func:`_at`, the controls through the world state, as the
-  strategies' plain-float functions of :mod:`._strategies` take it (Filippov's and the
+* :func:`controls` and ``_at``, the controls through the world state, as the
+  strategies' plain-float functions of :mod:`ddr_escape.sim._strategies` take it (Filippov's and the
   Jacobian's callers, and tests).
 """
 
@@ -77,7 +77,7 @@ def _at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, th: float
 
 def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, th: float,
                 xe: float, ye: float):
-    """The pair's clipped controls at reduced z (as :func:`_at`) and the pursuer's velocity
+    """The pair's clipped controls at reduced z (as ``_at``) and the pursuer's velocity
     in the reduced frame: (u1, u2, v_p, ψ_p, v_x, v_y), (v_x, v_y) = v_p (sin(θ_e - ψ_p),
     cos(θ_e - ψ_p)), eq. (3)'s terms (m/s).
 
@@ -89,7 +89,7 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     = sin θ_e, cos θ_e), the pursuer's velocity comes as a vector of the reduced frame and
     a stage evaluates no sine or cosine but sin θ_e, cos θ_e (one arctangent for a moving
     pursuer's world heading ψ_p; in the primary region none for the optimal evader). The
-    same controls as :func:`_at`'s, to rounding (tests/sim/test_flow_kernels.py holds the
+    same controls as ``_at``'s, to rounding (tests/sim/test_flow_kernels.py holds the
     stage to 1e-12 of the numpy one).
     """
     if ev == KERNEL_OPTIMAL:

@@ -327,7 +327,7 @@ def chase_reduced(vd: float, b: float, x: float, y: float,
     pursuer's heading also as the unit vector (p_x, p_y) of the reduced frame.
 
     The centre runs toward the robot, along -(x, y)/|(x, y)| in the reduced frame; on top
-    of it (|(x, y)| <= 1e-6 b, inside the declared circle of :meth:`ChasePursuer.surfaces`)
+    of it (|(x, y)| <= 1e-6 b, inside the declared circle of ``ChasePursuer.surfaces``)
     along the robot's heading, (0, 1). Returns (speed m/s, world heading ψ_p rad, p_x,
     p_y), ψ_p = θ_e - atan2(p_x, p_y) (the reduced frame's angles are clockwise from the
     heading): the same rule as :func:`chase_controls`, to rounding.
