@@ -73,12 +73,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model._frames import world_of_reduced
-from ._turning import frame_rate, frame_rate_one, turn, turned, unturn
+from ._turning import frame_rate_one, lawson_rate, lawson_start, turn, turned, unturn
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
-__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "dense", "dense_coefficients", "dense_poly",
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "as_rows", "dense", "dense_coefficients",
+           "dense_poly", "one_play",
            "dense_poly_rate", "dense_rate", "rate", "rate_one", "realistic_rows",
            "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
 
@@ -232,6 +233,26 @@ def rk_step_one(game: Game, controls_one, t: float, z, f0, h: float, t_cap: floa
     return zi, err, cs, fi, k
 
 
+def one_play(controls_at, controls_one=None):
+    """``controls_one(t, z) -> 4 floats`` for the one play of a many-play step call: the
+    given one-play function, else ``controls_at`` on one row."""
+    if controls_one is not None:
+        return controls_one
+
+    def one(tt, zz):
+        return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
+
+    return one
+
+
+def as_rows(out):
+    """A one-play step's (z_new, err, controls, f_new, k) lists as the many-play step's arrays
+    of one row."""
+    z1, err, cs, f1, k1 = out
+    return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs], np.array([f1]),
+            np.array([k1]))
+
+
 def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarray,
             h: np.ndarray, t_cap: np.ndarray | None = None, controls_one=None):
     """One Dormand-Prince step of length h (M,) from (t, z) with rate f0 at the start.
@@ -258,24 +279,13 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         (:func:`dense`, with ω0 = :func:`._turning.frame_rate` of (z, f0)).
     """
     if z.shape[0] == 1:  # one play: floats, not numpy's per-call cost (the same formulas)
-        def one(tt, zz):
-            if controls_one is not None:
-                return controls_one(tt, zz)
-            return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
-
         cap = math.inf if t_cap is None else float(t_cap[0])
-        z1, err, cs, f1, k1 = rk_step_one(game, one, float(t[0]), z[0].tolist(),
-                                          f0[0].tolist(), float(h[0]), cap)
-        return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
-                np.array([f1]), np.array([k1]))
-    w = frame_rate(z, f0)
-    rot = np.nonzero(w != 0.0)[0]  # rows that turn: Lawson's step (Q = identity elsewhere)
-    wr = w[rot]
-    k0 = f0.copy()
-    k0[rot, 0] = f0[rot, 0] - wr * z[rot, 1]
-    k0[rot, 1] = f0[rot, 1] + wr * z[rot, 0]
+        return as_rows(rk_step_one(game, one_play(controls_at, controls_one), float(t[0]),
+                                   z[0].tolist(), f0[0].tolist(), float(h[0]), cap))
+    rot, wr, k0 = lawson_start(z, f0)
     k = [k0]
     cs = []
+    co = si = None  # the stage's turn of the frame (rows that turn only)
     for i in range(1, 7):
         zi = z.copy()
         for j, a in enumerate(_A[i]):
@@ -292,12 +302,7 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         ci = controls_at(ti, zi)
         cs.append(ci)
         fi = rate(game, zi, ci)
-        ki = fi
-        if rot.size:
-            ki = fi.copy()
-            ki[rot, 0], ki[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
-                                            fi[rot, 1] + wr * zi[rot, 0])
-        k.append(ki)
+        k.append(lawson_rate(fi, zi, rot, wr, co, si))
         if i == 6:
             z_new, f_new = zi, fi
     err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)

@@ -54,8 +54,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuous import _combine, rate, rate_one
-from ._turning import frame_rate, frame_rate_one, turn, unturn
+from ._continuous import _combine, as_rows, one_play, rate, rate_one
+from ._turning import frame_rate_one, lawson_rate, lawson_start, turn, unturn
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
@@ -267,22 +267,10 @@ def dop853_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.nd
     k (M, 13, 5)).
     """
     if z.shape[0] == 1:
-        def one(tt, zz):
-            if controls_one is not None:
-                return controls_one(tt, zz)
-            return tuple(controls_at(np.array([tt]), np.array([zz]))[0])
-
         cap = math.inf if t_cap is None else float(t_cap[0])
-        z1, err, cs, f1, k1 = dop853_step_one(game, one, float(t[0]), z[0].tolist(),
-                                              f0[0].tolist(), float(h[0]), cap, tol)
-        return (np.array([z1]), np.array([err]), [np.array([c]) for c in cs],
-                np.array([f1]), np.array([k1]))
-    w = frame_rate(z, f0)
-    rot = np.nonzero(w != 0.0)[0]
-    wr = w[rot]
-    k0 = f0.copy()
-    k0[rot, 0] = f0[rot, 0] - wr * z[rot, 1]
-    k0[rot, 1] = f0[rot, 1] + wr * z[rot, 0]
+        return as_rows(dop853_step_one(game, one_play(controls_at, controls_one), float(t[0]),
+                                       z[0].tolist(), f0[0].tolist(), float(h[0]), cap, tol))
+    rot, wr, k0 = lawson_start(z, f0)
     k = [k0]
     cs = [None] * 13
     co = si = None
@@ -301,12 +289,7 @@ def dop853_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.nd
             ti = np.minimum(ti, t_cap)
         cs[i] = controls_at(ti, zi)
         fi = rate(game, zi, cs[i])
-        ki = fi
-        if rot.size:
-            ki = fi.copy()
-            ki[rot, 0], ki[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
-                                            fi[rot, 1] + wr * zi[rot, 0])
-        k.append(ki)
+        k.append(lawson_rate(fi, zi, rot, wr, co, si))
     errs = []
     for pairs in (E5, E3):
         acc = np.zeros(z.shape)

@@ -2,15 +2,18 @@
 
 The rotation Q(φ) that solves ẋ = ω0 y, ẏ = -ω0 x over φ (:func:`turn`, its inverse
 :func:`unturn`, applied to states :func:`turned`), the choice of the frame's rate ω0 for a
-step (:func:`frame_rate`), and the output samples' interpolant in that frame
-(:func:`hermite`). The step itself, and the method, are in :mod:`._continuous`.
+step (:func:`frame_rate`), a many-play step's first stage and stage rates in that frame
+(:func:`lawson_start`, :func:`lawson_rate`: both Dormand-Prince pairs take them), and the
+output samples' interpolant in that frame (:func:`hermite`). The step itself, and the method,
+are in :mod:`._continuous`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["frame_rate", "frame_rate_of", "frame_rate_one", "hermite", "turn", "turned", "unturn"]
+__all__ = ["frame_rate", "frame_rate_of", "frame_rate_one", "hermite", "lawson_rate",
+           "lawson_start", "turn", "turned", "unturn"]
 
 
 def turn(co, si, x, y):
@@ -94,3 +97,28 @@ def hermite(z0: np.ndarray, z1: np.ndarray, f0: np.ndarray, f1: np.ndarray,
     g0[:, 0], g0[:, 1] = f0[:, 0] - w * z0[:, 1], f0[:, 1] + w * z0[:, 0]
     g1[:, 0], g1[:, 1] = unturn(*end, f1[:, 0] - w * z1[:, 1], f1[:, 1] + w * z1[:, 0])
     return turned(h00 * z0 + h10 * hh * g0 + h01 * p1 + h11 * hh * g1, w, h, theta)
+
+
+def lawson_start(z: np.ndarray, f0: np.ndarray):
+    """(rows that turn, their frame rates ω0, the first stage rates k0 (M, 5)) of Lawson's
+    step from (z, f0): ω0 = :func:`frame_rate`, k0 = f0 less the frame's turn on
+    (x, y) for those rows (:mod:`._continuous`' docstring)."""
+    w = frame_rate(z, f0)
+    rot = np.nonzero(w != 0.0)[0]  # rows that turn: Lawson's step (Q = identity elsewhere)
+    wr = w[rot]
+    k0 = f0.copy()
+    k0[rot, 0] = f0[rot, 0] - wr * z[rot, 1]
+    k0[rot, 1] = f0[rot, 1] + wr * z[rot, 0]
+    return rot, wr, k0
+
+
+def lawson_rate(fi: np.ndarray, zi: np.ndarray, rot: np.ndarray, wr: np.ndarray, co, si):
+    """A stage's rate fi (M, 5) at zi in the step's turning frame: rows ``rot`` (frame rates
+    ``wr``, the stage's cos and sin of the frame's turn ``co``, ``si``) turned back; fi itself
+    where no row turns."""
+    if not rot.size:
+        return fi
+    ki = fi.copy()
+    ki[rot, 0], ki[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
+                                    fi[rot, 1] + wr * zi[rot, 0])
+    return ki
