@@ -63,6 +63,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from ..model._constants import TWO_PI
 from ..model._validation import check_real_scalar
 from ..solution._scalar import play_full
 from ..solution._value import Region
@@ -80,8 +81,6 @@ __all__ = [
 
 DEFAULT_HYSTERESIS = 0.01
 """Default width of the dispersal-side band, relative to r_d (so 0.02 m in the paper's game)."""
-
-TWO_PI = 2.0 * math.pi
 
 
 def _pair(name: str, value: object, size: int) -> tuple[float, ...]:
