@@ -79,7 +79,11 @@ def test_evaluate_is_the_value_kernels_play(name, upper):
             assert mine[0] == rd / (game.evader_speed - game.pursuer_speed)
             assert abs(mine[0] - ref[0]) <= 1e-14 * mine[0]
             ref = (mine[0], *ref[1:])
-        assert mine[0] == ref[0] and mine[1] == ref[1]  # value and region: the same bits
+        assert mine[1] == ref[1]  # the region
+        if mine[1] == 1 or mine[0] == 0.0:  # the value: the same bits by the closed form
+            assert mine[0] == ref[0]
+        else:  # the rotation solve without libm (_period_rotation): within a few ulps
+            assert abs(mine[0] - ref[0]) <= 16 * EPS * ref[0]
         assert (mine[2], mine[3]) == (ref[2], ref[3])  # the optimal wheels
         assert abs(mine[4] - math.sin(ref[5])) <= 1e-14  # the pursuer's heading
         assert abs(mine[5] - math.cos(ref[5])) <= 1e-14

@@ -30,31 +30,19 @@ from ..solution._kernel import (
     onto_circle_one,
     primary_one,
     radius,
-    rotation_one,
     unfold,
 )
+from ._period_rotation import rotation_poly
+from ._trig import SINCOS_LIMIT, acos_poly, atan2_pos, sincos, sincos_poly
 
-__all__ = ["arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate", "exit_time",
-           "sincos", "sincos_poly", "turn", "turn_poly"]
+__all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate",
+           "exit_time", "sincos", "sincos_poly", "turn", "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
 (the terms left out are below 1e-20 there); beyond it, from libm."""
 _SIN = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
 _COS = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0)
-SINCOS_LIMIT = 1.0e5
-"""|x| (rad) up to which :func:`sincos` reduces x by π/2 in plain arithmetic (the quotient
-below 2^16, so that its products with the three parts of π/2 are exact); beyond it, libm."""
-# Cody and Waite's reduction by π/2 with π/2 in three parts (its digits split here: the first
-# two of 33 bits, so that their products with the quotient n, |n| < 2^16, are exact), then
-# the Taylor polynomials of sin and cos on [-π/4, π/4] (the terms left out below 1e-19)
-_INV_PIO2 = 0.6366197723675814  # 2/π
-_PIO2_1 = 1.5707963267341256  # π/2 to 33 bits
-_PIO2_2 = 6.077100506303966e-11  # the next 33 bits
-_PIO2_3 = 2.0222662487959506e-21  # the rest, to double precision
-_TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
-_SIN_R = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 9))  # r^3 .. r^17
-_COS_R = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(2, 10))  # r^4 .. r^18
 
 
 def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
@@ -96,15 +84,13 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
             if norm > 0.0:
                 sin_p = X / norm
                 cos_p = along / norm
-        else:
-            beta = math.atan2(X, Y)
-            lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
+        else:  # the rotation solve, its arctangents, sines and cosines our own (_trig)
+            beta = atan2_pos(X, Y)
+            lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
             s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho,
-                                                           excess_of(X, Y, ru, rdu))
-            phi = s + rot_t
-            sin_p = math.sin(phi)
-            cos_p = math.cos(phi)
+            value, s, rot_t, _, _, flags, _ = rotation_poly(ru, beta, lo, s_d, s0, rdu, rho,
+                                                            excess_of(X, Y, ru, rdu))
+            sin_p, cos_p = sincos_poly(s + rot_t)  # the costate angle φ (eq. 21)
         value *= b / vr
         rot_t *= b / vr
         over = value <= 0.0
@@ -132,50 +118,6 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         return value, region, -w * b, w * b, px, py
     u = -sign_cos * vr
     return value, region, u, u, px, py
-
-
-def sincos_poly(x: float):
-    """(sin x, cos x) of x (rad), |x| <= ``SINCOS_LIMIT``, without a branch (selects).
-
-    x = n π/2 + r with n the nearest integer to 2x/π and r in [-π/4, π/4] to about 2^-100
-    relative: x - n P1 is exact (n P1 is, and the two are within a factor 2: Sterbenz's
-    lemma), n P2 is exact, and the rounding of their difference is kept as a tail t with the
-    third part n P3 (Dekker's two-sum). Then sin r and cos r by their Taylor polynomials in
-    z = r² (Horner), the tail by its first-order term, the leading 1 of cos r added last with
-    the rounding of 1 - z/2 kept; and the quadrant of n picks ±sin, ±cos. Within an ulp of
-    libm's (random x up to the limit, and next to the multiples of π/2:
-    tests/envs/test_period_reply.py). Plain float arithmetic, so CPython and the compiled
-    code give the same bits."""
-    n = (x * _INV_PIO2 + _TO_INT) - _TO_INT  # the nearest integer to 2x/π
-    a = x - n * _PIO2_1  # exact
-    b = n * _PIO2_2  # exact
-    hi = a - b
-    tail = ((a - hi) - b) - n * _PIO2_3  # a - b's rounding, and the third part
-    r = hi + tail
-    t = (hi - r) + tail  # r + t = the reduced argument
-    z = r * r
-    ks = _SIN_R
-    ps = ks[0] + z * (ks[1] + z * (ks[2] + z * (ks[3] + z * (ks[4] + z * (ks[5] + z * (
-        ks[6] + z * ks[7]))))))
-    s = r + (r * z * ps + t * (1.0 - 0.5 * z))  # sin(r + t) = sin r + t cos r
-    kc = _COS_R
-    pc = kc[0] + z * (kc[1] + z * (kc[2] + z * (kc[3] + z * (kc[4] + z * (kc[5] + z * (
-        kc[6] + z * kc[7]))))))
-    half = 0.5 * z
-    w = 1.0 - half
-    c = w + (((1.0 - w) - half) + (z * z * pc - r * t))  # cos(r + t) = cos r - t sin r
-    q = n - 4.0 * ((n * 0.25 + _TO_INT) - _TO_INT)  # n mod 4, in -2 .. 2 (-1 is 3)
-    odd = (q == 1.0) | (q == -1.0)
-    sv = c if odd else s
-    cv = s if odd else c
-    return (-sv if (q > 1.5) | (q < -0.5) else sv), (-cv if (q > 0.5) | (q < -1.5) else cv)
-
-
-def sincos(x: float):
-    """(sin x, cos x) of x (rad): :func:`sincos_poly` where it holds, else libm's."""
-    if abs(x) <= SINCOS_LIMIT:
-        return sincos_poly(x)
-    return math.sin(x), math.cos(x)
 
 
 def turn_poly(sa: float, ca: float, r: float):
@@ -269,9 +211,9 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
         sin_p = X / norm
         cos_p = along / norm
     else:
-        beta = math.atan2(X, Y)
-        lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-        q = min(math.cos(guess_at(table, ru, beta, lo, s_d)) / ru, 1.0)
+        beta = atan2_pos(X, Y)
+        lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
+        q = min(sincos_poly(guess_at(table, ru, beta, lo, s_d))[1] / ru, 1.0)
         # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
         root = math.sqrt((1.0 - q) * (1.0 + q))
         sin_p = (X * root - Y * q) / ru
