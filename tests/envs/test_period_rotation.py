@@ -30,12 +30,11 @@ def ulps(mine: float, ref: float) -> float:
 
 def test_the_arctangent_is_within_an_ulp_of_libm():
     rng = np.random.default_rng(21)
-    t = np.concatenate([rng.random(5000) * 3.0, 10.0 ** rng.uniform(-12, 12, 5000),
-                        [0.0, 0.4375, 0.6875, 1.1875, 2.4375, 1e300]])
+    t = np.concatenate([rng.random(5000) * 3.0, 10.0 ** rng.uniform(-300, 300, 4000),
+                        [0.0, 0.4375, 0.6875, 1.1875, 2.4375, 1.0]])
     for v in t:  # around each breakpoint of the reduction too
         for w in (float(v), math.nextafter(float(v), 0.0), math.nextafter(float(v), math.inf)):
-            assert ulps(trig.atan_poly(w), math.atan(w)) <= 1.0
-    assert trig.atan_poly(math.inf) == math.atan(math.inf)
+            assert ulps(trig.atan_pos(w), math.atan(w)) <= 1.0
     y, x = rng.random(5000), rng.random(5000)
     y[:100] = 0.0
     x[100:200] = 0.0

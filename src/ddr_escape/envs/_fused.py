@@ -86,7 +86,7 @@ INLINE = ("arc_pass", "arc_poly", "reply_arc", "arc_frame", "turn", "turn_poly",
           "sincos_poly", "sinc_one",
           "held_candidate", "reply_settle",
           "_fill_play", "arc_at", "_candidate", "direction_guess", "evaluate",
-          "primary_one", "residual", "residual_poly", "atan2_pos", "atan_poly", "acos_poly",
+          "primary_one", "residual", "residual_poly", "atan2_pos", "atan_pos", "acos_poly",
           "radius", "onto_circle_one", "unfold", "guess_at",
           "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
 """The callees numba inlines into :func:`step_rows` (by

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 
-from ..model._policy import CIRCLE_ULPS, EPS
+from ..model._policy import CIRCLE_ULPS, EPS, ROTATION_SNAP
 from ..sim._arcs import _SINC, _SMALL_HALF, arc_at, gap_and_slope_at, refine_exit, sinc_one
 from ..solution._kernel import (
     excess_of,
@@ -32,11 +32,12 @@ from ..solution._kernel import (
     radius,
     unfold,
 )
-from ._period_rotation import rotation_poly
+from ._period_rotation import solve_rotation_poly
 from ._trig import SINCOS_LIMIT, acos_poly, atan2_pos, sincos, sincos_poly
 
 __all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate",
-           "exit_time", "sincos", "sincos_poly", "turn", "turn_poly"]
+           "evaluate_rotation", "evaluate_start", "exit_time", "sincos", "sincos_poly", "turn",
+           "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
@@ -51,20 +52,38 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 
     :func:`ddr_escape.solution._kernel.play_one`'s value, region and wheels (the same
     operations; at the centre the closed form of
-    :func:`ddr_escape.solution._folded.centre_value`, as the solve gives it), with the
+    :func:`ddr_escape.solution._folded.centre_value`, as the solve gives it; in the rotation
+    region its solve by :mod:`._period_rotation`, within a few ulps of it), with the
     pursuer's optimal heading v2* as its reduced unit vector (p_x, p_y) = (sin v2*, cos v2*)
     instead of an angle: the primary region (the closed form) then needs no trigonometry.
+    :func:`evaluate_start`, then in the rotation region the solve and
+    :func:`evaluate_rotation` (the fused step runs the solves of many plays at once between
+    the two: :func:`ddr_escape.envs._period_batch.rotation_pass`).
     """
+    pre = evaluate_start(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    if pre[0]:
+        s, rot_t, tau_s, _ = solve_rotation_poly(pre[7], pre[8], pre[9], s_d, pre[10], rd / b,
+                                                 rho, pre[11])
+        return evaluate_rotation(x, y, pre[7], s, rot_t, tau_s, vr, b, upper)
+    return pre[1], pre[2], pre[3], pre[4], pre[5], pre[6]
+
+
+def evaluate_start(x: float, y: float, vr: float, vd: float, b: float, rd: float,
+                   rho: float, s_c: float, s_d: float, upper: bool, table):
+    """:func:`evaluate` up to the rotation solve: ``(rotation, value, region, u1, u2, p_x,
+    p_y, r, β, lo, s0, excess)``. Where ``rotation`` is False the play (value .. p_y) is
+    :func:`evaluate`'s answer; where True the state is in the rotation region and the rest
+    is the solve's input (unit game: the radius, the polar angle, the bracket's lower end,
+    Newton's start and r² − r_d²; the upper end is s_d)."""
     if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
+        return False, math.nan, -1, math.nan, math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, \
+            0.0, 0.0
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
     over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
     value = 0.0
     sin_p = cos_p = 0.0
-    rot_t = 0.0
-    s = 0.0
     flags = 0
     if not over:
         if r > rd:
@@ -77,35 +96,53 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         rdu = rd / b
         out = primary_one(X, Y, ru, rdu, rho, False)
         flags = out[5]
-        if flags >= 0:
-            value = out[0]
-            along = Y + value
-            norm = math.sqrt(X * X + along * along)
-            if norm > 0.0:
-                sin_p = X / norm
-                cos_p = along / norm
-        else:  # the rotation solve, its arctangents, sines and cosines our own (_trig)
+        if flags < 0:  # the rotation region: the solve's input (its trigonometry our own)
             beta = atan2_pos(X, Y)
             lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
             s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            value, s, rot_t, _, _, flags, _ = rotation_poly(ru, beta, lo, s_d, s0, rdu, rho,
-                                                            excess_of(X, Y, ru, rdu))
-            sin_p, cos_p = sincos_poly(s + rot_t)  # the costate angle φ (eq. 21)
+            return True, math.nan, 0, math.nan, math.nan, math.nan, math.nan, ru, beta, lo, \
+                s0, excess_of(X, Y, ru, rdu)
+        value = out[0]
+        along = Y + value
+        norm = math.sqrt(X * X + along * along)
+        if norm > 0.0:
+            sin_p = X / norm
+            cos_p = along / norm
         value *= b / vr
-        rot_t *= b / vr
         over = value <= 0.0
     if over:
         u = -vr if y > 0 else vr
         d = math.sqrt(x * x + y * y)
-        return 0.0, 0, u, u, -x / d, -y / d
+        return False, 0.0, 0, u, u, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0, 0.0
     if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
         value = rd / (vr - vd)
+    region, sx, sy = unfold(x, y, flags, 0.0, upper)
+    # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
+    u = -sy * vr
+    return False, value, region, u, u, -sx * sin_p, -sy * cos_p, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+def evaluate_rotation(x: float, y: float, ru: float, s: float, rot_t: float, tau_s: float,
+                      vr: float, b: float, upper: bool):
+    """:func:`evaluate`'s answer at a rotation-region state (x, y), m, from its solve: the
+    radius ``ru`` (b) and the solve's s (rad), T and τ_s (b/V_r), as
+    :func:`ddr_escape.solution._kernel.rotation_one` and :func:`evaluate` finish them."""
+    rot_t = max(rot_t, 0.0)
+    value = tau_s + rot_t
+    flags = 0
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + ru):  # on the surface: the play translates at
+        rot_t = 0.0  # once; V keeps T
+        flags = 2
+    sin_p, cos_p = sincos_poly(s + rot_t)  # the costate angle φ (eq. 21)
+    value *= b / vr
+    rot_t *= b / vr
+    if value <= 0.0:
+        u = -vr if y > 0 else vr
+        d = math.sqrt(x * x + y * y)
+        return 0.0, 0, u, u, -x / d, -y / d
     region, sx, sy = unfold(x, y, flags, rot_t, upper)
     px = -sx * sin_p
     py = -sy * cos_p
-    if flags & 1:  # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
-        u = -sy * vr
-        return value, region, u, u, px, py
     if 0.0 < s < 0.5 * math.pi:  # sin s, cos s > 0: the signs of play_one's sin 2s_un, cos s_un
         sign_sin2 = sx * sy
         sign_cos = sy

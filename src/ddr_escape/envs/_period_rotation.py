@@ -40,75 +40,90 @@ from ..model._policy import (
 )
 from ._trig import atan2_pos, sincos_poly
 
-__all__ = ["residual_poly", "rotation_poly", "solve_rotation_poly"]
+__all__ = ["newton_step", "residual_poly", "rising_of", "rotation_poly",
+           "solve_rotation_poly"]
 
 def residual_poly(s: float, r: float, beta: float, rd: float, rho: float, excess: float):
     """:func:`ddr_escape.solution._kernel_rotation.residual`'s (G, dG/ds, T, τ_s, dT/ds,
     dτ_s/ds) at s (its formulas, unit game), with sin s and cos s by
-    :func:`~._period_kernel.sincos_poly` and asin(cos s / r) by :func:`atan2_pos`."""
+    :func:`~._trig.sincos_poly` and asin(cos s / r) by :func:`~._trig.atan2_pos`; without a
+    branch (its cases by selects)."""
     sn, cs = sincos_poly(s)
     gap = (r - cs) * (r + cs)
-    root = math.sqrt(gap) if gap > 0.0 else 0.0
+    pos = gap > 0.0
+    root = math.sqrt(gap if pos else 0.0)
     asin_q = atan2_pos(cs, root) if cs < r else 0.5 * math.pi  # asin(cos s / r)
     inv_sn = 1.0 / sn
     tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
-    outside = (excess - cs * cs) / (root + rd) if gap > 0.0 else -rd  # √(r² − c²) − r_d
+    outside = (excess - cs * cs) / (root + rd) if pos else -rd  # √(r² − c²) − r_d
     g = outside + tau_s * (cs - rho) - rho * rot_t
     d_tau = -inv_sn * inv_sn
     d_rot = sn / root - 1.0 if root > 0.0 else math.inf
     return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
 
 
+def rising_of(r: float, beta: float, lo: float, hi: float, rd: float, rho: float,
+              excess: float) -> bool:
+    """Whether G rises on the bracket [lo, hi]: never for r >= b (G decreases there,
+    docs/paper-notes.md), else from G at its ends (two evaluations)."""
+    if r >= 1.0:
+        return False
+    return (residual_poly(hi, r, beta, rd, rho, excess)[0]
+            >= residual_poly(lo, r, beta, rd, rho, excess)[0])
+
+
+def newton_step(s: float, lo: float, hi: float, last: float, rising: bool, r: float,
+                beta: float, rd: float, rho: float, excess: float):
+    """One iteration of the solve at the iterate s in the bracket [lo, hi] (``last`` the
+    previous Newton step, inf after a bisection): ``(s, lo, hi, last, T, τ_s, done)``.
+
+    :func:`ddr_escape.solution._kernel_rotation.solve_rotation_one`'s loop body, its
+    branches as selects (so that a loop over many plays' solves vectorises,
+    :func:`ddr_escape.envs._period_batch.rotation_pass`), the same operations: G at s; done
+    if G is 0, or the Newton step is below NEWTON_ULPS ulps of s or the bracket is (then T
+    and τ_s are the iterate's), or the step is inside the bracket and quadratic convergence
+    shows it to be the last (then it is taken and T and τ_s carried to it to first order);
+    else the Newton step if it stays in the bracket, a bisection if not."""
+    g, slope, rot_t, tau_s, d_rot, d_tau = residual_poly(s, r, beta, rd, rho, excess)
+    zero = g == 0.0
+    below = (g < 0.0) == rising
+    lo = s if below else lo
+    hi = hi if below else s
+    usable = (abs(slope) < math.inf) & (slope != 0.0)
+    newton = s - g / slope if usable else math.nan
+    tiny = NEWTON_ULPS * EPS * abs(s)
+    step = abs(newton - s)
+    stop = zero | (step <= tiny) | (hi - lo <= tiny)
+    inside = (lo < newton) & (newton < hi)
+    accept = ((last < math.inf) & (step <= NEWTON_ACCEPT_RATIO * last)
+              & (step * step * step <= NEWTON_ACCEPT_TOL * tiny * last * last))
+    take = (not stop) & inside & accept  # the last step, T and τ_s to first order
+    rot_t = rot_t + d_rot * (newton - s) if take else rot_t
+    tau_s = tau_s + d_tau * (newton - s) if take else tau_s
+    s = s if stop else (newton if inside else 0.5 * (lo + hi))
+    last = step if inside else math.inf
+    return s, lo, hi, last, rot_t, tau_s, stop | take
+
+
 def solve_rotation_poly(r: float, beta: float, lo: float, hi: float, s: float, rd: float,
                         rho: float, excess: float):
     """(s, T, τ_s, evaluations): :func:`ddr_escape.solution._kernel_rotation.solve_rotation_one`
-    with :func:`residual_poly` (its bracket, steps and stopping rules, line for line)."""
-    evals = 0
-    if r >= 1.0:
-        rising = False  # G decreases for r >= b (docs/paper-notes.md)
-    else:
-        g_lo = residual_poly(lo, r, beta, rd, rho, excess)[0]
-        g_hi = residual_poly(hi, r, beta, rd, rho, excess)[0]
-        evals += 2
-        rising = g_hi >= g_lo
+    with :func:`residual_poly`: its bracket, steps and stopping rules
+    (:func:`newton_step`), step for step."""
+    rising = rising_of(r, beta, lo, hi, rd, rho, excess)
+    evals = 0 if r >= 1.0 else 2
+    last = math.inf  # the previous Newton step, or inf after a bisection
     rot_t = 0.0
     tau_s = 0.0
-    converged = False
-    last = math.inf  # the previous Newton step, or inf after a bisection
+    done = False
     for _ in range(NEWTON_ITERATIONS):
-        g, slope, rot_t, tau_s, d_rot, d_tau = residual_poly(s, r, beta, rd, rho, excess)
+        s, lo, hi, last, rot_t, tau_s, done = newton_step(s, lo, hi, last, rising, r, beta,
+                                                          rd, rho, excess)
         evals += 1
-        if g == 0.0:
-            converged = True
+        if done:
             break
-        if (g < 0.0) == rising:
-            lo = s
-        else:
-            hi = s
-        if math.isfinite(slope) and slope != 0.0:
-            newton = s - g / slope
-        else:
-            newton = math.nan
-        tiny = NEWTON_ULPS * EPS * abs(s)
-        step = abs(newton - s)
-        if step <= tiny or hi - lo <= tiny:
-            converged = True
-            break
-        if lo < newton < hi:
-            if (last < math.inf and step <= NEWTON_ACCEPT_RATIO * last
-                    and step * step * step <= NEWTON_ACCEPT_TOL * tiny * last * last):
-                rot_t += d_rot * (newton - s)  # the last step, T and τ_s to first order
-                tau_s += d_tau * (newton - s)
-                s = newton
-                converged = True
-                break
-            last = step
-            s = newton
-        else:
-            last = math.inf
-            s = 0.5 * (lo + hi)
-    if not converged:  # out of iterations (never seen): the phases of the last iterate
+    if not done:  # out of iterations (never seen): the phases of the last iterate
         rot_t, tau_s = residual_poly(s, r, beta, rd, rho, excess)[2:4]
     return s, rot_t, tau_s, evals
 

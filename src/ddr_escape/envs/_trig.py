@@ -1,21 +1,24 @@
 """Our own sine, cosine and arctangent, in plain float arithmetic (no libm call).
 
-For the one-period reply's kernels (:mod:`._period_kernel`, :mod:`._period_rotation`), which
-numba compiles and CPython runs with the same bits (plain arithmetic and ``math.sqrt`` are
-correctly rounded in both, where libm's sin, cos, asin and atan2 are calls, each a large
-part of a play's step, and need not agree between the two):
+For the one-period reply's kernels (:mod:`._period_kernel`, :mod:`._period_rotation`,
+:mod:`._period_batch`), which numba compiles and CPython runs with the same bits (plain
+arithmetic and ``math.sqrt`` are correctly rounded in both). A call of libm's sin, cos, asin
+or atan2 costs about what these do for one point, but it is a call: a loop that makes one
+does not vectorise, and the batched rotation solve of the fused step
+(:func:`ddr_escape.envs._period_batch.rotation_pass`) is such a loop.
 
 * :func:`sincos_poly` (and :func:`sincos`): sin x and cos x together, one reduction by π/2
   (Cody and Waite's), within an ulp of libm's;
-* :func:`atan_poly`, :func:`atan2_pos`, :func:`acos_poly`: fdlibm's arctangent (Sun's
-  ``s_atan.c``, under an ulp), the first quadrant's atan2 from it, and acos r on [0, 1].
+* :func:`atan_pos`, :func:`atan2_pos`, :func:`acos_poly`: fdlibm's arctangent
+  (Sun's ``s_atan.c``, under an ulp), the first quadrant's atan2 from it, and acos r on
+  [0, 1]; without a branch, so that a loop over many points vectorises.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["SINCOS_LIMIT", "acos_poly", "atan2_pos", "atan_poly", "sincos", "sincos_poly"]
+__all__ = ["SINCOS_LIMIT", "acos_poly", "atan2_pos", "atan_pos", "sincos", "sincos_poly"]
 
 SINCOS_LIMIT = 1.0e5
 """|x| (rad) up to which :func:`sincos` reduces x by π/2 in plain arithmetic (the quotient
@@ -30,8 +33,8 @@ _PIO2_3 = 2.0222662487959506e-21  # the rest, to double precision
 _TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
 _SIN_R = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 9))  # r^3 .. r^17
 _COS_R = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(2, 10))  # r^4 .. r^18
-# fdlibm's atan (s_atan.c): atan of the breakpoints 0.5, 1, 1.5, inf in two parts, and the
-# odd polynomial's coefficients
+# fdlibm's atan (s_atan.c): atan of the breakpoints 0.5, 1, 1.5 and inf in two parts, and
+# the odd polynomial's coefficients
 _ATAN_HI = (4.63647609000806093515e-01, 7.85398163397448278999e-01,
             9.82793723247329054082e-01, 1.57079632679489655800e+00)
 _ATAN_LO = (2.26987774529616870924e-17, 3.06161699786838301793e-17,
@@ -40,45 +43,43 @@ _AT = (3.33333333333329318027e-01, -1.99999999998764832476e-01, 1.42857142725034
        -1.11111104054623557880e-01, 9.09088713343650656196e-02, -7.69187620504482999495e-02,
        6.66107313738753120669e-02, -5.83357013379057348645e-02, 4.97687799461593236017e-02,
        -3.65315727442169155270e-02, 1.62858201153657823623e-02)
-_PIO2_HI = 1.57079632679489655800e+00  # π/2 in two parts (fdlibm's)
-_PIO2_LO = 6.12323399573676603587e-17
 
 
-def atan_poly(t: float) -> float:
-    """atan t (rad) for t >= 0 (finite or inf), by fdlibm's method: under an ulp of it.
+def atan_pos(t: float) -> float:
+    """atan t (rad) for t >= 0 or inf, by fdlibm's method (``s_atan.c``), without a branch
+    (selects): under an ulp of it.
 
-    t is reduced by the breakpoints 7/16, 11/16, 19/16, 39/16 to |t'| <= 7/16 (atan t =
-    atan c + atan t' with c in 0, 1/2, 1, 3/2, ∞), then atan t' = t' - t' z P(z), z = t'²,
-    P odd to degree 23 in t' (the even and odd powers of z in two Horner chains)."""
-    k = -1
-    if t >= 2.4375:
-        k = 3
-        t = -1.0 / t
-    elif t >= 1.1875:
-        k = 2
-        t = (t - 1.5) / (1.0 + 1.5 * t)
-    elif t >= 0.6875:
-        k = 1
-        t = (t - 1.0) / (t + 1.0)
-    elif t >= 0.4375:
-        k = 0
-        t = (2.0 * t - 1.0) / (2.0 + t)
-    z = t * t
+    t is reduced by the breakpoints 7/16, 11/16, 19/16 and 39/16 to |t'| <= 7/16 (atan t =
+    atan c + atan t' with c 0, 1/2, 1, 3/2 or ∞: t' = t, (2t - 1)/(2 + t), (t - 1)/(t + 1),
+    (t - 1.5)/(1 + 1.5t) or -1/t, fdlibm's operations), then atan t' = t' - t' z P(z),
+    z = t'², P to degree 22 in t' (its even and odd powers of z in two Horner chains), and
+    atan c added in two parts."""
+    k3 = t >= 2.4375
+    k2 = (t >= 1.1875) & (t < 2.4375)
+    k1 = (t >= 0.6875) & (t < 1.1875)
+    k0 = (t >= 0.4375) & (t < 0.6875)
+    num = -1.0 if k3 else (t - 1.5 if k2 else (t - 1.0 if k1 else (
+        2.0 * t - 1.0 if k0 else t)))
+    den = t if k3 else (1.0 + 1.5 * t if k2 else (t + 1.0 if k1 else (
+        2.0 + t if k0 else 1.0)))
+    u = num / den  # (t / 1.0 is t)
+    z = u * u
     w = z * z
     a = _AT
     s1 = z * (a[0] + w * (a[2] + w * (a[4] + w * (a[6] + w * (a[8] + w * a[10])))))
     s2 = w * (a[1] + w * (a[3] + w * (a[5] + w * (a[7] + w * a[9]))))
-    if k < 0:
-        return t - t * (s1 + s2)
-    return _ATAN_HI[k] - ((t * (s1 + s2) - _ATAN_LO[k]) - t)
+    p = u * (s1 + s2)
+    h = _ATAN_HI
+    lo = _ATAN_LO
+    hi = h[3] if k3 else (h[2] if k2 else (h[1] if k1 else h[0]))
+    low = lo[3] if k3 else (lo[2] if k2 else (lo[1] if k1 else lo[0]))
+    return hi - ((p - low) - u) if (k0 | k1 | k2 | k3) else u - p
 
 
 def atan2_pos(y: float, x: float) -> float:
-    """atan2(y, x) (rad, in [0, π/2]) for y, x >= 0 finite, not both 0: atan of the smaller
-    ratio, from π/2 where y > x (so that the ratio's rounding stays below an ulp)."""
-    if y <= x:
-        return atan_poly(y / x)
-    return _PIO2_HI - (atan_poly(x / y) - _PIO2_LO)
+    """atan2(y, x) (rad, in [0, π/2]) for y >= 0, x >= 0 finite, not both 0: atan of y/x
+    (:func:`atan_pos`; inf where x is 0), as fdlibm's atan2 in this quadrant."""
+    return atan_pos(y / x if x > 0.0 else math.inf)
 
 
 def acos_poly(r: float) -> float:
