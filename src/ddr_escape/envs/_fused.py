@@ -62,6 +62,9 @@ from ._period_batch import (
     arc_pass,
     direction_pass,
     evaluate_pass,
+    rotation_finish,
+    rotation_pass,
+    rotation_start,
 )
 from ._period_kernel import direction_guess, evaluate
 from ._period_reply import (
@@ -83,12 +86,12 @@ REDUCED, NORMALIZED, WORLD = 0, 1, 2
 """Observation forms of :func:`step_rows` (``params[11]``): reduced (x, y) m, the same over
 r_d, or none (the world form is built by the caller from the new states)."""
 INLINE = ("arc_pass", "arc_poly", "reply_arc", "arc_frame", "turn", "turn_poly", "sincos",
-          "sincos_poly", "sinc_one",
-          "held_candidate", "reply_settle",
-          "_fill_play", "arc_at", "_candidate", "direction_guess", "evaluate",
-          "primary_one", "residual", "residual_poly", "atan2_pos", "atan_pos", "acos_poly",
-          "radius", "onto_circle_one", "unfold", "guess_at",
-          "excess_of", "circle_gap", "product_difference", "_two_product", "_two_sum")
+          "sincos_poly", "sinc_one", "held_candidate", "reply_settle", "arc_at", "_candidate",
+          "direction_guess", "evaluate", "primary_one", "residual", "radius", "onto_circle_one",
+          "unfold", "guess_at", "excess_of", "circle_gap", "product_difference", "_two_product",
+          "_two_sum", "residual_poly", "atan2_pos", "atan_pos", "acos_poly", "rotation_start",
+          "rotation_pass", "rotation_finish", "evaluate_start", "evaluate_rotation",
+          "newton_step", "rising_of")
 """The callees numba inlines into :func:`step_rows` (by
 :func:`ddr_escape.solution._compiled.function`): its passes' bodies, down to the residual of the
 rotation solve, and :func:`~ddr_escape.envs._period_reply.reply_settle` (called there without
@@ -114,16 +117,6 @@ def parameters(game: GameParameters, period: float, max_time: float, dispersal: 
                      1.0 if dispersal == "upper" else 0.0])
 
 
-
-
-def _fill_play(work, row: int, k: int, p) -> None:
-    """work[row .. row + 5, k] = the play p (value, region, u1, u2, p_x, p_y)."""
-    work[row, k] = p[0]
-    work[row + 1, k] = p[1]
-    work[row + 2, k] = p[2]
-    work[row + 3, k] = p[3]
-    work[row + 4, k] = p[4]
-    work[row + 5, k] = p[5]
 
 
 def _candidate_pass(work, count: int, vd: float, rd: float, row: int) -> None:
@@ -233,10 +226,13 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
         evaluate_pass(work[_C + 4], work[_C + 5], m, vr, b, rd, rho, upper, work[_P],
                             work[_P + 1], work[_P + 2], work[_P + 3], work[_P + 4],
                             work[_P + 5], work[_HARD])
+        # the points it leaves: by the scalar function, but the rotation region's solves,
+        # which go to the lanes of one batched solve (with the chord ends' below)
+        lanes = 0
         for k in range(m):
             if work[_LIVE, k] != 0.0 and work[_HARD, k] != 0.0:
-                _fill_play(work, _P, k, evaluate(work[_C + 4, k], work[_C + 5, k], vr, vd, b,
-                                                 rd, rho, s_c, s_d, upper, table))
+                lanes = rotation_start(flat, lanes, _C * BLOCK + k, _P * BLOCK + k, vr, vd, b,
+                                       rd, rho, s_c, s_d, upper, table)
         # the dispersal chord's ends (reply_finish's candidates on the ridge of V), for the
         # plays whose disk meets it (a few in a hundred): packed into the columns 0 .. chords
         # of their rows, work[_CHORD, k] the play's column there (-1: none)
@@ -270,11 +266,13 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                       work[_PM + 5], work[_HM])
         for j in range(chords):
             if work[_HP, j] != 0.0:
-                _fill_play(work, _PP, j, evaluate(work[_CP + 4, j], work[_CP + 5, j], vr, vd,
-                                                  b, rd, rho, s_c, s_d, upper, table))
+                lanes = rotation_start(flat, lanes, _CP * BLOCK + j, _PP * BLOCK + j, vr, vd,
+                                       b, rd, rho, s_c, s_d, upper, table)
             if work[_HM, j] != 0.0:
-                _fill_play(work, _PM, j, evaluate(work[_CM + 4, j], work[_CM + 5, j], vr, vd,
-                                                  b, rd, rho, s_c, s_d, upper, table))
+                lanes = rotation_start(flat, lanes, _CM * BLOCK + j, _PM * BLOCK + j, vr, vd,
+                                       b, rd, rho, s_c, s_d, upper, table)
+        rotation_pass(flat, lanes, rd / b, rho)
+        rotation_finish(flat, lanes, vr, b, upper)
         for k in range(m):  # the choice (as reply_finish's), the certificate, the outputs
             n = _UINT(lo + k)  # (unsigned: numba indexes without the negative-index fix)
             if done[n]:  # not played (about to reset): as it is, as reply_rows leaves it

@@ -29,11 +29,13 @@ import math
 
 import numpy as np
 
-from ..model._policy import NEAR_CIRCLE, TRANSITION_TOL
-from ._period_kernel import arc_poly
+from ..model._policy import NEAR_CIRCLE, NEWTON_ITERATIONS, TRANSITION_TOL
+from ._period_kernel import arc_poly, evaluate_rotation, evaluate_start
 from ._period_reply import held_candidate
+from ._period_rotation import newton_step, residual_poly, rising_of
 
-__all__ = ["BLOCK", "WORK_ROWS", "arc_pass", "direction_pass", "evaluate_pass"]
+__all__ = ["BLOCK", "WORK_ROWS", "arc_pass", "direction_pass", "evaluate_pass", "rotation_finish",
+           "rotation_pass", "rotation_start"]
 
 BLOCK = 256
 """Plays per block of :func:`ddr_escape.envs._fused.step_rows` (its passes run block by block;
@@ -47,8 +49,18 @@ _CHORD = 27  # the play's column in the chord rows below (-1: the disk misses th
 _CP, _CM = 28, 34  # the chord's ends' candidates (6 rows each; packed: a column per chord)
 _PP, _PM = 40, 46  # the plays there (6 rows each, packed)
 _HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
-WORK_ROWS = 54
+# the rotation solves of a block (rotation_pass), a lane per solve, up to 3 BLOCK lanes (the
+# candidates and both chord ends): each quantity in 3 rows, lane l at column l of the first
+# (the flat index row * BLOCK + l): the iterate s, the bracket, the last Newton step, whether
+# G rises, the radius, the polar angle, r² − r_d², T, τ_s, whether the lane still iterates,
+# and the flat indices of the point's candidate and of its play in ``work``
+(_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON, _QSRC,
+ _QDST) = range(54, 54 + 3 * 13, 3)
+WORK_ROWS = 54 + 3 * 13
 """Rows of the fused step's scratch."""
+_DENSE = 2
+"""Newton iterations that :func:`rotation_pass` runs over all its lanes at once (the solve
+from the table's start converges in 2 for all but a few in a thousand: those go on alone)."""
 _UINT = np.uint64  # (unsigned indices: numba adds no negative-index fix)
 
 
@@ -61,6 +73,8 @@ _R_XP, _R_YP, _R_EX, _R_EY, _R_TH, _R_SN, _R_CS = (_at(r) for r in range(_XP, _C
 _R_U1, _R_U2, _R_DUR, _R_DX, _R_DY, _R_HARD = (_at(r) for r in (_U1, _U2, _DUR, _DX, _DY,
                                                                 _HARD))
 _R_C0, _R_C1, _R_C2, _R_C3, _R_C4, _R_C5 = (_at(r) for r in range(_C, _C + 6))
+_R_QS, _R_QLO, _R_QHI, _R_QLAST, _R_QRISE, _R_QR, _R_QB, _R_QX, _R_QT, _R_QTAU, _R_QON = (
+    _at(r) for r in (_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON))
 
 
 def arc_pass(flat, count: int, b: float, vd: float) -> None:
@@ -174,3 +188,112 @@ def direction_pass(xs, ys, count: int, b: float, rd: float, rho: float, upper: b
         dx[k] = -sx * (X / norm)
         dy[k] = -sy * (along / norm)
         hard[k] = 0.0 if settled else 1.0
+
+
+def rotation_start(flat, lanes: int, src: int, dst: int, vr: float, vd: float, b: float,
+                   rd: float, rho: float, s_c: float, s_d: float, upper: bool, table) -> int:
+    """:func:`~ddr_escape.envs._period_kernel.evaluate` at the candidate whose reduced state
+    is at the flat indices ``src`` + (4, 5) ``BLOCK`` of the scratch, its play to go to
+    ``dst`` + (0 .. 5) ``BLOCK``: written there at once (by
+    :func:`~ddr_escape.envs._period_kernel.evaluate_start`) if the point is not in the
+    rotation region, else the solve's input made lane ``lanes`` of :func:`rotation_pass`.
+    Returns the number of lanes."""
+    x = flat[src + 4 * BLOCK]
+    y = flat[src + 5 * BLOCK]
+    pre = evaluate_start(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    if not pre[0]:
+        flat[dst] = pre[1]
+        flat[dst + BLOCK] = pre[2]
+        flat[dst + 2 * BLOCK] = pre[3]
+        flat[dst + 3 * BLOCK] = pre[4]
+        flat[dst + 4 * BLOCK] = pre[5]
+        flat[dst + 5 * BLOCK] = pre[6]
+        return lanes
+    rdu = rd / b
+    lane = lanes  # (the lane's quantities at (row + l) in the rows' flat numbering)
+    flat[_QR * BLOCK + lane] = pre[7]
+    flat[_QB * BLOCK + lane] = pre[8]
+    flat[_QLO * BLOCK + lane] = pre[9]
+    flat[_QHI * BLOCK + lane] = s_d
+    flat[_QS * BLOCK + lane] = pre[10]
+    flat[_QX * BLOCK + lane] = pre[11]
+    rising = rising_of(pre[7], pre[8], pre[9], s_d, rdu, rho, pre[11])
+    flat[_QRISE * BLOCK + lane] = 1.0 if rising else 0.0
+    flat[_QLAST * BLOCK + lane] = math.inf
+    flat[_QT * BLOCK + lane] = 0.0
+    flat[_QTAU * BLOCK + lane] = 0.0
+    flat[_QON * BLOCK + lane] = 1.0
+    flat[_QSRC * BLOCK + lane] = float(src)
+    flat[_QDST * BLOCK + lane] = float(dst)
+    return lanes + 1
+
+
+def rotation_pass(flat, count: int, rd: float, rho: float) -> None:
+    """The rotation solves of lanes 0 .. ``count`` - 1 (:func:`rotation_start`; ``rd`` is
+    r_d/b): :func:`~ddr_escape.envs._period_kernel.evaluate`'s solve,
+    :func:`~ddr_escape.envs._period_rotation.solve_rotation_poly`, iteration by iteration
+    over all lanes at once (:func:`~ddr_escape.envs._period_rotation.newton_step`, without
+    a branch: vectorised), a lane that is done keeping its answer; the few lanes not done
+    after ``_DENSE`` iterations go on one at a time. The same steps per lane, so the same
+    bits as the solve of one point."""
+    for _ in range(_DENSE):
+        for i in range(count):
+            k = _UINT(i)
+            on = flat[_R_QON + k] != 0.0
+            s0 = flat[_R_QS + k]
+            lo0 = flat[_R_QLO + k]
+            hi0 = flat[_R_QHI + k]
+            last0 = flat[_R_QLAST + k]
+            s, lo, hi, last, rot_t, tau_s, done = newton_step(
+                s0, lo0, hi0, last0, flat[_R_QRISE + k] != 0.0, flat[_R_QR + k],
+                flat[_R_QB + k], rd, rho, flat[_R_QX + k])
+            flat[_R_QS + k] = s if on else s0
+            flat[_R_QLO + k] = lo if on else lo0
+            flat[_R_QHI + k] = hi if on else hi0
+            flat[_R_QLAST + k] = last if on else last0
+            flat[_R_QT + k] = rot_t if on else flat[_R_QT + k]
+            flat[_R_QTAU + k] = tau_s if on else flat[_R_QTAU + k]
+            flat[_R_QON + k] = 0.0 if (on & done) else flat[_R_QON + k]
+    for i in range(count):  # the lanes not done: on alone, as solve_rotation_poly goes on
+        k = _UINT(i)
+        if flat[_R_QON + k] == 0.0:
+            continue
+        s = flat[_R_QS + k]
+        lo = flat[_R_QLO + k]
+        hi = flat[_R_QHI + k]
+        last = flat[_R_QLAST + k]
+        rising = flat[_R_QRISE + k] != 0.0
+        r = flat[_R_QR + k]
+        beta = flat[_R_QB + k]
+        excess = flat[_R_QX + k]
+        done = False
+        rot_t = tau_s = 0.0
+        for _ in range(NEWTON_ITERATIONS - _DENSE):
+            s, lo, hi, last, rot_t, tau_s, done = newton_step(s, lo, hi, last, rising, r,
+                                                              beta, rd, rho, excess)
+            if done:
+                break
+        if not done:  # out of iterations (never seen): the phases of the last iterate
+            rot_t, tau_s = residual_poly(s, r, beta, rd, rho, excess)[2:4]
+        flat[_R_QS + k] = s
+        flat[_R_QT + k] = rot_t
+        flat[_R_QTAU + k] = tau_s
+
+
+def rotation_finish(flat, count: int, vr: float, b: float, upper: bool) -> None:
+    """The plays of lanes 0 .. ``count`` - 1 from their solves (:func:`rotation_pass`), by
+    :func:`~ddr_escape.envs._period_kernel.evaluate_rotation`, written where
+    :func:`rotation_start` said."""
+    for lane in range(count):
+        src = int(flat[_QSRC * BLOCK + lane])
+        dst = int(flat[_QDST * BLOCK + lane])
+        p = evaluate_rotation(flat[src + 4 * BLOCK], flat[src + 5 * BLOCK],
+                              flat[_QR * BLOCK + lane], flat[_QS * BLOCK + lane],
+                              flat[_QT * BLOCK + lane], flat[_QTAU * BLOCK + lane], vr, b,
+                              upper)
+        flat[dst] = p[0]
+        flat[dst + BLOCK] = p[1]
+        flat[dst + 2 * BLOCK] = p[2]
+        flat[dst + 3 * BLOCK] = p[3]
+        flat[dst + 4 * BLOCK] = p[4]
+        flat[dst + 5 * BLOCK] = p[5]
