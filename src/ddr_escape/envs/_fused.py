@@ -60,13 +60,14 @@ from ._period_batch import (
     BLOCK,
     WORK_ROWS,
     arc_pass,
+    direction_hard,
     direction_pass,
     evaluate_pass,
     rotation_finish,
     rotation_pass,
     rotation_start,
 )
-from ._period_kernel import direction_guess, evaluate
+from ._period_kernel import evaluate
 from ._period_reply import (
     DEFERRED,
     ESCAPED,
@@ -91,7 +92,8 @@ INLINE = ("arc_pass", "arc_poly", "reply_arc", "arc_frame", "turn", "turn_poly",
           "unfold", "guess_at", "excess_of", "circle_gap", "product_difference", "_two_product",
           "_two_sum", "residual_poly", "atan2_pos", "atan_pos", "acos_poly", "rotation_start",
           "rotation_pass", "rotation_finish", "evaluate_start", "evaluate_rotation",
-          "newton_step", "rising_of")
+          "newton_step", "rising_of", "rotation_inputs", "direction_hard", "direction_start",
+          "direction_rotation")
 """The callees numba inlines into :func:`step_rows` (by
 :func:`ddr_escape.solution._compiled.function`): its passes' bodies, down to the residual of the
 rotation solve, and :func:`~ddr_escape.envs._period_reply.reply_settle` (called there without
@@ -215,12 +217,8 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                 work[_ACTIVE, k] = work[_ACTIVE, k] if inside else 0.0
             direction_pass(work[_C + 4], work[_C + 5], m, b, rd, rho, upper, work[_DX],
                                  work[_DY], work[_HARD])
-            for k in range(m):
-                if work[_ACTIVE, k] != 0.0 and work[_HARD, k] != 0.0:
-                    d = direction_guess(work[_C + 4, k], work[_C + 5, k], b, rd, rho, s_c, s_d,
-                                        upper, table)
-                    work[_DX, k] = d[0]
-                    work[_DY, k] = d[1]
+            direction_hard(flat, _ACTIVE * BLOCK, _HARD * BLOCK, m, (_C + 4) * BLOCK,
+                           _DX * BLOCK, b, rd, rho, s_c, s_d, upper, table)
             _candidate_pass(work, m, vd, rd, _C)
         # the play at the candidate
         evaluate_pass(work[_C + 4], work[_C + 5], m, vr, b, rd, rho, upper, work[_P],
@@ -271,7 +269,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             if work[_HM, j] != 0.0:
                 lanes = rotation_start(flat, lanes, _CM * BLOCK + j, _PM * BLOCK + j, vr, vd,
                                        b, rd, rho, s_c, s_d, upper, table)
-        rotation_pass(flat, lanes, rd / b, rho)
+        rotation_pass(flat, lanes, rd / b, rho, s_c, s_d, table)
         rotation_finish(flat, lanes, vr, b, upper)
         for k in range(m):  # the choice (as reply_finish's), the certificate, the outputs
             n = _UINT(lo + k)  # (unsigned: numba indexes without the negative-index fix)

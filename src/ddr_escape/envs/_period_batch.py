@@ -30,12 +30,19 @@ import math
 import numpy as np
 
 from ..model._policy import NEAR_CIRCLE, NEWTON_ITERATIONS, TRANSITION_TOL
-from ._period_kernel import arc_poly, evaluate_rotation, evaluate_start
+from ._period_kernel import (
+    arc_poly,
+    direction_rotation,
+    direction_start,
+    evaluate_rotation,
+    evaluate_start,
+    rotation_inputs,
+)
 from ._period_reply import held_candidate
 from ._period_rotation import newton_step, residual_poly, rising_of
 
-__all__ = ["BLOCK", "WORK_ROWS", "arc_pass", "direction_pass", "evaluate_pass", "rotation_finish",
-           "rotation_pass", "rotation_start"]
+__all__ = ["BLOCK", "WORK_ROWS", "arc_pass", "direction_hard", "direction_pass", "evaluate_pass",
+           "rotation_finish", "rotation_pass", "rotation_start"]
 
 BLOCK = 256
 """Plays per block of :func:`ddr_escape.envs._fused.step_rows` (its passes run block by block;
@@ -53,10 +60,12 @@ _HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
 # candidates and both chord ends): each quantity in 3 rows, lane l at column l of the first
 # (the flat index row * BLOCK + l): the iterate s, the bracket, the last Newton step, whether
 # G rises, the radius, the polar angle, r² − r_d², T, τ_s, whether the lane still iterates,
-# and the flat indices of the point's candidate and of its play in ``work``
-(_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON, _QSRC,
- _QDST) = range(54, 54 + 3 * 13, 3)
-WORK_ROWS = 54 + 3 * 13
+# the flat indices of the point's candidate and of its play in ``work``, and the folded
+# state (X, Y); direction_rotation_pass's lanes use the rows of X, Y, the radius, s and lo
+# (for the signs sx, sy) and the play's
+(_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON, _QSRC, _QDST, _QXX,
+ _QYY) = range(54, 54 + 3 * 15, 3)
+WORK_ROWS = 54 + 3 * 15
 """Rows of the fused step's scratch."""
 _DENSE = 2
 """Newton iterations that :func:`rotation_pass` runs over all its lanes at once (the solve
@@ -73,8 +82,9 @@ _R_XP, _R_YP, _R_EX, _R_EY, _R_TH, _R_SN, _R_CS = (_at(r) for r in range(_XP, _C
 _R_U1, _R_U2, _R_DUR, _R_DX, _R_DY, _R_HARD = (_at(r) for r in (_U1, _U2, _DUR, _DX, _DY,
                                                                 _HARD))
 _R_C0, _R_C1, _R_C2, _R_C3, _R_C4, _R_C5 = (_at(r) for r in range(_C, _C + 6))
-_R_QS, _R_QLO, _R_QHI, _R_QLAST, _R_QRISE, _R_QR, _R_QB, _R_QX, _R_QT, _R_QTAU, _R_QON = (
-    _at(r) for r in (_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON))
+(_R_QS, _R_QLO, _R_QHI, _R_QLAST, _R_QRISE, _R_QR, _R_QB, _R_QX, _R_QT, _R_QTAU, _R_QON,
+ _R_QXX, _R_QYY) = (_at(r) for r in (_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT,
+                                     _QTAU, _QON, _QXX, _QYY))
 
 
 def arc_pass(flat, count: int, b: float, vd: float) -> None:
@@ -209,26 +219,18 @@ def rotation_start(flat, lanes: int, src: int, dst: int, vr: float, vd: float, b
         flat[dst + 4 * BLOCK] = pre[5]
         flat[dst + 5 * BLOCK] = pre[6]
         return lanes
-    rdu = rd / b
     lane = lanes  # (the lane's quantities at (row + l) in the rows' flat numbering)
     flat[_QR * BLOCK + lane] = pre[7]
-    flat[_QB * BLOCK + lane] = pre[8]
-    flat[_QLO * BLOCK + lane] = pre[9]
-    flat[_QHI * BLOCK + lane] = s_d
-    flat[_QS * BLOCK + lane] = pre[10]
-    flat[_QX * BLOCK + lane] = pre[11]
-    rising = rising_of(pre[7], pre[8], pre[9], s_d, rdu, rho, pre[11])
-    flat[_QRISE * BLOCK + lane] = 1.0 if rising else 0.0
-    flat[_QLAST * BLOCK + lane] = math.inf
-    flat[_QT * BLOCK + lane] = 0.0
-    flat[_QTAU * BLOCK + lane] = 0.0
-    flat[_QON * BLOCK + lane] = 1.0
+    flat[_QXX * BLOCK + lane] = pre[8]
+    flat[_QYY * BLOCK + lane] = pre[9]
+    flat[_QX * BLOCK + lane] = pre[10]
     flat[_QSRC * BLOCK + lane] = float(src)
     flat[_QDST * BLOCK + lane] = float(dst)
     return lanes + 1
 
 
-def rotation_pass(flat, count: int, rd: float, rho: float) -> None:
+def rotation_pass(flat, count: int, rd: float, rho: float, s_c: float, s_d: float,
+                  table) -> None:
     """The rotation solves of lanes 0 .. ``count`` - 1 (:func:`rotation_start`; ``rd`` is
     r_d/b): :func:`~ddr_escape.envs._period_kernel.evaluate`'s solve,
     :func:`~ddr_escape.envs._period_rotation.solve_rotation_poly`, iteration by iteration
@@ -236,6 +238,25 @@ def rotation_pass(flat, count: int, rd: float, rho: float) -> None:
     a branch: vectorised), a lane that is done keeping its answer; the few lanes not done
     after ``_DENSE`` iterations go on one at a time. The same steps per lane, so the same
     bits as the solve of one point."""
+    for i in range(count):  # the solve's inputs (rotation_inputs), all lanes at once
+        k = _UINT(i)
+        beta, lo, s0 = rotation_inputs(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k],
+                                       s_c, s_d, table)
+        flat[_R_QB + k] = beta
+        flat[_R_QLO + k] = lo
+        flat[_R_QHI + k] = s_d
+        flat[_R_QS + k] = s0
+        flat[_R_QRISE + k] = 0.0
+        flat[_R_QLAST + k] = math.inf
+        flat[_R_QT + k] = 0.0
+        flat[_R_QTAU + k] = 0.0
+        flat[_R_QON + k] = 1.0
+    for i in range(count):  # whether G rises: r < b only (two evaluations), one at a time
+        k = _UINT(i)
+        r = flat[_R_QR + k]
+        if r < 1.0 and rising_of(r, flat[_R_QB + k], flat[_R_QLO + k], s_d, rd, rho,
+                                 flat[_R_QX + k]):
+            flat[_R_QRISE + k] = 1.0
     for _ in range(_DENSE):
         for i in range(count):
             k = _UINT(i)
@@ -297,3 +318,40 @@ def rotation_finish(flat, count: int, vr: float, b: float, upper: bool) -> None:
         flat[dst + 3 * BLOCK] = p[3]
         flat[dst + 4 * BLOCK] = p[4]
         flat[dst + 5 * BLOCK] = p[5]
+
+
+def direction_hard(flat, active, hard, count: int, xs: int, dst: int, b: float, rd: float,
+                   rho: float, s_c: float, s_d: float, upper: bool, table) -> None:
+    """:func:`~ddr_escape.envs._period_kernel.direction_guess` at the points k < ``count``
+    that :func:`direction_pass` left (``hard``) and that are ``active`` (rows' flat
+    indices), the reduced (x, y) at flat ``xs`` + k and ``xs`` + BLOCK + k, the direction
+    to ``dst`` + k and ``dst`` + BLOCK + k: :func:`~ddr_escape.envs._period_kernel.direction_start`
+    one by one, then :func:`~ddr_escape.envs._period_kernel.direction_rotation` for the
+    rotation region's points all at once (lanes as :func:`rotation_start`'s: rows X, Y, the
+    radius, and s, lo for the signs)."""
+    lanes = 0
+    for k in range(count):
+        if flat[active + k] == 0.0 or flat[hard + k] == 0.0:
+            continue
+        pre = direction_start(flat[xs + k], flat[xs + BLOCK + k], b, rd, rho, upper)
+        if not pre[0]:
+            flat[dst + k] = pre[1]
+            flat[dst + BLOCK + k] = pre[2]
+            continue
+        flat[_QXX * BLOCK + lanes] = pre[3]
+        flat[_QYY * BLOCK + lanes] = pre[4]
+        flat[_QR * BLOCK + lanes] = pre[5]
+        flat[_QS * BLOCK + lanes] = pre[6]
+        flat[_QLO * BLOCK + lanes] = pre[7]
+        flat[_QDST * BLOCK + lanes] = float(dst + k)
+        lanes += 1
+    for i in range(lanes):
+        k = _UINT(i)
+        dx, dy = direction_rotation(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k],
+                                    flat[_R_QS + k], flat[_R_QLO + k], s_c, s_d, table)
+        flat[_R_QT + k] = dx
+        flat[_R_QTAU + k] = dy
+    for lane in range(lanes):
+        at = int(flat[_QDST * BLOCK + lane])
+        flat[at] = flat[_QT * BLOCK + lane]
+        flat[at + BLOCK] = flat[_QTAU * BLOCK + lane]

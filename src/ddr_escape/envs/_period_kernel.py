@@ -36,8 +36,8 @@ from ._period_rotation import solve_rotation_poly
 from ._trig import SINCOS_LIMIT, acos_poly, atan2_pos, sincos, sincos_poly
 
 __all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate",
-           "evaluate_rotation", "evaluate_start", "exit_time", "sincos", "sincos_poly", "turn",
-           "turn_poly"]
+           "direction_rotation", "direction_start", "evaluate_rotation", "evaluate_start",
+           "exit_time", "rotation_inputs", "sincos", "sincos_poly", "turn", "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
@@ -62,8 +62,9 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
     """
     pre = evaluate_start(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
     if pre[0]:
-        s, rot_t, tau_s, _ = solve_rotation_poly(pre[7], pre[8], pre[9], s_d, pre[10], rd / b,
-                                                 rho, pre[11])
+        beta, lo, s0 = rotation_inputs(pre[8], pre[9], pre[7], s_c, s_d, table)
+        s, rot_t, tau_s, _ = solve_rotation_poly(pre[7], beta, lo, s_d, s0, rd / b, rho,
+                                                 pre[10])
         return evaluate_rotation(x, y, pre[7], s, rot_t, tau_s, vr, b, upper)
     return pre[1], pre[2], pre[3], pre[4], pre[5], pre[6]
 
@@ -71,13 +72,12 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 def evaluate_start(x: float, y: float, vr: float, vd: float, b: float, rd: float,
                    rho: float, s_c: float, s_d: float, upper: bool, table):
     """:func:`evaluate` up to the rotation solve: ``(rotation, value, region, u1, u2, p_x,
-    p_y, r, β, lo, s0, excess)``. Where ``rotation`` is False the play (value .. p_y) is
+    p_y, r, X, Y, excess)``. Where ``rotation`` is False the play (value .. p_y) is
     :func:`evaluate`'s answer; where True the state is in the rotation region and the rest
-    is the solve's input (unit game: the radius, the polar angle, the bracket's lower end,
-    Newton's start and r² − r_d²; the upper end is s_d)."""
+    is the solve's input (unit game: the radius, the folded state, r² − r_d²; then
+    :func:`rotation_inputs`)."""
     if not (math.isfinite(x) and math.isfinite(y)):
-        return False, math.nan, -1, math.nan, math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, \
-            0.0, 0.0
+        return False, math.nan, -1, math.nan, math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
@@ -96,12 +96,9 @@ def evaluate_start(x: float, y: float, vr: float, vd: float, b: float, rd: float
         rdu = rd / b
         out = primary_one(X, Y, ru, rdu, rho, False)
         flags = out[5]
-        if flags < 0:  # the rotation region: the solve's input (its trigonometry our own)
-            beta = atan2_pos(X, Y)
-            lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
-            s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            return True, math.nan, 0, math.nan, math.nan, math.nan, math.nan, ru, beta, lo, \
-                s0, excess_of(X, Y, ru, rdu)
+        if flags < 0:  # the rotation region: the solve's input
+            return True, math.nan, 0, math.nan, math.nan, math.nan, math.nan, ru, X, Y, \
+                excess_of(X, Y, ru, rdu)
         value = out[0]
         along = Y + value
         norm = math.sqrt(X * X + along * along)
@@ -113,13 +110,13 @@ def evaluate_start(x: float, y: float, vr: float, vd: float, b: float, rd: float
     if over:
         u = -vr if y > 0 else vr
         d = math.sqrt(x * x + y * y)
-        return False, 0.0, 0, u, u, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, 0.0, 0, u, u, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0
     if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
         value = rd / (vr - vd)
     region, sx, sy = unfold(x, y, flags, 0.0, upper)
     # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
     u = -sy * vr
-    return False, value, region, u, u, -sx * sin_p, -sy * cos_p, 0.0, 0.0, 0.0, 0.0, 0.0
+    return False, value, region, u, u, -sx * sin_p, -sy * cos_p, 0.0, 0.0, 0.0, 0.0
 
 
 def evaluate_rotation(x: float, y: float, ru: float, s: float, rot_t: float, tau_s: float,
@@ -227,13 +224,26 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     region from the table's s (:mod:`ddr_escape.solution._guess`) without Newton's method,
     good to the table's error (a direction for the fixed-point step, never a value: a
     Newton step more changes the reply's end value by about 1e-14 of it).
+    :func:`direction_start`, then in the rotation region :func:`direction_rotation` (the
+    fused step runs the latter for many plays at once).
     """
+    pre = direction_start(x, y, b, rd, rho, upper)
+    if pre[0]:
+        return direction_rotation(pre[3], pre[4], pre[5], pre[6], pre[7], s_c, s_d, table)
+    return pre[1], pre[2]
+
+
+def direction_start(x: float, y: float, b: float, rd: float, rho: float, upper: bool):
+    """:func:`direction_guess` but in the rotation region: ``(rotation, p_x, p_y, X, Y, r,
+    sx, sy)``, the direction where ``rotation`` is False, else the input of
+    :func:`direction_rotation` (the folded state and its radius in the unit game, the
+    signs of x and y)."""
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
     if not r <= rd * (1.0 + CIRCLE_ULPS * EPS):  # outside (or not finite), as evaluate
         d = math.sqrt(x * x + y * y)
-        return -x / d, -y / d
+        return False, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0, 0.0
     if r > rd:
         X, Y, r = onto_circle_one(X, Y, r, rd)
     if b != 1.0:
@@ -242,25 +252,41 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
         r = radius(X, Y)
     ru = r
     out = primary_one(X, Y, ru, rd / b, rho, False)
-    if out[5] >= 0:
-        along = Y + out[0]
-        norm = math.sqrt(X * X + along * along)
-        sin_p = X / norm
-        cos_p = along / norm
-    else:
-        beta = atan2_pos(X, Y)
-        lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
-        q = min(sincos_poly(guess_at(table, ru, beta, lo, s_d))[1] / ru, 1.0)
-        # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
-        root = math.sqrt((1.0 - q) * (1.0 + q))
-        sin_p = (X * root - Y * q) / ru
-        cos_p = (Y * root + X * q) / ru
     sx = -1.0 if x < 0 else 1.0
     if upper:
         sy = -1.0 if y < 0 else 1.0
     else:
         sy = 1.0 if y > 0 else -1.0
+    if out[5] < 0:
+        return True, 0.0, 0.0, X, Y, ru, sx, sy
+    along = Y + out[0]
+    norm = math.sqrt(X * X + along * along)
+    return False, -sx * (X / norm), -sy * (along / norm), 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+def direction_rotation(X: float, Y: float, ru: float, sx: float, sy: float, s_c: float,
+                       s_d: float, table):
+    """:func:`direction_guess` at a rotation-region state, folded (X, Y) of radius ``ru``
+    (unit game), the signs (sx, sy) of its x and y: the heading of the table's s, by
+    :func:`rotation_inputs`; without a branch but the table's look-up."""
+    beta, lo, s0 = rotation_inputs(X, Y, ru, s_c, s_d, table)
+    q = min(sincos_poly(s0)[1] / ru, 1.0)
+    # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
+    root = math.sqrt((1.0 - q) * (1.0 + q))
+    sin_p = (X * root - Y * q) / ru
+    cos_p = (Y * root + X * q) / ru
     return -sx * sin_p, -sy * cos_p
+
+
+def rotation_inputs(X: float, Y: float, ru: float, s_c: float, s_d: float, table):
+    """(β, lo, s0) of a rotation-region state, folded (X, Y) of radius ``ru`` (unit game):
+    its polar angle, the lower end of the solve's bracket [lo, s_d] and Newton's start, the
+    table's (:func:`~ddr_escape.solution._kernel.guess_at`), or the bracket's midpoint
+    without a table."""
+    beta = atan2_pos(X, Y)
+    lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
+    s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
+    return beta, lo, s0
 
 
 def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
