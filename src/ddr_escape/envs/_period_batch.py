@@ -30,13 +30,14 @@ import math
 import numpy as np
 
 from ..model._policy import NEAR_CIRCLE, NEWTON_ITERATIONS, TRANSITION_TOL
+from ..solution._kernel import guess_at
 from ._period_kernel import (
     arc_poly,
-    direction_rotation,
+    direction_heading,
     direction_start,
     evaluate_rotation,
     evaluate_start,
-    rotation_inputs,
+    rotation_angles,
 )
 from ._period_reply import held_candidate
 from ._period_rotation import newton_step, residual_poly, rising_of
@@ -61,8 +62,8 @@ _HP, _HM = 52, 53  # the batched pass's leftovers at the chord's ends (packed)
 # (the flat index row * BLOCK + l): the iterate s, the bracket, the last Newton step, whether
 # G rises, the radius, the polar angle, r² − r_d², T, τ_s, whether the lane still iterates,
 # the flat indices of the point's candidate and of its play in ``work``, and the folded
-# state (X, Y); direction_rotation_pass's lanes use the rows of X, Y, the radius, s and lo
-# (for the signs sx, sy) and the play's
+# state (X, Y); direction_hard's lanes use the rows of X, Y, the radius, hi and last (for the
+# signs sx, sy), β, lo, T and τ_s
 (_QS, _QLO, _QHI, _QLAST, _QRISE, _QR, _QB, _QX, _QT, _QTAU, _QON, _QSRC, _QDST, _QXX,
  _QYY) = range(54, 54 + 3 * 15, 3)
 WORK_ROWS = 54 + 3 * 15
@@ -229,6 +230,23 @@ def rotation_start(flat, lanes: int, src: int, dst: int, vr: float, vd: float, b
     return lanes + 1
 
 
+def _inputs(flat, count: int, s_c: float, s_d: float, table, start) -> None:
+    """:func:`~ddr_escape.envs._period_kernel.rotation_inputs` of lanes 0 .. ``count`` - 1
+    (rows X, Y, the radius): β and lo into their rows, all lanes at once (vectorised), then
+    the table's start into the row at flat ``start``, one by one (its look-up, a gather,
+    kept out of the vectorised loop); the same operations."""
+    for i in range(count):
+        k = _UINT(i)
+        beta, lo = rotation_angles(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k], s_c,
+                                   s_d)
+        flat[_R_QB + k] = beta
+        flat[_R_QLO + k] = lo
+    for i in range(count):
+        k = _UINT(i)
+        flat[start + k] = guess_at(table, flat[_R_QR + k], flat[_R_QB + k], flat[_R_QLO + k],
+                                   s_d)
+
+
 def rotation_pass(flat, count: int, rd: float, rho: float, s_c: float, s_d: float,
                   table) -> None:
     """The rotation solves of lanes 0 .. ``count`` - 1 (:func:`rotation_start`; ``rd`` is
@@ -238,14 +256,10 @@ def rotation_pass(flat, count: int, rd: float, rho: float, s_c: float, s_d: floa
     a branch: vectorised), a lane that is done keeping its answer; the few lanes not done
     after ``_DENSE`` iterations go on one at a time. The same steps per lane, so the same
     bits as the solve of one point."""
-    for i in range(count):  # the solve's inputs (rotation_inputs), all lanes at once
+    _inputs(flat, count, s_c, s_d, table, _R_QS)  # the solve's inputs (rotation_inputs)
+    for i in range(count):
         k = _UINT(i)
-        beta, lo, s0 = rotation_inputs(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k],
-                                       s_c, s_d, table)
-        flat[_R_QB + k] = beta
-        flat[_R_QLO + k] = lo
         flat[_R_QHI + k] = s_d
-        flat[_R_QS + k] = s0
         flat[_R_QRISE + k] = 0.0
         flat[_R_QLAST + k] = math.inf
         flat[_R_QT + k] = 0.0
@@ -328,7 +342,7 @@ def direction_hard(flat, active, hard, count: int, xs: int, dst: int, b: float, 
     to ``dst`` + k and ``dst`` + BLOCK + k: :func:`~ddr_escape.envs._period_kernel.direction_start`
     one by one, then :func:`~ddr_escape.envs._period_kernel.direction_rotation` for the
     rotation region's points all at once (lanes as :func:`rotation_start`'s: rows X, Y, the
-    radius, and s, lo for the signs)."""
+    radius, and those of the bracket's upper end and the last step for the signs)."""
     lanes = 0
     for k in range(count):
         if flat[active + k] == 0.0 or flat[hard + k] == 0.0:
@@ -341,14 +355,15 @@ def direction_hard(flat, active, hard, count: int, xs: int, dst: int, b: float, 
         flat[_QXX * BLOCK + lanes] = pre[3]
         flat[_QYY * BLOCK + lanes] = pre[4]
         flat[_QR * BLOCK + lanes] = pre[5]
-        flat[_QS * BLOCK + lanes] = pre[6]
-        flat[_QLO * BLOCK + lanes] = pre[7]
+        flat[_QHI * BLOCK + lanes] = pre[6]
+        flat[_QLAST * BLOCK + lanes] = pre[7]
         flat[_QDST * BLOCK + lanes] = float(dst + k)
         lanes += 1
-    for i in range(lanes):
+    _inputs(flat, lanes, s_c, s_d, table, _R_QTAU)  # the table's s (the solve's start)
+    for i in range(lanes):  # its heading
         k = _UINT(i)
-        dx, dy = direction_rotation(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k],
-                                    flat[_R_QS + k], flat[_R_QLO + k], s_c, s_d, table)
+        dx, dy = direction_heading(flat[_R_QXX + k], flat[_R_QYY + k], flat[_R_QR + k],
+                                   flat[_R_QHI + k], flat[_R_QLAST + k], flat[_R_QTAU + k])
         flat[_R_QT + k] = dx
         flat[_R_QTAU + k] = dy
     for lane in range(lanes):

@@ -35,9 +35,10 @@ from ..solution._kernel import (
 from ._period_rotation import solve_rotation_poly
 from ._trig import SINCOS_LIMIT, acos_poly, atan2_pos, sincos, sincos_poly
 
-__all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate",
-           "direction_rotation", "direction_start", "evaluate_rotation", "evaluate_start",
-           "exit_time", "rotation_inputs", "sincos", "sincos_poly", "turn", "turn_poly"]
+__all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess",
+           "direction_heading", "direction_rotation", "direction_start", "evaluate",
+           "evaluate_rotation", "evaluate_start", "exit_time", "rotation_angles",
+           "rotation_inputs", "sincos", "sincos_poly", "turn", "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
@@ -269,9 +270,14 @@ def direction_rotation(X: float, Y: float, ru: float, sx: float, sy: float, s_c:
     """:func:`direction_guess` at a rotation-region state, folded (X, Y) of radius ``ru``
     (unit game), the signs (sx, sy) of its x and y: the heading of the table's s, by
     :func:`rotation_inputs`; without a branch but the table's look-up."""
-    beta, lo, s0 = rotation_inputs(X, Y, ru, s_c, s_d, table)
-    q = min(sincos_poly(s0)[1] / ru, 1.0)
-    # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
+    return direction_heading(X, Y, ru, sx, sy, rotation_inputs(X, Y, ru, s_c, s_d, table)[2])
+
+
+def direction_heading(X: float, Y: float, ru: float, sx: float, sy: float, s: float):
+    """:func:`direction_rotation`'s heading from the terminal angle s (rad): the costate
+    angle φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule, unfolded by the signs;
+    without a branch."""
+    q = min(sincos_poly(s)[1] / ru, 1.0)
     root = math.sqrt((1.0 - q) * (1.0 + q))
     sin_p = (X * root - Y * q) / ru
     cos_p = (Y * root + X * q) / ru
@@ -283,10 +289,17 @@ def rotation_inputs(X: float, Y: float, ru: float, s_c: float, s_d: float, table
     its polar angle, the lower end of the solve's bracket [lo, s_d] and Newton's start, the
     table's (:func:`~ddr_escape.solution._kernel.guess_at`), or the bracket's midpoint
     without a table."""
-    beta = atan2_pos(X, Y)
-    lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
+    beta, lo = rotation_angles(X, Y, ru, s_c, s_d)
     s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
     return beta, lo, s0
+
+
+def rotation_angles(X: float, Y: float, ru: float, s_c: float, s_d: float):
+    """:func:`rotation_inputs`'s (β, lo), without a branch (the table's look-up apart: a loop
+    of this alone vectorises)."""
+    beta = atan2_pos(X, Y)
+    lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
+    return beta, lo
 
 
 def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
