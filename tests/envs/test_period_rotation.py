@@ -1,6 +1,6 @@
 """The one-period reply's own trigonometry (envs._trig) and rotation solve (envs._period_rotation).
 
-The arctangent is fdlibm's: within an ulp of libm's atan, atan2 and acos. The rotation solve is
+The arctangent is within 2 ulps of libm's atan, atan2 and acos. The rotation solve is
 the value kernel's (solution._kernel_rotation.rotation_one) with that arithmetic: the same
 number of residual evaluations from the same start, the terminal angle within a few ulps and
 the value within a few ulps of it.
@@ -28,20 +28,20 @@ def ulps(mine: float, ref: float) -> float:
     return abs(mine - ref) / math.ulp(ref) if ref != 0.0 else abs(mine) / 5e-324
 
 
-def test_the_arctangent_is_within_an_ulp_of_libm():
+def test_the_arctangent_is_within_two_ulps_of_libm():
     rng = np.random.default_rng(21)
     t = np.concatenate([rng.random(5000) * 3.0, 10.0 ** rng.uniform(-300, 300, 4000),
-                        [0.0, 0.4375, 0.6875, 1.1875, 2.4375, 1.0]])
+                        [0.0, 1.0, *trig._ATAN_CUT, *trig._ATAN_C]])
     for v in t:  # around each breakpoint of the reduction too
         for w in (float(v), math.nextafter(float(v), 0.0), math.nextafter(float(v), math.inf)):
-            assert ulps(trig.atan_pos(w), math.atan(w)) <= 1.0
+            assert ulps(trig.atan_pos(w), math.atan(w)) <= 2.0
     y, x = rng.random(5000), rng.random(5000)
     y[:100] = 0.0
     x[100:200] = 0.0
     for a, b in zip(y, x, strict=True):
         if a == 0.0 and b == 0.0:
             continue
-        assert ulps(trig.atan2_pos(float(a), float(b)), math.atan2(a, b)) <= 1.0
+        assert ulps(trig.atan2_pos(float(a), float(b)), math.atan2(a, b)) <= 2.0
     for r in np.concatenate([rng.random(5000), [0.0, 1.0, 1.0 - 1e-12, 1e-300]]):
         assert ulps(trig.acos_poly(float(r)), math.acos(r)) <= 2.0
 
@@ -62,7 +62,7 @@ def test_the_rotation_solve_is_the_value_kernels(name):
         if kernel.primary_one(X, Y, ru, rd, rho, False)[5] >= 0:
             continue
         b_ref, b_mine = math.atan2(X, Y), trig.atan2_pos(X, Y)
-        assert ulps(b_mine, b_ref) <= 1.0
+        assert ulps(b_mine, b_ref) <= 2.0
         lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
         s0 = kernel.guess_at(table, ru, b_ref, lo, s_d)
         excess = kernel.excess_of(X, Y, ru, rd)

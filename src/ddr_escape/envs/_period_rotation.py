@@ -4,18 +4,19 @@ The optimal play at a rotation-region state (:func:`ddr_escape.envs._period_kern
 solves the residual G(s) of :mod:`ddr_escape.solution._rotation` for the terminal angle s.
 The value kernel's solve (:func:`ddr_escape.solution._kernel.rotation_one`) takes, per
 evaluation of G, libm's cos s, sin s and asin(cos s / r), and around the solve atan2 for the
-state's polar angle β, acos r for the bracket and the sine and cosine of the costate angle
-φ = s + T: in the vector environment's step these calls were most of the time of a
-rotation-region play (docs/benchmarks.md). Here the same solve, step for step (the same
-bracket, Newton steps, stopping rule and last-step rule, so the same number of evaluations),
-takes them in plain arithmetic:
+state's polar angle β and acos r for the bracket. One solve is a chain of dependent steps
+(about 300 ns a point in the vector environment's step, docs/benchmarks.md); the fused step
+runs the solves of a block's points side by side instead
+(:func:`ddr_escape.envs._period_batch.rotation_pass`), which vectorises only without calls
+and branches. Here is the same solve, step for step (the same bracket, Newton steps,
+stopping rule and last-step rule, so the same number of evaluations), its Newton iteration
+one branch-free function (:func:`newton_step`) and its functions in plain arithmetic:
 
-* sin s and cos s together from :func:`~._period_kernel.sincos_poly` (one reduction;
+* sin s and cos s together from :func:`~._trig.sincos_poly` (one reduction;
   within an ulp of libm's);
 * asin q = atan2(q, √(1 − q²)) = atan2(cos s, √(r² − cos² s)) (the root the residual
   takes anyway), acos r = atan2(√((1 − r)(1 + r)), r), and β = atan2(X, Y), all by
-  :func:`atan2_pos`, fdlibm's arctangent (Sun's ``s_atan.c``: a reduction by four
-  breakpoints and an odd polynomial of degree 23, under an ulp) for y, x >= 0.
+  :func:`~._trig.atan2_pos` (our own arctangent: within 2 ulps of libm's).
 
 So the answer is the value kernel's to a few ulps of s (a few 1e-16 rad, the value to
 about 1e-15 of it: tested against it), not bit for bit; CPython and the compiled code give

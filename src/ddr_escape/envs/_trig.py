@@ -9,9 +9,10 @@ does not vectorise, and the batched rotation solve of the fused step
 
 * :func:`sincos_poly` (and :func:`sincos`): sin x and cos x together, one reduction by π/2
   (Cody and Waite's), within an ulp of libm's;
-* :func:`atan_pos`, :func:`atan2_pos`, :func:`acos_poly`: fdlibm's arctangent
-  (Sun's ``s_atan.c``, under an ulp), the first quadrant's atan2 from it, and acos r on
-  [0, 1]; without a branch, so that a loop over many points vectorises.
+* :func:`atan_pos`, :func:`atan2_pos`, :func:`acos_poly`: the arctangent (a reduction by
+  the tangents of multiples of π/12 and atan's Taylor series: within 2 ulps of libm's), the
+  first quadrant's atan2 from it, and acos r on [0, 1]; without a branch, so that a loop
+  over many points vectorises.
 """
 
 from __future__ import annotations
@@ -33,52 +34,53 @@ _PIO2_3 = 2.0222662487959506e-21  # the rest, to double precision
 _TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
 _SIN_R = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 9))  # r^3 .. r^17
 _COS_R = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(2, 10))  # r^4 .. r^18
-# fdlibm's atan (s_atan.c): atan of the breakpoints 0.5, 1, 1.5 and inf in two parts, and
-# the odd polynomial's coefficients
-_ATAN_HI = (4.63647609000806093515e-01, 7.85398163397448278999e-01,
-            9.82793723247329054082e-01, 1.57079632679489655800e+00)
-_ATAN_LO = (2.26987774529616870924e-17, 3.06161699786838301793e-17,
-            1.39033110312309984516e-17, 6.12323399573676603587e-17)
-_AT = (3.33333333333329318027e-01, -1.99999999998764832476e-01, 1.42857142725034663711e-01,
-       -1.11111104054623557880e-01, 9.09088713343650656196e-02, -7.69187620504482999495e-02,
-       6.66107313738753120669e-02, -5.83357013379057348645e-02, 4.97687799461593236017e-02,
-       -3.65315727442169155270e-02, 1.62858201153657823623e-02)
+# the arctangent: atan t = atan c + atan((t - c)/(1 + c t)) for the c = tan(jπ/12) (j = 0 ..
+# 5, rounded) nearest t (cut at tan((2j - 1)π/24)), and atan t = π/2 + atan(-1/t) beyond
+# tan(11π/24), so that the reduced argument is at most tan(π/24) = 0.1317 in magnitude; atan c
+# of each rounded c in two parts (computed with mpmath at 200 bits), and atan's Taylor
+# series there to the term u^17 (the first term left out, u^19/19, below 1e-17 of u)
+_ATAN_C = (0.0, 0.2679491924311227, 0.5773502691896257, 1.0, 1.7320508075688772,
+           3.732050807568877)
+_ATAN_CUT = (0.13165249758739586, 0.41421356237309503, 0.7673269879789604,
+             1.3032253728412058, 2.414213562373095, 7.59575411272515)
+_ATAN_HI = (0.0, 0.2617993877991494, 0.5235987755982988, 0.7853981633974483,
+            1.0471975511965976, 1.3089969389957472, 1.5707963267948966)
+_ATAN_LO = (0.0, 1.8752499114174e-17, 3.2330503585443845e-17, 3.061616997868383e-17,
+            8.974871772540495e-17, -2.9710150126899374e-17, 6.123233995736766e-17)
+_ATAN_T = tuple((-1.0) ** k / (2 * k + 1) for k in range(1, 9))  # u^3 .. u^17, over u
 
 
 def atan_pos(t: float) -> float:
-    """atan t (rad) for t >= 0 or inf, by fdlibm's method (``s_atan.c``), without a branch
-    (selects): under an ulp of it.
+    """atan t (rad) for t >= 0 or inf, without a branch (selects): within 2 ulps of libm's.
 
-    t is reduced by the breakpoints 7/16, 11/16, 19/16 and 39/16 to |t'| <= 7/16 (atan t =
-    atan c + atan t' with c 0, 1/2, 1, 3/2 or ∞: t' = t, (2t - 1)/(2 + t), (t - 1)/(t + 1),
-    (t - 1.5)/(1 + 1.5t) or -1/t, fdlibm's operations), then atan t' = t' - t' z P(z),
-    z = t'², P to degree 22 in t' (its even and odd powers of z in two Horner chains), and
-    atan c added in two parts."""
-    k3 = t >= 2.4375
-    k2 = (t >= 1.1875) & (t < 2.4375)
-    k1 = (t >= 0.6875) & (t < 1.1875)
-    k0 = (t >= 0.4375) & (t < 0.6875)
-    num = -1.0 if k3 else (t - 1.5 if k2 else (t - 1.0 if k1 else (
-        2.0 * t - 1.0 if k0 else t)))
-    den = t if k3 else (1.0 + 1.5 * t if k2 else (t + 1.0 if k1 else (
-        2.0 + t if k0 else 1.0)))
-    u = num / den  # (t / 1.0 is t)
+    The reduction of the module's constants (t' = (t - c)/(1 + c t) with |t'| <= 0.1317, or
+    -1/t beyond tan(11π/24)), then atan t' = t' + t' z P(z), z = t'², P the Taylor series
+    of (atan u - u)/u³ to z^7 (Horner), and atan c added in two parts, the small terms
+    first."""
+    cut = _ATAN_CUT
+    j = ((t >= cut[0]) * 1 + (t >= cut[1]) * 1 + (t >= cut[2]) * 1 + (t >= cut[3]) * 1
+         + (t >= cut[4]) * 1 + (t >= cut[5]) * 1)
+    c = _ATAN_C
+    cj = c[5] if j >= 5 else (c[4] if j == 4 else (c[3] if j == 3 else (
+        c[2] if j == 2 else (c[1] if j == 1 else c[0]))))
+    far = j == 6
+    u = (-1.0 if far else t - cj) / (t if far else 1.0 + cj * t)  # (t / 1.0 is t)
     z = u * u
-    w = z * z
-    a = _AT
-    s1 = z * (a[0] + w * (a[2] + w * (a[4] + w * (a[6] + w * (a[8] + w * a[10])))))
-    s2 = w * (a[1] + w * (a[3] + w * (a[5] + w * (a[7] + w * a[9]))))
-    p = u * (s1 + s2)
+    k = _ATAN_T
+    p = k[0] + z * (k[1] + z * (k[2] + z * (k[3] + z * (k[4] + z * (k[5] + z * (
+        k[6] + z * k[7]))))))
     h = _ATAN_HI
     lo = _ATAN_LO
-    hi = h[3] if k3 else (h[2] if k2 else (h[1] if k1 else h[0]))
-    low = lo[3] if k3 else (lo[2] if k2 else (lo[1] if k1 else lo[0]))
-    return hi - ((p - low) - u) if (k0 | k1 | k2 | k3) else u - p
+    hi = h[6] if far else (h[5] if j == 5 else (h[4] if j == 4 else (h[3] if j == 3 else (
+        h[2] if j == 2 else (h[1] if j == 1 else h[0])))))
+    low = lo[6] if far else (lo[5] if j == 5 else (lo[4] if j == 4 else (
+        lo[3] if j == 3 else (lo[2] if j == 2 else (lo[1] if j == 1 else lo[0])))))
+    return hi + (u + (u * z * p + low))
 
 
 def atan2_pos(y: float, x: float) -> float:
     """atan2(y, x) (rad, in [0, π/2]) for y >= 0, x >= 0 finite, not both 0: atan of y/x
-    (:func:`atan_pos`; inf where x is 0), as fdlibm's atan2 in this quadrant."""
+    (:func:`atan_pos`; inf where x is 0)."""
     return atan_pos(y / x if x > 0.0 else math.inf)
 
 
