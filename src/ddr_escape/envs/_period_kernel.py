@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 
-from ..model._policy import CIRCLE_ULPS, EPS
+from ..model._policy import CIRCLE_ULPS, EPS, ROTATION_SNAP
 from ..sim._arcs import _SINC, _SMALL_HALF, arc_at, gap_and_slope_at, refine_exit, sinc_one
 from ..solution._kernel import (
     excess_of,
@@ -30,31 +30,21 @@ from ..solution._kernel import (
     onto_circle_one,
     primary_one,
     radius,
-    rotation_one,
     unfold,
 )
+from ._period_rotation import solve_rotation_poly
+from ._trig import SINCOS_LIMIT, acos_poly, atan2_pos, sincos, sincos_poly
 
-__all__ = ["arc_at", "arc_frame", "arc_poly", "direction_guess", "evaluate", "exit_time",
-           "sincos", "sincos_poly", "turn", "turn_poly"]
+__all__ = ["SINCOS_LIMIT", "arc_at", "arc_frame", "arc_poly", "direction_guess",
+           "direction_heading", "direction_rotation", "direction_start", "evaluate",
+           "evaluate_rotation", "evaluate_start", "exit_time", "rotation_angles",
+           "rotation_inputs", "sincos", "sincos_poly", "turn", "turn_poly"]
 
 _SMALL_TURN = 0.125
 """|r| (rad) up to which :func:`turn` takes sin r and cos r from their Taylor polynomials
 (the terms left out are below 1e-20 there); beyond it, from libm."""
 _SIN = (-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
 _COS = (-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0)
-SINCOS_LIMIT = 1.0e5
-"""|x| (rad) up to which :func:`sincos` reduces x by π/2 in plain arithmetic (the quotient
-below 2^16, so that its products with the three parts of π/2 are exact); beyond it, libm."""
-# Cody and Waite's reduction by π/2 with π/2 in three parts (its digits split here: the first
-# two of 33 bits, so that their products with the quotient n, |n| < 2^16, are exact), then
-# the Taylor polynomials of sin and cos on [-π/4, π/4] (the terms left out below 1e-19)
-_INV_PIO2 = 0.6366197723675814  # 2/π
-_PIO2_1 = 1.5707963267341256  # π/2 to 33 bits
-_PIO2_2 = 6.077100506303966e-11  # the next 33 bits
-_PIO2_3 = 2.0222662487959506e-21  # the rest, to double precision
-_TO_INT = 6755399441055744.0  # 1.5 * 2**52: (x + _TO_INT) - _TO_INT rounds x to an integer
-_SIN_R = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 9))  # r^3 .. r^17
-_COS_R = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(2, 10))  # r^4 .. r^18
 
 
 def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho: float,
@@ -63,20 +53,38 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 
     :func:`ddr_escape.solution._kernel.play_one`'s value, region and wheels (the same
     operations; at the centre the closed form of
-    :func:`ddr_escape.solution._folded.centre_value`, as the solve gives it), with the
+    :func:`ddr_escape.solution._folded.centre_value`, as the solve gives it; in the rotation
+    region its solve by :mod:`._period_rotation`, within a few ulps of it), with the
     pursuer's optimal heading v2* as its reduced unit vector (p_x, p_y) = (sin v2*, cos v2*)
     instead of an angle: the primary region (the closed form) then needs no trigonometry.
+    :func:`evaluate_start`, then in the rotation region the solve and
+    :func:`evaluate_rotation` (the fused step runs the solves of many plays at once between
+    the two: :func:`ddr_escape.envs._period_batch.rotation_pass`).
     """
+    pre = evaluate_start(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
+    if pre[0]:
+        beta, lo, s0 = rotation_inputs(pre[8], pre[9], pre[7], s_c, s_d, table)
+        s, rot_t, tau_s, _ = solve_rotation_poly(pre[7], beta, lo, s_d, s0, rd / b, rho,
+                                                 pre[10])
+        return evaluate_rotation(x, y, pre[7], s, rot_t, tau_s, vr, b, upper)
+    return pre[1], pre[2], pre[3], pre[4], pre[5], pre[6]
+
+
+def evaluate_start(x: float, y: float, vr: float, vd: float, b: float, rd: float,
+                   rho: float, s_c: float, s_d: float, upper: bool, table):
+    """:func:`evaluate` up to the rotation solve: ``(rotation, value, region, u1, u2, p_x,
+    p_y, r, X, Y, excess)``. Where ``rotation`` is False the play (value .. p_y) is
+    :func:`evaluate`'s answer; where True the state is in the rotation region and the rest
+    is the solve's input (unit game: the radius, the folded state, r² − r_d²; then
+    :func:`rotation_inputs`)."""
     if not (math.isfinite(x) and math.isfinite(y)):
-        return math.nan, -1, math.nan, math.nan, math.nan, math.nan
+        return False, math.nan, -1, math.nan, math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
     over = r > rd * (1.0 + CIRCLE_ULPS * EPS)
     value = 0.0
     sin_p = cos_p = 0.0
-    rot_t = 0.0
-    s = 0.0
     flags = 0
     if not over:
         if r > rd:
@@ -89,37 +97,50 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         rdu = rd / b
         out = primary_one(X, Y, ru, rdu, rho, False)
         flags = out[5]
-        if flags >= 0:
-            value = out[0]
-            along = Y + value
-            norm = math.sqrt(X * X + along * along)
-            if norm > 0.0:
-                sin_p = X / norm
-                cos_p = along / norm
-        else:
-            beta = math.atan2(X, Y)
-            lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-            s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
-            value, s, rot_t, _, _, flags, _ = rotation_one(ru, beta, lo, s_d, s0, rdu, rho,
-                                                           excess_of(X, Y, ru, rdu))
-            phi = s + rot_t
-            sin_p = math.sin(phi)
-            cos_p = math.cos(phi)
+        if flags < 0:  # the rotation region: the solve's input
+            return True, math.nan, 0, math.nan, math.nan, math.nan, math.nan, ru, X, Y, \
+                excess_of(X, Y, ru, rdu)
+        value = out[0]
+        along = Y + value
+        norm = math.sqrt(X * X + along * along)
+        if norm > 0.0:
+            sin_p = X / norm
+            cos_p = along / norm
         value *= b / vr
-        rot_t *= b / vr
         over = value <= 0.0
     if over:
         u = -vr if y > 0 else vr
         d = math.sqrt(x * x + y * y)
-        return 0.0, 0, u, u, -x / d, -y / d
+        return False, 0.0, 0, u, u, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0
     if x == 0.0 and y == 0.0:  # the closed form r_d / (V_r - V_d), as solve and play_at
         value = rd / (vr - vd)
+    region, sx, sy = unfold(x, y, flags, 0.0, upper)
+    # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
+    u = -sy * vr
+    return False, value, region, u, u, -sx * sin_p, -sy * cos_p, 0.0, 0.0, 0.0, 0.0
+
+
+def evaluate_rotation(x: float, y: float, ru: float, s: float, rot_t: float, tau_s: float,
+                      vr: float, b: float, upper: bool):
+    """:func:`evaluate`'s answer at a rotation-region state (x, y), m, from its solve: the
+    radius ``ru`` (b) and the solve's s (rad), T and τ_s (b/V_r), as
+    :func:`ddr_escape.solution._kernel.rotation_one` and :func:`evaluate` finish them."""
+    rot_t = max(rot_t, 0.0)
+    value = tau_s + rot_t
+    flags = 0
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + ru):  # on the surface: the play translates at
+        rot_t = 0.0  # once; V keeps T
+        flags = 2
+    sin_p, cos_p = sincos_poly(s + rot_t)  # the costate angle φ (eq. 21)
+    value *= b / vr
+    rot_t *= b / vr
+    if value <= 0.0:
+        u = -vr if y > 0 else vr
+        d = math.sqrt(x * x + y * y)
+        return 0.0, 0, u, u, -x / d, -y / d
     region, sx, sy = unfold(x, y, flags, rot_t, upper)
     px = -sx * sin_p
     py = -sy * cos_p
-    if flags & 1:  # primary: cos s > 0, so play_one's -copysign(V_r, cos s_un) is -sy V_r
-        u = -sy * vr
-        return value, region, u, u, px, py
     if 0.0 < s < 0.5 * math.pi:  # sin s, cos s > 0: the signs of play_one's sin 2s_un, cos s_un
         sign_sin2 = sx * sy
         sign_cos = sy
@@ -132,50 +153,6 @@ def evaluate(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
         return value, region, -w * b, w * b, px, py
     u = -sign_cos * vr
     return value, region, u, u, px, py
-
-
-def sincos_poly(x: float):
-    """(sin x, cos x) of x (rad), |x| <= ``SINCOS_LIMIT``, without a branch (selects).
-
-    x = n π/2 + r with n the nearest integer to 2x/π and r in [-π/4, π/4] to about 2^-100
-    relative: x - n P1 is exact (n P1 is, and the two are within a factor 2: Sterbenz's
-    lemma), n P2 is exact, and the rounding of their difference is kept as a tail t with the
-    third part n P3 (Dekker's two-sum). Then sin r and cos r by their Taylor polynomials in
-    z = r² (Horner), the tail by its first-order term, the leading 1 of cos r added last with
-    the rounding of 1 - z/2 kept; and the quadrant of n picks ±sin, ±cos. Within an ulp of
-    libm's (random x up to the limit, and next to the multiples of π/2:
-    tests/envs/test_period_reply.py). Plain float arithmetic, so CPython and the compiled
-    code give the same bits."""
-    n = (x * _INV_PIO2 + _TO_INT) - _TO_INT  # the nearest integer to 2x/π
-    a = x - n * _PIO2_1  # exact
-    b = n * _PIO2_2  # exact
-    hi = a - b
-    tail = ((a - hi) - b) - n * _PIO2_3  # a - b's rounding, and the third part
-    r = hi + tail
-    t = (hi - r) + tail  # r + t = the reduced argument
-    z = r * r
-    ks = _SIN_R
-    ps = ks[0] + z * (ks[1] + z * (ks[2] + z * (ks[3] + z * (ks[4] + z * (ks[5] + z * (
-        ks[6] + z * ks[7]))))))
-    s = r + (r * z * ps + t * (1.0 - 0.5 * z))  # sin(r + t) = sin r + t cos r
-    kc = _COS_R
-    pc = kc[0] + z * (kc[1] + z * (kc[2] + z * (kc[3] + z * (kc[4] + z * (kc[5] + z * (
-        kc[6] + z * kc[7]))))))
-    half = 0.5 * z
-    w = 1.0 - half
-    c = w + (((1.0 - w) - half) + (z * z * pc - r * t))  # cos(r + t) = cos r - t sin r
-    q = n - 4.0 * ((n * 0.25 + _TO_INT) - _TO_INT)  # n mod 4, in -2 .. 2 (-1 is 3)
-    odd = (q == 1.0) | (q == -1.0)
-    sv = c if odd else s
-    cv = s if odd else c
-    return (-sv if (q > 1.5) | (q < -0.5) else sv), (-cv if (q > 0.5) | (q < -1.5) else cv)
-
-
-def sincos(x: float):
-    """(sin x, cos x) of x (rad): :func:`sincos_poly` where it holds, else libm's."""
-    if abs(x) <= SINCOS_LIMIT:
-        return sincos_poly(x)
-    return math.sin(x), math.cos(x)
 
 
 def turn_poly(sa: float, ca: float, r: float):
@@ -248,13 +225,26 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
     region from the table's s (:mod:`ddr_escape.solution._guess`) without Newton's method,
     good to the table's error (a direction for the fixed-point step, never a value: a
     Newton step more changes the reply's end value by about 1e-14 of it).
+    :func:`direction_start`, then in the rotation region :func:`direction_rotation` (the
+    fused step runs the latter for many plays at once).
     """
+    pre = direction_start(x, y, b, rd, rho, upper)
+    if pre[0]:
+        return direction_rotation(pre[3], pre[4], pre[5], pre[6], pre[7], s_c, s_d, table)
+    return pre[1], pre[2]
+
+
+def direction_start(x: float, y: float, b: float, rd: float, rho: float, upper: bool):
+    """:func:`direction_guess` but in the rotation region: ``(rotation, p_x, p_y, X, Y, r,
+    sx, sy)``, the direction where ``rotation`` is False, else the input of
+    :func:`direction_rotation` (the folded state and its radius in the unit game, the
+    signs of x and y)."""
     X = abs(x)
     Y = abs(y)
     r = math.inf if X > 2.0 * rd or Y > 2.0 * rd else radius(X, Y)
     if not r <= rd * (1.0 + CIRCLE_ULPS * EPS):  # outside (or not finite), as evaluate
         d = math.sqrt(x * x + y * y)
-        return -x / d, -y / d
+        return False, -x / d, -y / d, 0.0, 0.0, 0.0, 0.0, 0.0
     if r > rd:
         X, Y, r = onto_circle_one(X, Y, r, rd)
     if b != 1.0:
@@ -263,25 +253,53 @@ def direction_guess(x: float, y: float, b: float, rd: float, rho: float, s_c: fl
         r = radius(X, Y)
     ru = r
     out = primary_one(X, Y, ru, rd / b, rho, False)
-    if out[5] >= 0:
-        along = Y + out[0]
-        norm = math.sqrt(X * X + along * along)
-        sin_p = X / norm
-        cos_p = along / norm
-    else:
-        beta = math.atan2(X, Y)
-        lo = s_c if ru >= 1.0 else min(max(s_c, math.acos(ru)), s_d)
-        q = min(math.cos(guess_at(table, ru, beta, lo, s_d)) / ru, 1.0)
-        # φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule
-        root = math.sqrt((1.0 - q) * (1.0 + q))
-        sin_p = (X * root - Y * q) / ru
-        cos_p = (Y * root + X * q) / ru
     sx = -1.0 if x < 0 else 1.0
     if upper:
         sy = -1.0 if y < 0 else 1.0
     else:
         sy = 1.0 if y > 0 else -1.0
+    if out[5] < 0:
+        return True, 0.0, 0.0, X, Y, ru, sx, sy
+    along = Y + out[0]
+    norm = math.sqrt(X * X + along * along)
+    return False, -sx * (X / norm), -sy * (along / norm), 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+def direction_rotation(X: float, Y: float, ru: float, sx: float, sy: float, s_c: float,
+                       s_d: float, table):
+    """:func:`direction_guess` at a rotation-region state, folded (X, Y) of radius ``ru``
+    (unit game), the signs (sx, sy) of its x and y: the heading of the table's s, by
+    :func:`rotation_inputs`; without a branch but the table's look-up."""
+    return direction_heading(X, Y, ru, sx, sy, rotation_inputs(X, Y, ru, s_c, s_d, table)[2])
+
+
+def direction_heading(X: float, Y: float, ru: float, sx: float, sy: float, s: float):
+    """:func:`direction_rotation`'s heading from the terminal angle s (rad): the costate
+    angle φ = s + T = β - asin(cos s / r) (eq. 21), by the sum rule, unfolded by the signs;
+    without a branch."""
+    q = min(sincos_poly(s)[1] / ru, 1.0)
+    root = math.sqrt((1.0 - q) * (1.0 + q))
+    sin_p = (X * root - Y * q) / ru
+    cos_p = (Y * root + X * q) / ru
     return -sx * sin_p, -sy * cos_p
+
+
+def rotation_inputs(X: float, Y: float, ru: float, s_c: float, s_d: float, table):
+    """(β, lo, s0) of a rotation-region state, folded (X, Y) of radius ``ru`` (unit game):
+    its polar angle, the lower end of the solve's bracket [lo, s_d] and Newton's start, the
+    table's (:func:`~ddr_escape.solution._kernel.guess_at`), or the bracket's midpoint
+    without a table."""
+    beta, lo = rotation_angles(X, Y, ru, s_c, s_d)
+    s0 = 0.5 * (lo + s_d) if table is None else guess_at(table, ru, beta, lo, s_d)
+    return beta, lo, s0
+
+
+def rotation_angles(X: float, Y: float, ru: float, s_c: float, s_d: float):
+    """:func:`rotation_inputs`'s (β, lo), without a branch (the table's look-up apart: a loop
+    of this alone vectorises)."""
+    beta = atan2_pos(X, Y)
+    lo = s_c if ru >= 1.0 else min(max(s_c, acos_poly(ru)), s_d)
+    return beta, lo
 
 
 def exit_time(xp: float, yp: float, xe: float, ye: float, th: float, u1: float, u2: float,
