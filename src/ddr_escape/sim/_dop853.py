@@ -11,8 +11,11 @@ strategies against six of :func:`._continuous.rk_step`'s, and at :data:`~._conti
 
 **Where.** The engine (the three loops: :mod:`._flow`, :mod:`._flow_one`,
 :mod:`._flow_kernels`) takes this step for a play that is explicit (not stiff), not
-locating a switch, not sliding, whose step does not end at a breakpoint and whose last
-trial did not hand the step to the 5(4) pair (:func:`next_mode`); the Dormand-Prince 5(4)
+locating a switch, not sliding or sliding on the dispersal surface y = 0 (Filippov's field
+at its stages, :func:`._sliding.high_order_surfaces`), whose step does not end at a
+breakpoint and whose last trial did not hand the step to the 5(4) pair (:func:`next_mode`;
+a sliding play's caps do not: its 5(4) step at the turn cap reads the pursuer's world
+velocity turning between its wider-spaced stages as a switch); the Dormand-Prince 5(4)
 step everywhere else, as before (switches are located on its trial steps and its quartic
 extension). A trial of this step whose stages show a jump of the controls
 (:func:`._events.change`, the stages in the order of their times, :data:`TIME_ORDER`) is

@@ -39,7 +39,7 @@ from ._dop853 import clear_of_escape, next_modes
 from ._dop853_dense import dense8
 from ._flow_one import OnePlay
 from ._record import controls_of
-from ._sliding import SIDE, Sliding
+from ._sliding import SIDE, Sliding, high_order_surfaces
 from ._stiff import Stiff, step_factor
 from ._turning import frame_rate
 
@@ -81,6 +81,7 @@ class Flow(OnePlay, Sliding, Stiff):
         self.rtol = RTOL
         # the 8th-order step on smooth stretches (:mod:`._dop853`), read once per flow
         self.order8 = bool(policy.HIGH_ORDER_STEP)
+        self.slide8 = high_order_surfaces(pair.surfaces)  # (sliding: only on y = 0)
         self.mode5 = np.ones(n, dtype=np.int64)  # 5(4) steps before the next 8th-order one
         self.rejected = np.zeros(n, dtype=bool)  # the last explicit trial failed (no growth)
         self._stiff_setup(n)
@@ -184,13 +185,16 @@ class Flow(OnePlay, Sliding, Stiff):
             room = self.horizon[rows] - tr
             lr = self.loc[rows]
             h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
-            cut = h_try > np.minimum(cap, room)  # (the 8th-order step's choice, _dop853)
+            # (the 8th-order step's choice, _dop853; a sliding play's caps do not hand its
+            # steps to the 5(4) pair, _dop853.next_mode)
+            cut = (h_try > np.minimum(cap, room)) & (self.slide[rows] < 0)
             h_try = np.minimum(h_try, np.minimum(cap, room))
             at_break = h_try >= nxt - tr
             t_cap = np.where(at_break, np.nextafter(nxt, -np.inf), np.inf)
             e8 = None
-            if self.order8:  # the 8th-order step where it needs no extension (_dop853)
-                e8 = ~st & ~lr & (self.slide[rows] < 0) & ~at_break & (self.mode5[rows] == 0)
+            if self.order8:  # the 8th-order step on smooth stretches (_dop853)
+                e8 = (~st & ~lr & self.slide8[self.slide[rows]] & ~at_break
+                      & (self.mode5[rows] == 0))
             z1, err, cs, f1, qs, limited, ws, k8 = self._step(rows, st, tr, zr, h_try, t_cap,
                                                               e8)
             moved = events.change(game, self.c0[rows], cs)
@@ -223,8 +227,10 @@ class Flow(OnePlay, Sliding, Stiff):
                     near8 = a8 & ~clear_of_escape(game, zr[ia], z1[ia], h_try[ia])
                     if near8.any():
                         j = ia[near8]
+                        keep = self.alpha[rows[j]]  # (a sliding play's weight at the step's
                         q8 = dense8(game, lambda tt, zz, rj=rows[j]: self.controls_at(rj, tt, zz),
                                     tr[j], zr[j], h_try[j], k8[j], ws[j], t_cap[j])
+                        self.alpha[rows[j]] = keep  # end, not the extension's inner stages)
                 self._accept(rows[accept], h_try[accept], z1[accept], f1[accept],
                              cs[-1][accept], qs[accept], ws[accept], at_break[accept],
                              nxt[accept], a8, near8, q8)

@@ -155,7 +155,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     state of :class:`~._stiff.Stiff` (``jac``, ``jac_age``, ``rho``, ``eta`` and the last
     step's polynomial ``g_t``, ``g_z``, ``g_q``, ``g_h``), by the rules of ``Flow.run``.
     With ``order8`` a play takes the 8th-order step where ``Flow.run`` does (:mod:`._dop853`:
-    explicit, not locating, not sliding, no breakpoint, ``mode5`` 0: ``_dop853.next_mode``;
+    explicit, not locating, not sliding but on y = 0, no breakpoint, ``mode5`` 0:
+    ``_dop853.next_mode``;
     the extension only where the escape is not excluded; no growth of an explicit step right
     after a rejected one, ``rejected``).
     """
@@ -214,14 +215,15 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             room = horizon[r] - tr
             locating = loc[r]
             h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
-            cut = h_try > min(cap, room)  # (the 8th-order step's choice, _dop853.next_mode)
+            # (the 8th-order step's choice, _dop853.next_mode: not a sliding play's, Flow.run)
+            cut = h_try > min(cap, room) and slide[r] < 0
             h_try = min(h_try, min(cap, room))
             at_break = h_try >= nxt - tr
             implicit = stiff[r]
             its = 0
             theta_r = 0.0
-            use8 = (order8 and not implicit and not locating and slide[r] < 0 and not at_break
-                    and mode5[r] == 0)
+            use8 = (order8 and not implicit and not locating and not at_break
+                    and mode5[r] == 0 and (slide[r] < 0 or scode[slide[r]] == 0))
             nst = 12 if use8 else 6  # the stages after the first
             cst = cs8 if use8 else cs
             cvt = cv8 if use8 else cv
@@ -252,8 +254,10 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     (weight, cs8[pi, 0], cs8[pi, 1], cs8[pi, 2], cs8[pi, 3], k8[i, 0],
                      k8[i, 1], k8[i, 2], k8[i, 3], k8[i, 4], cv8[pi, 0],
                      cv8[pi, 1]) = evaluate_values(
-                        -1, ev, pe, pu, pp, table, scode, sparam, b, eps, zi[0], zi[1],
+                        slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zi[0], zi[1],
                         zi[2], zi[3], zi[4])
+                    if slide[r] >= 0:  # (the last stage is the step's end)
+                        alpha[r] = weight
                     if i == 12:
                         for c in range(5):
                             f1[c] = k8[12, c]
@@ -503,8 +507,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     for c in range(5):
                         zesc[c] = zi[c]
                     if not g0 + g1 > speed * h_try + _GAP_MARGIN * rd:
-                        extension8(ev, pe, pu, pp, table, scode, sparam, b, eps, zr, h_try, w0,
-                                   k8, g8, q8, zt, cp)
+                        extension8(slide[r], ev, pe, pu, pp, table, scode, sparam, b, eps, zr,
+                                   h_try, w0, k8, g8, q8, zt, cp)
                         dt = escape_poly(rd, vr + vd, unit, tr, zr, zi, q8, h_try, w0, zesc,
                                          zt, ft)
                 else:

@@ -73,14 +73,14 @@ class OnePlay:
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
             cap = min(cap, nxt - t)
             h_prop = self._probe(lo, hi, guide) if locating else h
-            cut = h_prop > min(cap, horizon - t)
+            cut = h_prop > min(cap, horizon - t) and self.slide[0] < 0  # (Flow.run)
             h_try = min(h_prop, cap, horizon - t)
             at_break = h_try >= nxt - t
             t_cap = math.nextafter(nxt, -math.inf) if at_break else math.inf
             one = self.controls_one(0)
             # the 8th-order step where it needs no extension (Flow.run, _dop853)
-            order8 = (self.order8 and not stiff and not locating and self.slide[0] < 0
-                      and not at_break and mode5 == 0)
+            order8 = (self.order8 and not stiff and not locating
+                      and bool(self.slide8[self.slide[0]]) and not at_break and mode5 == 0)
             if stiff:
                 z1, err, cs, f1, q1 = self._implicit_one(one, t, z, f0, h_try, t_cap)
                 ks = None
@@ -133,8 +133,10 @@ class OnePlay:
                 if order8:  # the extension where the escape is not excluded (_dop853)
                     near = not clear_of_escape_one(rd, speed_max, z[0], z[1], z1[0], z1[1],
                                                    h_try)
-                    if near:
+                    if near:  # (a sliding play keeps its weight at the step's end)
+                        keep = self.alpha[0]
                         q1 = np.array(dense8_one(game, one, t, z, h_try, ks, w1, t_cap))
+                        self.alpha[0] = keep
                 else:
                     near = max(r0, r1) + 0.5 * h_try * speed_max >= rd or at_break
                 if near:

@@ -29,12 +29,28 @@ from ._arcs import step_many, step_one
 from ._continuous import rate, rate_one, realistic_rows, reduced_coordinates
 from ._record import controls_of
 
-__all__ = ["SIDE", "Sliding"]
+__all__ = ["SIDE", "Sliding", "high_order_surfaces"]
 
 SIDE = 1e-9
 """Of r_d: how far off a surface its one-sided controls are read."""
 _ON_SURFACE = 1e-8  # of r_d: a located switch this close to a declared surface is on it
 _KEEP = 1e-13  # of r_d: a projection shorter than this keeps the step's end controls
+
+
+def high_order_surfaces(surfaces) -> np.ndarray:
+    """Bools (len(surfaces) + 1,): may a play sliding on surface j take the 8th-order step
+    (:mod:`._dop853`)? Item -1 (True) is a play that does not slide.
+
+    Only on the dispersal surface y = 0 (:func:`~ddr_escape.model._controls.dispersal_surface`,
+    the compiled loop's code 0): there a play slides for seconds (the ``flee`` robot turning
+    in place with the optimal centre at its side) and the high order pays as on any smooth
+    stretch (issue 21: 5(4) steps of 0.3 s at the tolerance, 8th-order ones of 0.8-2 s).
+    Not on the on-top circle of radius 1e-6 b (:func:`~._strategies.on_top_surface`), where
+    a step is a few µs and the 8th-order trials overshoot and fall back (more trials).
+    """
+    from ..model._controls import dispersal_surface
+
+    return np.array([fn is dispersal_surface for fn in surfaces] + [True])
 
 
 class Sliding:
