@@ -119,8 +119,18 @@ class Flow(OnePlay, Sliding, Stiff):
         self.c0[rows] = self.controls_at(rows, t[rows], self.z[rows])
         self.f0[rows] = rate(self.game, self.z[rows], self.c0[rows])
 
-    def _cap(self, t: np.ndarray, z: np.ndarray, f: np.ndarray, stiff: np.ndarray):
+    def _cap(self, t: np.ndarray, z: np.ndarray, f: np.ndarray, stiff: np.ndarray,
+             free_turn: np.ndarray | None = None):
         """The longest step (s) of each row: a bounded move and turn, the next breakpoint.
+
+        No turn cap where ``free_turn``: a play sliding on the dispersal surface y = 0
+        (:func:`._sliding.high_order_surfaces`), the ``flee`` robot turning in place with the
+        optimal centre at its side for up to hundreds of seconds. There the turn cap would
+        set the step (2 rad, the 8th-order step's error 1e-7 of the tolerance); the
+        smooth-controls cap (:func:`._events.smooth_cap`) bounds the pursuer's world
+        velocity's turn between stages, which the turn cap keeps from being read as a switch
+        elsewhere, and the error control the rest (Lawson's frame is the reduced one there:
+        (x, y) at rest, θ_e linear).
 
         The move is that of (x, y) in the step's frame (Lawson's step,
         :func:`._continuous.frame_rate`: the rate less the rotation at ω0, which the step
@@ -130,7 +140,9 @@ class Flow(OnePlay, Sliding, Stiff):
         speed = np.hypot(f[:, 0] - w * z[:, 1], f[:, 1] + w * z[:, 0])
         turn = np.abs(f[:, 2])
         with np.errstate(divide="ignore"):
-            cap = np.minimum(MAX_MOVE * self.game.detection_radius / speed, MAX_TURN / turn)
+            cap = np.minimum(MAX_MOVE * self.game.detection_radius / speed,
+                             np.where(free_turn, np.inf, MAX_TURN / turn)
+                             if free_turn is not None else MAX_TURN / turn)
         nxt = self.breaks[np.searchsorted(self.breaks, t, side="right")]
         return np.minimum(cap, nxt - t), nxt
 
@@ -181,7 +193,8 @@ class Flow(OnePlay, Sliding, Stiff):
                 self.progress(float(np.min(t[rows])), float(np.max(self.horizon[rows])))
             tr, zr = t[rows], z[rows]
             st = self.stiff[rows]
-            cap, nxt = self._cap(tr, zr, self.f0[rows], st)
+            sl = self.slide[rows]
+            cap, nxt = self._cap(tr, zr, self.f0[rows], st, (sl >= 0) & self.slide8[sl])
             room = self.horizon[rows] - tr
             lr = self.loc[rows]
             h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])

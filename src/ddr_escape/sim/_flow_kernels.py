@@ -208,8 +208,9 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             w0 = 0.0 if stiff[r] else frame_rate_of(z[r, 0], z[r, 1], f0[r, 0], f0[r, 1], f0[r, 2])
             move = math.hypot(f0[r, 0] - w0 * z[r, 1], f0[r, 1] + w0 * z[r, 0])
             spin = abs(f0[r, 2])
+            free_turn = slide[r] >= 0 and scode[slide[r]] == 0  # (sliding on y = 0: Flow._cap)
             cap = min(max_move / move if move > 0 else _INF,
-                      max_turn / spin if spin > 0 else _INF)
+                      max_turn / spin if spin > 0 and not free_turn else _INF)
             nxt = breaks[np.searchsorted(breaks, tr, side="right")]
             cap = min(cap, nxt - tr)
             room = horizon[r] - tr

@@ -68,8 +68,9 @@ class OnePlay:
             stiff = bool(self.stiff[0])
             w = 0.0 if stiff else frame_rate_one(z, f0)  # the step's frame (Flow._cap)
             move = math.hypot(f0[0] - w * z[1], f0[1] + w * z[0])
+            free_turn = self.slide[0] >= 0 and bool(self.slide8[self.slide[0]])  # (Flow._cap)
             cap = min(MAX_MOVE * rd / move if move > 0 else math.inf,
-                      MAX_TURN / abs(f0[2]) if f0[2] != 0 else math.inf)
+                      MAX_TURN / abs(f0[2]) if f0[2] != 0 and not free_turn else math.inf)
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
             cap = min(cap, nxt - t)
             h_prop = self._probe(lo, hi, guide) if locating else h
