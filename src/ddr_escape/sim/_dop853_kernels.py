@@ -36,12 +36,12 @@ for _i, _row in enumerate(D):
 _MONO = np.array(MONOMIAL)
 
 
-def extension8(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z0,
+def extension8(surf: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, z0,
                h: float, w0: float, k, g, q, zi, cp) -> None:
     """The extension's coefficients into ``q`` (7, 5) of an 8th-order step from z0 (5,) of
     length h (s) in the frame turning at ``w0``: ``k`` (16, 5) its stage rates (the first
     13 given, rows 13-15 filled here: three evaluations of the pair's controls, Filippov's
-    on surface ``j`` of a sliding play, off any surface for j < 0; their weights are not
+    on surface ``surf`` of a sliding play, off any surface for surf < 0; their weights are not
     kept: the play's is that of the step's end); ``g`` (7, 5), ``zi`` (5,), ``cp`` (4,)
     work rows."""
     for s in range(3):
@@ -61,7 +61,7 @@ def extension8(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: floa
             zi[0], zi[1] = turn(co, si, zi[0], zi[1])
         i = 13 + s
         (_, cp[0], cp[1], cp[2], cp[3], k[i, 0], k[i, 1], k[i, 2], k[i, 3],
-         k[i, 4], _, _) = evaluate_values(j, ev, pe, pu, pp, table, scode, sparam, b, eps,
+         k[i, 4], _, _) = evaluate_values(surf, ev, pe, pu, pp, table, scode, sparam, b, eps,
                                           zi[0], zi[1], zi[2], zi[3], zi[4])
         if w0 != 0.0:
             k[i, 0], k[i, 1] = unturn(co, si, k[i, 0] - w0 * zi[1], k[i, 1] + w0 * zi[0])
