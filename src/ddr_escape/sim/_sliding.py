@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from ..model._controls import dispersal_surface
 from ..model._frames import world_of_reduced
 from . import _events as events
 from ._arcs import step_many, step_one
@@ -48,8 +49,6 @@ def high_order_surfaces(surfaces) -> np.ndarray:
     Not on the on-top circle of radius 1e-6 b (:func:`~._strategies.on_top_surface`), where
     a step is a few µs and the 8th-order trials overshoot and fall back (more trials).
     """
-    from ..model._controls import dispersal_surface
-
     return np.array([fn is dispersal_surface for fn in surfaces] + [True])
 
 
