@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..model._constants import TWO_PI
 from ..model._policy import EPS
 from ..sim._arcs import step_one
 from ..sim._strategies import resolve_strategy
@@ -51,7 +52,6 @@ __all__ = [
     "world_of_reduced",
 ]
 
-TWO_PI = 2.0 * math.pi
 HELD_OPTIMAL = "held-optimal"
 """The opponent that samples its optimal feedback at each step and holds it for the period
 (the 0.2 opponent): the learner can gain from the hold, so its regret is not bounded."""

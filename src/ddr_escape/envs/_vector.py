@@ -23,7 +23,6 @@ and the other built-in strategies of the opponent's role (held for the period).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -31,6 +30,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..model._constants import TWO_PI
 from ..model._frames import reduced_rows
 from ..model._parameters import GameParameters
 from ..model._policy import EPS, MAX_ENVS
@@ -56,7 +56,6 @@ from ._spaces import (
 
 __all__ = ["EscapeVectorEnv"]
 
-TWO_PI = 2.0 * math.pi
 _OPPONENTS = {"evader": (*builtin_names("pursuer"), HELD_OPTIMAL),
               "pursuer": (*builtin_names("evader"), HELD_OPTIMAL)}
 """The opponents of each role: every built-in strategy of the other role, and the held
