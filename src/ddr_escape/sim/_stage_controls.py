@@ -15,8 +15,6 @@ at a state of the engine's coordinates z = (x, y, θ_e, x_e, y_e):
 
 from __future__ import annotations
 
-import math
-
 from ..model._constants import wrap_two_pi
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
@@ -88,12 +86,14 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     :func:`~._strategies.straight_reduced`; ``flee`` at the world state from ``s``, ``c``
     = sin θ_e, cos θ_e), the pursuer's velocity comes as a vector of the reduced frame and
     a stage evaluates no sine or cosine but sin θ_e, cos θ_e (one arctangent for a moving
-    pursuer's world heading ψ_p; in the primary region none for the optimal evader). The
+    pursuer's world heading ψ_p, none for the optimal pursuer in the rotation region, whose
+    heading comes from its costate angle; in the primary region none for the optimal
+    evader). The
     same controls as ``_at``'s, to rounding (tests/sim/test_flow_kernels.py holds the
     stage to 1e-12 of the numpy one).
     """
     if ev == KERNEL_OPTIMAL:
-        u1, u2, _, _, _ = play_controls_one(x, y, pe[0], pe[1], pe[2], pe[3], pe[4], pe[5],
+        u1, u2, _, _, _, _ = play_controls_one(x, y, pe[0], pe[1], pe[2], pe[3], pe[4], pe[5],
                                             pe[6], pe[7] != 0.0, table)
     elif ev == KERNEL_FLEE:
         u1, u2 = flee_controls(pe[0], pe[1], pe[2], xe + x * s + y * c, ye - x * c + y * s,
@@ -101,9 +101,10 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     else:
         u1, u2 = straight_reduced(pe[0], y)
     if pu == KERNEL_OPTIMAL:
-        _, _, vp, px, py = play_controls_one(x, y, pp[0], pp[1], pp[2], pp[3], pp[4], pp[5],
-                                             pp[6], pp[7] != 0.0, table)
-        psi = wrap_two_pi(th - math.atan2(px, py))
+        _, _, vp, px, py, heading = play_controls_one(x, y, pp[0], pp[1], pp[2], pp[3],
+                                                      pp[4], pp[5], pp[6], pp[7] != 0.0,
+                                                      table)
+        psi = wrap_two_pi(th - heading)
     elif pu == KERNEL_CHASE:
         vp, psi, px, py = chase_reduced(pp[0], pp[1], x, y, th)
     else:

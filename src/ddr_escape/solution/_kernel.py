@@ -32,7 +32,14 @@ from ..model._policy import (
     TRANSITION_TOL,
 )
 from ._compensated import circle_gap, product_difference
-from ._kernel_rotation import excess_of, guess_at, residual, rotation_one, solve_rotation_one
+from ._kernel_rotation import (
+    excess_of,
+    guess_at,
+    residual,
+    rotation_controls,
+    rotation_one,
+    solve_rotation_one,
+)
 
 __all__ = [
     "fold_many",
@@ -75,13 +82,19 @@ def fold_one(X: float, Y: float, r: float, rd: float, rho: float, s_c: float, s_
 def _rotation_fold(X: float, Y: float, r: float, rd: float, rho: float, s_c: float,
                    s_d: float, table):
     """:func:`fold_one`'s answer for a state that is not primary: the rotation solve."""
+    beta, lo, s0 = _rotation_start(X, Y, r, s_c, s_d, table)
+    return rotation_one(r, beta, lo, s_d, s0, rd, rho, excess_of(X, Y, r, rd))
+
+
+def _rotation_start(X: float, Y: float, r: float, s_c: float, s_d: float, table):
+    """(β, the bracket's lower end, Newton's start) of a rotation-region state (rad)."""
     beta = math.atan2(X, Y)
     lo = s_c if r >= 1.0 else min(max(s_c, math.acos(r)), s_d)
     if table is None:
         s0 = 0.5 * (lo + s_d)
     else:
         s0 = guess_at(table, r, beta, lo, s_d)
-    return rotation_one(r, beta, lo, s_d, s0, rd, rho, excess_of(X, Y, r, rd))
+    return beta, lo, s0
 
 
 def primary_one(X: float, Y: float, r: float, rd: float, rho: float, full: bool):
@@ -276,13 +289,17 @@ def play_one(x: float, y: float, vr: float, vd: float, b: float, rd: float, rho:
 
 def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: float,
                       rho: float, s_c: float, s_d: float, upper: bool, table):
-    """(u1, u2, v1, p_x, p_y): :func:`play_one`'s controls, the pursuer's heading as a vector.
+    """(u1, u2, v1, p_x, p_y, ψ): :func:`play_one`'s controls, the pursuer's heading as a vector.
 
     The optimal controls at the reduced state (x, y), m (arguments as :func:`play_one`):
     the evader's wheel speeds u1, u2 (m/s), the pursuer's speed v1 (m/s), and instead of
     its heading v2 (rad, clockwise from +y in the reduced frame) the unit vector
     (p_x, p_y) = (sin v2, cos v2) in that frame: what the equations of motion (eq. 3)
     read. For the simulators' inner loops, which then need no trigonometry to use it.
+    The last, ψ (rad), is that vector's angle atan2(p_x, p_y) up to a multiple of 2π (v2
+    to rounding, not wrapped): in the rotation region it comes from φ below, with no
+    arctangent (a caller that does not read it pays none in the primary region either,
+    once compiled and inlined).
 
     In the primary region away from the circle (closed form, :func:`primary_one`) the
     vector is the terminal direction's own: with τ eq. (18)'s root (units b, b/V_r) and
@@ -294,8 +311,10 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
     In the rotation region away from the circle, :func:`play_one`'s solve (s, T) and its
     signs without its angles: the pursuer runs along -(sx sin φ, sy cos φ), φ = s + T the
     costate angle (eq. 21), and the robot turns at the rate -(V_r/b) sx sy (the sign of
-    sin 2s for the unfolded s, s in (0, π/2) folded: one sine and cosine instead of
-    three arctangents and three of each; s within 1e-6 rad of 0 or π/2, where a rounding
+    sin 2s for the unfolded s, s in (0, π/2) folded), with sin φ and cos φ from the
+    solve's own last iterate (:func:`~ddr_escape.solution._kernel_rotation.rotation_controls`:
+    no sine or cosine, where :func:`play_one` takes three arctangents and three of each);
+    s within 1e-6 rad of 0 or π/2, where a rounding
     could flip those signs, takes :func:`play_one`). Elsewhere (at or next to the circle,
     at the centre, outside, not finite, the game over) the answer is :func:`play_one`'s,
     with (p_x, p_y) = (sin v2, cos v2).
@@ -314,22 +333,28 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
                 norm = math.sqrt(Xu * Xu + along * along)
                 _, sx, sy = unfold(x, y, flags, 0.0, upper)
                 u = -sy * vr
-                return u, u, vd, -sx * (Xu / norm), -sy * (along / norm)
+                px = -sx * (Xu / norm)
+                py = -sy * (along / norm)
+                return u, u, vd, px, py, math.atan2(px, py)
             if flags < 0:  # the rotation region: the solve of play_one, then its signs
-                value, s, rot_t, _, _, flags, _ = _rotation_fold(Xu, Yu, r, rdu, rho, s_c,
-                                                                 s_d, table)
+                beta, lo, s0 = _rotation_start(Xu, Yu, r, s_c, s_d, table)
+                value, s, rot_t, flags, sin_phi, cos_phi = rotation_controls(
+                    Xu, Yu, r, beta, lo, s_d, s0, rdu, rho, excess_of(Xu, Yu, r, rdu))
                 if value > 0.0 and SIGN_MARGIN < s < 0.5 * math.pi - SIGN_MARGIN:
                     _, sx, sy = unfold(x, y, flags, rot_t, upper)
-                    phi = s + rot_t  # the costate angle (eq. 21)
-                    px = -sx * math.sin(phi)
-                    py = -sy * math.cos(phi)
+                    # the costate angle φ = s + T (eq. 21): its sine and cosine
+                    px = -sx * sin_phi
+                    py = -sy * cos_phi
+                    # the vector's angle, atan2(p_x, p_y) mod 2π, from φ's own
+                    phi = s + rot_t
+                    heading = sx * phi + math.pi if sy > 0.0 else -sx * phi
                     if rot_t > 0.0:
                         w = -(vr / b) * (sx * sy)
-                        return -w * b, w * b, vd, px, py
+                        return -w * b, w * b, vd, px, py, heading
                     u = -sy * vr
-                    return u, u, vd, px, py
+                    return u, u, vd, px, py, heading
     play = play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
-    return play[2], play[3], play[4], math.sin(play[5]), math.cos(play[5])
+    return play[2], play[3], play[4], math.sin(play[5]), math.cos(play[5]), play[5]
 
 
 def unfold(x: float, y: float, flags: int, rot_t: float, upper: bool):

@@ -26,7 +26,8 @@ from ..model._policy import (
 )
 from ._compensated import circle_gap
 
-__all__ = ["excess_of", "guess_at", "residual", "rotation_one", "solve_rotation_one"]
+__all__ = ["excess_of", "guess_at", "residual", "rotation_controls", "rotation_one",
+           "solve_rotation_one"]
 
 
 def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: float):
@@ -48,8 +49,19 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: flo
     sn = math.sin(s)
     gap = (r - cs) * (r + cs)
     root = math.sqrt(gap) if gap > 0.0 else 0.0
+    return _residual_at(s, cs, sn, gap, root, _asin_of(cs, r), r, beta, rd, rho, excess)[:6]
+
+
+def _asin_of(cs: float, r: float) -> float:
+    """asin(cos s / r) (rad), π/2 where the quotient reaches 1."""
     q = cs / r
-    asin_q = math.asin(q) if q < 1.0 else 0.5 * math.pi
+    return math.asin(q) if q < 1.0 else 0.5 * math.pi
+
+
+def _residual_at(s: float, cs: float, sn: float, gap: float, root: float, asin_q: float,
+                 r: float, beta: float, rd: float, rho: float, excess: float):
+    """:func:`residual`'s six values from s's trigonometry: cs, sn = cos s, sin s, gap =
+    r² − cs² (b²) and root its square root (0 if gap <= 0), asin_q = asin(cs / r) (rad)."""
     inv_sn = 1.0 / sn
     tau_s = cs * inv_sn
     rot_t = beta - asin_q - s
@@ -58,6 +70,49 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: flo
     d_tau = -inv_sn * inv_sn
     d_rot = sn / root - 1.0 if root > 0.0 else math.inf
     return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
+
+
+_SMALL = 2.0 ** -8
+"""rad: the moves of s (and of asin(cos s / r)) that :func:`_moved` takes by series."""
+_MOVES = 4
+"""Consecutive moves by series before the trigonometry of s is evaluated afresh."""
+
+
+def _sin_cos_small(d: float):
+    """(sin d, 1 − cos d) for |d| <= _SMALL by Taylor series (truncation below 1e-18
+    relative: the next terms are d⁷/5040 and d⁸/40320)."""
+    d2 = d * d
+    return (d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0))),
+            0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0))))
+
+
+def _moved(s: float, cs: float, sn: float, root: float, asin_q: float, t: float, r: float):
+    """(cos t, sin t, r² − cos² t, its root, asin(cos t / r)) from those at s, or a
+    non-positive gap if they must be evaluated directly.
+
+    For |t − s| <= _SMALL by the angle-addition formulas (:func:`_sin_cos_small`), and the
+    arcsine by asin(a) − asin(a') = asin(w), w = a√(1 − a'²) − a'√(1 − a²) written without
+    cancellation (w = (cos t − cos s)(cos t (cos t + cos s)/(root_s + root_t) + root_t)/r²),
+    its series for |w| <= _SMALL (to w⁷, truncation below 1e-17 relative). Each move
+    rounds like one evaluation of cos and sin: the same terminal angle to a few ulps.
+    """
+    d = t - s
+    if not (abs(d) <= _SMALL and root > 0.0):
+        return 0.0, 0.0, -1.0, 0.0, 0.0
+    sd, cm = _sin_cos_small(d)
+    dc = -(cs * cm + sn * sd)
+    c2 = cs + dc
+    s2 = sn + (cs * sd - sn * cm)
+    gap2 = (r - c2) * (r + c2)
+    if not gap2 > 0.0:
+        return 0.0, 0.0, -1.0, 0.0, 0.0
+    root2 = math.sqrt(gap2)
+    w = dc * (c2 * (c2 + cs) / (root + root2) + root2) / (r * r)
+    if not abs(w) <= _SMALL:
+        return 0.0, 0.0, -1.0, 0.0, 0.0
+    w2 = w * w
+    da = w * (1.0 + w2 * ((1.0 / 6.0) + w2 * ((3.0 / 40.0) + w2 * (5.0 / 112.0))))
+    return c2, s2, gap2, root2, asin_q + da
 
 
 def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
@@ -93,7 +148,20 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
     and τ_s to it to first order. Where the bracket holds no sign change the iterate
     ends at the end where the root lies beyond (the state is on the edge of the
     rotation region). ``excess`` is r² − r_d² (:func:`residual`).
+
+    The first iterate's cos s, sin s and asin(cos s / r) are evaluated; the next ones'
+    are moved from the iterate before by series where the step is short (:func:`_moved`,
+    at most _MOVES in a row): a residual evaluation then costs a square root and a few
+    divisions, no trigonometry (:func:`_solve_rotation`).
     """
+    return _solve_rotation(r, beta, lo, hi, s, rd, rho, excess)[:4]
+
+
+def _solve_rotation(r: float, beta: float, lo: float, hi: float, s: float, rd: float,
+                    rho: float, excess: float):
+    """:func:`solve_rotation_one`'s (s, T, τ_s, evaluations) and the last evaluated
+    iterate's cos s and √(r² − cos² s), with the move of s that the last step carried T
+    to (0 if none): what :func:`rotation_controls` needs for the costate angle."""
     evals = 0
     if r >= 1.0:
         rising = False  # G decreases for r >= b (docs/paper-notes.md)
@@ -104,10 +172,19 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
         rising = g_hi >= g_lo
     rot_t = 0.0
     tau_s = 0.0
+    carried = 0.0
+    d_rot = 0.0
     converged = False
     last = math.inf  # the previous Newton step, or inf after a bisection
+    cs = math.cos(s)
+    sn = math.sin(s)
+    gap = (r - cs) * (r + cs)
+    root = math.sqrt(gap) if gap > 0.0 else 0.0
+    asin_q = _asin_of(cs, r)
+    moves = 0
     for _ in range(NEWTON_ITERATIONS):
-        g, slope, rot_t, tau_s, d_rot, d_tau = residual(s, r, beta, rd, rho, excess)
+        g, slope, rot_t, tau_s, d_rot, d_tau = _residual_at(s, cs, sn, gap, root, asin_q, r,
+                                                            beta, rd, rho, excess)
         evals += 1
         if g == 0.0:
             converged = True
@@ -130,19 +207,34 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
                     and step * step * step <= NEWTON_ACCEPT_TOL * tiny * last * last):
                 # quadratic convergence: this step leaves an error of about step³/last²,
                 # below the tolerance; take it, and carry T and τ_s to first order
-                rot_t += d_rot * (newton - s)
-                tau_s += d_tau * (newton - s)
+                carried = newton - s
+                rot_t += d_rot * carried
+                tau_s += d_tau * carried
                 s = newton
                 converged = True
                 break
             last = step
-            s = newton
+            nxt = newton
         else:
             last = math.inf
-            s = 0.5 * (lo + hi)
+            nxt = 0.5 * (lo + hi)
+        moved = _moved(s, cs, sn, root, asin_q, nxt, r) if moves < _MOVES else (
+            0.0, 0.0, -1.0, 0.0, 0.0)
+        s = nxt
+        if moved[2] > 0.0:
+            cs, sn, gap, root, asin_q = moved
+            moves += 1
+        else:
+            cs = math.cos(s)
+            sn = math.sin(s)
+            gap = (r - cs) * (r + cs)
+            root = math.sqrt(gap) if gap > 0.0 else 0.0
+            asin_q = _asin_of(cs, r)
+            moves = 0
     if not converged:  # out of iterations (never seen): the phases of the last iterate
         rot_t, tau_s = residual(s, r, beta, rd, rho, excess)[2:4]
-    return s, rot_t, tau_s, evals
+        return s, rot_t, tau_s, evals, math.nan, math.nan, 0.0
+    return s, rot_t, tau_s, evals, cs, root, carried * (1.0 + d_rot)
 
 
 def excess_of(X: float, Y: float, r: float, rd: float) -> float:
@@ -168,3 +260,34 @@ def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: flo
     if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates at
         return tau_s + rot_t, s, 0.0, tau_s + rot_t, math.nan, 2, evals  # once; V keeps T
     return tau_s + rot_t, s, rot_t, tau_s, math.nan, 0, evals
+
+
+def rotation_controls(X: float, Y: float, r: float, beta: float, lo: float, hi: float,
+                      s0: float, rd: float, rho: float, excess: float):
+    """(value, s, T, flags, sin φ, cos φ): :func:`rotation_one`'s value, s, T and flags at
+    the folded state (X, Y), r = √(X² + Y²) (unit game), with the costate angle
+    φ = s + T (eq. 21)'s sine and cosine.
+
+    φ = β − asin(cos s / r) by T's definition, so its sine and cosine are those of a
+    difference of two angles whose own are known: (sin β, cos β) = (X, Y)/r and
+    (sin, cos) of asin(c/r) = (c, √(r² − c²))/r at the last evaluated iterate's c = cos s,
+    turned by the move its last step carried T to (:func:`_sin_cos_small`), and divided by
+    their norm: a vector within a few ulps of (sin φ, cos φ), no trigonometry. Where the
+    rotation is snapped to 0 (on the surface, φ = s) or that move is not short, sin and
+    cos of φ.
+    """
+    s, rot_t, tau_s, evals, cs, root, dphi = _solve_rotation(r, beta, lo, hi, s0, rd, rho,
+                                                             excess)
+    rot_t = max(rot_t, 0.0)
+    if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates
+        return tau_s + rot_t, s, 0.0, 2, math.sin(s), math.cos(s)
+    if not (abs(dphi) <= _SMALL and root > 0.0):
+        phi = s + rot_t
+        return tau_s + rot_t, s, rot_t, 0, math.sin(phi), math.cos(phi)
+    a = X * root - Y * cs  # r² sin(β − asin(c/r)), r² cos(β − asin(c/r))
+    c = Y * root + X * cs
+    if dphi != 0.0:
+        sd, cm = _sin_cos_small(dphi)
+        a, c = a + (c * sd - a * cm), c - (c * cm + a * sd)
+    norm = math.sqrt(a * a + c * c)
+    return tau_s + rot_t, s, rot_t, 0, a / norm, c / norm
