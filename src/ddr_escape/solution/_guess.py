@@ -2,8 +2,13 @@
 
 The rotation region's inverse problem (:mod:`._rotation`) is one smooth equation per
 state. Started from the bracket's midpoint it takes 6-15 residual evaluations; started
-from a bilinear estimate on a 128 x 128 table of its own solutions it takes 2-2.5
-(docs/benchmarks.md, with the last-step rule of the solve). The table only chooses
+from a bilinear estimate on a 128 x 128 table of its own solutions it takes 2-2.1
+(docs/benchmarks.md, with the last-step rule of the solve). The table holds 1/s, not s:
+far from the circle s falls off about as 1/(r_d − r) (ρ_l 100: s from 0.9 down to 0.004),
+so 1/s is nearly linear in r, and the solve's stopping rule asks for a relative accuracy
+of s (at ρ_l 100, on uniform states of the rotation region, the estimate's median
+relative error is 3e-9 and its 90th percentile 4e-7, against 1e-4 and 2e-3 for a table
+of s; 2.005 evaluations instead of 2.47). The table only chooses
 where Newton starts: the bracket and the stopping rule are the same, so the answer is
 the same to a few ulps, and a poor estimate costs iterations, never accuracy.
 
@@ -12,8 +17,8 @@ region, found from its trajectories (eq. 22, corrected); it is built once a call
 has enough states to pay for it (:data:`GUESS_MIN_STATES`; a one-state command never
 builds it), in the units of :func:`~ddr_escape.model.unit_game` (games with
 the same ρ_v and ρ_l share it), and cached. Row 0 of the array holds
-(r_min, 1/Δr, β_min, 1/Δβ), rows 1.. the terminal angle s at the nodes, as
-:func:`ddr_escape.solution._kernel.guess_at` reads it.
+(r_min, 1/Δr, β_min, 1/Δβ), rows 1.. the reciprocal 1/s of the terminal angle s at the
+nodes (1/rad), as :func:`ddr_escape.solution._kernel.guess_at` reads it.
 """
 
 from __future__ import annotations
@@ -41,7 +46,8 @@ _NODE_ITERATIONS = 12  # the nodes need only be good starts
 
 
 def guess_table(game: GameParameters) -> np.ndarray:
-    """The table of s (rad) for ``game``, shape (GUESS_NODES + 1, GUESS_NODES); read-only."""
+    """The table of 1/s (1/rad) for ``game``, shape (GUESS_NODES + 1, GUESS_NODES);
+    read-only."""
     return table_for(game, GUESS_MIN_STATES)
 
 
@@ -100,7 +106,7 @@ def _table(game: GameParameters) -> np.ndarray:
     table = np.empty((n + 1, n))
     table[0, :] = 0.0
     table[0, :4] = (r_min, 1.0 / dr, b_min, 1.0 / db)
-    table[1:] = s.reshape(n, n)
+    table[1:] = (1.0 / np.maximum(s, np.finfo(float).tiny)).reshape(n, n)
     table.flags.writeable = False
     return table
 
@@ -140,4 +146,4 @@ def initial_guess(table: np.ndarray, r: np.ndarray, beta: np.ndarray, lo: np.nda
     nodes = table[1:]
     a = nodes[i, j] + fv * (nodes[i, j + 1] - nodes[i, j])
     c = nodes[i + 1, j] + fv * (nodes[i + 1, j + 1] - nodes[i + 1, j])
-    return np.minimum(np.maximum(a + fu * (c - a), lo), hi)
+    return np.minimum(np.maximum(1.0 / (a + fu * (c - a)), lo), hi)

@@ -116,10 +116,11 @@ def _moved(s: float, cs: float, sn: float, root: float, asin_q: float, t: float,
 
 
 def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
-    """The table's bilinear estimate of s at (r, β), kept in [lo, hi].
+    """The table's estimate of s at (r, β), kept in [lo, hi]: 1 over the bilinear
+    estimate of 1/s.
 
     ``table`` is a 2-D array whose row 0 holds (r_0, 1/Δr, β_0, 1/Δβ) and whose rows
-    1.. hold s on the nodes (r_0 + i Δr, β_0 + j Δβ) (see :mod:`ddr_escape.solution._guess`).
+    1.. hold 1/s on the nodes (r_0 + i Δr, β_0 + j Δβ) (see :mod:`ddr_escape.solution._guess`).
     """
     nr = table.shape[0] - 1
     nb = table.shape[1]
@@ -133,7 +134,7 @@ def guess_at(table, r: float, beta: float, lo: float, hi: float) -> float:
     fv = v - j
     a = table[1 + i, j] + fv * (table[1 + i, j + 1] - table[1 + i, j])
     c = table[2 + i, j] + fv * (table[2 + i, j + 1] - table[2 + i, j])
-    s = a + fu * (c - a)
+    s = 1.0 / (a + fu * (c - a))
     return min(max(s, lo), hi)
 
 
