@@ -93,8 +93,8 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     stage to 1e-12 of the numpy one).
     """
     if ev == KERNEL_OPTIMAL:
-        u1, u2, _, _, _, _ = play_controls_one(x, y, pe[0], pe[1], pe[2], pe[3], pe[4], pe[5],
-                                            pe[6], pe[7] != 0.0, table)
+        u1, u2, _, _, _, _ = play_controls_one(x, y, pe[0], pe[1], pe[2], pe[3], pe[4],
+                                               pe[5], pe[6], pe[7] != 0.0, table)
     elif ev == KERNEL_FLEE:
         u1, u2 = flee_controls(pe[0], pe[1], pe[2], xe + x * s + y * c, ye - x * c + y * s,
                                xe, ye, th)

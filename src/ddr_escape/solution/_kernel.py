@@ -33,11 +33,13 @@ from ..model._policy import (
 )
 from ._compensated import circle_gap, product_difference
 from ._kernel_rotation import (
+    SMALL_MOVE,
     excess_of,
     guess_at,
     residual,
     rotation_controls,
     rotation_one,
+    sin_cos_small,
     solve_rotation_one,
 )
 
@@ -338,13 +340,25 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
                 return u, u, vd, px, py, math.atan2(px, py)
             if flags < 0:  # the rotation region: the solve of play_one, then its signs
                 beta, lo, s0 = _rotation_start(Xu, Yu, r, s_c, s_d, table)
-                value, s, rot_t, flags, sin_phi, cos_phi = rotation_controls(
-                    Xu, Yu, r, beta, lo, s_d, s0, rdu, rho, excess_of(Xu, Yu, r, rdu))
+                value, s, rot_t, flags, cs, root, dphi = rotation_controls(
+                    r, beta, lo, s_d, s0, rdu, rho, excess_of(Xu, Yu, r, rdu))
                 if value > 0.0 and SIGN_MARGIN < s < 0.5 * math.pi - SIGN_MARGIN:
                     _, sx, sy = unfold(x, y, flags, rot_t, upper)
-                    # the costate angle φ = s + T (eq. 21): its sine and cosine
-                    px = -sx * sin_phi
-                    py = -sy * cos_phi
+                    # the costate angle φ = s + T (eq. 21): its sine and cosine, here in
+                    # the inlined body (a caller that reads only the wheels pays for none)
+                    if rot_t > 0.0 and abs(dphi) <= SMALL_MOVE and root > 0.0:
+                        # r² (sin, cos) of the last iterate's φ = β − asin(c/r), turned by δ
+                        a = Xu * root - Yu * cs
+                        c = Yu * root + Xu * cs
+                        if dphi != 0.0:
+                            sd, cm = sin_cos_small(dphi)
+                            a, c = a + (c * sd - a * cm), c - (c * cm + a * sd)
+                        norm = math.sqrt(a * a + c * c)
+                        px = -sx * (a / norm)
+                        py = -sy * (c / norm)
+                    else:  # snapped onto the surface (φ = s), or a long last move
+                        px = -sx * math.sin(s + rot_t)
+                        py = -sy * math.cos(s + rot_t)
                     # the vector's angle, atan2(p_x, p_y) mod 2π, from φ's own
                     phi = s + rot_t
                     heading = sx * phi + math.pi if sy > 0.0 else -sx * phi

@@ -27,7 +27,7 @@ from ..model._policy import (
 from ._compensated import circle_gap
 
 __all__ = ["excess_of", "guess_at", "residual", "rotation_controls", "rotation_one",
-           "solve_rotation_one"]
+           "solve_rotation_one", "sin_cos_small", "SMALL_MOVE"]
 
 
 def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: float):
@@ -72,14 +72,14 @@ def _residual_at(s: float, cs: float, sn: float, gap: float, root: float, asin_q
     return g, (cs - rho) * (d_rot + d_tau), rot_t, tau_s, d_rot, d_tau
 
 
-_SMALL = 2.0 ** -8
+SMALL_MOVE = 2.0 ** -8
 """rad: the moves of s (and of asin(cos s / r)) that :func:`_moved` takes by series."""
 _MOVES = 4
 """Consecutive moves by series before the trigonometry of s is evaluated afresh."""
 
 
-def _sin_cos_small(d: float):
-    """(sin d, 1 − cos d) for |d| <= _SMALL by Taylor series (truncation below 1e-18
+def sin_cos_small(d: float):
+    """(sin d, 1 − cos d) for |d| <= SMALL_MOVE by Taylor series (truncation below 1e-18
     relative: the next terms are d⁷/5040 and d⁸/40320)."""
     d2 = d * d
     return (d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0))),
@@ -90,16 +90,16 @@ def _moved(s: float, cs: float, sn: float, root: float, asin_q: float, t: float,
     """(cos t, sin t, r² − cos² t, its root, asin(cos t / r)) from those at s, or a
     non-positive gap if they must be evaluated directly.
 
-    For |t − s| <= _SMALL by the angle-addition formulas (:func:`_sin_cos_small`), and the
+    For |t − s| <= SMALL_MOVE by the angle-addition formulas (:func:`sin_cos_small`), and the
     arcsine by asin(a) − asin(a') = asin(w), w = a√(1 − a'²) − a'√(1 − a²) written without
     cancellation (w = (cos t − cos s)(cos t (cos t + cos s)/(root_s + root_t) + root_t)/r²),
-    its series for |w| <= _SMALL (to w⁷, truncation below 1e-17 relative). Each move
+    its series for |w| <= SMALL_MOVE (to w⁷, truncation below 1e-17 relative). Each move
     rounds like one evaluation of cos and sin: the same terminal angle to a few ulps.
     """
     d = t - s
-    if not (abs(d) <= _SMALL and root > 0.0):
+    if not (abs(d) <= SMALL_MOVE and root > 0.0):
         return 0.0, 0.0, -1.0, 0.0, 0.0
-    sd, cm = _sin_cos_small(d)
+    sd, cm = sin_cos_small(d)
     dc = -(cs * cm + sn * sd)
     c2 = cs + dc
     s2 = sn + (cs * sd - sn * cm)
@@ -108,7 +108,7 @@ def _moved(s: float, cs: float, sn: float, root: float, asin_q: float, t: float,
         return 0.0, 0.0, -1.0, 0.0, 0.0
     root2 = math.sqrt(gap2)
     w = dc * (c2 * (c2 + cs) / (root + root2) + root2) / (r * r)
-    if not abs(w) <= _SMALL:
+    if not abs(w) <= SMALL_MOVE:
         return 0.0, 0.0, -1.0, 0.0, 0.0
     w2 = w * w
     da = w * (1.0 + w2 * ((1.0 / 6.0) + w2 * ((3.0 / 40.0) + w2 * (5.0 / 112.0))))
@@ -263,32 +263,21 @@ def rotation_one(r: float, beta: float, lo: float, hi: float, s0: float, rd: flo
     return tau_s + rot_t, s, rot_t, tau_s, math.nan, 0, evals
 
 
-def rotation_controls(X: float, Y: float, r: float, beta: float, lo: float, hi: float,
-                      s0: float, rd: float, rho: float, excess: float):
-    """(value, s, T, flags, sin φ, cos φ): :func:`rotation_one`'s value, s, T and flags at
-    the folded state (X, Y), r = √(X² + Y²) (unit game), with the costate angle
-    φ = s + T (eq. 21)'s sine and cosine.
+def rotation_controls(r: float, beta: float, lo: float, hi: float, s0: float, rd: float,
+                      rho: float, excess: float):
+    """(value, s, T, flags, c, root, δ): :func:`rotation_one`'s value, s, T and flags, and
+    what the costate angle φ = s + T (eq. 21) needs: the last evaluated iterate's c = cos s
+    and root = √(r² − c²) (NaN and 0 if there is none), and δ the move of φ from that
+    iterate's own (rad; the last step carried T to first order).
 
-    φ = β − asin(cos s / r) by T's definition, so its sine and cosine are those of a
-    difference of two angles whose own are known: (sin β, cos β) = (X, Y)/r and
-    (sin, cos) of asin(c/r) = (c, √(r² − c²))/r at the last evaluated iterate's c = cos s,
-    turned by the move its last step carried T to (:func:`_sin_cos_small`), and divided by
-    their norm: a vector within a few ulps of (sin φ, cos φ), no trigonometry. Where the
-    rotation is snapped to 0 (on the surface, φ = s) or that move is not short, sin and
-    cos of φ.
+    φ = β − asin(c / r) by T's definition, so sin φ and cos φ are those of a difference of
+    two angles whose own are known: (sin β, cos β) = (X, Y)/r and those of asin(c / r),
+    (c, root)/r (:func:`ddr_escape.solution._kernel.play_controls_one` turns that by δ
+    with :func:`sin_cos_small` and normalises it).
     """
     s, rot_t, tau_s, evals, cs, root, dphi = _solve_rotation(r, beta, lo, hi, s0, rd, rho,
                                                              excess)
     rot_t = max(rot_t, 0.0)
     if rot_t <= ROTATION_SNAP * EPS * (1.0 + r):  # on the surface: the play translates
-        return tau_s + rot_t, s, 0.0, 2, math.sin(s), math.cos(s)
-    if not (abs(dphi) <= _SMALL and root > 0.0):
-        phi = s + rot_t
-        return tau_s + rot_t, s, rot_t, 0, math.sin(phi), math.cos(phi)
-    a = X * root - Y * cs  # r² sin(β − asin(c/r)), r² cos(β − asin(c/r))
-    c = Y * root + X * cs
-    if dphi != 0.0:
-        sd, cm = _sin_cos_small(dphi)
-        a, c = a + (c * sd - a * cm), c - (c * cm + a * sd)
-    norm = math.sqrt(a * a + c * c)
-    return tau_s + rot_t, s, rot_t, 0, a / norm, c / norm
+        return tau_s + rot_t, s, 0.0, 2, cs, root, dphi
+    return tau_s + rot_t, s, rot_t, 0, cs, root, dphi
