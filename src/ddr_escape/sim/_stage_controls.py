@@ -15,6 +15,8 @@ at a state of the engine's coordinates z = (x, y, θ_e, x_e, y_e):
 
 from __future__ import annotations
 
+import math
+
 from ..model._constants import wrap_two_pi
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
@@ -104,6 +106,8 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
         _, _, vp, px, py, heading = play_controls_one(x, y, pp[0], pp[1], pp[2], pp[3],
                                                       pp[4], pp[5], pp[6], pp[7] != 0.0,
                                                       table)
+        if math.isnan(heading):  # (the primary region: the vector's own angle)
+            heading = math.atan2(px, py)
         psi = wrap_two_pi(th - heading)
     elif pu == KERNEL_CHASE:
         vp, psi, px, py = chase_reduced(pp[0], pp[1], x, y, th)

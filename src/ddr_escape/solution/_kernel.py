@@ -299,9 +299,9 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
     (p_x, p_y) = (sin v2, cos v2) in that frame: what the equations of motion (eq. 3)
     read. For the simulators' inner loops, which then need no trigonometry to use it.
     The last, ψ (rad), is that vector's angle atan2(p_x, p_y) up to a multiple of 2π (v2
-    to rounding, not wrapped): in the rotation region it comes from φ below, with no
-    arctangent (a caller that does not read it pays none in the primary region either,
-    once compiled and inlined).
+    to rounding, not wrapped) where it comes without an arctangent: in the rotation region
+    from φ below, and play_one's v2 where its answer is taken; NaN in the primary region
+    (there the caller takes atan2(p_x, p_y) if it needs it: the evader's stage does not).
 
     In the primary region away from the circle (closed form, :func:`primary_one`) the
     vector is the terminal direction's own: with τ eq. (18)'s root (units b, b/V_r) and
@@ -337,7 +337,7 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
                 u = -sy * vr
                 px = -sx * (Xu / norm)
                 py = -sy * (along / norm)
-                return u, u, vd, px, py, math.atan2(px, py)
+                return u, u, vd, px, py, math.nan  # (ψ: the caller's atan2, if it needs it)
             if flags < 0:  # the rotation region: the solve of play_one, then its signs
                 beta, lo, s0 = _rotation_start(Xu, Yu, r, s_c, s_d, table)
                 value, s, rot_t, flags, cs, root, dphi = rotation_controls(
