@@ -86,7 +86,7 @@ __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "as_rows", "dense", "dense_coeff
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
 MAX_TURN = 2.0
-"""rad: the robot's turn in one step at most but sliding on y = 0 (:meth:`._flow.Flow._cap`):
+"""rad: the robot's turn in one step at most but sliding on y = 0 (``sim._flow.Flow._cap``):
 Lawson's step is exact on a turn in place at any length; the cap keeps the other terms' variation
 over a step, and the controls' move between stages the switch test reads, to a 2 rad turn's."""
 MAX_MOVE = 0.1

@@ -73,7 +73,7 @@ def _residual_at(s: float, cs: float, sn: float, gap: float, root: float, asin_q
 
 
 SMALL_MOVE = 2.0 ** -8
-"""rad: the moves of s (and of asin(cos s / r)) that :func:`_moved` takes by series."""
+"""rad: the moves of s (and of asin(cos s / r)) that ``_moved`` takes by series."""
 _MOVES = 4
 """Consecutive moves by series before the trigonometry of s is evaluated afresh."""
 
@@ -151,9 +151,9 @@ def solve_rotation_one(r: float, beta: float, lo: float, hi: float, s: float, rd
     rotation region). ``excess`` is r² − r_d² (:func:`residual`).
 
     The first iterate's cos s, sin s and asin(cos s / r) are evaluated; the next ones'
-    are moved from the iterate before by series where the step is short (:func:`_moved`,
+    are moved from the iterate before by series where the step is short (``_moved``,
     at most _MOVES in a row): a residual evaluation then costs a square root and a few
-    divisions, no trigonometry (:func:`_solve_rotation`).
+    divisions, no trigonometry (``_solve_rotation``).
     """
     return _solve_rotation(r, beta, lo, hi, s, rd, rho, excess)[:4]
 
