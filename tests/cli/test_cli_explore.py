@@ -4,6 +4,7 @@ refuses a port in use or a bad host in one line with status 2."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -15,6 +16,7 @@ import pytest
 
 from ddr_escape import Game
 from ddr_escape.cli import main
+from ddr_escape.model._policy import EPS
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
@@ -40,7 +42,10 @@ def test_explore_serves_prints_the_url_and_stops_on_sigint():
         with urllib.request.urlopen(url, timeout=30) as resp:
             assert resp.status == 200 and b'id="value"' in resp.read()
         with urllib.request.urlopen(url + "api/solve?x=1.7&y=0.3", timeout=30) as resp:
-            assert json.loads(resp.read())["value"] == float(Game.paper().value(1.7, 0.3))
+            # the server is its own process: its kernel (compiled, if numba is installed) may
+            # not be this one's (the suite's run without numba), and the two agree to ulps
+            served = json.loads(resp.read())["value"]
+            assert math.isclose(served, float(Game.paper().value(1.7, 0.3)), rel_tol=8 * EPS)
     finally:
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)
