@@ -45,17 +45,26 @@ def residual(s: float, r: float, beta: float, rd: float, rho: float, excess: flo
     (excess − c²)/(√(r² − c²) + r_d), so that G keeps its relative accuracy there (the
     rotation region meets the circle where ρ_v is small; docs/paper-notes.md).
     """
-    cs = math.cos(s)
-    sn = math.sin(s)
-    gap = (r - cs) * (r + cs)
-    root = math.sqrt(gap) if gap > 0.0 else 0.0
-    return _residual_at(s, cs, sn, gap, root, _asin_of(cs, r), r, beta, rd, rho, excess)[:6]
+    cs, sn, gap, root, asin_q = _at_angle(s, r)
+    return _residual_at(s, cs, sn, gap, root, asin_q, r, beta, rd, rho, excess)[:6]
 
 
 def _asin_of(cs: float, r: float) -> float:
     """asin(cos s / r) (rad), π/2 where the quotient reaches 1."""
     q = cs / r
     return math.asin(q) if q < 1.0 else 0.5 * math.pi
+
+
+def _at_angle(s: float, r: float):
+    """(cos s, sin s, r² − cos² s, √(r² − cos² s) or 0, asin(cos s / r)) at s (rad), from libm.
+
+    What the residual reads of s; ``_solve_rotation`` takes it at its start and wherever
+    ``_moved`` does not carry it from the iterate before."""
+    cs = math.cos(s)
+    sn = math.sin(s)
+    gap = (r - cs) * (r + cs)
+    root = math.sqrt(gap) if gap > 0.0 else 0.0
+    return cs, sn, gap, root, _asin_of(cs, r)
 
 
 def _residual_at(s: float, cs: float, sn: float, gap: float, root: float, asin_q: float,
@@ -177,11 +186,7 @@ def _solve_rotation(r: float, beta: float, lo: float, hi: float, s: float, rd: f
     d_rot = 0.0
     converged = False
     last = math.inf  # the previous Newton step, or inf after a bisection
-    cs = math.cos(s)
-    sn = math.sin(s)
-    gap = (r - cs) * (r + cs)
-    root = math.sqrt(gap) if gap > 0.0 else 0.0
-    asin_q = _asin_of(cs, r)
+    cs, sn, gap, root, asin_q = _at_angle(s, r)
     moves = 0
     for _ in range(NEWTON_ITERATIONS):
         g, slope, rot_t, tau_s, d_rot, d_tau = _residual_at(s, cs, sn, gap, root, asin_q, r,
@@ -226,11 +231,7 @@ def _solve_rotation(r: float, beta: float, lo: float, hi: float, s: float, rd: f
             cs, sn, gap, root, asin_q = moved
             moves += 1
         else:
-            cs = math.cos(s)
-            sn = math.sin(s)
-            gap = (r - cs) * (r + cs)
-            root = math.sqrt(gap) if gap > 0.0 else 0.0
-            asin_q = _asin_of(cs, r)
+            cs, sn, gap, root, asin_q = _at_angle(s, r)
             moves = 0
     if not converged:  # out of iterations (never seen): the phases of the last iterate
         rot_t, tau_s = residual(s, r, beta, rd, rho, excess)[2:4]
