@@ -64,6 +64,8 @@ __all__ = [
     "CLEAN",
     "EXTEND",
     "JUMP",
+    "KINK_GAP",
+    "KINK_STEP",
     "LOCATE_TOL",
     "ZENO_COUNT",
     "SMOOTH_SHARE",
@@ -74,6 +76,7 @@ __all__ = [
     "clean_jump_one",
     "escape_in_step",
     "gap",
+    "kink_time",
     "smooth_cap",
     "smooth_cap_one",
 ]
@@ -212,6 +215,67 @@ def smooth_cap(h: np.ndarray, moved: np.ndarray) -> np.ndarray:
 def smooth_cap_one(h: float, moved: float) -> float:
     """:func:`smooth_cap` for one play, in floats (the same rule)."""
     return h * (SMOOTH_SHARE / moved) if moved > 0 else math.inf
+
+
+KINK_GAP = 1e-8
+"""Time units b/V_r: a kink of the evader's feedback nearer than this is stepped across
+(:func:`kink_time`)."""
+KINK_STEP = 0.05
+"""Of the band's time scale b band / V_r: the step after one cut at a kink, if the cut
+left less than half of it to the kink (the step across the edge, into the band's fast
+decay: otherwise twice what it left, or as the error test chooses if less), not grown
+from the cut's (:func:`kink_time`)."""
+
+
+def kink_time(band: float, unit: float, x: float, y: float, fx: float, fy: float,
+              ft: float) -> tuple[float, float]:
+    """The step (s) to just short of the edge of ``flee``'s steering band, or inf.
+
+    The heading error of the ``flee`` evader (:class:`~ddr_escape.sim.FleeEvader`) is
+    e = atan2(x, -y) in the reduced frame; its feedback is continuous across
+    |e| = ``band`` (rad) but its derivative jumps there, so a step across the edge errs
+    by O(h²) of the jump, and the error test rejects it again and again. The step is
+    cut instead short of the edge, at the earliest time |e| can reach it from its
+    distance d and rate ė = ω_p - θ̇ at the step's start (``fx``, ``fy``, ``ft``: the
+    reduced rate, m/s and rad/s; ω_p = (r × v) / r² the centre's angular rate about the
+    robot, v = (ẋ - θ̇ y, ẏ + θ̇ x) its relative velocity): outside the band θ̇ is
+    constant, so ë = ω̇_p, at most |a| / r + 2 |v| |ω_p| / r, the centre's acceleration
+    |a| unknown (taken as |v|² / 2r); with twice that bound, B = 2 |v| (4 |ω_p| + |v| / r)
+    / r, the cut is the root of d = |ė| t + B t² / 2, τ = d / |ė| on the linear
+    prediction if B = 0 (a turn in place before a still centre: exact). The next step
+    cuts again, from nearer. Inside the band the turn θ̇ = e / (``unit`` band) (``unit``
+    = b / V_r, s) pulls e toward e* = ω_p ``unit`` band at the rate 1 / (unit band): the
+    edge comes near only where |e*| does, so there is no cut while |e*| < band / 2 (the
+    steps of a straight run stay long; a step that crosses anyway is only one the error
+    test rejects); past that the same cut (the pull only slows |e| down). An edge
+    nearer than :data:`KINK_GAP` units is crossed by the step (an error of the jump
+    times its square, far below the tolerance), and so is one receding. Returns the cut
+    and τ - cut (s).
+    """
+    r2 = x * x + y * y
+    if not r2 > 0:
+        return math.inf, 0.0
+    e = math.atan2(x, -y)
+    vx = fx - ft * y
+    vy = fy + ft * x
+    wp = (-y * vx + x * vy) / r2
+    de = wp - ft
+    if e < 0:
+        e, de, wp = -e, -de, -wp  # |e| and its rate
+    d = e - band
+    if d > 0:
+        tau = d / -de if de < 0 else math.inf  # outside, closing in
+    elif abs(wp) * unit < 0.5:  # inside, the pull's e* well inside (above)
+        tau = math.inf
+    else:
+        tau = -d / de if de > 0 else math.inf  # inside, heading out
+    if not (tau > KINK_GAP * unit and tau < math.inf):
+        return math.inf, 0.0
+    r = math.sqrt(r2)
+    v = math.hypot(vx, vy)
+    s = tau * v * (4.0 * abs(wp) + v / r) / (r * abs(de))
+    cut = 2.0 * tau / (1.0 + math.sqrt(1.0 + 4.0 * s))
+    return cut, tau - cut
 
 
 def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,

@@ -48,7 +48,16 @@ if TYPE_CHECKING:
     from ._pair import Pair
     from ._record import Out
 
-__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow", "kink_band"]
+
+
+def kink_band(pair: Pair) -> float:
+    """The steering band (rad) of a pair's ``flee`` evader, whose feedback has a kink at its
+    edges (:func:`._events.kink_time`), or 0 for any other evader."""
+    from ._strategies import KERNEL_FLEE
+
+    form = pair.evader.kernel_form() if pair._joint is None else None
+    return float(form[1][2]) if form is not None and form[0] == KERNEL_FLEE else 0.0
 
 
 
@@ -84,6 +93,7 @@ class Flow(OnePlay, Sliding, Stiff):
         self.slide8 = high_order_surfaces(pair.surfaces)  # (sliding: only on y = 0)
         self.mode5 = np.ones(n, dtype=np.int64)  # 5(4) steps before the next 8th-order one
         self.rejected = np.zeros(n, dtype=bool)  # the last explicit trial failed (no growth)
+        self.kink_band = kink_band(pair)  # flee's steering band, rad, or 0 (_events.kink_time)
         self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
@@ -146,6 +156,20 @@ class Flow(OnePlay, Sliding, Stiff):
         nxt = self.breaks[np.searchsorted(self.breaks, t, side="right")]
         return np.minimum(cap, nxt - t), nxt
 
+    def _kink_cap(self, rows: np.ndarray, z: np.ndarray, f: np.ndarray,
+                  locating: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The step (s) to just short of the edge of the ``flee`` evader's steering band of
+        each row, or inf, and the time left past it (:func:`._events.kink_time`; none for
+        a sliding or locating play or another evader)."""
+        out = np.full(rows.size, np.inf)
+        left = np.zeros(rows.size)
+        if self.kink_band > 0:
+            for i in np.nonzero((self.slide[rows] < 0) & ~locating)[0]:
+                out[i], left[i] = events.kink_time(self.kink_band, self.unit, float(z[i, 0]),
+                                          float(z[i, 1]), float(f[i, 0]), float(f[i, 1]),
+                                          float(f[i, 2]))
+        return out, left
+
     # ------------------------------------------------------------------ the loop
     def run(self) -> None:
         """Play every running play to its escape or its horizon (module docstring)."""
@@ -195,9 +219,13 @@ class Flow(OnePlay, Sliding, Stiff):
             st = self.stiff[rows]
             sl = self.slide[rows]
             cap, nxt = self._cap(tr, zr, self.f0[rows], st, (sl >= 0) & self.slide8[sl])
-            room = self.horizon[rows] - tr
             lr = self.loc[rows]
+            kink, left = self._kink_cap(rows, zr, self.f0[rows], lr)
+            room = self.horizon[rows] - tr
             h_try = np.where(lr, 0.5 * (self.lo[rows] + self.hi[rows]), h[rows])
+            kinked = kink < np.minimum(np.minimum(cap, room), h_try)  # cut at a kink
+            h_back = events.KINK_STEP * self.kink_band * self.unit
+            cap = np.minimum(cap, kink)
             # (the 8th-order step's choice, _dop853; a sliding play's caps do not hand its
             # steps to the 5(4) pair, _dop853.next_mode)
             cut = (h_try > np.minimum(cap, room)) & (self.slide[rows] < 0)
@@ -256,6 +284,9 @@ class Flow(OnePlay, Sliding, Stiff):
                 h_new = np.where(free & accept & self.rejected[rows], np.minimum(h_new, h_try),
                                  h_new)
                 self.rejected[rows[free]] = ~accept[free]
+            # the step after a cut at a kink: the band's, not grown from the cut's
+            h_new = np.where(accept & kinked, np.maximum(np.minimum(h_new, 2 * left), h_back),
+                             h_new)
             h[rows[grow]] = h_new[grow]
             ae, ai = accept & ~st, accept & st
             if ae.any():

@@ -59,6 +59,7 @@ from ._dop853 import ROWS as _ROWS8
 from ._dop853 import WEIGHTS as _WEIGHTS8
 from ._dop853_dense import EXTRA_NODES, EXTRA_ROWS
 from ._dop853_kernels import extension8
+from ._events import kink_time
 from ._radau_kernels import guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -105,6 +106,7 @@ _GAP_MARGIN = GAP_MARGIN
 _EASY_5, _EASY_8, _FALLBACK = EASY_5, EASY_8, FALLBACK
 _JUMP = events.JUMP
 _EXTEND = events.EXTEND
+_KINK_STEP = events.KINK_STEP
 _CLEAN = events.CLEAN
 _SMOOTH_SHARE = events.SMOOTH_SHARE
 _JACOBIAN_AGE = JACOBIAN_AGE
@@ -121,7 +123,7 @@ _INLINE = ("error_norm", "evaluate", "evaluate_values", "_at", "_strategies",
            "straight_controls", "flee_controls", "chase_controls", "clip_values", "reduced_one",
            "world_of_reduced", "wrap_pi", "wrap_two_pi", "_surface", "turn", "unturn",
            "frame_rate_of", "_mod_two_pi", "_reduced_at", "chase_reduced", "straight_reduced",
-           "play_controls_one", "primary_one", "unfold", "radius")
+           "play_controls_one", "primary_one", "unfold", "radius", "kink_time")
 
 
 def error_norm(err, scale) -> float:
@@ -140,7 +142,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             c_lo, k_lo, q_lo, w_lo, slide, alpha, escape, steps, rot, trans, other, breaks,
             status, vr, vd, b, rd, unit, tol_t, err_scale, max_move, max_turn, ev, pe, pu, pp,
             table, scode, sparam, eps, suspect, calm, sscale, stiff, jac, jac_age, rho, eta,
-            g_t, g_z, g_q, g_h, order8, mode5, rejected) -> None:
+            g_t, g_z, g_q, g_h, order8, mode5, rejected, band) -> None:
     """Step each play of ``rows`` to its escape, its horizon, or a located switch.
 
     The arrays are :class:`~._flow.Flow`'s and :class:`~._record.Out`'s, updated in place
@@ -158,7 +160,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     explicit, not locating, not sliding but on y = 0, no breakpoint, ``mode5`` 0:
     ``_dop853.next_mode``;
     the extension only where the escape is not excluded; no growth of an explicit step right
-    after a rejected one, ``rejected``).
+    after a rejected one, ``rejected``). With ``band`` > 0 (rad: the ``flee`` evader's,
+    ``Flow.kink_band``) a step is cut short of the band's edge (:func:`._events.kink_time`).
     """
     # the guess table, passed down every stage's inlined calls, without reference counts
     table = borrowed(table)
@@ -191,6 +194,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
     vdj = _JUMP * vd
     phase_tol = 1e-9 * vr
     keep = _KEEP * rd  # Sliding._project's rounding-size move
+    h_back = _KINK_STEP * band * unit
     for n in range(rows.size):
         r = rows[n]
         status[n] = DONE
@@ -216,6 +220,13 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
             room = horizon[r] - tr
             locating = loc[r]
             h_try = 0.5 * (lo[r] + hi[r]) if locating else h[r]
+            kink = _INF  # a cut short of the edge of flee's band (Flow.run)
+            left = 0.0
+            if band > 0 and slide[r] < 0 and not locating:
+                kink, left = kink_time(band, unit, z[r, 0], z[r, 1], f0[r, 0], f0[r, 1],
+                                       f0[r, 2])
+            kinked = kink < min(min(cap, room), h_try)
+            cap = min(cap, kink)
             # (the 8th-order step's choice, _dop853.next_mode: not a sliding play's, Flow.run)
             cut = h_try > min(cap, room) and slide[r] < 0
             h_try = min(h_try, min(cap, room))
@@ -558,6 +569,8 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                             alpha[r] = weight
                 if moved > 0:
                     h_new = min(h_new, h_try * (_SMOOTH_SHARE / moved))
+                if kinked:  # the step after a cut at a kink: the band's (Flow.run)
+                    h_new = max(min(h_new, 2 * left), h_back)
                 if implicit:  # Stiff._implicit_done: the next guess, the way back
                     g_t[r] = t[r]
                     for c in range(5):
@@ -693,7 +706,7 @@ def stepper(flow, err_scale: np.ndarray, max_move: float, max_turn: float):
               max_move * rd, max_turn, ev, pe, pu, pp, table, scode, sparam, SIDE * rd,
               flow.suspect, flow.calm, flow.scale, flow.stiff, flow.jac, flow.jac_age,
               flow.rho, flow.eta, flow.g_t, flow.g_z, flow.g_q, flow.g_h, flow.order8,
-              flow.mode5, flow.rejected)
+              flow.mode5, flow.rejected, flow.kink_band)
         over = plain[status == MAX_STEPS]
         if over.size:  # the message of Flow.run
             raise ValueError(

@@ -49,6 +49,7 @@ class OnePlay:
         work = 0
         mode5 = int(self.mode5[0])  # 5(4) steps before the next 8th-order one (_dop853)
         rejected = bool(self.rejected[0])  # the last explicit trial failed (Flow.run)
+        h_back = events.KINK_STEP * self.kink_band * self.unit
         while np.isnan(out.escape[0]):
             t = float(out.t[0])
             if t >= horizon * (1 - 4e-16):
@@ -74,6 +75,12 @@ class OnePlay:
             nxt = float(self.breaks[np.searchsorted(self.breaks, t, side="right")])
             cap = min(cap, nxt - t)
             h_prop = self._probe(lo, hi, guide) if locating else h
+            kink, left = math.inf, 0.0  # a cut short of the edge of flee's band (Flow.run)
+            if self.kink_band > 0 and self.slide[0] < 0 and not locating:
+                kink, left = events.kink_time(self.kink_band, self.unit, z[0], z[1], f0[0], f0[1],
+                                              f0[2])
+            kinked = kink < min(cap, horizon - t, h_prop)
+            cap = min(cap, kink)
             cut = h_prop > min(cap, horizon - t) and self.slide[0] < 0  # (Flow.run)
             h_try = min(h_prop, cap, horizon - t)
             at_break = h_try >= nxt - t
@@ -173,6 +180,8 @@ class OnePlay:
                 self.rejected[0] = rejected
             if ok:  # smooth controls stay below the switch threshold
                 h = min(h, events.smooth_cap_one(h_try, moved))
+                if kinked:  # the step after a cut at a kink: the band's (Flow.run)
+                    h = max(min(h, 2 * left), h_back)
                 if stiff:
                     self._implicit_done(row, out.t[row], self.z[row], np.array([q1]),
                                         np.array([h_try]), np.array([h]))
