@@ -52,6 +52,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..model._policy import STIFF_RATIO_8
 from ._continuous import dense_poly, dense_poly_rate
 
 if TYPE_CHECKING:
@@ -76,6 +77,7 @@ __all__ = [
     "clean_jump_one",
     "escape_in_step",
     "gap",
+    "band_stiff",
     "kink_time",
     "smooth_cap",
     "smooth_cap_one",
@@ -276,6 +278,21 @@ def kink_time(band: float, unit: float, x: float, y: float, fx: float, fy: float
     s = tau * v * (4.0 * abs(wp) + v / r) / (r * abs(de))
     cut = 2.0 * tau / (1.0 + math.sqrt(1.0 + 4.0 * s))
     return cut, tau - cut
+
+
+def band_stiff(band: float, unit: float, x: float, y: float, h: float) -> bool:
+    """True if a ``flee`` play inside its steering band, at (x, y) (m), whose next explicit
+    step is ``h`` (s), is to take the implicit step from now on.
+
+    Inside the band the turn ω = (V_r / b) e / ``band`` pulls the heading error e to its
+    rest at the rate λ = 1 / (``unit`` band) (``unit`` = b / V_r, s): a known stiff mode.
+    Where h λ exceeds STIFF_RATIO_8 (the 8th-order step's stiffness bound) the explicit
+    step would be held at its stability bound, which the stiffness test of
+    :mod:`._stiff` learns only after STIFF_STEPS such steps and their rejected trials; the
+    play turns stiff at once instead (the way back is the test's own).
+    """
+    return (abs(math.atan2(x, -y)) < band and x * x + y * y > 0
+            and h > STIFF_RATIO_8 * unit * band)
 
 
 def escape_in_step(game: Game, t: np.ndarray, z0: np.ndarray, z1: np.ndarray, q: np.ndarray,

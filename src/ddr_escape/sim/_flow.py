@@ -291,6 +291,18 @@ class Flow(OnePlay, Sliding, Stiff):
             ae, ai = accept & ~st, accept & st
             if ae.any():
                 self._explicit_done(rows[ae], limited[ae])
+                if self.kink_band > 0:  # flee's band, a known stiff mode (events.band_stiff)
+                    ra = rows[ae]
+                    ra = ra[~self.stiff[ra] & (self.slide[ra] < 0)]
+                    quick = np.array([events.band_stiff(self.kink_band, self.unit,
+                                                        float(z[r, 0]), float(z[r, 1]),
+                                                        float(h[r])) for r in ra], dtype=bool)
+                    if quick.any():
+                        rf = ra[quick]
+                        self.stiff[rf] = True
+                        self.suspect[rf] = 0
+                        self.calm[rf] = 0
+                        self._stale(rf)
             if ai.any():
                 ri = rows[ai]
                 self._implicit_done(ri, t[ri], z[ri], qs[ai], h_try[ai], h_new[ai])

@@ -59,7 +59,7 @@ from ._dop853 import ROWS as _ROWS8
 from ._dop853 import WEIGHTS as _WEIGHTS8
 from ._dop853_dense import EXTRA_NODES, EXTRA_ROWS
 from ._dop853_kernels import extension8
-from ._events import kink_time
+from ._events import band_stiff, kink_time
 from ._radau_kernels import guess_into, jacobian_into, radau_try, spectral_radius_of
 from ._sliding import _KEEP, SIDE
 from ._step_kernels import (
@@ -123,7 +123,7 @@ _INLINE = ("error_norm", "evaluate", "evaluate_values", "_at", "_strategies",
            "straight_controls", "flee_controls", "chase_controls", "clip_values", "reduced_one",
            "world_of_reduced", "wrap_pi", "wrap_two_pi", "_surface", "turn", "unturn",
            "frame_rate_of", "_mod_two_pi", "_reduced_at", "chase_reduced", "straight_reduced",
-           "play_controls_one", "primary_one", "unfold", "radius", "kink_time")
+           "play_controls_one", "primary_one", "unfold", "radius", "kink_time", "band_stiff")
 
 
 def error_norm(err, scale) -> float:
@@ -624,6 +624,12 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     suspect[r] = 0
                     calm[r] = 0
                     stiff[r] = True
+                    jac_age[r] = _JACOBIAN_AGE
+                if (band > 0 and not stiff[r] and not esc and slide[r] < 0
+                        and band_stiff(band, unit, z[r, 0], z[r, 1], h_new)):
+                    stiff[r] = True  # flee's band, a known stiff mode (Flow.run)
+                    suspect[r] = 0
+                    calm[r] = 0
                     jac_age[r] = _JACOBIAN_AGE
             h[r] = h_new
 

@@ -187,3 +187,11 @@ class OnePlay:
                                         np.array([h_try]), np.array([h]))
                 else:
                     self._explicit_done_one(ks, order8)
+                    if (self.kink_band > 0 and not self.stiff[0] and self.slide[0] < 0
+                            and events.band_stiff(self.kink_band, self.unit,
+                                                  float(self.z[0, 0]), float(self.z[0, 1]),
+                                                  h)):  # flee's band (Flow.run)
+                        self.stiff[0] = True
+                        self.suspect[0] = 0
+                        self.calm[0] = 0
+                        self._stale(0)
