@@ -84,12 +84,14 @@ def _starts(game, n, seed=7):
     return np.column_stack([xp, yp, np.zeros(n), np.zeros(n), th])
 
 
-def _plays(game, s0, pu, cut: bool, compiled_loop: bool):
+def _plays(game, s0, pu, cut: bool, compiled_loop: bool, rtol: float | None = None):
     with pytest.MonkeyPatch.context() as m:
         if not cut:
             m.setattr(_flow, "kink_band", lambda pair: 0.0)
         if not compiled_loop:
             m.setattr(flow_kernels, "stepper", lambda *a: None)
+        if rtol is not None:
+            m.setattr(_flow, "RTOL", rtol)
         return simulate_many(game, s0, "flee", pu)
 
 
@@ -97,23 +99,42 @@ def _plays(game, s0, pu, cut: bool, compiled_loop: bool):
                                     (1.0, 0.6, 1.0, 100.0)])
 @pytest.mark.parametrize("pu", ["stationary", "chase"])
 def test_the_cut_plays_the_same_plays_in_fewer_steps(params, pu):
-    """flee against a still or chasing centre, with and without the cut: the same escapes
-    to the error control, in fewer accepted steps (measured: 0.5-0.8 of them), in the
-    compiled and the numpy loop, and the one-play loop plays as the numpy loop."""
+    """flee against a still or chasing centre, with the cut and the band's stiffness
+    (events.band_stiff): the escapes of a reference without them at a 100 times tighter
+    tolerance, to the error control, in fewer accepted steps than without them (measured:
+    0.5-0.8 of them), in the compiled and the numpy loop; and the one-play loop plays as
+    the numpy loop."""
     game = Game(*params)
     s0 = _starts(game, 8)
     old = _plays(game, s0, pu, cut=False, compiled_loop=False)
+    ref = _plays(game, s0, pu, cut=False, compiled_loop=False, rtol=1e-13)
+    # flee against chase lands on the robot and chatters there: its plays move by 1e-9 for a
+    # 1e-13 m move of the start (tests/sim/test_flow_kernels.py), and the engine's own plays
+    # (with the cut or without) are within 1.3e-8 of the reference (measured)
+    tol = 3e-8 if pu == "chase" else ENGINES
+    e = ref.escaped
     for compiled_loop in (False, True):
         new = _plays(game, s0, pu, cut=True, compiled_loop=compiled_loop)
-        np.testing.assert_array_equal(new.escaped, old.escaped)
-        e = old.escaped
-        np.testing.assert_allclose(new.escape_time[e], old.escape_time[e], rtol=ENGINES,
-                                   atol=0)
+        np.testing.assert_array_equal(new.escaped, e)
+        np.testing.assert_allclose(new.escape_time[e], ref.escape_time[e], rtol=tol, atol=0)
         assert new.steps.sum() < 0.9 * old.steps.sum(), (new.steps, old.steps)
     new = _plays(game, s0, pu, cut=True, compiled_loop=False)
+    # (the paper's second start against chase moves by 1.4e-9 for a 1e-13 m move of the start)
+    rel = REL if pu == "stationary" else 5e-9
     for i in range(2):
         one = simulate(game, s0[i], "flee", pu, samples=2)
         if new.escaped[i]:
-            assert one.escape_time == pytest.approx(new.escape_time[i], rel=REL)
+            assert one.escape_time == pytest.approx(new.escape_time[i], rel=rel)
         else:
             assert one.escape_time is None
+
+
+def test_a_play_in_the_band_past_its_stiffness_bound_is_stiff():
+    """Inside the band with a step past STIFF_RATIO_8 / λ, λ = 1 / (unit band): stiff."""
+    from ddr_escape.model._policy import STIFF_RATIO_8
+
+    h = STIFF_RATIO_8 * UNIT * BAND
+    x, y = math.sin(0.5 * BAND), -math.cos(0.5 * BAND)
+    assert events.band_stiff(BAND, UNIT, x, y, 1.01 * h)
+    assert not events.band_stiff(BAND, UNIT, x, y, 0.99 * h)
+    assert not events.band_stiff(BAND, UNIT, math.sin(2 * BAND), -math.cos(2 * BAND), 9 * h)
