@@ -68,50 +68,62 @@ def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps:
     turned by θ_e (no trigonometry)."""
     s = math.sin(z2)
     c = math.cos(z2)
-    alpha = math.nan
     if j < 0:
+        alpha = math.nan
         u0, u1, u2, u3, vx, vy = _reduced_at(ev, pe, pu, pp, table, s, c, z0, z1, z2, z3, z4)
     else:
-        sig, gx, gy = _surface(scode[j], sparam[j], z0, z1)
-        norm = math.hypot(gx, gy)
-        nx = gx / norm
-        ny = gy / norm
-        d = sig / norm
-        lo = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d + eps) * nx,
-                         z1 - (d + eps) * ny, z2, z3, z4)
-        hi = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d - eps) * nx,
-                         z1 - (d - eps) * ny, z2, z3, z4)
-        w = (lo[1] - lo[0]) / (2.0 * b)
-        f0 = w * z1 + lo[4]
-        f1 = -w * z0 - 0.5 * (lo[0] + lo[1]) + lo[5]
-        a = nx * f0 + ny * f1
-        w = (hi[1] - hi[0]) / (2.0 * b)
-        f0 = w * z1 + hi[4]
-        f1 = -w * z0 - 0.5 * (hi[0] + hi[1]) + hi[5]
-        bb = nx * f0 + ny * f1
-        if a > 0 and bb < 0:
-            alpha = bb / (bb - a)
-        elif bb < 0:
-            alpha = 1.0
-        elif a > 0:
-            alpha = 0.0
-        else:
-            alpha = 1.0 if d <= 0 else 0.0
-        u0 = alpha * lo[0] + (1 - alpha) * hi[0]
-        u1 = alpha * lo[1] + (1 - alpha) * hi[1]
-        # the combined velocity, in the reduced frame (the same rotation for both sides),
-        # then its speed and world heading (the world vector (vx s + vy c, vy s - vx c))
-        vx = alpha * lo[4] + (1 - alpha) * hi[4]
-        vy = alpha * lo[5] + (1 - alpha) * hi[5]
-        u2 = math.hypot(vx, vy)
-        # (at rest: heading 0, as the stationary strategy's; the signed zeros of the
-        # rotated vector would give atan2 π)
-        u3 = math.atan2(vy * s - vx * c, vx * s + vy * c) % _TWO_PI if u2 > 0.0 else 0.0
+        alpha, u0, u1, u2, u3, vx, vy = _filippov(j, ev, pe, pu, pp, table, scode, sparam, b,
+                                                  eps, s, c, z0, z1, z2, z3, z4)
     v = 0.5 * (u0 + u1)
     w = (u1 - u0) / (2.0 * b)
     # (a pursuer at rest: vx = vy = 0.0, the terms of old, w z1 + 0.0)
     return (alpha, u0, u1, u2, u3, w * z1 + vx, -w * z0 - v + vy, w, v * c, v * s,
             vx * s + vy * c, vy * s - vx * c)
+
+
+def _filippov(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps: float, s: float,
+              c: float, z0: float, z1: float, z2: float, z3: float, z4: float):
+    """Filippov's combination on declared surface ``j`` at reduced (z0, ..., z4), with
+    s, c = sin, cos z2: (α, u1, u2, v_p, ψ_p, the pursuer's reduced velocity (vx, vy))
+    (``Sliding._filippov``). A call of its own, not inlined into the compiled loop (the
+    loop's sliding stages are few; inlining both sides' strategies at each stage site made
+    the loop's build take 7.7 GB)."""
+    sig, gx, gy = _surface(scode[j], sparam[j], z0, z1)
+    norm = math.hypot(gx, gy)
+    nx = gx / norm
+    ny = gy / norm
+    d = sig / norm
+    lo = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d + eps) * nx,
+                     z1 - (d + eps) * ny, z2, z3, z4)
+    hi = _reduced_at(ev, pe, pu, pp, table, s, c, z0 - (d - eps) * nx,
+                     z1 - (d - eps) * ny, z2, z3, z4)
+    w = (lo[1] - lo[0]) / (2.0 * b)
+    f0 = w * z1 + lo[4]
+    f1 = -w * z0 - 0.5 * (lo[0] + lo[1]) + lo[5]
+    a = nx * f0 + ny * f1
+    w = (hi[1] - hi[0]) / (2.0 * b)
+    f0 = w * z1 + hi[4]
+    f1 = -w * z0 - 0.5 * (hi[0] + hi[1]) + hi[5]
+    bb = nx * f0 + ny * f1
+    if a > 0 and bb < 0:
+        alpha = bb / (bb - a)
+    elif bb < 0:
+        alpha = 1.0
+    elif a > 0:
+        alpha = 0.0
+    else:
+        alpha = 1.0 if d <= 0 else 0.0
+    u0 = alpha * lo[0] + (1 - alpha) * hi[0]
+    u1 = alpha * lo[1] + (1 - alpha) * hi[1]
+    # the combined velocity, in the reduced frame (the same rotation for both sides),
+    # then its speed and world heading (the world vector (vx s + vy c, vy s - vx c))
+    vx = alpha * lo[4] + (1 - alpha) * hi[4]
+    vy = alpha * lo[5] + (1 - alpha) * hi[5]
+    u2 = math.hypot(vx, vy)
+    # (at rest: heading 0, as the stationary strategy's; the signed zeros of the
+    # rotated vector would give atan2 π)
+    u3 = math.atan2(vy * s - vx * c, vx * s + vy * c) % _TWO_PI if u2 > 0.0 else 0.0
+    return alpha, u0, u1, u2, u3, vx, vy
 
 
 def project(code: int, param: float, z) -> None:
