@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from ..model._constants import TWO_PI
 from . import _events as events
 from ._continuous import _P
 from ._stage_controls import _reduced_at, controls
@@ -36,7 +37,6 @@ __all__ = ["coefficients_into", "controls", "dense_into", "dense_rate_into", "es
 _DENSE = np.array(_P)
 _INSIDE = np.array([0.25, 0.5, 0.75, 1.0])
 _NEWTON = events._NEWTON
-_TWO_PI = 2.0 * math.pi
 
 
 def _surface(code: int, param: float, x: float, y: float):
@@ -106,7 +106,7 @@ def evaluate_values(j: int, ev, pe, pu, pp, table, scode, sparam, b: float, eps:
         u2 = math.hypot(vx, vy)
         # (at rest: heading 0, as the stationary strategy's; the signed zeros of the
         # rotated vector would give atan2 π)
-        u3 = math.atan2(vy * s - vx * c, vx * s + vy * c) % _TWO_PI if u2 > 0.0 else 0.0
+        u3 = math.atan2(vy * s - vx * c, vx * s + vy * c) % TWO_PI if u2 > 0.0 else 0.0
     v = 0.5 * (u0 + u1)
     w = (u1 - u0) / (2.0 * b)
     # (a pursuer at rest: vx = vy = 0.0, the terms of old, w z1 + 0.0)
