@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -221,6 +221,23 @@ class Play:
         if self.game.pursuer_speed == 0.0:
             return 0.0, 0.0
         return math.sin(v2), math.cos(v2)
+
+    def info(self, role: str, done: bool) -> dict[str, Any]:
+        """The ``info`` of ``role``'s agent now (:class:`~ddr_escape.envs.EscapeEnv`'s Notes):
+        V at the start and now (s), the region's name, the optimal action, the clock (s) and,
+        when the episode is ``done``, the escape time and the regret (s, NaN if truncated)."""
+        info = {
+            "optimal_time": self.optimal_time,
+            "value": self.opt[0],
+            "region": REGIONS[self.opt[1]],
+            "optimal_action": np.array(self.optimal_action(role)),
+            "time": self.time,
+        }
+        if done:
+            escape = self.time if self.escaped else math.nan
+            info["escape_time"] = escape
+            info["regret"] = escape - self.optimal_time
+        return info
 
     def advance(self, u1: float, u2: float, vp: float, psi: float) -> tuple[float, bool, bool]:
         """Hold the controls for one period: returns (elapsed s, terminated, truncated)."""

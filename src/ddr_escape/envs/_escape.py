@@ -16,17 +16,15 @@ import numpy as np
 
 from ..model._parameters import GameParameters
 from ..model._validation import check_real_scalar
-from ._core import REGIONS, Play, evader_action, pursuer_action, resolve_opponent
+from ._core import Play, evader_action, pursuer_action, resolve_opponent
 from ._render import Rendering
 from ._spaces import (
     OBSERVATIONS,
-    START_REGIONS,
     action_space,
     check_choice,
-    draw_start,
     observation_space,
     observe,
-    start_from_option,
+    start_of,
 )
 
 __all__ = ["EscapeEnv", "check_settings", "default_max_time"]
@@ -142,14 +140,7 @@ class EscapeEnv(Rendering, gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        options = options or {}
-        if "state" in options:
-            state = start_from_option(options["state"])
-        else:
-            region = check_choice("options['region']", options.get("region", "any"),
-                                  START_REGIONS)
-            state = draw_start(self.game, self.np_random, region, self.play.dispersal)
-        self.play.start(state)
+        self.play.start(start_of(self.game, self.np_random, options, self.play.dispersal))
         self._done = False
         self._trail = [self.play.reduced]
         if self.render_mode == "human":
@@ -202,20 +193,7 @@ class EscapeEnv(Rendering, gym.Env):
         return observe(self.game, self.observation, self.play.state, x, y)
 
     def _info(self, done: bool) -> dict[str, Any]:
-        play = self.play
-        info = {
-            "optimal_time": play.optimal_time,
-            "value": play.opt[0],
-            "region": REGIONS[play.opt[1]],
-            "optimal_action": np.array(play.optimal_action(self.role)),
-            "time": play.time,
-        }
-        if done:
-            escape = play.time if play.escaped else math.nan
-            info["escape_time"] = escape
-            info["regret"] = escape - play.optimal_time
-        return info
-
+        return self.play.info(self.role, done)
 
 def _pair(out: object, role: str) -> tuple[float, float]:
     try:

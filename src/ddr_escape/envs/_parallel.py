@@ -13,7 +13,6 @@ other's hold); for the bound, play one side against the optimal opponent of
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -22,18 +21,16 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from ..model._parameters import GameParameters
-from ._core import REGIONS, Play, evader_action, pursuer_action
+from ._core import Play, evader_action, pursuer_action
 from ._escape import check_settings
 from ._render import Rendering
 from ._spaces import (
     OBSERVATIONS,
-    START_REGIONS,
     action_space,
     check_choice,
-    draw_start,
     observation_space,
     observe,
-    start_from_option,
+    start_of,
 )
 
 __all__ = ["EscapeParallelEnv", "env", "parallel_env"]
@@ -81,14 +78,7 @@ class EscapeParallelEnv(Rendering, ParallelEnv):
         if seed is not None:
             self._rng, _ = seeding.np_random(seed)
             self._act_space.seed(seed)
-        options = options or {}
-        if "state" in options:
-            state = start_from_option(options["state"])
-        else:
-            region = check_choice("options['region']", options.get("region", "any"),
-                                  START_REGIONS)
-            state = draw_start(self.game, self._rng, region, self.play.dispersal)
-        self.play.start(state)
+        self.play.start(start_of(self.game, self._rng, options, self.play.dispersal))
         self.agents = list(AGENTS)
         self._trail = [self.play.reduced]
         return self._observations(), self._infos(False)
@@ -134,23 +124,7 @@ class EscapeParallelEnv(Rendering, ParallelEnv):
         return {"evader": obs, "pursuer": obs.copy()}
 
     def _infos(self, done: bool) -> dict[str, dict[str, Any]]:
-        play = self.play
-        out = {}
-        for agent in AGENTS:
-            info = {
-                "optimal_time": play.optimal_time,
-                "value": play.opt[0],
-                "region": REGIONS[play.opt[1]],
-                "optimal_action": np.array(play.optimal_action(agent)),
-                "time": play.time,
-            }
-            if done:
-                escape = play.time if play.escaped else math.nan
-                info["escape_time"] = escape
-                info["regret"] = escape - play.optimal_time
-            out[agent] = info
-        return out
-
+        return {agent: self.play.info(agent, done) for agent in AGENTS}
 
 def parallel_env(**kwargs: Any) -> EscapeParallelEnv:
     """A new :class:`EscapeParallelEnv`; keyword arguments as its constructor."""

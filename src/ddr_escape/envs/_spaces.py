@@ -21,7 +21,7 @@ world origin with a heading uniform in [0, 2π).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from gymnasium import spaces
@@ -42,6 +42,7 @@ __all__ = [
     "observe",
     "raw_start",
     "start_from_option",
+    "start_of",
 ]
 
 OBSERVATIONS: tuple[str, ...] = ("reduced", "normalized", "world")
@@ -131,3 +132,15 @@ def start_from_option(state: object) -> tuple[float, ...]:
     if arr.size == 2:
         return world_of_reduced(float(arr[0]), float(arr[1]), math.pi / 2)
     return tuple(float(v) for v in arr)
+
+
+def start_of(game: Game, rng: np.random.Generator, options: dict[str, Any] | None,
+             dispersal: str) -> tuple[float, ...]:
+    """The realistic start of a ``reset(options=...)``: ``options["state"]``
+    (:func:`start_from_option`), else drawn from ``rng`` in ``options["region"]``
+    (:func:`draw_start`; default "any")."""
+    options = options or {}
+    if "state" in options:
+        return start_from_option(options["state"])
+    region = check_choice("options['region']", options.get("region", "any"), START_REGIONS)
+    return draw_start(game, rng, region, dispersal)
