@@ -42,6 +42,7 @@ numpy and scipy only; the same step in jax (on a GPU if jax sees one) is
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -118,6 +119,14 @@ def _upwind_gain(T: np.ndarray, ax: int, h: float) -> np.ndarray:
     return d
 
 
+def substeps(rho: float, h: float) -> tuple[int, float]:
+    """The sub-steps of a region's move by ``rho`` m on a grid of spacing ``h`` m: (count,
+    length m), each at most h/√2 (the monotonicity condition of :func:`region_move`). Used
+    by both backends."""
+    steps = max(1, math.ceil(rho * math.sqrt(2.0) / h - 1e-12))
+    return steps, rho / steps
+
+
 def region_move(T: np.ndarray, plane: int, rho: float, h: float) -> np.ndarray:
     """Region ``plane`` moves by at most ``rho`` m to maximise T (upwind, monotone).
 
@@ -127,8 +136,7 @@ def region_move(T: np.ndarray, plane: int, rho: float, h: float) -> np.ndarray:
     """
     if rho <= 0:
         return T
-    steps = max(1, math.ceil(rho * math.sqrt(2.0) / h - 1e-12))
-    r = rho / steps
+    steps, r = substeps(rho, h)
     for _ in range(steps):
         g = _upwind_gain(T, 2 * plane, h)
         g += _upwind_gain(T, 2 * plane + 1, h)
@@ -152,6 +160,36 @@ def shift_indices(n: int, step: float) -> tuple[np.ndarray, np.ndarray | None, f
     return idx, np.clip(np.arange(n) + whole + 1, 0, n - 1), frac
 
 
+def shift_planes(W: Any, step: float, take: Callable[[Any, np.ndarray, int], Any],
+                 blend: Callable[[Any, np.ndarray, np.ndarray, float, int], Any]) -> Any:
+    """W at every node with every centre moved by ``step`` nodes in y (edges replicated),
+    plane by plane, for both backends: ``take(A, idx, axis)`` the exact shift of a whole
+    ``step``, ``blend(A, idx, nxt, f, axis)`` the linear interpolation (1 - f) A[idx] +
+    f A[nxt] along ``axis`` of a fractional one (:func:`shift_indices`)."""
+    out = W
+    for plane in range(W.ndim // 2):
+        ax = 2 * plane + 1
+        idx, nxt, frac = shift_indices(out.shape[ax], step)
+        out = take(out, idx, ax) if nxt is None else blend(out, idx, nxt, frac, ax)
+    return out
+
+
+def _take(W: np.ndarray, idx: np.ndarray, ax: int) -> np.ndarray:
+    return np.take(W, idx, axis=ax)
+
+
+def _blend(W: np.ndarray, idx: np.ndarray, nxt: np.ndarray, frac: float,
+           ax: int) -> np.ndarray:
+    """(1 - frac) W[idx] + frac W[nxt] along ``ax``, in place in the first gather (two
+    arrays of W's size at a time, not four)."""
+    lo = np.take(W, idx, axis=ax)
+    lo *= 1.0 - frac
+    hi = np.take(W, nxt, axis=ax)
+    hi *= frac
+    lo += hi
+    return lo
+
+
 def _shift_y(W: np.ndarray, step: float) -> np.ndarray:
     """W at every node with every centre moved by ``step`` nodes in y (edges replicated).
 
@@ -159,21 +197,7 @@ def _shift_y(W: np.ndarray, step: float) -> np.ndarray:
     is the linear interpolation (1 - f) W(j + s) + f W(j + s + 1) per plane (non-negative
     weights: monotone; on two planes their product, the bilinear interpolation).
     """
-    out = W
-    for plane in range(W.ndim // 2):
-        ax = 2 * plane + 1
-        idx, nxt, frac = shift_indices(out.shape[ax], step)
-        if nxt is None:
-            out = np.take(out, idx, axis=ax)
-            continue
-        lo = np.take(out, idx, axis=ax)
-        lo *= 1.0 - frac
-        hi = np.take(out, nxt, axis=ax)
-        hi *= frac
-        lo += hi
-        del hi
-        out = lo
-    return out
+    return shift_planes(W, step, _take, _blend)
 
 
 def robot_step(

@@ -18,13 +18,12 @@ package imports without it.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from ..verify._hji import _x64_context
-from ._semi_lagrangian import shift_indices
+from ._semi_lagrangian import shift_planes, substeps
 
 __all__ = ["import_jax", "solve"]
 
@@ -57,8 +56,7 @@ def _region_move(jnp: Any, T: Any, plane: int, rho: float, h: float) -> Any:
     """:func:`._semi_lagrangian.region_move`: sub-steps of at most h/√2."""
     if rho <= 0:
         return T
-    steps = max(1, math.ceil(rho * math.sqrt(2.0) / h - 1e-12))
-    r = rho / steps
+    steps, r = substeps(rho, h)
     for _ in range(steps):
         g = _upwind_gain(jnp, T, 2 * plane, h) + _upwind_gain(jnp, T, 2 * plane + 1, h)
         T = T + jnp.sqrt(g) * r
@@ -72,16 +70,15 @@ def _regions(jnp: Any, T: Any, rhos: tuple[float, ...], h: float) -> Any:
 
 
 def _shift_y(jnp: Any, W: Any, step: float) -> Any:
-    """:func:`._semi_lagrangian._shift_y`: every centre moved by ``step`` nodes in y."""
-    out = W
-    for plane in range(W.ndim // 2):
-        ax = 2 * plane + 1
-        idx, nxt, frac = shift_indices(out.shape[ax], step)
-        if nxt is None:
-            out = jnp.take(out, idx, axis=ax)
-            continue
-        out = jnp.take(out, idx, axis=ax) * (1.0 - frac) + jnp.take(out, nxt, axis=ax) * frac
-    return out
+    """:func:`._semi_lagrangian._shift_y`: every centre moved by ``step`` nodes in y
+    (:func:`._semi_lagrangian.shift_planes`, functional)."""
+    def take(A: Any, idx: np.ndarray, ax: int) -> Any:
+        return jnp.take(A, idx, axis=ax)
+
+    def blend(A: Any, idx: np.ndarray, nxt: np.ndarray, frac: float, ax: int) -> Any:
+        return jnp.take(A, idx, axis=ax) * (1.0 - frac) + jnp.take(A, nxt, axis=ax) * frac
+
+    return shift_planes(W, step, take, blend)
 
 
 def _rotate_rows(M: Any, index: Any, weights: Any) -> Any:
