@@ -133,6 +133,36 @@ def _candidate_pass(work, count: int, vd: float, rd: float, row: int) -> None:
             work[row + j, k] = work[row + j, k] if keep else c[j]
 
 
+def _frame(work, k):
+    """(x_p, y_p, x_e, y_e, sin, cos) of play k of the block: the pursuer's position and the
+    robot's end frame (its position and the sine and cosine of its end heading) in ``work``."""
+    return (work[_XP, k], work[_YP, k], work[_EX, k], work[_EY, k], work[_SN, k],
+            work[_CS, k])
+
+
+def _candidate_at(work, row: int, k: int):
+    """The candidate (wx, wy, x_p, y_p, x, y) in rows row .. row + 5, column k of ``work``."""
+    return (work[row, k], work[row + 1, k], work[row + 2, k], work[row + 3, k],
+            work[row + 4, k], work[row + 5, k])
+
+
+def _play_at(work, row: int, k: int):
+    """The play (value, region, u1, u2, p_x, p_y) in rows row .. row + 5, column k of
+    ``work`` (the region as an int)."""
+    return (work[row, k], int(work[row + 1, k]), work[row + 2, k], work[row + 3, k],
+            work[row + 4, k], work[row + 5, k])
+
+
+def _evaluate_rows(work, src: int, dst: int, hard: int, count: int, vr: float, b: float,
+                   rd: float, rho: float, upper: bool) -> None:
+    """:func:`~ddr_escape.envs._period_batch.evaluate_pass` at the candidates of rows src ..
+    src + 5 (their reduced points, rows src + 4 and src + 5), the plays into rows dst .. dst
+    + 5, the points it leaves flagged in row ``hard``; columns 0 .. count - 1."""
+    evaluate_pass(work[src + 4], work[src + 5], count, vr, b, rd, rho, upper, work[dst],
+                  work[dst + 1], work[dst + 2], work[dst + 3], work[dst + 4], work[dst + 5],
+                  work[hard])
+
+
 def step_rows(actions, states, times, done, held, value, optimal, params, table,
               iterations: int, out_states, out_times, out_reward, out_terminated,
               out_truncated, out_xy, out_obs, out_value, out_region, out_action, out_held,
@@ -220,10 +250,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             direction_hard(flat, _ACTIVE * BLOCK, _HARD * BLOCK, m, (_C + 4) * BLOCK,
                            _DX * BLOCK, b, rd, rho, s_c, s_d, upper, table)
             _candidate_pass(work, m, vd, rd, _C)
-        # the play at the candidate
-        evaluate_pass(work[_C + 4], work[_C + 5], m, vr, b, rd, rho, upper, work[_P],
-                            work[_P + 1], work[_P + 2], work[_P + 3], work[_P + 4],
-                            work[_P + 5], work[_HARD])
+        _evaluate_rows(work, _C, _P, _HARD, m, vr, b, rd, rho, upper)  # the play there
         # the points it leaves: by the scalar function, but the rotation region's solves,
         # which go to the lanes of one batched solve (with the chord ends' below)
         lanes = 0
@@ -237,12 +264,7 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
         chords = 0
         for k in range(m):
             step = vd * work[_DUR, k]
-            xp = work[_XP, k]
-            yp = work[_YP, k]
-            ex = work[_EX, k]
-            ey = work[_EY, k]
-            sn = work[_SN, k]
-            cs = work[_CS, k]
+            xp, yp, ex, ey, sn, cs = _frame(work, k)
             y0 = (xp - ex) * cs + (yp - ey) * sn
             work[_CHORD, k] = -1.0
             if work[_LIVE, k] != 0.0 and abs(y0) < step:  # (then step > 0)
@@ -256,12 +278,8 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
                     work[_CP + j, chords] = p[j]
                     work[_CM + j, chords] = q[j]
                 chords += 1
-        evaluate_pass(work[_CP + 4], work[_CP + 5], chords, vr, b, rd, rho, upper, work[_PP],
-                      work[_PP + 1], work[_PP + 2], work[_PP + 3], work[_PP + 4],
-                      work[_PP + 5], work[_HP])
-        evaluate_pass(work[_CM + 4], work[_CM + 5], chords, vr, b, rd, rho, upper, work[_PM],
-                      work[_PM + 1], work[_PM + 2], work[_PM + 3], work[_PM + 4],
-                      work[_PM + 5], work[_HM])
+        _evaluate_rows(work, _CP, _PP, _HP, chords, vr, b, rd, rho, upper)
+        _evaluate_rows(work, _CM, _PM, _HM, chords, vr, b, rd, rho, upper)
         for j in range(chords):
             if work[_HP, j] != 0.0:
                 lanes = rotation_start(flat, lanes, _CP * BLOCK + j, _PP * BLOCK + j, vr, vd,
@@ -296,30 +314,19 @@ def step_rows(actions, states, times, done, held, value, optimal, params, table,
             u1 = work[_U1, k]
             u2 = work[_U2, k]
             dur = work[_DUR, k]
-            xp = work[_XP, k]
-            yp = work[_YP, k]
-            ex = work[_EX, k]
-            ey = work[_EY, k]
-            sn = work[_SN, k]
-            cs = work[_CS, k]
+            xp, yp, ex, ey, sn, cs = _frame(work, k)
             e = (ex, ey, work[_TH, k], sn, cs)
-            c = (work[_C, k], work[_C + 1, k], work[_C + 2, k], work[_C + 3, k],
-                 work[_C + 4, k], work[_C + 5, k])
-            play = (work[_P, k], int(work[_P + 1, k]), work[_P + 2, k], work[_P + 3, k],
-                    work[_P + 4, k], work[_P + 5, k])
+            c = _candidate_at(work, _C, k)
+            play = _play_at(work, _P, k)
             speed = vd
             j = int(work[_CHORD, k])
             if j >= 0:
                 if work[_PP, j] > play[0]:
-                    play = (work[_PP, j], int(work[_PP + 1, j]), work[_PP + 2, j],
-                            work[_PP + 3, j], work[_PP + 4, j], work[_PP + 5, j])
-                    c = (work[_CP, j], work[_CP + 1, j], work[_CP + 2, j], work[_CP + 3, j],
-                         work[_CP + 4, j], work[_CP + 5, j])
+                    play = _play_at(work, _PP, j)
+                    c = _candidate_at(work, _CP, j)
                 if work[_PM, j] > play[0]:
-                    play = (work[_PM, j], int(work[_PM + 1, j]), work[_PM + 2, j],
-                            work[_PM + 3, j], work[_PM + 4, j], work[_PM + 5, j])
-                    c = (work[_CM, j], work[_CM + 1, j], work[_CM + 2, j], work[_CM + 3, j],
-                         work[_CM + 4, j], work[_CM + 5, j])
+                    play = _play_at(work, _PM, j)
+                    c = _candidate_at(work, _CM, j)
             step = vd * dur
             y0 = (xp - ex) * cs + (yp - ey) * sn
             x0 = (xp - ex) * sn - (yp - ey) * cs
