@@ -124,9 +124,11 @@ def arc_pass(flat, count: int, b: float, vd: float) -> None:
 
 
 def _primary(ax: float, ay: float, b: float, rdu: float, rho: float):
-    """(X, Y, tau, settled) of the closed form at |x|, |y| (m), branch-free: X, Y in b,
-    tau in b/V_r, settled whether the point is one that ``primary_one`` solves in closed form
-    away from the circle (then tau is its root, the same bits)."""
+    """(X, along, norm, tau, settled) of the closed form at |x|, |y| (m), branch-free: X in
+    b, along = Y + tau and norm = |(X, along)| (the optimal pursuer's heading is -(X, along) /
+    norm up to the signs of :func:`_signs`), tau in b/V_r, settled whether the point is one
+    that ``primary_one`` solves in closed form away from the circle (then tau is its root,
+    the same bits)."""
     X = ax / b  # (ax / 1.0 is ax: the scalar path's "if b != 1" is the same bits)
     Y = ay / b
     ru = math.sqrt(X * X + Y * Y)
@@ -145,7 +147,18 @@ def _primary(ax: float, ay: float, b: float, rdu: float, rho: float):
     tol = TRANSITION_TOL * (1.0 + rdu) * reach
     settled = ((ru <= NEAR_CIRCLE * rdu) & (along > rho * reach) & (slack >= -tol)
                & (tau > 0.0))
-    return X, Y, tau, settled
+    return X, along, math.sqrt(X * X + along * along), tau, settled
+
+
+def _signs(x: float, y: float, upper: bool):
+    """(s_x, s_y), the signs of the side of (x, y): ``upper``, the dispersal surface y = 0
+    counts as y > 0."""
+    sx = -1.0 if x < 0 else 1.0
+    if upper:
+        sy = -1.0 if y < 0 else 1.0
+    else:
+        sy = 1.0 if y > 0 else -1.0
+    return sx, sy
 
 
 def evaluate_pass(xs, ys, count: int, vr: float, b: float, rd: float, rho: float,
@@ -158,16 +171,10 @@ def evaluate_pass(xs, ys, count: int, vr: float, b: float, rd: float, rho: float
     for k in range(count):
         x = xs[k]
         y = ys[k]
-        X, Y, tau, settled = _primary(abs(x), abs(y), b, rdu, rho)
-        along = Y + tau
-        norm = math.sqrt(X * X + along * along)
+        X, along, norm, tau, settled = _primary(abs(x), abs(y), b, rdu, rho)
         sin_p = X / norm
         cos_p = along / norm
-        sx = -1.0 if x < 0 else 1.0
-        if upper:
-            sy = -1.0 if y < 0 else 1.0
-        else:
-            sy = 1.0 if y > 0 else -1.0
+        sx, sy = _signs(x, y, upper)
         value[k] = tau * scale
         region[k] = 4.0 if y == 0.0 else 1.0
         u = -sy * vr
@@ -183,19 +190,11 @@ def direction_pass(xs, ys, count: int, b: float, rd: float, rho: float, upper: b
     """:func:`~ddr_escape.envs._period_kernel.direction_guess` at (xs[k], ys[k]), m, as
     :func:`evaluate_pass` (``hard`` where the scalar function is to run)."""
     rdu = rd / b
-    # (evaluate_pass's reading of the closed form, written out in both passes: as one float
-    # function called by both, the fused step ran 37 % slower, numba's call in the loop)
     for k in range(count):
         x = xs[k]
         y = ys[k]
-        X, Y, tau, settled = _primary(abs(x), abs(y), b, rdu, rho)
-        along = Y + tau
-        norm = math.sqrt(X * X + along * along)
-        sx = -1.0 if x < 0 else 1.0
-        if upper:
-            sy = -1.0 if y < 0 else 1.0
-        else:
-            sy = 1.0 if y > 0 else -1.0
+        X, along, norm, _, settled = _primary(abs(x), abs(y), b, rdu, rho)
+        sx, sy = _signs(x, y, upper)
         dx[k] = -sx * (X / norm)
         dy[k] = -sy * (along / norm)
         hard[k] = 0.0 if settled else 1.0
