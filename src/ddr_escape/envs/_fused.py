@@ -93,7 +93,8 @@ INLINE = ("arc_pass", "arc_poly", "reply_arc", "arc_frame", "turn", "turn_poly",
           "_two_sum", "residual_poly", "atan2_pos", "atan_pos", "acos_poly", "rotation_start",
           "rotation_pass", "rotation_finish", "evaluate_start", "evaluate_rotation",
           "newton_step", "rising_of", "rotation_inputs", "direction_hard", "direction_start",
-          "direction_rotation", "direction_heading", "rotation_angles", "_inputs")
+          "direction_rotation", "direction_heading", "rotation_angles", "_inputs", "_frame",
+          "_candidate_at", "_play_at", "_evaluate_rows", "_put_play")
 """The callees numba inlines into :func:`step_rows` (by
 :func:`ddr_escape.solution._compiled.function`): its passes' bodies, down to the residual of the
 rotation solve, and :func:`~ddr_escape.envs._period_reply.reply_settle` (called there without

@@ -200,6 +200,18 @@ def direction_pass(xs, ys, count: int, b: float, rd: float, rho: float, upper: b
         hard[k] = 0.0 if settled else 1.0
 
 
+def _put_play(flat, dst: int, value: float, region: int, u1: float, u2: float, px: float,
+              py: float) -> None:
+    """A play (value s, region code, u1, u2 m/s, p_x, p_y) into the scratch at the flat
+    indices ``dst`` + (0 .. 5) ``BLOCK`` (its six rows, one column)."""
+    flat[dst] = value
+    flat[dst + BLOCK] = region
+    flat[dst + 2 * BLOCK] = u1
+    flat[dst + 3 * BLOCK] = u2
+    flat[dst + 4 * BLOCK] = px
+    flat[dst + 5 * BLOCK] = py
+
+
 def rotation_start(flat, lanes: int, src: int, dst: int, vr: float, vd: float, b: float,
                    rd: float, rho: float, s_c: float, s_d: float, upper: bool, table) -> int:
     """:func:`~ddr_escape.envs._period_kernel.evaluate` at the candidate whose reduced state
@@ -212,12 +224,7 @@ def rotation_start(flat, lanes: int, src: int, dst: int, vr: float, vd: float, b
     y = flat[src + 5 * BLOCK]
     pre = evaluate_start(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
     if not pre[0]:
-        flat[dst] = pre[1]
-        flat[dst + BLOCK] = pre[2]
-        flat[dst + 2 * BLOCK] = pre[3]
-        flat[dst + 3 * BLOCK] = pre[4]
-        flat[dst + 4 * BLOCK] = pre[5]
-        flat[dst + 5 * BLOCK] = pre[6]
+        _put_play(flat, dst, pre[1], pre[2], pre[3], pre[4], pre[5], pre[6])
         return lanes
     lane = lanes  # (the lane's quantities at (row + l) in the rows' flat numbering)
     flat[_QR * BLOCK + lane] = pre[7]
@@ -325,12 +332,7 @@ def rotation_finish(flat, count: int, vr: float, b: float, upper: bool) -> None:
                               flat[_QR * BLOCK + lane], flat[_QS * BLOCK + lane],
                               flat[_QT * BLOCK + lane], flat[_QTAU * BLOCK + lane], vr, b,
                               upper)
-        flat[dst] = p[0]
-        flat[dst + BLOCK] = p[1]
-        flat[dst + 2 * BLOCK] = p[2]
-        flat[dst + 3 * BLOCK] = p[3]
-        flat[dst + 4 * BLOCK] = p[4]
-        flat[dst + 5 * BLOCK] = p[5]
+        _put_play(flat, dst, p[0], p[1], p[2], p[3], p[4], p[5])
 
 
 def direction_hard(flat, active, hard, count: int, xs: int, dst: int, b: float, rd: float,
