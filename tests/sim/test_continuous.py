@@ -244,7 +244,7 @@ def test_a_step_that_starts_without_turning_is_the_plain_step_bit_for_bit():
 def test_the_stiffness_estimate_is_h_lambda_on_a_linear_decay():
     """On a linear decay z' = -λ (z - z*) (the flee's heading error, here in x alone) the
     estimate from stages 6 and 7 is h λ exactly: their difference is J times theirs."""
-    from ddr_escape.sim._continuous import stiffness, stiffness_one
+    from ddr_escape.sim._stiff import stiffness, stiffness_one
 
     lam, h = 100.0, 0.03
     scale = np.ones(5)

@@ -13,6 +13,7 @@ from ddr_escape import Game, simulate, simulate_many
 from ddr_escape.sim import _events as events
 from ddr_escape.sim import _flow
 from ddr_escape.sim import _flow_kernels as flow_kernels
+from ddr_escape.sim._pair import Pair
 
 BAND = 0.01
 UNIT = 1.0  # b / V_r, s
@@ -87,7 +88,7 @@ def _starts(game, n, seed=7):
 def _plays(game, s0, pu, cut: bool, compiled_loop: bool, rtol: float | None = None):
     with pytest.MonkeyPatch.context() as m:
         if not cut:
-            m.setattr(_flow, "kink_band", lambda pair: 0.0)
+            m.setattr(Pair, "kink_band", lambda pair: 0.0)
         if not compiled_loop:
             m.setattr(flow_kernels, "stepper", lambda *a: None)
         if rtol is not None:

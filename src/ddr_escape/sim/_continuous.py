@@ -79,9 +79,9 @@ if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
 
 __all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "C", "as_rows", "dense", "dense_coefficients",
-           "dense_poly", "one_play",
+           "dense_poly", "lawson_stage", "one_play",
            "dense_poly_rate", "dense_rate", "rate", "rate_one", "realistic_rows",
-           "reduced_coordinates", "rk_step", "rk_step_one", "stiffness", "stiffness_one"]
+           "reduced_coordinates", "rk_step", "rk_step_one"]
 
 RTOL = 1e-11
 """Tolerance of the step's local error, relative to r_d for lengths and to 1 rad for angles."""
@@ -291,24 +291,41 @@ def rk_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.ndarra
         for j, a in enumerate(_A[i]):
             if a != 0.0:
                 zi += (h * a)[:, None] * k[j]
-        if rot.size:
-            if i < 6:  # stages 6 and 7 are both at c = 1
-                phi = (C[i] * h[rot]) * wr
-                co, si = np.cos(phi), np.sin(phi)
-            zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
-        ti = t + C[i] * h
-        if t_cap is not None:
-            ti = np.minimum(ti, t_cap)
-        ci = controls_at(ti, zi)
+        # (stages 6 and 7 are both at c = 1: the same turn)
+        ci, fi, ki, co, si = lawson_stage(game, controls_at, t, C[i], h, zi, rot, wr, co, si,
+                                          i < 6, t_cap)
         cs.append(ci)
-        fi = rate(game, zi, ci)
-        k.append(lawson_rate(fi, zi, rot, wr, co, si))
+        k.append(ki)
         if i == 6:
             z_new, f_new = zi, fi
     err = h[:, None] * sum(e * kk for e, kk in zip(_E, k, strict=True) if e != 0.0)
     if rot.size:
         err[rot, 0], err[rot, 1] = turn(co, si, err[rot, 0], err[rot, 1])
     return z_new, err, cs, f_new, np.stack(k, axis=1)
+
+
+def lawson_stage(game: Game, controls_at, t: np.ndarray, node: float, h: np.ndarray,
+                 zi: np.ndarray, rot: np.ndarray, wr: np.ndarray, co, si, new_turn: bool,
+                 t_cap: np.ndarray | None):
+    """One stage of a many-play Lawson step (:func:`rk_step`, :func:`._dop853.dop853_step`)
+    at the fraction ``node`` of the steps h (M,), from its point ``zi`` (M, 5) in the
+    turning frame: ``zi`` made actual in place (the rows ``rot`` turned at ``wr``; by a new
+    turn Q(node h wr) if ``new_turn``, else by the last (co, si)), the stage time kept
+    below ``t_cap``, the controls there, the rate, and the rate in the turning frame.
+
+    Returns (controls (M, 4), rate (M, 5), turning-frame rate (M, 5), co, si).
+    """
+    if rot.size:
+        if new_turn:
+            phi = (node * h[rot]) * wr
+            co, si = np.cos(phi), np.sin(phi)
+        zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
+    ti = t + node * h
+    if t_cap is not None:
+        ti = np.minimum(ti, t_cap)
+    ci = controls_at(ti, zi)
+    fi = rate(game, zi, ci)
+    return ci, fi, lawson_rate(fi, zi, rot, wr, co, si), co, si
 
 
 def dense_coefficients(k: np.ndarray) -> np.ndarray:
@@ -369,32 +386,3 @@ def dense_rate(z0: np.ndarray, k: np.ndarray, h: np.ndarray, theta: np.ndarray,
     rp[:, 0], rp[:, 1] = rp[:, 0] + w * p[:, 1], rp[:, 1] - w * p[:, 0]
     return turned(rp, w, h, theta)
 
-
-def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """h |λ| (M,) seen by Dormand-Prince steps: Hairer and Wanner's estimate (II, IV.2).
-
-    Stages 6 and 7 are at the same time t + h, so ‖k7 - k6‖ / ‖Y7 - Y6‖ estimates the
-    largest |eigenvalue| of the field's Jacobian (a power iteration's step), and
-    Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j: the product with h is a ratio of the stage rates
-    alone. ``scale`` (5,) the coordinates' units (the norm is the scaled Euclidean one).
-    0 where the two stages coincide.
-    """
-    num = np.sqrt(np.sum(((k[:, 6] - k[:, 5]) / scale) ** 2, axis=1))
-    dy = np.einsum("j,mjc->mc", _DSTIFF, k[:, :6])
-    den = np.sqrt(np.sum((dy / scale) ** 2, axis=1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(den > 0, num / den, 0.0)
-
-
-def stiffness_one(k, scale) -> float:
-    """:func:`stiffness` for one step in floats (``scale`` a sequence of 5 floats)."""
-    num = den = 0.0
-    k6, k7 = k[5], k[6]
-    for c in range(5):
-        dy = 0.0
-        for j, d in _DSTIFF_NZ:
-            dy += d * k[j][c]
-        s = scale[c]
-        num += ((k7[c] - k6[c]) / s) ** 2
-        den += (dy / s) ** 2
-    return math.sqrt(num / den) if den > 0 else 0.0

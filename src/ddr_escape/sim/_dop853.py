@@ -57,8 +57,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuous import _combine, as_rows, one_play, rate, rate_one
-from ._turning import frame_rate_one, lawson_rate, lawson_start, turn, unturn
+from ._continuous import _combine, as_rows, lawson_stage, one_play, rate_one
+from ._turning import frame_rate_one, lawson_start, turn, unturn
 
 if TYPE_CHECKING:
     from ..model._parameters import GameParameters as Game
@@ -282,17 +282,10 @@ def dop853_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.nd
         for j, a in ROWS[i] if i < 12 else WEIGHTS:
             acc += a * k[j]
         zi = z + h[:, None] * acc
-        if rot.size:
-            if i < 12:
-                phi = (NODES[i] * h[rot]) * wr
-                co, si = np.cos(phi), np.sin(phi)
-            zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
-        ti = t + NODES[i] * h
-        if t_cap is not None:
-            ti = np.minimum(ti, t_cap)
-        cs[i] = controls_at(ti, zi)
-        fi = rate(game, zi, cs[i])
-        k.append(lawson_rate(fi, zi, rot, wr, co, si))
+        # (stages 12 and 13 are both at c = 1: the same turn)
+        cs[i], fi, ki, co, si = lawson_stage(game, controls_at, t, NODES[i], h, zi, rot, wr,
+                                             co, si, i < 12, t_cap)
+        k.append(ki)
     errs = []
     for pairs in (E5, E3):
         acc = np.zeros(z.shape)
@@ -308,7 +301,7 @@ def dop853_step(game: Game, controls_at, t: np.ndarray, z: np.ndarray, f0: np.nd
 
 def stiffness8(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """h |λ| (M,) seen by DOP853 steps from their stage rates k (M, 13, 5) (module
-    docstring; :func:`._continuous.stiffness`'s norm). 0 where the two stages coincide."""
+    docstring; :func:`._stiff.stiffness`'s norm). 0 where the two stages coincide."""
     num = np.sqrt(np.sum(((k[:, 12] - k[:, 11]) / scale) ** 2, axis=1))
     dy = np.zeros((k.shape[0], 5))
     for j, d in DSTIFF:

@@ -78,6 +78,7 @@ __all__ = [
     "escape_in_step",
     "gap",
     "band_stiff",
+    "kink_caps",
     "kink_time",
     "smooth_cap",
     "smooth_cap_one",
@@ -227,6 +228,19 @@ KINK_STEP = 0.05
 left less than half of it to the kink (the step across the edge, into the band's fast
 decay: otherwise twice what it left, or as the error test chooses if less), not grown
 from the cut's (:func:`kink_time`)."""
+
+
+def kink_caps(band: float, unit: float, z: np.ndarray, f: np.ndarray,
+              rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`kink_time` of M plays at reduced z (M, 5) with rates f (M, 5), for those
+    where ``rows`` (M,) is true (inf and 0 elsewhere, and everywhere if ``band`` is 0)."""
+    out = np.full(z.shape[0], np.inf)
+    left = np.zeros(z.shape[0])
+    if band > 0:
+        for i in np.nonzero(rows)[0]:
+            out[i], left[i] = kink_time(band, unit, float(z[i, 0]), float(z[i, 1]),
+                                        float(f[i, 0]), float(f[i, 1]), float(f[i, 2]))
+    return out, left
 
 
 def kink_time(band: float, unit: float, x: float, y: float, fx: float, fy: float,

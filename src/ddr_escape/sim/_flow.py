@@ -48,16 +48,8 @@ if TYPE_CHECKING:
     from ._pair import Pair
     from ._record import Out
 
-__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow", "kink_band"]
+__all__ = ["MAX_MOVE", "MAX_TURN", "RTOL", "SIDE", "Flow"]
 
-
-def kink_band(pair: Pair) -> float:
-    """The steering band (rad) of a pair's ``flee`` evader, whose feedback has a kink at its
-    edges (:func:`._events.kink_time`), or 0 for any other evader."""
-    from ._strategies import KERNEL_FLEE
-
-    form = pair.evader.kernel_form() if pair._joint is None else None
-    return float(form[1][2]) if form is not None and form[0] == KERNEL_FLEE else 0.0
 
 
 
@@ -93,7 +85,7 @@ class Flow(OnePlay, Sliding, Stiff):
         self.slide8 = high_order_surfaces(pair.surfaces)  # (sliding: only on y = 0)
         self.mode5 = np.ones(n, dtype=np.int64)  # 5(4) steps before the next 8th-order one
         self.rejected = np.zeros(n, dtype=bool)  # the last explicit trial failed (no growth)
-        self.kink_band = kink_band(pair)  # flee's steering band, rad, or 0 (_events.kink_time)
+        self.kink_band = pair.kink_band()  # flee's steering band, rad, or 0 (_events.kink_time)
         self._stiff_setup(n)
 
     # ------------------------------------------------------------------ controls
@@ -161,14 +153,8 @@ class Flow(OnePlay, Sliding, Stiff):
         """The step (s) to just short of the edge of the ``flee`` evader's steering band of
         each row, or inf, and the time left past it (:func:`._events.kink_time`; none for
         a sliding or locating play or another evader)."""
-        out = np.full(rows.size, np.inf)
-        left = np.zeros(rows.size)
-        if self.kink_band > 0:
-            for i in np.nonzero((self.slide[rows] < 0) & ~locating)[0]:
-                out[i], left[i] = events.kink_time(self.kink_band, self.unit, float(z[i, 0]),
-                                          float(z[i, 1]), float(f[i, 0]), float(f[i, 1]),
-                                          float(f[i, 2]))
-        return out, left
+        return events.kink_caps(self.kink_band, self.unit, z, f,
+                                (self.slide[rows] < 0) & ~locating)
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> None:

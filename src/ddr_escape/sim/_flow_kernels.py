@@ -593,7 +593,7 @@ def advance(rows, t, z, f0, c0, h, horizon, work, max_steps, loc, lo, hi, z_lo, 
                     h[r] = h_new
                     continue
                 # the stiffness test of an accepted explicit step (Stiff._explicit_done,
-                # _continuous.stiffness): a play that turns stiff takes the implicit step
+                # _stiff.stiffness): a play that turns stiff takes the implicit step
                 # from its next trial on
                 num = 0.0
                 den = 0.0

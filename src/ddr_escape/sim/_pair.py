@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model._controls import clip_many, clip_one
 from ..model._policy import MAX_BREAKPOINTS
-from ._strategies import OptimalEvader, Strategy, as_strategy
+from ._strategies import KERNEL_FLEE, OptimalEvader, Strategy, as_strategy
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -94,6 +94,12 @@ class Pair:
             out[:, :2] = self.evader.many(t, states)
             out[:, 2:] = self.pursuer.many(t, states)
         return clip_many(self.game, out)
+
+    def kink_band(self) -> float:
+        """The steering band (rad) of the pair's ``flee`` evader, whose feedback has a kink
+        at its edges (:func:`._events.kink_time`), or 0 for any other evader."""
+        form = self.evader.kernel_form() if self._joint is None else None
+        return float(form[1][2]) if form is not None and form[0] == KERNEL_FLEE else 0.0
 
     def breakpoints(self, max_time: float) -> list[float]:
         """Both strategies' declared jump times in (0, max_time), s, sorted."""

@@ -7,7 +7,7 @@ step length on a decaying mode, but a Jacobian and Newton's iterations), LSODA's
 (Petzold 1983) with the tests of Hairer and Wanner (II, Sec. IV.2):
 
 * **explicit to implicit.** After each accepted explicit step, h |λ| is estimated from
-  the step's own last two stages (:func:`~._continuous.stiffness`). Beyond
+  the step's own last two stages (:func:`stiffness`). Beyond
   :data:`~ddr_escape.model._policy.STIFF_RATIO` the step length is set by the explicit
   method's stability, not by its accuracy; after
   :data:`~ddr_escape.model._policy.STIFF_STEPS` such steps (a run that
@@ -51,12 +51,12 @@ from ..model._policy import (
     STIFF_RATIO_8,
     STIFF_STEPS,
 )
-from ._continuous import dense_coefficients, rk_step, stiffness, stiffness_one
+from ._continuous import _DSTIFF, _DSTIFF_NZ, dense_coefficients, rk_step
 from ._dop853 import dop853_step, stiffness8, stiffness8_one
 from ._radau import C, jacobian, jacobian_one, radau_step, radau_step_one, spectral_radius
 from ._turning import frame_rate
 
-__all__ = ["Stiff", "step_factor", "step_factor_one"]
+__all__ = ["Stiff", "step_factor", "step_factor_one", "stiffness", "stiffness_one"]
 
 
 def step_factor(enorm: np.ndarray, stiff: np.ndarray, iterations: int = 0,
@@ -275,3 +275,33 @@ class Stiff:
             for j in range(n_cs):
                 cs[j][st] = c_im[min(j, 2)]
         return z1, err, cs, f1, qs, limited, np.where(st, 0.0, frame_rate(zr, f0)), k8
+
+
+def stiffness(k: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """h |λ| (M,) seen by Dormand-Prince steps: Hairer and Wanner's estimate (II, IV.2).
+
+    Stages 6 and 7 are at the same time t + h, so ‖k7 - k6‖ / ‖Y7 - Y6‖ estimates the
+    largest |eigenvalue| of the field's Jacobian (a power iteration's step), and
+    Y7 - Y6 = h Σ_j (a_7j - a_6j) k_j: the product with h is a ratio of the stage rates
+    alone. ``scale`` (5,) the coordinates' units (the norm is the scaled Euclidean one).
+    0 where the two stages coincide.
+    """
+    num = np.sqrt(np.sum(((k[:, 6] - k[:, 5]) / scale) ** 2, axis=1))
+    dy = np.einsum("j,mjc->mc", _DSTIFF, k[:, :6])
+    den = np.sqrt(np.sum((dy / scale) ** 2, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / den, 0.0)
+
+
+def stiffness_one(k, scale) -> float:
+    """:func:`stiffness` for one step in floats (``scale`` a sequence of 5 floats)."""
+    num = den = 0.0
+    k6, k7 = k[5], k[6]
+    for c in range(5):
+        dy = 0.0
+        for j, d in _DSTIFF_NZ:
+            dy += d * k[j][c]
+        s = scale[c]
+        num += ((k7[c] - k6[c]) / s) ** 2
+        den += (dy / s) ** 2
+    return math.sqrt(num / den) if den > 0 else 0.0
