@@ -20,7 +20,7 @@ import math
 from ..model._constants import wrap_two_pi
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
-from ..solution._kernel import play_controls_one
+from ..solution._kernel import outside_heading_one, play_controls_one
 from ._strategies import (
     KERNEL_CHASE,
     KERNEL_FLEE,
@@ -92,7 +92,11 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     heading comes from its costate angle; in the primary region none for the optimal
     evader). The
     same controls as ``_at``'s, to rounding (tests/sim/test_flow_kernels.py holds the
-    stage to 1e-12 of the numpy one).
+    stage to 1e-12 of the numpy one). Outside the disk the optimal pursuer's heading is
+    the primary closed form continued past the circle where it is defined
+    (:func:`ddr_escape.solution._kernel.outside_heading_one`, as the strategy's ``one``
+    and ``many``: tests/sim/test_stage_outside.py), so that the stages of a step that
+    leaves the disk read one smooth field.
     """
     if ev == KERNEL_OPTIMAL:
         u1, u2, _, _, _, _ = play_controls_one(x, y, pe[0], pe[1], pe[2], pe[3], pe[4],
@@ -103,10 +107,18 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     else:
         u1, u2 = straight_reduced(pe[0], y)
     if pu == KERNEL_OPTIMAL:
-        _, _, vp, px, py, heading = play_controls_one(x, y, pp[0], pp[1], pp[2], pp[3],
-                                                      pp[4], pp[5], pp[6], pp[7] != 0.0,
-                                                      table)
-        if math.isnan(heading):  # (the primary region: the vector's own angle)
+        px = math.nan
+        py = math.nan
+        vp = pp[1]
+        if x * x + y * y > pp[3] * pp[3]:  # outside: the continued heading, if defined
+            px, py = outside_heading_one(x, y, pp[2], pp[3], pp[4], pp[7] != 0.0)
+        if math.isnan(px):
+            _, _, vp, px, py, heading = play_controls_one(x, y, pp[0], pp[1], pp[2], pp[3],
+                                                          pp[4], pp[5], pp[6], pp[7] != 0.0,
+                                                          table)
+            if math.isnan(heading):  # (the primary region: the vector's own angle)
+                heading = math.atan2(px, py)
+        else:
             heading = math.atan2(px, py)
         psi = wrap_two_pi(th - heading)
     elif pu == KERNEL_CHASE:

@@ -75,6 +75,7 @@ from ..model._validation import check_real_scalar
 from ..solution import _scalar as _scalar
 from ..solution._feedback import solution_controls
 from ..solution._guess import game_constants
+from ..solution._kernel import outside_heading_one
 from ..solution._kernel import play_one as _play_one
 from ..solution._value import solve
 from ._open_loop import ConstantPursuer, PiecewiseConstantEvader, PiecewiseConstantPursuer
@@ -175,7 +176,32 @@ def optimal_many(game: Game, states: np.ndarray, dispersal: str = "upper"):
     out = np.empty((states.shape[0], 4))
     out[:, 0], out[:, 1], out[:, 2] = u1, u2, v1
     out[:, 3] = wrap_angle(states[:, 4] - v2)
+    rd = game.detection_radius
+    with np.errstate(invalid="ignore", over="ignore"):
+        beyond = np.flatnonzero(x * x + y * y > rd * rd)
+    if beyond.size:  # (the stages of a step that leaves the disk: a few rows)
+        _, rho, _, _ = game_constants(game)
+        for i in beyond.tolist():
+            psi = _outside_psi(game.half_axle, rd, rho, dispersal == "upper", float(x[i]),
+                               float(y[i]), float(states[i, 4]))
+            if psi == psi:
+                out[i, 3] = psi
     return out, sol, x, y
+
+
+def _outside_psi(b: float, rd: float, rho: float, upper: bool, x: float, y: float,
+                 th: float) -> float:
+    """The optimal pursuer's world heading ψ_p (rad, [0, 2π)) continued outside the disk
+    at reduced (x, y), m, and θ_e, rad, or NaN
+    (:func:`~ddr_escape.solution._kernel.outside_heading_one`: where the game is over,
+    the primary closed form continued past the circle, so that the stages of a step
+    that leaves the disk read one smooth field; the strategies' only change to
+    :func:`~ddr_escape.solution.realistic_feedback`, which is the feedback of the game).
+    """
+    px, py = outside_heading_one(x, y, b, rd, rho, upper)
+    if math.isnan(px):
+        return math.nan
+    return wrap_two_pi(th - math.atan2(px, py))
 
 
 def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
@@ -190,7 +216,12 @@ def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c:
     """
     x, y = reduced_one((xp, yp, xe, ye, th))
     play = _play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper != 0.0, table)
-    return play[2], play[3], play[4], wrap_two_pi(th - play[5])
+    psi = wrap_two_pi(th - play[5])
+    if x * x + y * y > rd * rd:
+        out = _outside_psi(b, rd, rho, upper != 0.0, x, y, th)
+        if not math.isnan(out):
+            psi = out
+    return play[2], play[3], play[4], psi
 
 
 def _optimal_one(game: Game, state: ArrayLike, dispersal: str) -> tuple[float, ...]:
@@ -198,7 +229,14 @@ def _optimal_one(game: Game, state: ArrayLike, dispersal: str) -> tuple[float, .
     st = tuple(float(v) for v in state)
     x, y = reduced_one(st)
     play = _scalar.play_full(game, x, y, dispersal)
-    return play.u1, play.u2, play.v1, wrap_two_pi(st[4] - play.v2)
+    psi = wrap_two_pi(st[4] - play.v2)
+    rd = game.detection_radius
+    if x * x + y * y > rd * rd:
+        out = _outside_psi(game.half_axle, rd, game_constants(game)[1], dispersal == "upper",
+                           x, y, st[4])
+        if not math.isnan(out):
+            psi = out
+    return play.u1, play.u2, play.v1, psi
 
 
 class _OptimalJoint:
@@ -272,6 +310,14 @@ class OptimalEvader(_OptimalFeedback):
 
 class OptimalPursuer(_OptimalFeedback):
     """The pursuer's optimal feedback: speed V_d^max, world heading ψ_p = θ_e - v2 (eqs. 2, 13).
+
+    Inside the disk it is :func:`ddr_escape.solution.realistic_feedback`'s. Outside (the
+    game over), next to the usable part of the circle, it continues the primary region's
+    closed form past the circle
+    (:func:`~ddr_escape.solution._kernel.outside_heading_one`) instead of heading at the
+    robot, so that an integrator's trial step that leaves the disk reads one smooth field
+    (its escape is found on the step's extension, inside); elsewhere outside it is the
+    feedback's.
 
     Parameters
     ----------
