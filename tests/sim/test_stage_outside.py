@@ -4,7 +4,7 @@ A trial step that leaves the disk evaluates its late stages outside the circle. 
 game is over and the solution's feedback heads the pursuer at the robot, which meets the
 inside field with a kink: the step's error estimate rejected such steps several times per
 play. The optimal strategies read instead the inside field's analytic continuation
-(:func:`ddr_escape.solution._kernel.outside_heading_one`), in all four of their forms (the
+(:func:`ddr_escape.solution._kernel_outside.outside_heading_one`), in all four of their forms (the
 compiled stage, the plain-float twin, ``one`` and ``many``); the game's own feedback and
 value are unchanged.
 """
@@ -25,6 +25,7 @@ from ddr_escape.sim._strategies import OptimalPursuer, optimal_controls
 from ddr_escape.solution import _kernel as kernel
 from ddr_escape.solution._feedback import realistic_feedback
 from ddr_escape.solution._guess import game_constants
+from ddr_escape.solution._kernel_outside import outside_heading_one
 
 GAMES = {"paper": Game.paper(), "rho_v=0.95": Game(1.0, 0.95, 1.0, 2.0),
          "rho_l=100": Game(1.0, 0.6, 1.0, 100.0), "scaled": Game(3.0, 1.2, 0.5, 7.0)}
@@ -39,7 +40,7 @@ def _usable_angles(game: Game) -> np.ndarray:
 def _heading(game: Game, x: float, y: float) -> float:
     """The optimal pursuer's reduced heading angle atan2(p_x, p_y) of the stage's field."""
     _, rho, _, _ = game_constants(game)
-    px, py = kernel.outside_heading_one(x, y, game.half_axle, game.detection_radius, rho,
+    px, py = outside_heading_one(x, y, game.half_axle, game.detection_radius, rho,
                                         True)
     if math.isnan(px):
         play = kernel.play_controls_one(x, y, game.evader_speed, game.pursuer_speed,
@@ -88,18 +89,18 @@ def test_the_continuation_starts_at_the_games_answer_on_the_circle(name):
     for beta in _usable_angles(game):
         r = rd * (1 + 1e-10)
         x, y = r * math.sin(beta), r * math.cos(beta)
-        px, py = kernel.outside_heading_one(x, y, b, rd, rho, True)
+        px, py = outside_heading_one(x, y, b, rd, rho, True)
         assert math.hypot(px, py) == pytest.approx(1.0, abs=4e-16)
         assert px == pytest.approx(-math.sin(beta), abs=1e-9)
         assert py == pytest.approx(-math.cos(beta), abs=1e-9)
         for inside in (0.5 * rd, rd, rd * (1 + 2e-16)):
-            got = kernel.outside_heading_one(inside * math.sin(beta), inside * math.cos(beta),
+            got = outside_heading_one(inside * math.sin(beta), inside * math.cos(beta),
                                              b, rd, rho, True)
             assert all(math.isnan(v) for v in got)
     top = math.acos(rho)
     for x, y in [(1.01 * rd * math.sin(top + 0.1), 1.01 * rd * math.cos(top + 0.1)),
                  (1.01 * rd, 0.0), (0.0, -2.5 * rd), (math.nan, rd), (math.inf, 0.0)]:
-        assert all(math.isnan(v) for v in kernel.outside_heading_one(x, y, b, rd, rho, True))
+        assert all(math.isnan(v) for v in outside_heading_one(x, y, b, rd, rho, True))
 
 
 def _outside_states(game: Game, n: int, seed: int) -> np.ndarray:
@@ -149,7 +150,7 @@ def test_the_four_forms_of_the_optimal_strategies_agree_outside(name, evader, pu
             continue
         twin = optimal_controls(*pp[:7], pp[7], table, *(float(v) for v in s))
         assert abs(math.remainder(twin[3] - many[i, 3], 2 * math.pi)) <= 1e-12
-        px, _ = kernel.outside_heading_one(x, y, game.half_axle, game.detection_radius, rho,
+        px, _ = outside_heading_one(x, y, game.half_axle, game.detection_radius, rho,
                                            True)
         continued += not math.isnan(px)
     assert continued >= 10 or pursuer != "optimal"

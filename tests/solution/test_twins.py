@@ -25,10 +25,9 @@ from ddr_escape.solution._folded import TWINS
 
 GAMES = [Game(1.0, 0.6, 1.0, 2.0), Game(1.0, 0.95, 1.0, 2.0), Game(1.0, 0.3, 1.0, 10.0)]
 # the compiled loops and helpers of the one-state kernel that are not a twin of an array
-# function: they are the loop numba compiles, or the play's own unfolding, or the
-# strategies' continuation outside the disk (its arrays are the few rows outside, one by one)
+# function: they are the loop numba compiles, or the play's own unfolding
 NOT_TWINS = {"fold_many", "value_many", "play_one", "play_controls_one", "unfold",
-             "wrap", "radius", "outside_heading_one"}
+             "wrap", "radius"}
 
 
 def _resolve(dotted: str):

@@ -20,7 +20,8 @@ import math
 from ..model._constants import wrap_two_pi
 from ..model._controls import clip_values
 from ..model._frames import world_of_reduced
-from ..solution._kernel import outside_heading_one, play_controls_one
+from ..solution._kernel import play_controls_one
+from ..solution._kernel_outside import outside_heading_one
 from ._strategies import (
     KERNEL_CHASE,
     KERNEL_FLEE,
@@ -94,7 +95,7 @@ def _reduced_at(ev, pe, pu, pp, table, s: float, c: float, x: float, y: float, t
     same controls as ``_at``'s, to rounding (tests/sim/test_flow_kernels.py holds the
     stage to 1e-12 of the numpy one). Outside the disk the optimal pursuer's heading is
     the primary closed form continued past the circle where it is defined
-    (:func:`ddr_escape.solution._kernel.outside_heading_one`, as the strategy's ``one``
+    (:func:`ddr_escape.solution._kernel_outside.outside_heading_one`, as the strategy's ``one``
     and ``many``: tests/sim/test_stage_outside.py), so that the stages of a step that
     leaves the disk read one smooth field.
     """

@@ -75,8 +75,8 @@ from ..model._validation import check_real_scalar
 from ..solution import _scalar as _scalar
 from ..solution._feedback import solution_controls
 from ..solution._guess import game_constants
-from ..solution._kernel import outside_heading_one
 from ..solution._kernel import play_one as _play_one
+from ..solution._kernel_outside import outside_heading_one
 from ..solution._value import solve
 from ._open_loop import ConstantPursuer, PiecewiseConstantEvader, PiecewiseConstantPursuer
 from ._strategy import (
@@ -193,7 +193,7 @@ def _outside_psi(b: float, rd: float, rho: float, upper: bool, x: float, y: floa
                  th: float) -> float:
     """The optimal pursuer's world heading ψ_p (rad, [0, 2π)) continued outside the disk
     at reduced (x, y), m, and θ_e, rad, or NaN
-    (:func:`~ddr_escape.solution._kernel.outside_heading_one`: where the game is over,
+    (:func:`~ddr_escape.solution._kernel_outside.outside_heading_one`: where the game is over,
     the primary closed form continued past the circle, so that the stages of a step
     that leaves the disk read one smooth field; the strategies' only change to
     :func:`~ddr_escape.solution.realistic_feedback`, which is the feedback of the game).
@@ -314,7 +314,7 @@ class OptimalPursuer(_OptimalFeedback):
     Inside the disk it is :func:`ddr_escape.solution.realistic_feedback`'s. Outside (the
     game over), next to the usable part of the circle, it continues the primary region's
     closed form past the circle
-    (:func:`~ddr_escape.solution._kernel.outside_heading_one`) instead of heading at the
+    (:func:`~ddr_escape.solution._kernel_outside.outside_heading_one`) instead of heading at the
     robot, so that an integrator's trial step that leaves the disk reads one smooth field
     (its escape is found on the step's extension, inside); elsewhere outside it is the
     feedback's.

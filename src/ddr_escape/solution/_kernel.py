@@ -48,7 +48,6 @@ __all__ = [
     "fold_one",
     "play_one",
     "play_controls_one",
-    "outside_heading_one",
     "guess_at",
     "onto_circle_one",
     "primary_one",
@@ -370,45 +369,6 @@ def play_controls_one(x: float, y: float, vr: float, vd: float, b: float, rd: fl
                     return u, u, vd, px, py, heading
     play = play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper, table)
     return play[2], play[3], play[4], math.sin(play[5]), math.cos(play[5]), play[5]
-
-
-def outside_heading_one(x: float, y: float, b: float, rd: float, rho: float,
-                        upper: bool):
-    """(p_x, p_y): the primary region's pursuer heading continued outside the disk, or NaNs.
-
-    For the stages of an integrator's step that leaves the disk (:mod:`ddr_escape.sim`),
-    not for the play: at a reduced state (x, y), m, beyond the circle (where
-    :func:`play_one` says the game is over and heads the pursuer at the robot,
-    -(x, y)/r, which meets the inside field with a kink), the closed form of
-    :func:`play_controls_one`'s primary branch with eq. (18)'s root continued past
-    τ = 0: with X, Y = |x|/b, |y|/b and c = X² + Y² − r_d² > 0, the root
-    τ = −c/(h + √(h² − (1 − ρ_v²) c)) < 0, h = Y − r_d ρ_v (units b, compensated as
-    :func:`primary_one` does next to the circle), the same analytic function of the state
-    as inside, so a step's stages on both sides read one smooth field. At the circle it is
-    -(x, y)/r, play_one's answer there. Defined next to the usable part (h > 0, a real
-    root, Y + τ > 0, |x|, |y| <= 2 r_d) and only beyond play_one's rounding of the circle
-    (r > r_d (1 + CIRCLE_ULPS ε)); elsewhere (NaN, NaN): the caller keeps play_one's. ``rd``
-    in m, ``rho`` = ρ_v, ``upper`` the dispersal choice (:func:`unfold`'s signs).
-    """
-    X = abs(x)
-    Y = abs(y)
-    # play_one's test: beyond 2 r_d (or not finite), or within rounding of the circle
-    if not (X <= 2.0 * rd and Y <= 2.0 * rd) or radius(X, Y) <= rd * (1.0 + CIRCLE_ULPS * EPS):
-        return math.nan, math.nan
-    X = X / b
-    Y = Y / b
-    rdu = rd / b
-    half_b = product_difference(Y, rdu, rho)
-    c = circle_gap(X, Y, rdu)
-    d2 = half_b * half_b - (1.0 - rho) * (1.0 + rho) * c
-    if not (half_b > 0.0 and c >= 0.0 and d2 > 0.0):
-        return math.nan, math.nan
-    along = Y - c / (half_b + math.sqrt(d2))
-    if not along > 0.0:
-        return math.nan, math.nan
-    norm = math.sqrt(X * X + along * along)
-    _, sx, sy = unfold(x, y, 1, 0.0, upper)
-    return -sx * (X / norm), -sy * (along / norm)
 
 
 def unfold(x: float, y: float, flags: int, rot_t: float, upper: bool):
