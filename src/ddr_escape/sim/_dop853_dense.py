@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._continuous import rate, rate_one
+from ._continuous import lawson_stage, rate_one
 from ._dop853 import WEIGHTS, _combine
 from ._turning import turn, unturn
 
@@ -155,18 +155,9 @@ def dense8(game: Game, controls_at, t: np.ndarray, z: np.ndarray, h: np.ndarray,
         for j, a in row:
             acc += a * ks[j]
         zi = z + h[:, None] * acc
-        if rot.size:
-            phi = (node * h[rot]) * wr
-            co, si = np.cos(phi), np.sin(phi)
-            zi[rot, 0], zi[rot, 1] = turn(co, si, zi[rot, 0], zi[rot, 1])
-        ti = t + node * h
-        if t_cap is not None:
-            ti = np.minimum(ti, t_cap)
-        fi = rate(game, zi, controls_at(ti, zi))
-        if rot.size:
-            fi[rot, 0], fi[rot, 1] = unturn(co, si, fi[rot, 0] - wr * zi[rot, 1],
-                                            fi[rot, 1] + wr * zi[rot, 0])
-        ks.append(fi)
+        _, _, ki, _, _ = lawson_stage(game, controls_at, t, node, h, zi, rot, wr, None, None,
+                                      True, t_cap)
+        ks.append(ki)
 
     def comb(pairs):
         acc = np.zeros(z.shape)
