@@ -247,7 +247,7 @@ def kink_time(band: float, unit: float, x: float, y: float, fx: float, fy: float
               ft: float) -> tuple[float, float]:
     """The step (s) to just short of the edge of ``flee``'s steering band, or inf.
 
-    The heading error of the ``flee`` evader (:class:`~ddr_escape.sim.FleeEvader`) is
+    The heading error of the ``flee`` evader (:class:`~ddr_escape.sim._strategies.FleeEvader`) is
     e = atan2(x, -y) in the reduced frame; its feedback is continuous across
     |e| = ``band`` (rad) but its derivative jumps there, so a step across the edge errs
     by O(h²) of the jump, and the error test rejects it again and again. The step is

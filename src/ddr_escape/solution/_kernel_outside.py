@@ -1,9 +1,10 @@
 """The optimal pursuer's heading continued outside the disk, for an integrator's stages.
 
-One function, in what numba compiles (floats and ``math``, as :mod:`._kernel`, whose
-primary closed form it continues): :func:`outside_heading_one`, read by the optimal
-strategies of :mod:`ddr_escape.sim` (their ``one`` and ``many`` and the compiled stage,
-:mod:`ddr_escape.sim._stage_controls`) where the game is over, so that the stages of a
+One function, in what numba compiles (floats and ``math``, as
+:mod:`ddr_escape.solution._kernel`, whose primary closed form it continues):
+:func:`outside_heading_one`, read by the optimal strategies of :mod:`ddr_escape.sim`
+(their ``one`` and ``many`` and the compiled stage, :mod:`ddr_escape.sim._stage_controls`)
+where the game is over, so that the stages of a
 step that leaves the disk read one smooth field. The game's feedback and value outside
 (:func:`._kernel.play_one`: the pursuer heads at the robot) are not changed.
 """
