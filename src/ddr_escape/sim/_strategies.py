@@ -204,6 +204,17 @@ def _outside_psi(b: float, rd: float, rho: float, upper: bool, x: float, y: floa
     return wrap_two_pi(th - math.atan2(px, py))
 
 
+def _continued_psi(psi: float, b: float, rd: float, rho: float, upper: bool, x: float,
+                   y: float, th: float) -> float:
+    """``psi``, the feedback's world heading at reduced (x, y), m, or outside the disk
+    where it is defined its continuation :func:`_outside_psi` (rad)."""
+    if x * x + y * y > rd * rd:
+        out = _outside_psi(b, rd, rho, upper, x, y, th)
+        if not math.isnan(out):
+            return out
+    return psi
+
+
 def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c: float,
                      s_d: float, upper: float, table, xp: float, yp: float, xe: float,
                      ye: float, th: float) -> tuple[float, float, float, float]:
@@ -216,11 +227,7 @@ def optimal_controls(vr: float, vd: float, b: float, rd: float, rho: float, s_c:
     """
     x, y = reduced_one((xp, yp, xe, ye, th))
     play = _play_one(x, y, vr, vd, b, rd, rho, s_c, s_d, upper != 0.0, table)
-    psi = wrap_two_pi(th - play[5])
-    if x * x + y * y > rd * rd:
-        out = _outside_psi(b, rd, rho, upper != 0.0, x, y, th)
-        if not math.isnan(out):
-            psi = out
+    psi = _continued_psi(wrap_two_pi(th - play[5]), b, rd, rho, upper != 0.0, x, y, th)
     return play[2], play[3], play[4], psi
 
 
@@ -229,13 +236,11 @@ def _optimal_one(game: Game, state: ArrayLike, dispersal: str) -> tuple[float, .
     st = tuple(float(v) for v in state)
     x, y = reduced_one(st)
     play = _scalar.play_full(game, x, y, dispersal)
-    psi = wrap_two_pi(st[4] - play.v2)
     rd = game.detection_radius
-    if x * x + y * y > rd * rd:
-        out = _outside_psi(game.half_axle, rd, game_constants(game)[1], dispersal == "upper",
-                           x, y, st[4])
-        if not math.isnan(out):
-            psi = out
+    psi = wrap_two_pi(st[4] - play.v2)
+    if x * x + y * y > rd * rd:  # (game_constants only outside)
+        psi = _continued_psi(psi, game.half_axle, rd, game_constants(game)[1],
+                             dispersal == "upper", x, y, st[4])
     return play.u1, play.u2, play.v1, psi
 
 
